@@ -1,0 +1,133 @@
+"""The 3-PSR model, written once, symbolically, in CasADi.
+
+Every numeric path of the project (forward solver, workspace, study, lookup table,
+inverse query, replay) evaluates the Functions built here; no second copy of these
+equations exists. Conventions: ``../shared/GEOMETRY.md`` restated in ``docs/model.md``.
+
+Symbols
+-------
+corners : (9,)  c_1, c_2, c_3 stacked, in the unit of r
+heights : (3,)  slider heights h_1, h_2, h_3, in the unit of r
+params  : (4,)  r, l, d, gamma (radians)
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import casadi as ca
+
+from .design import rail_directions
+
+CYCLIC = ((1, 2), (2, 0), (0, 1))  # (j, k) for i = 0, 1, 2: the edge opposite corner i
+
+
+def _symbols():
+    corners = ca.SX.sym("corners", 9)
+    heights = ca.SX.sym("heights", 3)
+    params = ca.SX.sym("params", 4)
+    return corners, heights, params
+
+
+def _parts(corners, heights, params):
+    """Corners c_i, sliders s_i, arms a_i = s_i - c_i, rail vectors t_i, as lists."""
+    r = params[0]
+    t = [ca.DM(row) for row in rail_directions()]
+    c = [corners[3 * i : 3 * i + 3] for i in range(3)]
+    s = [r * t[i] + ca.vertcat(0, 0, heights[i]) for i in range(3)]
+    a = [s[i] - c[i] for i in range(3)]
+    return c, s, a, t
+
+
+def _residual(corners, heights, params):
+    l, d = params[1], params[2]
+    c, _, a, _ = _parts(corners, heights, params)
+    arm = [ca.dot(a[i], a[i]) - l**2 for i in range(3)]  # Eq. 1
+    edge = [ca.sumsqr(c[j] - c[k]) - d**2 for j, k in CYCLIC]  # Eq. 2
+    hinge = [ca.dot(a[i], c[j] - c[k]) for i, (j, k) in enumerate(CYCLIC)]  # Eq. 3
+    return ca.vertcat(*arm, *edge, *hinge)
+
+
+def _ball_joint_deg(a, t, l, gamma):
+    """Eq. 11 with the mounting axis b_i = sin(gamma) t_i + cos(gamma) z (GEOMETRY.md)."""
+    out = []
+    for i in range(3):
+        b = ca.sin(gamma) * t[i] + ca.cos(gamma) * ca.DM([0, 0, 1])
+        out.append(ca.acos(ca.fmin(1, ca.fmax(-1, ca.dot(a[i], b) / l))) * 180 / ca.pi)
+    return ca.vertcat(*out)
+
+
+@lru_cache(maxsize=None)
+def constraints() -> ca.Function:
+    """``constraints(corners, heights, params) -> residual`` (9,): Eqs. 1-3, units r^2."""
+    x, h, p = _symbols()
+    return ca.Function("constraints", [x, h, p], [_residual(x, h, p)],
+                       ["corners", "heights", "params"], ["residual"])
+
+
+@lru_cache(maxsize=None)
+def constraints_jacobian() -> ca.Function:
+    """``constraints_jacobian(corners, heights, params) -> (residual, jacobian)``.
+
+    The exact Jacobian d residual / d corners, (9, 9), by CasADi's algorithmic
+    differentiation; what Newton's method in :mod:`psr.forward` steps with.
+    """
+    x, h, p = _symbols()
+    g = _residual(x, h, p)
+    # Dense, column-major: the compiled Newton step factorises it as it stands.
+    return ca.Function("constraints_jacobian", [x, h, p], [g, ca.densify(ca.jacobian(g, x))],
+                       ["corners", "heights", "params"], ["residual", "jacobian"])
+
+
+POSE_OUTPUTS = (
+    "center", "roll_deg", "pitch_deg", "yaw_deg", "hinge_deg", "ball_joint_deg",
+    "arm_dot_rail", "arm_dot_normal", "arm_normal_cos",
+)
+
+
+@lru_cache(maxsize=None)
+def pose() -> ca.Function:
+    """``pose(corners, heights, params) -> center, roll_deg, ..., arm_normal_cos``.
+
+    Outputs (GEOMETRY.md, "Pose of a solution" and "Physical constraints"):
+
+    - ``center`` (3,): platform centre p; surge, sway, heave are its x, y, z.
+    - ``roll_deg``, ``pitch_deg``, ``yaw_deg``: Eqs. 7-9, degrees.
+    - ``hinge_deg`` (3,): Eq. 10.  ``ball_joint_deg`` (3,): Eq. 11 at the design's gamma.
+    - ``arm_dot_rail`` (3,): <s_i - c_i, t_i>, Eq. 14 holds where >= 0.
+    - ``arm_dot_normal`` (3,): <s_i - c_i, z'>, Eq. 15 holds where >= 0.
+    - ``arm_normal_cos`` (3,): <s_i - c_i, z'> / l, Eq. 16 holds where >= its threshold.
+    """
+    x, h, prm = _symbols()
+    l, gamma = prm[1], prm[3]
+    c, _, a, t = _parts(x, h, prm)
+    center = (c[0] + c[1] + c[2]) / 3
+    n = ca.cross(c[0] - c[2], c[0] - c[1])
+    z_axis = n / ca.norm_2(n)
+    y_axis = (c[0] - center) / ca.norm_2(c[0] - center)
+    roll = ca.asin(z_axis[0])
+    pitch = -ca.asin(z_axis[1] / ca.cos(roll))
+    yaw = -ca.asin(y_axis[0] / ca.cos(roll))
+    deg = 180 / ca.pi
+    hinge = ca.vertcat(*[
+        ca.acos(ca.dot(c[i] - center, a[i]) / (ca.norm_2(c[i] - center) * l)) * deg for i in range(3)
+    ])
+    arm_dot_normal = ca.vertcat(*[ca.dot(a[i], z_axis) for i in range(3)])
+    outputs = [
+        center, roll * deg, pitch * deg, yaw * deg, hinge, _ball_joint_deg(a, t, l, gamma),
+        ca.vertcat(*[ca.dot(a[i], t[i]) for i in range(3)]), arm_dot_normal, arm_dot_normal / l,
+    ]
+    return ca.Function("pose", [x, h, prm], outputs, ["corners", "heights", "params"], list(POSE_OUTPUTS))
+
+
+@lru_cache(maxsize=None)
+def ball_joint() -> ca.Function:
+    """``ball_joint(corners, heights, params) -> ball_joint_deg`` (3,): Eq. 11 alone.
+
+    Cheaper than :func:`pose` where only the mounting angle changes (the study scores
+    26 mounting angles on one set of solutions).
+    """
+    x, h, prm = _symbols()
+    _, _, a, t = _parts(x, h, prm)
+    return ca.Function("ball_joint", [x, h, prm], [_ball_joint_deg(a, t, prm[1], prm[3])],
+                       ["corners", "heights", "params"], ["ball_joint_deg"])
