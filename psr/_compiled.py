@@ -28,15 +28,42 @@ from . import model
 _C_LOOP = Path(__file__).with_name("_continuation.c")
 
 
+def _eval_wrapper(f: ca.Function) -> str:
+    """C that evaluates ``f(corners, heights, params)`` at n points, outputs packed per point."""
+    name = f.name()
+    offsets, total = [], 0
+    for k in range(f.n_out()):
+        offsets.append(total)
+        total += f.nnz_out(k)
+    res = "\n".join(f"        res[{k}] = out + {total} * k + {off};" for k, off in enumerate(offsets))
+    return f"""
+static casadi_int {name}_iw[{f.sz_iw()} + 1];
+static casadi_real {name}_w[{f.sz_w()} + 1];
+long psr_width_{name}(void) {{ return {total}; }}
+int psr_eval_{name}(long n, const double *x, const double *h, const double *p, double *out) {{
+    const casadi_real *arg[{f.sz_arg()}];
+    casadi_real *res[{f.sz_res()}];
+    for (long k = 0; k < n; k++) {{
+        arg[0] = x + 9 * k; arg[1] = h + 3 * k; arg[2] = p;
+{res}
+        if ({name}(arg, res, {name}_iw, {name}_w, 0)) return 1;
+    }}
+    return 0;
+}}
+"""
+
+
 def _source() -> str:
     f = model.constraints_jacobian()
+    pointwise = [getattr(model, name)() for name in model.POINTWISE]
     cg = ca.CodeGenerator("psr_model", {"with_header": False, "with_export": False})
-    cg.add(f)
+    for fn in [f, *pointwise]:
+        cg.add(fn)
     sizes = (
         f"#define PSR_SZ_ARG {f.sz_arg()}\n#define PSR_SZ_RES {f.sz_res()}\n"
         f"#define PSR_SZ_IW {f.sz_iw()}\n#define PSR_SZ_W {f.sz_w()}\n"
     )
-    return cg.dump() + "\n" + sizes + _C_LOOP.read_text()
+    return cg.dump() + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
 
 
 def _compiler() -> str | None:
@@ -60,7 +87,35 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     lib.psr_solve_grid.restype = c_long
     lib.psr_solve_grid.argtypes = [dbl, c_double, dbl, c_long, dbl, c_long, c_long, c_long, dbl,
                                    c_double, c_int, c_double, dbl, i8, i32]
+    for name in model.POINTWISE:
+        fn = getattr(lib, f"psr_eval_{name}")
+        fn.restype = c_int
+        fn.argtypes = [c_long, dbl, dbl, dbl, dbl]
+        getattr(lib, f"psr_width_{name}").restype = c_long
     return lib
+
+
+def evaluate(name: str, corners: np.ndarray, heights: np.ndarray, params: np.ndarray,
+             use_compiled: bool = True) -> list[np.ndarray]:
+    """Evaluate the model Function ``name`` at N points; one (N, nnz) array per output.
+
+    ``corners`` (N, 9), ``heights`` (N, 3). Compiled where possible, else CasADi's
+    own evaluation of the same Function.
+    """
+    fn = getattr(model, name)()
+    x = np.ascontiguousarray(corners, dtype=float).reshape(-1, 9)
+    h = np.ascontiguousarray(heights, dtype=float).reshape(-1, 3)
+    p = np.ascontiguousarray(params, dtype=float)
+    lib = library() if use_compiled else None
+    widths = [fn.nnz_out(k) for k in range(fn.n_out())]
+    if lib is None or len(x) == 0:
+        if len(x) == 0:
+            return [np.zeros((0, w)) for w in widths]
+        return [np.asarray(v).T.reshape(len(x), w) for v, w in zip(fn(x.T, h.T, p), widths)]
+    out = np.empty((len(x), sum(widths)))
+    if getattr(lib, f"psr_eval_{name}")(len(x), x, h, p, out):
+        raise RuntimeError(f"psr: evaluating {name} failed")
+    return np.split(out, np.cumsum(widths)[:-1], axis=1)
 
 
 @lru_cache(maxsize=None)

@@ -17,17 +17,18 @@ from .design import Design, DesignError, NoHomePose
 from .forward import NoSolution, forward
 
 
-def _design_arguments(parser: argparse.ArgumentParser) -> None:
+def _design_arguments(parser: argparse.ArgumentParser, gamma_help: str = "default 30") -> None:
     parser.add_argument("--l", type=float, required=True, help="arm length, in the unit of r")
     parser.add_argument("--d", type=float, required=True, help="platform edge, in the unit of r")
     parser.add_argument("--r", type=float, default=1.0, help="rail radius (default 1)")
-    parser.add_argument("--gamma", type=float, default=30.0, help="ball-joint mounting angle, degrees (default 30)")
+    parser.add_argument("--gamma", type=float, default=None, help=f"ball-joint mounting angle, degrees ({gamma_help})")
     parser.add_argument("--ball-joint-limit", type=float, default=30.0,
                         help="ball-joint limit, degrees (default 30)")
 
 
 def _design(args) -> Design:
-    return Design(l=args.l, d=args.d, r=args.r, gamma_deg=args.gamma, ball_joint_limit_deg=args.ball_joint_limit)
+    gamma = 30.0 if args.gamma is None else args.gamma
+    return Design(l=args.l, d=args.d, r=args.r, gamma_deg=gamma, ball_joint_limit_deg=args.ball_joint_limit)
 
 
 def _cmd_forward(args) -> int:
@@ -58,6 +59,59 @@ def _cmd_forward(args) -> int:
     return 0
 
 
+def _threshold(text: str) -> float | None:
+    return None if text.lower() == "none" else float(text)
+
+
+def _vertices(text: str) -> list[tuple[float, float]]:
+    try:
+        return [tuple(float(v) for v in pair.split(",")) for pair in text.split()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"polygon must be 'roll,pitch roll,pitch ...', got {text!r}") from None
+
+
+def _cmd_workspace(args) -> int:
+    from . import workspace as ws
+
+    design = _design(args)
+    grid = ws.SliderGrid(n=args.n)
+    constraints = ws.Constraints(eq14=not args.no_eq14, eq15=args.eq15, eq16=args.eq16,
+                                 ball_joint=args.gamma is not None)
+    sweep = ws.sweep(design, grid)
+    valid = sweep.valid(constraints)
+    region = ws.region(sweep, valid)
+    out = {
+        "area_deg2": region.area_deg2, "pieces": region.pieces, "holes": region.holes,
+        "roll_range_deg": list(region.roll_range_deg), "pitch_range_deg": list(region.pitch_range_deg),
+        **ws.coupling(sweep, valid),
+        "constraints": {"eq14": constraints.eq14, "eq15": constraints.eq15, "eq16": constraints.eq16,
+                        "ball_joint": constraints.ball_joint,
+                        "gamma_deg": design.gamma_deg if constraints.ball_joint else None},
+    }
+    polygon = ws.scoring_polygon(args.polygon) if args.polygon else None
+    if polygon is not None:
+        out["polygon_area_deg2"] = ws.area(sweep, valid, polygon)
+    if args.plot:
+        from .plotting import plot_workspace_with_slider_curves
+
+        plot_workspace_with_slider_curves(sweep, valid, region, args.plot)
+    if args.json:
+        print(json.dumps(out))
+        return 0
+    print(f"design      r={design.r:g} l={design.l:g} d={design.d:g}"
+          + (f" gamma={design.gamma_deg:g} deg (ball-joint limit {design.ball_joint_limit_deg:g})"
+             if constraints.ball_joint else ""))
+    print(f"grid        slider 1 at {grid.h1:g}, sliders 2 and 3: {grid.n} heights in [{grid.lo:g}, {grid.hi:g}]")
+    print(f"area        {region.area_deg2:.1f} deg^2 in {region.pieces} piece(s), {region.holes} hole(s)")
+    if polygon is not None:
+        print(f"in polygon  {out['polygon_area_deg2']:.1f} deg^2")
+    print(f"roll        {region.roll_range_deg[0]:.2f} .. {region.roll_range_deg[1]:.2f} deg")
+    print(f"pitch       {region.pitch_range_deg[0]:.2f} .. {region.pitch_range_deg[1]:.2f} deg")
+    print(f"max |yaw|   {out['max_abs_yaw_deg']:.2f} deg; max |surge| {out['max_abs_surge']:.3f} r, "
+          f"max |sway| {out['max_abs_sway']:.3f} r")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m psr", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -68,6 +122,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eq16", type=float, default=0.45, help="Eq. 16 threshold (default 0.45)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_forward)
+
+    p = sub.add_parser("workspace", help="the roll-pitch workspace of one design")
+    _design_arguments(p, gamma_help="given: the ball-joint limit is in force at this angle")
+    p.add_argument("--eq16", type=_threshold, default=0.45, help="Eq. 16 threshold, or 'none' (default 0.45)")
+    p.add_argument("--eq15", action="store_true", help="also require Eq. 15")
+    p.add_argument("--no-eq14", action="store_true", help="do not require Eq. 14")
+    p.add_argument("--n", type=int, default=200, help="heights per slider (default 200)")
+    p.add_argument("--polygon", type=_vertices, help="scoring polygon 'roll,pitch roll,pitch ...' (degrees)")
+    p.add_argument("--plot", help="write the workspace with its slider curves to this PNG")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_cmd_workspace)
     return parser
 
 
@@ -75,6 +140,6 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (DesignError, NoHomePose, NoSolution, ValueError) as err:
+    except (DesignError, NoHomePose, NoSolution, ValueError) as err:  # WorkspaceError too
         print(f"psr {args.command}: {err}", file=sys.stderr)
         return 1

@@ -56,7 +56,7 @@ class Design:
         direction by this angle, degrees in [0, 90]. Default 30 (the built rig).
     ball_joint_limit_deg : float
         Largest angle the ball joint allows between arm and mounting axis, degrees
-        in (0, 180). Default 30 (the prototype's joint).
+        in (0, 90). Default 30 (the prototype's joint).
     """
 
     l: float
@@ -68,7 +68,7 @@ class Design:
     def __post_init__(self) -> None:
         for name in ("l", "d", "r"):
             object.__setattr__(self, name, _check_positive(name, getattr(self, name)))
-        for name, lo, hi, closed in (("gamma_deg", 0.0, 90.0, True), ("ball_joint_limit_deg", 0.0, 180.0, False)):
+        for name, lo, hi, closed in (("gamma_deg", 0.0, 90.0, True), ("ball_joint_limit_deg", 0.0, 90.0, False)):
             value = getattr(self, name)
             try:
                 value = float(value)
@@ -82,8 +82,9 @@ class Design:
 
     @property
     def params(self) -> np.ndarray:
-        """The model's parameter vector (r, l, d, gamma in radians), shape (4,)."""
-        return np.array([self.r, self.l, self.d, math.radians(self.gamma_deg)])
+        """The model's parameters (r, l, d, gamma, ball-joint limit; angles in radians), shape (5,)."""
+        return np.array([self.r, self.l, self.d, math.radians(self.gamma_deg),
+                         math.radians(self.ball_joint_limit_deg)])
 
     @property
     def circumradius(self) -> float:

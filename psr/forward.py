@@ -351,13 +351,8 @@ def evaluate_pose(design: Design, corners, heights) -> dict[str, np.ndarray]:
     x = np.asarray(corners, dtype=float).reshape(-1, 9)
     if len(x) != len(h):
         raise ValueError(f"{len(x)} sets of corners for {len(h)} sets of heights")
-    if len(h) == 0:
-        return {name: np.zeros((0, 3) if name not in ("roll_deg", "pitch_deg", "yaw_deg") else 0)
-                for name in model.POSE_OUTPUTS}
-    out = model.pose()(x.T, h.T, design.params)
     result = {}
-    for name, value in zip(model.POSE_OUTPUTS, out):
-        arr = np.asarray(value).T
+    for name, arr in zip(model.POSE_OUTPUTS, _compiled.evaluate("pose", x, h, design.params)):
         result[name] = arr[:, 0] if arr.shape[1] == 1 else arr
     return result
 

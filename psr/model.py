@@ -8,7 +8,7 @@ Symbols
 -------
 corners : (9,)  c_1, c_2, c_3 stacked, in the unit of r
 heights : (3,)  slider heights h_1, h_2, h_3, in the unit of r
-params  : (4,)  r, l, d, gamma (radians)
+params  : (5,)  r, l, d, gamma, ball-joint limit (radians)
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ CYCLIC = ((1, 2), (2, 0), (0, 1))  # (j, k) for i = 0, 1, 2: the edge opposite c
 def _symbols():
     corners = ca.SX.sym("corners", 9)
     heights = ca.SX.sym("heights", 3)
-    params = ca.SX.sym("params", 4)
+    params = ca.SX.sym("params", 5)
     return corners, heights, params
 
 
@@ -131,3 +131,36 @@ def ball_joint() -> ca.Function:
     _, _, a, t = _parts(x, h, prm)
     return ca.Function("ball_joint", [x, h, prm], [_ball_joint_deg(a, t, prm[1], prm[3])],
                        ["corners", "heights", "params"], ["ball_joint_deg"])
+
+
+@lru_cache(maxsize=None)
+def ball_joint_range() -> ca.Function:
+    """``ball_joint_range(corners, heights, params) -> gamma_min, gamma_max`` (radians).
+
+    The mounting angles gamma for which every ball joint is within its limit L: Eq. 11
+    solved for gamma. With u_i = <a_i, t_i>/l and w_i = a_i,z/l, cos(beta_i) =
+    u_i sin(gamma) + w_i cos(gamma) = rho_i cos(gamma - phi_i) (rho_i = |(u_i, w_i)|,
+    phi_i = atan2(u_i, w_i)), so beta_i <= L exactly where |gamma - phi_i| <= alpha_i =
+    acos(cos(L) / rho_i). For L < 90 degrees, alpha_i <= L, so the intervals need no
+    wrapping for gamma in [0, 90] degrees. Where no gamma works, gamma_min > gamma_max.
+    One evaluation scores every mounting angle of the study.
+    """
+    x, h, prm = _symbols()
+    l, limit = prm[1], prm[4]
+    _, _, a, t = _parts(x, h, prm)
+    lo, hi = -ca.inf, ca.inf
+    for i in range(3):
+        u, w = ca.dot(a[i], t[i]) / l, a[i][2] / l
+        rho = ca.sqrt(u**2 + w**2)
+        phi = ca.atan2(u, w)
+        phi = ca.if_else(phi < -3 * ca.pi / 4, phi + 2 * ca.pi, phi)  # centre the branch cut away from [0, 90]
+        ratio = ca.cos(limit) / rho
+        alpha = ca.acos(ca.fmin(1, ratio))
+        lo = ca.if_else(ratio > 1, ca.inf, ca.fmax(lo, phi - alpha))
+        hi = ca.if_else(ratio > 1, -ca.inf, ca.fmin(hi, phi + alpha))
+    return ca.Function("ball_joint_range", [x, h, prm], [lo, hi], ["corners", "heights", "params"],
+                       ["gamma_min", "gamma_max"])
+
+
+#: The model Functions evaluated point by point over whole grids (compiled where possible).
+POINTWISE = ("pose", "ball_joint", "ball_joint_range")

@@ -32,3 +32,27 @@ def test_module_entry_point():
                           "2", "2.5", "2.5"], capture_output=True, text=True)
     assert run.returncode == 0
     assert "pitch" in run.stdout and "-16.9" in run.stdout
+
+
+def test_workspace_json(capsys, tmp_path):
+    plot = tmp_path / "w.png"
+    argv = ["workspace", "--l", "0.975", "--d", "1.15", "--gamma", "30", "--n", "120", "--json", "--plot", str(plot),
+            "--polygon", "-3.84,54 3.84,54 44.02,-29.71 38.26,-38 -38.26,-38 -44.02,-29.71"]
+    assert main(argv) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("area_deg2", "pieces", "roll_range_deg", "pitch_range_deg", "max_abs_yaw_deg", "polygon_area_deg2"):
+        assert key in out
+    assert out["pieces"] == 1 and out["constraints"]["ball_joint"] is True
+    assert out["roll_range_deg"][0] == pytest.approx(-out["roll_range_deg"][1])
+    assert out["polygon_area_deg2"] <= out["area_deg2"] + 1e-9
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["workspace", "--l", "1", "--d", "1", "--eq16", "2"], "Eq. 16"),
+    (["workspace", "--l", "1", "--d", "1", "--n", "1"], "slider grid"),
+    (["workspace", "--l", "1", "--d", "1", "--polygon", "0,0 1,1 1,0 0,1"], "polygon"),
+])
+def test_workspace_errors(argv, message, capsys):
+    assert main(argv) == 1
+    assert message in capsys.readouterr().err

@@ -1,0 +1,77 @@
+"""Workspace areas of one design: the fast exact path against the plain shapely union.
+
+For the built design (l = 0.975, d = 1.15) on the paper's 200 x 200 grid, one core:
+the areas with the ball-joint limit at all 26 mounting angles (20..45 deg), and the
+Eq. 14 + 16 area raw and inside the scoring polygon, each by psr's fast path and by
+the plain union of every cell image; then the largest fast-vs-union difference over a
+spread of designs.
+
+    .venv/bin/python benchmarks/bench_workspace.py
+"""
+
+import os
+
+if hasattr(os, "sched_setaffinity"):
+    os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from psr import Design  # noqa: E402
+from psr import workspace as ws  # noqa: E402
+
+POLYGON = ws.scoring_polygon([(-3.84, 54.0), (3.84, 54.0), (44.02, -29.71), (38.26, -38.0), (-38.26, -38.0),
+                              (-44.02, -29.71)])
+GAMMAS = np.arange(20, 46)
+
+
+def timed(fn, repeat=5):
+    best, out = np.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def main():
+    design = Design(0.975, 1.15)
+    t_sweep, s = timed(lambda: ws.sweep(design), 5)
+    print(f"sweep (solve 200 x 200 grid + poses): {t_sweep * 1e3:.1f} ms")
+    base = ws.Constraints()
+    t_fast, (areas, _) = timed(lambda: ws.mounting_angle_areas(s, base, GAMMAS), 10)
+
+    def plain():
+        return [ws.area(s, s.valid(ws.Constraints(ball_joint=True), g), method="union") for g in GAMMAS]
+
+    t_union, union = timed(plain, 1)
+    err = np.max(np.abs(np.array(areas) - union) / np.maximum(union, 1e-9))
+    print(f"26 mounting angles: fast {t_fast * 1e3:.1f} ms, plain union {t_union * 1e3:.0f} ms "
+          f"({t_union / t_fast:.0f}x), largest relative difference {err:.1e}")
+    print(f"  best mounting angle {GAMMAS[np.argmax(areas)]} deg: {max(areas):.1f} deg^2")
+    v = s.valid(base)
+    for label, poly in (("raw", None), ("in polygon", POLYGON)):
+        s._cache.clear()
+        tf, a = timed(lambda p=poly: (s._cache.clear(), ws.area(s, v, p))[1], 3)
+        tu, b = timed(lambda p=poly: ws.area(s, v, p, method="union"), 1)
+        print(f"Eq. 14 + 16 area {label}: fast {tf * 1e3:.1f} ms, plain union {tu * 1e3:.0f} ms, "
+              f"{a:.2f} vs {b:.2f} deg^2")
+    worst = 0.0
+    for l in np.linspace(0.6, 1.5, 5):
+        for d in np.linspace(0.6, 1.5, 5):
+            design = Design(l, d)
+            if not design.has_home_pose:
+                continue
+            s = ws.sweep(design, ws.SliderGrid(n=100))
+            for c in (ws.Constraints(), ws.Constraints(eq16=None), ws.Constraints(ball_joint=True)):
+                vv = s.valid(c)
+                u = ws.area(s, vv, method="union")
+                if u > 0:
+                    worst = max(worst, abs(ws.area(s, vv) - u) / u)
+    print(f"fast vs union over 25 designs x 3 constraint sets (100 x 100 grids): largest relative difference {worst:.1e}")
+    print(f"workspace_26_angles_ms={t_fast * 1e3:.1f} baseline_ms={t_union * 1e3:.0f}")
+
+
+if __name__ == "__main__":
+    main()

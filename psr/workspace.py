@@ -1,0 +1,456 @@
+"""The roll-pitch workspace of one design (paper Section IV).
+
+A sweep solves the slider grid once (:func:`sweep`); which constraints are in force is
+a :class:`Constraints` value applied to it; the workspace is the union of the images,
+in the roll-pitch plane, of the grid cells whose four corners are valid.
+
+Exact area without the plain union
+-----------------------------------
+The map from slider heights to (roll, pitch) folds over itself near the corners of
+the workspace (the kinematic-lock regions), so the area is that of the union of the
+cell images, not their sum. A cell is "regular" where its image is a convex
+quadrilateral with the orientation of the sheet through the home pose; the others
+("folded": reversed, twisted or degenerate) and two rings of cells around them form F.
+Regular cells R outside F do not overlap one another (the map is a local homeomorphism
+there and the sheet through home covers each point once), so
+
+    area(R u F) = sum of the areas of R + area(union of F) - sum over r in R of area(r n F)
+
+which needs a general union over the few hundred cells of F only, and cheap
+cell-by-polygon intersections for the cells of R that meet it. The tests and
+``benchmarks/bench_workspace.py`` compare this with the plain union of every cell,
+on folded, disjoint and holed designs across the study's range.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import shapely
+from scipy import ndimage
+
+from . import _compiled
+from .design import Design
+from .forward import GridSolution, evaluate_pose, solve_grid
+
+
+#: Rings of grid cells around the folded cells that are treated as folded too.
+FOLD_MARGIN = 2
+
+
+class WorkspaceError(ValueError):
+    """Invalid workspace input: grid, constraint threshold or scoring polygon."""
+
+
+@dataclass(frozen=True)
+class SliderGrid:
+    """Slider 1 at ``h1``; sliders 2 and 3 each at ``n`` heights from ``lo`` to ``hi`` (unit of r)."""
+
+    h1: float = 2.5
+    lo: float = 0.0
+    hi: float = 5.0
+    n: int = 200
+
+    def __post_init__(self) -> None:
+        for name in ("h1", "lo", "hi"):
+            if not math.isfinite(float(getattr(self, name))):
+                raise WorkspaceError(f"slider grid {name!r} must be finite, got {getattr(self, name)!r}")
+        if not isinstance(self.n, (int, np.integer)) or self.n < 2:
+            raise WorkspaceError(f"slider grid 'n' must be an integer >= 2 (an empty grid has no cells), got {self.n!r}")
+        if not self.hi > self.lo:
+            raise WorkspaceError(f"slider grid needs 'lo' < 'hi', got lo={self.lo!r}, hi={self.hi!r}")
+
+    @property
+    def heights(self) -> np.ndarray:
+        """The heights of sliders 2 and 3, shape (n,)."""
+        return np.linspace(self.lo, self.hi, self.n)
+
+    @property
+    def step(self) -> float:
+        return (self.hi - self.lo) / (self.n - 1)
+
+
+@dataclass(frozen=True)
+class Constraints:
+    """Which physical constraints are in force (GEOMETRY.md, "Physical constraints").
+
+    The physical branch is always required. ``eq16`` is the threshold of Eq. 16 in
+    [-1, 1], or None where Eq. 16 is not in force. ``ball_joint`` applies the ball-joint
+    limit at the mounting angle given to :meth:`Sweep.valid` (default: the design's).
+    """
+
+    eq14: bool = True
+    eq15: bool = False
+    eq16: float | None = 0.45
+    ball_joint: bool = False
+
+    def __post_init__(self) -> None:
+        if self.eq16 is not None:
+            value = float(self.eq16)
+            if not (-1.0 <= value <= 1.0):
+                raise WorkspaceError(f"Eq. 16 threshold must lie in [-1, 1] (it bounds a cosine), got {self.eq16!r}")
+            object.__setattr__(self, "eq16", value)
+
+
+def scoring_polygon(vertices) -> shapely.Polygon:
+    """A valid simple polygon from (roll, pitch) vertices in degrees, e.g. the paper's Fig. 3b."""
+    try:
+        v = np.asarray(vertices, dtype=float)
+    except (TypeError, ValueError):
+        raise WorkspaceError(f"scoring polygon vertices must be (roll, pitch) number pairs, got {vertices!r}") from None
+    if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
+        raise WorkspaceError(f"scoring polygon needs at least 3 (roll, pitch) vertices, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise WorkspaceError("scoring polygon has a non-finite vertex")
+    poly = shapely.Polygon(v)
+    if not poly.is_valid or not poly.exterior.is_simple or poly.area <= 0:
+        raise WorkspaceError(f"scoring polygon is not a valid simple polygon: {shapely.is_valid_reason(poly)}")
+    return poly
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """A workspace region in the roll-pitch plane (degrees)."""
+
+    geometry: shapely.Geometry
+    area_deg2: float
+    pieces: int
+    holes: int
+    roll_range_deg: tuple[float, float]
+    pitch_range_deg: tuple[float, float]
+
+    @property
+    def disjoint(self) -> bool:
+        return self.pieces > 1
+
+
+@dataclass(frozen=True)
+class _Cells:
+    """The images of the grid cells, computed once per sweep."""
+
+    quads: np.ndarray  # (n-1, n-1, 4, 2) corners in (roll, pitch), counter-clockwise in grid order
+    area: np.ndarray  # (n-1, n-1) absolute image areas
+    regular: np.ndarray  # (n-1, n-1) convex with the dominant orientation
+    reversed: np.ndarray  # (n-1, n-1) convex with the other orientation
+    lower: np.ndarray  # (n-1, n-1, 2) bounding box
+    upper: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class Sweep:
+    """Poses of one design over one slider grid, NaN where there is no solution.
+
+    Arrays are indexed [i, j] for slider 2 at ``grid.heights[i]`` and slider 3 at
+    ``grid.heights[j]``. Angles in degrees, lengths in the unit of r.
+    """
+
+    design: Design
+    grid: SliderGrid
+    solution: GridSolution
+    roll_deg: np.ndarray
+    pitch_deg: np.ndarray
+    yaw_deg: np.ndarray
+    center: np.ndarray  # (n, n, 3)
+    arm_dot_rail: np.ndarray  # (n, n, 3)
+    arm_dot_normal: np.ndarray
+    arm_normal_cos: np.ndarray
+    ball_joint_deg: np.ndarray  # at the design's gamma
+    gamma_min_deg: np.ndarray  # mounting angles for which every ball joint is within its limit
+    gamma_max_deg: np.ndarray
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def solved(self) -> np.ndarray:
+        return self.solution.solved
+
+    def valid(self, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
+        """Grid points where the constraints in force hold, (n, n) bool."""
+        ok = self.solved.copy()
+        with np.errstate(invalid="ignore"):
+            if constraints.eq14:
+                ok &= np.all(self.arm_dot_rail >= 0, axis=-1)
+            if constraints.eq15:
+                ok &= np.all(self.arm_dot_normal >= 0, axis=-1)
+            if constraints.eq16 is not None:
+                ok &= np.all(self.arm_normal_cos >= constraints.eq16, axis=-1)
+            if constraints.ball_joint:
+                g = self.design.gamma_deg if gamma_deg is None else float(gamma_deg)
+                ok &= (self.gamma_min_deg <= g) & (g <= self.gamma_max_deg)
+        return ok
+
+    @cached_property
+    def cells(self) -> _Cells:
+        rp = np.stack([self.roll_deg, self.pitch_deg], axis=-1)
+        quads = np.stack([rp[:-1, :-1], rp[1:, :-1], rp[1:, 1:], rp[:-1, 1:]], axis=2)
+        edges = np.roll(quads, -1, axis=2) - quads
+        turn = edges[..., 0] * np.roll(edges, -1, axis=2)[..., 1] - edges[..., 1] * np.roll(edges, -1, axis=2)[..., 0]
+        x, y = quads[..., 0], quads[..., 1]
+        signed = 0.5 * np.sum(x * np.roll(y, -1, axis=2) - np.roll(x, -1, axis=2) * y, axis=2)
+        # The orientation of the sheet through the home pose (the cell at the grid point
+        # nearest it): the map is regular there, and the workspace is that sheet.
+        h = self.grid.heights
+        i0 = min(int(np.argmin(np.abs(h - self.grid.h1))), len(h) - 2)
+        home = signed[i0, i0]
+        with np.errstate(invalid="ignore"):
+            orientation = 1.0 if (home > 0 if np.isfinite(home) and home != 0 else np.sum(signed > 0) >= np.sum(signed < 0)) else -1.0
+            regular = np.all(turn * orientation > 0, axis=2)
+            reversed_ = np.all(turn * orientation < 0, axis=2)
+        return _Cells(quads, np.abs(signed), regular, reversed_, np.min(quads, axis=2), np.max(quads, axis=2))
+
+
+def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
+    """Solve the grid for ``design`` and evaluate the pose at every solved point.
+
+    Raises
+    ------
+    NoHomePose
+        If the design has no home pose.
+    """
+    h = grid.heights
+    sol = solve_grid(design, h, h, grid.h1)
+    heights = sol.heights[sol.solved]
+    corners = sol.corners[sol.solved]
+    pose = evaluate_pose(design, corners, heights)
+    gamma_min, gamma_max = _compiled.evaluate("ball_joint_range", corners, heights, design.params)
+
+    def grid_of(values):
+        values = np.asarray(values)
+        out = np.full(sol.solved.shape + values.shape[1:], np.nan)
+        out[sol.solved] = values
+        return out
+
+    return Sweep(
+        design=design, grid=grid, solution=sol,
+        roll_deg=grid_of(pose["roll_deg"]), pitch_deg=grid_of(pose["pitch_deg"]), yaw_deg=grid_of(pose["yaw_deg"]),
+        center=grid_of(pose["center"]), arm_dot_rail=grid_of(pose["arm_dot_rail"]),
+        arm_dot_normal=grid_of(pose["arm_dot_normal"]), arm_normal_cos=grid_of(pose["arm_normal_cos"]),
+        ball_joint_deg=grid_of(pose["ball_joint_deg"]),
+        gamma_min_deg=grid_of(np.degrees(gamma_min[:, 0])), gamma_max_deg=grid_of(np.degrees(gamma_max[:, 0])),
+    )
+
+
+def cell_mask(valid: np.ndarray) -> np.ndarray:
+    """Cells whose four corners are valid, (n-1, n-1)."""
+    return valid[:-1, :-1] & valid[1:, :-1] & valid[1:, 1:] & valid[:-1, 1:]
+
+
+def _polygons(cells: _Cells, mask: np.ndarray) -> np.ndarray:
+    """Cell images as valid polygons: regular cells as quadrilaterals, folded ones as the
+    two triangles (p0, p1, p2) and (p0, p2, p3), since a twisted quadrilateral is not a
+    valid polygon (the same two triangles make up a regular cell)."""
+    regular = mask & cells.regular
+    folded = cells.quads[mask & ~cells.regular]
+    tri = np.concatenate([folded[:, [0, 1, 2]], folded[:, [0, 2, 3]]])
+    x, y = tri[..., 0], tri[..., 1]
+    doubled = np.abs(x[:, 0] * (y[:, 1] - y[:, 2]) + x[:, 1] * (y[:, 2] - y[:, 0]) + x[:, 2] * (y[:, 0] - y[:, 1]))
+    tri = tri[doubled > 0]
+    return np.concatenate([shapely.polygons(cells.quads[regular]), shapely.polygons(tri)])
+
+
+def _union(cells: _Cells, mask: np.ndarray):
+    """Exact union of the images of the masked cells.
+
+    Convex cells of one orientation mostly tile the plane edge to edge, and a coverage
+    union of those is far cheaper than a general union. Where they do tile, the coverage
+    union is a valid geometry with the sum of their areas; anything else means some
+    overlap, and that group takes the general union.
+    """
+    parts = []
+    for convex in (mask & cells.regular, mask & cells.reversed):
+        # Each edge-connected group separately: a sheet that folds twice overlaps itself
+        # only across the twisted cells of the second fold, which split the groups.
+        labels, count = ndimage.label(convex)
+        for k in range(1, count + 1):
+            group = labels == k
+            polys = shapely.polygons(cells.quads[group])
+            try:
+                tiled = shapely.coverage_union_all(polys)
+                ok = tiled.is_valid and math.isclose(tiled.area, cells.area[group].sum(), rel_tol=1e-12)
+            except shapely.errors.GEOSException:
+                ok = False
+            parts.append(tiled if ok else shapely.union_all(polys))
+    twisted = mask & ~cells.regular & ~cells.reversed
+    if twisted.any():
+        parts.append(shapely.union_all(_polygons(cells, twisted)))
+    # Snapped to 1e-9 degrees: the parts meet along shared edges that GEOS may otherwise
+    # find "non-noded".
+    return parts[0] if len(parts) == 1 else shapely.union_all(parts, grid_size=1e-9)
+
+
+def _folded_part(sweep: Sweep, mask: np.ndarray):
+    """Split the masked cells for the exact area (cached per mask on the sweep).
+
+    Returns (regular, folded union, candidates): the mask of the regular cells, the
+    union of the folded cells' images (None where there are none), and the regular
+    cells whose images may meet that union (shapely polygons, or None).
+    """
+    cells = sweep.cells
+    folded = mask & ~cells.regular
+    if not folded.any():
+        return mask.copy(), None, None
+    # Cells whose corners look regular can still overlap next to a fold (the map folds
+    # inside them): two rings of cells around the folded ones join them. One ring
+    # leaves differences of 5e-5 of the area; two leave rounding (benchmarks/bench_workspace.py).
+    folded = ndimage.binary_dilation(folded, structure=np.ones((3, 3), bool), iterations=FOLD_MARGIN) & mask
+    regular = mask & ~folded
+    key = ("folded", np.packbits(mask).tobytes())
+    if key not in sweep._cache:
+        union = _union(cells, folded)
+        x0, y0, x1, y1 = union.bounds
+        near = regular & (cells.upper[..., 0] >= x0) & (cells.lower[..., 0] <= x1) \
+            & (cells.upper[..., 1] >= y0) & (cells.lower[..., 1] <= y1)
+        for old in [k for k in sweep._cache if k[0] == "folded"]:
+            del sweep._cache[old]  # one mask at a time: a sweep's masks are scored in turn
+        sweep._cache[key] = union, shapely.polygons(cells.quads[near])
+    return (regular, *sweep._cache[key])
+
+
+def _overlap(union, candidates) -> float:
+    """Area shared by ``union`` and the (mutually non-overlapping) candidate cells."""
+    if union is None or union.is_empty or candidates is None or len(candidates) == 0:
+        return 0.0
+    shapely.prepare(union)
+    hit = candidates[shapely.intersects(union, candidates)]
+    inside = shapely.contains(union, hit)  # cheap, and most hits lie wholly inside
+    return float(shapely.area(hit[inside]).sum() + shapely.area(shapely.intersection(hit[~inside], union)).sum())
+
+
+def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, inside_point: np.ndarray) -> float:
+    """Sum over ``far`` cells of the area of their images inside ``polygon``."""
+    inside = cell_mask(inside_point)
+    px, py = np.asarray(polygon.exterior.coords)[:-1].T
+    lo, hi = cells.lower[far], cells.upper[far]
+    holds_vertex = np.zeros(len(lo), bool)
+    for x, y in zip(px, py):
+        holds_vertex |= (lo[:, 0] <= x) & (x <= hi[:, 0]) & (lo[:, 1] <= y) & (y <= hi[:, 1])
+    any_inside = (inside_point[:-1, :-1] | inside_point[1:, :-1] | inside_point[1:, 1:] | inside_point[:-1, 1:])[far]
+    full = inside[far] & ~holds_vertex
+    cut = ~full & (any_inside | holds_vertex)
+    total = cells.area[far][full].sum()
+    if cut.any():
+        total += shapely.area(shapely.intersection(shapely.polygons(cells.quads[far][cut]), polygon)).sum()
+    return float(total)
+
+
+def _inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
+    key = ("inside", polygon.wkb)
+    if key not in sweep._cache:
+        with np.errstate(invalid="ignore"):
+            pts = np.nan_to_num(np.stack([sweep.roll_deg, sweep.pitch_deg], -1), nan=1e9)
+        sweep._cache[key] = shapely.contains_xy(polygon, pts[..., 0], pts[..., 1])
+    return sweep._cache[key]
+
+
+def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None, method: str = "fast") -> float:
+    """Area in square degrees of the workspace of the valid points, inside ``polygon`` if given.
+
+    ``method="union"`` takes the plain shapely union of every cell image (slow; the
+    reference the fast path is tested against).
+    """
+    mask = cell_mask(valid)
+    cells = sweep.cells
+    if method == "union":
+        geom = shapely.union_all(_polygons(cells, mask))
+        return float((geom if polygon is None else geom.intersection(polygon)).area)
+    if method != "fast":
+        raise ValueError(f"method must be 'fast' or 'union', got {method!r}")
+    # area(R u F) = area(R) + area(F) - area(R n F), with R the regular cells (which do
+    # not overlap one another, so area(R n F) is a sum over cells) and F the folded union.
+    regular, folded, candidates = _folded_part(sweep, mask)
+    if polygon is None:
+        extra = folded.area - _overlap(folded, candidates) if folded is not None else 0.0
+        return float(cells.area[regular].sum()) + extra
+    total = _clipped_sum(cells, regular, polygon, _inside(sweep, polygon))
+    if folded is not None:
+        folded = folded.intersection(polygon)
+        total += folded.area - _overlap(folded, candidates)
+    return total
+
+
+def pieces(sweep: Sweep, valid: np.ndarray) -> int:
+    """Number of connected pieces of the workspace of the valid points.
+
+    Edge-connected groups of valid cells each map to one connected piece; groups whose
+    images meet (overlap or touch) are one piece. Only the images of the cells on the
+    rim of a group can meet another group's, so only a design with several groups
+    costs any geometry.
+    """
+    labels, count = ndimage.label(cell_mask(valid))
+    if count <= 1:
+        return count
+    geoms = [_union(sweep.cells, labels == k) for k in range(1, count + 1)]
+    tree = shapely.STRtree(geoms)
+    left, right = tree.query(geoms, predicate="intersects")
+    graph = np.zeros((count, count), bool)
+    graph[left, right] = True
+    from scipy.sparse.csgraph import connected_components
+
+    return int(connected_components(graph, directed=False)[0])
+
+
+def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
+    """The workspace of the valid points as a shapely geometry with its area, pieces and extents."""
+    cells = sweep.cells
+    mask = cell_mask(valid)
+    if not mask.any():
+        return Workspace(shapely.Polygon(), 0.0, 0, 0, (math.nan, math.nan), (math.nan, math.nan))
+    regular, folded, candidates = _folded_part(sweep, mask)
+    if folded is None:
+        # Regular cells tile the plane edge to edge: their coverage union is exact and fast.
+        geom = shapely.coverage_union_all(_polygons(cells, regular))
+    else:
+        # Regular cells that meet the folded union may overlap one another (a sheet that
+        # folds twice): they join the general union; the rest still tile.
+        shapely.prepare(folded)
+        meet = candidates[shapely.intersects(folded, candidates)]
+        far = regular.copy()
+        far[regular] = ~shapely.intersects(folded, shapely.polygons(cells.quads[regular]))
+        geom = shapely.union_all([shapely.coverage_union_all(_polygons(cells, far)),
+                                  shapely.union_all(np.append(meet, folded))], grid_size=1e-9)
+    parts = list(getattr(geom, "geoms", [geom]))
+    x0, y0, x1, y1 = geom.bounds
+    return Workspace(geom, float(geom.area), pieces(sweep, valid), sum(len(p.interiors) for p in parts),
+                     (x0, x1), (y0, y1))
+
+
+def mounting_angle_areas(sweep: Sweep, constraints: Constraints, gammas_deg) -> tuple[np.ndarray, np.ndarray]:
+    """Workspace area (deg^2) and pieces with the ball-joint limit at each mounting angle.
+
+    ``constraints`` gives the other constraints in force; the ball joint is added. One
+    solve of the grid serves every angle: each point's valid mounting angles are an
+    interval (:func:`psr.model.ball_joint_range`).
+    """
+    base = sweep.valid(Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False))
+    areas, counts = [], []
+    for g in np.asarray(gammas_deg, dtype=float):
+        with np.errstate(invalid="ignore"):
+            v = base & (sweep.gamma_min_deg <= g) & (g <= sweep.gamma_max_deg)
+        areas.append(area(sweep, v))
+        counts.append(pieces(sweep, v))
+    return np.array(areas), np.array(counts)
+
+
+def surge_sway(sweep: Sweep) -> tuple[np.ndarray, np.ndarray]:
+    """Surge and sway of the platform centre at every grid point, in the unit of r.
+
+    Surge is along y (toward rail 1: the platform pitches about x and rolls about y, so
+    y is the boat's fore-aft axis), sway along x. The paper's own statement, surge
+    symmetric and sway antisymmetric across roll = 0, holds in this reading; see
+    docs/workspace.md.
+    """
+    return sweep.center[..., 1], sweep.center[..., 0]
+
+
+def coupling(sweep: Sweep, valid: np.ndarray) -> dict[str, float]:
+    """Largest |yaw| (deg), |surge| and |sway| (unit of r, see :func:`surge_sway`) over the valid points."""
+    if not valid.any():
+        return {"max_abs_yaw_deg": math.nan, "max_abs_surge": math.nan, "max_abs_sway": math.nan}
+    surge, sway = (a[valid] for a in surge_sway(sweep))
+    return {
+        "max_abs_yaw_deg": float(np.max(np.abs(sweep.yaw_deg[valid]))),
+        "max_abs_surge": float(np.max(np.abs(surge))),
+        "max_abs_sway": float(np.max(np.abs(sway))),
+    }

@@ -1,0 +1,186 @@
+"""The workspace: fast area against the plain union, the paper's built design, symmetry, bad input."""
+
+import numpy as np
+import pytest
+import shapely
+from shapely import affinity
+
+from psr import Design, model
+from psr import workspace as ws
+
+PAPER_POLYGON = [(-3.84, 54.0), (3.84, 54.0), (44.02, -29.71), (38.26, -38.0), (-38.26, -38.0), (-44.02, -29.71)]
+COARSE = ws.SliderGrid(n=100)
+
+# The fast path is exact (docs/workspace.md): it and the plain union differ by rounding,
+# below 1e-14 of the area over the study's range of designs (benchmarks/bench_workspace.py).
+FAST_RTOL = 1e-9
+
+
+@pytest.fixture(scope="module")
+def sweeps():
+    designs = {"nominal": Design(1.0, 1.0), "built": Design(0.975, 1.15), "fig3b": Design(1.1, 1.15),
+               "small platform": Design(1.0, 0.6), "big platform": Design(0.6, 1.4)}
+    return {name: ws.sweep(d, COARSE) for name, d in designs.items()}
+
+
+CASES = [
+    ("nominal", ws.Constraints(eq16=None)),                       # folded corners (kinematic lock)
+    ("nominal", ws.Constraints()),
+    ("built", ws.Constraints(ball_joint=True)),
+    ("fig3b", ws.Constraints()),                                  # disjoint
+    ("fig3b", ws.Constraints(eq15=True, eq16=None)),              # holes
+    ("small platform", ws.Constraints(eq14=False, eq16=None)),
+    ("big platform", ws.Constraints(eq16=None)),
+]
+
+
+@pytest.mark.parametrize("name, constraints", CASES)
+def test_fast_area_equals_plain_union(sweeps, name, constraints):
+    s = sweeps[name]
+    valid = s.valid(constraints)
+    polygon = ws.scoring_polygon(PAPER_POLYGON)
+    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(valid)))  # every cell, one union
+    assert plain.area > 100
+    assert ws.area(s, valid, method="union") == pytest.approx(plain.area, rel=1e-12)
+    assert ws.area(s, valid) == pytest.approx(plain.area, rel=FAST_RTOL)
+    assert ws.area(s, valid, polygon) == pytest.approx(plain.intersection(polygon).area, rel=FAST_RTOL)
+    region = ws.region(s, valid)
+    assert region.area_deg2 == pytest.approx(plain.area, rel=FAST_RTOL)
+    assert region.geometry.symmetric_difference(plain).area < FAST_RTOL * plain.area
+    # Pieces that touch at a point are one piece for us, two polygons for shapely.
+    assert region.pieces <= len(getattr(plain, "geoms", [plain]))
+    assert (region.pieces == 1) == (len(getattr(plain, "geoms", [plain])) == 1)
+
+
+def test_folded_cells_are_present_where_the_paper_says(sweeps):
+    """Without Eq. 16 the nominal design folds at its corners; Eq. 16 removes most of it."""
+    s = sweeps["nominal"]
+    folded = lambda c: (ws.cell_mask(s.valid(c)) & ~s.cells.regular).sum()  # noqa: E731
+    assert folded(ws.Constraints(eq16=None)) > 4 * folded(ws.Constraints())
+
+
+def test_disjoint_design_is_reported(sweeps):
+    region = ws.region(sweeps["fig3b"], sweeps["fig3b"].valid(ws.Constraints()))
+    assert region.disjoint and region.pieces > 1
+
+
+def test_nominal_design_is_one_piece(sweeps):
+    s = sweeps["nominal"]
+    for c in (ws.Constraints(eq15=True, eq16=None), ws.Constraints()):
+        assert ws.region(s, s.valid(c)).pieces == 1
+
+
+@pytest.mark.parametrize("name", ["nominal", "fig3b", "built"])
+def test_region_is_symmetric_in_roll(sweeps, name):
+    s = sweeps[name]
+    region = ws.region(s, s.valid(ws.Constraints()))
+    mirror = affinity.scale(region.geometry, xfact=-1, yfact=1, origin=(0, 0))
+    # Swapping sliders 2 and 3 maps the grid onto itself, so the symmetry is exact up to
+    # rounding, well inside the grid resolution.
+    assert region.geometry.symmetric_difference(mirror).area < 1e-6 * region.area_deg2
+    assert region.roll_range_deg[0] == pytest.approx(-region.roll_range_deg[1], abs=1e-6)
+
+
+def test_built_design_against_the_paper():
+    """Paper: l = 0.975, d = 1.15, gamma = 30 with Eq. 16 and the ball joint: roll -32..32,
+    pitch -25..35 degrees, area 2816.5 deg^2. Tolerances from the issue: 1 degree on roll
+    and the lower pitch bound, 2.5 on the upper; 3 % on the area (our grid and area
+    method differ from the paper's)."""
+    s = ws.sweep(Design(0.975, 1.15, gamma_deg=30))
+    region = ws.region(s, s.valid(ws.Constraints(ball_joint=True)))
+    assert region.roll_range_deg[0] == pytest.approx(-32, abs=1)
+    assert region.roll_range_deg[1] == pytest.approx(32, abs=1)
+    assert region.pitch_range_deg[0] == pytest.approx(-25, abs=1)
+    assert region.pitch_range_deg[1] == pytest.approx(35, abs=2.5)
+    assert region.area_deg2 == pytest.approx(2816.5, rel=0.03)
+    assert region.pieces == 1
+
+
+def test_mounting_angle_areas_match_direct_evaluation(sweeps):
+    """The interval form of the ball-joint limit against Eq. 11 evaluated at each angle."""
+    s = sweeps["built"]
+    gammas = np.arange(20, 46, 5)
+    areas, pieces = ws.mounting_angle_areas(s, ws.Constraints(), gammas)
+    heights, corners = s.solution.heights[s.solved], s.solution.corners[s.solved].reshape(-1, 9)
+    base = s.valid(ws.Constraints())
+    for g, a, p in zip(gammas, areas, pieces):
+        d = Design(0.975, 1.15, gamma_deg=g)
+        beta = np.asarray(model.ball_joint()(corners.T, heights.T, d.params)).T
+        direct = np.zeros_like(base)
+        direct[s.solved] = np.all(beta <= 30.0, axis=1)
+        interval = s.valid(ws.Constraints(ball_joint=True), gamma_deg=g)
+        near_limit = np.zeros_like(base)
+        near_limit[s.solved] = np.any(np.abs(beta - 30.0) < 1e-9, axis=1)
+        assert np.array_equal(interval & ~near_limit, direct & ~near_limit)
+        assert a == pytest.approx(ws.area(s, base & direct, method="union"), rel=FAST_RTOL)
+        assert p == ws.pieces(s, base & direct)
+
+
+def test_ball_joint_range_matches_the_angle(sweeps):
+    """At the ends of each point's interval one ball joint sits exactly at the limit."""
+    s = sweeps["nominal"]
+    ok = s.solved & (s.gamma_min_deg <= s.gamma_max_deg) & (s.gamma_min_deg > 0) & (s.gamma_max_deg < 90)
+    heights, corners = s.solution.heights[ok], s.solution.corners[ok].reshape(-1, 9)
+    for bound in (s.gamma_min_deg[ok], s.gamma_max_deg[ok]):
+        for k in range(0, len(bound), max(1, len(bound) // 50)):
+            d = Design(1.0, 1.0, gamma_deg=bound[k])
+            beta = np.asarray(model.ball_joint()(corners[k], heights[k], d.params)).ravel()
+            assert beta.max() == pytest.approx(30.0, abs=1e-7)
+
+
+def test_coupling_symmetry(sweeps):
+    """Paper: surge symmetric, sway antisymmetric across roll = 0; yaw odd in roll too.
+    Swapping sliders 2 and 3 is the mirror, so compare grid point (i, j) with (j, i); the
+    two are separate Newton solves, each converged to 1e-10 r^2, hence ~1e-8 tolerances."""
+    s = sweeps["nominal"]
+    surge, sway = ws.surge_sway(s)
+    ok = s.solved & s.solved.T
+    assert np.array_equal(s.solved, s.solved.T)
+    np.testing.assert_allclose(s.roll_deg[ok], -s.roll_deg.T[ok], atol=1e-7)
+    np.testing.assert_allclose(surge[ok], surge.T[ok], atol=1e-9)
+    np.testing.assert_allclose(sway[ok], -sway.T[ok], atol=1e-9)
+    np.testing.assert_allclose(s.yaw_deg[ok], -s.yaw_deg.T[ok], atol=1e-7)
+
+
+def test_coupling_magnitudes(sweeps):
+    """Paper: translation coupling up to about 50 % of r; yaw largest at the extremes."""
+    s = sweeps["nominal"]
+    valid = s.valid(ws.Constraints())
+    c = ws.coupling(s, valid)
+    assert 0.4 < max(c["max_abs_surge"], c["max_abs_sway"]) < 0.6
+    tilt = np.hypot(s.roll_deg, s.pitch_deg)[valid]
+    yaw = np.abs(s.yaw_deg[valid])
+    outer, inner = tilt > np.percentile(tilt, 90), tilt < np.percentile(tilt, 50)
+    assert yaw[outer].mean() > 3 * yaw[inner].mean()
+    assert c["max_abs_yaw_deg"] == pytest.approx(yaw.max())
+
+
+@pytest.mark.parametrize("kwargs", [dict(n=1), dict(n=0), dict(lo=5, hi=0), dict(h1=float("nan"))])
+def test_bad_grid(kwargs):
+    with pytest.raises(ws.WorkspaceError, match="slider grid"):
+        ws.SliderGrid(**kwargs)
+
+
+@pytest.mark.parametrize("threshold", [1.5, -1.01])
+def test_bad_threshold(threshold):
+    with pytest.raises(ws.WorkspaceError, match="Eq. 16"):
+        ws.Constraints(eq16=threshold)
+
+
+@pytest.mark.parametrize("vertices", [
+    [(0, 0), (1, 1), (1, 0), (0, 1)],  # a bow tie
+    [(0, 0), (1, 1)],
+    [(0, 0), (1, float("nan")), (1, 0)],
+    [(0, 0), (1, 1), (2, 2)],  # no area
+    "abc",
+])
+def test_bad_polygon(vertices):
+    with pytest.raises(ws.WorkspaceError, match="polygon"):
+        ws.scoring_polygon(vertices)
+
+
+def test_empty_workspace(sweeps):
+    s = sweeps["nominal"]
+    none = np.zeros_like(s.solved)
+    assert ws.area(s, none) == 0.0
+    assert ws.region(s, none).pieces == 0
