@@ -98,3 +98,59 @@ def plot_coupling(sweep: Sweep, valid: np.ndarray, quantity: str, path, polygon:
     d = sweep.design
     _axes(ax, f"{quantity} coupling, r = {d.r:g}, l = {d.l:g}, d = {d.d:g}")
     _save(plt, fig, path)
+
+
+def plot_study_area(table, top, path) -> None:
+    """Area over the (l, d) grid: Table II score and Table III score, top designs marked."""
+    plt, fig, axes = _figure(figsize=(11.0, 4.8))
+    fig.clf()
+    axes = fig.subplots(1, 2)
+    ls, ds = np.sort(table["l"].unique()), np.sort(table["d"].unique())
+    ok = table["has_home_pose"] & (table["pieces"] == 1)
+    for ax, column, label, name in ((axes[0], "polygon_area_deg2", "Table II: area inside the polygon", "II"),
+                                    (axes[1], "bj_area_deg2", "Table III: ball-joint area, best gamma", "III")):
+        grid = np.full((len(ds), len(ls)), np.nan)
+        li, di = np.searchsorted(ls, table["l"]), np.searchsorted(ds, table["d"])
+        values = np.where(ok, table[column].to_numpy(float), np.nan)
+        grid[di, li] = values
+        step_l = ls[1] - ls[0] if len(ls) > 1 else 1.0
+        step_d = ds[1] - ds[0] if len(ds) > 1 else 1.0
+        extent = (ls[0] - step_l / 2, ls[-1] + step_l / 2, ds[0] - step_d / 2, ds[-1] + step_d / 2)
+        im = ax.imshow(grid, origin="lower", extent=extent, aspect="auto", cmap="viridis")
+        fig.colorbar(im, ax=ax, label="area (deg$^2$)")
+        best = top[top["table"] == name]
+        ax.plot(best["l"], best["d"], "o", mfc="none", mec="red", ms=8, label="top six")
+        for _, r in best.iterrows():
+            ax.annotate(str(int(r["rank"])), (r["l"], r["d"]), color="red", fontsize=7,
+                        xytext=(4, 4), textcoords="offset points")
+        paper = best[["paper_l", "paper_d"]].dropna()
+        ax.plot(paper["paper_l"], paper["paper_d"], "x", color="white", ms=6, label="paper's top six")
+        ax.set_xlabel("arm length l (r)")
+        ax.set_ylabel("platform edge d (r)")
+        ax.set_title(label, fontsize=10)
+        ax.legend(loc="upper right", fontsize=7)
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)
+
+
+def plot_optimal_workspaces(regions: dict, polygon_vertices, path, validation_path=None) -> None:
+    """Paper Fig. 4 analogue: the Table II optimum and the Table III (ball-joint) optimum.
+
+    ``regions`` as from :func:`psr.study.optimal_workspaces`; ``validation_path`` an
+    optional (N, 2) roll-pitch path drawn dashed.
+    """
+    plt, fig, ax = _figure()
+    styles = {"II": dict(color="tab:blue", alpha=0.35), "III": dict(color="tab:orange", alpha=0.6)}
+    for table, (design, region) in regions.items():
+        label = (f"Table II optimum l = {design.l:g}, d = {design.d:g}: {region.area_deg2:.0f} deg$^2$"
+                 if table == "II" else
+                 f"Table III optimum l = {design.l:g}, d = {design.d:g}, gamma = {design.gamma_deg:g}: "
+                 f"{region.area_deg2:.0f} deg$^2$")
+        _draw_region(ax, region.geometry, label=label, **styles[table])
+    poly = np.asarray(list(polygon_vertices) + [polygon_vertices[0]])
+    ax.plot(poly[:, 0], poly[:, 1], "k-", lw=1, label="scoring polygon")
+    if validation_path is not None:
+        ax.plot(validation_path[:, 0], validation_path[:, 1], "k--", lw=1, label="workspace validation path")
+    _axes(ax, "optimal workspaces (paper Fig. 4)")
+    ax.legend(loc="lower center", fontsize=7)
+    _save(plt, fig, path)

@@ -131,12 +131,17 @@ class Workspace:
 class _Cells:
     """The images of the grid cells, computed once per sweep."""
 
-    quads: np.ndarray  # (n-1, n-1, 4, 2) corners in (roll, pitch), counter-clockwise in grid order
+    x: np.ndarray  # (4, n-1, n-1) roll of corner k of each cell, counter-clockwise in grid order
+    y: np.ndarray  # (4, n-1, n-1) pitch
     area: np.ndarray  # (n-1, n-1) absolute image areas
-    regular: np.ndarray  # (n-1, n-1) convex with the dominant orientation
+    regular: np.ndarray  # (n-1, n-1) convex with the orientation of the sheet through home
     reversed: np.ndarray  # (n-1, n-1) convex with the other orientation
-    lower: np.ndarray  # (n-1, n-1, 2) bounding box
+    lower: np.ndarray  # (2, n-1, n-1) bounding box: lowest roll, pitch
     upper: np.ndarray
+
+    def quads(self, mask: np.ndarray) -> np.ndarray:
+        """Corners of the masked cells, (k, 4, 2)."""
+        return np.stack([self.x[:, mask].T, self.y[:, mask].T], axis=-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,22 +188,33 @@ class Sweep:
 
     @cached_property
     def cells(self) -> _Cells:
-        rp = np.stack([self.roll_deg, self.pitch_deg], axis=-1)
-        quads = np.stack([rp[:-1, :-1], rp[1:, :-1], rp[1:, 1:], rp[:-1, 1:]], axis=2)
-        edges = np.roll(quads, -1, axis=2) - quads
-        turn = edges[..., 0] * np.roll(edges, -1, axis=2)[..., 1] - edges[..., 1] * np.roll(edges, -1, axis=2)[..., 0]
-        x, y = quads[..., 0], quads[..., 1]
-        signed = 0.5 * np.sum(x * np.roll(y, -1, axis=2) - np.roll(x, -1, axis=2) * y, axis=2)
+        r, p = self.roll_deg, self.pitch_deg
+        # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
+        # throughout (strided reductions over a corner axis cost ten times more).
+        xs = [r[:-1, :-1], r[1:, :-1], r[1:, 1:], r[:-1, 1:]]
+        ys = [p[:-1, :-1], p[1:, :-1], p[1:, 1:], p[:-1, 1:]]
+        ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
+        ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
+        turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
+        signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
         # The orientation of the sheet through the home pose (the cell at the grid point
         # nearest it): the map is regular there, and the workspace is that sheet.
         h = self.grid.heights
         i0 = min(int(np.argmin(np.abs(h - self.grid.h1))), len(h) - 2)
         home = signed[i0, i0]
         with np.errstate(invalid="ignore"):
-            orientation = 1.0 if (home > 0 if np.isfinite(home) and home != 0 else np.sum(signed > 0) >= np.sum(signed < 0)) else -1.0
-            regular = np.all(turn * orientation > 0, axis=2)
-            reversed_ = np.all(turn * orientation < 0, axis=2)
-        return _Cells(quads, np.abs(signed), regular, reversed_, np.min(quads, axis=2), np.max(quads, axis=2))
+            if np.isfinite(home) and home != 0:
+                orientation = 1.0 if home > 0 else -1.0
+            else:
+                orientation = 1.0 if np.sum(signed > 0) >= np.sum(signed < 0) else -1.0
+            regular = reversed_ = np.ones_like(signed, bool)
+            for t in turns:
+                regular = regular & (t * orientation > 0)
+                reversed_ = reversed_ & (t * orientation < 0)
+        x, y = np.stack(xs), np.stack(ys)
+        lower = np.stack([x.min(axis=0), y.min(axis=0)])
+        upper = np.stack([x.max(axis=0), y.max(axis=0)])
+        return _Cells(x, y, np.abs(signed), regular, reversed_, lower, upper)
 
 
 def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
@@ -242,42 +258,79 @@ def _polygons(cells: _Cells, mask: np.ndarray) -> np.ndarray:
     two triangles (p0, p1, p2) and (p0, p2, p3), since a twisted quadrilateral is not a
     valid polygon (the same two triangles make up a regular cell)."""
     regular = mask & cells.regular
-    folded = cells.quads[mask & ~cells.regular]
+    folded = cells.quads(mask & ~cells.regular)
     tri = np.concatenate([folded[:, [0, 1, 2]], folded[:, [0, 2, 3]]])
     x, y = tri[..., 0], tri[..., 1]
     doubled = np.abs(x[:, 0] * (y[:, 1] - y[:, 2]) + x[:, 1] * (y[:, 2] - y[:, 0]) + x[:, 2] * (y[:, 0] - y[:, 1]))
     tri = tri[doubled > 0]
-    return np.concatenate([shapely.polygons(cells.quads[regular]), shapely.polygons(tri)])
+    return np.concatenate([shapely.polygons(cells.quads(regular)), shapely.polygons(tri)])
+
+
+def _tiled_union(cells: _Cells, mask: np.ndarray):
+    """Union of convex cells of one orientation.
+
+    Where they tile the plane edge to edge, their coverage union is exact and far cheaper
+    than a general union; it is then a valid geometry with the sum of their areas, and
+    anything else means an overlap (a sheet that folds twice). Then the block is halved
+    along its longer side in the grid and each half tried again, so that only the small
+    blocks holding an overlap take the general union.
+    """
+    rows, cols = np.nonzero(mask)
+    polys = shapely.polygons(cells.quads(mask))
+    try:
+        tiled = shapely.coverage_union_all(polys)
+        if tiled.is_valid and math.isclose(tiled.area, cells.area[mask].sum(), rel_tol=1e-12):
+            return tiled
+    except shapely.errors.GEOSException:
+        pass
+    if len(polys) <= 64:
+        return shapely.union_all(polys)
+    halves = []
+    if rows.max() - rows.min() >= cols.max() - cols.min():
+        cut = (rows.min() + rows.max()) // 2
+        split = np.zeros_like(mask)
+        split[: cut + 1] = True
+    else:
+        cut = (cols.min() + cols.max()) // 2
+        split = np.zeros_like(mask)
+        split[:, : cut + 1] = True
+    for half in (mask & split, mask & ~split):
+        if half.any():
+            halves.append(_tiled_union(cells, half))
+    return _union_parts(halves)
+
+
+def _intersection(a, b):
+    """a n b; where GEOS finds the two "non-noded" (edges that cross within rounding),
+    the same with both snapped to 1e-9 degrees."""
+    try:
+        return shapely.intersection(a, b)
+    except shapely.errors.GEOSException:
+        return shapely.intersection(a, b, grid_size=1e-9)
+
+
+def _union_parts(parts):
+    if len(parts) == 1:
+        return parts[0]
+    try:
+        return shapely.union_all(parts)
+    except shapely.errors.GEOSException:
+        # Parts meet along shared edges that GEOS can find "non-noded"; snapping to 1e-9
+        # degrees settles it, at twice the cost, so only where needed.
+        return shapely.union_all(parts, grid_size=1e-9)
 
 
 def _union(cells: _Cells, mask: np.ndarray):
-    """Exact union of the images of the masked cells.
-
-    Convex cells of one orientation mostly tile the plane edge to edge, and a coverage
-    union of those is far cheaper than a general union. Where they do tile, the coverage
-    union is a valid geometry with the sum of their areas; anything else means some
-    overlap, and that group takes the general union.
-    """
+    """Exact union of the images of the masked cells: convex cells by orientation and
+    edge-connected group (:func:`_tiled_union`), twisted cells as triangles."""
     parts = []
     for convex in (mask & cells.regular, mask & cells.reversed):
-        # Each edge-connected group separately: a sheet that folds twice overlaps itself
-        # only across the twisted cells of the second fold, which split the groups.
         labels, count = ndimage.label(convex)
-        for k in range(1, count + 1):
-            group = labels == k
-            polys = shapely.polygons(cells.quads[group])
-            try:
-                tiled = shapely.coverage_union_all(polys)
-                ok = tiled.is_valid and math.isclose(tiled.area, cells.area[group].sum(), rel_tol=1e-12)
-            except shapely.errors.GEOSException:
-                ok = False
-            parts.append(tiled if ok else shapely.union_all(polys))
+        parts += [_tiled_union(cells, labels == k) for k in range(1, count + 1)]
     twisted = mask & ~cells.regular & ~cells.reversed
     if twisted.any():
         parts.append(shapely.union_all(_polygons(cells, twisted)))
-    # Snapped to 1e-9 degrees: the parts meet along shared edges that GEOS may otherwise
-    # find "non-noded".
-    return parts[0] if len(parts) == 1 else shapely.union_all(parts, grid_size=1e-9)
+    return _union_parts(parts)
 
 
 def _folded_part(sweep: Sweep, mask: np.ndarray):
@@ -299,12 +352,19 @@ def _folded_part(sweep: Sweep, mask: np.ndarray):
     key = ("folded", np.packbits(mask).tobytes())
     if key not in sweep._cache:
         union = _union(cells, folded)
-        x0, y0, x1, y1 = union.bounds
-        near = regular & (cells.upper[..., 0] >= x0) & (cells.lower[..., 0] <= x1) \
-            & (cells.upper[..., 1] >= y0) & (cells.lower[..., 1] <= y1)
+        # Candidates: regular cells whose bounding box meets that of a piece of the union
+        # (the folds sit at separate corners, so one box for all would take in most cells).
+        boxes = shapely.bounds(np.asarray(getattr(union, "geoms", [union])))
+        idx = np.nonzero(regular)
+        lo, hi = cells.lower[:, idx[0], idx[1]].T, cells.upper[:, idx[0], idx[1]].T
+        hit = np.zeros(len(lo), bool)
+        for x0, y0, x1, y1 in boxes:
+            hit |= (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
+        near = np.zeros_like(regular)
+        near[idx[0][hit], idx[1][hit]] = True
         for old in [k for k in sweep._cache if k[0] == "folded"]:
             del sweep._cache[old]  # one mask at a time: a sweep's masks are scored in turn
-        sweep._cache[key] = union, shapely.polygons(cells.quads[near])
+        sweep._cache[key] = union, shapely.polygons(cells.quads(near))
     return (regular, *sweep._cache[key])
 
 
@@ -315,14 +375,32 @@ def _overlap(union, candidates) -> float:
     shapely.prepare(union)
     hit = candidates[shapely.intersects(union, candidates)]
     inside = shapely.contains(union, hit)  # cheap, and most hits lie wholly inside
-    return float(shapely.area(hit[inside]).sum() + shapely.area(shapely.intersection(hit[~inside], union)).sum())
+    return float(shapely.area(hit[inside]).sum() + _shared_area(hit[~inside], union))
+
+
+def _shared_area(polys: np.ndarray, union) -> float:
+    """Total area of ``polys`` (non-overlapping cells) inside ``union``.
+
+    Their coverage union overlaid once with ``union`` costs far less than one overlay
+    per cell; where GEOS cannot take that path (the cells do not quite tile, or the
+    overlay meets a robustness failure), one overlay per cell.
+    """
+    if len(polys) == 0:
+        return 0.0
+    try:
+        tiled = shapely.coverage_union_all(polys)
+        if tiled.is_valid and math.isclose(tiled.area, shapely.area(polys).sum(), rel_tol=1e-12):
+            return float(_intersection(tiled, union).area)
+    except shapely.errors.GEOSException:
+        pass
+    return float(shapely.area(_intersection(polys, union)).sum())
 
 
 def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, inside_point: np.ndarray) -> float:
     """Sum over ``far`` cells of the area of their images inside ``polygon``."""
     inside = cell_mask(inside_point)
     px, py = np.asarray(polygon.exterior.coords)[:-1].T
-    lo, hi = cells.lower[far], cells.upper[far]
+    lo, hi = cells.lower[:, far].T, cells.upper[:, far].T
     holds_vertex = np.zeros(len(lo), bool)
     for x, y in zip(px, py):
         holds_vertex |= (lo[:, 0] <= x) & (x <= hi[:, 0]) & (lo[:, 1] <= y) & (y <= hi[:, 1])
@@ -331,7 +409,7 @@ def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, insid
     cut = ~full & (any_inside | holds_vertex)
     total = cells.area[far][full].sum()
     if cut.any():
-        total += shapely.area(shapely.intersection(shapely.polygons(cells.quads[far][cut]), polygon)).sum()
+        total += shapely.area(shapely.intersection(shapely.polygons(cells.quads(far)[cut]), polygon)).sum()
     return float(total)
 
 
@@ -354,7 +432,7 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
     cells = sweep.cells
     if method == "union":
         geom = shapely.union_all(_polygons(cells, mask))
-        return float((geom if polygon is None else geom.intersection(polygon)).area)
+        return float((geom if polygon is None else _intersection(geom, polygon)).area)
     if method != "fast":
         raise ValueError(f"method must be 'fast' or 'union', got {method!r}")
     # area(R u F) = area(R) + area(F) - area(R n F), with R the regular cells (which do
@@ -365,30 +443,20 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
         return float(cells.area[regular].sum()) + extra
     total = _clipped_sum(cells, regular, polygon, _inside(sweep, polygon))
     if folded is not None:
-        folded = folded.intersection(polygon)
+        folded = _intersection(folded, polygon)
         total += folded.area - _overlap(folded, candidates)
     return total
 
 
-def pieces(sweep: Sweep, valid: np.ndarray) -> int:
-    """Number of connected pieces of the workspace of the valid points.
+def pieces(valid: np.ndarray) -> int:
+    """Number of pieces of the workspace of the valid points.
 
-    Edge-connected groups of valid cells each map to one connected piece; groups whose
-    images meet (overlap or touch) are one piece. Only the images of the cells on the
-    rim of a group can meet another group's, so only a design with several groups
-    costs any geometry.
+    A piece is an edge-connected group of valid grid cells: a set of slider heights the
+    rig can move through without leaving the constraints. Two groups are two pieces even
+    where their roll-pitch images overlap, since the sliders cannot pass from one to the
+    other (docs/workspace.md).
     """
-    labels, count = ndimage.label(cell_mask(valid))
-    if count <= 1:
-        return count
-    geoms = [_union(sweep.cells, labels == k) for k in range(1, count + 1)]
-    tree = shapely.STRtree(geoms)
-    left, right = tree.query(geoms, predicate="intersects")
-    graph = np.zeros((count, count), bool)
-    graph[left, right] = True
-    from scipy.sparse.csgraph import connected_components
-
-    return int(connected_components(graph, directed=False)[0])
+    return int(ndimage.label(cell_mask(valid))[1])
 
 
 def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
@@ -407,12 +475,12 @@ def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
         shapely.prepare(folded)
         meet = candidates[shapely.intersects(folded, candidates)]
         far = regular.copy()
-        far[regular] = ~shapely.intersects(folded, shapely.polygons(cells.quads[regular]))
+        far[regular] = ~shapely.intersects(folded, shapely.polygons(cells.quads(regular)))
         geom = shapely.union_all([shapely.coverage_union_all(_polygons(cells, far)),
                                   shapely.union_all(np.append(meet, folded))], grid_size=1e-9)
     parts = list(getattr(geom, "geoms", [geom]))
     x0, y0, x1, y1 = geom.bounds
-    return Workspace(geom, float(geom.area), pieces(sweep, valid), sum(len(p.interiors) for p in parts),
+    return Workspace(geom, float(geom.area), pieces(valid), sum(len(p.interiors) for p in parts),
                      (x0, x1), (y0, y1))
 
 
@@ -429,7 +497,7 @@ def mounting_angle_areas(sweep: Sweep, constraints: Constraints, gammas_deg) -> 
         with np.errstate(invalid="ignore"):
             v = base & (sweep.gamma_min_deg <= g) & (g <= sweep.gamma_max_deg)
         areas.append(area(sweep, v))
-        counts.append(pieces(sweep, v))
+        counts.append(pieces(v))
     return np.array(areas), np.array(counts)
 
 

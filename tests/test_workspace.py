@@ -47,9 +47,11 @@ def test_fast_area_equals_plain_union(sweeps, name, constraints):
     region = ws.region(s, valid)
     assert region.area_deg2 == pytest.approx(plain.area, rel=FAST_RTOL)
     assert region.geometry.symmetric_difference(plain).area < FAST_RTOL * plain.area
-    # Pieces that touch at a point are one piece for us, two polygons for shapely.
-    assert region.pieces <= len(getattr(plain, "geoms", [plain]))
-    assert (region.pieces == 1) == (len(getattr(plain, "geoms", [plain])) == 1)
+    # A piece is a connected set of slider heights; its image is connected, but the
+    # images of two pieces may meet, so the union can have fewer polygons than pieces.
+    assert len(getattr(plain, "geoms", [plain])) <= region.pieces == ws.pieces(valid)
+    if region.pieces == 1:
+        assert plain.geom_type == "Polygon"
 
 
 def test_folded_cells_are_present_where_the_paper_says(sweeps):
@@ -113,7 +115,7 @@ def test_mounting_angle_areas_match_direct_evaluation(sweeps):
         near_limit[s.solved] = np.any(np.abs(beta - 30.0) < 1e-9, axis=1)
         assert np.array_equal(interval & ~near_limit, direct & ~near_limit)
         assert a == pytest.approx(ws.area(s, base & direct, method="union"), rel=FAST_RTOL)
-        assert p == ws.pieces(s, base & direct)
+        assert p == ws.pieces(base & direct)
 
 
 def test_ball_joint_range_matches_the_angle(sweeps):

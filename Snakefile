@@ -1,0 +1,28 @@
+# psr: the 3-PSR design study (Talke et al. 2019) as a Snakemake workflow.
+#   snakemake -j2 reports/top6.csv      Tables II and III
+#   snakemake -j2                       everything, with the figures
+#   snakemake --report reports/report.html
+from snakemake.utils import min_version, validate
+
+min_version("8.0")
+
+
+configfile: "config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/study.smk"
+
+
+report: "workflow/report/workflow.rst"
+
+
+rule all:
+    input:
+        "reports/top6.csv",
+        "reports/study.csv",
+        "reports/figures/study_area.png",
+        "reports/figures/optimal_workspace.png",

@@ -1,0 +1,44 @@
+# psr study: the parameter study of Talke et al. (2019), Section V, as the paper ran it.
+# Every key is validated against workflow/schemas/config.schema.yaml before any job runs.
+# Lengths are in units of the rail radius r; angles in degrees.
+
+slider_grid:
+  slider1_height: 2.5   # slider 1 is held here; only relative heights set the orientation
+  min_height: 0.0       # sliders 2 and 3 range from here ...
+  max_height: 5.0       # ... to here
+  heights: 200          # heights per slider: a 200 x 200 grid per design
+
+designs:
+  arm_length:           # l: one sweep job per value (41 jobs, as in the paper)
+    start: 0.5
+    stop: 1.5
+    step: 0.025
+  platform_edge:        # d: every sweep job scores all of these
+    start: 0.5
+    stop: 1.5
+    step: 0.025
+
+constraints:
+  eq14: true            # arms stay outside the platform: <s_i - c_i, t_i> >= 0
+  eq16_threshold: 0.45  # <s_i - c_i, z'>/l >= 0.45: hinge angle of at least ~26.7 deg (cuts kinematic lock)
+
+ball_joint:
+  limit_deg: 30         # the prototype's ball joints allow 30 deg
+  mounting_angle_deg:   # gamma tried for every design (Table III)
+    start: 20
+    stop: 45
+    step: 1
+
+# Table II scores the workspace area inside this (roll, pitch) polygon, degrees. The
+# paper's polygon (its Fig. 3b) is not given in its text: these vertices stand in for it,
+# chosen to cut the kinematic-lock corners of the workspace.
+scoring_polygon:
+  - [-3.84, 54.0]
+  - [3.84, 54.0]
+  - [44.02, -29.71]
+  - [38.26, -38.0]
+  - [-38.26, -38.0]
+  - [-44.02, -29.71]
+
+ranking:
+  top: 6                # ranks reported per table (reports/top6.csv)

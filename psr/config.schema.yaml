@@ -1,0 +1,80 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  The psr study configuration (config.yaml). Validated by the Snakefile and by
+  psr.config when it loads a config; psr also checks what JSON Schema cannot say
+  (a step that divides its range, lo < hi).
+type: object
+additionalProperties: false
+definitions:
+  range:
+    type: object
+    additionalProperties: false
+    required: [start, stop, step]
+    properties:
+      start: {type: number, description: first value}
+      stop: {type: number, description: last value (included)}
+      step: {type: number, exclusiveMinimum: 0, description: increment; must divide stop - start}
+properties:
+  slider_grid:
+    description: the grid of slider heights swept for every design (units of r)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      slider1_height: {type: number, default: 2.5, description: height of slider 1, held fixed}
+      min_height: {type: number, default: 0.0, description: lowest height of sliders 2 and 3}
+      max_height: {type: number, default: 5.0, description: highest height of sliders 2 and 3}
+      heights: {type: integer, minimum: 2, default: 200, description: heights per slider}
+  designs:
+    description: the design grid (units of r)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      arm_length:
+        $ref: "#/definitions/range"
+        default: {start: 0.5, stop: 1.5, step: 0.025}
+        description: arm lengths l; one sweep job per value
+      platform_edge:
+        $ref: "#/definitions/range"
+        default: {start: 0.5, stop: 1.5, step: 0.025}
+        description: platform edges d
+  constraints:
+    description: physical constraints of the study (GEOMETRY.md)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      eq14: {type: boolean, default: true, description: arms stay outside the platform}
+      eq16_threshold:
+        type: number
+        minimum: -1
+        maximum: 1
+        default: 0.45
+        description: Eq. 16, <s_i - c_i, z'>/l at least this (0.45, a hinge angle of about 26.7 deg)
+  ball_joint:
+    description: the ball-joint constraint of Table III
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      limit_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 30, description: largest ball-joint angle}
+      mounting_angle_deg:
+        $ref: "#/definitions/range"
+        default: {start: 20, stop: 45, step: 1}
+        description: mounting angles gamma tried for every design, degrees in [0, 90]
+  scoring_polygon:
+    description: >
+      (roll, pitch) vertices in degrees of the Table II scoring polygon. The paper's (its
+      Fig. 3b) is not given numerically; the default stands in for it.
+    type: array
+    minItems: 3
+    items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
+    default: [[-3.84, 54.0], [3.84, 54.0], [44.02, -29.71], [38.26, -38.0], [-38.26, -38.0], [-44.02, -29.71]]
+  ranking:
+    description: the reported tables
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      top: {type: integer, minimum: 1, default: 6, description: ranks per table}

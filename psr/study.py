@@ -1,0 +1,164 @@
+"""The parameter study of paper Section V: score every design, rank Tables II and III.
+
+One :func:`sweep_arm_length` call scores every platform edge for one arm length (one
+Snakemake job, as the paper ran one supercomputer job per arm length); :func:`rank`
+turns the concatenated tables into Tables II and III.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+
+from . import workspace as ws
+from .config import Study, format_value
+from .design import Design
+
+log = logging.getLogger(__name__)
+
+#: The paper's Table II: (area deg^2, l, d), ranks 1-6.
+PAPER_TABLE_II = ((4551.9, 0.825, 1.325), (4547.1, 0.85, 1.3), (4543.1, 0.875, 1.275),
+                  (4540.9, 0.9, 1.25), (4536.8, 0.925, 1.225), (4535.7, 1.05, 1.1))
+#: The paper's Table III: (area deg^2, l, d, gamma deg), ranks 1-6.
+PAPER_TABLE_III = ((2816.5, 0.975, 1.15, 30), (2813.9, 1.0, 1.075, 32), (2812.7, 1.0, 1.125, 30),
+                   (2811.5, 0.95, 1.075, 34), (2809.2, 1.0, 1.05, 33), (2805.1, 1.0, 1.1, 31))
+
+TOP_COLUMNS = ["table", "rank", "area_deg2", "l", "d", "gamma_deg",
+               "paper_area_deg2", "paper_l", "paper_d", "paper_gamma_deg"]
+
+
+def ball_joint_columns(gamma_deg: float) -> tuple[str, str]:
+    """Column names of the ball-joint area and pieces at one mounting angle."""
+    g = format_value(gamma_deg)
+    return f"bj_area_deg2_g{g}", f"bj_pieces_g{g}"
+
+
+def score_design(study: Study, l: float, d: float) -> dict:
+    """Scores of one design: home pose, pieces, raw area and area inside the scoring
+    polygon (the study's constraints: Eqs. 14 and 16), and the ball-joint area and
+    pieces at every mounting angle."""
+    design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
+    row = {"l": l, "d": d, "has_home_pose": design.has_home_pose}
+    angles = study.mounting_angles_deg
+    if not design.has_home_pose:
+        row.update(pieces=0, area_deg2=0.0, polygon_area_deg2=0.0)
+        for g in angles:
+            a, p = ball_joint_columns(g)
+            row[a], row[p] = 0.0, 0
+        return row
+    sweep = ws.sweep(design, study.grid)
+    valid = sweep.valid(study.constraints)
+    polygon = ws.scoring_polygon(study.polygon)
+    row.update(pieces=ws.pieces(valid), area_deg2=ws.area(sweep, valid),
+               polygon_area_deg2=ws.area(sweep, valid, polygon))
+    areas, pieces = ws.mounting_angle_areas(sweep, study.constraints, angles)
+    for g, a_val, p_val in zip(angles, areas, pieces):
+        a, p = ball_joint_columns(g)
+        row[a], row[p] = float(a_val), int(p_val)
+    return row
+
+
+def sweep_arm_length(study: Study, l: float) -> pd.DataFrame:
+    """Scores of every design with arm length ``l`` over the study's platform edges."""
+    rows = []
+    for d in study.platform_edges:
+        rows.append(score_design(study, l, d))
+        log.info("l=%s d=%s area=%.1f polygon=%.1f pieces=%d", format_value(l), format_value(d),
+                 rows[-1]["area_deg2"], rows[-1]["polygon_area_deg2"], rows[-1]["pieces"])
+    return pd.DataFrame(rows)
+
+
+def best_mounting_angles(table: pd.DataFrame, study: Study) -> pd.DataFrame:
+    """Per design, the mounting angle with the largest one-piece ball-joint workspace.
+
+    Adds ``bj_gamma_deg`` (NaN where no angle gives a one-piece workspace) and
+    ``bj_area_deg2``. Ties go to the smaller angle.
+    """
+    out = table.copy()
+    areas = np.column_stack([table[ball_joint_columns(g)[0]].to_numpy(float) for g in study.mounting_angles_deg])
+    pieces = np.column_stack([table[ball_joint_columns(g)[1]].to_numpy(int) for g in study.mounting_angles_deg])
+    areas = np.where(pieces == 1, areas, -np.inf)
+    best = np.argmax(areas, axis=1)
+    best_area = areas[np.arange(len(table)), best]
+    ok = np.isfinite(best_area)
+    out["bj_gamma_deg"] = np.where(ok, np.asarray(study.mounting_angles_deg)[best], np.nan)
+    out["bj_area_deg2"] = np.where(ok, best_area, np.nan)
+    return out
+
+
+def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Tables II and III from the concatenated sweep tables.
+
+    Returns (top, study_table). A design enters the ranking only with a home pose and a
+    one-piece workspace (Eqs. 14 and 16): disjoint designs are discarded, as in the
+    paper. Table II ranks by the area inside the scoring polygon; Table III by the
+    largest one-piece ball-joint area over the mounting angles. Ties go to the smaller
+    l, then the smaller d.
+    """
+    full = best_mounting_angles(table, study).sort_values(["l", "d"]).reset_index(drop=True)
+    eligible = full["has_home_pose"] & (full["pieces"] == 1)
+    key = ["l", "d"]
+    t2 = full[eligible].sort_values(["polygon_area_deg2", *key], ascending=[False, True, True]).head(study.top)
+    t3 = full[eligible & full["bj_area_deg2"].notna()]
+    t3 = t3.sort_values(["bj_area_deg2", *key], ascending=[False, True, True]).head(study.top)
+    full["rank_ii"] = pd.Series(dtype="Int64")
+    full["rank_iii"] = pd.Series(dtype="Int64")
+    full.loc[t2.index, "rank_ii"] = np.arange(1, len(t2) + 1)
+    full.loc[t3.index, "rank_iii"] = np.arange(1, len(t3) + 1)
+
+    rows = []
+    for k, (_, r) in enumerate(t2.iterrows()):
+        paper = PAPER_TABLE_II[k] if k < len(PAPER_TABLE_II) else (np.nan,) * 3
+        rows.append(["II", k + 1, r["polygon_area_deg2"], r["l"], r["d"], np.nan, *paper, np.nan])
+    for k, (_, r) in enumerate(t3.iterrows()):
+        paper = PAPER_TABLE_III[k] if k < len(PAPER_TABLE_III) else (np.nan,) * 4
+        rows.append(["III", k + 1, r["bj_area_deg2"], r["l"], r["d"], r["bj_gamma_deg"], *paper])
+    top = pd.DataFrame(rows, columns=TOP_COLUMNS)
+    return top, full
+
+
+def read_sweep_tables(paths) -> pd.DataFrame:
+    """Concatenate sweep tables, refusing a table whose columns differ from the first."""
+    tables = [pd.read_csv(p) for p in paths]
+    if not tables:
+        raise ValueError("no sweep tables to rank")
+    columns = list(tables[0].columns)
+    for p, t in zip(paths, tables):
+        if list(t.columns) != columns:
+            raise ValueError(f"{p}: columns differ from {paths[0]} (was it made with another config?)")
+    return pd.concat(tables, ignore_index=True)
+
+
+def write_csv(table: pd.DataFrame, path) -> None:
+    """Write a table atomically: a failed write leaves no partial file behind."""
+    from pathlib import Path
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    table.to_csv(tmp, index=False, float_format="%.10g")
+    tmp.replace(path)
+
+
+def optimal_workspaces(study: Study, top: pd.DataFrame) -> dict:
+    """The workspaces of the rank-1 designs of Tables II and III (paper Fig. 4).
+
+    Returns ``{"II": (design, Workspace), "III": (design, Workspace)}`` for the tables
+    that have a rank 1; the Table III design carries its best mounting angle.
+    """
+    out = {}
+    for table, ball_joint in (("II", False), ("III", True)):
+        first = top[(top["table"] == table) & (top["rank"] == 1)]
+        if first.empty:
+            continue
+        r = first.iloc[0]
+        gamma = float(r["gamma_deg"]) if ball_joint else 30.0
+        design = Design(l=float(r["l"]), d=float(r["d"]), gamma_deg=gamma,
+                        ball_joint_limit_deg=study.ball_joint_limit_deg)
+        sweep = ws.sweep(design, study.grid)
+        c = study.constraints
+        valid = sweep.valid(ws.Constraints(c.eq14, c.eq15, c.eq16, ball_joint=ball_joint))
+        out[table] = (design, ws.region(sweep, valid))
+    return out

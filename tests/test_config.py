@@ -1,0 +1,52 @@
+import pytest
+
+from psr.config import ConfigError, load_study, study_from_dict
+
+
+def test_default_study_is_the_papers():
+    s = study_from_dict({})
+    assert len(s.arm_lengths) == 41 and len(s.platform_edges) == 41
+    assert s.arm_lengths[0] == 0.5 and s.arm_lengths[-1] == 1.5 and 0.825 in s.arm_lengths
+    assert len(s.mounting_angles_deg) == 26 and s.mounting_angles_deg[10] == 30.0
+    assert (s.grid.h1, s.grid.lo, s.grid.hi, s.grid.n) == (2.5, 0.0, 5.0, 200)
+    assert s.constraints.eq16 == 0.45 and s.constraints.eq14 and s.ball_joint_limit_deg == 30
+
+
+def test_repository_config_is_valid():
+    from pathlib import Path
+
+    s = load_study(Path(__file__).parents[1] / "config.yaml")
+    assert s == study_from_dict({})  # config.yaml states exactly the defaults
+
+
+@pytest.mark.parametrize("config, key", [
+    ({"designs": {"arm_length": {"start": 0.5, "stop": 1.5, "step": 0.03}}}, "designs.arm_length.step"),
+    ({"designs": {"platform_edge": {"start": -0.5, "stop": 1.5, "step": 0.025}}}, "designs.platform_edge.start"),
+    ({"designs": {"arm_length": {"start": 0.5, "stop": 1.5}}}, "designs.arm_length"),
+    ({"designs": {"arm_length": {"start": 1.5, "stop": 0.5, "step": 0.1}}}, "designs.arm_length"),
+    ({"slider_grid": {"heights": "many"}}, "slider_grid.heights"),
+    ({"slider_grid": {"heights": 1}}, "slider_grid.heights"),
+    ({"slider_grid": {"min_height": 5, "max_height": 1}}, "slider_grid"),
+    ({"constraints": {"eq16_threshold": 1.5}}, "constraints.eq16_threshold"),
+    ({"ball_joint": {"limit_deg": -3}}, "ball_joint.limit_deg"),
+    ({"ball_joint": {"mounting_angle_deg": {"start": 80, "stop": 100, "step": 5}}}, "ball_joint.mounting_angle_deg"),
+    ({"scoring_polygon": [[0, 0], [1, 1], [1, 0], [0, 1]]}, "scoring_polygon"),
+    ({"scoring_polygon": [[0, 0], [1, 1]]}, "scoring_polygon"),
+    ({"ranking": {"top": 0}}, "ranking.top"),
+    ({"rig_typo": {}}, "top level"),
+])
+def test_bad_config_names_the_key(config, key):
+    with pytest.raises(ConfigError, match=key.replace(".", r"\.")):
+        study_from_dict(config)
+
+
+def test_bad_yaml_names_file_and_line(tmp_path):
+    path = tmp_path / "config.yaml"
+    path.write_text("slider_grid:\n  heights: [200\n")
+    with pytest.raises(ConfigError, match=r"config\.yaml: line \d+"):
+        load_study(path)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_study(tmp_path / "nope.yaml")

@@ -1,0 +1,119 @@
+"""The ranking logic on small hand-made inputs, and one real design row."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from psr import study as st
+from psr.config import study_from_dict
+
+SMALL = study_from_dict({
+    "slider_grid": {"heights": 60},
+    "designs": {"arm_length": {"start": 0.9, "stop": 1.0, "step": 0.1},
+                "platform_edge": {"start": 1.0, "stop": 1.2, "step": 0.1}},
+    "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
+    "ranking": {"top": 2},
+})
+
+
+def table(rows):
+    """rows: (l, d, home, pieces, polygon area, [(bj area, bj pieces) per angle 28, 30, 32])."""
+    out = []
+    for l, d, home, pieces, poly, bj in rows:
+        r = {"l": l, "d": d, "has_home_pose": home, "pieces": pieces, "area_deg2": poly + 100,
+             "polygon_area_deg2": poly}
+        for g, (a, p) in zip(SMALL.mounting_angles_deg, bj):
+            ca, cp = st.ball_joint_columns(g)
+            r[ca], r[cp] = a, p
+        out.append(r)
+    return pd.DataFrame(out)
+
+
+def test_ranking_excludes_disjoint_and_homeless_designs():
+    t = table([
+        (0.9, 1.0, True, 1, 100.0, [(10, 1), (20, 1), (15, 1)]),
+        (0.9, 1.1, True, 3, 900.0, [(90, 1), (90, 1), (90, 1)]),   # disjoint: out of both tables
+        (0.9, 1.2, False, 0, 0.0, [(0, 0), (0, 0), (0, 0)]),
+        (1.0, 1.0, True, 1, 300.0, [(50, 2), (40, 1), (5, 1)]),   # best one-piece angle is 30
+        (1.0, 1.1, True, 1, 200.0, [(30, 1), (35, 1), (35, 1)]),   # tie: the smaller angle
+        (1.0, 1.2, True, 1, 300.0, [(1, 1), (1, 1), (1, 1)]),      # ties 1.0/1.0 on area: smaller d first
+    ])
+    top, full = st.rank(t, SMALL)
+    t2 = top[top.table == "II"]
+    assert t2[["l", "d"]].values.tolist() == [[1.0, 1.0], [1.0, 1.2]]
+    assert t2["area_deg2"].tolist() == [300.0, 300.0]
+    t3 = top[top.table == "III"]
+    assert t3[["l", "d", "gamma_deg"]].values.tolist() == [[1.0, 1.0, 30.0], [1.0, 1.1, 30.0]]
+    assert t3["area_deg2"].tolist() == [40.0, 35.0]
+    assert list(top.columns) == st.TOP_COLUMNS
+    assert top.loc[0, "paper_l"] == 0.825 and top[top.table == "III"].iloc[0]["paper_gamma_deg"] == 30
+    assert full.loc[(full.l == 0.9) & (full.d == 1.1), "rank_ii"].isna().all()
+    assert len(full) == 6
+
+
+def test_no_one_piece_ball_joint_workspace():
+    t = table([(0.9, 1.0, True, 1, 100.0, [(10, 2), (20, 0), (15, 3)])])
+    top, full = st.rank(t, SMALL)
+    assert (top.table == "III").sum() == 0
+    assert np.isnan(full.loc[0, "bj_gamma_deg"])
+
+
+def test_score_design_matches_workspace_module():
+    row = st.score_design(SMALL, 1.0, 1.1)
+    from psr import Design
+    from psr import workspace as ws
+
+    s = ws.sweep(Design(1.0, 1.1), SMALL.grid)
+    v = s.valid(SMALL.constraints)
+    assert row["polygon_area_deg2"] == pytest.approx(
+        ws.area(s, v, ws.scoring_polygon(SMALL.polygon), method="union"), rel=1e-9)
+    assert row["area_deg2"] == pytest.approx(ws.area(s, v, method="union"), rel=1e-9)
+    ca, cp = st.ball_joint_columns(30)
+    assert row[ca] == pytest.approx(ws.area(s, s.valid(ws.Constraints(ball_joint=True), 30), method="union"), rel=1e-9)
+    assert row[cp] == 1
+
+
+def test_design_without_home_pose_scores_zero():
+    row = st.score_design(SMALL, 0.2, 1.0)
+    assert row["has_home_pose"] is False and row["pieces"] == 0 and row["polygon_area_deg2"] == 0
+
+
+def test_sweep_tables_must_agree(tmp_path):
+    a, b = tmp_path / "a.csv", tmp_path / "b.csv"
+    pd.DataFrame({"l": [1], "d": [1]}).to_csv(a, index=False)
+    pd.DataFrame({"l": [1], "x": [1]}).to_csv(b, index=False)
+    with pytest.raises(ValueError, match="columns differ"):
+        st.read_sweep_tables([a, b])
+
+
+def near_optimum(arm, edge, angles):
+    return study_from_dict({
+        "designs": {"arm_length": arm, "platform_edge": edge},
+        "ball_joint": {"mounting_angle_deg": angles},
+    })
+
+
+def test_table_ii_near_the_papers_optimum():
+    """The paper's study at full resolution, over the designs around its Table II optimum:
+    rank 1 within 0.05 of the paper's l (0.825) and on l + d = 2.15 +- 0.025; area within
+    10 % of 4551.9 deg^2 (our scoring polygon stands in for the paper's)."""
+    s = near_optimum({"start": 0.775, "stop": 0.875, "step": 0.05}, {"start": 1.275, "stop": 1.375, "step": 0.05},
+                     {"start": 30, "stop": 30, "step": 1})
+    rows = [st.score_design(s, l, d) for l in s.arm_lengths for d in s.platform_edges]
+    top, _ = st.rank(pd.DataFrame(rows), s)
+    first = top[top.table == "II"].iloc[0]
+    assert first.l == pytest.approx(0.825, abs=0.05)
+    assert first.l + first.d == pytest.approx(2.15, abs=0.025)
+    assert first.area_deg2 == pytest.approx(4551.9, rel=0.10)
+
+
+def test_table_iii_near_the_papers_optimum():
+    """Around the paper's Table III optimum (l = 0.975, d = 1.15, gamma = 30, 2816.5 deg^2):
+    rank 1 with l in [0.95, 1.0], d in [1.05, 1.175], gamma in [29, 34], area within 3 %."""
+    s = near_optimum({"start": 0.95, "stop": 1.0, "step": 0.025}, {"start": 1.075, "stop": 1.175, "step": 0.025},
+                     {"start": 27, "stop": 35, "step": 1})
+    rows = [st.score_design(s, l, d) for l in s.arm_lengths for d in s.platform_edges]
+    top, _ = st.rank(pd.DataFrame(rows), s)
+    first = top[top.table == "III"].iloc[0]
+    assert 0.95 <= first.l <= 1.0 and 1.05 <= first.d <= 1.175 and 29 <= first.gamma_deg <= 34
+    assert first.area_deg2 == pytest.approx(2816.5, rel=0.03)

@@ -1,0 +1,111 @@
+"""The Snakemake workflow: lint, a dry run of the default study, and one small real run."""
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from psr import Design
+from psr import workspace as ws
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+TINY = {
+    "slider_grid": {"heights": 50},
+    "designs": {"arm_length": {"start": 0.9, "stop": 1.0, "step": 0.05},
+                "platform_edge": {"start": 1.1, "stop": 1.2, "step": 0.05}},
+    "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
+}
+
+
+def copy_workflow(dest: Path) -> Path:
+    for name in ("Snakefile", "config.yaml"):
+        shutil.copy(ROOT / name, dest / name)
+    shutil.copytree(ROOT / "workflow", dest / "workflow")
+    return dest
+
+
+def snakemake(cwd, *args, check=True):
+    run = subprocess.run([SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True)
+    if check and run.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
+    return run
+
+
+def planned_jobs(cwd, *args) -> dict[str, int]:
+    """Rule -> job count of a dry run (Snakemake's 'Job stats' table)."""
+    out = snakemake(cwd, "-n", "-j1", *args).stdout.splitlines()
+    jobs, in_table = {}, False
+    for line in out:
+        parts = line.split()
+        if parts[:2] == ["job", "count"]:
+            in_table = True
+        elif in_table and len(parts) == 2 and parts[1].isdigit():
+            if parts[0] not in ("total", "all"):
+                jobs[parts[0]] = int(parts[1])
+        elif in_table and jobs and not parts:
+            break
+    return jobs
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    work = copy_workflow(tmp_path_factory.mktemp("workflow"))
+    (work / "tiny.yaml").write_text(yaml.safe_dump(TINY))
+    snakemake(work, "-j2", "--configfile", "tiny.yaml")
+    return work
+
+
+def test_dry_run_of_the_default_study(tmp_path):
+    jobs = planned_jobs(copy_workflow(tmp_path), "reports/top6.csv")
+    assert jobs == {"sweep_designs": 41, "rank_designs": 1}
+
+
+def test_lint_is_clean():
+    run = snakemake(ROOT, "--lint", check=False)
+    assert run.returncode == 0, run.stdout + run.stderr
+
+
+def test_tiny_study_runs(tiny):
+    top = pd.read_csv(tiny / "reports" / "top6.csv")
+    assert list(top.columns) == ["table", "rank", "area_deg2", "l", "d", "gamma_deg",
+                                 "paper_area_deg2", "paper_l", "paper_d", "paper_gamma_deg"]
+    assert set(top["table"]) == {"II", "III"}
+    study = pd.read_csv(tiny / "reports" / "study.csv")
+    assert len(study) == 9
+    for fig in ("study_area.png", "optimal_workspace.png"):
+        assert (tiny / "reports" / "figures" / fig).stat().st_size > 1000
+    assert all((tiny / "logs" / "sweep_designs" / f"l_{l}.log").exists() for l in ("0.9", "0.95", "1"))
+    # The winner's score, computed again directly with the plain union.
+    best = top[(top.table == "II") & (top["rank"] == 1)].iloc[0]
+    s = ws.sweep(Design(best.l, best.d), ws.SliderGrid(n=50))
+    v = s.valid(ws.Constraints())
+    polygon = ws.scoring_polygon(yaml.safe_load((ROOT / "config.yaml").read_text())["scoring_polygon"])
+    assert best.area_deg2 == pytest.approx(ws.area(s, v, polygon, method="union"), rel=1e-9)
+
+
+def test_config_change_reruns_exactly_the_affected_jobs(tiny):
+    assert planned_jobs(tiny, "--configfile", "tiny.yaml") == {}
+    changed = dict(TINY, ranking={"top": 3})
+    (tiny / "top3.yaml").write_text(yaml.safe_dump(changed))
+    assert planned_jobs(tiny, "--configfile", "top3.yaml") == {"rank_designs": 1, "plot_study": 1}
+    changed = dict(TINY, constraints={"eq16_threshold": 0.5})
+    (tiny / "eq16.yaml").write_text(yaml.safe_dump(changed))
+    assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
+                                                               "plot_study": 1}
+
+
+def test_bad_config_fails_before_any_job(tmp_path):
+    work = copy_workflow(tmp_path)
+    (work / "bad.yaml").write_text(yaml.safe_dump({"designs": {"arm_length": {"start": 0.5, "stop": 1.5, "step": 0.3}}}))
+    run = snakemake(work, "-n", "--configfile", "bad.yaml", check=False)
+    assert run.returncode != 0
+    assert "designs.arm_length.step" in run.stdout + run.stderr
+    (work / "bad.yaml").write_text(yaml.safe_dump({"slider_grid": {"heights": -4}}))
+    run = snakemake(work, "-n", "--configfile", "bad.yaml", check=False)
+    assert run.returncode != 0 and "heights" in run.stdout + run.stderr
+    assert not (work / "results").exists()

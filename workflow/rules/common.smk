@@ -1,0 +1,48 @@
+# Helpers only: the validated study, its targets and the settings each rule reads.
+import psr.config
+from psr.config import format_value
+
+# psr's own checks on top of the schema (a step that divides its range, a simple
+# polygon, ...): a bad config fails here, before any job, naming the key.
+STUDY = psr.config.study_from_dict(config, "config.yaml")
+
+wildcard_constraints:
+    l=r"[0-9]+(\.[0-9]+)?",
+
+
+def arm_lengths():
+    return [format_value(l) for l in STUDY.arm_lengths]
+
+
+def sweep_tables(wildcards):
+    return expand("results/sweep/l_{l}.csv", l=arm_lengths())
+
+
+def sweep_settings():
+    """The config a sweep job depends on: changing anything else does not rerun it."""
+    keys = ("slider_grid", "constraints", "ball_joint", "scoring_polygon")
+    settings = {k: config[k] for k in keys}
+    settings["designs"] = {"platform_edge": config["designs"]["platform_edge"]}
+    return settings
+
+
+def ranking_settings():
+    return {"ball_joint": config["ball_joint"], "ranking": config["ranking"]}
+
+
+def figure_settings():
+    keys = ("slider_grid", "constraints", "ball_joint", "scoring_polygon", "designs")
+    return {k: config[k] for k in keys}
+
+
+def sweep_runtime_min(wildcards):
+    # About 0.15 s per design on a 200 x 200 grid on one core, scaled with the grid;
+    # four times that as margin, at least 5 minutes.
+    per_design_s = 0.15 * (STUDY.grid.n / 200) ** 2
+    return max(5, int(4 * per_design_s * len(STUDY.platform_edges) / 60) + 1)
+
+
+def sweep_mem_mb(wildcards):
+    # A sweep holds one grid of poses at a time: ~60 doubles per grid point, plus the
+    # interpreter and libraries.
+    return 600 + int(60 * 8 * STUDY.grid.n**2 / 1e6)

@@ -1,0 +1,53 @@
+# The parameter study (paper Section V): one sweep job per arm length, then the ranking.
+
+
+rule sweep_designs:
+    output:
+        table="results/sweep/l_{l}.csv",
+    params:
+        study=sweep_settings(),
+    log:
+        "logs/sweep_designs/l_{l}.log",
+    threads: 1
+    resources:
+        mem_mb=sweep_mem_mb,
+        runtime=sweep_runtime_min,
+    conda:
+        "../envs/psr.yaml"
+    script:
+        "../scripts/sweep_designs.py"
+
+
+rule rank_designs:
+    input:
+        tables=sweep_tables,
+    output:
+        top=report("reports/top6.csv", caption="../report/top6.rst", category="Tables"),
+        study=report("reports/study.csv", caption="../report/study.rst", category="Tables"),
+    params:
+        study=ranking_settings(),
+    log:
+        "logs/rank_designs.log",
+    conda:
+        "../envs/psr.yaml"
+    script:
+        "../scripts/rank_designs.py"
+
+
+rule plot_study:
+    input:
+        top="reports/top6.csv",
+        study="reports/study.csv",
+    output:
+        area=report("reports/figures/study_area.png", caption="../report/study_area.rst", category="Figures"),
+        optimum=report(
+            "reports/figures/optimal_workspace.png", caption="../report/optimal_workspace.rst", category="Figures"
+        ),
+    params:
+        study=figure_settings(),
+    log:
+        "logs/plot_study.log",
+    conda:
+        "../envs/psr.yaml"
+    script:
+        "../scripts/plot_study.py"

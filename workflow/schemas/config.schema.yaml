@@ -1,0 +1,1 @@
+../../psr/config.schema.yaml

@@ -1,0 +1,15 @@
+# Figures of the study: the area over the design grid, and the optimal workspaces (Fig. 4).
+import logging
+
+import pandas as pd
+
+import psr.config
+import psr.plotting
+import psr.study
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
+table = pd.read_csv(snakemake.input.study)
+top = pd.read_csv(snakemake.input.top)
+psr.plotting.plot_study_area(table, top, snakemake.output.area)
+psr.plotting.plot_optimal_workspaces(psr.study.optimal_workspaces(study, top), study.polygon, snakemake.output.optimum)

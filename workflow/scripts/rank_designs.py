@@ -1,0 +1,12 @@
+# Tables II and III from the sweep tables.
+import logging
+
+import psr.config
+import psr.study
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
+top, table = psr.study.rank(psr.study.read_sweep_tables(list(snakemake.input.tables)), study)
+psr.study.write_csv(table, snakemake.output.study)
+psr.study.write_csv(top, snakemake.output.top)
+logging.info("\n%s", top.to_string(index=False))
