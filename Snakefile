@@ -15,6 +15,7 @@ validate(config, "workflow/schemas/config.schema.yaml")
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/study.smk"
+include: "workflow/rules/figures.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -26,3 +27,4 @@ rule all:
         "reports/study.csv",
         "reports/figures/study_area.png",
         "reports/figures/optimal_workspace.png",
+        rules.plot_workspaces.output,

@@ -164,3 +164,23 @@ def test_bad_grid_input():
         solve_grid(Design(1.0, 1.0), [1.0, 0.5], [1.0])
     with pytest.raises(ValueError, match="not finite"):
         forward(Design(1.0, 1.0), [1.0, np.nan, 2.0])
+
+
+def test_without_a_compiler_numpy_takes_over(monkeypatch):
+    """No C compiler: one warning, then the numpy path, with the same answers."""
+    from psr import _compiled
+
+    design = Design(1.0, 1.0)
+    h = np.linspace(0, 5, 40)
+    compiled = solve_grid(design, h, h)
+    monkeypatch.setattr(_compiled, "_compiler", lambda: None)
+    _compiled.library.cache_clear()
+    try:
+        with pytest.warns(RuntimeWarning, match="no C compiler"):
+            fallback = solve_grid(design, h, h)
+        pose = forward(design, (2.5, 2.0, 2.5))
+    finally:
+        _compiled.library.cache_clear()
+    np.testing.assert_array_equal(fallback.solved, compiled.solved)
+    np.testing.assert_allclose(fallback.corners[fallback.solved], compiled.corners[compiled.solved], atol=1e-8)
+    assert pose.roll_deg == pytest.approx(14.6, abs=0.05)

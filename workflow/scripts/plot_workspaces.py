@@ -1,0 +1,24 @@
+# Fig. 3 analogues: the nominal design with its slider curves, and the sub-optimal
+# design l = 1.1, d = 1.15 coloured by yaw, surge and sway, under Eqs. 14 and 15 (the
+# constraints of the paper's Section IV).
+import logging
+
+import psr.config
+import psr.plotting
+from psr import Design
+from psr import workspace as ws
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
+section_iv = ws.Constraints(eq14=True, eq15=True, eq16=None)
+polygon = ws.scoring_polygon(study.polygon)
+
+nominal = ws.sweep(Design(1.0, 1.0), study.grid)
+valid = nominal.valid(section_iv)
+psr.plotting.plot_workspace_with_slider_curves(nominal, valid, ws.region(nominal, valid), snakemake.output.nominal)
+
+sub = ws.sweep(Design(1.1, 1.15), study.grid)
+valid = sub.valid(section_iv)
+for quantity in ("yaw", "surge", "sway"):
+    psr.plotting.plot_coupling(sub, valid, quantity, getattr(snakemake.output, quantity),
+                               polygon if quantity == "yaw" else None)
