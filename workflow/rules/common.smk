@@ -30,6 +30,10 @@ def ranking_settings():
     return {"ball_joint": config["ball_joint"], "ranking": config["ranking"]}
 
 
+def workspace_figure_settings():
+    return {k: config[k] for k in ("slider_grid", "scoring_polygon")}
+
+
 def figure_settings():
     keys = ("slider_grid", "constraints", "ball_joint", "scoring_polygon", "designs")
     return {k: config[k] for k in keys}

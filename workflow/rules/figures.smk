@@ -8,7 +8,7 @@ rule plot_workspaces:
         surge=report("reports/figures/surge_coupling.png", caption="../report/coupling.rst", category="Figures"),
         sway=report("reports/figures/sway_coupling.png", caption="../report/coupling.rst", category="Figures"),
     params:
-        study=figure_settings(),
+        study=workspace_figure_settings(),
     log:
         "logs/plot_workspaces.log",
     conda:
