@@ -16,6 +16,7 @@ validate(config, "workflow/schemas/config.schema.yaml")
 include: "workflow/rules/common.smk"
 include: "workflow/rules/study.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/path.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -28,3 +29,4 @@ rule all:
         "reports/figures/study_area.png",
         "reports/figures/optimal_workspace.png",
         rules.plot_workspaces.output,
+        "reports/figures/interpolation_error.png",

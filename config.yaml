@@ -42,3 +42,16 @@ scoring_polygon:
 
 ranking:
   top: 6                # ranks reported per table (reports/top6.csv)
+
+# The rig that motion files are made for (paper Section VII). The defaults are the
+# paper's prototype: the Table III design scaled to r = 0.40 m (l = 0.39 m, d = 0.46 m).
+rig:
+  design: built           # built: the design below; table_iii: rank 1 of Table III from reports/top6.csv
+  rail_radius_m: 0.40     # r, metres
+  arm_length_r: 0.975     # l / r
+  platform_edge_r: 1.15   # d / r
+  mounting_angle_deg: 30  # gamma, the ball-joint mounting angle
+  ball_joint_limit_deg: 30
+  rail_travel_m: [0.0, 3.0]   # usable slider heights, metres (an example: measure your rig)
+  lookup_table:
+    increments: 1000      # height increments per slider over 0..5 r: 0.005 r, about 0.1 deg

@@ -112,6 +112,54 @@ def _cmd_workspace(args) -> int:
     return 0
 
 
+def _load_rig(args):
+    import yaml
+
+    from .config import ConfigError
+    from .rig import rig_from_config
+
+    try:
+        config = yaml.safe_load(open(args.config)) or {}
+    except OSError as err:
+        raise ConfigError(f"{args.config}: cannot read the config: {err.strerror}") from None
+    return rig_from_config(config, args.config, top6=args.top6)
+
+
+def _solver(args):
+    from . import lookup
+    from .inverse import InverseSolver
+
+    rig = _load_rig(args)
+    return InverseSolver(rig, lookup.load_or_build(args.table, rig))
+
+
+def _cmd_inverse(args) -> int:
+    solver = _solver(args)
+    if args.method == "exact":
+        result = solver.exact(args.roll, args.pitch, args.heave)
+    else:
+        result = solver.interpolated(args.roll, args.pitch, args.heave)
+    if args.json:
+        print(json.dumps(result.as_json()))
+        return 0
+    rig = solver.rig
+    print(f"rig         r={rig.r_m:g} m, l={rig.design.l * rig.r_m:g} m, d={rig.design.d * rig.r_m:g} m, "
+          f"gamma={rig.design.gamma_deg:g} deg; rail travel {rig.travel_m[0]:g}..{rig.travel_m[1]:g} m")
+    print(f"target      roll {args.roll:g} deg, pitch {args.pitch:g} deg, heave {args.heave:g} m  ({result.method})")
+    print("heights     " + "  ".join(f"{h:.6f} m" for h in result.heights_m)
+          + "   (" + " ".join(f"{h:.6f}" for h in result.heights_r) + " r)")
+    print(f"pose        roll {result.roll_deg:.6f}, pitch {result.pitch_deg:.6f}, yaw {result.yaw_deg:.4f} deg")
+    print("centre      " + " ".join(f"{c:.4f}" for c in result.center_m) + " m")
+    return 0
+
+
+def _rig_arguments(p) -> None:
+    p.add_argument("--config", default="config.yaml", help="config with the rig: section (default config.yaml)")
+    p.add_argument("--table", default="results/lookup_table.npz",
+                   help="lookup table file, built if missing or made for another design (default results/lookup_table.npz)")
+    p.add_argument("--top6", default="reports/top6.csv", help="the study's tables, for rig.design: table_iii")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m psr", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -133,6 +181,16 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="write the workspace with its slider curves to this PNG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_workspace)
+
+    p = sub.add_parser("inverse", help="slider heights for a desired roll, pitch and heave of the configured rig")
+    p.add_argument("--roll", type=float, required=True, help="degrees")
+    p.add_argument("--pitch", type=float, required=True, help="degrees")
+    p.add_argument("--heave", type=float, default=0.0, help="metres above the mid-travel home pose (default 0)")
+    p.add_argument("--method", choices=("exact", "interp"), default="exact",
+                   help="exact (IPOPT, default) or interp (the paper's Eq. 17 on the lookup table)")
+    _rig_arguments(p)
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_cmd_inverse)
     return parser
 
 
@@ -140,6 +198,6 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (DesignError, NoHomePose, NoSolution, ValueError) as err:  # WorkspaceError too
+    except (DesignError, NoHomePose, NoSolution, ValueError) as err:  # WorkspaceError, ConfigError, OutOfReach too
         print(f"psr {args.command}: {err}", file=sys.stderr)
         return 1

@@ -78,3 +78,36 @@ properties:
     default: {}
     properties:
       top: {type: integer, minimum: 1, default: 6, description: ranks per table}
+  rig:
+    description: >
+      The rig that motion files are made for (paper Section VII). Lengths of the design
+      in units of the rail radius, the rest in metres.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      design:
+        enum: [built, table_iii]
+        default: built
+        description: >
+          built: the design below (default: the paper's prototype); table_iii: the rank-1
+          design and mounting angle of Table III from reports/top6.csv
+      rail_radius_m: {type: number, exclusiveMinimum: 0, default: 0.40, description: rail radius r in metres}
+      arm_length_r: {type: number, exclusiveMinimum: 0, default: 0.975, description: arm length l / r (0.39 m on the prototype)}
+      platform_edge_r: {type: number, exclusiveMinimum: 0, default: 1.15, description: platform edge d / r (0.46 m)}
+      mounting_angle_deg: {type: number, minimum: 0, maximum: 90, default: 30, description: ball-joint mounting angle gamma}
+      ball_joint_limit_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 30, description: largest ball-joint angle}
+      rail_travel_m:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number}
+        default: [0.0, 3.0]
+        description: lowest and highest usable slider height in metres (measure on your rig)
+      lookup_table:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: the high-fidelity lookup table (paper Section VI)
+        properties:
+          increments: {type: integer, minimum: 10, default: 1000, description: height increments per slider over 0..5 r (0.005 r)}

@@ -96,6 +96,7 @@ class Pose:
     arm_dot_rail: np.ndarray
     arm_dot_normal: np.ndarray
     arm_normal_cos: np.ndarray
+    ball_joint_cos: np.ndarray
 
     def holds(self, eq16_threshold: float = 0.45) -> dict[str, bool]:
         """Whether Eqs. 14, 15 and 16 (with its threshold) hold at this pose."""

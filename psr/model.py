@@ -48,13 +48,15 @@ def _residual(corners, heights, params):
     return ca.vertcat(*arm, *edge, *hinge)
 
 
+def _ball_joint_cos(a, t, l, gamma):
+    """cos of Eq. 11's angle, <a_i, b_i> / l, with the mounting axis b_i = sin(gamma) t_i +
+    cos(gamma) z (GEOMETRY.md). Smooth, unlike the angle at 0: what optimisers constrain."""
+    return ca.vertcat(*[ca.dot(a[i], ca.sin(gamma) * t[i] + ca.cos(gamma) * ca.DM([0, 0, 1])) / l for i in range(3)])
+
+
 def _ball_joint_deg(a, t, l, gamma):
-    """Eq. 11 with the mounting axis b_i = sin(gamma) t_i + cos(gamma) z (GEOMETRY.md)."""
-    out = []
-    for i in range(3):
-        b = ca.sin(gamma) * t[i] + ca.cos(gamma) * ca.DM([0, 0, 1])
-        out.append(ca.acos(ca.fmin(1, ca.fmax(-1, ca.dot(a[i], b) / l))) * 180 / ca.pi)
-    return ca.vertcat(*out)
+    """Eq. 11, degrees."""
+    return ca.acos(ca.fmin(1, ca.fmax(-1, _ball_joint_cos(a, t, l, gamma)))) * 180 / ca.pi
 
 
 @lru_cache(maxsize=None)
@@ -81,7 +83,7 @@ def constraints_jacobian() -> ca.Function:
 
 POSE_OUTPUTS = (
     "center", "roll_deg", "pitch_deg", "yaw_deg", "hinge_deg", "ball_joint_deg",
-    "arm_dot_rail", "arm_dot_normal", "arm_normal_cos",
+    "arm_dot_rail", "arm_dot_normal", "arm_normal_cos", "ball_joint_cos",
 )
 
 
@@ -97,6 +99,7 @@ def pose() -> ca.Function:
     - ``arm_dot_rail`` (3,): <s_i - c_i, t_i>, Eq. 14 holds where >= 0.
     - ``arm_dot_normal`` (3,): <s_i - c_i, z'>, Eq. 15 holds where >= 0.
     - ``arm_normal_cos`` (3,): <s_i - c_i, z'> / l, Eq. 16 holds where >= its threshold.
+    - ``ball_joint_cos`` (3,): cos of the ball-joint angle, <s_i - c_i, b_i> / l.
     """
     x, h, prm = _symbols()
     l, gamma = prm[1], prm[3]
@@ -116,6 +119,7 @@ def pose() -> ca.Function:
     outputs = [
         center, roll * deg, pitch * deg, yaw * deg, hinge, _ball_joint_deg(a, t, l, gamma),
         ca.vertcat(*[ca.dot(a[i], t[i]) for i in range(3)]), arm_dot_normal, arm_dot_normal / l,
+        _ball_joint_cos(a, t, l, gamma),
     ]
     return ca.Function("pose", [x, h, prm], outputs, ["corners", "heights", "params"], list(POSE_OUTPUTS))
 

@@ -154,3 +154,19 @@ def plot_optimal_workspaces(regions: dict, polygon_vertices, path, validation_pa
     _axes(ax, "optimal workspaces (paper Fig. 4)")
     ax.legend(loc="lower center", fontsize=7)
     _save(plt, fig, path)
+
+
+def plot_interpolation_error(errors, path) -> None:
+    """Map of the three-axis interpolation's error over the workspace (degrees, log colour)."""
+    from matplotlib.colors import LogNorm
+
+    plt, fig, ax = _figure()
+    e = errors["error_deg"].to_numpy()
+    ok = np.isfinite(e) & (e > 0)
+    sc = ax.scatter(errors["roll_deg"][ok], errors["pitch_deg"][ok], c=e[ok], s=3, cmap="magma",
+                    norm=LogNorm(vmin=max(e[ok].min(), 1e-5), vmax=e[ok].max()), rasterized=True)
+    fig.colorbar(sc, ax=ax, label="interpolation error (deg)", shrink=0.8)
+    near = errors["nearest_deg"].to_numpy()
+    _axes(ax, f"Eq. 17 interpolation: mean {np.nanmean(e):.4f}, 95 % {np.nanpercentile(e, 95):.4f}, "
+              f"max {np.nanmax(e):.4f} deg\n(nearest table point: mean {near.mean():.4f} deg)")
+    _save(plt, fig, path)

@@ -19,6 +19,7 @@ TINY = {
     "designs": {"arm_length": {"start": 0.9, "stop": 1.0, "step": 0.05},
                 "platform_edge": {"start": 1.1, "stop": 1.2, "step": 0.05}},
     "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
+    "rig": {"lookup_table": {"increments": 200}},
 }
 
 
@@ -77,7 +78,7 @@ def test_tiny_study_runs(tiny):
     assert set(top["table"]) == {"II", "III"}
     study = pd.read_csv(tiny / "reports" / "study.csv")
     assert len(study) == 9
-    for fig in ("study_area.png", "optimal_workspace.png"):
+    for fig in ("study_area.png", "optimal_workspace.png", "interpolation_error.png", "fig3a_nominal_workspace.png"):
         assert (tiny / "reports" / "figures" / fig).stat().st_size > 1000
     assert all((tiny / "logs" / "sweep_designs" / f"l_{l}.log").exists() for l in ("0.9", "0.95", "1"))
     # The winner's score, computed again directly with the plain union.
@@ -95,8 +96,13 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     assert planned_jobs(tiny, "--configfile", "top3.yaml") == {"rank_designs": 1, "plot_study": 1}
     changed = dict(TINY, constraints={"eq16_threshold": 0.5})
     (tiny / "eq16.yaml").write_text(yaml.safe_dump(changed))
+    # Eq. 16 bounds the rig's workspace too: the lookup table and its accuracy follow.
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
-                                                               "plot_study": 1}
+                                                               "plot_study": 1, "build_lookup_table": 1,
+                                                               "plot_interpolation_error": 1}
+    changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
+    (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
+    assert planned_jobs(tiny, "--configfile", "rig.yaml") == {"build_lookup_table": 1, "plot_interpolation_error": 1}
 
 
 def test_bad_config_fails_before_any_job(tmp_path):

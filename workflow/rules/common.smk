@@ -50,3 +50,12 @@ def sweep_mem_mb(wildcards):
     # A sweep holds one grid of poses at a time: ~60 doubles per grid point, plus the
     # interpreter and libraries.
     return 600 + int(60 * 8 * STUDY.grid.n**2 / 1e6)
+
+
+def rig_settings():
+    return {k: config[k] for k in ("rig", "constraints")}
+
+
+def rig_inputs(wildcards):
+    """The study's tables, where the rig is the Table III optimum."""
+    return ["reports/top6.csv"] if config["rig"]["design"] == "table_iii" else []

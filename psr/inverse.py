@@ -1,0 +1,278 @@
+"""Inverse queries: desired roll, pitch and heave -> slider heights, exactly (IPOPT) or by
+the paper's interpolation of the lookup table.
+
+The exact query solves, in CasADi, for the nine corner coordinates and three slider
+heights: the nine constraint equations of :mod:`psr.model` plus roll, pitch and the
+centre's height equal to their targets (twelve equations in twelve unknowns), with the
+physical constraints (Eq. 14, Eq. 16, the ball-joint limit, the rail travel) as
+inequalities, by IPOPT through ``nlpsol``, warm-started from the interpolated table entry
+(for a series, from the previous sample). Every answer is checked by the forward solver
+on the physical branch. A pose out of reach raises :class:`OutOfReach` naming the
+constraint that stops it; there is never a silent nearest point.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from . import lookup as lookup_mod
+from . import model
+from .forward import NoSolution, evaluate_pose, forward, solve_points
+from .rig import Rig
+
+#: Forward check: the forward solution at the answer's heights must give these.
+ANGLE_TOLERANCE_DEG = 1e-6
+HEAVE_TOLERANCE_R = 1e-9
+
+
+class OutOfReach(ValueError):
+    """A desired pose the rig cannot reach; the message names the pose and what stops it."""
+
+    def __init__(self, message: str, sample: int | None = None):
+        super().__init__(message)
+        self.sample = sample
+
+
+@dataclass(frozen=True)
+class InverseResult:
+    """Slider heights for one pose. Lengths in units of r unless named ``_m``."""
+
+    heights_r: np.ndarray
+    corners_r: np.ndarray
+    roll_deg: float
+    pitch_deg: float
+    yaw_deg: float
+    center_r: np.ndarray
+    method: str
+    r_m: float
+
+    @property
+    def heights_m(self) -> np.ndarray:
+        return self.heights_r * self.r_m
+
+    @property
+    def center_m(self) -> np.ndarray:
+        return self.center_r * self.r_m
+
+    def as_json(self) -> dict:
+        return {"heights_m": self.heights_m.tolist(), "heights_r": self.heights_r.tolist(),
+                "roll_deg": self.roll_deg, "pitch_deg": self.pitch_deg, "yaw_deg": self.yaw_deg,
+                "center_m": self.center_m.tolist(), "method": self.method}
+
+
+def _pose_name(roll_deg, pitch_deg, heave_m) -> str:
+    return f"roll {roll_deg:.4g} deg, pitch {pitch_deg:.4g} deg, heave {heave_m:.4g} m"
+
+
+class InverseSolver:
+    """Exact and interpolated inverse queries for one rig."""
+
+    def __init__(self, rig: Rig, table: lookup_mod.LookupTable):
+        self.rig = rig
+        self.table = table
+        self._build()
+
+    def _build(self) -> None:
+        d, c = self.rig.design, self.rig.constraints
+        x = ca.SX.sym("corners", 9)
+        h = ca.SX.sym("heights", 3)
+        target = ca.SX.sym("target", 3)  # roll (deg), pitch (deg), centre height (r)
+        prm = ca.DM(d.params)
+        pose = dict(zip(model.POSE_OUTPUTS, model.pose()(x, h, prm)))
+        deg = math.pi / 180  # angle equations in radians, for conditioning
+        equations = ca.vertcat(model.constraints()(x, h, prm),
+                               (pose["roll_deg"] - target[0]) * deg, (pose["pitch_deg"] - target[1]) * deg,
+                               pose["center"][2] - target[2])
+        self._names, inequalities, lower = [], [], []
+        if c.eq14:
+            inequalities.append(pose["arm_dot_rail"])
+            lower += [0.0] * 3
+            self._names += [("Eq. 14 (arm outside the platform)", i, "arm_dot_rail") for i in range(3)]
+        if c.eq16 is not None:
+            inequalities.append(pose["arm_normal_cos"])
+            lower += [c.eq16] * 3
+            self._names += [(f"Eq. 16 (<a, z'>/l >= {c.eq16:g})", i, "arm_normal_cos") for i in range(3)]
+        if c.ball_joint:
+            inequalities.append(pose["ball_joint_cos"])  # cos(beta) >= cos(limit), smooth
+            lower += [math.cos(math.radians(d.ball_joint_limit_deg))] * 3
+            self._names += [(f"ball joint (limit {d.ball_joint_limit_deg:g} deg)", i, "ball_joint_deg")
+                            for i in range(3)]
+        g = ca.vertcat(equations, *inequalities)
+        self._lbg = np.concatenate([np.zeros(12), lower])
+        self._ubg = np.concatenate([np.zeros(12), np.full(len(lower), np.inf)])
+        lo, hi = self.rig.travel_r
+        self._lbx = np.concatenate([np.full(9, -np.inf), np.full(3, lo)])
+        self._ubx = np.concatenate([np.full(9, np.inf), np.full(3, hi)])
+        v = ca.vertcat(x, h)
+        opts = {"ipopt.print_level": 0, "ipopt.sb": "yes", "print_time": False, "ipopt.tol": 1e-12,
+                "ipopt.constr_viol_tol": 1e-12, "ipopt.max_iter": 100, "ipopt.mu_init": 1e-6,
+                "ipopt.warm_start_init_point": "yes", "ipopt.bound_push": 1e-9, "ipopt.bound_frac": 1e-9,
+                # the problem is small and already well scaled (radians, units of r):
+                # IPOPT's scaling passes cost a sixth of each solve
+                "ipopt.nlp_scaling_method": "none", "ipopt.linear_system_scaling": "none",
+                "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0,
+                "error_on_fail": False}
+        self._nlp = ca.nlpsol("inverse", "ipopt", {"x": v, "p": target, "f": 0, "g": g}, opts)
+        # The twelve equations alone, for Newton polishing and for naming what stops a pose.
+        self._equations = ca.Function("inverse_equations", [v, target], [equations, ca.jacobian(equations, v)])
+
+    # -- helpers -------------------------------------------------------------------
+    def _newton(self, v, target, iterations=20):
+        for _ in range(iterations):
+            f, jac = self._equations(v, target)
+            f = np.asarray(f).ravel()
+            if np.max(np.abs(f)) < 1e-13:
+                return v, True
+            try:
+                v = v - np.linalg.solve(np.asarray(jac), f)
+            except np.linalg.LinAlgError:
+                return v, False
+        f = np.asarray(self._equations(v, target)[0]).ravel()
+        return v, bool(np.max(np.abs(f)) < 1e-11)
+
+    def _why(self, v0, target, name) -> str:
+        """What stops the pose: the constraint violated where the equations alone are solved."""
+        v, ok = self._newton(v0.copy(), target, 50)
+        if not ok:
+            return f"{name} is out of reach: the arms cannot take the platform to this orientation and height"
+        x, h = v[:9], v[9:]
+        lo, hi = self.rig.travel_m
+        worst = []
+        for i in range(3):
+            if not (self.rig.travel_r[0] - 1e-12 <= h[i] <= self.rig.travel_r[1] + 1e-12):
+                worst.append(f"slider {i + 1} at {h[i] * self.rig.r_m:.3f} m, outside the rail travel {lo:g}..{hi:g} m")
+        pose = dict(zip(model.POSE_OUTPUTS, model.pose()(x, h, self.rig.design.params)))
+        c, d = self.rig.constraints, self.rig.design
+        for i in range(3):
+            if c.ball_joint and float(pose["ball_joint_deg"][i]) > d.ball_joint_limit_deg:
+                worst.append(f"ball joint {i + 1} at {float(pose['ball_joint_deg'][i]):.2f} deg "
+                             f"(limit {d.ball_joint_limit_deg:g})")
+            if c.eq16 is not None and float(pose["arm_normal_cos"][i]) < c.eq16:
+                worst.append(f"Eq. 16 at arm {i + 1}: {float(pose['arm_normal_cos'][i]):.3f} < {c.eq16:g} "
+                             "(hinge near kinematic lock)")
+            if c.eq14 and float(pose["arm_dot_rail"][i]) < 0:
+                worst.append(f"Eq. 14 at arm {i + 1}: the arm reaches inside the platform")
+        if not worst:
+            return f"{name} is out of reach on the physical branch"
+        return f"{name} is out of reach: " + "; ".join(worst)
+
+    def _check(self, heights, target, name, corners_guess=None) -> tuple[np.ndarray, dict]:
+        """The forward solver's pose at ``heights`` on the physical branch, compared with the target."""
+        if corners_guess is not None:
+            sol = solve_points(self.rig.design, heights[None], corners_guess[None])
+            corners = sol.corners[0] if sol.converged[0] else None
+        else:
+            corners = None
+        if corners is None:
+            try:
+                corners = forward(self.rig.design, heights).corners
+            except NoSolution:
+                raise OutOfReach(f"{name}: the slider heights found are not on the physical branch") from None
+        pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
+        roll, pitch, z = float(pose["roll_deg"]), float(pose["pitch_deg"]), float(pose["center"][2])
+        if abs(roll - target[0]) > ANGLE_TOLERANCE_DEG or abs(pitch - target[1]) > ANGLE_TOLERANCE_DEG \
+                or abs(z - target[2]) > HEAVE_TOLERANCE_R:
+            raise OutOfReach(f"{name}: the forward check found roll {roll:.7f}, pitch {pitch:.7f}, centre {z:.10f} r "
+                             "(not on the physical branch)")
+        return corners, pose
+
+    def _result(self, heights, corners, pose, method) -> InverseResult:
+        return InverseResult(heights_r=np.asarray(heights, float), corners_r=np.asarray(corners).reshape(3, 3),
+                             roll_deg=float(pose["roll_deg"]), pitch_deg=float(pose["pitch_deg"]),
+                             yaw_deg=float(pose["yaw_deg"]), center_r=np.asarray(pose["center"]).ravel(),
+                             method=method, r_m=self.rig.r_m)
+
+    def _validate(self, roll_deg, pitch_deg, heave_m):
+        for label, value in (("roll", roll_deg), ("pitch", pitch_deg), ("heave", heave_m)):
+            if not math.isfinite(value):
+                raise OutOfReach(f"{label} must be a finite number, got {value}")
+
+    # -- queries -------------------------------------------------------------------
+    def interpolated(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0) -> InverseResult:
+        """The paper's method: Eq. 17 on the lookup table, heave by a common slider offset."""
+        self._validate(roll_deg, pitch_deg, heave_m)
+        name = _pose_name(roll_deg, pitch_deg, heave_m)
+        out = self.table.interpolate(roll_deg, pitch_deg)
+        if out["nearest_distance_deg"][0] > 2 * self.table_resolution_deg:
+            raise self._outside_table(roll_deg, pitch_deg, heave_m)
+        z = float(self.rig.heave_to_z_r(heave_m))
+        heights = out["heights"][0] + (z - out["center_z"][0])
+        lo, hi = self.rig.travel_r
+        for i in range(3):
+            if not lo <= heights[i] <= hi:
+                raise OutOfReach(f"{name} is out of reach: slider {i + 1} at {heights[i] * self.rig.r_m:.3f} m, "
+                                 f"outside the rail travel {self.rig.travel_m[0]:g}..{self.rig.travel_m[1]:g} m")
+        shift = np.array([0.0, 0.0, z - out["center_z"][0]])
+        guess = self.table.corners[out["nearest"][0]].reshape(3, 3) + shift
+        sol = solve_points(self.rig.design, heights[None], guess.reshape(1, 9))
+        corners = sol.corners[0] if sol.converged[0] else forward(self.rig.design, heights).corners
+        pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
+        return self._result(heights, corners, pose, "interp")
+
+    @property
+    def table_resolution_deg(self) -> float:
+        """Typical spacing of the table's points in the roll-pitch plane, degrees."""
+        if not hasattr(self, "_resolution"):
+            d, _ = self.table._tree.query(self.table._tree.data[:: max(1, len(self.table._tree.data) // 2000)], k=2)
+            self._resolution = float(np.median(d[:, 1]))
+        return self._resolution
+
+    def _outside_table(self, roll_deg, pitch_deg, heave_m) -> OutOfReach:
+        name = _pose_name(roll_deg, pitch_deg, heave_m)
+        rows, dist = self.table.nearest(roll_deg, pitch_deg)
+        k = rows[0]
+        # Name the constraint that bounds the workspace nearest the pose: solve the
+        # equations from the nearest table point and see what fails there.
+        z = float(self.rig.heave_to_z_r(heave_m))
+        shift = z - self.table.center_z[k]
+        v0 = np.concatenate([self.table.corners[k] + np.tile([0, 0, shift], 3), self.table.heights[k] + shift])
+        why = self._why(v0, np.array([roll_deg, pitch_deg, z]), name)
+        return OutOfReach(f"{why} (the nearest reachable pose is {dist[0]:.1f} deg away)")
+
+    def exact(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0,
+              warm: InverseResult | None = None) -> InverseResult:
+        """Solve exactly (IPOPT), warm-started from ``warm`` or the interpolated table entry."""
+        self._validate(roll_deg, pitch_deg, heave_m)
+        name = _pose_name(roll_deg, pitch_deg, heave_m)
+        z = float(self.rig.heave_to_z_r(heave_m))
+        target = np.array([roll_deg, pitch_deg, z])
+        if warm is None:
+            out = self.table.interpolate(roll_deg, pitch_deg)
+            if out["nearest_distance_deg"][0] > 2 * self.table_resolution_deg:
+                raise self._outside_table(roll_deg, pitch_deg, heave_m)
+            shift = z - out["center_z"][0]
+            heights0 = out["heights"][0] + shift
+            corners0 = self.table.corners[out["nearest"][0]] + np.tile([0, 0, shift], 3)
+        else:
+            heights0, corners0 = warm.heights_r, warm.corners_r.ravel()
+        v0 = np.concatenate([corners0, heights0])
+        sol = self._nlp(x0=v0, p=target, lbg=self._lbg, ubg=self._ubg, lbx=self._lbx, ubx=self._ubx)
+        if not self._nlp.stats()["success"]:
+            raise OutOfReach(self._why(v0, target, name))
+        v = np.asarray(sol["x"]).ravel()
+        if np.max(np.abs(np.asarray(sol["g"]).ravel()[:12])) > 1e-13:
+            v, ok = self._newton(v, target, 3)  # polish to rounding
+            if not ok:
+                raise OutOfReach(self._why(v0, target, name))
+        heights = v[9:]
+        corners, pose = self._check(heights, target, name, corners_guess=v[:9] if warm is not None else None)
+        return self._result(heights, corners, pose, "exact")
+
+    def series(self, roll_deg, pitch_deg, heave_m, method: str = "exact") -> list[InverseResult]:
+        """A time series of poses, each warm-started from the previous; the first sample
+        that cannot be reached raises :class:`OutOfReach` with its index."""
+        out, prev = [], None
+        for k, (r, p, hv) in enumerate(zip(np.atleast_1d(roll_deg), np.atleast_1d(pitch_deg), np.atleast_1d(heave_m))):
+            try:
+                if method == "exact":
+                    prev = self.exact(float(r), float(p), float(hv), warm=prev)
+                else:
+                    prev = self.interpolated(float(r), float(p), float(hv))
+            except OutOfReach as err:
+                raise OutOfReach(f"sample {k}: {err}", sample=k) from None
+            out.append(prev)
+        return out

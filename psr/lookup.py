@@ -1,0 +1,206 @@
+"""The high-fidelity lookup table and the paper's three-axis interpolation (Section VI, Eq. 17).
+
+The table solves the rig's design on a fine grid of relative slider heights (slider 1
+at 2.5 r, sliders 2 and 3 from 0 to 5 r in ``increments`` steps, 0.005 r by default) by
+the forward solver's continuation, and keeps every solved point: heights, roll, pitch,
+yaw, the centre's height, the corners, and whether the rig's constraints hold there.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .forward import solve_grid, evaluate_pose
+from .rig import Rig
+from .workspace import SliderGrid
+
+FORMAT = "psr-lookup-table/1"
+
+
+class OutOfTable(ValueError):
+    """A desired pose lies outside the lookup table's workspace."""
+
+
+@dataclass(eq=False)
+class LookupTable:
+    """Solved points of the fine grid.
+
+    ``index`` (n, n) maps grid point (i, j) to its row in the per-point arrays, -1 where
+    there is no solution. Lengths in units of r, angles in degrees.
+    """
+
+    meta: dict
+    grid: SliderGrid
+    index: np.ndarray
+    heights: np.ndarray  # (k, 3)
+    roll_deg: np.ndarray
+    pitch_deg: np.ndarray
+    yaw_deg: np.ndarray
+    center_z: np.ndarray
+    corners: np.ndarray  # (k, 9)
+    valid: np.ndarray  # (k,) the rig's constraints hold
+
+    def __post_init__(self):
+        rows = np.nonzero(self.valid)[0]
+        self._rows = rows
+        self._tree = cKDTree(np.stack([self.roll_deg[rows], self.pitch_deg[rows]], axis=1))
+        ij = np.argwhere(self.index >= 0)
+        self._ij = np.empty((len(self.heights), 2), np.int64)
+        self._ij[self.index[ij[:, 0], ij[:, 1]]] = ij
+
+    @property
+    def step(self) -> float:
+        return self.grid.step
+
+    def nearest(self, roll_deg, pitch_deg) -> tuple[np.ndarray, np.ndarray]:
+        """Row and distance (deg) of the nearest valid table point to each desired pose."""
+        dist, k = self._tree.query(np.stack([np.atleast_1d(roll_deg), np.atleast_1d(pitch_deg)], axis=1))
+        return self._rows[k], dist
+
+    def interpolate(self, roll_deg, pitch_deg) -> dict[str, np.ndarray]:
+        """Eq. 17: slider heights (relative, unit of r) for desired (roll, pitch), shape (m,).
+
+        From the nearest valid table point w_n (heights s_n), each slider i moved alone by
+        one increment reaches table pose w_i (slider 1 alone is sliders 2 and 3 together
+        the other way); then s*_i = s_n,i + (2/3) <w_d - w_n, w_i - w_n> / |w_i - w_n|^2 dh.
+        Where w_i is off the table the step is taken the other way. The centre's height
+        is interpolated with the same weights.
+
+        Returns dict with ``heights`` (m, 3), ``center_z`` (m,), ``nearest`` (m,) rows,
+        ``nearest_distance_deg`` (m,).
+        """
+        wd = np.stack([np.atleast_1d(np.asarray(roll_deg, float)), np.atleast_1d(np.asarray(pitch_deg, float))], 1)
+        if not np.all(np.isfinite(wd)):
+            raise OutOfTable("desired roll and pitch must be finite")
+        rows, dist = self.nearest(wd[:, 0], wd[:, 1])
+        ij = self._ij[rows]
+        wn = np.stack([self.roll_deg[rows], self.pitch_deg[rows]], 1)
+        heights = self.heights[rows].copy()
+        center = self.center_z[rows].copy()
+        n = self.index.shape[0]
+        dh = self.step
+        # slider 2: (i+1, j); slider 3: (i, j+1); slider 1: (i-1, j-1), i.e. +dh on slider 1
+        for slider, (di, dj) in ((0, (-1, -1)), (1, (1, 0)), (2, (0, 1))):
+            other = np.full(len(rows), -1)
+            sign = np.ones(len(rows))
+            for s in (1, -1):
+                ti, tj = ij[:, 0] + s * di, ij[:, 1] + s * dj
+                inside = (ti >= 0) & (ti < n) & (tj >= 0) & (tj < n)
+                cand = np.full(len(rows), -1)
+                cand[inside] = self.index[ti[inside], tj[inside]]
+                take = (other < 0) & (cand >= 0)
+                other[take], sign[take] = cand[take], s
+            ok = other >= 0
+            wi = np.stack([self.roll_deg[other], self.pitch_deg[other]], 1)
+            step = wi - wn
+            norm2 = np.einsum("ij,ij->i", step, step)
+            ok &= norm2 > 0
+            weight = np.zeros(len(rows))
+            weight[ok] = (2.0 / 3.0) * np.einsum("ij,ij->i", (wd - wn)[ok], step[ok]) / norm2[ok]
+            heights[:, slider] += weight * sign * dh
+            center += weight * (self.center_z[np.where(ok, other, rows)] - self.center_z[rows])
+        return {"heights": heights, "center_z": center, "nearest": rows, "nearest_distance_deg": dist}
+
+    def save(self, path) -> None:
+        """Write the table as .npz with its design and grid in ``meta`` (atomically)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.stem}.tmp.npz")
+        np.savez(tmp, meta=json.dumps(self.meta), index=self.index, heights=self.heights, roll_deg=self.roll_deg,
+                 pitch_deg=self.pitch_deg, yaw_deg=self.yaw_deg, center_z=self.center_z, corners=self.corners,
+                 valid=self.valid)
+        tmp.replace(path)
+
+
+def _meta(rig: Rig) -> dict:
+    d = rig.design
+    c = rig.constraints
+    return {"format": FORMAT, "l_r": d.l, "d_r": d.d, "gamma_deg": d.gamma_deg,
+            "ball_joint_limit_deg": d.ball_joint_limit_deg, "eq14": c.eq14, "eq16": c.eq16,
+            "grid": {"h1": 2.5, "lo": 0.0, "hi": 5.0, "n": rig.lookup_increments + 1}}
+
+
+def build(rig: Rig) -> LookupTable:
+    """Solve the rig's design on the fine grid (by continuation from the home pose)."""
+    meta = _meta(rig)
+    g = meta["grid"]
+    grid = SliderGrid(h1=g["h1"], lo=g["lo"], hi=g["hi"], n=g["n"])
+    h = grid.heights
+    sol = solve_grid(rig.design, h, h, grid.h1)
+    index = np.full(sol.solved.shape, -1, np.int64)
+    index[sol.solved] = np.arange(int(sol.solved.sum()))
+    heights = sol.heights[sol.solved]
+    corners = sol.corners[sol.solved].reshape(-1, 9)
+    pose = evaluate_pose(rig.design, corners, heights)
+    c = rig.constraints
+    valid = np.ones(len(heights), bool)
+    if c.eq14:
+        valid &= np.all(pose["arm_dot_rail"] >= 0, axis=1)
+    if c.eq15:
+        valid &= np.all(pose["arm_dot_normal"] >= 0, axis=1)
+    if c.eq16 is not None:
+        valid &= np.all(pose["arm_normal_cos"] >= c.eq16, axis=1)
+    if c.ball_joint:
+        valid &= np.all(pose["ball_joint_deg"] <= rig.design.ball_joint_limit_deg, axis=1)
+    return LookupTable(meta, grid, index, heights, pose["roll_deg"], pose["pitch_deg"], pose["yaw_deg"],
+                       pose["center"][:, 2], corners, valid)
+
+
+def load(path, rig: Rig | None = None) -> LookupTable:
+    """Read a table written by :meth:`LookupTable.save`; with ``rig``, refuse one made for another design."""
+    path = Path(path)
+    with np.load(path) as z:
+        meta = json.loads(str(z["meta"]))
+        if meta.get("format") != FORMAT:
+            raise ValueError(f"{path}: not a psr lookup table (format {meta.get('format')!r})")
+        if rig is not None and meta != _meta(rig):
+            raise ValueError(f"{path}: made for another design or grid ({meta}); rebuild it")
+        g = meta["grid"]
+        return LookupTable(meta, SliderGrid(h1=g["h1"], lo=g["lo"], hi=g["hi"], n=g["n"]), z["index"], z["heights"],
+                           z["roll_deg"], z["pitch_deg"], z["yaw_deg"], z["center_z"], z["corners"], z["valid"])
+
+
+def load_or_build(path, rig: Rig) -> LookupTable:
+    """The table at ``path`` if it was made for ``rig``; else build and save it."""
+    try:
+        return load(path, rig)
+    except (OSError, ValueError, KeyError):
+        table = build(rig)
+        table.save(path)
+        return table
+
+
+def interpolation_error(table: LookupTable, rig: Rig, spacing_deg: float = 0.25):
+    """Accuracy of Eq. 17 over the table's workspace (the rig's constraints).
+
+    Desired poses on a regular roll-pitch grid of ``spacing_deg`` inside the workspace
+    (within one table spacing of a valid table point); each interpolated set of heights
+    is solved forward (Newton from the nearest table point's corners) and compared with
+    the desired pose. Returns a DataFrame with ``roll_deg, pitch_deg, error_deg`` (the
+    interpolated pose's distance from the desired one) and ``nearest_deg`` (the nearest
+    table point's: the table's own resolution).
+    """
+    import pandas as pd
+
+    from .forward import evaluate_pose, solve_points
+
+    rows = np.nonzero(table.valid)[0]
+    r, p = table.roll_deg[rows], table.pitch_deg[rows]
+    rr, pp = np.meshgrid(np.arange(r.min(), r.max(), spacing_deg), np.arange(p.min(), p.max(), spacing_deg))
+    rr, pp = rr.ravel(), pp.ravel()
+    spacing = np.median(table._tree.query(table._tree.data[:: max(1, len(rows) // 2000)], k=2)[0][:, 1])
+    _, dist = table.nearest(rr, pp)
+    inside = dist < spacing
+    rr, pp = rr[inside], pp[inside]
+    out = table.interpolate(rr, pp)
+    sol = solve_points(rig.design, out["heights"], table.corners[out["nearest"]])
+    pose = evaluate_pose(rig.design, np.nan_to_num(sol.corners), out["heights"])
+    error = np.where(sol.converged, np.hypot(pose["roll_deg"] - rr, pose["pitch_deg"] - pp), np.nan)
+    return pd.DataFrame({"roll_deg": rr, "pitch_deg": pp, "error_deg": error,
+                         "nearest_deg": out["nearest_distance_deg"]})

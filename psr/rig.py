@@ -1,0 +1,97 @@
+"""The rig: a design at a physical scale, its rail travel, and the heave reference.
+
+Heave is the height of the platform centre above its height in the home pose with
+every slider at mid-travel (docs/inverse.md). The kinematics work in units of the rail
+radius r; this module converts to metres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .config import ConfigError, validate
+from .design import Design
+from .workspace import Constraints
+
+
+@dataclass(frozen=True)
+class Rig:
+    """A built rig.
+
+    Attributes
+    ----------
+    design : Design
+        In units of r (``design.r == 1``).
+    r_m : float
+        The rail radius in metres.
+    travel_m : tuple[float, float]
+        Lowest and highest usable slider height, metres.
+    constraints : Constraints
+        The physical constraints every commanded pose must satisfy (Eqs. 14, 16 and
+        the ball-joint limit).
+    lookup_increments : int
+        Height increments per slider of the lookup table over 0..5 r.
+    """
+
+    design: Design
+    r_m: float
+    travel_m: tuple[float, float]
+    constraints: Constraints
+    lookup_increments: int = 1000
+
+    def __post_init__(self) -> None:
+        lo, hi = self.travel_m
+        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+            raise ConfigError(f"config key 'rig.rail_travel_m': need two finite heights, low < high, got {self.travel_m}")
+        if self.design.r != 1.0:
+            raise ValueError("Rig.design is in units of r (r = 1); the scale is r_m")
+
+    @property
+    def travel_r(self) -> tuple[float, float]:
+        return (self.travel_m[0] / self.r_m, self.travel_m[1] / self.r_m)
+
+    @property
+    def mid_travel_r(self) -> float:
+        return 0.5 * (self.travel_r[0] + self.travel_r[1])
+
+    @property
+    def heave_reference_r(self) -> float:
+        """Height of the platform centre (unit of r) in the home pose at mid-travel: heave 0."""
+        return float(self.design.home_corners(self.mid_travel_r)[:, 2].mean())
+
+    def heave_to_z_r(self, heave_m) -> np.ndarray:
+        return np.asarray(heave_m, dtype=float) / self.r_m + self.heave_reference_r
+
+    def z_r_to_heave(self, z_r) -> np.ndarray:
+        return (np.asarray(z_r, dtype=float) - self.heave_reference_r) * self.r_m
+
+
+def rig_from_config(config: dict, source: str = "config", top6: str | Path = "reports/top6.csv") -> Rig:
+    """The :class:`Rig` of a config mapping. With ``rig.design: table_iii`` the design is
+    rank 1 of Table III in ``top6`` (made by the study)."""
+    cfg = validate(config, source)
+    rig = cfg["rig"]
+    l, d, gamma = rig["arm_length_r"], rig["platform_edge_r"], rig["mounting_angle_deg"]
+    if rig["design"] == "table_iii":
+        import pandas as pd
+
+        try:
+            top = pd.read_csv(top6)
+        except OSError:
+            raise ConfigError(f"{source}: config key 'rig.design' is table_iii, but {top6} is missing: "
+                              "run `snakemake -j2 reports/top6.csv` first") from None
+        first = top[(top["table"] == "III") & (top["rank"] == 1)]
+        if first.empty:
+            raise ConfigError(f"{top6}: no Table III rank 1 (config key 'rig.design' is table_iii)")
+        l, d, gamma = (float(first.iloc[0][k]) for k in ("l", "d", "gamma_deg"))
+    design = Design(l=l, d=d, gamma_deg=gamma, ball_joint_limit_deg=rig["ball_joint_limit_deg"])
+    if not design.has_home_pose:
+        raise ConfigError(f"{source}: config key 'rig': the design l={l:g}, d={d:g} has no home pose")
+    c = cfg["constraints"]
+    return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=tuple(map(float, rig["rail_travel_m"])),
+               constraints=Constraints(eq14=c["eq14"], eq16=c["eq16_threshold"], ball_joint=True),
+               lookup_increments=int(rig["lookup_table"]["increments"]))

@@ -1,0 +1,14 @@
+# The rig's high-fidelity lookup table.
+import logging
+import time
+
+from psr import lookup
+from psr.rig import rig_from_config
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+start = time.perf_counter()
+table = lookup.build(rig)
+table.save(snakemake.output.table)
+logging.info("%d solved points, %d valid, built in %.1f s", len(table.heights), table.valid.sum(),
+             time.perf_counter() - start)

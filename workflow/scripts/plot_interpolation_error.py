@@ -1,0 +1,23 @@
+# Accuracy of the paper's three-axis interpolation over the rig's workspace.
+import logging
+
+import pandas as pd
+
+import psr.plotting
+import psr.study
+from psr import lookup
+from psr.rig import rig_from_config
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+table = lookup.load(snakemake.input.table, rig)
+errors = lookup.interpolation_error(table, rig)
+psr.plotting.plot_interpolation_error(errors, snakemake.output.figure)
+e, near = errors["error_deg"], errors["nearest_deg"]
+stats = pd.DataFrame({
+    "quantity": ["interpolation_error_deg", "nearest_table_point_deg"],
+    "mean": [e.mean(), near.mean()], "p95": [e.quantile(0.95), near.quantile(0.95)], "max": [e.max(), near.max()],
+    "samples": [int(e.notna().sum()), len(near)],
+})
+psr.study.write_csv(stats, snakemake.output.stats)
+logging.info("\n%s", stats.to_string(index=False))
