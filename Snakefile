@@ -17,6 +17,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/study.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/path.smk"
+include: "workflow/rules/motion.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -30,3 +31,4 @@ rule all:
         "reports/figures/optimal_workspace.png",
         rules.plot_workspaces.output,
         "reports/figures/interpolation_error.png",
+        profile_targets(),

@@ -52,6 +52,19 @@ rig:
   platform_edge_r: 1.15   # d / r
   mounting_angle_deg: 30  # gamma, the ball-joint mounting angle
   ball_joint_limit_deg: 30
+  tick_hz: 10             # the controller takes motor steps per tick at this rate
   rail_travel_m: [0.0, 3.0]   # usable slider heights, metres (an example: measure your rig)
   lookup_table:
     increments: 1000      # height increments per slider over 0..5 r: 0.005 r, about 0.1 deg
+
+# Motion profiles, made as reports/motion/<name>.profile.csv (docs/motion.md). A profile
+# the rig cannot follow is refused; `fit: scale` opts in to scaling it down to fit.
+profiles:
+  validation:             # the workspace-validation path (paper Fig. 4, dashed)
+    generator: validation
+    speed_deg_s: 5        # along the path in the roll-pitch plane
+  boat_state4:            # boat motion in sea state 4 (paper Fig. 8)
+    generator: boat
+    sea_state: 4          # Douglas / WMO code: waves 1.25-2.5 m
+    duration_s: 120
+    seed: 1

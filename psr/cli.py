@@ -160,6 +160,32 @@ def _rig_arguments(p) -> None:
     p.add_argument("--top6", default="reports/top6.csv", help="the study's tables, for rig.design: table_iii")
 
 
+def _cmd_profile(args) -> int:
+    from . import motion
+
+    solver = _solver(args)
+    rig = solver.rig
+    tick = args.tick_hz or rig.tick_hz
+    if args.generator == "validation":
+        profile = motion.validation_profile(rig, speed_deg_s=args.speed_deg_s, tick_hz=tick)
+    elif args.generator == "boat":
+        profile = motion.boat_profile(
+            duration_s=args.duration, tick_hz=tick, sea_state=args.sea_state, spectrum=args.spectrum, seed=args.seed,
+            significant_height_m=args.hs, peak_period_s=args.tp, wind_speed_mps=args.wind,
+            direction_deg=args.direction, spread=None if args.long_crested else args.spread, domain_m=args.domain,
+            n=args.n, length_m=args.length, beam_m=args.beam, heading_deg=args.heading, speed_mps=args.speed)
+    else:
+        profile = motion.import_profile(args.source, tick)
+    profile, factor = motion.fit_to_rig(solver, profile, scale=args.fit == "scale")
+    motion.write_profile(profile, args.out)
+    note = f", scaled by {factor:.3f} to fit the rig" if factor != 1.0 else ""
+    print(f"{args.out}: {len(profile)} samples at {tick:g} Hz ({profile.t_s[-1]:.1f} s){note}; "
+          f"roll {profile.roll_deg.min():.2f}..{profile.roll_deg.max():.2f} deg, "
+          f"pitch {profile.pitch_deg.min():.2f}..{profile.pitch_deg.max():.2f} deg, "
+          f"heave {profile.heave_m.min():.3f}..{profile.heave_m.max():.3f} m")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m psr", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -191,6 +217,37 @@ def build_parser() -> argparse.ArgumentParser:
     _rig_arguments(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_inverse)
+
+    p = sub.add_parser("profile", help="make a motion profile for the configured rig")
+    gen = p.add_subparsers(dest="generator", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--out", required=True, help="the profile CSV to write")
+    common.add_argument("--tick-hz", type=float, default=None, help="sample rate (default: the rig's tick rate)")
+    common.add_argument("--fit", choices=("refuse", "scale"), default="refuse",
+                        help="a profile the rig cannot follow: refuse (default) or scale it down uniformly to fit")
+    _rig_arguments(common)
+    v = gen.add_parser("validation", parents=[common], help="the workspace-validation path (paper Fig. 4)")
+    v.add_argument("--speed-deg-s", type=float, default=5.0, help="speed along the path, deg/s (default 5)")
+    b = gen.add_parser("boat", parents=[common], help="boat motion on a simulated sea (paper Fig. 8)")
+    b.add_argument("--sea-state", type=int, default=4, help="Douglas / WMO code 0..9 (default 4)")
+    b.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default="jonswap")
+    b.add_argument("--duration", type=float, default=120.0, help="seconds (default 120)")
+    b.add_argument("--seed", type=int, default=1)
+    b.add_argument("--hs", type=float, help="significant wave height, m (default: from the sea state)")
+    b.add_argument("--tp", type=float, help="peak period, s (default: from the sea state)")
+    b.add_argument("--wind", type=float, help="wind speed, m/s, for the Phillips spectrum (default: from the sea state)")
+    b.add_argument("--direction", type=float, default=0.0, help="wave direction, deg from +x (default 0)")
+    b.add_argument("--spread", type=float, default=2.0, help="s of the cos^2s directional spreading (default 2)")
+    b.add_argument("--long-crested", action="store_true", help="all waves along --direction")
+    b.add_argument("--domain", type=float, default=400.0, help="simulated sea, m square (default 400)")
+    b.add_argument("--n", type=int, default=128, help="modes per side (default 128)")
+    b.add_argument("--length", type=float, default=5.0, help="hull length, m (default 5)")
+    b.add_argument("--beam", type=float, default=2.0, help="hull beam, m (default 2)")
+    b.add_argument("--heading", type=float, default=0.0, help="heading, deg from +x (default 0)")
+    b.add_argument("--speed", type=float, default=1.0, help="boat speed, m/s (default 1)")
+    i = gen.add_parser("import", parents=[common], help="import a CSV of time, roll, pitch, heave")
+    i.add_argument("source", help="CSV with named columns and units (t_s, roll_deg, pitch_deg, heave_m, ...)")
+    p.set_defaults(run=_cmd_profile)
     return parser
 
 

@@ -97,6 +97,7 @@ properties:
       platform_edge_r: {type: number, exclusiveMinimum: 0, default: 1.15, description: platform edge d / r (0.46 m)}
       mounting_angle_deg: {type: number, minimum: 0, maximum: 90, default: 30, description: ball-joint mounting angle gamma}
       ball_joint_limit_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 30, description: largest ball-joint angle}
+      tick_hz: {type: number, exclusiveMinimum: 0, default: 10, description: the controller's clock, ticks per second}
       rail_travel_m:
         type: array
         minItems: 2
@@ -111,3 +112,18 @@ properties:
         description: the high-fidelity lookup table (paper Section VI)
         properties:
           increments: {type: integer, minimum: 10, default: 1000, description: height increments per slider over 0..5 r (0.005 r)}
+  profiles:
+    description: >
+      Motion profiles made by `make_profile` as reports/motion/<name>.profile.csv. Each
+      names its generator (validation, boat or import) and that generator's parameters
+      (docs/motion.md); fit: scale opts in to scaling a profile down to fit the rig.
+    type: object
+    default:
+      validation: {generator: validation, speed_deg_s: 5}
+      boat_state4: {generator: boat, sea_state: 4, duration_s: 120, seed: 1}
+    additionalProperties:
+      type: object
+      required: [generator]
+      properties:
+        generator: {enum: [validation, boat, import]}
+        fit: {enum: [refuse, scale], default: refuse}

@@ -170,3 +170,59 @@ def plot_interpolation_error(errors, path) -> None:
     _axes(ax, f"Eq. 17 interpolation: mean {np.nanmean(e):.4f}, 95 % {np.nanpercentile(e, 95):.4f}, "
               f"max {np.nanmax(e):.4f} deg\n(nearest table point: mean {near.mean():.4f} deg)")
     _save(plt, fig, path)
+
+
+def _profile_axes(container, profile, title):
+    """Roll, pitch and heave over time on three stacked axes of ``container``."""
+    axes = container.subplots(3, 1, sharex=True)
+    for a, values, label in zip(axes, (profile.roll_deg, profile.pitch_deg, profile.heave_m),
+                                ("roll (deg)", "pitch (deg)", "heave (m)")):
+        a.plot(profile.t_s, values, lw=1)
+        a.set_ylabel(label)
+        a.grid(alpha=0.3)
+    axes[-1].set_xlabel("time (s)")
+    axes[0].set_title(title, fontsize=10)
+    return axes
+
+
+def plot_profile(profile, path, title: str | None = None) -> None:
+    """Roll, pitch and heave of a motion profile over time (paper Figs. 7-8)."""
+    plt, fig, ax = _figure(figsize=(8.0, 5.5))
+    fig.clf()
+    _profile_axes(fig, profile, title or f"motion profile: {profile.meta.get('generator', '')}")
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)
+
+
+def plot_validation_path(region, path_deg, path, levels=None) -> None:
+    """The validation path on the rig's workspace (paper Fig. 4)."""
+    plt, fig, ax = _figure()
+    _draw_region(ax, region.geometry, color="tab:orange", alpha=0.4, label="ball-joint workspace")
+    ax.plot(path_deg[:, 0], path_deg[:, 1], "k--", lw=1, label="validation path")
+    _axes(ax, "workspace validation path" + (f" (level sets {', '.join(f'{p:.0%}' for p in levels)})" if levels else ""))
+    ax.legend(loc="lower center", fontsize=8)
+    _save(plt, fig, path)
+
+
+def plot_boat_profile(profile, sea, hull, path, title: str | None = None) -> None:
+    """Paper Fig. 8: the ocean surface at t = 0 with the hull's three points, and the
+    boat's roll, pitch and heave over time."""
+    from .waves import surface_grid
+
+    plt, fig, _ = _figure(figsize=(12.0, 5.0))
+    fig.clf()
+    left, right = fig.subfigures(1, 2, width_ratios=[1, 1.3])
+    ax = left.subplots()
+    x, y, eta = surface_grid(sea, 0.0)
+    step = x[1] - x[0]
+    im = ax.imshow(eta, origin="lower", extent=(x[0], x[-1] + step, y[0], y[-1] + step), cmap="Blues_r")
+    left.colorbar(im, ax=ax, label="surface height (m)", shrink=0.8)
+    px, py = hull.points(0.0)
+    ax.plot(np.append(px[0], px[0, 0]) % sea.domain_m, np.append(py[0], py[0, 0]) % sea.domain_m, "r.-", ms=6,
+            label="hull: bow, sterns")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("ocean surface at t = 0", fontsize=10)
+    ax.legend(loc="upper right", fontsize=8)
+    _profile_axes(right, profile, title or "boat motion")
+    _save(plt, fig, path)

@@ -35,6 +35,8 @@ class Rig:
         the ball-joint limit).
     lookup_increments : int
         Height increments per slider of the lookup table over 0..5 r.
+    tick_hz : float
+        The controller's clock: motion profiles are sampled at this rate.
     """
 
     design: Design
@@ -42,6 +44,7 @@ class Rig:
     travel_m: tuple[float, float]
     constraints: Constraints
     lookup_increments: int = 1000
+    tick_hz: float = 10.0
 
     def __post_init__(self) -> None:
         lo, hi = self.travel_m
@@ -94,4 +97,4 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
     c = cfg["constraints"]
     return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=tuple(map(float, rig["rail_travel_m"])),
                constraints=Constraints(eq14=c["eq14"], eq16=c["eq16_threshold"], ball_joint=True),
-               lookup_increments=int(rig["lookup_table"]["increments"]))
+               lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]))

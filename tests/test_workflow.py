@@ -20,6 +20,8 @@ TINY = {
                 "platform_edge": {"start": 1.1, "stop": 1.2, "step": 0.05}},
     "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
     "rig": {"lookup_table": {"increments": 200}},
+    "profiles": {"validation": {"generator": "validation", "speed_deg_s": 10},
+                 "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}},
 }
 
 
@@ -81,6 +83,9 @@ def test_tiny_study_runs(tiny):
     for fig in ("study_area.png", "optimal_workspace.png", "interpolation_error.png", "fig3a_nominal_workspace.png"):
         assert (tiny / "reports" / "figures" / fig).stat().st_size > 1000
     assert all((tiny / "logs" / "sweep_designs" / f"l_{l}.log").exists() for l in ("0.9", "0.95", "1"))
+    for name in ("validation", "boat"):
+        assert (tiny / "reports" / "motion" / f"{name}.profile.csv").exists()
+        assert (tiny / "reports" / "motion" / f"{name}.png").stat().st_size > 1000
     # The winner's score, computed again directly with the plain union.
     best = top[(top.table == "II") & (top["rank"] == 1)].iloc[0]
     s = ws.sweep(Design(best.l, best.d), ws.SliderGrid(n=50))
@@ -97,12 +102,17 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     changed = dict(TINY, constraints={"eq16_threshold": 0.5})
     (tiny / "eq16.yaml").write_text(yaml.safe_dump(changed))
     # Eq. 16 bounds the rig's workspace too: the lookup table and its accuracy follow.
+    # Snakemake merges a --configfile's mappings into config.yaml's: the default
+    # boat_state4 profile stays beside TINY's two.
+    rig_jobs = {"build_lookup_table": 1, "plot_interpolation_error": 1, "make_profile": 3}
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
-                                                               "plot_study": 1, "build_lookup_table": 1,
-                                                               "plot_interpolation_error": 1}
+                                                               "plot_study": 1, **rig_jobs}
     changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
     (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
-    assert planned_jobs(tiny, "--configfile", "rig.yaml") == {"build_lookup_table": 1, "plot_interpolation_error": 1}
+    assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}
+    changed = dict(TINY, profiles=dict(TINY["profiles"], boat=dict(TINY["profiles"]["boat"], seed=2)))
+    (tiny / "seed.yaml").write_text(yaml.safe_dump(changed))
+    assert planned_jobs(tiny, "--configfile", "seed.yaml") == {"make_profile": 1}
 
 
 def test_bad_config_fails_before_any_job(tmp_path):

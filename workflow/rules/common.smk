@@ -59,3 +59,27 @@ def rig_settings():
 def rig_inputs(wildcards):
     """The study's tables, where the rig is the Table III optimum."""
     return ["reports/top6.csv"] if config["rig"]["design"] == "table_iii" else []
+
+
+def profile_names():
+    return list(config["profiles"])
+
+
+def profile_names_pattern():
+    import re
+
+    return "|".join(re.escape(n) for n in profile_names()) or "(?!)"
+
+
+def profile_spec(wildcards):
+    return config["profiles"][wildcards.name]
+
+
+def profile_targets():
+    return expand("reports/motion/{name}.profile.csv", name=profile_names())
+
+
+def validation_profiles(wildcards):
+    """The first validation profile of the config, drawn on Fig. 4 (none if there is none)."""
+    names = [n for n, spec in config["profiles"].items() if spec["generator"] == "validation"]
+    return expand("reports/motion/{name}.profile.csv", name=names[:1])

@@ -38,6 +38,7 @@ rule plot_study:
     input:
         top="reports/top6.csv",
         study="reports/study.csv",
+        validation=validation_profiles,
     output:
         area=report("reports/figures/study_area.png", caption="../report/study_area.rst", category="Figures"),
         optimum=report(

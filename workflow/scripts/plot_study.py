@@ -12,4 +12,13 @@ study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
 table = pd.read_csv(snakemake.input.study)
 top = pd.read_csv(snakemake.input.top)
 psr.plotting.plot_study_area(table, top, snakemake.output.area)
-psr.plotting.plot_optimal_workspaces(psr.study.optimal_workspaces(study, top), study.polygon, snakemake.output.optimum)
+path = None
+if snakemake.input.validation:
+    import numpy as np
+
+    from psr.motion import read_profile
+
+    profile = read_profile(snakemake.input.validation[0])
+    path = np.stack([profile.roll_deg, profile.pitch_deg], axis=1)
+psr.plotting.plot_optimal_workspaces(psr.study.optimal_workspaces(study, top), study.polygon, snakemake.output.optimum,
+                                     validation_path=path)

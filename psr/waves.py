@@ -1,0 +1,248 @@
+"""Ocean waves and boat motion (paper Section VII-B).
+
+An ocean surface is a sum of deep-water modes on a periodic square domain: amplitudes
+from a directional spectrum (Phillips, the paper's choice; or JONSWAP / Pierson-Moskowitz
+with significant wave height and peak period), random phases from a seed, each mode
+evolving with omega = sqrt(g |k|). :func:`surface_grid` synthesises the surface on the
+domain's grid by inverse FFT; :func:`surface_at` evaluates the same modes at any points
+(the hull's), exactly. The boat's roll and pitch come from the plane through three
+points of the surface under its hull (bow and the two stern corners), through the
+model's own pose equations (Eqs. 4, 7, 8), its heave from their mean height.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+G = 9.81  # m/s^2
+
+#: Douglas / WMO sea-state code (WMO code table 3700): significant wave height range, m.
+SEA_STATES = {0: (0.0, 0.0), 1: (0.0, 0.1), 2: (0.1, 0.5), 3: (0.5, 1.25), 4: (1.25, 2.5), 5: (2.5, 4.0),
+              6: (4.0, 6.0), 7: (6.0, 9.0), 8: (9.0, 14.0), 9: (14.0, 20.0)}
+
+
+class WaveError(ValueError):
+    """Invalid sea, spectrum or hull parameters."""
+
+
+def sea_state(code: int) -> dict:
+    """Spectrum parameters for a Douglas / WMO sea-state code.
+
+    Significant wave height: the upper end of the code's range (the rig is sized for it:
+    2.5 m at state 4). Peak period and wind speed: a fully developed Pierson-Moskowitz
+    sea of that height, Hs = 0.21 U^2 / g and Tp = 2 pi U / (0.877 g) at wind speed U
+    (19.5 m above the sea). State 4 gives Hs 2.5 m, U 10.8 m/s, Tp 7.9 s, inside the
+    5-15 s open-ocean periods the paper cites.
+    """
+    if code not in SEA_STATES:
+        raise WaveError(f"unknown sea-state code {code!r}: the Douglas / WMO code runs 0..9")
+    hs = SEA_STATES[code][1]
+    wind = math.sqrt(hs * G / 0.21)
+    tp = 2 * math.pi * wind / (0.877 * G) if hs > 0 else math.inf
+    return {"significant_height_m": hs, "peak_period_s": tp, "wind_speed_mps": wind}
+
+
+@dataclass(frozen=True)
+class Sea:
+    """Spectral modes of one sea: wavenumbers (m,), (m,) and complex amplitudes (m,)."""
+
+    kx: np.ndarray
+    ky: np.ndarray
+    amplitude: np.ndarray
+    domain_m: float
+    n: int
+
+    @property
+    def omega(self) -> np.ndarray:
+        return np.sqrt(G * np.hypot(self.kx, self.ky))
+
+
+def _grid(domain_m: float, n: int):
+    if not (math.isfinite(domain_m) and domain_m > 0):
+        raise WaveError(f"domain size must be a positive length in metres, got {domain_m!r}")
+    if not isinstance(n, (int, np.integer)) or n < 4 or n % 2:
+        raise WaveError(f"resolution must be an even integer >= 4, got {n!r}")
+    k = 2 * np.pi * np.fft.fftfreq(n, d=domain_m / n)
+    kx, ky = np.meshgrid(k, k, indexing="xy")
+    return kx, ky, (2 * np.pi / domain_m) ** 2
+
+
+def _spreading(theta, direction_rad, spread):
+    """cos^(2s) directional spreading over the half-plane of travel, normalised to unit
+    integral over theta; ``spread=None``: long-crested."""
+    d = np.cos(theta - direction_rad)
+    if spread is None:
+        return None
+    s = float(spread)
+    norm = math.gamma(s + 1) / (math.sqrt(math.pi) * math.gamma(s + 0.5))
+    return norm * np.abs(d) ** (2 * s) * (d > 0)
+
+
+def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, direction_deg: float = 0.0,
+        significant_height_m: float | None = None, peak_period_s: float | None = None,
+        wind_speed_mps: float | None = None, spread: float | None = 2.0, gamma: float = 3.3) -> Sea:
+    """The modes of a random sea on an n x n grid over a square of ``domain_m``.
+
+    Parameters
+    ----------
+    spectrum : "phillips", "jonswap" or "pierson-moskowitz"
+    direction_deg : mean direction the waves travel, degrees from +x (east) toward +y.
+    significant_height_m, peak_period_s : for JONSWAP and Pierson-Moskowitz; the Phillips
+        spectrum takes the height alone, as its scale.
+    wind_speed_mps : the Phillips spectrum's wind (L = U^2 / g).
+    spread : s of the cos^(2s) spreading (JONSWAP, PM); None for long-crested waves, all
+        travelling along ``direction_deg``.
+    """
+    kx, ky, dk2 = _grid(domain_m, n)
+    k = np.hypot(kx, ky)
+    theta = np.arctan2(ky, kx)
+    direction = math.radians(direction_deg)
+    rng = np.random.default_rng(seed)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if spectrum == "phillips":
+            if wind_speed_mps is None or not wind_speed_mps > 0:
+                raise WaveError("the Phillips spectrum needs a positive wind speed (m/s)")
+            if significant_height_m is None or not significant_height_m >= 0:
+                # Its constant A is arbitrary: the wind sets the shape, the height the scale.
+                raise WaveError("the Phillips spectrum needs a significant wave height (m) to set its scale")
+            L = wind_speed_mps**2 / G
+            small = L / 1000.0  # damp waves much shorter than the wind's
+            density = np.exp(-1.0 / (k * L) ** 2) / k**4 * np.cos(theta - direction) ** 2 * np.exp(-(k * small) ** 2)
+            density[(k == 0) | (np.cos(theta - direction) < 0)] = 0.0
+            if spread is None:
+                density = _long_crested(density, kx, ky, direction)
+        elif spectrum in ("jonswap", "pierson-moskowitz"):
+            if significant_height_m is None or peak_period_s is None:
+                raise WaveError(f"the {spectrum} spectrum needs a significant wave height and a peak period")
+            if not (significant_height_m >= 0 and peak_period_s > 0):
+                raise WaveError("significant wave height must be >= 0 m and the peak period > 0 s")
+            wp = 2 * np.pi / peak_period_s
+            w = np.sqrt(G * k)
+            pm = (5.0 / 16.0) * significant_height_m**2 * wp**4 / w**5 * np.exp(-1.25 * (wp / w) ** 4)
+            if spectrum == "jonswap":
+                sigma = np.where(w <= wp, 0.07, 0.09)
+                pm = pm * gamma ** np.exp(-((w - wp) ** 2) / (2 * sigma**2 * wp**2)) * (1 - 0.287 * math.log(gamma))
+            # S(omega) D(theta) d omega d theta = F(k) dkx dky with d omega / dk = g / (2 omega)
+            spreading = _spreading(theta, direction, spread)
+            density = pm * (G / (2 * w)) / k * (spreading if spreading is not None else 1.0)
+            density[k == 0] = 0.0
+            if spread is None:
+                density = _long_crested(density, kx, ky, direction)
+        else:
+            raise WaveError(f"unknown spectrum {spectrum!r}: phillips, jonswap or pierson-moskowitz")
+    density = np.nan_to_num(density)
+    variance = density * dk2  # per mode, of the one-sided (travelling) field
+    phase = rng.uniform(0, 2 * np.pi, variance.shape)
+    amplitude = np.sqrt(2 * variance) * np.exp(1j * phase)  # eta = Re sum a e^{i(k.x - omega t)}
+    if spectrum == "phillips":
+        hs = 4 * math.sqrt(0.5 * np.sum(np.abs(amplitude) ** 2))
+        amplitude *= significant_height_m / hs if hs > 0 else 0.0
+    keep = np.abs(amplitude) > 0
+    return Sea(kx[keep], ky[keep], amplitude[keep], float(domain_m), int(n))
+
+
+def _long_crested(density, kx, ky, direction):
+    """All the energy at each |k| moved onto the wavenumber along ``direction`` (one row of
+    modes), so that every crest is perpendicular to it."""
+    out = np.zeros_like(density)
+    along = np.isclose(np.cos(np.arctan2(ky, kx) - direction), 1.0, atol=1e-12)
+    if not along.any():
+        raise WaveError("long-crested waves need a direction along a grid axis (0, 90, 180 or 270 degrees)")
+    k = np.hypot(kx, ky)
+    dk = k[along]
+    for value, kk in zip(np.unique(np.round(dk, 12)), np.unique(np.round(dk, 12))):
+        ring = np.isclose(np.round(k, 12), kk)
+        target = along & ring
+        out[target] = density[ring].sum() / target.sum()
+    return out
+
+
+def surface_at(sea: Sea, x_m, y_m, t_s) -> np.ndarray:
+    """Surface elevation (m) at moving points: ``x_m``, ``y_m`` (T, P) at times ``t_s`` (T,).
+
+    The direct sum over the sea's modes, exact at any point (the FFT grid is the same
+    sum at the grid's points)."""
+    t = np.atleast_1d(np.asarray(t_s, float))
+    x = np.asarray(x_m, float).reshape(t.size, -1)
+    y = np.asarray(y_m, float).reshape(t.size, -1)
+    out = np.empty(x.shape)
+    w = sea.omega
+    for start in range(0, t.size, 128):
+        sl = slice(start, start + 128)
+        phase = (x[sl, :, None] * sea.kx + y[sl, :, None] * sea.ky - t[sl, None, None] * w)
+        out[sl] = np.real(np.exp(1j * phase) @ sea.amplitude)
+    return out
+
+
+def surface_grid(sea: Sea, t_s: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The surface on the domain's n x n grid at one time, by inverse FFT: (x, y, eta)."""
+    n, L = sea.n, sea.domain_m
+    spec = np.zeros((n, n), complex)
+    ix = np.round(sea.kx / (2 * np.pi / L)).astype(int) % n
+    iy = np.round(sea.ky / (2 * np.pi / L)).astype(int) % n
+    np.add.at(spec, (iy, ix), sea.amplitude * np.exp(-1j * sea.omega * t_s))
+    eta = np.real(np.fft.ifft2(spec) * n * n)
+    x = np.arange(n) * L / n
+    return x, x.copy(), eta
+
+
+@dataclass(frozen=True)
+class Hull:
+    """The boat: bow and stern corners, sailing at ``speed_mps`` along ``heading_deg``."""
+
+    length_m: float = 5.0
+    beam_m: float = 2.0
+    heading_deg: float = 0.0  # direction of travel, degrees from +x toward +y
+    speed_mps: float = 1.0
+    start_m: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self):
+        for name in ("length_m", "beam_m"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise WaveError(f"hull {name} must be a positive length, got {v!r}")
+        if not math.isfinite(self.speed_mps) or not math.isfinite(self.heading_deg):
+            raise WaveError("hull speed and heading must be finite")
+
+    def points(self, t_s) -> tuple[np.ndarray, np.ndarray]:
+        """(x, y) of bow, starboard stern, port stern at times t: each (T, 3)."""
+        t = np.atleast_1d(t_s).astype(float)
+        h = math.radians(self.heading_deg)
+        fwd, stbd = np.array([math.cos(h), math.sin(h)]), np.array([math.sin(h), -math.cos(h)])
+        local = [(self.length_m / 2, 0.0), (-self.length_m / 2, self.beam_m / 2), (-self.length_m / 2, -self.beam_m / 2)]
+        centre = np.asarray(self.start_m)[None, :] + self.speed_mps * t[:, None] * fwd[None, :]
+        pts = np.stack([centre + a * fwd + b * stbd for a, b in local], axis=1)  # (T, 3, 2)
+        return pts[..., 0], pts[..., 1]
+
+
+def boat_motion(sea: Sea, hull: Hull, t_s) -> dict[str, np.ndarray]:
+    """Roll, pitch (deg) and heave (m) of the boat over time, from the plane through the
+    surface under its bow and stern corners.
+
+    The hull points become the corners c_1 (bow), c_2 (starboard stern), c_3 (port
+    stern) of the model's pose equations in the boat's frame (bow along +y, starboard
+    along +x), so the boat's roll and pitch follow Eqs. 7-8 exactly as the platform's do
+    and a rig replays them with its rail 1 at the bow.
+    """
+    from . import model
+    from .design import Design
+
+    if hull.length_m > sea.domain_m or hull.beam_m > sea.domain_m:
+        raise WaveError(f"the hull ({hull.length_m:g} x {hull.beam_m:g} m) is larger than the simulated "
+                        f"domain ({sea.domain_m:g} m): enlarge the domain")
+    t = np.atleast_1d(t_s).astype(float)
+    x, y = hull.points(t)
+    heights = surface_at(sea, x, y, t)  # (T, 3)
+    L, B = hull.length_m, hull.beam_m
+    corners = np.zeros((t.size, 3, 3))
+    corners[:, 0, :2] = (0.0, L / 2)
+    corners[:, 1, :2] = (B / 2, -L / 2)
+    corners[:, 2, :2] = (-B / 2, -L / 2)
+    corners[:, :, 2] = heights
+    out = model.pose()(corners.reshape(-1, 9).T, np.zeros((3, t.size)), Design(1.0, 1.0).params)
+    pose = dict(zip(model.POSE_OUTPUTS, out))
+    return {"roll_deg": np.asarray(pose["roll_deg"]).ravel(), "pitch_deg": np.asarray(pose["pitch_deg"]).ravel(),
+            "heave_m": heights.mean(axis=1), "surface_m": heights}

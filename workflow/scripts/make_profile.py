@@ -1,0 +1,30 @@
+# One motion profile of the config, fitted to the rig (refused, or scaled where opted in).
+import logging
+
+import numpy as np
+
+import psr.plotting
+from psr import lookup, motion
+from psr import workspace as ws
+from psr.inverse import InverseSolver
+from psr.rig import rig_from_config
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+name, spec = snakemake.wildcards.name, dict(snakemake.params.spec)
+rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
+profile = motion.profile_from_spec(name, spec, rig)
+profile, factor = motion.fit_to_rig(solver, profile, scale=spec.get("fit") == "scale")
+profile.meta["name"] = name
+motion.write_profile(profile, snakemake.output.profile)
+logging.info("%s: %d samples, scale factor %.4f", name, len(profile), factor)
+if spec["generator"] == "validation":
+    s = ws.sweep(rig.design)
+    region = ws.region(s, s.valid(rig.constraints))
+    psr.plotting.plot_validation_path(region, np.stack([profile.roll_deg, profile.pitch_deg], 1),
+                                      snakemake.output.figure, motion.LEVELS)
+elif spec["generator"] == "boat":
+    sea, hull, _ = motion.boat_sea_and_hull(**{k: v for k, v in spec.items() if k in motion.BOAT_PARAMETERS})
+    psr.plotting.plot_boat_profile(profile, sea, hull, snakemake.output.figure, title=f"{name}: boat motion")
+else:
+    psr.plotting.plot_profile(profile, snakemake.output.figure, title=f"{name}: imported profile")
