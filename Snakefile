@@ -32,3 +32,4 @@ rule all:
         rules.plot_workspaces.output,
         "reports/figures/interpolation_error.png",
         profile_targets(),
+        export_targets(),

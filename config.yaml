@@ -54,6 +54,21 @@ rig:
   ball_joint_limit_deg: 30
   tick_hz: 10             # the controller takes motor steps per tick at this rate
   rail_travel_m: [0.0, 3.0]   # usable slider heights, metres (an example: measure your rig)
+  home_height_m: 0.10     # slider height at step 0, where homing leaves each carriage (measure)
+  motors:                 # NEMA 34 steppers driving belt carriages (read off your drives)
+    steps_per_rev: 200    # full steps per revolution (1.8 deg motors)
+    microstepping: 8      # set on the drivers
+    travel_per_rev_m: 0.2 # carriage travel per motor revolution: the pulley's pitch circumference (measure)
+    direction: [1, 1, 1]  # per motor, the sign of a step that raises its carriage (applied at the motor)
+  limits:                 # every exported motion file is checked against these, and records them
+    speed_mps: 1.5        # slider speed (sea state 4 heave needs about 1.2 m/s)
+    acceleration_mps2: 6.0
+    steps_per_tick: 2000  # what the controller can issue in one tick
+    rail_margin_m: 0.05   # kept from both ends of the rail travel
+    ball_joint_margin_deg: 1.0   # kept below the ball-joint limit
+    eq16_margin_deg: 1.0  # kept above the Eq. 16 boundary (angle between arm and platform)
+    spike_factor: 4.0     # a tick may not jump beyond 4x its neighbours' step level ...
+    spike_floor_steps: 50 # ... unless the jump is below this many steps
   lookup_table:
     increments: 1000      # height increments per slider over 0..5 r: 0.005 r, about 0.1 deg
 

@@ -186,6 +186,52 @@ def _cmd_profile(args) -> int:
     return 0
 
 
+def _cmd_export(args) -> int:
+    from . import export, motion
+
+    solver = _solver(args)
+    profile = motion.read_profile(args.profile)
+    try:
+        traj, report = export.export(solver, profile, args.out, args.format, source=args.profile)
+    except export.UnsafeProfile as err:
+        print(err.report.text(), file=sys.stderr)
+        raise
+    print(report.text())
+    print(f"{args.out}: {len(traj.t_s)} ticks ({traj.lead_in} lead-in, {traj.lead_out} lead-out) at "
+          f"{solver.rig.tick_hz:g} Hz, {args.format}")
+    return 0
+
+
+def _cmd_check(args) -> int:
+    from . import export, motion
+
+    solver = _solver(args)
+    _, report = export.plan(solver, motion.read_profile(args.profile))
+    print(report.text())
+    return 0 if report.ok else 1
+
+
+def _cmd_replay(args) -> int:
+    from . import export, motion
+
+    solver = _solver(args)
+    header, _ = export.read_steps(args.file)
+    source = args.profile or header.get("source_profile")
+    profile = motion.read_profile(source) if source else None
+    out = export.replay(solver, args.file, profile)
+    if args.plot:
+        from .plotting import plot_replay
+
+        plot_replay(profile, out, args.plot)
+    if profile is None:
+        print(f"{args.file}: replayed {len(out['t_s'])} profile ticks; no profile to compare with")
+        return 0
+    print(f"{args.file} against {source}: roll-pitch error max {out['max_error_deg']:.4f} deg, "
+          f"RMS {out['rms_error_deg']:.4f} deg; heave error max {out['max_heave_error_m'] * 1e3:.2f} mm"
+          + ("" if out["branch_ok"] else "; LEFT THE PHYSICAL BRANCH"))
+    return 0 if out["branch_ok"] else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m psr", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -248,6 +294,23 @@ def build_parser() -> argparse.ArgumentParser:
     i = gen.add_parser("import", parents=[common], help="import a CSV of time, roll, pitch, heave")
     i.add_argument("source", help="CSV with named columns and units (t_s, roll_deg, pitch_deg, heave_m, ...)")
     p.set_defaults(run=_cmd_profile)
+
+    p = sub.add_parser("export", help="check a profile and write the rig's motion file (nothing when unsafe)")
+    p.add_argument("profile", help="profile CSV (docs/motion.md)")
+    p.add_argument("--out", required=True, help="motion file to write")
+    p.add_argument("--format", choices=("steps", "gcode"), default="steps", help="steps per tick (default) or G-code")
+    _rig_arguments(p)
+    p.set_defaults(run=_cmd_export)
+    p = sub.add_parser("check", help="the safety report of a profile alone (exit 1 when unsafe)")
+    p.add_argument("profile")
+    _rig_arguments(p)
+    p.set_defaults(run=_cmd_check)
+    p = sub.add_parser("replay", help="integrate a steps file, solve forward, compare with its profile")
+    p.add_argument("file")
+    p.add_argument("--profile", help="the profile to compare with (default: the file's source_profile)")
+    p.add_argument("--plot", help="write commanded against replayed to this PNG")
+    _rig_arguments(p)
+    p.set_defaults(run=_cmd_replay)
     return parser
 
 

@@ -105,6 +105,31 @@ properties:
         items: {type: number}
         default: [0.0, 3.0]
         description: lowest and highest usable slider height in metres (measure on your rig)
+      home_height_m: {type: number, default: 0.10, description: slider height at step 0 (where homing leaves each carriage), metres}
+      motors:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: the stepper drives (measure or read off your rig)
+        properties:
+          steps_per_rev: {type: integer, minimum: 1, default: 200, description: full steps per motor revolution (NEMA 34, 1.8 deg)}
+          microstepping: {type: integer, minimum: 1, default: 8, description: microsteps per full step set on the driver}
+          travel_per_rev_m: {type: number, exclusiveMinimum: 0, default: 0.2, description: carriage travel per motor revolution (belt pulley circumference), metres}
+          direction: {type: array, minItems: 3, maxItems: 3, items: {enum: [1, -1]}, default: [1, 1, 1], description: sign per motor that moves its carriage up}
+      limits:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: what every exported motion file is checked against
+        properties:
+          speed_mps: {type: number, exclusiveMinimum: 0, default: 1.5, description: largest slider speed}
+          acceleration_mps2: {type: number, exclusiveMinimum: 0, default: 6.0, description: largest slider acceleration}
+          steps_per_tick: {type: integer, minimum: 1, default: 2000, description: largest step count in one tick}
+          rail_margin_m: {type: number, minimum: 0, default: 0.05, description: distance kept from either end of the rail travel}
+          ball_joint_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept below the ball-joint limit}
+          eq16_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept above the Eq. 16 boundary, as an angle between arm and platform}
+          spike_factor: {type: number, exclusiveMinimum: 1, default: 4.0, description: a tick's step count may differ from its neighbours' mean by at most this times their local level}
+          spike_floor_steps: {type: integer, minimum: 1, default: 50, description: jumps below this many steps are never spikes}
       lookup_table:
         type: object
         additionalProperties: false

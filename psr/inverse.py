@@ -264,15 +264,106 @@ class InverseSolver:
 
     def series(self, roll_deg, pitch_deg, heave_m, method: str = "exact") -> list[InverseResult]:
         """A time series of poses, each warm-started from the previous; the first sample
-        that cannot be reached raises :class:`OutOfReach` with its index."""
-        out, prev = [], None
-        for k, (r, p, hv) in enumerate(zip(np.atleast_1d(roll_deg), np.atleast_1d(pitch_deg), np.atleast_1d(heave_m))):
+        that cannot be reached raises :class:`OutOfReach` with its index.
+
+        Exact: IPOPT for the first sample; then, each sample from the previous one,
+        Newton's method on the same twelve equations (a few tenths of a millisecond where
+        IPOPT takes about two). The whole series is then checked at once: inequalities,
+        rail travel, and the forward solver on the physical branch; a sample that fails
+        goes to IPOPT, which either reaches it within the constraints or names what stops it.
+        """
+        roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
+        if method != "exact":
+            out = []
+            for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
+                try:
+                    out.append(self.interpolated(float(r), float(p), float(hv)))
+                except OutOfReach as err:
+                    raise OutOfReach(f"sample {k}: {err}", sample=k) from None
+            return out
+        z = self.rig.heave_to_z_r(heave)
+        n = len(roll)
+        v = np.empty((n, 12))
+        trusted = np.zeros(n, bool)  # solved by exact(), which did its own checks
+
+        def by_ipopt(k):
+            warm = self._as_result(v[k - 1]) if k > 0 else None
             try:
-                if method == "exact":
-                    prev = self.exact(float(r), float(p), float(hv), warm=prev)
-                else:
-                    prev = self.interpolated(float(r), float(p), float(hv))
+                res = self.exact(float(roll[k]), float(pitch[k]), float(heave[k]), warm=warm)
             except OutOfReach as err:
                 raise OutOfReach(f"sample {k}: {err}", sample=k) from None
-            out.append(prev)
-        return out
+            v[k] = np.concatenate([res.corners_r.ravel(), res.heights_r])
+            trusted[k] = True
+
+        start = 0
+        while True:
+            for k in range(start, n):
+                if k == 0 or not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
+                    by_ipopt(k)
+                    continue
+                guess = v[k - 1].copy()
+                rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
+                guess[[2, 5, 8]] += rise
+                guess[9:] += rise
+                vk, ok = self._newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
+                if ok:
+                    v[k] = vk
+                else:
+                    by_ipopt(k)
+            bad, pose = self._failing(v, roll, pitch, z, trusted)
+            if bad is None:
+                return self._results(v, pose)
+            by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
+            start = bad + 1
+
+    def _as_result(self, vk) -> InverseResult:
+        return InverseResult(vk[9:], vk[:9].reshape(3, 3), math.nan, math.nan, math.nan, np.zeros(3), "exact",
+                             self.rig.r_m)
+
+    def _failing(self, v, roll, pitch, z, trusted):
+        """First untrusted sample whose solution breaks a constraint, leaves the physical
+        branch or misses its target by more than the forward check allows (None if none
+        does), and the forward solver's poses of the series."""
+        design, c = self.rig.design, self.rig.constraints
+        heights, corners = v[:, 9:], v[:, :9]
+        # forward check: the forward solver's solution at these heights, continued along
+        # the series from the home pose's branch
+        home = forward(design, heights[0])
+        sol = solve_points(design, heights, corners)
+        ok = sol.converged & (sol.det_sign == _home_sign(design, heights[0]))
+        ok[0] &= np.allclose(home.corners.ravel(), sol.corners[0].ravel(), atol=1e-8)
+        x = np.where(ok[:, None], sol.corners.reshape(-1, 9), corners)
+        pose = evaluate_pose(design, x, heights)
+        ok &= np.abs(pose["roll_deg"] - roll) <= ANGLE_TOLERANCE_DEG
+        ok &= np.abs(pose["pitch_deg"] - pitch) <= ANGLE_TOLERANCE_DEG
+        ok &= np.abs(pose["center"][:, 2] - z) <= HEAVE_TOLERANCE_R
+        lo, hi = self.rig.travel_r
+        ok &= np.all((heights >= lo) & (heights <= hi), axis=1)
+        if c.eq14:
+            ok &= np.all(pose["arm_dot_rail"] >= 0, axis=1)
+        if c.eq16 is not None:
+            ok &= np.all(pose["arm_normal_cos"] >= c.eq16, axis=1)
+        if c.ball_joint:
+            ok &= np.all(pose["ball_joint_deg"] <= design.ball_joint_limit_deg, axis=1)
+        # A jump of a quarter of r between samples, besides the rigid lift by the sliders'
+        # mean rise, is a branch hop.
+        shape = np.diff(x, axis=0)
+        shape[:, [2, 5, 8]] -= np.diff(heights.mean(axis=1))[:, None]
+        ok[1:] &= np.max(np.abs(shape), axis=1, initial=0.0) <= 0.25
+        bad = np.nonzero(~ok & ~trusted)[0]
+        return (int(bad[0]) if bad.size else None), pose
+
+    def _results(self, v, pose) -> list[InverseResult]:
+        return [InverseResult(v[k, 9:], v[k, :9].reshape(3, 3), float(pose["roll_deg"][k]),
+                              float(pose["pitch_deg"][k]), float(pose["yaw_deg"][k]), pose["center"][k], "exact",
+                              self.rig.r_m) for k in range(len(v))]
+
+
+class _NewtonFailed(Exception):
+    pass
+
+
+def _home_sign(design, heights) -> int:
+    """Sign of det(Jacobian) on the physical branch (that of the home pose)."""
+    h = np.full(3, float(np.mean(heights)))
+    return int(solve_points(design, h[None], design.home_corners(h[0]).reshape(1, 9)).det_sign[0])

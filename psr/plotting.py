@@ -226,3 +226,23 @@ def plot_boat_profile(profile, sea, hull, path, title: str | None = None) -> Non
     ax.legend(loc="upper right", fontsize=8)
     _profile_axes(right, profile, title or "boat motion")
     _save(plt, fig, path)
+
+
+def plot_replay(profile, replayed: dict, path) -> None:
+    """Commanded against replayed roll, pitch and heave (paper Fig. 7 analogue)."""
+    plt, fig, _ = _figure(figsize=(8.0, 5.5))
+    fig.clf()
+    axes = fig.subplots(3, 1, sharex=True)
+    for a, key, label in zip(axes, ("roll_deg", "pitch_deg", "heave_m"), ("roll (deg)", "pitch (deg)", "heave (m)")):
+        if profile is not None:
+            a.plot(profile.t_s, getattr(profile, key), lw=2, color="tab:blue", label="commanded")
+        a.plot(replayed["t_s"], replayed[key], lw=1, color="tab:red", label="replayed from the steps")
+        a.set_ylabel(label)
+        a.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, loc="upper right")
+    if "max_error_deg" in replayed:
+        axes[0].set_title(f"replay: max error {replayed['max_error_deg']:.4f} deg, RMS {replayed['rms_error_deg']:.4f} deg",
+                          fontsize=10)
+    axes[-1].set_xlabel("time (s)")
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)

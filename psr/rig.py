@@ -45,6 +45,10 @@ class Rig:
     constraints: Constraints
     lookup_increments: int = 1000
     tick_hz: float = 10.0
+    home_height_m: float = 0.10
+    steps_per_m: float = 8000.0
+    direction: tuple[int, int, int] = (1, 1, 1)
+    limits: dict | None = None
 
     def __post_init__(self) -> None:
         lo, hi = self.travel_m
@@ -52,6 +56,10 @@ class Rig:
             raise ConfigError(f"config key 'rig.rail_travel_m': need two finite heights, low < high, got {self.travel_m}")
         if self.design.r != 1.0:
             raise ValueError("Rig.design is in units of r (r = 1); the scale is r_m")
+        margin = (self.limits or {}).get("rail_margin_m", 0.0)
+        if not lo + margin <= self.home_height_m <= hi - margin:
+            raise ConfigError(f"config key 'rig.home_height_m': {self.home_height_m:g} m is outside the rail travel "
+                              f"{lo:g}..{hi:g} m less its margin {margin:g} m")
 
     @property
     def travel_r(self) -> tuple[float, float]:
@@ -97,4 +105,7 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
     c = cfg["constraints"]
     return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=tuple(map(float, rig["rail_travel_m"])),
                constraints=Constraints(eq14=c["eq14"], eq16=c["eq16_threshold"], ball_joint=True),
-               lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]))
+               lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
+               home_height_m=float(rig["home_height_m"]),
+               steps_per_m=rig["motors"]["steps_per_rev"] * rig["motors"]["microstepping"] / rig["motors"]["travel_per_rev_m"],
+               direction=tuple(rig["motors"]["direction"]), limits=dict(rig["limits"]))

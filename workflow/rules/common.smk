@@ -83,3 +83,7 @@ def validation_profiles(wildcards):
     """The first validation profile of the config, drawn on Fig. 4 (none if there is none)."""
     names = [n for n, spec in config["profiles"].items() if spec["generator"] == "validation"]
     return expand("reports/motion/{name}.profile.csv", name=names[:1])
+
+
+def export_targets():
+    return expand("reports/motion/{name}.steps.csv", name=profile_names())

@@ -19,3 +19,25 @@ rule make_profile:
         "../envs/psr.yaml"
     script:
         "../scripts/make_profile.py"
+
+
+rule export_motion:
+    input:
+        rig_inputs,
+        table="results/lookup_table.npz",
+        profile="reports/motion/{name}.profile.csv",
+    output:
+        steps=report("reports/motion/{name}.steps.csv", caption="../report/export.rst", category="Motion"),
+        gcode="reports/motion/{name}.gcode",
+        safety=report("reports/motion/{name}.safety.txt", caption="../report/export.rst", category="Motion"),
+        replay=report("reports/motion/{name}.replay.png", caption="../report/export.rst", category="Motion"),
+    params:
+        rig=rig_settings(),
+    wildcard_constraints:
+        name=profile_names_pattern(),
+    log:
+        "logs/export_motion/{name}.log",
+    conda:
+        "../envs/psr.yaml"
+    script:
+        "../scripts/export_motion.py"
