@@ -12,15 +12,7 @@ from psr.cli import main
 from psr.inverse import InverseSolver, OutOfReach
 from psr.rig import rig_from_config
 
-# A coarser table than the rig's (0.0125 r instead of 0.005 r) keeps the suite fast; the
-# exact queries do not depend on its resolution, only their warm start does.
-CONFIG = {"rig": {"lookup_table": {"increments": 400}}}
-
-
-@pytest.fixture(scope="module")
-def solver():
-    rig = rig_from_config(CONFIG)
-    return InverseSolver(rig, lookup.build(rig))
+from conftest import SMALL_RIG_CONFIG as CONFIG
 
 
 def reachable_samples(solver, n, seed):

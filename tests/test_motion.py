@@ -10,13 +10,7 @@ from psr.cli import main
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
-CONFIG = {"rig": {"lookup_table": {"increments": 400}}}
-
-
-@pytest.fixture(scope="module")
-def solver():
-    rig = rig_from_config(CONFIG)
-    return InverseSolver(rig, lookup.build(rig))
+from conftest import SMALL_RIG_CONFIG as CONFIG
 
 
 @pytest.fixture(scope="module")
