@@ -126,3 +126,4 @@ def test_bad_config_fails_before_any_job(tmp_path):
     run = snakemake(work, "-n", "--configfile", "bad.yaml", check=False)
     assert run.returncode != 0 and "heights" in run.stdout + run.stderr
     assert not (work / "results").exists()
+
