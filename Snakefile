@@ -33,3 +33,4 @@ rule all:
         "reports/figures/interpolation_error.png",
         profile_targets(),
         export_targets(),
+        animation_targets(),

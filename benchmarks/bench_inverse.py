@@ -40,9 +40,17 @@ def main():
     pitch = 12 * np.sin(2 * np.pi * s / 13) + 3
     heave = 0.5 * np.sin(2 * np.pi * s / 8)
     solver.series(roll[:3], pitch[:3], heave[:3])  # warm up
+    # IPOPT on every sample, each warm-started from the previous sample's answer
+    t = time.perf_counter()
+    prev = None
+    for r, p, h in zip(roll, pitch, heave):
+        prev = solver.exact(r, p, h, warm=prev)
+    warm_ms = (time.perf_counter() - t) / len(s) * 1e3
+    # the series path: IPOPT for the first sample, Newton on the same equations after,
+    # the whole series checked at once (what the export uses)
     t = time.perf_counter()
     exact = solver.series(roll, pitch, heave)
-    warm_ms = (time.perf_counter() - t) / len(s) * 1e3
+    series_ms = (time.perf_counter() - t) / len(s) * 1e3
     t = time.perf_counter()
     for k in range(0, 600, 6):
         solver.exact(roll[k], pitch[k], heave[k])
@@ -60,13 +68,15 @@ def main():
     pose = evaluate_pose(rig.design, sol.corners, out["heights"])
     e_interp = np.hypot(pose["roll_deg"] - roll, pose["pitch_deg"] - pitch)
     e_heave_interp = max(abs(float(rig.z_r_to_heave(x.center_r[2])) - h) for x, h in zip(singles, heave))
-    print(f"exact (IPOPT), warm-started along the series: {warm_ms:.2f} ms/query; cold from the table: "
-          f"{cold_ms:.2f} ms/query; worst error {e_angle:.1e} deg, heave {e_heave:.1e} m")
+    print(f"exact (IPOPT) warm-started from the previous sample: {warm_ms:.2f} ms/query; cold from the table: "
+          f"{cold_ms:.2f} ms/query; series (IPOPT first, then Newton, checked together): {series_ms:.2f} ms/query; "
+          f"worst error {e_angle:.1e} deg, heave {e_heave:.1e} m")
     print(f"interpolation (Eq. 17): {batch_us:.1f} us/query in batch, {single_us:.0f} us one by one (with the "
           f"forward check); error mean {e_interp.mean():.4f}, 95 % {np.percentile(e_interp, 95):.4f}, "
           f"max {e_interp.max():.4f} deg; heave max {e_heave_interp * 1e3:.1f} mm; nearest table point "
           f"mean {out['nearest_distance_deg'].mean():.4f} deg")
-    print(f"exact_warm_ms={warm_ms:.2f} interp_batch_us={batch_us:.1f} lookup_build_s={build_s:.2f}")
+    print(f"exact_warm_ms={warm_ms:.2f} series_ms={series_ms:.2f} interp_batch_us={batch_us:.1f} "
+          f"lookup_build_s={build_s:.2f}")
 
 
 if __name__ == "__main__":

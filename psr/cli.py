@@ -232,6 +232,27 @@ def _cmd_replay(args) -> int:
     return 0 if out["branch_ok"] else 1
 
 
+def _cmd_compare_imu(args) -> int:
+    from . import imu, motion
+
+    profile = motion.read_profile(args.profile)
+    t, roll, pitch = imu.read_imu(args.imu)
+    out = imu.compare(profile, t, roll, pitch, max_lag_s=args.max_lag)
+    if args.plot:
+        from .plotting import plot_imu_comparison
+
+        plot_imu_comparison(out, args.plot)
+    if args.json:
+        print(json.dumps({k: v for k, v in out.items() if not isinstance(v, np.ndarray)}))
+        return 0
+    print(f"start-time offset {out['start_offset_s']:.2f} s (correlation {out['correlation']:.3f}); initial "
+          f"orientation offset roll {out['orientation_offset_deg']['roll']:.2f}, pitch "
+          f"{out['orientation_offset_deg']['pitch']:.2f} deg")
+    for axis in ("roll", "pitch"):
+        print(f"{axis:5s} mean |error| {out['mean_abs_error_deg'][axis]:.2f} deg, SD {out['std_error_deg'][axis]:.2f} deg")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m psr", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -311,6 +332,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="write commanded against replayed to this PNG")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_replay)
+    p = sub.add_parser("compare-imu", help="align an IMU log with the commanded profile and measure the error")
+    p.add_argument("--profile", required=True, help="the commanded profile")
+    p.add_argument("--imu", required=True, help="IMU log CSV: time, roll, pitch with units in the column names")
+    p.add_argument("--max-lag", type=float, default=20.0, help="largest start-time offset searched, s (default 20)")
+    p.add_argument("--plot", help="write commanded against measured to this PNG")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=_cmd_compare_imu)
     return parser
 
 

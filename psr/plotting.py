@@ -246,3 +246,84 @@ def plot_replay(profile, replayed: dict, path) -> None:
     axes[-1].set_xlabel("time (s)")
     fig.set_layout_engine("constrained")
     _save(plt, fig, path)
+
+
+def plot_imu_comparison(result: dict, path) -> None:
+    """Commanded against measured (IMU) roll and pitch after alignment (paper Fig. 7)."""
+    plt, fig, _ = _figure(figsize=(8.0, 4.5))
+    fig.clf()
+    axes = fig.subplots(2, 1, sharex=True)
+    for k, (a, axis) in enumerate(zip(axes, ("roll", "pitch"))):
+        a.plot(result["t_s"], result["commanded"][:, k], color="tab:blue", lw=1.5, label="commanded")
+        a.plot(result["t_s"], result["measured"][:, k], color="tab:red", lw=1, label="IMU, aligned")
+        a.set_ylabel(f"{axis} (deg)")
+        a.grid(alpha=0.3)
+        a.set_title(f"{axis}: mean |error| {result['mean_abs_error_deg'][axis]:.2f} deg, "
+                    f"SD {result['std_error_deg'][axis]:.2f} deg", fontsize=9)
+    axes[0].legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel(f"time (s); IMU start offset {result['start_offset_s']:.1f} s")
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)
+
+
+def _draw_rig(ax, rig, corners_r, heights_r):
+    """Rails, carriages, arms and platform of the rig at one pose, in metres."""
+    from .design import rail_directions
+
+    r = rig.r_m
+    t = rail_directions() * r
+    c = np.asarray(corners_r).reshape(3, 3) * r
+    h = np.asarray(heights_r) * r
+    lo, hi = rig.travel_m
+    for i in range(3):
+        ax.plot([t[i, 0]] * 2, [t[i, 1]] * 2, [lo, hi], color="0.5", lw=3)  # rail
+        ax.scatter([t[i, 0]], [t[i, 1]], [h[i]], color="k", s=30)  # carriage
+        ax.plot([t[i, 0], c[i, 0]], [t[i, 1], c[i, 1]], [h[i], c[i, 2]], color="tab:blue", lw=2)  # arm
+    tri = np.vstack([c, c[:1]])
+    ax.plot(tri[:, 0], tri[:, 1], tri[:, 2], color="tab:orange", lw=2)
+    ax.plot_trisurf(c[:, 0], c[:, 1], c[:, 2], color="tab:orange", alpha=0.5)
+    ax.set_xlim(-1.2 * r, 1.2 * r)
+    ax.set_ylim(-1.2 * r, 1.2 * r)
+    ax.set_zlim(lo, hi)
+    ax.set_box_aspect((1, 1, (hi - lo) / (2.4 * r)))
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+
+
+def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
+    """A 3-D picture of the rig at a pose: rails, carriages, arms, platform (paper Fig. 6b)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(5, 7))
+    ax = fig.add_subplot(projection="3d")
+    _draw_rig(ax, rig, corners_r, heights_r)
+    ax.set_title(title, fontsize=9)
+    _save(plt, fig, path)
+
+
+def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames: int = 150) -> None:
+    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit of r)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    every = max(1, int(np.ceil(len(t_s) / max_frames)))
+    frames = range(0, len(t_s), every)
+    fig = plt.figure(figsize=(4, 5.5))
+    ax = fig.add_subplot(projection="3d")
+
+    def draw(k):
+        ax.clear()
+        _draw_rig(ax, rig, corners_r[k], heights_r[k])
+        ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
+
+    anim = FuncAnimation(fig, draw, frames=frames)
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    anim.save(path, writer=PillowWriter(fps=max(1, fps // every)))
+    plt.close(fig)

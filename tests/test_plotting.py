@@ -31,3 +31,15 @@ def test_slider_curves_stay_in_the_workspace():
             pts = c[np.all(np.isfinite(c), axis=1)]
             assert len(pts) > 10
             assert shapely.contains_xy(grown, pts[:, 0], pts[:, 1]).all()
+
+
+def test_rig_picture_and_animation(tmp_path, solver):
+    from psr import plotting
+
+    poses = solver.series(np.linspace(0, 10, 6), np.zeros(6), np.linspace(0, 0.3, 6))
+    corners = np.array([p.corners_r.ravel() for p in poses])
+    heights = np.array([p.heights_r for p in poses])
+    plotting.plot_rig(solver.rig, corners[0], heights[0], tmp_path / "rig.png")
+    plotting.animate_rig(solver.rig, corners, heights, np.arange(6) / 10, tmp_path / "rig.gif")
+    assert (tmp_path / "rig.png").read_bytes()[:8] == PNG
+    assert (tmp_path / "rig.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")

@@ -87,3 +87,7 @@ def validation_profiles(wildcards):
 
 def export_targets():
     return expand("reports/motion/{name}.steps.csv", name=profile_names())
+
+
+def animation_targets():
+    return expand("reports/motion/{name}.gif", name=profile_names())

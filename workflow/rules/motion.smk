@@ -41,3 +41,22 @@ rule export_motion:
         "../envs/psr.yaml"
     script:
         "../scripts/export_motion.py"
+
+
+rule animate_motion:
+    input:
+        rig_inputs,
+        table="results/lookup_table.npz",
+        profile="reports/motion/{name}.profile.csv",
+    output:
+        gif=report("reports/motion/{name}.gif", caption="../report/animation.rst", category="Motion"),
+    params:
+        rig=rig_settings(),
+    wildcard_constraints:
+        name=profile_names_pattern(),
+    log:
+        "logs/animate_motion/{name}.log",
+    conda:
+        "../envs/psr.yaml"
+    script:
+        "../scripts/animate_motion.py"

@@ -1,0 +1,69 @@
+"""Comparing the rig's measured motion (an IMU log) with the commanded profile (paper
+Section VII: 1.2 degrees mean error, 2.8-3.1 degrees standard deviation)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .motion import Profile, ProfileError, _column, _parse
+
+
+def read_imu(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Time (s), roll and pitch (deg) of an IMU log: a CSV with named columns and units
+    as a profile's (``t_s``/``time_ms``, ``roll_deg``/``roll_rad``, ``pitch_*``)."""
+    path = Path(path)
+    meta, header, rows = _parse(path)
+    units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
+    data = np.array([v for _, v in rows])
+    cols = {q: _column(header, q, units, path) for q in ("t", "roll", "pitch")}
+    t, roll, pitch = (data[:, i] * f for i, f in (cols["t"], cols["roll"], cols["pitch"]))
+    if np.any(np.diff(t) <= 0):
+        k = int(np.argmax(np.diff(t) <= 0)) + 1
+        raise ProfileError(f"{path}, line {rows[k][0]}: times must increase")
+    return t, roll, pitch
+
+
+def compare(profile: Profile, t_s, roll_deg, pitch_deg, max_lag_s: float = 20.0,
+            offset_window_s: float = 1.0) -> dict:
+    """Align an IMU record with the profile and measure the error per axis.
+
+    The start-time offset is the lag that maximises the cross-correlation of both axes
+    (IMU resampled to the profile's ticks; lags within ``max_lag_s``); the
+    initial-orientation offset is the mean difference over the first ``offset_window_s``
+    of the overlap (how the IMU sat on the platform at rest), as the paper adjusted for
+    both. Returns the lag, the offsets, and per axis the mean absolute error and the
+    standard deviation of the error (degrees), with the aligned series.
+    """
+    dt = 1.0 / profile.tick_hz
+    t = np.asarray(t_s, float) - float(t_s[0])
+    grid = np.arange(0, t[-1] + dt / 2, dt)
+    imu = np.stack([np.interp(grid, t, roll_deg), np.interp(grid, t, pitch_deg)], axis=1)
+    cmd = np.stack([profile.roll_deg, profile.pitch_deg], axis=1)
+    max_lag = int(round(max_lag_s / dt))
+    best, best_score = 0, -np.inf
+    for lag in range(-max_lag, max_lag + 1):  # IMU sample j matches profile tick j - lag
+        lo_p, lo_i = max(0, -lag), max(0, lag)
+        n = min(len(cmd) - lo_p, len(imu) - lo_i)
+        if n < 10:
+            continue
+        c, m = cmd[lo_p:lo_p + n], imu[lo_i:lo_i + n]
+        c = c - c.mean(axis=0)
+        m = m - m.mean(axis=0)
+        score = float(np.sum(c * m) / np.sqrt(np.sum(c * c) * np.sum(m * m) + 1e-30))
+        if score > best_score:
+            best, best_score = lag, score
+    lo_p, lo_i = max(0, -best), max(0, best)
+    n = min(len(cmd) - lo_p, len(imu) - lo_i)
+    c, m = cmd[lo_p:lo_p + n], imu[lo_i:lo_i + n]
+    w = max(1, int(round(offset_window_s / dt)))
+    offset = (m[:w] - c[:w]).mean(axis=0)
+    err = m - offset - c
+    return {
+        "start_offset_s": best * dt, "correlation": best_score,
+        "orientation_offset_deg": {"roll": float(offset[0]), "pitch": float(offset[1])},
+        "mean_abs_error_deg": {"roll": float(np.mean(np.abs(err[:, 0]))), "pitch": float(np.mean(np.abs(err[:, 1])))},
+        "std_error_deg": {"roll": float(np.std(err[:, 0])), "pitch": float(np.std(err[:, 1]))},
+        "t_s": profile.t_s[lo_p:lo_p + n], "commanded": c, "measured": m - offset,
+    }

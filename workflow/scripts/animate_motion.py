@@ -1,0 +1,18 @@
+# The rig following a profile, as a GIF (paper Fig. 6b's simulator).
+import logging
+
+import numpy as np
+
+import psr.plotting
+from psr import lookup, motion
+from psr.inverse import InverseSolver
+from psr.rig import rig_from_config
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
+profile = motion.read_profile(snakemake.input.profile)
+poses = solver.series(profile.roll_deg, profile.pitch_deg, profile.heave_m)
+corners = np.array([p.corners_r.ravel() for p in poses])
+heights = np.array([p.heights_r for p in poses])
+psr.plotting.animate_rig(rig, corners, heights, profile.t_s, snakemake.output.gif, fps=int(rig.tick_hz), max_frames=60)
