@@ -110,10 +110,15 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
                 raise WaveError("the Phillips spectrum needs a significant wave height (m) to set its scale")
             L = wind_speed_mps**2 / G
             small = L / 1000.0  # damp waves much shorter than the wind's
-            density = np.exp(-1.0 / (k * L) ** 2) / k**4 * np.cos(theta - direction) ** 2 * np.exp(-(k * small) ** 2)
-            density[(k == 0) | (np.cos(theta - direction) < 0)] = 0.0
+            radial = np.exp(-1.0 / (k * L) ** 2) / k**4 * np.exp(-(k * small) ** 2)
             if spread is None:
-                density = _long_crested(density, kx, ky, direction)
+                # all of each |k|'s energy (the cos^2 integral over the half plane, pi/2)
+                # on the one mode along the wind: per unit k, (pi / 2) radial k
+                density = _long_crested(0.5 * np.pi * radial * k, kx, ky, direction, dk2)
+            else:
+                density = radial * np.cos(theta - direction) ** 2
+                density[np.cos(theta - direction) < 0] = 0.0
+            density[k == 0] = 0.0
         elif spectrum in ("jonswap", "pierson-moskowitz"):
             if significant_height_m is None or peak_period_s is None:
                 raise WaveError(f"the {spectrum} spectrum needs a significant wave height and a peak period")
@@ -126,11 +131,11 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
                 sigma = np.where(w <= wp, 0.07, 0.09)
                 pm = pm * gamma ** np.exp(-((w - wp) ** 2) / (2 * sigma**2 * wp**2)) * (1 - 0.287 * math.log(gamma))
             # S(omega) D(theta) d omega d theta = F(k) dkx dky with d omega / dk = g / (2 omega)
-            spreading = _spreading(theta, direction, spread)
-            density = pm * (G / (2 * w)) / k * (spreading if spreading is not None else 1.0)
-            density[k == 0] = 0.0
             if spread is None:
-                density = _long_crested(density, kx, ky, direction)
+                density = _long_crested(pm * G / (2 * w), kx, ky, direction, dk2)  # per unit k
+            else:
+                density = pm * (G / (2 * w)) / k * _spreading(theta, direction, spread)
+            density[k == 0] = 0.0
         else:
             raise WaveError(f"unknown spectrum {spectrum!r}: phillips, jonswap or pierson-moskowitz")
     density = np.nan_to_num(density)
@@ -144,20 +149,15 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     return Sea(kx[keep], ky[keep], amplitude[keep], float(domain_m), int(n))
 
 
-def _long_crested(density, kx, ky, direction):
-    """All the energy at each |k| moved onto the wavenumber along ``direction`` (one row of
-    modes), so that every crest is perpendicular to it."""
-    out = np.zeros_like(density)
+def _long_crested(per_k, kx, ky, direction, dk2):
+    """Long-crested waves: the wavenumber spectrum ``per_k`` (variance per unit |k|) on the
+    row of modes along ``direction`` only, as a density over the grid (variance / dk^2),
+    so that every crest is perpendicular to it."""
     along = np.isclose(np.cos(np.arctan2(ky, kx) - direction), 1.0, atol=1e-12)
     if not along.any():
         raise WaveError("long-crested waves need a direction along a grid axis (0, 90, 180 or 270 degrees)")
-    k = np.hypot(kx, ky)
-    dk = k[along]
-    for value, kk in zip(np.unique(np.round(dk, 12)), np.unique(np.round(dk, 12))):
-        ring = np.isclose(np.round(k, 12), kk)
-        target = along & ring
-        out[target] = density[ring].sum() / target.sum()
-    return out
+    dk = math.sqrt(dk2)
+    return np.where(along, per_k * dk / dk2, 0.0)
 
 
 def surface_at(sea: Sea, x_m, y_m, t_s) -> np.ndarray:

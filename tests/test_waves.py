@@ -14,13 +14,14 @@ def long_record(sea, seconds=1200.0, points=6):
     return waves.surface_at(sea, np.tile(xs, (t.size, 1)), np.tile(xs[::-1], (t.size, 1)), t)
 
 
+@pytest.mark.parametrize("spread", [2.0, None])
 @pytest.mark.parametrize("spectrum", ["jonswap", "pierson-moskowitz", "phillips"])
-def test_significant_height_from_the_variance(spectrum):
+def test_significant_height_from_the_variance(spectrum, spread):
     """Hs = 4 sigma of the surface within 5 % over a long record (sampling variability
     of a 20-minute record at 6 points is about 2 %; the grid's shortest waves, 1.8 rad/s,
-    cut about 1 % of the spectrum's tail)."""
+    cut about 1 % of the spectrum's tail); short- and long-crested."""
     p = waves.sea_state(4)
-    sea = waves.sea(spectrum, domain_m=600, n=64, seed=3, **{k: p[k] for k in p})
+    sea = waves.sea(spectrum, domain_m=600, n=64, seed=3, spread=spread, **{k: p[k] for k in p})
     eta = long_record(sea)
     assert 4 * eta.std() == pytest.approx(p["significant_height_m"], rel=0.05)
 
