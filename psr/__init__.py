@@ -1,4 +1,12 @@
-"""psr: design study and motion files for 3-PSR parallel mechanisms (Talke et al. 2019)."""
+"""psr: design study and motion files for 3-PSR parallel mechanisms (Talke et al. 2019).
+
+Modules, in the order the data flows: :mod:`psr.model` (the equations, in CasADi),
+:mod:`psr.forward` (forward kinematics), :mod:`psr.workspace` (one design's workspace),
+:mod:`psr.config` and :mod:`psr.study` (the parameter study), :mod:`psr.rig`,
+:mod:`psr.lookup` and :mod:`psr.inverse` (path generation), :mod:`psr.waves` and
+:mod:`psr.motion` (motion profiles), :mod:`psr.export` and :mod:`psr.imu` (the rig's
+files and its measurements), :mod:`psr.plotting` (figures).
+"""
 
 from .design import Design, DesignError, NoHomePose, rail_directions
 from .forward import (GridSolution, NoSolution, PointSolution, Pose, evaluate_pose, forward,

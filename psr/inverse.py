@@ -23,6 +23,7 @@ from . import lookup as lookup_mod
 from . import model
 from .forward import NoSolution, evaluate_pose, forward, solve_points
 from .rig import Rig
+from .workspace import holds
 
 #: Forward check: the forward solution at the answer's heights must give these.
 ANGLE_TOLERANCE_DEG = 1e-6
@@ -339,12 +340,7 @@ class InverseSolver:
         ok &= np.abs(pose["center"][:, 2] - z) <= HEAVE_TOLERANCE_R
         lo, hi = self.rig.travel_r
         ok &= np.all((heights >= lo) & (heights <= hi), axis=1)
-        if c.eq14:
-            ok &= np.all(pose["arm_dot_rail"] >= 0, axis=1)
-        if c.eq16 is not None:
-            ok &= np.all(pose["arm_normal_cos"] >= c.eq16, axis=1)
-        if c.ball_joint:
-            ok &= np.all(pose["ball_joint_deg"] <= design.ball_joint_limit_deg, axis=1)
+        ok &= holds(pose, c, design.ball_joint_limit_deg)
         # A jump of a quarter of r between samples, besides the rigid lift by the sliders'
         # mean rise, is a branch hop.
         shape = np.diff(x, axis=0)

@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 
 from .forward import solve_grid, evaluate_pose
 from .rig import Rig
-from .workspace import SliderGrid
+from .workspace import SliderGrid, holds
 
 FORMAT = "psr-lookup-table/1"
 
@@ -138,16 +138,7 @@ def build(rig: Rig) -> LookupTable:
     heights = sol.heights[sol.solved]
     corners = sol.corners[sol.solved].reshape(-1, 9)
     pose = evaluate_pose(rig.design, corners, heights)
-    c = rig.constraints
-    valid = np.ones(len(heights), bool)
-    if c.eq14:
-        valid &= np.all(pose["arm_dot_rail"] >= 0, axis=1)
-    if c.eq15:
-        valid &= np.all(pose["arm_dot_normal"] >= 0, axis=1)
-    if c.eq16 is not None:
-        valid &= np.all(pose["arm_normal_cos"] >= c.eq16, axis=1)
-    if c.ball_joint:
-        valid &= np.all(pose["ball_joint_deg"] <= rig.design.ball_joint_limit_deg, axis=1)
+    valid = holds(pose, rig.constraints, rig.design.ball_joint_limit_deg)
     return LookupTable(meta, grid, index, heights, pose["roll_deg"], pose["pitch_deg"], pose["yaw_deg"],
                        pose["center"][:, 2], corners, valid)
 

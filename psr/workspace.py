@@ -95,6 +95,23 @@ class Constraints:
             object.__setattr__(self, "eq16", value)
 
 
+def holds(pose: dict, constraints: Constraints, ball_joint_limit_deg: float) -> np.ndarray:
+    """Where the constraints in force hold, from the model's pose outputs (arrays with the
+    arm axis last), the ball joint by its angle at the pose's own mounting angle."""
+    arms = pose["arm_dot_rail"]
+    ok = np.ones(arms.shape[:-1], bool)
+    with np.errstate(invalid="ignore"):
+        if constraints.eq14:
+            ok &= np.all(arms >= 0, axis=-1)
+        if constraints.eq15:
+            ok &= np.all(pose["arm_dot_normal"] >= 0, axis=-1)
+        if constraints.eq16 is not None:
+            ok &= np.all(pose["arm_normal_cos"] >= constraints.eq16, axis=-1)
+        if constraints.ball_joint:
+            ok &= np.all(pose["ball_joint_deg"] <= ball_joint_limit_deg, axis=-1)
+    return ok
+
+
 def scoring_polygon(vertices) -> shapely.Polygon:
     """A valid simple polygon from (roll, pitch) vertices in degrees, e.g. the paper's Fig. 3b."""
     try:
@@ -173,16 +190,14 @@ class Sweep:
 
     def valid(self, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
         """Grid points where the constraints in force hold, (n, n) bool."""
-        ok = self.solved.copy()
-        with np.errstate(invalid="ignore"):
-            if constraints.eq14:
-                ok &= np.all(self.arm_dot_rail >= 0, axis=-1)
-            if constraints.eq15:
-                ok &= np.all(self.arm_dot_normal >= 0, axis=-1)
-            if constraints.eq16 is not None:
-                ok &= np.all(self.arm_normal_cos >= constraints.eq16, axis=-1)
-            if constraints.ball_joint:
-                g = self.design.gamma_deg if gamma_deg is None else float(gamma_deg)
+        # the ball joint by its interval of mounting angles, so that any angle can be asked
+        others = Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False)
+        pose = {"arm_dot_rail": self.arm_dot_rail, "arm_dot_normal": self.arm_dot_normal,
+                "arm_normal_cos": self.arm_normal_cos}
+        ok = self.solved & holds(pose, others, self.design.ball_joint_limit_deg)
+        if constraints.ball_joint:
+            g = self.design.gamma_deg if gamma_deg is None else float(gamma_deg)
+            with np.errstate(invalid="ignore"):
                 ok &= (self.gamma_min_deg <= g) & (g <= self.gamma_max_deg)
         return ok
 
