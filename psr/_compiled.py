@@ -39,7 +39,6 @@ def _eval_wrapper(f: ca.Function) -> str:
     return f"""
 static casadi_int {name}_iw[{f.sz_iw()} + 1];
 static casadi_real {name}_w[{f.sz_w()} + 1];
-long psr_width_{name}(void) {{ return {total}; }}
 int psr_eval_{name}(long n, const double *x, const double *h, const double *p, double *out) {{
     const casadi_real *arg[{f.sz_arg()}];
     casadi_real *res[{f.sz_res()}];
@@ -91,7 +90,6 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
         fn = getattr(lib, f"psr_eval_{name}")
         fn.restype = c_int
         fn.argtypes = [c_long, dbl, dbl, dbl, dbl]
-        getattr(lib, f"psr_width_{name}").restype = c_long
     return lib
 
 

@@ -96,7 +96,6 @@ def _lead(p0, v0, p1, v1, rig, tick_hz: float) -> np.ndarray:
     lim = rig.limits
     vmax, amax = 0.8 * lim["speed_mps"], 0.8 * lim["acceleration_mps2"]
     p0, v0, p1, v1 = (np.asarray(a, float) for a in (p0, v0, p1, v1))
-    dist = float(np.max(np.abs(p1 - p0)))
     n = max(int(math.ceil(tick_hz)), 2)
     tau = np.linspace(0, 1, 201)[:, None]
     while True:
@@ -111,7 +110,6 @@ def _lead(p0, v0, p1, v1, rig, tick_hz: float) -> np.ndarray:
                 or n > 600 * tick_hz:
             break
         n = int(math.ceil(n * 1.25))
-    del dist
     t = (np.arange(1, n + 1) / n)[:, None]
     return p0 + v0 * T * t + c3 * t**3 + c4 * t**4 + c5 * t**5
 

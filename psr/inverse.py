@@ -88,20 +88,16 @@ class InverseSolver:
         equations = ca.vertcat(model.constraints()(x, h, prm),
                                (pose["roll_deg"] - target[0]) * deg, (pose["pitch_deg"] - target[1]) * deg,
                                pose["center"][2] - target[2])
-        self._names, inequalities, lower = [], [], []
+        inequalities, lower = [], []
         if c.eq14:
             inequalities.append(pose["arm_dot_rail"])
             lower += [0.0] * 3
-            self._names += [("Eq. 14 (arm outside the platform)", i, "arm_dot_rail") for i in range(3)]
         if c.eq16 is not None:
             inequalities.append(pose["arm_normal_cos"])
             lower += [c.eq16] * 3
-            self._names += [(f"Eq. 16 (<a, z'>/l >= {c.eq16:g})", i, "arm_normal_cos") for i in range(3)]
         if c.ball_joint:
             inequalities.append(pose["ball_joint_cos"])  # cos(beta) >= cos(limit), smooth
             lower += [math.cos(math.radians(d.ball_joint_limit_deg))] * 3
-            self._names += [(f"ball joint (limit {d.ball_joint_limit_deg:g} deg)", i, "ball_joint_deg")
-                            for i in range(3)]
         g = ca.vertcat(equations, *inequalities)
         self._lbg = np.concatenate([np.zeros(12), lower])
         self._ubg = np.concatenate([np.zeros(12), np.full(len(lower), np.inf)])
@@ -197,30 +193,26 @@ class InverseSolver:
         """The paper's method: Eq. 17 on the lookup table, heave by a common slider offset."""
         self._validate(roll_deg, pitch_deg, heave_m)
         name = _pose_name(roll_deg, pitch_deg, heave_m)
-        out = self.table.interpolate(roll_deg, pitch_deg)
-        if out["nearest_distance_deg"][0] > 2 * self.table_resolution_deg:
-            raise self._outside_table(roll_deg, pitch_deg, heave_m)
-        z = float(self.rig.heave_to_z_r(heave_m))
-        heights = out["heights"][0] + (z - out["center_z"][0])
+        heights, guess = self._table_start(roll_deg, pitch_deg, heave_m)
         lo, hi = self.rig.travel_r
         for i in range(3):
             if not lo <= heights[i] <= hi:
                 raise OutOfReach(f"{name} is out of reach: slider {i + 1} at {heights[i] * self.rig.r_m:.3f} m, "
                                  f"outside the rail travel {self.rig.travel_m[0]:g}..{self.rig.travel_m[1]:g} m")
-        shift = np.array([0.0, 0.0, z - out["center_z"][0]])
-        guess = self.table.corners[out["nearest"][0]].reshape(3, 3) + shift
         sol = solve_points(self.rig.design, heights[None], guess.reshape(1, 9))
         corners = sol.corners[0] if sol.converged[0] else forward(self.rig.design, heights).corners
         pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
         return self._result(heights, corners, pose, "interp")
 
-    @property
-    def table_resolution_deg(self) -> float:
-        """Typical spacing of the table's points in the roll-pitch plane, degrees."""
-        if not hasattr(self, "_resolution"):
-            d, _ = self.table._tree.query(self.table._tree.data[:: max(1, len(self.table._tree.data) // 2000)], k=2)
-            self._resolution = float(np.median(d[:, 1]))
-        return self._resolution
+    def _table_start(self, roll_deg, pitch_deg, heave_m):
+        """Heights and corners (unit of r) from the lookup table for a pose: Eq. 17's heights
+        and the nearest entry's corners, both lifted to the target heave (heave moves the
+        platform rigidly). Raises :class:`OutOfReach` for a pose off the table's workspace."""
+        out = self.table.interpolate(roll_deg, pitch_deg)
+        if self.table.beyond(out["nearest_distance_deg"])[0] > 0:
+            raise self._outside_table(roll_deg, pitch_deg, heave_m)
+        shift = float(self.rig.heave_to_z_r(heave_m)) - out["center_z"][0]
+        return out["heights"][0] + shift, self.table.corners[out["nearest"][0]] + np.tile([0.0, 0.0, shift], 3)
 
     def _outside_table(self, roll_deg, pitch_deg, heave_m) -> OutOfReach:
         name = _pose_name(roll_deg, pitch_deg, heave_m)
@@ -242,12 +234,7 @@ class InverseSolver:
         z = float(self.rig.heave_to_z_r(heave_m))
         target = np.array([roll_deg, pitch_deg, z])
         if warm is None:
-            out = self.table.interpolate(roll_deg, pitch_deg)
-            if out["nearest_distance_deg"][0] > 2 * self.table_resolution_deg:
-                raise self._outside_table(roll_deg, pitch_deg, heave_m)
-            shift = z - out["center_z"][0]
-            heights0 = out["heights"][0] + shift
-            corners0 = self.table.corners[out["nearest"][0]] + np.tile([0, 0, shift], 3)
+            heights0, corners0 = self._table_start(roll_deg, pitch_deg, heave_m)
         else:
             heights0, corners0 = warm.heights_r, warm.corners_r.ravel()
         v0 = np.concatenate([corners0, heights0])

@@ -53,10 +53,19 @@ class LookupTable:
         ij = np.argwhere(self.index >= 0)
         self._ij = np.empty((len(self.heights), 2), np.int64)
         self._ij[self.index[ij[:, 0], ij[:, 1]]] = ij
+        # typical spacing of the workspace's points in the roll-pitch plane (a sample of them)
+        sample = self._tree.data[:: max(1, len(rows) // 2000)]
+        self.resolution_deg = float(np.median(self._tree.query(sample, k=2)[0][:, 1])) if len(rows) > 1 else 0.0
 
     @property
     def step(self) -> float:
         return self.grid.step
+
+    def beyond(self, distance_deg) -> np.ndarray:
+        """How far (deg) a pose at ``distance_deg`` from its nearest valid table point lies
+        outside the workspace: 0 within two table spacings of it, the distance beyond."""
+        d = np.asarray(distance_deg, float)
+        return np.where(d > 2 * self.resolution_deg, d, 0.0)
 
     def nearest(self, roll_deg, pitch_deg) -> tuple[np.ndarray, np.ndarray]:
         """Row and distance (deg) of the nearest valid table point to each desired pose."""
@@ -185,9 +194,8 @@ def interpolation_error(table: LookupTable, rig: Rig, spacing_deg: float = 0.25)
     r, p = table.roll_deg[rows], table.pitch_deg[rows]
     rr, pp = np.meshgrid(np.arange(r.min(), r.max(), spacing_deg), np.arange(p.min(), p.max(), spacing_deg))
     rr, pp = rr.ravel(), pp.ravel()
-    spacing = np.median(table._tree.query(table._tree.data[:: max(1, len(rows) // 2000)], k=2)[0][:, 1])
     _, dist = table.nearest(rr, pp)
-    inside = dist < spacing
+    inside = dist < table.resolution_deg
     rr, pp = rr[inside], pp[inside]
     out = table.interpolate(rr, pp)
     sol = solve_points(rig.design, out["heights"], table.corners[out["nearest"]])

@@ -327,13 +327,12 @@ class Fit:
 
 def reach(solver, profile: Profile) -> Fit:
     """Check every sample against the rig's reachable set, by the lookup table: the
-    (roll, pitch) must lie in the rig's workspace (within the table's resolution of a
+    (roll, pitch) must lie in the rig's workspace (within two table spacings of a
     valid table point) and the interpolated slider heights, offset for the heave, within
     the rail travel. (The export confirms every sample exactly, with IPOPT.)"""
     table, rig = solver.table, solver.rig
-    rows, dist = table.nearest(profile.roll_deg, profile.pitch_deg)
-    outside = np.where(dist > 2 * solver.table_resolution_deg, dist, 0.0)
     out = table.interpolate(profile.roll_deg, profile.pitch_deg)
+    outside = table.beyond(out["nearest_distance_deg"])
     heights = out["heights"] + (rig.heave_to_z_r(profile.heave_m) - out["center_z"])[:, None]
     lo, hi = rig.travel_r
     excess = np.maximum(np.max(heights - hi, axis=1), np.max(lo - heights, axis=1)).clip(min=0) * rig.r_m
