@@ -94,7 +94,7 @@ def _lead(p0, v0, p1, v1, rig, tick_hz: float) -> np.ndarray:
     acceleration at both ends, over the fewest whole ticks that keep it within 80 % of the
     speed and acceleration limits. Excludes the start, includes the end."""
     lim = rig.limits
-    vmax, amax = 0.8 * lim["speed_mps"], 0.8 * lim["acceleration_mps2"]
+    vmax, amax = 0.8 * lim.speed_mps, 0.8 * lim.acceleration_mps2
     p0, v0, p1, v1 = (np.asarray(a, float) for a in (p0, v0, p1, v1))
     n = max(int(math.ceil(tick_hz)), 2)
     tau = np.linspace(0, 1, 201)[:, None]
@@ -210,29 +210,29 @@ def check(solver, traj: Trajectory) -> SafetyReport:
     left = (~branch)[:, None] * ones
     report.checks.append(_first_and_worst("physical branch", left - 0.5, left, "0 (stays on it)", traj,
                                           "(1 = left the branch)", "{:.0f}"))
-    limit = design.ball_joint_limit_deg - lim["ball_joint_margin_deg"]
+    limit = design.ball_joint_limit_deg - lim.ball_joint_margin_deg
     report.checks.append(_first_and_worst("ball joint", pose["ball_joint_deg"] - limit, pose["ball_joint_deg"],
                                           f"{limit:g} deg ({design.ball_joint_limit_deg:g} less "
-                                          f"{lim['ball_joint_margin_deg']:g} margin)", traj, "deg"))
+                                          f"{lim.ball_joint_margin_deg:g} margin)", traj, "deg"))
     c = rig.constraints
     if c.eq16 is not None:
         angle = np.degrees(np.arcsin(np.clip(pose["arm_normal_cos"], -1, 1)))
-        floor = math.degrees(math.asin(c.eq16)) + lim["eq16_margin_deg"]
+        floor = math.degrees(math.asin(c.eq16)) + lim.eq16_margin_deg
         report.checks.append(_first_and_worst("Eq. 16", floor - angle, angle,
-                                              f">= {floor:.2f} deg (asin {c.eq16:g} + {lim['eq16_margin_deg']:g} margin)",
+                                              f">= {floor:.2f} deg (asin {c.eq16:g} + {lim.eq16_margin_deg:g} margin)",
                                               traj, "deg"))
     if c.eq14:
         report.checks.append(_first_and_worst("Eq. 14", -pose["arm_dot_rail"], pose["arm_dot_rail"], ">= 0", traj, "r"))
-    lo, hi = rig.travel_m[0] + lim["rail_margin_m"], rig.travel_m[1] - lim["rail_margin_m"]
+    lo, hi = rig.travel_m[0] + lim.rail_margin_m, rig.travel_m[1] - lim.rail_margin_m
     h = traj.heights_m
     report.checks.append(_first_and_worst("rail travel", np.maximum(h - hi, lo - h), h,
-                                          f"{lo:g}..{hi:g} m (travel less {lim['rail_margin_m']:g} m margin)", traj, "m"))
-    report.checks.append(_first_and_worst("speed", np.abs(traj.velocity_mps) - lim["speed_mps"], traj.velocity_mps,
-                                          f"{lim['speed_mps']:g} m/s", traj, "m/s"))
-    report.checks.append(_first_and_worst("acceleration", np.abs(traj.accel_mps2) - lim["acceleration_mps2"],
-                                          traj.accel_mps2, f"{lim['acceleration_mps2']:g} m/s^2", traj, "m/s^2"))
-    report.checks.append(_first_and_worst("steps per tick", np.abs(traj.steps) - lim["steps_per_tick"], traj.steps,
-                                          f"{lim['steps_per_tick']}", traj, "steps", "{:.0f}"))
+                                          f"{lo:g}..{hi:g} m (travel less {lim.rail_margin_m:g} m margin)", traj, "m"))
+    report.checks.append(_first_and_worst("speed", np.abs(traj.velocity_mps) - lim.speed_mps, traj.velocity_mps,
+                                          f"{lim.speed_mps:g} m/s", traj, "m/s"))
+    report.checks.append(_first_and_worst("acceleration", np.abs(traj.accel_mps2) - lim.acceleration_mps2,
+                                          traj.accel_mps2, f"{lim.acceleration_mps2:g} m/s^2", traj, "m/s^2"))
+    report.checks.append(_first_and_worst("steps per tick", np.abs(traj.steps) - lim.steps_per_tick, traj.steps,
+                                          f"{lim.steps_per_tick}", traj, "steps", "{:.0f}"))
     report.checks.append(_spikes(traj, lim))
     return report
 
@@ -246,9 +246,9 @@ def _spikes(traj: Trajectory, lim) -> Check:
     kernel = np.ones(11)
     kernel[5] = 0
     level = np.stack([np.convolve(np.abs(s[:, i]), kernel / 10, mode="same") for i in range(3)], axis=1)
-    allowed = np.maximum(lim["spike_factor"] * level, lim["spike_floor_steps"])
-    return _first_and_worst("spike", jump - allowed, jump, f"{lim['spike_factor']:g} x the neighbours' level, "
-                            f"at least {lim['spike_floor_steps']} steps", traj, "steps jump", "{:.0f}")
+    allowed = np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
+    return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
+                            f"at least {lim.spike_floor_steps} steps", traj, "steps jump", "{:.0f}")
 
 
 def plan(solver, profile: Profile) -> tuple[Trajectory, SafetyReport]:
@@ -274,7 +274,7 @@ def _header(solver, traj, report, source) -> dict:
         "l_r": rig.design.l, "d_r": rig.design.d, "gamma_deg": rig.design.gamma_deg,
         "ball_joint_limit_deg": rig.design.ball_joint_limit_deg, "eq16_threshold": rig.constraints.eq16,
         "rail_travel_m": list(rig.travel_m), "motor_direction": list(rig.direction),
-        "limits": rig.limits, "source_profile": str(source), "lead_in_ticks": traj.lead_in,
+        "limits": rig.limits.as_dict(), "source_profile": str(source), "lead_in_ticks": traj.lead_in,
         "lead_out_ticks": traj.lead_out, "ticks": len(traj.t_s),
         "checks": [f"{'PASS' if c.ok else 'FAIL'} {c.name}" for c in report.checks],
     }
@@ -308,9 +308,9 @@ def gcode_text(solver, traj, report, source) -> str:
     lines += ["; positions: millimetres from home (step 0); one G1 per tick, F makes it last one tick",
               "G21 ; millimetres", "G90 ; absolute positions",
               f"M92 X{per_mm:.6g} Y{per_mm:.6g} Z{per_mm:.6g} ; steps per mm",
-              f"M201 X{lim['acceleration_mps2'] * 1000:.6g} Y{lim['acceleration_mps2'] * 1000:.6g} "
-              f"Z{lim['acceleration_mps2'] * 1000:.6g} ; max acceleration, mm/s^2",
-              f"M203 X{lim['speed_mps'] * 1000:.6g} Y{lim['speed_mps'] * 1000:.6g} Z{lim['speed_mps'] * 1000:.6g} "
+              f"M201 X{lim.acceleration_mps2 * 1000:.6g} Y{lim.acceleration_mps2 * 1000:.6g} "
+              f"Z{lim.acceleration_mps2 * 1000:.6g} ; max acceleration, mm/s^2",
+              f"M203 X{lim.speed_mps * 1000:.6g} Y{lim.speed_mps * 1000:.6g} Z{lim.speed_mps * 1000:.6g} "
               "; max feed rate, mm/s",
               "G92 X0 Y0 Z0 ; the carriages are at home"]
     mm = traj.pos / per_mm

@@ -8,7 +8,7 @@ radius r; this module converts to metres.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +16,44 @@ import numpy as np
 from .config import ConfigError, validate
 from .design import Design
 from .workspace import Constraints
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What every motion file is checked against (docs/export.md). Every value is a
+    finite number: rates and counts above zero, margins at least zero, the spike factor
+    above one; anything else is refused here, so no caller can disable a check by
+    passing NaN, infinity or a negative margin."""
+
+    speed_mps: float = 1.5
+    acceleration_mps2: float = 6.0
+    steps_per_tick: int = 2000
+    rail_margin_m: float = 0.05
+    ball_joint_margin_deg: float = 1.0
+    eq16_margin_deg: float = 1.0
+    spike_factor: float = 4.0
+    spike_floor_steps: int = 50
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"limits.{f.name}: must be a number, got {value!r}")
+            if not math.isfinite(value):
+                raise ValueError(f"limits.{f.name}: must be a finite number, got {value!r}")
+            if f.name.endswith("_margin_m") or f.name.endswith("_margin_deg"):
+                if value < 0:
+                    raise ValueError(f"limits.{f.name}: must be >= 0, got {value!r}")
+            elif f.name == "spike_factor":
+                if value <= 1:
+                    raise ValueError(f"limits.{f.name}: must be > 1, got {value!r}")
+            elif value <= 0:
+                raise ValueError(f"limits.{f.name}: must be > 0, got {value!r}")
+            if f.type == "int" and value != int(value):
+                raise ValueError(f"limits.{f.name}: must be a whole number, got {value!r}")
+
+    def as_dict(self) -> dict:
+        return asdict(self)
 
 
 @dataclass(frozen=True)
@@ -48,15 +86,17 @@ class Rig:
     home_height_m: float = 0.10
     steps_per_m: float = 8000.0
     direction: tuple[int, int, int] = (1, 1, 1)
-    limits: dict | None = None
+    limits: Limits = Limits()
 
     def __post_init__(self) -> None:
+        if not isinstance(self.limits, Limits):
+            object.__setattr__(self, "limits", Limits(**self.limits))
         lo, hi = self.travel_m
         if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
             raise ConfigError(f"config key 'rig.rail_travel_m': need two finite heights, low < high, got {self.travel_m}")
         if self.design.r != 1.0:
             raise ValueError("Rig.design is in units of r (r = 1); the scale is r_m")
-        margin = (self.limits or {}).get("rail_margin_m", 0.0)
+        margin = self.limits.rail_margin_m
         if not lo + margin <= self.home_height_m <= hi - margin:
             raise ConfigError(f"config key 'rig.home_height_m': {self.home_height_m:g} m is outside the rail travel "
                               f"{lo:g}..{hi:g} m less its margin {margin:g} m")
@@ -108,4 +148,4 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
                lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
                home_height_m=float(rig["home_height_m"]),
                steps_per_m=rig["motors"]["steps_per_rev"] * rig["motors"]["microstepping"] / rig["motors"]["travel_per_rev_m"],
-               direction=tuple(rig["motors"]["direction"]), limits=dict(rig["limits"]))
+               direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]))

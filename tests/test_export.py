@@ -55,7 +55,7 @@ def test_one_tick_over_the_rail_margin_is_refused_and_named(solver, tmp_path):
     """Level, heave peaking 0.4 mm above the rail's upper margin at the middle sample only."""
     t = np.arange(101) / 10
     rig = solver.rig
-    limit = rig.travel_m[1] - rig.limits["rail_margin_m"] - rig.mid_travel_r * rig.r_m  # heave at the margin
+    limit = rig.travel_m[1] - rig.limits.rail_margin_m - rig.mid_travel_r * rig.r_m  # heave at the margin
     heave = limit + 0.0004 - 0.1 * (t - 5.0) ** 2
     profile = motion.Profile(t, np.zeros_like(t), np.zeros_like(t), heave, {"tick_hz": 10.0})
     out = tmp_path / "x.steps.csv"

@@ -1,0 +1,157 @@
+"""Files psr reads and writes: one atomic write and one ``# key: value`` header format.
+
+Every file psr writes goes through :func:`atomic_write`: a temporary file created
+exclusively (never through a symlink) in the target's directory, flushed and fsynced,
+then renamed over the target, so a reader sees the old file or the whole new one and an
+interrupted write leaves nothing behind. It refuses a target that exists and is not a
+regular file (a device, a directory, a symlink) and a target that is one of the
+command's inputs.
+
+Header lines are ``# key: <one line of JSON>`` (``; key: ...`` in G-code): a key is a
+plain name and the value's JSON escapes newlines, carriage returns and every control or
+non-ASCII character, so no input text can end the line and reach the file as anything
+but data.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import stat
+import tempfile
+from pathlib import Path
+
+KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+class FileError(ValueError):
+    """A file psr may not write or cannot read; the message names the path."""
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def check_target(path, inputs=()) -> Path:
+    """``path`` as a target psr may replace: absent, or a regular file that is none of
+    ``inputs``; its directory must exist or be creatable. Raises :class:`FileError`."""
+    path = Path(path)
+    if str(path) == "" or path.name in ("", ".", ".."):
+        raise FileError(f"{str(path)!r}: not a file name")
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        st = None
+    except OSError as err:
+        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a symbolic link" if stat.S_ISLNK(st.st_mode)
+                else "a device or special file")
+        raise FileError(f"{path}: exists and is {kind}, not a regular file: psr replaces only regular files")
+    for source in inputs:
+        if source is not None and st is not None and _same_file(path, Path(source)):
+            raise FileError(f"{path}: is an input of this command ({source}); write the output elsewhere")
+    return path
+
+
+def atomic_write(path, data: str | bytes, inputs=()) -> Path:
+    """Write ``data`` to ``path`` atomically (see the module docstring); returns the path.
+
+    Raises :class:`FileError` for a target psr may not replace or cannot write; on any
+    exception (an interrupt included) no temporary file is left and the target is as it was.
+    """
+    path = check_target(path, inputs)
+    payload = data.encode() if isinstance(data, str) else bytes(data)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise FileError(f"{path.parent}: cannot create the directory: {err.strerror}") from None
+    try:
+        # mkstemp opens with O_CREAT | O_EXCL (and O_NOFOLLOW where there is one): a name
+        # planted in advance, a symlink above all, is never opened.
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    except OSError as err:
+        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(payload)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644 & ~_umask())
+        check_target(path, inputs)  # nothing has taken the name's place meanwhile
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+    try:
+        dir_fd = os.open(path.parent, os.O_RDONLY)
+    except OSError:
+        return path
+    try:
+        os.fsync(dir_fd)  # the rename itself survives a power cut
+    except OSError:
+        pass
+    finally:
+        os.close(dir_fd)
+    return path
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def header_lines(meta: dict, prefix: str = "#") -> list[str]:
+    """``prefix key: json`` lines (no newline) for a mapping; refuses keys that are not
+    plain names."""
+    lines = []
+    for key, value in meta.items():
+        if not isinstance(key, str) or not KEY.match(key):
+            raise FileError(f"header key {key!r} is not a plain name ([A-Za-z_][A-Za-z0-9_]*)")
+        lines.append(f"{prefix} {key}: {json.dumps(value, ensure_ascii=True, allow_nan=False)}")
+    return lines
+
+
+def parse_header_line(line: str, prefix: str = "#") -> tuple[str, object] | None:
+    """``(key, value)`` of a header line, or None for a line that is no ``key: value``
+    (a comment). A value that is not JSON is kept as its text (files of other tools)."""
+    text = line.rstrip("\r\n")
+    if not text.startswith(prefix):
+        return None
+    text = text[len(prefix):].strip()
+    key, sep, value = text.partition(":")
+    key = key.strip()
+    if not sep or not KEY.match(key):
+        return None
+    value = value.strip()
+    try:
+        return key, json.loads(value, parse_constant=_no_constant)
+    except ValueError:  # JSONDecodeError, or NaN / Infinity, which JSON does not have
+        return key, value
+
+
+def _no_constant(name):
+    raise ValueError(f"{name} is not JSON")
+
+
+def parse_header(lines, prefix: str = "#", where: str = "file") -> tuple[dict, int]:
+    """The leading header of a file's lines: ``(meta, k)`` with ``k`` the index of the
+    first line after it. Lines with the prefix that are no ``key: value`` and blank lines
+    are skipped; a key given twice is refused, naming its line."""
+    meta, k = {}, 0
+    while k < len(lines) and (lines[k].startswith(prefix) or not lines[k].strip()):
+        item = parse_header_line(lines[k], prefix)
+        if item is not None:
+            if item[0] in meta:
+                raise FileError(f"{where}, line {k + 1}: header key {item[0]!r} is given twice")
+            meta[item[0]] = item[1]
+        k += 1
+    return meta, k
