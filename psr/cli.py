@@ -130,7 +130,7 @@ def _solver(args):
     from .inverse import InverseSolver
 
     rig = _load_rig(args)
-    return InverseSolver(rig, lookup.load_or_build(args.table, rig))
+    return InverseSolver(rig, lookup.load_or_build(args.table, rig, inputs=_inputs(args)))
 
 
 def _cmd_inverse(args) -> int:
@@ -161,7 +161,10 @@ def _rig_arguments(p) -> None:
 
 
 def _cmd_profile(args) -> int:
-    from . import motion
+    from . import export, motion
+    from .files import check_target
+
+    check_target(args.out, _inputs(args))
 
     solver = _solver(args)
     rig = solver.rig
@@ -176,8 +179,8 @@ def _cmd_profile(args) -> int:
             n=args.n, length_m=args.length, beam_m=args.beam, heading_deg=args.heading, speed_mps=args.speed)
     else:
         profile = motion.import_profile(args.source, tick)
-    profile, factor = motion.fit_to_rig(solver, profile, scale=args.fit == "scale")
-    motion.write_profile(profile, args.out)
+    profile, factor = export.fit_to_rig(solver, profile, scale=args.fit == "scale")
+    motion.write_profile(profile, args.out, inputs=_inputs(args))
     note = f", scaled by {factor:.3f} to fit the rig" if factor != 1.0 else ""
     print(f"{args.out}: {len(profile)} samples at {tick:g} Hz ({profile.t_s[-1]:.1f} s){note}; "
           f"roll {profile.roll_deg.min():.2f}..{profile.roll_deg.max():.2f} deg, "
@@ -186,13 +189,22 @@ def _cmd_profile(args) -> int:
     return 0
 
 
+def _inputs(args) -> tuple:
+    """The files a command reads: none of them may be one of its outputs."""
+    names = ("profile", "file", "config", "table", "top6", "source", "imu")
+    return tuple(getattr(args, n) for n in names if getattr(args, n, None))
+
+
 def _cmd_export(args) -> int:
     from . import export, motion
+    from .files import check_target
 
-    solver = _solver(args)
+    check_target(args.out, _inputs(args))  # before any work: a bad target fails at once
     profile = motion.read_profile(args.profile)
+    solver = _solver(args)
     try:
-        traj, report = export.export(solver, profile, args.out, args.format, source=args.profile)
+        traj, report = export.export(solver, profile, args.out, args.format, source=args.profile,
+                                     inputs=_inputs(args))
     except export.UnsafeProfile as err:
         print(err.report.text(), file=sys.stderr)
         raise
@@ -202,34 +214,62 @@ def _cmd_export(args) -> int:
     return 0
 
 
+def _file_rig(args):
+    """The rig a motion file is checked against: the config's, where there is one (the
+    file must have been made for it); else the file's own header, said so."""
+    from pathlib import Path
+
+    if args.config is None and not Path("config.yaml").exists():
+        print("rig: from the file's own header (no config.yaml here; --config names one)")
+        return None
+    if args.config is None:
+        args.config = "config.yaml"
+    return _load_rig(args)
+
+
 def _cmd_check(args) -> int:
+    from . import motionfile
+
+    if motionfile.kind_of(args.profile):
+        v = motionfile.verify(args.profile, _file_rig(args))
+        for note in v.file.warnings:
+            print(f"warning: {note}")
+        print(v.report.text())
+        return 0 if v.ok else 1
     from . import export, motion
 
-    solver = _solver(args)
-    _, report = export.plan(solver, motion.read_profile(args.profile))
+    profile = motion.read_profile(args.profile)
+    if args.config is None:
+        args.config = "config.yaml"
+    _, report = export.plan(_solver(args), profile)
     print(report.text())
     return 0 if report.ok else 1
 
 
 def _cmd_replay(args) -> int:
-    from . import export, motion
+    from . import motion, motionfile
 
-    solver = _solver(args)
-    header, _ = export.read_steps(args.file)
-    source = args.profile or header.get("source_profile")
-    profile = motion.read_profile(source) if source else None
-    out = export.replay(solver, args.file, profile)
+    profile = motion.read_profile(args.profile) if args.profile else None
+    out = motionfile.replay(args.file, _file_rig(args), profile, tolerance_deg=args.tolerance_deg)
+    v = out["verification"]
+    for note in v.file.warnings:
+        print(f"warning: {note}")
+    print(v.report.text())
     if args.plot:
         from .plotting import plot_replay
 
         plot_replay(profile, out, args.plot)
+    failure = (v.report.first_failure() or ("left the physical branch" if not out["branch_ok"] else "")
+               or out["first_error"])
     if profile is None:
-        print(f"{args.file}: replayed {len(out['t_s'])} profile ticks; no profile to compare with")
-        return 0
-    print(f"{args.file} against {source}: roll-pitch error max {out['max_error_deg']:.4f} deg, "
-          f"RMS {out['rms_error_deg']:.4f} deg; heave error max {out['max_heave_error_m'] * 1e3:.2f} mm"
-          + ("" if out["branch_ok"] else "; LEFT THE PHYSICAL BRANCH"))
-    return 0 if out["branch_ok"] else 1
+        print(f"{args.file}: replayed {len(out['t_s'])} profile ticks ({v.file.kind}); no --profile to compare with")
+    else:
+        print(f"{args.file} against {args.profile}: roll-pitch error max {out['max_error_deg']:.4f} deg, "
+              f"RMS {out['rms_error_deg']:.4f} deg; heave error max {out['max_heave_error_m'] * 1e3:.2f} mm")
+    if failure:
+        print(f"psr replay: {args.file}: {failure}", file=sys.stderr)
+        return 1
+    return 0
 
 
 def _cmd_compare_imu(args) -> int:
@@ -322,16 +362,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--format", choices=("steps", "gcode"), default="steps", help="steps per tick (default) or G-code")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_export)
-    p = sub.add_parser("check", help="the safety report of a profile alone (exit 1 when unsafe)")
-    p.add_argument("profile")
+    p = sub.add_parser("check", help="the safety report of a profile, or of a written motion file (exit 1 when unsafe)")
+    p.add_argument("profile", help="a profile CSV, or a steps or G-code file psr wrote (checked from the file alone)")
     _rig_arguments(p)
-    p.set_defaults(run=_cmd_check)
-    p = sub.add_parser("replay", help="integrate a steps file, solve forward, compare with its profile")
-    p.add_argument("file")
-    p.add_argument("--profile", help="the profile to compare with (default: the file's source_profile)")
+    p.set_defaults(run=_cmd_check, config=None)
+    p = sub.add_parser("replay", help="verify a steps or G-code file, re-run every check, solve its poses forward")
+    p.add_argument("file", help="a steps or G-code file psr wrote")
+    p.add_argument("--profile", help="the profile to compare with (never read from the file itself)")
+    p.add_argument("--tolerance-deg", type=float, default=0.05,
+                   help="largest roll-pitch error against --profile, degrees (default 0.05)")
     p.add_argument("--plot", help="write commanded against replayed to this PNG")
     _rig_arguments(p)
-    p.set_defaults(run=_cmd_replay)
+    p.set_defaults(run=_cmd_replay, config=None)
     p = sub.add_parser("compare-imu", help="align an IMU log with the commanded profile and measure the error")
     p.add_argument("--profile", required=True, help="the commanded profile")
     p.add_argument("--imu", required=True, help="IMU log CSV: time, roll, pitch with units in the column names")

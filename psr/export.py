@@ -4,62 +4,30 @@ Profile -> slider heights at every tick (the inverse solver, warm-started along 
 series) -> a lead-in from home and a lead-out back to it -> motor steps per tick,
 rounded with the remainder carried (the position is rounded, never the step, so it
 cannot drift) -> the commanded motion, quantised as the rig will run it, solved forward
--> every safety check -> only then a file. There is no way to write a file that fails a
-check: change the limit in the config (the file records the limits it passed).
+-> every safety check (:mod:`psr.safety`) -> only then a file (:mod:`psr.motionfile`).
+There is no way to write a file that fails a check: change the limit in the config (the
+file records the limits it passed).
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .forward import evaluate_pose, forward, solve_points
+from . import motionfile
+from .files import check_target
 from .inverse import OutOfReach
-from .motion import Profile
+from .motion import Profile, ProfileError
+from .rig import Limits
+from .safety import Check, Commanded, SafetyReport, UnsafeProfile, central_differences, check_commanded, follow
 
-STEPS_FORMAT = "psr-steps/1"
-STEPS_COLUMNS = ("tick", "t_s", "steps_1", "steps_2", "steps_3", "pos_1", "pos_2", "pos_3")
+__all__ = ["Check", "SafetyReport", "Trajectory", "UnsafeProfile", "central_differences", "check", "export",
+           "fit_to_rig", "follow", "plan", "quantise", "trajectory"]
 
-
-class UnsafeProfile(ValueError):
-    """A profile that fails a safety check; ``report`` has every check."""
-
-    def __init__(self, report: "SafetyReport"):
-        super().__init__(report.failure_text())
-        self.report = report
-
-
-@dataclass
-class Check:
-    name: str
-    ok: bool
-    summary: str  # the worst case, or why it passed
-    first: str = ""  # the first failure
-
-
-@dataclass
-class SafetyReport:
-    checks: list[Check] = field(default_factory=list)
-
-    @property
-    def ok(self) -> bool:
-        return all(c.ok for c in self.checks)
-
-    def text(self) -> str:
-        lines = [f"{'PASS' if c.ok else 'FAIL'}  {c.name:16s} {c.summary}" + (f"; first {c.first}" if c.first else "")
-                 for c in self.checks]
-        return "\n".join(lines + [f"{'safe' if self.ok else 'UNSAFE'}: {sum(c.ok for c in self.checks)} of "
-                                  f"{len(self.checks)} checks pass"])
-
-    def failure_text(self) -> str:
-        bad = [c for c in self.checks if not c.ok]
-        return "unsafe motion, nothing written: " + "; ".join(f"{c.name}: first {c.first}; worst {c.summary}"
-                                                               for c in bad)
+FORMATS = {"steps": motionfile.steps_text, "gcode": motionfile.gcode_text}
 
 
 @dataclass
@@ -71,30 +39,20 @@ class Trajectory:
     pos: np.ndarray  # (N, 3) int, steps from home after each tick
     steps: np.ndarray  # (N, 3) int, steps made in each tick
     heights_m: np.ndarray  # (N, 3) commanded (quantised) heights
-    velocity_mps: np.ndarray
+    velocity_mps: np.ndarray  # smoothed (fourth-order central differences)
     accel_mps2: np.ndarray
     lead_in: int
     lead_out: int
+    commanded: Commanded | None = None
     poses: dict | None = None  # forward solution at the commanded heights
     branch_ok: np.ndarray | None = None
 
 
-def central_differences(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """First and second derivatives by fourth-order central differences (the paper's
-    method), along axis 0; the series is held at rest beyond its ends (it starts and ends
-    at home)."""
-    p = np.concatenate([x[:1], x[:1], x, x[-1:], x[-1:]])
-    first = (-p[4:] + 8 * p[3:-1] - 8 * p[1:-3] + p[:-4]) / (12 * dt)
-    second = (-p[4:] + 16 * p[3:-1] - 30 * p[2:-2] + 16 * p[1:-3] - p[:-4]) / (12 * dt**2)
-    return first, second
-
-
-def _lead(p0, v0, p1, v1, rig, tick_hz: float) -> np.ndarray:
+def _lead(p0, v0, p1, v1, limits: Limits, tick_hz: float) -> np.ndarray:
     """A quintic move of the sliders from (p0, v0) to (p1, v1) (m, m/s), at rest in
     acceleration at both ends, over the fewest whole ticks that keep it within 80 % of the
     speed and acceleration limits. Excludes the start, includes the end."""
-    lim = rig.limits
-    vmax, amax = 0.8 * lim.speed_mps, 0.8 * lim.acceleration_mps2
+    vmax, amax = 0.8 * limits.speed_mps, 0.8 * limits.acceleration_mps2
     p0, v0, p1, v1 = (np.asarray(a, float) for a in (p0, v0, p1, v1))
     n = max(int(math.ceil(tick_hz)), 2)
     tau = np.linspace(0, 1, 201)[:, None]
@@ -129,8 +87,8 @@ def trajectory(solver, profile: Profile) -> Trajectory:
     with a lead-in from home and a lead-out back to it, and the motor steps."""
     rig = solver.rig
     tick_hz = rig.tick_hz
-    if abs(profile.tick_hz - tick_hz) > 1e-9:
-        raise ValueError(f"the profile is sampled at {profile.tick_hz:g} Hz, the rig ticks at {tick_hz:g} Hz")
+    if abs(profile.tick_hz - tick_hz) > 1e-9 * tick_hz:
+        raise ProfileError(f"the profile is sampled at {profile.tick_hz:g} Hz, the rig ticks at {tick_hz:g} Hz")
     for name in ("roll_deg", "pitch_deg", "heave_m"):
         values = getattr(profile, name)
         if not np.all(np.isfinite(values)):
@@ -144,253 +102,113 @@ def trajectory(solver, profile: Profile) -> Trajectory:
     # leave an acceleration spike).
     v_first = (heights[1] - heights[0]) * tick_hz if len(heights) > 1 else rest
     v_last = (heights[-1] - heights[-2]) * tick_hz if len(heights) > 1 else rest
-    lead_in = _lead(home, rest, heights[0], v_first, rig, tick_hz)[:-1]
-    lead_out = _lead(heights[-1], v_last, home, rest, rig, tick_hz)
+    lead_in = _lead(home, rest, heights[0], v_first, rig.limits, tick_hz)[:-1]
+    lead_out = _lead(heights[-1], v_last, home, rest, rig.limits, tick_hz)
     target = np.concatenate([home[None], lead_in, heights, lead_out])
     pos, steps = quantise(target, rig.home_height_m, rig.steps_per_m)
-    commanded = home + pos / rig.steps_per_m
-    v, a = central_differences(commanded, 1.0 / tick_hz)
-    t = np.arange(len(target)) / tick_hz
-    return Trajectory(t, target, pos, steps, commanded, v, a, 1 + len(lead_in), len(lead_out))
+    cmd = Commanded.from_positions(rig, pos)
+    return Trajectory(cmd.t_s, target, pos, steps, cmd.heights_m, cmd.smooth_speed_mps, cmd.smooth_accel_mps2,
+                      1 + len(lead_in), len(lead_out), cmd)
 
 
-def follow(design, heights_r: np.ndarray, start_corners=None) -> tuple[np.ndarray, np.ndarray]:
-    """Corners along a series of slider heights, each solved from the previous one, the
-    first by continuation from the home pose; and whether each stayed on the physical branch."""
-    n = len(heights_r)
-    x = np.empty((n, 9))
-    ok = np.ones(n, bool)
-    x[0] = forward(design, heights_r[0]).corners.ravel() if start_corners is None else start_corners
-    h0 = np.full(3, heights_r[0].mean())
-    sign = solve_points(design, h0[None], design.home_corners(h0[0]).reshape(1, 9)).det_sign[0]
-    for k in range(1, n):
-        # guess: the previous corners, lifted by the sliders' mean rise (heave moves the
-        # platform rigidly); a solution far from that hopped branch
-        guess = x[k - 1] + np.tile([0.0, 0.0, heights_r[k].mean() - heights_r[k - 1].mean()], 3)
-        sol = solve_points(design, heights_r[k][None], guess[None])
-        good = sol.converged[0] and sol.det_sign[0] == sign and np.max(np.abs(sol.corners[0].ravel() - guess)) < 0.25
-        if good:
-            x[k] = sol.corners[0].ravel()
-        else:
-            ok[k] = False
-            try:
-                x[k] = forward(design, heights_r[k]).corners.ravel()
-            except ValueError:
-                x[k] = x[k - 1]
-    return x, ok
-
-
-def _first_and_worst(name, excess, values, limit_text, traj, unit, fmt="{:.4g}"):
-    """A check from per-tick, per-slider excess over a limit (> 0 fails)."""
-    bad = excess > 0
-    if not bad.any():
-        k, i = np.unravel_index(np.argmax(np.where(np.isfinite(excess), excess, -np.inf)), excess.shape)
-        return Check(name, True, f"closest {fmt.format(values[k, i])} {unit} (slider {i + 1}, tick {k}); "
-                                 f"limit {limit_text}")
-    ticks, sliders = np.nonzero(bad)
-    k, i = ticks[0], sliders[0]
-    first = (f"tick {k} (t = {traj.t_s[k]:.2f} s), slider {i + 1}: {fmt.format(values[k, i])} {unit}, "
-             f"limit {limit_text}")
-    wk, wi = np.unravel_index(np.argmax(np.where(bad, excess, -np.inf)), excess.shape)
-    worst = (f"tick {wk} (t = {traj.t_s[wk]:.2f} s), slider {wi + 1}: {fmt.format(values[wk, wi])} {unit} "
-             f"({int(bad.sum())} ticks x sliders fail)")
-    return Check(name, False, worst, first)
-
-
-def check(solver, traj: Trajectory) -> SafetyReport:
-    """Every safety check on the commanded (quantised) motion. Nothing is written here."""
-    rig, design = solver.rig, solver.rig.design
-    lim = rig.limits
-    heights_r = traj.heights_m / rig.r_m
-    corners, branch = follow(design, heights_r)
-    pose = evaluate_pose(design, corners, heights_r)
-    traj.poses, traj.branch_ok = pose, branch
-    report = SafetyReport()
-    ones = np.ones((len(traj.t_s), 1))
-    left = (~branch)[:, None] * ones
-    report.checks.append(_first_and_worst("physical branch", left - 0.5, left, "0 (stays on it)", traj,
-                                          "(1 = left the branch)", "{:.0f}"))
-    limit = design.ball_joint_limit_deg - lim.ball_joint_margin_deg
-    report.checks.append(_first_and_worst("ball joint", pose["ball_joint_deg"] - limit, pose["ball_joint_deg"],
-                                          f"{limit:g} deg ({design.ball_joint_limit_deg:g} less "
-                                          f"{lim.ball_joint_margin_deg:g} margin)", traj, "deg"))
-    c = rig.constraints
-    if c.eq16 is not None:
-        angle = np.degrees(np.arcsin(np.clip(pose["arm_normal_cos"], -1, 1)))
-        floor = math.degrees(math.asin(c.eq16)) + lim.eq16_margin_deg
-        report.checks.append(_first_and_worst("Eq. 16", floor - angle, angle,
-                                              f">= {floor:.2f} deg (asin {c.eq16:g} + {lim.eq16_margin_deg:g} margin)",
-                                              traj, "deg"))
-    if c.eq14:
-        report.checks.append(_first_and_worst("Eq. 14", -pose["arm_dot_rail"], pose["arm_dot_rail"], ">= 0", traj, "r"))
-    lo, hi = rig.travel_m[0] + lim.rail_margin_m, rig.travel_m[1] - lim.rail_margin_m
-    h = traj.heights_m
-    report.checks.append(_first_and_worst("rail travel", np.maximum(h - hi, lo - h), h,
-                                          f"{lo:g}..{hi:g} m (travel less {lim.rail_margin_m:g} m margin)", traj, "m"))
-    report.checks.append(_first_and_worst("speed", np.abs(traj.velocity_mps) - lim.speed_mps, traj.velocity_mps,
-                                          f"{lim.speed_mps:g} m/s", traj, "m/s"))
-    report.checks.append(_first_and_worst("acceleration", np.abs(traj.accel_mps2) - lim.acceleration_mps2,
-                                          traj.accel_mps2, f"{lim.acceleration_mps2:g} m/s^2", traj, "m/s^2"))
-    report.checks.append(_first_and_worst("steps per tick", np.abs(traj.steps) - lim.steps_per_tick, traj.steps,
-                                          f"{lim.steps_per_tick}", traj, "steps", "{:.0f}"))
-    report.checks.append(_spikes(traj, lim))
+def check(rig, traj: Trajectory) -> SafetyReport:
+    """Every safety check on the commanded (quantised) motion (:func:`psr.safety.check_commanded`).
+    Takes the rig (an object with a ``rig`` attribute, such as an inverse solver, is
+    accepted too). Nothing is written here."""
+    rig = getattr(rig, "rig", rig)
+    report, traj.poses, traj.branch_ok = check_commanded(rig, traj.commanded or Commanded.from_positions(rig, traj.pos))
     return report
 
 
-def _spikes(traj: Trajectory, lim) -> Check:
-    """A tick whose step count jumps far beyond its neighbours': the jump from their mean
-    against their local level (mean |steps| over five ticks either side)."""
-    s = traj.steps.astype(float)
-    p = np.concatenate([s[:1], s, s[-1:]])
-    jump = np.abs(s - 0.5 * (p[:-2] + p[2:]))
-    kernel = np.ones(11)
-    kernel[5] = 0
-    level = np.stack([np.convolve(np.abs(s[:, i]), kernel / 10, mode="same") for i in range(3)], axis=1)
-    allowed = np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
-    return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
-                            f"at least {lim.spike_floor_steps} steps", traj, "steps jump", "{:.0f}")
-
-
-def plan(solver, profile: Profile) -> tuple[Trajectory, SafetyReport]:
+def plan(solver, profile: Profile) -> tuple[Trajectory | None, SafetyReport]:
     """The trajectory and its safety report; an unreachable sample fails the report's
-    first check instead of raising."""
+    first check instead of raising. The one test of whether the rig can run a profile:
+    ``psr check``, the export and fitting a profile to the rig all decide by it."""
+    Limits(**solver.rig.limits.as_dict())  # refuses to start on a limit that is not finite and in range
     try:
         traj = trajectory(solver, profile)
     except OutOfReach as err:
         k = err.sample
         where = f"sample {k} (t = {profile.t_s[k]:.2f} s)" if k is not None else "a sample"
         return None, SafetyReport([Check("reachable", False, str(err), where)])
-    report = check(solver, traj)
+    report = check(solver.rig, traj)
     report.checks.insert(0, Check("reachable", True, f"all {len(profile)} samples, exact inverse within the constraints"))
     return traj, report
 
 
-# -- writers -----------------------------------------------------------------------------
-
-def _header(solver, traj, report, source) -> dict:
-    rig = solver.rig
-    return {
-        "tick_hz": rig.tick_hz, "steps_per_m": rig.steps_per_m, "home_height_m": rig.home_height_m, "r_m": rig.r_m,
-        "l_r": rig.design.l, "d_r": rig.design.d, "gamma_deg": rig.design.gamma_deg,
-        "ball_joint_limit_deg": rig.design.ball_joint_limit_deg, "eq16_threshold": rig.constraints.eq16,
-        "rail_travel_m": list(rig.travel_m), "motor_direction": list(rig.direction),
-        "limits": rig.limits.as_dict(), "source_profile": str(source), "lead_in_ticks": traj.lead_in,
-        "lead_out_ticks": traj.lead_out, "ticks": len(traj.t_s),
-        "checks": [f"{'PASS' if c.ok else 'FAIL'} {c.name}" for c in report.checks],
-    }
-
-
-def _atomic_write(path, text: str) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
-
-
-def steps_text(solver, traj, report, source) -> str:
-    body = [",".join(STEPS_COLUMNS)]
-    for k in range(len(traj.t_s)):
-        body.append(f"{k},{traj.t_s[k]:.4f}," + ",".join(str(int(v)) for v in traj.steps[k]) + ","
-                    + ",".join(str(int(v)) for v in traj.pos[k]))
-    body_text = "\n".join(body) + "\n"
-    header = {"format": STEPS_FORMAT, **_header(solver, traj, report, source),
-              "sha256": hashlib.sha256(body_text.encode()).hexdigest()}
-    return "".join(f"# {k}: {json.dumps(v) if not isinstance(v, str) else v}\n" for k, v in header.items()) + body_text
-
-
-def gcode_text(solver, traj, report, source) -> str:
-    rig = solver.rig
-    lim = rig.limits
-    per_mm = rig.steps_per_m / 1000
-    lines = [f"; psr motion file (G-code for Marlin-class boards): sliders on X, Y, Z"]
-    lines += [f"; {k}: {json.dumps(v) if not isinstance(v, str) else v}" for k, v in _header(solver, traj, report, source).items()]
-    lines += ["; positions: millimetres from home (step 0); one G1 per tick, F makes it last one tick",
-              "G21 ; millimetres", "G90 ; absolute positions",
-              f"M92 X{per_mm:.6g} Y{per_mm:.6g} Z{per_mm:.6g} ; steps per mm",
-              f"M201 X{lim.acceleration_mps2 * 1000:.6g} Y{lim.acceleration_mps2 * 1000:.6g} "
-              f"Z{lim.acceleration_mps2 * 1000:.6g} ; max acceleration, mm/s^2",
-              f"M203 X{lim.speed_mps * 1000:.6g} Y{lim.speed_mps * 1000:.6g} Z{lim.speed_mps * 1000:.6g} "
-              "; max feed rate, mm/s",
-              "G92 X0 Y0 Z0 ; the carriages are at home"]
-    mm = traj.pos / per_mm
-    dt = 1.0 / rig.tick_hz
-    prev = np.zeros(3)
-    for k in range(1, len(mm)):
-        dist = float(np.linalg.norm(mm[k] - prev))
-        if dist == 0:
-            lines.append(f"G4 P{dt * 1000:.0f}")
+def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, float]:
+    """The profile if the rig can run it (:func:`plan`: every check passes); else, with
+    ``scale``, the profile scaled down uniformly by the largest factor (to 0.1 %) whose
+    plan passes, with the factor. Without ``scale`` a profile the rig cannot run raises
+    :class:`ProfileError` naming the checks that fail, first and worst."""
+    _, report = plan(solver, profile)
+    if report.ok:
+        return profile, 1.0
+    if not scale:
+        raise ProfileError("the profile is out of the rig's reach or limits: " + report.failure_text().split(": ", 1)[1]
+                           + " (scale it down with --fit scale, or fit: scale in the config)")
+    lo, hi = 0.0, 1.0
+    while hi - lo > 1e-3:
+        mid = 0.5 * (lo + hi)
+        if plan(solver, profile.scaled(mid))[1].ok:
+            lo = mid
         else:
-            lines.append(f"G1 X{mm[k, 0]:.4f} Y{mm[k, 1]:.4f} Z{mm[k, 2]:.4f} F{dist / dt * 60:.3f}")
-        prev = mm[k]
-    return "\n".join(lines) + "\n"
+            hi = mid
+    if lo == 0.0:
+        raise ProfileError("no scale factor lets the rig run the profile: " + report.failure_text().split(": ", 1)[1])
+    return profile.scaled(lo), lo
 
 
-def export(solver, profile: Profile, out, fmt: str = "steps", source=None) -> tuple[Trajectory, SafetyReport]:
+def texts(solver, traj: Trajectory, report: SafetyReport, formats=("steps",), source=None) -> dict[str, str]:
+    """The motion files of a checked trajectory, by format; refuses an unsafe report."""
+    if not report.ok:
+        raise UnsafeProfile(report)
+    rig = solver.rig
+    header = motionfile.header_of(rig, traj.lead_in, traj.lead_out, len(traj.t_s), report, source)
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown:
+        raise ValueError(f"unknown motion file format {unknown[0]!r} (one of {', '.join(FORMATS)})")
+    return {f: FORMATS[f](rig, traj.pos, header) for f in formats}
+
+
+def export(solver, profile: Profile, out, fmt: str = "steps", source=None, inputs=()) -> tuple[Trajectory, SafetyReport]:
     """Plan, check, and only if every check passes, write ``out`` (atomically).
+
+    ``out`` is one path for ``fmt``, or a mapping of format to path (several formats in
+    one call). ``inputs`` are the command's input files: none of them may be a target.
+    Every target is vetted before any work, and every file is verified by the
+    independent checker (:func:`psr.motionfile.verify`) before it replaces its target.
 
     Raises
     ------
     UnsafeProfile
         If any check fails; nothing is written.
     """
+    targets = dict(out) if isinstance(out, dict) else {fmt: out}
+    for f, path in targets.items():
+        if f not in FORMATS:
+            raise ValueError(f"unknown motion file format {f!r} (one of {', '.join(FORMATS)})")
+        check_target(path, inputs)
+    if "gcode" in targets:
+        motionfile.gcode_tick_ms(solver.rig.tick_hz)
     traj, report = plan(solver, profile)
     if not report.ok:
         raise UnsafeProfile(report)
-    text = {"steps": steps_text, "gcode": gcode_text}[fmt](solver, traj, report, source or "")
-    _atomic_write(Path(out), text)
+    written = texts(solver, traj, report, tuple(targets), source)
+    for f, text in written.items():
+        _verified(text, solver.rig, targets[f])
+    for f, text in written.items():
+        motionfile.write(targets[f], text, inputs=inputs)
     return traj, report
 
 
-# -- reading back ------------------------------------------------------------------------
+def _verified(text: str, rig, target) -> None:
+    """Read the text back as the checker would, before it may replace ``target``."""
+    import tempfile
 
-def read_steps(path) -> tuple[dict, np.ndarray]:
-    """Header and body (N, 8 ints, t_s as float) of a steps file; refuses a body whose sha256
-    differs from its header's."""
-    path = Path(path)
-    text = path.read_text()
-    lines = text.splitlines(keepends=True)
-    header, k = {}, 0
-    while k < len(lines) and lines[k].startswith("#"):
-        key, value = lines[k][1:].split(":", 1)
-        try:
-            header[key.strip()] = json.loads(value.strip())
-        except json.JSONDecodeError:
-            header[key.strip()] = value.strip()
-        k += 1
-    if header.get("format") != STEPS_FORMAT:
-        raise ValueError(f"{path}: not a psr steps file (format {header.get('format')!r})")
-    body = "".join(lines[k:])
-    if hashlib.sha256(body.encode()).hexdigest() != header.get("sha256"):
-        raise ValueError(f"{path}: the body's sha256 differs from the header's: the file was altered or cut")
-    rows = [line.split(",") for line in body.splitlines()[1:]]
-    data = np.array([[float(v) for v in r] for r in rows])
-    return header, data
-
-
-def replay(solver, path, profile: Profile | None = None) -> dict:
-    """Integrate a steps file back to heights, solve forward, compare with the profile.
-
-    Returns dict with the replayed ``t_s, roll_deg, pitch_deg, heave_m`` over the
-    profile's ticks, and ``max_error_deg``, ``rms_error_deg``, ``max_heave_error_m``.
-    """
-    header, data = read_steps(path)
-    rig = solver.rig
-    steps, pos = data[:, 2:5].astype(np.int64), data[:, 5:8].astype(np.int64)
-    integrated = np.cumsum(steps, axis=0)
-    if not np.array_equal(integrated, pos):
-        k = int(np.argmax(np.any(integrated != pos, axis=1)))
-        raise ValueError(f"{path}: tick {k}: the steps do not add up to the positions")
-    heights_r = (header["home_height_m"] + integrated / header["steps_per_m"]) / header["r_m"]
-    corners, ok = follow(rig.design, heights_r)
-    pose = evaluate_pose(rig.design, corners, heights_r)
-    a, b = header["lead_in_ticks"], len(data) - header["lead_out_ticks"]
-    out = {"t_s": data[a:b, 1] - data[a, 1], "roll_deg": pose["roll_deg"][a:b], "pitch_deg": pose["pitch_deg"][a:b],
-           "heave_m": rig.z_r_to_heave(pose["center"][a:b, 2]), "branch_ok": bool(ok.all())}
-    if profile is not None:
-        if len(profile) != b - a:
-            raise ValueError(f"{path}: {b - a} profile ticks, the profile has {len(profile)} samples")
-        err = np.hypot(out["roll_deg"] - profile.roll_deg, out["pitch_deg"] - profile.pitch_deg)
-        out.update(max_error_deg=float(err.max()), rms_error_deg=float(np.sqrt(np.mean(err**2))),
-                   max_heave_error_m=float(np.max(np.abs(out["heave_m"] - profile.heave_m))))
-    return out
+    with tempfile.TemporaryDirectory(prefix="psr-verify-") as tmp:
+        path = Path(tmp) / Path(target).name
+        path.write_text(text)
+        v = motionfile.verify(path, rig)
+    if not v.ok:  # the export's own checks passed: a difference here is a bug in psr
+        raise UnsafeProfile(v.report)

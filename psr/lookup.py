@@ -8,6 +8,7 @@ yaw, the centre's height, the corners, and whether the rig's constraints hold th
 
 from __future__ import annotations
 
+import io
 import json
 import math
 from dataclasses import dataclass
@@ -16,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .files import FileError, atomic_write
 from .forward import solve_grid, evaluate_pose
 from .rig import Rig
 from .workspace import SliderGrid, holds
@@ -116,15 +118,29 @@ class LookupTable:
             center += weight * (self.center_z[np.where(ok, other, rows)] - self.center_z[rows])
         return {"heights": heights, "center_z": center, "nearest": rows, "nearest_distance_deg": dist}
 
-    def save(self, path) -> None:
-        """Write the table as .npz with its design and grid in ``meta`` (atomically)."""
+    def save(self, path, inputs=()) -> None:
+        """Write the table as .npz with its design and grid in ``meta`` (atomically), to a
+        path that is absent or already holds a psr lookup table (nothing else is replaced)."""
         path = Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.stem}.tmp.npz")
-        np.savez(tmp, meta=json.dumps(self.meta), index=self.index, heights=self.heights, roll_deg=self.roll_deg,
+        if path.exists() and not is_table(path):
+            raise FileError(f"{path}: exists and is not a psr lookup table: refusing to replace it "
+                            "(name a new --table file)")
+        buf = io.BytesIO()
+        np.savez(buf, meta=json.dumps(self.meta), index=self.index, heights=self.heights, roll_deg=self.roll_deg,
                  pitch_deg=self.pitch_deg, yaw_deg=self.yaw_deg, center_z=self.center_z, corners=self.corners,
                  valid=self.valid)
-        tmp.replace(path)
+        atomic_write(path, buf.getvalue(), inputs=inputs)
+
+
+def is_table(path) -> bool:
+    """Whether ``path`` is a regular file holding a psr lookup table (of any design)."""
+    try:
+        if not Path(path).is_file() or Path(path).is_symlink():
+            return False
+        with np.load(path, allow_pickle=False) as z:
+            return json.loads(str(z["meta"])).get("format") == FORMAT
+    except Exception:  # any unreadable or foreign file is simply not a table
+        return False
 
 
 def _meta(rig: Rig) -> dict:
@@ -166,13 +182,18 @@ def load(path, rig: Rig | None = None) -> LookupTable:
                            z["roll_deg"], z["pitch_deg"], z["yaw_deg"], z["center_z"], z["corners"], z["valid"])
 
 
-def load_or_build(path, rig: Rig) -> LookupTable:
-    """The table at ``path`` if it was made for ``rig``; else build and save it."""
+def load_or_build(path, rig: Rig, inputs=()) -> LookupTable:
+    """The table at ``path`` if it was made for ``rig``; else build and save it there. A
+    path that holds anything but a psr lookup table is refused before any work."""
+    path = Path(path)
+    if path.exists() and not is_table(path):
+        raise FileError(f"{path}: exists and is not a psr lookup table: refusing to replace it "
+                        "(name a new --table file)")
     try:
         return load(path, rig)
     except (OSError, ValueError, KeyError):
         table = build(rig)
-        table.save(path)
+        table.save(path, inputs=inputs)
         return table
 
 

@@ -9,13 +9,14 @@ tick rate, with its provenance. One file format for all of them (docs/motion.md)
 from __future__ import annotations
 
 import csv
-import io
 import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from .files import KEY, atomic_write, header_lines
 
 FORMAT = "psr-profile/1"
 COLUMNS = ("t_s", "roll_deg", "pitch_deg", "heave_m")
@@ -56,23 +57,20 @@ class Profile:
                        meta, dict(self.extra))
 
 
-def write_profile(profile: Profile, path) -> None:
-    """Write ``profile`` atomically: a failed write leaves nothing behind."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    buf = io.StringIO()
+def write_profile(profile: Profile, path, inputs=()) -> None:
+    """Write ``profile`` atomically (:func:`psr.files.atomic_write`): a failed write
+    leaves nothing behind. Header values are one line of JSON each, so no text in the
+    provenance can reach the file as anything but data."""
     meta = {"format": FORMAT, **profile.meta}
-    for key, value in meta.items():
-        text = value if isinstance(value, str) else json.dumps(value)
-        buf.write(f"# {key}: {text}\n")
+    lines = header_lines(meta)
     names = list(COLUMNS) + list(profile.extra)
-    buf.write(",".join(names) + "\n")
+    for name in names:
+        if not KEY.match(name):
+            raise ProfileError(f"profile column name {name!r} is not a plain name ([A-Za-z_][A-Za-z0-9_]*)")
+    lines.append(",".join(names))
     cols = [profile.t_s, profile.roll_deg, profile.pitch_deg, profile.heave_m, *profile.extra.values()]
-    for row in zip(*cols):
-        buf.write(",".join(f"{v:.10g}" for v in row) + "\n")
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(buf.getvalue())
-    tmp.replace(path)
+    lines += [",".join(f"{v:.10g}" for v in row) for row in zip(*cols)]
+    atomic_write(path, "\n".join(lines) + "\n", inputs=inputs)
 
 
 # Column names accepted on import, with the factor to the profile's unit.
@@ -309,72 +307,6 @@ def boat_profile(*, duration_s: float = 120.0, tick_hz: float = 10.0, **sea_and_
     m = waves.boat_motion(sea, hull, t)
     meta = {"generator": "boat", "tick_hz": tick_hz, "duration_s": duration_s, **params}
     return Profile(t, m["roll_deg"], m["pitch_deg"], m["heave_m"], meta)
-
-
-# -- fitting a profile to the rig ------------------------------------------------------
-
-@dataclass(frozen=True)
-class Fit:
-    """Where a profile leaves the rig's reach: per sample, how far (0 where reachable)."""
-
-    outside_deg: np.ndarray  # roll-pitch distance beyond the workspace
-    rail_excess_m: np.ndarray  # slider height beyond the rail travel
-
-    @property
-    def ok(self) -> np.ndarray:
-        return (self.outside_deg == 0) & (self.rail_excess_m == 0)
-
-
-def reach(solver, profile: Profile) -> Fit:
-    """Check every sample against the rig's reachable set, by the lookup table: the
-    (roll, pitch) must lie in the rig's workspace (within two table spacings of a
-    valid table point) and the interpolated slider heights, offset for the heave, within
-    the rail travel. (The export confirms every sample exactly, with IPOPT.)"""
-    table, rig = solver.table, solver.rig
-    out = table.interpolate(profile.roll_deg, profile.pitch_deg)
-    outside = table.beyond(out["nearest_distance_deg"])
-    heights = out["heights"] + (rig.heave_to_z_r(profile.heave_m) - out["center_z"])[:, None]
-    lo, hi = rig.travel_r
-    excess = np.maximum(np.max(heights - hi, axis=1), np.max(lo - heights, axis=1)).clip(min=0) * rig.r_m
-    return Fit(outside, np.where(outside > 0, 0.0, excess))
-
-
-def describe_violations(profile: Profile, fit: Fit) -> str:
-    bad = np.nonzero(~fit.ok)[0]
-    first = bad[0]
-    score = fit.outside_deg + 10 * fit.rail_excess_m
-    worst = int(np.argmax(score))
-
-    def what(k):
-        pose = f"roll {profile.roll_deg[k]:.2f} deg, pitch {profile.pitch_deg[k]:.2f} deg, heave {profile.heave_m[k]:.3f} m"
-        if fit.outside_deg[k] > 0:
-            return f"sample {k} (t = {profile.t_s[k]:.2f} s): {pose} lies {fit.outside_deg[k]:.2f} deg outside the workspace"
-        return f"sample {k} (t = {profile.t_s[k]:.2f} s): {pose} puts a slider {fit.rail_excess_m[k] * 1e3:.0f} mm beyond the rail travel"
-
-    return (f"{len(bad)} of {len(profile)} samples are out of the rig's reach; first {what(first)}; "
-            f"worst {what(worst)}")
-
-
-def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, float]:
-    """The profile if every sample is reachable; else, with ``scale``, the profile scaled
-    down uniformly by the largest factor (to 0.1 %) that fits, with the factor. Without
-    ``scale`` an unreachable profile raises :class:`ProfileError` with the first and worst
-    violations."""
-    fit = reach(solver, profile)
-    if fit.ok.all():
-        return profile, 1.0
-    if not scale:
-        raise ProfileError(describe_violations(profile, fit) + " (scale it down with --fit scale)")
-    lo, hi = 0.0, 1.0
-    while hi - lo > 1e-3:
-        mid = 0.5 * (lo + hi)
-        if reach(solver, profile.scaled(mid)).ok.all():
-            lo = mid
-        else:
-            hi = mid
-    if lo == 0.0:
-        raise ProfileError("no scale factor brings the profile inside the rig's reach")
-    return profile.scaled(lo), lo
 
 
 def profile_from_spec(name: str, spec: dict, rig) -> Profile:

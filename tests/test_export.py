@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from psr import export, lookup, motion
+from psr import export, lookup, motion, motionfile
 from psr.cli import main
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
@@ -44,7 +44,7 @@ def test_export_and_replay(solver, validation, boat, which, tmp_path):
     assert report.ok and out.exists()
     # starts and ends at home, at rest
     assert np.all(traj.pos[0] == 0) and np.all(traj.pos[-1] == 0)
-    replayed = export.replay(solver, out, profile)
+    replayed = motionfile.replay(out, solver.rig, profile)
     # the quantisation of the steps, 0.125 mm at r = 0.40 m, is about 0.02 degrees
     assert replayed["max_error_deg"] < 0.05
     assert replayed["max_heave_error_m"] < 1e-3
@@ -95,7 +95,8 @@ def test_gcode_parses_and_matches_the_steps(solver, validation, tmp_path):
     steps_file, gcode_file = tmp_path / "v.steps.csv", tmp_path / "v.gcode"
     export.export(solver, validation, steps_file)
     export.export(solver, validation, gcode_file, fmt="gcode")
-    header, data = export.read_steps(steps_file)
+    read = motionfile.read(steps_file)
+    header, data = read.header, np.concatenate([np.zeros((len(read.pos), 5)), read.pos], axis=1)
     known = {"G1", "G4", "G21", "G90", "G92", "M92", "M201", "M203"}
     moves = []
     for line in gcode_file.read_text().splitlines():
@@ -120,7 +121,7 @@ def test_tampered_steps_file_is_refused(solver, validation, tmp_path):
     text[-3] = text[-3][:-1] + "9"
     path.write_text("\n".join(text) + "\n")
     with pytest.raises(ValueError, match="sha256"):
-        export.read_steps(path)
+        motionfile.read(path)
 
 
 def test_cli_export_check_replay(tmp_path, capsys, validation):
@@ -134,7 +135,8 @@ def test_cli_export_check_replay(tmp_path, capsys, validation):
     assert main(["check", str(prof), *common]) == 0
     assert "safe: 10 of 10" in capsys.readouterr().out
     assert main(["export", str(prof), "--out", str(tmp_path / "v.steps.csv"), *common]) == 0
-    assert main(["replay", str(tmp_path / "v.steps.csv"), "--plot", str(tmp_path / "r.png"), *common]) == 0
+    assert main(["replay", str(tmp_path / "v.steps.csv"), "--profile", str(prof), "--plot", str(tmp_path / "r.png"),
+                 *common]) == 0
     assert "roll-pitch error max 0.0" in capsys.readouterr().out
     bad = motion.Profile(validation.t_s, validation.roll_deg * 3, validation.pitch_deg, validation.heave_m,
                          dict(validation.meta))

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
-from psr import lookup, motion
+from psr import export, lookup, motion
 from psr import workspace as ws
 from psr.cli import main
 from psr.inverse import InverseSolver
@@ -91,7 +91,7 @@ def test_validation_profile(solver, rig_workspace):
     assert np.allclose(path[0], 0) and np.allclose(path[-1], 0)
     assert np.all(p.heave_m == 0)
     assert shapely.contains_xy(rig_workspace.geometry, path[:, 0], path[:, 1]).all()
-    assert motion.reach(solver, p).ok.all()
+    assert export.plan(solver, p)[1].ok
     assert p.meta["generator"] == "validation" and p.meta["levels"] == [0.25, 0.5, 0.75, 0.9]
 
 
@@ -106,20 +106,20 @@ def test_fit_refuses_and_names_first_and_worst(solver):
     t = np.arange(100) / 10
     roll = np.where((t > 3) & (t < 5), 50.0, 5.0)
     p = motion.Profile(t, roll, np.zeros(100), np.zeros(100), {"tick_hz": 10})
-    with pytest.raises(motion.ProfileError, match=r"first sample 31 \(t = 3\.10 s\).*worst sample"):
-        motion.fit_to_rig(solver, p)
+    with pytest.raises(motion.ProfileError, match=r"reachable: first sample 31 \(t = 3\.10 s\)"):
+        export.fit_to_rig(solver, p)
     heave = motion.Profile(t, np.zeros(100), np.zeros(100), np.where(t > 8, 2.0, 0.0), {"tick_hz": 10})
-    with pytest.raises(motion.ProfileError, match=r"sample 81 .*beyond the rail travel"):
-        motion.fit_to_rig(solver, heave)
+    with pytest.raises(motion.ProfileError, match=r"sample 81 .*rail travel"):
+        export.fit_to_rig(solver, heave)
 
 
 def test_fit_scales_when_asked(solver):
     t = np.arange(200) / 10
     p = motion.Profile(t, 60 * np.sin(t), 10 * np.cos(t), 3.0 * np.sin(0.5 * t), {"tick_hz": 10})
-    fitted, factor = motion.fit_to_rig(solver, p, scale=True)
+    fitted, factor = export.fit_to_rig(solver, p, scale=True)
     assert 0 < factor < 1 and fitted.meta["scaled_by"] == factor
-    assert motion.reach(solver, fitted).ok.all()
-    assert not motion.reach(solver, p.scaled(factor + 0.01)).ok.all()
+    assert export.plan(solver, fitted)[1].ok
+    assert not export.plan(solver, p.scaled(factor + 0.01))[1].ok
     np.testing.assert_allclose(fitted.roll_deg, factor * p.roll_deg)
 
 

@@ -4,7 +4,7 @@ import logging
 import numpy as np
 
 import psr.plotting
-from psr import lookup, motion
+from psr import export, lookup, motion
 from psr import workspace as ws
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
@@ -14,7 +14,7 @@ name, spec = snakemake.wildcards.name, dict(snakemake.params.spec)
 rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
 solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
 profile = motion.profile_from_spec(name, spec, rig)
-profile, factor = motion.fit_to_rig(solver, profile, scale=spec.get("fit") == "scale")
+profile, factor = export.fit_to_rig(solver, profile, scale=spec.get("fit") == "scale")
 profile.meta["name"] = name
 motion.write_profile(profile, snakemake.output.profile)
 logging.info("%s: %d samples, scale factor %.4f", name, len(profile), factor)

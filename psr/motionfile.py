@@ -1,0 +1,565 @@
+"""Motion files: the steps and G-code files the rig runs, written and read back
+(docs/export.md).
+
+Both carry one header, ``key: <one line of JSON>`` (``#`` lines in a steps file, ``;``
+comments in G-code), and a ``sha256`` over every byte of the file except its own line.
+Reading a file verifies the hash, then the header's consistency with itself and with the
+body; :func:`verify` then re-measures every safety check (:mod:`psr.safety`) on the
+positions read back, from the file alone or against a configured rig. Nothing here opens
+a path named inside a file, builds a lookup table or sets up IPOPT.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+import re
+import stat
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .design import Design
+from .files import FileError, atomic_write, header_lines, parse_header
+from .rig import Limits, Rig
+from .safety import Check, Commanded, SafetyReport, check_commanded
+from .workspace import Constraints
+
+STEPS_FORMAT = "psr-steps/2"
+STEPS_FORMAT_V1 = "psr-steps/1"
+GCODE_FORMAT = "psr-gcode/2"
+STEPS_COLUMNS = ("tick", "t_s", "steps_1", "steps_2", "steps_3", "pos_1", "pos_2", "pos_3")
+GCODE_TITLE = "; psr motion file (G-code for Marlin-class boards): sliders on X, Y, Z"
+MAX_FILE_BYTES = 256 * 2**20  # a 10-minute file at 100 Hz is about 3 MB
+MAX_TICKS = 5_000_000
+_HASH = re.compile(r"[0-9a-f]{64}\Z")
+
+
+class MotionFileError(ValueError):
+    """A motion file that is malformed, altered, inconsistent or made for another rig;
+    the message names the file and what is wrong (line, key, tick)."""
+
+
+@dataclass
+class MotionFile:
+    """A motion file read back: its header, the commanded positions (N, 3) in steps from
+    home, and whether its hash covered the header (``verified``)."""
+
+    path: Path
+    kind: str  # "steps" or "gcode"
+    header: dict
+    pos: np.ndarray
+    verified: bool
+    warnings: list[str] = field(default_factory=list)
+    gcode_checks: list[Check] = field(default_factory=list)
+
+
+# -- the header --------------------------------------------------------------------------
+
+def header_of(rig: Rig, lead_in: int, lead_out: int, ticks: int, report: SafetyReport, source) -> dict:
+    """The header values of a motion file for ``rig`` (the format and hash are added by
+    the writers). ``source`` is recorded as data only: no reader opens it."""
+    d = rig.design
+    return {
+        "tick_hz": rig.tick_hz, "steps_per_m": rig.steps_per_m, "home_height_m": rig.home_height_m, "r_m": rig.r_m,
+        "l_r": d.l, "d_r": d.d, "gamma_deg": d.gamma_deg, "ball_joint_limit_deg": d.ball_joint_limit_deg,
+        "eq14": rig.constraints.eq14, "eq16_threshold": rig.constraints.eq16,
+        "rail_travel_m": list(rig.travel_m), "motor_direction": list(rig.direction),
+        "limits": rig.limits.as_dict(), "source_profile": str(source or ""), "lead_in_ticks": int(lead_in),
+        "lead_out_ticks": int(lead_out), "ticks": int(ticks),
+        "checks": [f"{'PASS' if c.ok else 'FAIL'} {c.name}" for c in report.checks],
+    }
+
+
+def _with_hash(lines: list[str], prefix: str, at: int) -> str:
+    """The file's text with ``prefix sha256: ...`` inserted as line ``at``: the hash of
+    every other byte of the file."""
+    text = "".join(line + "\n" for line in lines)
+    digest = hashlib.sha256(text.encode()).hexdigest()
+    lines = lines[:at] + [f"{prefix} sha256: {digest}"] + lines[at:]
+    return "".join(line + "\n" for line in lines)
+
+
+def steps_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
+    """The steps file (``psr-steps/2``) of positions ``pos`` (N, 3) from home."""
+    pos = np.asarray(pos, np.int64)
+    steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
+    head = header_lines({"format": STEPS_FORMAT, **header})
+    body = [",".join(STEPS_COLUMNS)]
+    body += [f"{k},{k / rig.tick_hz:.6f}," + ",".join(str(int(v)) for v in steps[k]) + ","
+             + ",".join(str(int(v)) for v in pos[k]) for k in range(len(pos))]
+    return _with_hash(head + body, "#", len(head))
+
+
+def gcode_tick_ms(tick_hz: float) -> int:
+    """A tick in whole milliseconds, as ``G4 P`` takes it; refuses a tick rate whose tick
+    is not a whole number of milliseconds (the dwells would drift)."""
+    ms = 1000.0 / tick_hz
+    if abs(ms - round(ms)) > 1e-9 * ms:
+        raise MotionFileError(f"G-code needs a tick of whole milliseconds (G4 P); {tick_hz:g} Hz gives {ms:.4g} ms: "
+                              "choose a tick rate that divides 1000 or export steps")
+    return int(round(ms))
+
+
+def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
+    """Marlin G-code (``psr-gcode/2``): one ``G1`` per tick that lasts exactly one tick."""
+    lim = rig.limits
+    per_mm = rig.steps_per_m / 1000
+    dt_ms = gcode_tick_ms(rig.tick_hz)
+    dt = dt_ms / 1000.0
+    head = [GCODE_TITLE] + header_lines({"format": GCODE_FORMAT, **header}, prefix=";")
+    acc, feed = lim.acceleration_mps2 * 1000, lim.speed_mps * 1000
+    lines = ["; positions: millimetres from home (step 0); one G1 per tick, F makes it last one tick",
+             "G21 ; millimetres", "G90 ; absolute positions",
+             f"M92 X{per_mm:.9g} Y{per_mm:.9g} Z{per_mm:.9g} ; steps per mm",
+             f"M201 X{acc:.9g} Y{acc:.9g} Z{acc:.9g} ; max acceleration, mm/s^2",
+             f"M203 X{feed:.9g} Y{feed:.9g} Z{feed:.9g} ; max feed rate, mm/s",
+             "G92 X0 Y0 Z0 ; the carriages are at home"]
+    mm = np.asarray(pos, np.int64) / per_mm
+    for k in range(1, len(mm)):
+        dist = float(np.linalg.norm(mm[k] - mm[k - 1]))
+        if dist == 0:
+            lines.append(f"G4 P{dt_ms}")
+        else:
+            lines.append(f"G1 X{mm[k, 0]:.6f} Y{mm[k, 1]:.6f} Z{mm[k, 2]:.6f} F{dist / dt * 60:.6f}")
+    return _with_hash(head + lines, ";", len(head))
+
+
+def write(path, text: str, inputs=()) -> Path:
+    return atomic_write(path, text, inputs=inputs)
+
+
+# -- reading back ------------------------------------------------------------------------
+
+def _read_text(path: Path) -> str:
+    try:
+        st = os.stat(path)
+    except OSError as err:
+        raise MotionFileError(f"{path}: cannot read: {err.strerror}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise MotionFileError(f"{path}: not a regular file")
+    if st.st_size > MAX_FILE_BYTES:
+        raise MotionFileError(f"{path}: {st.st_size / 2**20:.0f} MiB, larger than any motion file "
+                              f"({MAX_FILE_BYTES // 2**20} MiB at most)")
+    try:
+        data = path.read_bytes()
+    except OSError as err:
+        raise MotionFileError(f"{path}: cannot read: {err.strerror}") from None
+    try:
+        return data.decode("ascii")
+    except UnicodeDecodeError as err:
+        raise MotionFileError(f"{path}: byte {err.start}: not an ASCII text file (psr writes ASCII only)") from None
+
+
+def kind_of(path) -> str | None:
+    """``"steps"`` or ``"gcode"`` for a psr motion file (by its content), else None."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(4096).decode("ascii", "replace")
+    except OSError:
+        return None
+    if head.startswith(GCODE_TITLE):
+        return "gcode"
+    first = head.split("\n", 1)[0].replace(" ", "")
+    if first.startswith('#format:"psr-steps/') or first.startswith("#format:psr-steps/"):
+        return "steps"
+    return None
+
+
+def _split_hash(lines: list[str], prefix: str, path: Path) -> tuple[str | None, list[str]]:
+    found = [k for k, line in enumerate(lines) if line.startswith(f"{prefix} sha256:")]
+    if len(found) > 1:
+        raise MotionFileError(f"{path}, line {found[1] + 1}: a second sha256 line")
+    if not found:
+        return None, lines
+    k = found[0]
+    value = lines[k][len(prefix) + len(" sha256:"):].strip().strip('"')
+    return value, lines[:k] + lines[k + 1:]
+
+
+def read(path) -> MotionFile:
+    """Read a steps or G-code motion file and verify what it says about itself: the hash,
+    the header's values and their consistency with the body. Raises
+    :class:`MotionFileError` naming the first thing wrong; a ``psr-steps/1`` file (whose
+    hash covers only the body) is read with a warning that its header is unverified."""
+    path = Path(path)
+    text = _read_text(path)
+    if not text.endswith("\n"):
+        raise MotionFileError(f"{path}: the last line is cut off (no newline at the end)")
+    lines = text[:-1].split("\n")
+    if any("\r" in line for line in lines):
+        raise MotionFileError(f"{path}: carriage return inside the file (psr writes plain newlines)")
+    if lines[0] == GCODE_TITLE or (lines[0].startswith(";") and "psr motion file" in lines[0]):
+        return _read_gcode(path, lines)
+    return _read_steps(path, lines)
+
+
+def _header(path, lines, prefix) -> tuple[dict, int]:
+    try:
+        return parse_header(lines, prefix, str(path))
+    except FileError as err:
+        raise MotionFileError(str(err)) from None
+
+
+def _read_steps(path: Path, lines: list[str]) -> MotionFile:
+    digest, rest = _split_hash(lines, "#", path)
+    header, k = _header(path, rest, "#")
+    fmt = header.get("format")
+    notes = []
+    if fmt == STEPS_FORMAT:
+        verified = True
+        if digest is None:
+            raise MotionFileError(f"{path}: no sha256 line: not a complete psr-steps/2 file")
+        covered = "".join(line + "\n" for line in rest)
+    elif fmt == STEPS_FORMAT_V1:
+        verified = False
+        notes.append(f"{path}: a psr-steps/1 file: its hash covers the body only, the header is unverified")
+        covered = "".join(line + "\n" for line in rest[k:])
+    else:
+        raise MotionFileError(f"{path}: not a psr steps file (format {fmt!r}; expected {STEPS_FORMAT!r})")
+    if digest is None or not _HASH.match(digest):
+        raise MotionFileError(f"{path}: the sha256 line holds no SHA-256 ({digest!r})")
+    if hashlib.sha256(covered.encode()).hexdigest() != digest:
+        raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
+    if k >= len(rest) or rest[k] != ",".join(STEPS_COLUMNS):
+        got = rest[k] if k < len(rest) else "(nothing)"
+        raise MotionFileError(f"{path}, line {k + 2}: expected the column row {','.join(STEPS_COLUMNS)!r}, got {got[:80]!r}")
+    body = rest[k + 1:]
+    if not body:
+        raise MotionFileError(f"{path}: no ticks after the column row")
+    if len(body) > MAX_TICKS:
+        raise MotionFileError(f"{path}: {len(body)} ticks, more than {MAX_TICKS}")
+    first_line = k + 3  # 1-based number of the first tick's line, with the hash line counted
+    data = np.empty((len(body), 8))
+    for n, line in enumerate(body):
+        cells = line.split(",")
+        if len(cells) != 8:
+            raise MotionFileError(f"{path}, line {first_line + n}: {len(cells)} cells, expected 8")
+        for c, cell in enumerate(cells):
+            if c == 1:
+                if not re.fullmatch(r"-?[0-9]+(\.[0-9]+)?", cell):
+                    raise MotionFileError(f"{path}, line {first_line + n}, column t_s: {cell[:20]!r} is not a time")
+                data[n, c] = float(cell)
+            else:
+                if not re.fullmatch(r"-?[0-9]{1,15}", cell):
+                    raise MotionFileError(f"{path}, line {first_line + n}, column {STEPS_COLUMNS[c]}: "
+                                          f"{cell[:20]!r} is not a whole number")
+                data[n, c] = int(cell)
+    rig = rig_from_header(header, path)
+    ticks = data[:, 0].astype(np.int64)
+    if not np.array_equal(ticks, np.arange(len(body))):
+        n = int(np.argmax(ticks != np.arange(len(body))))
+        raise MotionFileError(f"{path}, line {first_line + n}: tick {ticks[n]}, expected {n}")
+    t_expected = np.arange(len(body)) / rig.tick_hz
+    tol = 1e-6 if verified else 1e-4  # /1 wrote t_s with 4 decimals
+    if np.any(np.abs(data[:, 1] - t_expected) > tol):
+        n = int(np.argmax(np.abs(data[:, 1] - t_expected) > tol))
+        raise MotionFileError(f"{path}, line {first_line + n}: t_s {data[n, 1]:g} s, but tick {n} at "
+                              f"{rig.tick_hz:g} Hz is at {t_expected[n]:g} s")
+    steps, pos = data[:, 2:5].astype(np.int64), data[:, 5:8].astype(np.int64)
+    if not np.array_equal(np.cumsum(steps, axis=0), pos):
+        n = int(np.argmax(np.any(np.cumsum(steps, axis=0) != pos, axis=1)))
+        raise MotionFileError(f"{path}, line {first_line + n}: tick {n}: the steps do not add up to the positions")
+    _consistent(path, header, pos, verified)
+    for note in notes:
+        warnings.warn(note, UserWarning, stacklevel=2)
+    return MotionFile(path, "steps", header, pos, verified, notes)
+
+
+_REQUIRED = {"tick_hz": "number", "steps_per_m": "number", "home_height_m": "number", "r_m": "number",
+             "l_r": "number", "d_r": "number", "gamma_deg": "number", "ball_joint_limit_deg": "number",
+             "rail_travel_m": "pair", "motor_direction": "list", "limits": "mapping", "lead_in_ticks": "count",
+             "lead_out_ticks": "count", "ticks": "count", "checks": "list"}
+
+
+def _number(path, key, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise MotionFileError(f"{path}: header key {key!r}: must be a finite number, got {value!r}")
+    return float(value)
+
+
+def rig_from_header(header: dict, path="motion file") -> Rig:
+    """The rig a motion file says it was made for, from its header alone."""
+    for key, kind in _REQUIRED.items():
+        if key not in header:
+            raise MotionFileError(f"{path}: header key {key!r} is missing")
+        value = header[key]
+        if kind in ("number", "count"):
+            _number(path, key, value)
+        if kind == "count" and (value != int(value) or value < 0):
+            raise MotionFileError(f"{path}: header key {key!r}: must be a whole number >= 0, got {value!r}")
+        if kind == "pair" and not (isinstance(value, list) and len(value) == 2):
+            raise MotionFileError(f"{path}: header key {key!r}: must be [low, high], got {value!r}")
+        if kind == "list" and not isinstance(value, list):
+            raise MotionFileError(f"{path}: header key {key!r}: must be a list, got {value!r}")
+        if kind == "mapping" and not isinstance(value, dict):
+            raise MotionFileError(f"{path}: header key {key!r}: must be a mapping, got {value!r}")
+    for key in ("tick_hz", "steps_per_m", "r_m"):
+        if header[key] <= 0:
+            raise MotionFileError(f"{path}: header key {key!r}: must be > 0, got {header[key]!r}")
+    travel = tuple(_number(path, "rail_travel_m", v) for v in header["rail_travel_m"])
+    direction = header["motor_direction"]
+    if len(direction) != 3 or any(v not in (1, -1) or isinstance(v, bool) for v in direction):
+        raise MotionFileError(f"{path}: header key 'motor_direction': must be three of 1 or -1, got {direction!r}")
+    eq14 = header.get("eq14", True)
+    if not isinstance(eq14, bool):
+        raise MotionFileError(f"{path}: header key 'eq14': must be true or false, got {eq14!r}")
+    eq16 = header.get("eq16_threshold")
+    if eq16 is not None:
+        eq16 = _number(path, "eq16_threshold", eq16)
+    try:
+        limits = Limits(**header["limits"])
+    except TypeError as err:
+        raise MotionFileError(f"{path}: header key 'limits': {err}") from None
+    except ValueError as err:
+        raise MotionFileError(f"{path}: header key {err}") from None
+    try:
+        design = Design(l=header["l_r"], d=header["d_r"], gamma_deg=header["gamma_deg"],
+                        ball_joint_limit_deg=header["ball_joint_limit_deg"])
+        return Rig(design=design, r_m=float(header["r_m"]), travel_m=travel,
+                   constraints=Constraints(eq14=eq14, eq16=eq16, ball_joint=True), tick_hz=float(header["tick_hz"]),
+                   home_height_m=float(header["home_height_m"]), steps_per_m=float(header["steps_per_m"]),
+                   direction=tuple(int(v) for v in direction), limits=limits)
+    except ValueError as err:
+        raise MotionFileError(f"{path}: header: {err}") from None
+
+
+def _consistent(path, header: dict, pos: np.ndarray, verified: bool) -> None:
+    n = len(pos)
+    if header["ticks"] != n:
+        raise MotionFileError(f"{path}: header says {header['ticks']} ticks, the body has {n}")
+    lead_in, lead_out = int(header["lead_in_ticks"]), int(header["lead_out_ticks"])
+    if lead_in < 1 or lead_in + lead_out > n:
+        raise MotionFileError(f"{path}: header lead_in_ticks {lead_in} and lead_out_ticks {lead_out} do not fit "
+                              f"{n} ticks (lead-in at least 1, both within the file)")
+    if np.any(pos[0] != 0):
+        raise MotionFileError(f"{path}: tick 0 is at {pos[0].tolist()} steps, not at home (0, 0, 0)")
+    if np.any(pos[-1] != 0):
+        raise MotionFileError(f"{path}: the last tick is at {pos[-1].tolist()} steps, not back at home")
+    failed = [c for c in header["checks"] if not (isinstance(c, str) and c.startswith("PASS "))]
+    if failed:
+        raise MotionFileError(f"{path}: header key 'checks': {failed[0]!r}: psr never writes a file that fails a check")
+
+
+_GCODE_WORD = re.compile(r"([A-Z])(-?[0-9]+(?:\.[0-9]+)?)\Z")
+
+
+def _words(path, number, text) -> tuple[str, dict]:
+    parts = text.split()
+    command, words = parts[0], {}
+    for part in parts[1:]:
+        m = _GCODE_WORD.match(part)
+        if not m or m.group(1) in words:
+            raise MotionFileError(f"{path}, line {number}: {part[:20]!r} is not a plain G-code word")
+        words[m.group(1)] = float(m.group(2))
+    return command, words
+
+
+def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
+    digest, rest = _split_hash(lines, ";", path)
+    header, k = _header(path, rest, ";")
+    notes = []
+    fmt = header.get("format")
+    if fmt == GCODE_FORMAT:
+        if digest is None or not _HASH.match(digest):
+            raise MotionFileError(f"{path}: no valid sha256 line: not a complete psr-gcode/2 file")
+        if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
+            raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
+        verified = True
+    elif fmt is None and digest is None:
+        verified = False
+        notes.append(f"{path}: G-code from psr-steps/1 days: no hash, the file is unverified")
+    else:
+        raise MotionFileError(f"{path}: not a psr G-code file (format {fmt!r}; expected {GCODE_FORMAT!r})")
+    rig = rig_from_header(header, path)
+    per_mm = rig.steps_per_m / 1000
+    dt = 1.0 / rig.tick_hz
+    lim = rig.limits
+    settings: dict[str, dict] = {}
+    positions = [np.zeros(3, np.int64)]
+    feed_excess = []  # per move: the implied per-axis speed over M203, and the move's timing error
+    for number, raw in enumerate(rest[k:], start=k + 2):
+        text = raw.split(";", 1)[0].strip()
+        if not text:
+            continue
+        command, words = _words(path, number, text)
+        if command in ("G21", "G90") and not words:
+            settings[command] = {}
+        elif command in ("M92", "M201", "M203") and set(words) == {"X", "Y", "Z"}:
+            settings[command] = words
+        elif command == "G92" and words == {"X": 0.0, "Y": 0.0, "Z": 0.0} and len(positions) == 1:
+            settings[command] = words
+        elif command in ("G1", "G4", "G0"):
+            missing = [c for c in ("G21", "G90", "M92", "M201", "M203", "G92") if c not in settings]
+            if missing:
+                raise MotionFileError(f"{path}, line {number}: a move before {', '.join(missing)}")
+            if command == "G4":
+                if set(words) != {"P"} or abs(words["P"] / 1000 - dt) > 1e-9:
+                    raise MotionFileError(f"{path}, line {number}: {text!r}: a tick without motion is G4 P"
+                                          f"{dt * 1000:g}")
+                positions.append(positions[-1])
+                continue
+            if command != "G1" or set(words) != {"X", "Y", "Z", "F"}:
+                raise MotionFileError(f"{path}, line {number}: {text[:40]!r}: every move is G1 X Y Z F")
+            target = np.array([words["X"], words["Y"], words["Z"]]) * per_mm
+            steps = np.rint(target).astype(np.int64)
+            if np.any(np.abs(target - steps) > 0.01):
+                raise MotionFileError(f"{path}, line {number}: a position between whole steps ({text[:60]!r})")
+            delta_mm = (steps - positions[-1]) / per_mm
+            dist = float(np.linalg.norm(delta_mm))
+            if dist == 0 or not words["F"] > 0:
+                raise MotionFileError(f"{path}, line {number}: a G1 without motion or feed ({text[:60]!r})")
+            duration = dist / (words["F"] / 60)
+            if abs(duration - dt) > 1e-6 * dt + 1e-6 * 60 / words["F"] * dist:
+                raise MotionFileError(f"{path}, line {number}: this move lasts {duration * 1000:.4g} ms, a tick is "
+                                      f"{dt * 1000:g} ms: the file's timing is not the rig's")
+            feed_excess.append(np.abs(delta_mm) / duration)
+            positions.append(steps)
+        else:
+            raise MotionFileError(f"{path}, line {number}: {text[:40]!r} is not a command psr writes "
+                                  "(G21, G90, M92, M201, M203, G92 X0 Y0 Z0, G1 X Y Z F, G4 P)")
+    for command, expected in (("M92", per_mm), ("M201", lim.acceleration_mps2 * 1000), ("M203", lim.speed_mps * 1000)):
+        got = settings.get(command)
+        if got is None:
+            raise MotionFileError(f"{path}: no {command} line")
+        bad = [a for a in "XYZ" if abs(got[a] - expected) > 1e-6 * expected]
+        if command == "M92" and bad:
+            raise MotionFileError(f"{path}: {command} {bad[0]}{got[bad[0]]:g} differs from the header's "
+                                  f"steps_per_m ({expected:g} per mm)")
+        if bad and got[bad[0]] > expected:
+            raise MotionFileError(f"{path}: {command} {bad[0]}{got[bad[0]]:g} is above the header's limit "
+                                  f"({expected:g})")
+    pos = np.array(positions)
+    if len(pos) > MAX_TICKS:
+        raise MotionFileError(f"{path}: {len(pos)} ticks, more than {MAX_TICKS}")
+    _consistent(path, header, pos, verified)
+    checks = _gcode_checks(pos, settings, rig, feed_excess)
+    for note in notes:
+        warnings.warn(note, UserWarning, stacklevel=2)
+    return MotionFile(path, "gcode", header, pos, verified, notes, checks)
+
+
+def _gcode_checks(pos, settings, rig, feeds) -> list[Check]:
+    """Every move's per-axis feed within the file's M203, and every change of feed between
+    moves (and from and to rest) within its M201."""
+    dt = 1.0 / rig.tick_hz
+    m203 = np.array([settings["M203"][a] for a in "XYZ"])
+    m201 = np.array([settings["M201"][a] for a in "XYZ"])
+    per_mm = rig.steps_per_m / 1000
+    speed = np.diff(pos, axis=0, prepend=pos[:1]) / per_mm / dt  # mm/s per axis, per tick
+    after = np.concatenate([speed[1:], np.zeros((1, 3))])
+    accel = np.abs(after - speed) / dt
+    t = np.arange(len(pos)) * dt
+    out = []
+    for name, values, limit, unit in (("G-code feed", np.abs(speed), m203, "mm/s"),
+                                      ("G-code accel", accel, m201, "mm/s^2")):
+        excess = values - limit
+        bad = np.argwhere(excess > 1e-9 * limit)
+        if bad.size:
+            k, i = bad[0]
+            out.append(Check(name, False, f"{len(bad)} ticks x axes over {name.split()[1]} limit",
+                             f"tick {k} (t = {t[k]:.2f} s), axis {'XYZ'[i]}: {values[k, i]:.6g} {unit}, "
+                             f"limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
+        else:
+            k, i = np.unravel_index(np.argmax(values - limit), values.shape)
+            out.append(Check(name, True, f"closest {values[k, i]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
+                                         f"limit {limit[i]:g}"))
+    return out
+
+
+# -- the independent checker -------------------------------------------------------------
+
+_GEOMETRY = ("tick_hz", "steps_per_m", "home_height_m", "r_m", "l_r", "d_r", "gamma_deg", "ball_joint_limit_deg",
+             "eq14", "eq16_threshold", "rail_travel_m", "motor_direction")
+
+
+def _geometry(rig: Rig) -> dict:
+    d = rig.design
+    return {"tick_hz": rig.tick_hz, "steps_per_m": rig.steps_per_m, "home_height_m": rig.home_height_m,
+            "r_m": rig.r_m, "l_r": d.l, "d_r": d.d, "gamma_deg": d.gamma_deg,
+            "ball_joint_limit_deg": d.ball_joint_limit_deg, "eq14": rig.constraints.eq14,
+            "eq16_threshold": rig.constraints.eq16, "rail_travel_m": list(rig.travel_m),
+            "motor_direction": list(rig.direction)}
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, (list, tuple)):
+        return isinstance(b, (list, tuple)) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, bool) or isinstance(b, bool) or a is None or b is None:
+        return a == b
+    return abs(float(a) - float(b)) <= 1e-12 * max(1.0, abs(float(a)))
+
+
+@dataclass
+class Verification:
+    """A motion file checked from its bytes alone: the file, the rig it was checked
+    against, the safety report, and the forward poses at every tick."""
+
+    file: MotionFile
+    rig: Rig
+    report: SafetyReport
+    pose: dict
+    branch_ok: np.ndarray
+
+    @property
+    def ok(self) -> bool:
+        return self.report.ok
+
+
+def verify(path, rig: Rig | None = None) -> Verification:
+    """Re-measure every safety check of a written motion file from the file alone.
+
+    With ``rig`` (the configured rig), the file must have been made for it (same design,
+    scale, travel, home, motors and tick rate) and is checked against its limits;
+    without, against the limits in the file's header. Raises :class:`MotionFileError`
+    for a file that is malformed, altered, inconsistent or made for another rig; an
+    unsafe file gives a report that is not ``ok``.
+    """
+    mf = read(path)
+    own = rig_from_header(mf.header, mf.path)
+    if rig is not None:
+        theirs, ours = _geometry(own), _geometry(rig)
+        for key in _GEOMETRY:
+            if not _same(ours[key], theirs[key]):
+                raise MotionFileError(f"{mf.path}: made for another rig: header {key} is {theirs[key]!r}, "
+                                      f"the config's rig has {ours[key]!r}")
+    against = rig if rig is not None else own
+    report, pose, branch = check_commanded(against, Commanded.from_positions(against, mf.pos))
+    report.checks = [Check("file", True, ("sha256 over the whole file; header consistent with the body"
+                                          if mf.verified else "UNVERIFIED header (older format); body hash ok"))] \
+        + report.checks + mf.gcode_checks
+    return Verification(mf, against, report, pose, branch)
+
+
+def replay(path, rig: Rig | None = None, profile=None, tolerance_deg: float = 0.05) -> dict:
+    """Verify a motion file (:func:`verify`), and give the poses it commands over the
+    profile's ticks (lead-in and lead-out left out); with ``profile``, the error against it.
+
+    Returns dict with ``verification``, ``t_s, roll_deg, pitch_deg, heave_m``,
+    ``branch_ok``, and with a profile ``max_error_deg``, ``rms_error_deg``,
+    ``max_heave_error_m``, ``first_error`` (None, or the first tick over the tolerance).
+    """
+    if not (math.isfinite(tolerance_deg) and tolerance_deg > 0):
+        raise ValueError(f"--tolerance-deg must be a finite number > 0, got {tolerance_deg!r}")
+    v = verify(path, rig)
+    header, r = v.file.header, v.rig
+    a, b = int(header["lead_in_ticks"]), len(v.file.pos) - int(header["lead_out_ticks"])
+    t = np.arange(len(v.file.pos)) / r.tick_hz
+    out = {"verification": v, "t_s": t[a:b] - t[a], "roll_deg": v.pose["roll_deg"][a:b],
+           "pitch_deg": v.pose["pitch_deg"][a:b], "heave_m": r.z_r_to_heave(v.pose["center"][a:b, 2]),
+           "branch_ok": bool(v.branch_ok.all()), "first_error": None}
+    if profile is not None:
+        if len(profile) != b - a:
+            raise MotionFileError(f"{path}: {b - a} profile ticks, the profile has {len(profile)} samples")
+        err = np.hypot(out["roll_deg"] - profile.roll_deg, out["pitch_deg"] - profile.pitch_deg)
+        out.update(max_error_deg=float(np.max(err)), rms_error_deg=float(np.sqrt(np.mean(err**2))),
+                   max_heave_error_m=float(np.max(np.abs(out["heave_m"] - profile.heave_m))))
+        over = np.nonzero(~(err <= tolerance_deg))[0]
+        if over.size:
+            k = int(over[0])
+            out["first_error"] = (f"tick {a + k} (profile sample {k}, t = {profile.t_s[k]:.2f} s): "
+                                  f"roll-pitch error {err[k]:.4f} deg, tolerance {tolerance_deg:g} deg")
+    return out

@@ -1,0 +1,212 @@
+"""Safety checks on commanded motion: what a motion file makes the rig do (docs/export.md).
+
+Every check here reads only the rig and the commanded positions, in whole steps from
+home at every tick, exactly as the controller executes them. The export runs them on
+the motion it is about to write, and the independent checker (:mod:`psr.motionfile`)
+runs the same measurements again on the positions it reads back from a written file, so
+a file that export writes passes the checker and a file export refuses fails it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .forward import evaluate_pose, forward, solve_points
+from .rig import Limits, Rig
+
+
+class UnsafeProfile(ValueError):
+    """Motion that fails a safety check; ``report`` has every check."""
+
+    def __init__(self, report: "SafetyReport"):
+        super().__init__(report.failure_text())
+        self.report = report
+
+
+@dataclass
+class Check:
+    name: str
+    ok: bool
+    summary: str  # the worst case, or why it passed
+    first: str = ""  # the first failure
+
+
+@dataclass
+class SafetyReport:
+    checks: list[Check] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return bool(self.checks) and all(c.ok for c in self.checks)
+
+    def text(self) -> str:
+        lines = [f"{'PASS' if c.ok else 'FAIL'}  {c.name:16s} {c.summary}" + (f"; first {c.first}" if c.first else "")
+                 for c in self.checks]
+        return "\n".join(lines + [f"{'safe' if self.ok else 'UNSAFE'}: {sum(c.ok for c in self.checks)} of "
+                                  f"{len(self.checks)} checks pass"])
+
+    def first_failure(self) -> str:
+        bad = [c for c in self.checks if not c.ok]
+        return f"{bad[0].name}: first {bad[0].first}" if bad else ""
+
+    def failure_text(self) -> str:
+        bad = [c for c in self.checks if not c.ok]
+        return "unsafe motion, nothing written: " + "; ".join(f"{c.name}: first {c.first}; worst {c.summary}"
+                                                               for c in bad)
+
+
+@dataclass
+class Commanded:
+    """The motion a file commands: positions in whole steps from home after every tick
+    (tick 0 is home), and what follows from them. Heights in metres."""
+
+    t_s: np.ndarray  # (N,)
+    pos: np.ndarray  # (N, 3) int
+    steps: np.ndarray  # (N, 3) int, steps made in each tick (pos[k] - pos[k - 1])
+    heights_m: np.ndarray  # (N, 3)
+    tick_speed_mps: np.ndarray  # (N, 3) steps in the tick / steps per metre x tick rate
+    tick_accel_mps2: np.ndarray  # (N, 3) second differences of the positions
+    smooth_speed_mps: np.ndarray  # (N, 3) fourth-order central differences
+    smooth_accel_mps2: np.ndarray
+
+    @classmethod
+    def from_positions(cls, rig: Rig, pos) -> "Commanded":
+        pos = np.asarray(pos, dtype=np.int64)
+        if pos.ndim != 2 or pos.shape[1] != 3 or len(pos) < 1:
+            raise ValueError(f"commanded positions must be (N, 3), got shape {pos.shape}")
+        tick_hz, per_m = rig.tick_hz, rig.steps_per_m
+        steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
+        heights = rig.home_height_m + pos / per_m
+        # As the controller runs them: the steps of a tick spread evenly over the tick,
+        # so the speed of tick k is its steps x rate and the speed changes between ticks.
+        # The file starts and ends at rest.
+        tick_speed = steps / per_m * tick_hz
+        after = np.concatenate([tick_speed[1:], np.zeros((1, 3))])
+        tick_accel = (after - tick_speed) * tick_hz
+        smooth_v, smooth_a = central_differences(heights, 1.0 / tick_hz)
+        return cls(np.arange(len(pos)) / tick_hz, pos, steps, heights, tick_speed, tick_accel, smooth_v, smooth_a)
+
+
+def central_differences(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """First and second derivatives by fourth-order central differences (the paper's
+    method), along axis 0; the series is held at rest beyond its ends (it starts and ends
+    at home)."""
+    p = np.concatenate([x[:1], x[:1], x, x[-1:], x[-1:]])
+    first = (-p[4:] + 8 * p[3:-1] - 8 * p[1:-3] + p[:-4]) / (12 * dt)
+    second = (-p[4:] + 16 * p[3:-1] - 30 * p[2:-2] + 16 * p[1:-3] - p[:-4]) / (12 * dt**2)
+    return first, second
+
+
+def follow(design, heights_r: np.ndarray, start_corners=None) -> tuple[np.ndarray, np.ndarray]:
+    """Corners along a series of slider heights, each solved from the previous one, the
+    first by continuation from the home pose; and whether each stayed on the physical branch."""
+    n = len(heights_r)
+    x = np.empty((n, 9))
+    ok = np.ones(n, bool)
+    try:
+        x[0] = forward(design, heights_r[0]).corners.ravel() if start_corners is None else start_corners
+    except ValueError:
+        x[:] = np.nan
+        ok[:] = False
+        return x, ok
+    h0 = np.full(3, heights_r[0].mean())
+    sign = solve_points(design, h0[None], design.home_corners(h0[0]).reshape(1, 9)).det_sign[0]
+    for k in range(1, n):
+        # guess: the previous corners, lifted by the sliders' mean rise (heave moves the
+        # platform rigidly); a solution far from that hopped branch
+        guess = x[k - 1] + np.tile([0.0, 0.0, heights_r[k].mean() - heights_r[k - 1].mean()], 3)
+        sol = solve_points(design, heights_r[k][None], guess[None])
+        good = sol.converged[0] and sol.det_sign[0] == sign and np.max(np.abs(sol.corners[0].ravel() - guess)) < 0.25
+        if good:
+            x[k] = sol.corners[0].ravel()
+        else:
+            ok[k] = False
+            try:
+                x[k] = forward(design, heights_r[k]).corners.ravel()
+            except ValueError:
+                x[k] = x[k - 1]
+    return x, ok
+
+
+def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}"):
+    """A check from per-tick, per-slider excess over a limit (> 0 fails; NaN fails)."""
+    excess = np.where(np.isnan(excess), np.inf, excess)
+    bad = excess > 0
+    if not bad.any():
+        k, i = np.unravel_index(np.argmax(excess), excess.shape)
+        return Check(name, True, f"closest {fmt.format(values[k, i])} {unit} (slider {i + 1}, tick {k}); "
+                                 f"limit {limit_text}")
+    ticks, sliders = np.nonzero(bad)
+    k, i = ticks[0], sliders[0]
+    first = (f"tick {k} (t = {t_s[k]:.2f} s), slider {i + 1}: {fmt.format(values[k, i])} {unit}, "
+             f"limit {limit_text}")
+    wk, wi = np.unravel_index(np.argmax(np.where(bad, excess, -np.inf)), excess.shape)
+    worst = (f"tick {wk} (t = {t_s[wk]:.2f} s), slider {wi + 1}: {fmt.format(values[wk, wi])} {unit} "
+             f"({int(bad.sum())} ticks x sliders fail)")
+    return Check(name, False, worst, first)
+
+
+def _worse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per entry, whichever of two signed measurements has the larger magnitude."""
+    return np.where(np.abs(a) >= np.abs(b), a, b)
+
+
+def check_commanded(rig: Rig, cmd: Commanded) -> tuple[SafetyReport, dict, np.ndarray]:
+    """Every safety check on commanded motion; returns the report, the forward poses at
+    every tick and whether each tick stayed on the physical branch. Writes nothing."""
+    if not isinstance(rig.limits, Limits):
+        raise TypeError("rig.limits must be a psr.rig.Limits")
+    lim = Limits(**rig.limits.as_dict())  # re-validated: every limit finite and in range
+    design, c, t = rig.design, rig.constraints, cmd.t_s
+    heights_r = cmd.heights_m / rig.r_m
+    corners, branch = follow(design, heights_r)
+    pose = evaluate_pose(design, np.nan_to_num(corners), heights_r)
+    report = SafetyReport()
+    left = (~branch)[:, None] * np.ones((len(t), 1))
+    report.checks.append(_first_and_worst("physical branch", left - 0.5, left, "0 (stays on it)", t,
+                                          "(1 = left the branch)", "{:.0f}"))
+    limit = design.ball_joint_limit_deg - lim.ball_joint_margin_deg
+    report.checks.append(_first_and_worst("ball joint", pose["ball_joint_deg"] - limit, pose["ball_joint_deg"],
+                                          f"{limit:g} deg ({design.ball_joint_limit_deg:g} less "
+                                          f"{lim.ball_joint_margin_deg:g} margin)", t, "deg"))
+    if c.eq16 is not None:
+        angle = np.degrees(np.arcsin(np.clip(pose["arm_normal_cos"], -1, 1)))
+        floor = math.degrees(math.asin(c.eq16)) + lim.eq16_margin_deg
+        report.checks.append(_first_and_worst("Eq. 16", floor - angle, angle,
+                                              f">= {floor:.2f} deg (asin {c.eq16:g} + {lim.eq16_margin_deg:g} margin)",
+                                              t, "deg"))
+    if c.eq14:
+        report.checks.append(_first_and_worst("Eq. 14", -pose["arm_dot_rail"], pose["arm_dot_rail"], ">= 0", t, "r"))
+    lo, hi = rig.travel_m[0] + lim.rail_margin_m, rig.travel_m[1] - lim.rail_margin_m
+    h = cmd.heights_m
+    report.checks.append(_first_and_worst("rail travel", np.maximum(h - hi, lo - h), h,
+                                          f"{lo:g}..{hi:g} m (travel less {lim.rail_margin_m:g} m margin)", t, "m"))
+    # Speed and acceleration: as the controller runs the ticks, and as the smoothed
+    # derivatives of the paper's method; each check fails on the worse of the two.
+    speed = _worse(cmd.tick_speed_mps, cmd.smooth_speed_mps)
+    report.checks.append(_first_and_worst("speed", np.abs(speed) - lim.speed_mps, speed,
+                                          f"{lim.speed_mps:g} m/s (per tick and smoothed)", t, "m/s"))
+    accel = _worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
+    report.checks.append(_first_and_worst("acceleration", np.abs(accel) - lim.acceleration_mps2, accel,
+                                          f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2"))
+    report.checks.append(_first_and_worst("steps per tick", np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps,
+                                          f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}"))
+    report.checks.append(_spikes(cmd, lim))
+    return report, pose, branch
+
+
+def _spikes(cmd: Commanded, lim: Limits) -> Check:
+    """A tick whose step count jumps far beyond its neighbours': the jump from their mean
+    against their local level (mean |steps| over five ticks either side)."""
+    s = cmd.steps.astype(float)
+    p = np.concatenate([s[:1], s, s[-1:]])
+    jump = np.abs(s - 0.5 * (p[:-2] + p[2:]))
+    kernel = np.ones(11)
+    kernel[5] = 0
+    level = np.stack([np.convolve(np.abs(s[:, i]), kernel / 10, mode="same") for i in range(3)], axis=1)
+    allowed = np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
+    return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
+                            f"at least {lim.spike_floor_steps:g} steps", cmd.t_s, "steps jump", "{:.0f}")
