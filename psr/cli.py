@@ -384,10 +384,36 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupted_message(command: str, start: int) -> str:
+    from . import files
+
+    done = files.written[start:]
+    what = "nothing written" if not done else "after writing " + ", ".join(str(p) for p in done)
+    return f"psr {command}: interrupted: {what}"
+
+
 def main(argv: list[str] | None = None) -> int:
+    from . import files
+
     args = build_parser().parse_args(argv)
+    start = len(files.written)
+    files.catch_signals()
     try:
         return args.run(args)
+    except files.Interrupted as err:
+        print(_interrupted_message(args.command, start), file=sys.stderr)
+        return err.exit_status
+    except KeyboardInterrupt:
+        print(_interrupted_message(args.command, start), file=sys.stderr)
+        return 130
     except (DesignError, NoHomePose, NoSolution, ValueError) as err:  # WorkspaceError, ConfigError, OutOfReach too
+        if files.interrupted():
+            print(_interrupted_message(args.command, start), file=sys.stderr)
+            return 128 + files.interrupted()
         print(f"psr {args.command}: {err}", file=sys.stderr)
         return 1
+    except Exception:
+        if files.interrupted():  # a library wrapped the interrupt in an error of its own
+            print(_interrupted_message(args.command, start), file=sys.stderr)
+            return 128 + files.interrupted()
+        raise

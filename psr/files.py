@@ -18,11 +18,57 @@ from __future__ import annotations
 import json
 import os
 import re
+import signal
 import stat
 import tempfile
 from pathlib import Path
 
 KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+#: Paths :func:`atomic_write` has put in place in this process (for an honest
+#: "interrupted" message).
+written: list[Path] = []
+_signal_seen: int | None = None
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived; ``exit_status`` is 128 + the signal number."""
+
+    def __init__(self, signum: int):
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+    @property
+    def exit_status(self) -> int:
+        return 128 + self.signum
+
+
+def _on_signal(signum, frame):
+    global _signal_seen
+    _signal_seen = signum
+    raise Interrupted(signum)
+
+
+def catch_signals() -> None:
+    """Turn SIGINT and SIGTERM into :class:`Interrupted` and remember that they came:
+    a library that swallows the exception (IPOPT has its own handler; CasADi may wrap
+    it in another error) cannot make an interrupted command write its file."""
+    global _signal_seen
+    _signal_seen = None
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, _on_signal)
+
+
+def interrupted() -> int | None:
+    """The signal that interrupted this process since :func:`catch_signals`, if any."""
+    return _signal_seen
+
+
+def note_interrupt(signum: int = signal.SIGINT) -> None:
+    """Record an interrupt seen by another library (IPOPT's user-requested stop) and raise it."""
+    global _signal_seen
+    _signal_seen = signum
+    raise Interrupted(signum)
 
 
 class FileError(ValueError):
@@ -83,7 +129,10 @@ def atomic_write(path, data: str | bytes, inputs=()) -> Path:
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644 & ~_umask())
         check_target(path, inputs)  # nothing has taken the name's place meanwhile
+        if _signal_seen is not None:
+            raise Interrupted(_signal_seen)
         os.replace(tmp, path)
+        written.append(path)
     except BaseException:
         try:
             os.unlink(tmp)

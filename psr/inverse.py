@@ -21,6 +21,7 @@ import numpy as np
 
 from . import lookup as lookup_mod
 from . import model
+from .files import note_interrupt
 from .forward import NoSolution, evaluate_pose, forward, solve_points
 from .rig import Rig
 from .workspace import holds
@@ -239,7 +240,10 @@ class InverseSolver:
             heights0, corners0 = warm.heights_r, warm.corners_r.ravel()
         v0 = np.concatenate([corners0, heights0])
         sol = self._nlp(x0=v0, p=target, lbg=self._lbg, ubg=self._ubg, lbx=self._lbx, ubx=self._ubx)
-        if not self._nlp.stats()["success"]:
+        stats = self._nlp.stats()
+        if stats.get("return_status") == "User_Requested_Stop":
+            note_interrupt()  # IPOPT caught a Ctrl-C with its own handler: it is the user's
+        if not stats["success"]:
             raise OutOfReach(self._why(v0, target, name))
         v = np.asarray(sol["x"]).ravel()
         if np.max(np.abs(np.asarray(sol["g"]).ravel()[:12])) > 1e-13:
