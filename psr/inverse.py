@@ -191,8 +191,12 @@ class InverseSolver:
 
     # -- queries -------------------------------------------------------------------
     def interpolated(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0) -> InverseResult:
-        """The paper's method: Eq. 17 on the lookup table, heave by a common slider offset."""
-        self._validate(roll_deg, pitch_deg, heave_m)
+        """The paper's method: Eq. 17 on the lookup table, heave by a common slider offset.
+
+        Refuses what the exact inverse refuses (it is asked first), and heights whose own
+        pose breaks a constraint or the rail travel: the interpolation is never a way
+        past a limit."""
+        self.exact(roll_deg, pitch_deg, heave_m)
         name = _pose_name(roll_deg, pitch_deg, heave_m)
         heights, guess = self._table_start(roll_deg, pitch_deg, heave_m)
         lo, hi = self.rig.travel_r
@@ -201,8 +205,17 @@ class InverseSolver:
                 raise OutOfReach(f"{name} is out of reach: slider {i + 1} at {heights[i] * self.rig.r_m:.3f} m, "
                                  f"outside the rail travel {self.rig.travel_m[0]:g}..{self.rig.travel_m[1]:g} m")
         sol = solve_points(self.rig.design, heights[None], guess.reshape(1, 9))
-        corners = sol.corners[0] if sol.converged[0] else forward(self.rig.design, heights).corners
+        try:
+            corners = sol.corners[0] if sol.converged[0] else forward(self.rig.design, heights).corners
+        except NoSolution:
+            raise OutOfReach(f"{name}: the interpolated heights are not on the physical branch") from None
         pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
+        c, d = self.rig.constraints, self.rig.design
+        if not holds({k: np.asarray(v)[None] for k, v in pose.items()}, c, d.ball_joint_limit_deg)[0]:
+            worst = float(np.max(pose["ball_joint_deg"]))
+            raise OutOfReach(f"{name}: the interpolated heights break a constraint (ball joint {worst:.2f} deg, "
+                             f"limit {d.ball_joint_limit_deg:g}; or Eq. 14/16) although the exact pose is within "
+                             "them: use --method exact")
         return self._result(heights, corners, pose, "interp")
 
     def _table_start(self, roll_deg, pitch_deg, heave_m):

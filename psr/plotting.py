@@ -40,9 +40,15 @@ def _axes(ax, title):
 
 
 def _save(plt, fig, path):
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=130)
+    import io
+
+    from .files import atomic_write, check_target
+
+    check_target(path)
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=130, format=Path(path).suffix.lstrip(".").lower() or "png")
     plt.close(fig)
+    atomic_write(path, buf.getvalue())
 
 
 def slider_curves(sweep: Sweep, valid: np.ndarray, count: int = 3) -> dict[str, list[np.ndarray]]:
@@ -323,7 +329,14 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames:
         _draw_rig(ax, rig, corners_r[k], heights_r[k])
         ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
 
+    import tempfile
+
+    from .files import atomic_write, check_target
+
+    check_target(path)
     anim = FuncAnimation(fig, draw, frames=frames)
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    anim.save(path, writer=PillowWriter(fps=max(1, fps // every)))
-    plt.close(fig)
+    with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
+        frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
+        anim.save(frames_file, writer=PillowWriter(fps=max(1, fps // every)))
+        plt.close(fig)
+        atomic_write(path, frames_file.read_bytes())
