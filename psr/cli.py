@@ -235,7 +235,7 @@ def _cmd_check(args) -> int:
         for note in v.file.warnings:
             print(f"warning: {note}")
         print(v.report.text())
-        return 0 if v.ok else 1
+        return 0 if v.ok else _unsafe("check", args.profile, v.report)
     from . import export, motion
 
     profile = motion.read_profile(args.profile)
@@ -243,7 +243,12 @@ def _cmd_check(args) -> int:
         args.config = "config.yaml"
     _, report = export.plan(_solver(args), profile)
     print(report.text())
-    return 0 if report.ok else 1
+    return 0 if report.ok else _unsafe("check", args.profile, report)
+
+
+def _unsafe(command, path, report) -> int:
+    print(f"psr {command}: {path}: unsafe: {report.first_failure()}", file=sys.stderr)
+    return 1
 
 
 def _cmd_replay(args) -> int:
@@ -393,13 +398,18 @@ def _interrupted_message(command: str, start: int) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    import warnings
+
     from . import files
+    from .motionfile import MotionFileWarning
 
     args = build_parser().parse_args(argv)
     start = len(files.written)
     files.catch_signals()
     try:
-        return args.run(args)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MotionFileWarning)  # the commands print these themselves
+            return args.run(args)
     except files.Interrupted as err:
         print(_interrupted_message(args.command, start), file=sys.stderr)
         return err.exit_status

@@ -38,6 +38,10 @@ MAX_TICKS = 5_000_000
 _HASH = re.compile(r"[0-9a-f]{64}\Z")
 
 
+class MotionFileWarning(UserWarning):
+    """A motion file read in an older format whose header its hash does not cover."""
+
+
 class MotionFileError(ValueError):
     """A motion file that is malformed, altered, inconsistent or made for another rig;
     the message names the file and what is wrong (line, key, tick)."""
@@ -265,7 +269,7 @@ def _read_steps(path: Path, lines: list[str]) -> MotionFile:
         raise MotionFileError(f"{path}, line {first_line + n}: tick {n}: the steps do not add up to the positions")
     _consistent(path, header, pos, verified)
     for note in notes:
-        warnings.warn(note, UserWarning, stacklevel=2)
+        warnings.warn(note, MotionFileWarning, stacklevel=2)
     return MotionFile(path, "steps", header, pos, verified, notes)
 
 
@@ -438,7 +442,7 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     _consistent(path, header, pos, verified)
     checks = _gcode_checks(pos, settings, rig, feed_excess)
     for note in notes:
-        warnings.warn(note, UserWarning, stacklevel=2)
+        warnings.warn(note, MotionFileWarning, stacklevel=2)
     return MotionFile(path, "gcode", header, pos, verified, notes, checks)
 
 

@@ -1,0 +1,609 @@
+"""Hostile inputs to the export, the motion files and every write (issue: motion files
+you can trust). Each case is an attack: it asserts the exit status, one line on stderr
+that names what is wrong, and that no file was written or an existing one is
+byte-identical afterwards."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from psr import export, files, motion, motionfile
+from psr.cli import main
+from psr.inverse import InverseSolver, OutOfReach
+from psr.rig import Limits
+
+from conftest import SMALL_RIG_CONFIG
+
+
+# -- shared material -------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def world(solver, tmp_path_factory):
+    """A config, its lookup table, a short profile and the motion files exported from it."""
+    d = tmp_path_factory.mktemp("hostile")
+    cfg = d / "config.yaml"
+    cfg.write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    table = d / "table.npz"
+    solver.table.save(table)
+    t = np.arange(120) / 10
+    profile = motion.Profile(t, 8 * np.sin(0.6 * t), 5 * np.sin(0.4 * t + 1), 0.3 * np.sin(0.5 * t),
+                             {"tick_hz": 10.0, "generator": "test"})
+    prof = d / "p.profile.csv"
+    motion.write_profile(profile, prof)
+    steps, gcode = d / "p.steps.csv", d / "p.gcode"
+    export.export(solver, profile, {"steps": steps, "gcode": gcode}, source=str(prof))
+    return {"dir": d, "cfg": cfg, "table": table, "profile": profile, "prof": prof, "steps": steps, "gcode": gcode,
+            "rig": ["--config", str(cfg), "--table", str(table)]}
+
+
+def snapshot(folder: Path) -> dict:
+    """Every file below ``folder`` with its bytes (symlinks as their target text)."""
+    out = {}
+    for p in sorted(folder.rglob("*")):
+        if p.is_symlink():
+            out[str(p)] = ("link", os.readlink(p))
+        elif p.is_file():
+            out[str(p)] = p.read_bytes()
+    return out
+
+
+def run(argv, capsys) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def one_line(err: str) -> str:
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1, f"expected one line on stderr, got {err!r}"
+    assert "Traceback" not in err
+    return lines[0]
+
+
+def rehash(text: str, prefix: str = "#") -> str:
+    """A file's text with its sha256 line recomputed: what an attacker can always do."""
+    lines = text[:-1].split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith(f"{prefix} sha256:"))
+    rest = lines[:k] + lines[k + 1:]
+    digest = hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest()
+    return "\n".join(rest[:k] + [f"{prefix} sha256: {digest}"] + rest[k:]) + "\n"
+
+
+def edit_header(text: str, key: str, value, prefix: str = "#") -> str:
+    out = []
+    for line in text.split("\n"):
+        if line.startswith(f"{prefix} {key}:"):
+            line = f"{prefix} {key}: {json.dumps(value)}"
+        out.append(line)
+    return "\n".join(out)
+
+
+def body_rows(text: str) -> tuple[list[str], list[list[int]]]:
+    lines = text[:-1].split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("tick,"))
+    return lines[:k + 1], [[float(c) if j == 1 else int(c) for j, c in enumerate(r.split(","))] for r in lines[k + 1:]]
+
+
+def with_positions(text: str, pos: np.ndarray, tick_hz: float = 10.0) -> str:
+    """The steps file with new positions (steps recomputed so they add up), ticks header fixed, re-hashed."""
+    head, _ = body_rows(text)
+    steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
+    rows = [f"{k},{k / tick_hz:.6f}," + ",".join(map(str, steps[k])) + "," + ",".join(map(str, pos[k]))
+            for k in range(len(pos))]
+    out = "\n".join(head + rows) + "\n"
+    return rehash(edit_header(out, "ticks", len(pos)))
+
+
+# -- tampered and malformed motion files: `psr replay` and `psr check FILE` --------------
+
+def _positions(world):
+    return motionfile.read(world["steps"]).pos.copy()
+
+
+def shifted(world):  # every position but home moved up 11,000 steps, hash recomputed
+    pos = _positions(world)
+    pos[1:-1] += 11000
+    return with_positions(world["steps"].read_text(), pos)
+
+
+def truncated(world):  # the body cut short, hash recomputed, header's tick count kept
+    head, rows = body_rows(world["steps"].read_text())
+    keep = rows[: len(rows) // 2]
+    lines = head + [",".join(f"{v:.6f}" if j == 1 else str(int(v)) for j, v in enumerate(r)) for r in keep]
+    return rehash("\n".join(lines) + "\n")
+
+
+def truncated_recounted(world):  # cut short with ticks fixed too: it no longer ends at home
+    pos = _positions(world)
+    pos = pos[: len(pos) // 2]
+    return with_positions(world["steps"].read_text(), pos)
+
+
+def fast_tick(world):  # one tick of 1,300 steps and back (1.63 m/s at 8,000 steps/m and 10 Hz)
+    pos = _positions(world)
+    pos[len(pos) // 2, 0] += 1300
+    return with_positions(world["steps"].read_text(), pos)
+
+
+LOOSE = {"speed_mps": 100.0, "acceleration_mps2": 1000.0, "steps_per_tick": 10**6, "rail_margin_m": 0.0,
+         "ball_joint_margin_deg": 0.0, "eq16_margin_deg": 0.0, "spike_factor": 1000.0, "spike_floor_steps": 10**6}
+
+STEPS_ATTACKS = {
+    "shifted 11000 steps, rehashed": (shifted, "rail travel"),
+    "body cut, rehashed": (truncated, "header says"),
+    "body cut, recounted": (truncated_recounted, "not back at home"),
+    "home_height edited": (lambda w: edit_header(w["steps"].read_text(), "home_height_m", 0.5), "sha256 mismatch"),
+    "steps_per_m edited": (lambda w: edit_header(w["steps"].read_text(), "steps_per_m", 4000.0), "sha256 mismatch"),
+    "steps_per_m edited, rehashed": (lambda w: rehash(edit_header(w["steps"].read_text(), "steps_per_m", 4000.0)),
+                                     "made for another rig"),
+    "limits raised, rehashed, unsafe tick": (lambda w: rehash(edit_header(fast_tick(w), "limits", LOOSE)), "speed"),
+    "one fast tick, rehashed": (fast_tick, "speed"),
+    "a body value edited": (lambda w: w["steps"].read_text().replace(",0,0,0,0,0,0\n", ",0,0,0,0,0,1\n", 1),
+                            "sha256 mismatch"),
+    "a failed check in the header": (lambda w: rehash(edit_header(w["steps"].read_text(), "checks", ["FAIL speed"])),
+                                     "fails a check"),
+    "ticks as text": (lambda w: rehash(edit_header(w["steps"].read_text(), "ticks", "1153")), "'ticks'"),
+    "NaN limit": (lambda w: rehash(w["steps"].read_text().replace('"speed_mps": 1.5', '"speed_mps": NaN')),
+                  "'limits'"),
+    "lead-in longer than the file": (lambda w: rehash(edit_header(w["steps"].read_text(), "lead_in_ticks", 10**6)),
+                                     "lead_in_ticks"),
+    "motor direction 2": (lambda w: rehash(edit_header(w["steps"].read_text(), "motor_direction", [1, 2, 1])),
+                          "motor_direction"),
+    "a key twice": (lambda w: rehash(w["steps"].read_text().replace("# ticks:", '# r_m: 0.4\n# ticks:', 1)),
+                    "given twice"),
+    "two hash lines": (lambda w: w["steps"].read_text().replace("# sha256:", "# sha256: " + "0" * 64 + "\n# sha256:"),
+                       "second sha256"),
+    "no hash line": (lambda w: "".join(l for l in w["steps"].read_text().splitlines(True)
+                                       if not l.startswith("# sha256")), "no sha256"),
+    "hex cell, rehashed": (lambda w: rehash(w["steps"].read_text().replace("\n1,0.100000,", "\n0x1,0.100000,", 1)),
+                           "not a whole number"),
+    "underscore cell, rehashed": (lambda w: rehash(re.sub(r"\n1,0\.100000,(-?\d+),", r"\n1,0.100000,\1_0,",
+                                                         w["steps"].read_text())), "not a whole number"),
+    "t_s off the tick, rehashed": (lambda w: rehash(w["steps"].read_text().replace("\n5,0.500000,", "\n5,0.600000,", 1)),
+                                   "t_s"),
+    "CRLF line ends": (lambda w: w["steps"].read_text().replace("\n", "\r\n"), "carriage return"),
+    "no final newline": (lambda w: w["steps"].read_text()[:-1], "cut off"),
+    "not ASCII": (lambda w: w["steps"].read_text().replace("# ticks", "# tícks", 1), "ASCII"),
+    "empty file": (lambda w: "", "cut off|no header row"),
+    "header only": (lambda w: rehash(w["steps"].read_text().split("tick,t_s")[0] + "tick,t_s,steps_1,steps_2,steps_3,"
+                                     "pos_1,pos_2,pos_3\n"), "no ticks"),
+    "missing header key": (lambda w: rehash("".join(l for l in w["steps"].read_text().splitlines(True)
+                                                    if not l.startswith("# r_m:"))), "'r_m' is missing"),
+    "wrong format": (lambda w: rehash(edit_header(w["steps"].read_text(), "format", "psr-steps/9")), "format"),
+}
+
+
+@pytest.mark.parametrize("command", ["replay", "check"])
+@pytest.mark.parametrize("case", list(STEPS_ATTACKS))
+def test_tampered_steps_file_is_refused(world, capsys, tmp_path, case, command):
+    make, named = STEPS_ATTACKS[case]
+    path = tmp_path / "attack.steps.csv"
+    path.write_bytes(make(world).encode("utf-8"))
+    before = snapshot(tmp_path)
+    code, out, err = run([command, path, *world["rig"]], capsys)
+    assert code == 1
+    line = one_line(err)
+    assert line.startswith(f"psr {command}: ") and re.search(named, line + out), (line, out[-400:])
+    assert snapshot(tmp_path) == before
+
+
+def gcode_with(world, old, new, count=1):
+    return rehash(world["gcode"].read_text().replace(old, new, count), ";")
+
+
+def _injected(world):
+    lines = world["gcode"].read_text().split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("G1 "))
+    return rehash("\n".join(lines[:k] + ["G28"] + lines[k:]), ";")
+
+
+def _slow_feed(world):
+    lines = world["gcode"].read_text().split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("G1 "))
+    head, _, feed = lines[k].rpartition(" F")
+    lines[k] = f"{head} F{float(feed) / 2:.6f}"
+    return rehash("\n".join(lines), ";")
+
+
+def _m203_low(world):
+    text = world["gcode"].read_text()
+    line = next(l for l in text.split("\n") if l.startswith("M203"))
+    return rehash(text.replace(line, "M203 X1 Y1 Z1 ; max feed rate, mm/s"), ";")
+
+
+def _m203_high(world):
+    text = world["gcode"].read_text()
+    line = next(l for l in text.split("\n") if l.startswith("M203"))
+    return rehash(text.replace(line, "M203 X99000 Y99000 Z99000"), ";")
+
+
+GCODE_ATTACKS = {
+    "G28 injected, rehashed": (_injected, "not a command psr writes"),
+    "feed halved, rehashed": (_slow_feed, "the file's timing is not the rig's"),
+    "M203 below the moves, rehashed": (_m203_low, "G-code feed"),
+    "M203 above the header, rehashed": (_m203_high, "above the header's limit"),
+    "a move edited": (lambda w: w["gcode"].read_text().replace("G1 X", "G1 X1", 1), "sha256 mismatch"),
+    "a comment hides a second command": (lambda w: gcode_with(w, "G21 ; millimetres", "G21 M112"),
+                                         "not a command psr writes"),
+}
+
+
+@pytest.mark.parametrize("case", list(GCODE_ATTACKS))
+def test_tampered_gcode_is_refused(world, capsys, tmp_path, case):
+    make, named = GCODE_ATTACKS[case]
+    path = tmp_path / "attack.gcode"
+    path.write_text(make(world))
+    before = snapshot(tmp_path)
+    code, out, err = run(["replay", path, *world["rig"]], capsys)
+    assert code == 1
+    line = one_line(err)
+    assert named in line + out, (line, out[-400:])
+    assert snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize("target", ["/nonexistent/x.steps.csv", "DIR", "/dev/null"])
+def test_replay_of_what_is_no_file(world, capsys, tmp_path, target):
+    target = tmp_path if target == "DIR" else target
+    code, _, err = run(["replay", target, *world["rig"]], capsys)
+    assert code == 1 and str(target) in one_line(err)
+
+
+def test_replay_reads_steps_and_gcode_and_compares_only_with_a_given_profile(world, capsys):
+    for path in (world["steps"], world["gcode"]):
+        code, out, err = run(["replay", path, "--profile", world["prof"], *world["rig"]], capsys)
+        assert code == 0 and err == "", err
+        assert "roll-pitch error max 0.0" in out
+    code, out, _ = run(["replay", world["steps"], "--profile", world["prof"], "--tolerance-deg", "1e-9",
+                        *world["rig"]], capsys)
+    assert code == 1 and "tolerance" in out + _
+
+
+def test_replay_never_opens_the_path_named_in_the_file(world, capsys, tmp_path):
+    secret = tmp_path / "secret.txt"
+    secret.write_text("t_s,roll_deg,pitch_deg,heave_m\nTOP SECRET LINE\n")
+    text = rehash(edit_header(world["steps"].read_text(), "source_profile", str(secret)))
+    path = tmp_path / "x.steps.csv"
+    path.write_text(text)
+    os.utime(secret, (0, 0))
+    code, out, err = run(["replay", path, *world["rig"]], capsys)
+    assert code == 0 and "TOP SECRET" not in out + err
+    assert os.stat(secret).st_atime == 0  # not even read
+
+
+def test_a_steps_v1_file_is_read_with_a_warning(world, capsys, tmp_path):
+    """The old format: its hash covers only the body; still read, its header flagged."""
+    mf = motionfile.read(world["steps"])
+    head = {k: v for k, v in mf.header.items() if k not in ("format", "eq14")}
+    steps = np.diff(mf.pos, axis=0, prepend=np.zeros((1, 3), np.int64))
+    body = ",".join(motionfile.STEPS_COLUMNS) + "\n" + "".join(
+        f"{k},{k / 10:.4f}," + ",".join(map(str, steps[k])) + "," + ",".join(map(str, mf.pos[k])) + "\n"
+        for k in range(len(mf.pos)))
+    head["sha256"] = hashlib.sha256(body.encode()).hexdigest()
+    text = "# format: psr-steps/1\n" + "".join(f"# {k}: {v if isinstance(v, str) else json.dumps(v)}\n"
+                                                for k, v in head.items()) + body
+    path = tmp_path / "old.steps.csv"
+    path.write_text(text)
+    with pytest.warns(UserWarning, match="unverified"):
+        assert motionfile.read(path).verified is False
+    code, out, err = run(["check", path, *world["rig"]], capsys)
+    assert code == 0 and "unverified" in out.lower()
+    # an old file's header can be edited unseen; its motion is still checked against the rig
+    path.write_text(text.replace("# home_height_m: 0.1", "# home_height_m: 0.5"))
+    code, _, err = run(["check", path, *world["rig"]], capsys)
+    assert code == 1 and "made for another rig" in one_line(err)
+
+
+# -- limits ----------------------------------------------------------------------------
+
+LIMIT_KEYS = ["speed_mps", "acceleration_mps2", "ball_joint_margin_deg", "eq16_margin_deg", "spike_factor",
+              "steps_per_tick", "rail_margin_m", "spike_floor_steps"]
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -1.0])
+@pytest.mark.parametrize("key", LIMIT_KEYS)
+def test_a_limit_that_is_not_a_finite_number_in_range_is_refused(world, capsys, tmp_path, key, value):
+    cfg = tmp_path / "config.yaml"
+    config = {"rig": {"lookup_table": {"increments": 400}, "limits": {key: value}}}
+    cfg.write_text(yaml.safe_dump(config))
+    out = tmp_path / "x.steps.csv"
+    before = snapshot(tmp_path)
+    code, _, err = run(["export", world["prof"], "--out", out, "--config", cfg, "--table", world["table"]], capsys)
+    assert code == 1 and key in one_line(err)
+    assert snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), 0.0])
+def test_the_export_refuses_to_start_on_a_limit_planted_past_validation(solver, world, value, tmp_path):
+    rig = solver.rig
+    limits = Limits()
+    object.__setattr__(limits, "speed_mps", value)  # a caller that bypasses every check
+    object.__setattr__(rig, "limits", limits)
+    try:
+        with pytest.raises(ValueError, match="speed_mps"):
+            export.export(solver, world["profile"], tmp_path / "x.steps.csv")
+    finally:
+        object.__setattr__(rig, "limits", Limits())
+    assert not list(tmp_path.iterdir())
+
+
+def test_speed_and_acceleration_are_measured_on_the_ticks(solver):
+    """Smoothed derivatives hide a single fast tick; the controller runs it."""
+    from psr.safety import Commanded, check_commanded
+
+    up = np.round(1190 * np.sin(np.pi * np.arange(1, 24) / 24) ** 2)  # a smooth rise, peak 1.4875 m/s
+    up[11] += 12
+    up[12] -= 12  # a 1,202-step tick (1.5025 m/s at 8,000 steps/m and 10 Hz) between slower ones
+    steps = np.concatenate([[0.0], up, np.zeros(5), -up, np.zeros(5)])
+    pos = np.cumsum(np.repeat(steps[:, None], 3, axis=1), axis=0).astype(np.int64)
+    cmd = Commanded.from_positions(solver.rig, pos)
+    assert np.abs(cmd.smooth_speed_mps).max() < 1.5 < np.abs(cmd.tick_speed_mps).max()
+    report, _, _ = check_commanded(solver.rig, cmd)
+    speed = next(c for c in report.checks if c.name == "speed")
+    assert not speed.ok and "1.502" in speed.first
+    # a file that starts at 500 steps a tick from rest: 6.25 m/s^2 from tick 0 to tick 1
+    jolt = np.concatenate([[0.0], np.full(10, 500.0), np.zeros(3), np.full(10, -500.0), np.zeros(3)])
+    pos = np.cumsum(np.repeat(jolt[:, None], 3, axis=1), axis=0).astype(np.int64)
+    cmd = Commanded.from_positions(solver.rig, pos)
+    assert cmd.tick_accel_mps2[0, 0] == pytest.approx(6.25)
+    accel = next(c for c in check_commanded(solver.rig, cmd)[0].checks if c.name == "acceleration")
+    assert not accel.ok and accel.first.startswith("tick 0 ")
+
+
+@pytest.mark.parametrize("tick_hz", [2.0, 10.0, 37.0])
+def test_gcode_feed_and_acceleration_stay_within_its_own_m201_m203(solver, tick_hz, tmp_path):
+    """Every G1's per-axis feed within the file's M203 and every change of feed within its M201."""
+    rig = _rig_at(solver.rig, tick_hz=tick_hz, steps_per_m=8000.0)
+    pos = _sine_positions(rig, 0.5 * rig.limits.speed_mps, seconds=6)
+    header = motionfile.header_of(rig, 1, 1, len(pos), export.SafetyReport([export.Check("x", True, "")]), "")
+    if abs(1000 / tick_hz - round(1000 / tick_hz)) > 1e-9:
+        with pytest.raises(motionfile.MotionFileError, match="whole milliseconds"):
+            motionfile.gcode_text(rig, pos, header)
+        return
+    path = tmp_path / "x.gcode"
+    path.write_text(motionfile.gcode_text(rig, pos, header))
+    mf = motionfile.read(path)
+    np.testing.assert_array_equal(mf.pos, pos)
+    m203 = float(next(l for l in path.read_text().split("\n") if l.startswith("M203")).split()[1][1:])
+    dt = 1 / tick_hz
+    for line in path.read_text().split("\n"):
+        if line.startswith("G1 "):
+            words = dict((w[0], float(w[1:])) for w in line.split()[1:])
+            assert words["F"] / 60 <= np.sqrt(3) * m203 * (1 + 1e-9)
+    feed, accel = mf.gcode_checks
+    assert feed.ok and accel.ok, (feed, accel)
+    assert np.abs(np.diff(pos, axis=0)).max() / 8 / dt <= m203
+
+
+def _rig_at(rig, **changes):
+    from dataclasses import replace
+
+    return replace(rig, **changes)
+
+
+def _sine_positions(rig, peak_speed_mps, seconds):
+    t = np.arange(int(seconds * rig.tick_hz) + 1) / rig.tick_hz
+    w = 2 * np.pi / seconds
+    z = peak_speed_mps / w * (1 - np.cos(w * t)) / 2 * 2  # from home, up and back, at rest at both ends
+    return np.rint(np.stack([z, 0.5 * z, 0.25 * z], 1) * rig.steps_per_m).astype(np.int64)
+
+
+# -- input text never reaches the output as anything but data ---------------------------
+
+HOSTILE = ["a\nG28\nM112\n", "x\r\nG28", "; M112", "\x00\x1b[2J", "\u2028G28", 'q" : 1, "z', "%s%n", "../../etc/passwd"]
+
+
+@pytest.mark.parametrize("text", HOSTILE)
+def test_hostile_strings_stay_data(solver, world, tmp_path, text):
+    name = "p" + "".join(c if c.isalnum() else "_" for c in text) + ".csv"
+    source = tmp_path / name
+    profile = world["profile"]
+    hostile = motion.Profile(profile.t_s, profile.roll_deg, profile.pitch_deg, profile.heave_m,
+                             {"tick_hz": 10.0, "generator": text, "note": text, "units_note": [text, {"k": text}]})
+    motion.write_profile(hostile, source)
+    assert motion.read_profile(source).meta["note"] == text  # a round trip, as data
+    out = {"steps": tmp_path / "x.steps.csv", "gcode": tmp_path / "x.gcode"}
+    export.export(solver, motion.read_profile(source), out, source=text + str(source))
+    for path in out.values():
+        lines = path.read_text().split("\n")
+        for line in lines:
+            assert line.isascii() and "\r" not in line and "\x00" not in line
+            if path.suffix == ".gcode" and line and not line.startswith(";"):
+                assert line.split(";")[0].split()[0] in {"G21", "G90", "M92", "M201", "M203", "G92", "G1", "G4"}
+        assert motionfile.verify(path, solver.rig).ok
+        assert motionfile.read(path).header["source_profile"] == text + str(source)
+
+
+def test_a_newline_in_the_profile_path_does_not_reach_the_gcode(world, capsys, tmp_path):
+    src = tmp_path / "a\nG28\nM112\n.csv"
+    src.write_bytes(world["prof"].read_bytes())
+    out = tmp_path / "x.gcode"
+    code, _, err = run(["export", src, "--out", out, "--format", "gcode", *world["rig"]], capsys)
+    assert code == 0, err
+    commands = [l.split(";")[0].strip() for l in out.read_text().split("\n") if not l.startswith(";")]
+    assert "G28" not in commands and "M112" not in commands
+
+
+def test_header_keys_that_are_not_plain_names_are_refused(world):
+    with pytest.raises(files.FileError, match="plain name"):
+        files.header_lines({"a\nG28": 1})
+    p = world["profile"]
+    with pytest.raises(ValueError, match="plain name"):
+        motion.write_profile(motion.Profile(p.t_s, p.roll_deg, p.pitch_deg, p.heave_m, {"x: y\nG28": 1}),
+                             world["dir"] / "never.csv")
+    assert not (world["dir"] / "never.csv").exists()
+
+
+# -- writes that cannot destroy --------------------------------------------------------
+
+def _export_argv(world, out, *more):
+    return ["export", world["prof"], "--out", out, *world["rig"], *more]
+
+
+def test_out_naming_a_device_is_refused(world, capsys):
+    before = os.stat("/dev/null")
+    code, _, err = run(_export_argv(world, "/dev/null"), capsys)
+    assert code == 1 and "/dev/null" in one_line(err) and "not a regular file" in err
+    after = os.stat("/dev/null")
+    assert after.st_rdev == before.st_rdev and not Path("/dev/null").is_file()
+
+
+def test_out_naming_a_directory_is_refused_and_leaves_no_temp(world, capsys, tmp_path):
+    target = tmp_path / "out"
+    target.mkdir()
+    before = snapshot(tmp_path)
+    code, _, err = run(_export_argv(world, target), capsys)
+    assert code == 1 and "directory" in one_line(err)
+    assert snapshot(tmp_path) == before and not list(target.iterdir())
+
+
+def test_a_symlink_at_the_target_is_refused(world, capsys, tmp_path):
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious\n")
+    link = tmp_path / "x.steps.csv"
+    link.symlink_to(victim)
+    code, _, err = run(_export_argv(world, link), capsys)
+    assert code == 1 and "symbolic link" in one_line(err)
+    assert victim.read_text() == "precious\n" and link.is_symlink()
+
+
+def test_a_symlink_planted_at_the_old_temp_name_is_not_followed(world, capsys, tmp_path):
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious\n")
+    (tmp_path / ".x.steps.csv.tmp").symlink_to(victim)
+    code, _, err = run(_export_argv(world, tmp_path / "x.steps.csv"), capsys)
+    assert code == 0, err
+    assert victim.read_text() == "precious\n"
+    assert motionfile.verify(tmp_path / "x.steps.csv").ok
+
+
+@pytest.mark.parametrize("which", ["prof", "cfg", "table"])
+def test_an_output_that_is_one_of_the_inputs_is_refused(world, capsys, which):
+    target = world[which]
+    before = target.read_bytes()
+    code, _, err = run(_export_argv(world, target), capsys)
+    assert code == 1 and "input" in one_line(err) and str(target) in err
+    assert target.read_bytes() == before
+
+
+def test_table_never_overwrites_a_file_that_is_no_lookup_table(world, capsys, tmp_path):
+    cfg = tmp_path / "config.yaml"
+    cfg.write_bytes(world["cfg"].read_bytes())
+    before = cfg.read_bytes()
+    code, _, err = run(["inverse", "--roll", "1", "--pitch", "1", "--config", cfg, "--table", cfg], capsys)
+    assert code == 1 and "not a psr lookup table" in one_line(err)
+    assert cfg.read_bytes() == before
+    other = tmp_path / "notes.npz"
+    other.write_bytes(b"PK\x03\x04 not a table")
+    code, _, err = run(["inverse", "--roll", "1", "--pitch", "1", "--config", world["cfg"], "--table", other], capsys)
+    assert code == 1 and "not a psr lookup table" in one_line(err)
+    assert other.read_bytes() == b"PK\x03\x04 not a table"
+
+
+def test_two_writers_to_one_path_leave_one_whole_file(tmp_path):
+    target = tmp_path / "x.txt"
+    texts = [f"{k}\n" * 200_000 for k in range(6)]
+    threads = [threading.Thread(target=files.atomic_write, args=(target, t)) for t in texts]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert target.read_text() in texts
+    assert [p.name for p in tmp_path.iterdir()] == ["x.txt"]
+
+
+def test_an_out_under_a_file_is_refused(world, capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    code, _, err = run(_export_argv(world, blocker / "x.steps.csv"), capsys)
+    assert code == 1 and str(blocker) in one_line(err)
+    assert blocker.read_text() == "x"
+
+
+def test_gcode_needs_a_tick_of_whole_milliseconds(solver, world, tmp_path):
+    from dataclasses import replace
+
+    odd = InverseSolver(replace(solver.rig, tick_hz=3.0), solver.table)
+    with pytest.raises(motionfile.MotionFileError, match="whole milliseconds"):
+        export.export(odd, world["profile"], tmp_path / "x.gcode", fmt="gcode")
+    assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_an_interrupted_export_writes_nothing(world, tmp_path, signum, status):
+    """In a subprocess: the signal arrives while the export plans (a long profile)."""
+    t = np.arange(3000) / 10
+    long = motion.Profile(t, 6 * np.sin(0.3 * t), 4 * np.sin(0.2 * t), 0.2 * np.sin(0.25 * t), {"tick_hz": 10.0})
+    prof = tmp_path / "long.csv"
+    motion.write_profile(long, prof)
+    out = tmp_path / "long.steps.csv"
+    code = (f"import os, signal, threading, time, sys\n"
+            f"from psr.cli import main\n"
+            f"import psr.export, psr.inverse\n"
+            f"real = psr.export.plan\n"
+            f"def plan(*a, **k):\n"
+            f"    threading.Timer(0.3, os.kill, (os.getpid(), {int(signum)})).start()\n"
+            f"    return real(*a, **k)\n"
+            f"psr.export.plan = plan\n"
+            f"sys.exit(main(['export', {str(prof)!r}, '--out', {str(out)!r}, '--config', {str(world['cfg'])!r},"
+            f" '--table', {str(world['table'])!r}]))\n")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert res.returncode == status, res.stderr[-500:]
+    assert one_line(res.stderr) == "psr export: interrupted: nothing written"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long.csv"]
+
+
+def test_ipopt_swallowing_ctrl_c_still_interrupts(solver, monkeypatch):
+    """IPOPT's own SIGINT handler turns Ctrl-C into a user-requested stop: psr treats it as one."""
+    real = solver._nlp
+
+    class Stopped:
+        def __call__(self, **kw):
+            return real(**kw)
+
+        def stats(self):
+            return {"return_status": "User_Requested_Stop", "success": False}
+
+    monkeypatch.setattr(solver, "_nlp", Stopped())
+    monkeypatch.setattr(files, "_signal_seen", None)
+    with pytest.raises(files.Interrupted):
+        solver.exact(1.0, 1.0, 0.0)
+    assert files.interrupted() == signal.SIGINT
+    with pytest.raises(files.Interrupted):  # and nothing is written after it
+        files.atomic_write(Path("/tmp/psr-never-written.txt"), "x")
+    assert not Path("/tmp/psr-never-written.txt").exists()
+
+
+# -- one reach test --------------------------------------------------------------------
+
+def test_interp_refuses_what_exact_refuses(solver):
+    """Along rays out of the workspace: wherever the exact inverse refuses, so does the
+    interpolation, and no interpolated answer breaks the ball-joint limit."""
+    limit = solver.rig.design.ball_joint_limit_deg
+    for bearing in np.radians([0, 60, 135, 200, 270, 330]):
+        for radius in np.linspace(20, 45, 11):
+            roll, pitch = radius * np.cos(bearing), 5 + radius * np.sin(bearing)
+            try:
+                solver.exact(roll, pitch, 0.0)
+                exact_ok = True
+            except OutOfReach:
+                exact_ok = False
+            try:
+                res = solver.interpolated(roll, pitch, 0.0)
+            except OutOfReach:
+                continue
+            assert exact_ok, (roll, pitch)
+            from psr.forward import forward
+
+            assert forward(solver.rig.design, res.heights_r).ball_joint_deg.max() <= limit
