@@ -545,10 +545,12 @@ def motor_torques(force_n, accel_mps2, motor: Motor = Motor()) -> np.ndarray:
 def torque_margin(force_n, velocity_mps, accel_mps2, motor: Motor = Motor()) -> np.ndarray:
     """Available over required torque per tick and slider, (N, 3): below 1 the motor cannot
     (with its safety factor); inf where no torque is needed."""
-    required = np.abs(motor.torque_nm(force_n, accel_mps2))
-    available = motor.available_torque_nm(motor.speed_rev_s(velocity_mps))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(required > 0, available / np.where(required > 0, required, 1.0), np.inf)
+    return _margin(motor.torque_nm(force_n, accel_mps2), motor.available_torque_nm(motor.speed_rev_s(velocity_mps)))
+
+
+def _margin(torque_nm, available_nm) -> np.ndarray:
+    required = np.abs(torque_nm)
+    return np.where(required > 0, available_nm / np.where(required > 0, required, 1.0), np.inf)
 
 
 # -- a whole profile -----------------------------------------------------------------------
@@ -642,8 +644,7 @@ def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor
     torque = motor.torque_nm(force, a)
     speed = motor.speed_rev_s(v)
     available = motor.available_torque_nm(speed)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        margin = np.where(torque != 0, available / np.where(torque != 0, np.abs(torque), 1.0), np.inf)
+    margin = _margin(torque, available)
     return ProfileForces(t_s=np.arange(len(h)) / tick_hz, force_n=force, torque_nm=torque, speed_rev_s=speed,
                          available_nm=available, margin=margin, power_w=force * v)
 

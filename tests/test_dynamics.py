@@ -10,6 +10,7 @@ the energies are plain sums over bodies.
 """
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -320,8 +321,8 @@ def test_scaling_every_length():
     k = 2.5
     traj = Trajectory(9)
     masses = MASSES
-    big = dy.Masses(**{**masses.__dict__, "payload_com_m": tuple(k * np.array(masses.payload_com_m)),
-                       "payload_inertia_kgm2": tuple(k**2 * np.array(masses.payload_inertia_kgm2))})
+    big = replace(masses, payload_com_m=k * np.array(masses.payload_com_m),
+                  payload_inertia_kgm2=k**2 * np.array(masses.payload_inertia_kgm2))
     h, v, a = (np.array(u)[None] for u in traj(1.3))
     x = forward(DESIGN, h[0] / R_M).corners.reshape(1, 9)
     s1 = dy.static_forces(DESIGN, R_M, masses, h, x)
