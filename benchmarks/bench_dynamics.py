@@ -93,12 +93,12 @@ def speed(config):
     t_loop, (f_loop, tq_loop, _) = best_of(1, lambda: loop_forces(rig.design, rig.r_m, masses, motor, h, v, a,
                                                                    corners))
     assert np.allclose(f_loop, out.force_n, rtol=1e-12, atol=1e-9) and np.allclose(tq_loop, out.torque_nm)
-    print(f"   corners along the trajectory (export.follow)         {t_corners * 1e3:8.1f} ms")
-    print(f"   forces + torques + margins, CasADi map (given corners) {t_fast * 1e3:8.1f} ms  "
+    print(f"   {'corners along the trajectory (export.follow)':54s}{t_corners * 1e3:8.1f} ms")
+    print(f"   {'forces + torques + margins, CasADi map (given corners)':54s}{t_fast * 1e3:8.1f} ms  "
           f"({n / t_fast:,.0f} ticks/s)")
-    print(f"   the same, per-tick loop over the CasADi Function      {t_loop * 1e3:8.1f} ms  "
+    print(f"   {'the same, per-tick loop over the CasADi Function':54s}{t_loop * 1e3:8.1f} ms  "
           f"(speed-up {t_loop / t_fast:.1f}x)")
-    print(f"   total with corners                                    {(t_corners + t_fast) * 1e3:8.1f} ms  "
+    print(f"   {'total with corners':54s}{(t_corners + t_fast) * 1e3:8.1f} ms  "
           f"(target < 500 ms)")
 
     design = rig.design
@@ -119,8 +119,8 @@ def speed(config):
 
     t_points, _ = best_of(1, point_loop)
     print(f"2. force map: {grid.n} x {grid.n} grid, {int(fmap.solved.sum())} solved, {int(fmap.valid.sum())} valid")
-    print(f"   force_map (sweep {t_sweep * 1e3:.0f} ms included)              {t_map * 1e3:8.1f} ms  (target < 2000 ms)")
-    print(f"   per-point loop, static force + np.linalg.cond (no sweep) {t_points * 1e3:8.1f} ms  "
+    print(f"   {f'force_map (sweep {t_sweep * 1e3:.0f} ms included)':54s}{t_map * 1e3:8.1f} ms  (target < 2000 ms)")
+    print(f"   {'per-point loop, static force + np.linalg.cond':54s}{t_points * 1e3:8.1f} ms  "
           f"(speed-up {t_points / (t_map - t_sweep):.1f}x on the force part)")
     print(f"   largest static force {fmap.max_force_n:.1f} N, force per payload weight {fmap.max_payload_ratio:.3f}, "
           f"condition {fmap.max_condition:.2f} over the valid points")

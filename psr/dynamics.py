@@ -41,10 +41,8 @@ import casadi as ca
 import numpy as np
 
 from . import model
-from .design import Design, rail_directions
-
-MASS_FIELDS = ("payload_kg", "payload_com_m", "payload_inertia_kgm2", "platform_kg", "arm_kg",
-               "carriage_kg", "counterweight_kg", "gravity_mps2")
+from .design import Design
+from .forward import forward
 
 
 class DynamicsError(ValueError):
@@ -351,19 +349,14 @@ def solve_corners(design: Design, heights_r) -> np.ndarray:
     NoSolution
         If a point has no solution on the physical branch.
     """
-    from .export import follow
-    from .forward import NoSolution
+    from .export import follow  # here: the export will check torques with this module
 
     h = _rows("heights", heights_r)
     corners, ok = follow(design, h)
-    if not ok.all():
-        # follow fell back to a fresh continuation at these points; check that it converged
-        bad = np.nonzero(~ok)[0]
-        from .forward import forward
-        for k in bad:
-            corners[k] = forward(design, h[k]).corners.ravel()  # raises NoSolution
-        if not np.all(np.isfinite(corners)):
-            raise NoSolution("no corners on the physical branch along the heights")
+    # where follow lost the branch it fell back to a fresh continuation, and to the previous
+    # corners if that failed too: redo those points so that a failure raises
+    for k in np.nonzero(~ok)[0]:
+        corners[k] = forward(design, h[k]).corners.ravel()  # raises NoSolution
     return corners
 
 

@@ -551,3 +551,19 @@ def test_forces_match_pinocchio():
             # the dynamic part alone agrees as closely
             dyn = ours - static
             assert np.max(np.abs(ours - theirs)) <= 1e-6 * np.max(np.abs(dyn)), (dyn, theirs - static)
+
+
+def test_bad_input_is_refused():
+    from psr.forward import NoSolution
+
+    h = np.full((2, 3), 1.0)
+    with pytest.raises(dy.DynamicsError, match="velocity_mps has 1 rows"):
+        dy.slider_forces(DESIGN, R_M, MASSES, h, np.zeros((1, 3)), np.zeros((2, 3)))
+    with pytest.raises(dy.DynamicsError, match="not finite"):
+        dy.static_forces(DESIGN, R_M, MASSES, [[1.0, np.nan, 1.0]])
+    with pytest.raises(dy.DynamicsError, match="r_m"):
+        dy.static_forces(DESIGN, 0.0, MASSES, h)
+    with pytest.raises(dy.DynamicsError, match="Masses"):
+        dy.static_forces(DESIGN, R_M, {"payload_kg": 1}, h)
+    with pytest.raises(NoSolution):  # out of reach: no silent nearest pose
+        dy.static_forces(DESIGN, R_M, MASSES, [[1.0, 1.0, 1.0], [1.0, 0.0, 2.0]])
