@@ -8,9 +8,9 @@ and the nine corner coordinates x as dependent ones:
 
 where Q = sum over bodies of (m a - m g) . dp/dq + (I alpha + w x I w) . dtheta/dq is
 the generalised force of inertia and gravity on q = (x, h). Corner velocities are
-xdot = (dx/dh) hdot; accelerations solve the second time derivative of the constraints,
-Phi_x xddot = -Phi_h hddot - d2Phi/dt2 |(xddot, hddot) = 0, with every derivative by
-CasADi's algorithmic differentiation (no finite differences anywhere in this module).
+xdot = (dx/dh) hdot; accelerations solve the constraints' second time derivative,
+Phi_x xddot = -Phi_h hddot - gamma, gamma = d2Phi/dt2 at zero accelerations; every
+derivative is CasADi's algorithmic differentiation (no finite differences in this module).
 
 Bodies: payload and platform as one rigid body (the platform a uniform triangular plate
 at the corners' plane, the payload at an offset in the platform frame of
@@ -187,7 +187,7 @@ def _body_terms():
     x, xd, xdd = ca.SX.sym("corners", 9), ca.SX.sym("corner_velocity", 9), ca.SX.sym("corner_acceleration", 9)
     h, hd, hdd = ca.SX.sym("heights", 3), ca.SX.sym("velocity", 3), ca.SX.sym("acceleration", 3)
     prm, m = ca.SX.sym("params", 5), ca.SX.sym("masses", 12)
-    l, d = prm[1], prm[2]
+    d = prm[2]
     m_load, com, inertia_load = m[0], m[1:4], m[4:7]
     m_plate, m_arm, m_car, m_cw, g = m[7], m[8], m[9], m[10], m[11]
     up = ca.DM([0, 0, 1])
