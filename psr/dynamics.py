@@ -349,7 +349,7 @@ def solve_corners(design: Design, heights_r) -> np.ndarray:
     NoSolution
         If a point has no solution on the physical branch.
     """
-    from .export import follow  # here: the export will check torques with this module
+    from .safety import follow
 
     h = _rows("heights", heights_r)
     corners, ok = follow(design, h)
@@ -398,7 +398,7 @@ def slider_forces(design: Design, r_m: float, masses: Masses, heights_m, velocit
         Slider heights (m), speeds (m/s) and accelerations (m/s^2), upward positive.
     corners_r : array_like (N, 3, 3) or (N, 9), optional
         The forward solution at the heights, in the design's unit (what :func:`psr.forward`
-        and :func:`psr.export.follow` return). Solved along the series when omitted.
+        and :func:`psr.safety.follow` return). Solved along the series when omitted.
 
     Returns
     -------
@@ -627,7 +627,7 @@ def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor
     tick_hz = _finite("tick_hz", tick_hz, positive=True)
     h = _rows("heights_m", heights_m)
     if velocity_mps is None or accel_mps2 is None:
-        from .export import central_differences
+        from .safety import central_differences
         v_fd, a_fd = central_differences(h, 1.0 / tick_hz)
         velocity_mps = v_fd if velocity_mps is None else velocity_mps
         accel_mps2 = a_fd if accel_mps2 is None else accel_mps2
