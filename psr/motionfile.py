@@ -17,12 +17,13 @@ import os
 import re
 import stat
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from .design import Design
+from .dynamics import DynamicsError, Masses, Motor
 from .files import FileError, atomic_write, header_lines, parse_header
 from .rig import Limits, Rig
 from .safety import Check, Commanded, SafetyReport, check_commanded
@@ -75,7 +76,18 @@ def header_of(rig: Rig, lead_in: int, lead_out: int, ticks: int, report: SafetyR
         "limits": rig.limits.as_dict(), "source_profile": str(source or ""), "lead_in_ticks": int(lead_in),
         "lead_out_ticks": int(lead_out), "ticks": int(ticks),
         "checks": [f"{'PASS' if c.ok else 'FAIL'} {c.name}" for c in report.checks],
+        **({"masses": _plain(asdict(rig.masses)), "motor": _plain(asdict(rig.motor))}
+           if rig.masses is not None and rig.motor is not None else {}),
     }
+
+
+def _plain(value):
+    """Tuples as lists, for JSON."""
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
 
 
 def _with_hash(lines: list[str], prefix: str, at: int) -> str:
@@ -320,13 +332,21 @@ def rig_from_header(header: dict, path="motion file") -> Rig:
         raise MotionFileError(f"{path}: header key 'limits': {err}") from None
     except ValueError as err:
         raise MotionFileError(f"{path}: header key {err}") from None
+    masses = motor = None
+    if "masses" in header or "motor" in header:
+        try:
+            masses, motor = Masses(**header["masses"]), Motor(**header["motor"])
+        except (KeyError, TypeError) as err:
+            raise MotionFileError(f"{path}: header keys 'masses' and 'motor': {err}") from None
+        except DynamicsError as err:
+            raise MotionFileError(f"{path}: header: {err}") from None
     try:
         design = Design(l=header["l_r"], d=header["d_r"], gamma_deg=header["gamma_deg"],
                         ball_joint_limit_deg=header["ball_joint_limit_deg"])
         return Rig(design=design, r_m=float(header["r_m"]), travel_m=travel,
                    constraints=Constraints(eq14=eq14, eq16=eq16, ball_joint=True), tick_hz=float(header["tick_hz"]),
                    home_height_m=float(header["home_height_m"]), steps_per_m=float(header["steps_per_m"]),
-                   direction=tuple(int(v) for v in direction), limits=limits)
+                   direction=tuple(int(v) for v in direction), limits=limits, masses=masses, motor=motor)
     except ValueError as err:
         raise MotionFileError(f"{path}: header: {err}") from None
 
@@ -532,6 +552,9 @@ def verify(path, rig: Rig | None = None) -> Verification:
                                       f"the config's rig has {ours[key]!r}")
     against = rig if rig is not None else own
     report, pose, branch = check_commanded(against, Commanded.from_positions(against, mf.pos))
+    if rig is None and own.masses is None:
+        report.checks.append(Check("torque", False, "not measured: the file records no masses or motor",
+                                   "the whole file (check it against your config: --config)"))
     report.checks = [Check("file", True, ("sha256 over the whole file; header consistent with the body"
                                           if mf.verified else "UNVERIFIED header (older format); body hash ok"))] \
         + report.checks + mf.gcode_checks

@@ -15,6 +15,7 @@ import numpy as np
 
 from .config import ConfigError, validate
 from .design import Design
+from .dynamics import Masses, Motor
 from .workspace import Constraints
 
 
@@ -87,6 +88,8 @@ class Rig:
     steps_per_m: float = 8000.0
     direction: tuple[int, int, int] = (1, 1, 1)
     limits: Limits = Limits()
+    masses: Masses | None = None  # with a motor: the torque check runs (docs/forces.md)
+    motor: Motor | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.limits, Limits):
@@ -148,4 +151,5 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
                lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
                home_height_m=float(rig["home_height_m"]),
                steps_per_m=rig["motors"]["steps_per_rev"] * rig["motors"]["microstepping"] / rig["motors"]["travel_per_rev_m"],
-               direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]))
+               direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]),
+               masses=Masses(), motor=Motor(travel_per_rev_m=rig["motors"]["travel_per_rev_m"]))

@@ -195,7 +195,39 @@ def check_commanded(rig: Rig, cmd: Commanded) -> tuple[SafetyReport, dict, np.nd
     report.checks.append(_first_and_worst("steps per tick", np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps,
                                           f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}"))
     report.checks.append(_spikes(cmd, lim))
+    if rig.masses is not None and rig.motor is not None:
+        report.checks.append(_torque(rig, cmd, corners, speed, accel, branch))
     return report, pose, branch
+
+
+def _torque(rig: Rig, cmd: Commanded, corners, speed, accel, branch) -> Check:
+    """Every tick's required motor torque at its speed within the pull-out curve divided
+    by the safety factor (:mod:`psr.dynamics`, from the same CasADi model), at the speeds
+    and accelerations the speed and acceleration checks measured (the worse of per tick
+    and smoothed)."""
+    from .dynamics import forces_over_profile
+
+    t = cmd.t_s
+    if not branch.all():  # no pose, no forces: the branch check has failed already
+        k = int(np.argmax(~branch))
+        return Check("torque", False, "not measured off the physical branch", f"tick {k} (t = {t[k]:.2f} s)")
+    f = forces_over_profile(rig.design, rig.r_m, rig.masses, rig.motor, cmd.heights_m, rig.tick_hz,
+                            corners_r=corners.reshape(-1, 3, 3), velocity_mps=speed, accel_mps2=accel)
+    required, available = np.abs(f.torque_nm), f.available_nm
+    excess = np.where(np.isfinite(required), required - available, np.inf)
+
+    def at(k, i):
+        return (f"tick {k} (t = {t[k]:.2f} s), slider {i + 1}: {required[k, i]:.3g} N m needed at "
+                f"{f.speed_rev_s[k, i]:+.3g} rev/s, {available[k, i]:.3g} N m available "
+                f"(curve / {rig.motor.safety_factor:g})")
+
+    bad = excess > 0
+    if not bad.any():
+        k, i = np.unravel_index(np.argmin(f.margin), f.margin.shape)
+        return Check("torque", True, f"least margin {f.margin[k, i]:.3g}: " + at(k, i))
+    ticks, sliders = np.nonzero(bad)
+    k, i = np.unravel_index(np.argmin(np.where(bad, f.margin, np.inf)), bad.shape)
+    return Check("torque", False, at(k, i) + f" ({int(bad.sum())} ticks x sliders fail)", at(ticks[0], sliders[0]))
 
 
 def _spikes(cmd: Commanded, lim: Limits) -> Check:

@@ -607,3 +607,32 @@ def test_interp_refuses_what_exact_refuses(solver):
             from psr.forward import forward
 
             assert forward(solver.rig.design, res.heights_r).ball_joint_deg.max() <= limit
+
+
+# -- torque ------------------------------------------------------------------------------
+
+def test_a_payload_the_motors_cannot_hold_is_refused_and_nothing_written(solver, world, tmp_path):
+    from dataclasses import replace
+
+    from psr.dynamics import Masses
+
+    heavy = InverseSolver(replace(solver.rig, masses=Masses(payload_kg=150.0)), solver.table)
+    out = tmp_path / "heavy.steps.csv"
+    with pytest.raises(export.UnsafeProfile) as info:
+        export.export(heavy, world["profile"], out)
+    torque = next(c for c in info.value.report.checks if c.name == "torque")
+    assert not torque.ok and re.match(r"tick \d+ \(t = .* s\), slider \d: .* N m needed at .* N m available",
+                                      torque.first)
+    assert [c.name for c in info.value.report.checks if not c.ok] == ["torque"]
+    assert not list(tmp_path.iterdir())
+    # and a file written for the light payload is refused by the checker once the rig is heavy
+    assert not motionfile.verify(world["steps"], heavy.rig).ok
+
+
+def test_the_file_records_masses_and_motor_and_is_torque_checked_alone(world, tmp_path):
+    v = motionfile.verify(world["steps"])  # no rig: the header's own masses and motor
+    assert v.ok and any(c.name == "torque" and c.ok for c in v.report.checks)
+    heavier = rehash(world["steps"].read_text().replace('"payload_kg": 15.0', '"payload_kg": 150.0'))
+    path = tmp_path / "x.steps.csv"
+    path.write_text(heavier)
+    assert [c.name for c in motionfile.verify(path).report.checks if not c.ok] == ["torque"]
