@@ -277,6 +277,39 @@ def _cmd_replay(args) -> int:
     return 0
 
 
+def _cmd_forces(args) -> int:
+    from dataclasses import replace
+
+    from . import export, motion
+    from .inverse import InverseSolver
+
+    profile = motion.read_profile(args.profile)
+    solver = _solver(args)
+    if args.payload_kg is not None:
+        if not (np.isfinite(args.payload_kg) and 0 <= args.payload_kg <= 1e5):
+            raise ValueError(f"--payload-kg: must be a finite number in [0, 100000], got {args.payload_kg!r}")
+        rig = replace(solver.rig, masses=replace(solver.rig.masses, payload_kg=args.payload_kg))
+        solver = InverseSolver(rig, solver.table)
+    f = export.forces(solver, profile)
+    if args.plot:
+        from .plotting import plot_forces
+
+        plot_forces(f, solver.rig.motor, args.plot)
+    if args.json:
+        print(json.dumps({"t_s": f.t_s.tolist(), "force_N": f.force_n.tolist(), "torque_Nm": f.torque_nm.tolist(),
+                          "peak_force_N": f.peak_force_n.tolist(), "peak_torque_Nm": f.peak_torque_nm.tolist(),
+                          "min_torque_margin": [float(m) if np.isfinite(m) else None for m in f.min_margin],
+                          "peak_power_W": f.peak_power_w.tolist()}))
+        return 0
+    m = solver.rig.masses
+    print(f"{args.profile}: {len(f.t_s)} samples; payload {m.payload_kg:g} kg, counterweights "
+          f"{m.counterweight_kg:g} kg; motor safety factor {solver.rig.motor.safety_factor:g}")
+    print(f.summary())
+    print(("motors hold it: " if f.ok else "MOTORS TOO WEAK: ")
+          + f"least margin {float(np.min(f.min_margin)):.2f} (available / required torque)")
+    return 0
+
+
 def _cmd_compare_imu(args) -> int:
     from . import imu, motion
 
@@ -379,6 +412,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="write commanded against replayed to this PNG")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_replay, config=None)
+    p = sub.add_parser("forces", help="belt forces and motor torques of a profile on the configured rig")
+    p.add_argument("profile", help="profile CSV (docs/motion.md)")
+    p.add_argument("--payload-kg", type=float, default=None, help="payload mass instead of the config's, kg")
+    p.add_argument("--plot", help="write force and torque over time against the motor's curve to this PNG")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    _rig_arguments(p)
+    p.set_defaults(run=_cmd_forces)
     p = sub.add_parser("compare-imu", help="align an IMU log with the commanded profile and measure the error")
     p.add_argument("--profile", required=True, help="the commanded profile")
     p.add_argument("--imu", required=True, help="IMU log CSV: time, roll, pitch with units in the column names")

@@ -136,6 +136,27 @@ def plan(solver, profile: Profile) -> tuple[Trajectory | None, SafetyReport]:
     return traj, report
 
 
+def forces(solver, profile: Profile):
+    """Belt forces, motor torques and margins at every sample of a profile, as the rig
+    would run it (the commanded motion of :func:`trajectory`, without lead-in and lead-out);
+    a :class:`psr.dynamics.ProfileForces` with ``t_s`` from the profile's first sample.
+    Raises :class:`OutOfReach` for a sample out of reach."""
+    from dataclasses import replace
+
+    from .safety import commanded_forces
+
+    rig = solver.rig
+    if rig.masses is None or rig.motor is None:
+        raise ValueError("the rig has no masses and motor: configure rig.masses and rig.motors")
+    traj = trajectory(solver, profile)
+    corners, _ = follow(rig.design, traj.heights_m / rig.r_m)
+    f = commanded_forces(rig, traj.commanded, corners)
+    a, b = traj.lead_in, len(traj.t_s) - traj.lead_out
+    return replace(f, t_s=np.arange(b - a) / rig.tick_hz, force_n=f.force_n[a:b], torque_nm=f.torque_nm[a:b],
+                   speed_rev_s=f.speed_rev_s[a:b], available_nm=f.available_nm[a:b], margin=f.margin[a:b],
+                   power_w=f.power_w[a:b])
+
+
 def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, float]:
     """The profile if the rig can run it (:func:`plan`: every check passes); else, with
     ``scale``, the profile scaled down uniformly by the largest factor (to 0.1 %) whose

@@ -340,3 +340,36 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames:
         anim.save(frames_file, writer=PillowWriter(fps=max(1, fps // every)))
         plt.close(fig)
         atomic_write(path, frames_file.read_bytes())
+
+
+def plot_forces(forces, motor, path) -> None:
+    """Belt force and motor torque of each slider over time, the torque against what the
+    motor has at that moment (its pull-out curve over the safety factor), and every tick's
+    torque against speed on the curve."""
+    plt, fig, _ = _figure(figsize=(8.0, 7.5))
+    fig.clf()
+    axes = fig.subplots(3, 1)
+    colours = ("tab:blue", "tab:orange", "tab:green")
+    t = forces.t_s
+    for i, c in enumerate(colours):
+        axes[0].plot(t, forces.force_n[:, i], color=c, lw=1, label=f"slider {i + 1}")
+        axes[1].plot(t, np.abs(forces.torque_nm[:, i]), color=c, lw=1, label=f"slider {i + 1} needs")
+        axes[1].plot(t, forces.available_nm[:, i], color=c, lw=0.8, ls="--", label=f"slider {i + 1} has")
+        axes[2].plot(np.abs(forces.speed_rev_s[:, i]), np.abs(forces.torque_nm[:, i]), ".", ms=2, color=c,
+                     label=f"slider {i + 1}")
+    curve = np.asarray(motor.pullout_curve)
+    axes[2].plot(curve[:, 0], curve[:, 1], "k-", lw=1.5, label="pull-out curve")
+    axes[2].plot(curve[:, 0], curve[:, 1] / motor.safety_factor, "k--", lw=1, label=f"/ {motor.safety_factor:g}")
+    axes[0].set_ylabel("belt force (N)")
+    axes[1].set_ylabel("|torque| (N m)")
+    axes[1].set_xlabel("time (s)")
+    axes[0].set_xlabel("time (s)")
+    axes[2].set_xlabel("motor speed (rev/s)")
+    axes[2].set_ylabel("|torque| (N m)")
+    least = float(np.min(forces.min_margin))
+    axes[0].set_title(f"forces and torques: least margin {least:.2f} (available / required)", fontsize=10)
+    for a in axes:
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, loc="best", ncol=3)
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)

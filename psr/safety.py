@@ -196,23 +196,30 @@ def check_commanded(rig: Rig, cmd: Commanded) -> tuple[SafetyReport, dict, np.nd
                                           f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}"))
     report.checks.append(_spikes(cmd, lim))
     if rig.masses is not None and rig.motor is not None:
-        report.checks.append(_torque(rig, cmd, corners, speed, accel, branch))
+        report.checks.append(_torque(rig, cmd, corners, branch))
     return report, pose, branch
 
 
-def _torque(rig: Rig, cmd: Commanded, corners, speed, accel, branch) -> Check:
-    """Every tick's required motor torque at its speed within the pull-out curve divided
-    by the safety factor (:mod:`psr.dynamics`, from the same CasADi model), at the speeds
-    and accelerations the speed and acceleration checks measured (the worse of per tick
-    and smoothed)."""
+def commanded_forces(rig: Rig, cmd: Commanded, corners):
+    """Belt forces, motor torques and margins of commanded motion (:mod:`psr.dynamics`,
+    from the same CasADi model), at the speeds and accelerations the speed and
+    acceleration checks measure: per tick or smoothed, whichever is larger."""
     from .dynamics import forces_over_profile
 
+    return forces_over_profile(rig.design, rig.r_m, rig.masses, rig.motor, cmd.heights_m, rig.tick_hz,
+                               corners_r=np.asarray(corners).reshape(-1, 3, 3),
+                               velocity_mps=_worse(cmd.tick_speed_mps, cmd.smooth_speed_mps),
+                               accel_mps2=_worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2))
+
+
+def _torque(rig: Rig, cmd: Commanded, corners, branch) -> Check:
+    """Every tick's required motor torque at its speed within the pull-out curve divided
+    by the safety factor."""
     t = cmd.t_s
     if not branch.all():  # no pose, no forces: the branch check has failed already
         k = int(np.argmax(~branch))
         return Check("torque", False, "not measured off the physical branch", f"tick {k} (t = {t[k]:.2f} s)")
-    f = forces_over_profile(rig.design, rig.r_m, rig.masses, rig.motor, cmd.heights_m, rig.tick_hz,
-                            corners_r=corners.reshape(-1, 3, 3), velocity_mps=speed, accel_mps2=accel)
+    f = commanded_forces(rig, cmd, corners)
     required, available = np.abs(f.torque_nm), f.available_nm
     excess = np.where(np.isfinite(required), required - available, np.inf)
 
