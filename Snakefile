@@ -18,6 +18,7 @@ include: "workflow/rules/study.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/path.smk"
 include: "workflow/rules/motion.smk"
+include: "workflow/rules/forces.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -34,3 +35,5 @@ rule all:
         profile_targets(),
         export_targets(),
         animation_targets(),
+        forces_targets(),
+        "reports/figures/force_maps.png",

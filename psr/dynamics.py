@@ -589,6 +589,19 @@ class ProfileForces:
         """Whether every motor has its safety factor at every tick (margin >= 1)."""
         return bool(np.all(self.margin >= 1))
 
+    def table(self):
+        """Per tick: ``t_s``, then per slider ``force_N``, ``torque_Nm``, ``speed_rev_s``,
+        ``available_Nm`` and ``margin`` (columns suffixed ``_1`` to ``_3``), as a DataFrame."""
+        import pandas as pd
+
+        cols = {"t_s": self.t_s}
+        for name, values in (("force_N", self.force_n), ("torque_Nm", self.torque_nm),
+                             ("speed_rev_s", self.speed_rev_s), ("available_Nm", self.available_nm),
+                             ("margin", self.margin)):
+            for i in range(3):
+                cols[f"{name}_{i + 1}"] = values[:, i]
+        return pd.DataFrame(cols)
+
     def summary(self) -> str:
         lines = []
         for i in range(3):

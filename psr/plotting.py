@@ -373,3 +373,40 @@ def plot_forces(forces, motor, path) -> None:
         a.legend(fontsize=7, loc="best", ncol=3)
     fig.set_layout_engine("constrained")
     _save(plt, fig, path)
+
+
+def plot_force_maps(sweep: Sweep, fmap, path, workspace=None) -> None:
+    """Static belt force of each slider and the condition number of the input-output
+    Jacobian over every pose on the physical branch, with the rig's workspace (where its
+    constraints hold) outlined: where the kinematic-lock corners cost force."""
+    plt, fig, _ = _figure(figsize=(11.0, 8.8))
+    fig.clf()
+    axes = fig.subplots(2, 2).ravel()
+    v = fmap.solved & np.isfinite(fmap.condition)
+    roll, pitch = sweep.roll_deg[v], sweep.pitch_deg[v]
+    force = fmap.force_n[v]
+    # the colour scale of the bulk: near kinematic lock the forces grow without bound
+    lo, hi = (float(x) for x in np.nanpercentile(force, [2, 98]))
+    for i in range(3):
+        order = np.argsort(np.abs(force[:, i]))  # largest on top where the sheets overlap
+        sc = axes[i].scatter(roll[order], pitch[order], c=force[order, i], s=2, cmap="magma", vmin=lo, vmax=hi,
+                             rasterized=True)
+        inside = np.nanmax(np.abs(fmap.force_n[fmap.valid][:, i]))
+        _axes(axes[i], f"slider {i + 1}: static belt force, max {inside:.0f} N in the workspace")
+        fig.colorbar(sc, ax=axes[i], label="force (N)", shrink=0.8, extend="both")
+    cond = np.log10(fmap.condition[v])
+    order = np.argsort(cond)
+    sc = axes[3].scatter(roll[order], pitch[order], c=cond[order], s=2, cmap="viridis", rasterized=True)
+    fig.colorbar(sc, ax=axes[3], label="log10 condition number of dx/dh", shrink=0.8)
+    _axes(axes[3], f"input-output Jacobian: condition up to {fmap.max_condition:.3g} in the workspace")
+    if workspace is not None:
+        for a in axes:
+            for part in getattr(workspace, "geoms", [workspace]):
+                x, y = part.exterior.xy
+                a.plot(x, y, "c-", lw=1.2)
+        axes[0].plot([], [], "c-", lw=1.2, label="the rig's workspace")
+        axes[0].legend(fontsize=8, loc="lower right")
+    d = sweep.design
+    fig.suptitle(f"static forces over the workspace, l = {d.l:g} r, d = {d.d:g} r, gamma = {d.gamma_deg:g} deg",
+                 fontsize=11)
+    _save(plt, fig, path)

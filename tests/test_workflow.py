@@ -84,9 +84,13 @@ def test_tiny_study_runs(tiny):
         assert (tiny / "reports" / "figures" / fig).stat().st_size > 1000
     assert all((tiny / "logs" / "sweep_designs" / f"l_{l}.log").exists() for l in ("0.9", "0.95", "1"))
     for name in ("validation", "boat"):
-        for suffix in ("profile.csv", "steps.csv", "gcode", "safety.txt", "replay.png", "gif"):
+        for suffix in ("profile.csv", "steps.csv", "gcode", "safety.txt", "replay.png", "gif", "forces.png"):
             assert (tiny / "reports" / "motion" / f"{name}.{suffix}").exists()
         assert (tiny / "reports" / "motion" / f"{name}.png").stat().st_size > 1000
+        forces = pd.read_csv(tiny / "reports" / "motion" / f"{name}.forces.csv")
+        profile = pd.read_csv(tiny / "reports" / "motion" / f"{name}.profile.csv", comment="#")
+        assert len(forces) == len(profile) and forces.filter(like="margin_").min().min() > 1
+    assert (tiny / "reports" / "figures" / "force_maps.png").stat().st_size > 1000
     # The winner's score, computed again directly with the plain union.
     best = top[(top.table == "II") & (top["rank"] == 1)].iloc[0]
     s = ws.sweep(Design(best.l, best.d), ws.SliderGrid(n=50))
@@ -106,16 +110,16 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     # Snakemake merges a --configfile's mappings into config.yaml's: the default
     # boat_state4 profile stays beside TINY's two.
     rig_jobs = {"build_lookup_table": 1, "plot_interpolation_error": 1, "make_profile": 3, "export_motion": 3,
-                "animate_motion": 3}
+                "animate_motion": 3, "compute_forces": 3}
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
-                                                               "plot_study": 1, **rig_jobs}
+                                                               "plot_study": 1, "plot_force_maps": 1, **rig_jobs}
     changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
     (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
-    assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}
+    assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}  # not the force maps
     changed = dict(TINY, profiles=dict(TINY["profiles"], boat=dict(TINY["profiles"]["boat"], seed=2)))
     (tiny / "seed.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "seed.yaml") == {"make_profile": 1, "export_motion": 1,
-                                                                "animate_motion": 1}
+                                                                "animate_motion": 1, "compute_forces": 1}
 
 
 def test_bad_config_fails_before_any_job(tmp_path):

@@ -91,3 +91,14 @@ def export_targets():
 
 def animation_targets():
     return expand("reports/motion/{name}.gif", name=profile_names())
+
+
+def forces_targets():
+    return expand("reports/motion/{name}.forces.{ext}", name=profile_names(), ext=("csv", "png"))
+
+
+def force_map_settings():
+    """What the force maps depend on: the rig without its lookup table."""
+    settings = rig_settings()
+    settings["rig"] = {k: v for k, v in settings["rig"].items() if k != "lookup_table"}
+    return settings

@@ -1,0 +1,15 @@
+# Belt forces, motor torques and margins of one profile on the configured rig.
+import logging
+
+import psr.plotting
+from psr import export, files, lookup, motion
+from psr.inverse import InverseSolver
+from psr.rig import rig_from_config
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
+forces = export.forces(solver, motion.read_profile(snakemake.input.profile))
+logging.info("\n%s", forces.summary())
+files.atomic_write(snakemake.output.table, forces.table().to_csv(index=False, float_format="%.6g"))
+psr.plotting.plot_forces(forces, rig.motor, snakemake.output.figure)

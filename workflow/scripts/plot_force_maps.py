@@ -1,0 +1,16 @@
+# Static belt forces and the Jacobian's condition over the configured rig's workspace.
+import logging
+
+import psr.plotting
+from psr import dynamics
+from psr import workspace as ws
+from psr.rig import rig_from_config
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+sweep = ws.sweep(rig.design)
+fmap = dynamics.force_map(rig.design, rig.r_m, rig.masses, constraints=rig.constraints, sweep=sweep)
+logging.info("max static force %.1f N, max force per payload weight %.3f, max condition %.3g",
+             fmap.max_force_n, fmap.max_payload_ratio, fmap.max_condition)
+region = ws.region(sweep, fmap.valid)
+psr.plotting.plot_force_maps(sweep, fmap, snakemake.output.figure, region.geometry)
