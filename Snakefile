@@ -2,15 +2,18 @@
 #   snakemake -j2 reports/top6.csv      Tables II and III
 #   snakemake -j2                       everything, with the figures
 #   snakemake --report reports/report.html
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
+
+import psr.config
 
 min_version("8.0")
 
 
-configfile: "config.yaml"
-
-
-validate(config, "workflow/schemas/config.schema.yaml")
+# psr's one config loader reads config.yaml and every --configfile (duplicate keys
+# refused), merges them and --config as Snakemake does, and validates the result against
+# workflow/schemas/config.schema.yaml and psr's own rules. A bad config ends this
+# process here, before any job, with one line naming the file and key.
+psr.config.snakemake_config(workflow, config, "config.yaml")
 
 
 include: "workflow/rules/common.smk"

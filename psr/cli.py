@@ -1,28 +1,126 @@
 """``python -m psr``: the things a person does by hand.
 
-Commands print a readable summary, or one JSON object with ``--json``; an input that
-has no answer (no home pose, no solution on the physical branch, an invalid design)
-prints the reason on stderr and exits with status 1.
+Commands print a readable summary, or one JSON object with ``--json``. Errors are one
+line on stderr, ``psr <command>: <message>``, never a traceback: an input that has no
+answer (no home pose, no solution on the physical branch, a bad config or file) exits
+with status 1, a usage error (an unknown option, an option value out of its range) with
+2, an interrupt with 130 (SIGTERM 143); anything unexpected exits 1 with a line that
+names it and ``--debug`` prints the traceback too.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import re
+import signal
 import sys
+import threading
 
 import numpy as np
 
-from .design import Design, DesignError, NoHomePose
-from .forward import NoSolution, forward
+from .design import Design
+from .forward import forward
+
+#: Numbers on the command line: plain decimals (``1_0``, ``0x10`` are refused).
+_NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+_INTEGER = re.compile(r"[+-]?[0-9]+\Z")
+_WORDS = {"nan": math.nan, "+nan": math.nan, "-nan": math.nan, "inf": math.inf, "+inf": math.inf,
+          "-inf": -math.inf, "infinity": math.inf, "+infinity": math.inf, "-infinity": -math.inf}
+
+
+class UsageError(Exception):
+    """A command line psr cannot run: exit status 2."""
+
+
+class Terminated(BaseException):
+    """SIGTERM arrived (raised by the handler :func:`main` installs): exit status 143."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (``psr <command>: ...``), not usage text and an exit."""
+
+    def error(self, message):
+        raise UsageError(message)
+
+
+def _option(rule, integer: bool = False):
+    """An argparse type: a plain decimal number meeting ``rule`` (a schema pointer into
+    psr/config.schema.yaml, or a rule mapping), with the rule in its message."""
+    from . import config
+
+    def parse(text: str):
+        t = text.strip()
+        if (_INTEGER if integer else _NUMBER).match(t):
+            value = int(t) if integer else float(t)
+        elif not integer and t.lower() in _WORDS:
+            value = _WORDS[t.lower()]
+        else:
+            node = config.node(rule) if isinstance(rule, str) else rule
+            raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {text!r}")
+        if isinstance(rule, str):
+            problem = config.check_value(rule, value)
+        else:
+            problem = _check_rule(rule, value)
+        if problem:
+            raise argparse.ArgumentTypeError(problem)
+        return value
+
+    parse.__name__ = "integer" if integer else "number"
+    return parse
+
+
+def _check_rule(rule: dict, value) -> str | None:
+    from . import config
+
+    ok = math.isfinite(value)
+    if ok and "minimum" in rule:
+        ok = value >= rule["minimum"]
+    if ok and "exclusiveMinimum" in rule:
+        ok = value > rule["exclusiveMinimum"]
+    if ok and "maximum" in rule:
+        ok = value <= rule["maximum"]
+    if ok and "exclusiveMaximum" in rule:
+        ok = value < rule["exclusiveMaximum"]
+    return None if ok else f"must be {config.describe(rule)}, got {config._got(value)}"
+
+
+def _rule(kind: str = "number", **bounds) -> dict:
+    return {"type": kind, **bounds}
+
+
+LENGTH_R = _rule(exclusiveMinimum=0, maximum=1000)
+HEIGHT_R = _rule(minimum=-1000, maximum=1000)
+ANGLE_DEG = _rule(minimum=-90, maximum=90)
+GAMMA_DEG = _rule(minimum=0, maximum=90)
+LIMIT_DEG = _rule(exclusiveMinimum=0, exclusiveMaximum=90)
+EQ16 = _rule(minimum=-1, maximum=1)
+HEAVE_M = _rule(minimum=-100, maximum=100)
+LAG_S = _rule(minimum=0, maximum=3600)
+BOAT = "definitions/boat_profile/properties/"
+
+
+def _json(obj):
+    """``obj`` with every non-finite float as null (JSON has no NaN)."""
+    if isinstance(obj, dict):
+        return {k: _json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
 
 
 def _design_arguments(parser: argparse.ArgumentParser, gamma_help: str = "default 30") -> None:
-    parser.add_argument("--l", type=float, required=True, help="arm length, in the unit of r")
-    parser.add_argument("--d", type=float, required=True, help="platform edge, in the unit of r")
-    parser.add_argument("--r", type=float, default=1.0, help="rail radius (default 1)")
-    parser.add_argument("--gamma", type=float, default=None, help=f"ball-joint mounting angle, degrees ({gamma_help})")
-    parser.add_argument("--ball-joint-limit", type=float, default=30.0,
+    parser.add_argument("--l", type=_option(LENGTH_R), required=True, help="arm length, in the unit of r")
+    parser.add_argument("--d", type=_option(LENGTH_R), required=True, help="platform edge, in the unit of r")
+    parser.add_argument("--r", type=_option(LENGTH_R), default=1.0, help="rail radius (default 1)")
+    parser.add_argument("--gamma", type=_option(GAMMA_DEG), default=None,
+                        help=f"ball-joint mounting angle, degrees ({gamma_help})")
+    parser.add_argument("--ball-joint-limit", type=_option(LIMIT_DEG), default=30.0,
                         help="ball-joint limit, degrees (default 30)")
 
 
@@ -42,7 +140,7 @@ def _cmd_forward(args) -> int:
             "ball_joint_deg": pose.ball_joint_deg.tolist(), "corners": pose.corners.tolist(),
             "converged": True, "heights": pose.heights.tolist(), **holds,
         }
-        print(json.dumps(out))
+        print(json.dumps(_json(out)))
         return 0
     fmt = lambda v: " ".join(f"{x:9.4f}" for x in np.atleast_1d(v))  # noqa: E731
     print(f"design      r={design.r:g} l={design.l:g} d={design.d:g} gamma={design.gamma_deg:g} deg")
@@ -60,14 +158,30 @@ def _cmd_forward(args) -> int:
 
 
 def _threshold(text: str) -> float | None:
-    return None if text.lower() == "none" else float(text)
+    return None if text.strip().lower() == "none" else _option(EQ16)(text)
+
+
+_threshold.__name__ = "threshold"
 
 
 def _vertices(text: str) -> list[tuple[float, float]]:
     try:
-        return [tuple(float(v) for v in pair.split(",")) for pair in text.split()]
+        pairs = [pair.split(",") for pair in text.split()]
+        if any(len(p) != 2 or not all(_NUMBER.match(v.strip()) for v in p) for p in pairs):
+            raise ValueError
+        return [tuple(float(v) for v in p) for p in pairs]
     except ValueError:
-        raise argparse.ArgumentTypeError(f"polygon must be 'roll,pitch roll,pitch ...', got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"polygon must be 'roll,pitch roll,pitch ...' of finite numbers, "
+                                         f"got {text!r}") from None
+
+
+def _grid_heights(text: str) -> int:
+    from .config import max_grid_heights
+
+    return _option(_rule("integer", minimum=10, maximum=max_grid_heights()), integer=True)(text)
+
+
+_grid_heights.__name__ = "integer"
 
 
 def _cmd_workspace(args) -> int:
@@ -77,6 +191,7 @@ def _cmd_workspace(args) -> int:
     grid = ws.SliderGrid(n=args.n)
     constraints = ws.Constraints(eq14=not args.no_eq14, eq15=args.eq15, eq16=args.eq16,
                                  ball_joint=args.gamma is not None)
+    polygon = ws.scoring_polygon(args.polygon) if args.polygon else None
     sweep = ws.sweep(design, grid)
     valid = sweep.valid(constraints)
     region = ws.region(sweep, valid)
@@ -88,7 +203,6 @@ def _cmd_workspace(args) -> int:
                         "ball_joint": constraints.ball_joint,
                         "gamma_deg": design.gamma_deg if constraints.ball_joint else None},
     }
-    polygon = ws.scoring_polygon(args.polygon) if args.polygon else None
     if polygon is not None:
         out["polygon_area_deg2"] = ws.area(sweep, valid, polygon)
     if args.plot:
@@ -96,8 +210,10 @@ def _cmd_workspace(args) -> int:
 
         plot_workspace_with_slider_curves(sweep, valid, region, args.plot)
     if args.json:
-        print(json.dumps(out))
+        print(json.dumps(_json(out)))  # an empty workspace's ranges are null
         return 0
+    span = lambda r: (f"{r[0]:.2f} .. {r[1]:.2f} deg" if all(map(math.isfinite, r))  # noqa: E731
+                      else "none (no valid pose on this grid)")
     print(f"design      r={design.r:g} l={design.l:g} d={design.d:g}"
           + (f" gamma={design.gamma_deg:g} deg (ball-joint limit {design.ball_joint_limit_deg:g})"
              if constraints.ball_joint else ""))
@@ -105,31 +221,28 @@ def _cmd_workspace(args) -> int:
     print(f"area        {region.area_deg2:.1f} deg^2 in {region.pieces} piece(s), {region.holes} hole(s)")
     if polygon is not None:
         print(f"in polygon  {out['polygon_area_deg2']:.1f} deg^2")
-    print(f"roll        {region.roll_range_deg[0]:.2f} .. {region.roll_range_deg[1]:.2f} deg")
-    print(f"pitch       {region.pitch_range_deg[0]:.2f} .. {region.pitch_range_deg[1]:.2f} deg")
+    print(f"roll        {span(region.roll_range_deg)}")
+    print(f"pitch       {span(region.pitch_range_deg)}")
     print(f"max |yaw|   {out['max_abs_yaw_deg']:.2f} deg; max |surge| {out['max_abs_surge']:.3f} r, "
           f"max |sway| {out['max_abs_sway']:.3f} r")
     return 0
 
 
 def _load_rig(args):
-    import yaml
-
-    from .config import ConfigError
+    """The rig of ``--config``, through psr's one config loader (every error names the
+    file and key)."""
+    from . import config
     from .rig import rig_from_config
 
-    try:
-        config = yaml.safe_load(open(args.config)) or {}
-    except OSError as err:
-        raise ConfigError(f"{args.config}: cannot read the config: {err.strerror}") from None
-    return rig_from_config(config, args.config, top6=args.top6)
+    cfg = config.load(args.config, check_sources=False)
+    return rig_from_config(cfg, args.config, top6=args.top6)
 
 
-def _solver(args):
+def _solver(args, rig=None):
     from . import lookup
     from .inverse import InverseSolver
 
-    rig = _load_rig(args)
+    rig = rig or _load_rig(args)
     return InverseSolver(rig, lookup.load_or_build(args.table, rig))
 
 
@@ -140,7 +253,7 @@ def _cmd_inverse(args) -> int:
     else:
         result = solver.interpolated(args.roll, args.pitch, args.heave)
     if args.json:
-        print(json.dumps(result.as_json()))
+        print(json.dumps(_json(result.as_json())))
         return 0
     rig = solver.rig
     print(f"rig         r={rig.r_m:g} m, l={rig.design.l * rig.r_m:g} m, d={rig.design.d * rig.r_m:g} m, "
@@ -160,22 +273,51 @@ def _rig_arguments(p) -> None:
     p.add_argument("--top6", default="reports/top6.csv", help="the study's tables, for rig.design: table_iii")
 
 
+#: The boat generator's options and the parameter (and schema rule) each sets.
+BOAT_OPTIONS = {"duration_s": "--duration", "sea_state": "--sea-state", "seed": "--seed",
+                "significant_height_m": "--hs", "peak_period_s": "--tp", "wind_speed_mps": "--wind",
+                "direction_deg": "--direction", "spread": "--spread", "domain_m": "--domain", "n": "--n",
+                "length_m": "--length", "beam_m": "--beam", "heading_deg": "--heading", "speed_mps": "--speed",
+                "spectrum": "--spectrum"}
+
+
+def _boat_spec(args) -> dict:
+    spec = {"duration_s": args.duration, "sea_state": args.sea_state, "spectrum": args.spectrum, "seed": args.seed,
+            "significant_height_m": args.hs, "peak_period_s": args.tp, "wind_speed_mps": args.wind,
+            "direction_deg": args.direction, "spread": None if args.long_crested else args.spread,
+            "domain_m": args.domain, "n": args.n, "length_m": args.length, "beam_m": args.beam,
+            "heading_deg": args.heading, "speed_mps": args.speed}
+    return {k: v for k, v in spec.items() if v is not None or k == "spread"}
+
+
+def _check_boat_options(spec: dict, tick_hz: float) -> None:
+    """The boat options' cross checks (the config's: samples, hull in the domain, what
+    the spectrum needs), as usage errors naming the option."""
+    from . import config
+
+    try:
+        config.check_boat(spec, tick_hz, "options")
+    except config._Bad as bad:
+        name = bad.key.split(".")[-1]
+        raise UsageError(f"argument {BOAT_OPTIONS.get(name, name)}: {bad.problem}") from None
+
+
 def _cmd_profile(args) -> int:
     from . import motion
 
-    solver = _solver(args)
-    rig = solver.rig
-    tick = args.tick_hz or rig.tick_hz
+    rig = _load_rig(args)
+    tick = rig.tick_hz if args.tick_hz is None else args.tick_hz
+    # Everything the options and inputs decide is checked before the lookup table is
+    # loaded (or built) and the profile is made.
+    if args.generator == "boat":
+        spec = _boat_spec(args)
+        _check_boat_options(spec, tick)
+        profile = motion.boat_profile(tick_hz=tick, **spec)
+    elif args.generator == "import":
+        profile = motion.import_profile(args.source, tick, resample=args.resample)
+    solver = _solver(args, rig)
     if args.generator == "validation":
         profile = motion.validation_profile(rig, speed_deg_s=args.speed_deg_s, tick_hz=tick)
-    elif args.generator == "boat":
-        profile = motion.boat_profile(
-            duration_s=args.duration, tick_hz=tick, sea_state=args.sea_state, spectrum=args.spectrum, seed=args.seed,
-            significant_height_m=args.hs, peak_period_s=args.tp, wind_speed_mps=args.wind,
-            direction_deg=args.direction, spread=None if args.long_crested else args.spread, domain_m=args.domain,
-            n=args.n, length_m=args.length, beam_m=args.beam, heading_deg=args.heading, speed_mps=args.speed)
-    else:
-        profile = motion.import_profile(args.source, tick)
     profile, factor = motion.fit_to_rig(solver, profile, scale=args.fit == "scale")
     motion.write_profile(profile, args.out)
     note = f", scaled by {factor:.3f} to fit the rig" if factor != 1.0 else ""
@@ -243,7 +385,7 @@ def _cmd_compare_imu(args) -> int:
 
         plot_imu_comparison(out, args.plot)
     if args.json:
-        print(json.dumps({k: v for k, v in out.items() if not isinstance(v, np.ndarray)}))
+        print(json.dumps(_json({k: v for k, v in out.items() if not isinstance(v, np.ndarray)})))
         return 0
     print(f"start-time offset {out['start_offset_s']:.2f} s (correlation {out['correlation']:.3f}); initial "
           f"orientation offset roll {out['orientation_offset_deg']['roll']:.2f}, pitch "
@@ -254,13 +396,14 @@ def _cmd_compare_imu(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m psr", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="python -m psr", description=__doc__.splitlines()[0])
+    parser.add_argument("--debug", action="store_true", help="on an error, print the traceback too")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("forward", help="solve one pose from slider heights")
     _design_arguments(p)
-    p.add_argument("--heights", type=float, nargs=3, required=True, metavar=("H1", "H2", "H3"),
+    p.add_argument("--heights", type=_option(HEIGHT_R), nargs=3, required=True, metavar=("H1", "H2", "H3"),
                    help="slider heights, in the unit of r")
-    p.add_argument("--eq16", type=float, default=0.45, help="Eq. 16 threshold (default 0.45)")
+    p.add_argument("--eq16", type=_option(EQ16), default=0.45, help="Eq. 16 threshold (default 0.45)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_forward)
 
@@ -269,16 +412,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--eq16", type=_threshold, default=0.45, help="Eq. 16 threshold, or 'none' (default 0.45)")
     p.add_argument("--eq15", action="store_true", help="also require Eq. 15")
     p.add_argument("--no-eq14", action="store_true", help="do not require Eq. 14")
-    p.add_argument("--n", type=int, default=200, help="heights per slider (default 200)")
+    p.add_argument("--n", type=_grid_heights, default=200, help="heights per slider (default 200)")
     p.add_argument("--polygon", type=_vertices, help="scoring polygon 'roll,pitch roll,pitch ...' (degrees)")
     p.add_argument("--plot", help="write the workspace with its slider curves to this PNG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_workspace)
 
     p = sub.add_parser("inverse", help="slider heights for a desired roll, pitch and heave of the configured rig")
-    p.add_argument("--roll", type=float, required=True, help="degrees")
-    p.add_argument("--pitch", type=float, required=True, help="degrees")
-    p.add_argument("--heave", type=float, default=0.0, help="metres above the mid-travel home pose (default 0)")
+    p.add_argument("--roll", type=_option(ANGLE_DEG), required=True, help="degrees")
+    p.add_argument("--pitch", type=_option(ANGLE_DEG), required=True, help="degrees")
+    p.add_argument("--heave", type=_option(HEAVE_M), default=0.0,
+                   help="metres above the mid-travel home pose (default 0)")
     p.add_argument("--method", choices=("exact", "interp"), default="exact",
                    help="exact (IPOPT, default) or interp (the paper's Eq. 17 on the lookup table)")
     _rig_arguments(p)
@@ -289,31 +433,42 @@ def build_parser() -> argparse.ArgumentParser:
     gen = p.add_subparsers(dest="generator", required=True)
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--out", required=True, help="the profile CSV to write")
-    common.add_argument("--tick-hz", type=float, default=None, help="sample rate (default: the rig's tick rate)")
+    common.add_argument("--tick-hz", type=_option("properties/rig/properties/tick_hz"), default=None,
+                        help="sample rate, Hz in (0, 1000] (default: the rig's tick rate)")
     common.add_argument("--fit", choices=("refuse", "scale"), default="refuse",
                         help="a profile the rig cannot follow: refuse (default) or scale it down uniformly to fit")
     _rig_arguments(common)
     v = gen.add_parser("validation", parents=[common], help="the workspace-validation path (paper Fig. 4)")
-    v.add_argument("--speed-deg-s", type=float, default=5.0, help="speed along the path, deg/s (default 5)")
+    v.add_argument("--speed-deg-s", type=_option("definitions/validation_profile/properties/speed_deg_s"),
+                   default=5.0, help="speed along the path, deg/s (default 5)")
     b = gen.add_parser("boat", parents=[common], help="boat motion on a simulated sea (paper Fig. 8)")
-    b.add_argument("--sea-state", type=int, default=4, help="Douglas / WMO code 0..9 (default 4)")
+    b.add_argument("--sea-state", type=_option(BOAT + "sea_state", integer=True), default=4,
+                   help="Douglas / WMO code 0..9 (default 4)")
     b.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default="jonswap")
-    b.add_argument("--duration", type=float, default=120.0, help="seconds (default 120)")
-    b.add_argument("--seed", type=int, default=1)
-    b.add_argument("--hs", type=float, help="significant wave height, m (default: from the sea state)")
-    b.add_argument("--tp", type=float, help="peak period, s (default: from the sea state)")
-    b.add_argument("--wind", type=float, help="wind speed, m/s, for the Phillips spectrum (default: from the sea state)")
-    b.add_argument("--direction", type=float, default=0.0, help="wave direction, deg from +x (default 0)")
-    b.add_argument("--spread", type=float, default=2.0, help="s of the cos^2s directional spreading (default 2)")
+    b.add_argument("--duration", type=_option(BOAT + "duration_s"), default=120.0, help="seconds (default 120)")
+    b.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=1)
+    b.add_argument("--hs", type=_option(BOAT + "significant_height_m"),
+                   help="significant wave height, m (default: from the sea state)")
+    b.add_argument("--tp", type=_option(BOAT + "peak_period_s"), help="peak period, s (default: from the sea state)")
+    b.add_argument("--wind", type=_option(BOAT + "wind_speed_mps"),
+                   help="wind speed, m/s, for the Phillips spectrum (default: from the sea state)")
+    b.add_argument("--direction", type=_option(BOAT + "direction_deg"), default=0.0,
+                   help="wave direction, deg from +x (default 0)")
+    b.add_argument("--spread", type=_option(BOAT + "spread"), default=2.0,
+                   help="s of the cos^2s directional spreading (default 2)")
     b.add_argument("--long-crested", action="store_true", help="all waves along --direction")
-    b.add_argument("--domain", type=float, default=400.0, help="simulated sea, m square (default 400)")
-    b.add_argument("--n", type=int, default=128, help="modes per side (default 128)")
-    b.add_argument("--length", type=float, default=5.0, help="hull length, m (default 5)")
-    b.add_argument("--beam", type=float, default=2.0, help="hull beam, m (default 2)")
-    b.add_argument("--heading", type=float, default=0.0, help="heading, deg from +x (default 0)")
-    b.add_argument("--speed", type=float, default=1.0, help="boat speed, m/s (default 1)")
+    b.add_argument("--domain", type=_option(BOAT + "domain_m"), default=400.0,
+                   help="simulated sea, m square (default 400)")
+    b.add_argument("--n", type=_option(BOAT + "n", integer=True), default=128, help="modes per side (default 128)")
+    b.add_argument("--length", type=_option(BOAT + "length_m"), default=5.0, help="hull length, m (default 5)")
+    b.add_argument("--beam", type=_option(BOAT + "beam_m"), default=2.0, help="hull beam, m (default 2)")
+    b.add_argument("--heading", type=_option(BOAT + "heading_deg"), default=0.0,
+                   help="heading, deg from +x (default 0)")
+    b.add_argument("--speed", type=_option(BOAT + "speed_mps"), default=1.0, help="boat speed, m/s (default 1)")
     i = gen.add_parser("import", parents=[common], help="import a CSV of time, roll, pitch, heave")
     i.add_argument("source", help="CSV with named columns and units (t_s, roll_deg, pitch_deg, heave_m, ...)")
+    i.add_argument("--resample", action="store_true",
+                   help="resample to the tick rate (default: the source's times must be on the tick grid)")
     p.set_defaults(run=_cmd_profile)
 
     p = sub.add_parser("export", help="check a profile and write the rig's motion file (nothing when unsafe)")
@@ -335,17 +490,84 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("compare-imu", help="align an IMU log with the commanded profile and measure the error")
     p.add_argument("--profile", required=True, help="the commanded profile")
     p.add_argument("--imu", required=True, help="IMU log CSV: time, roll, pitch with units in the column names")
-    p.add_argument("--max-lag", type=float, default=20.0, help="largest start-time offset searched, s (default 20)")
+    p.add_argument("--max-lag", type=_option(LAG_S), default=20.0,
+                   help="largest start-time offset searched, s in [0, 3600] (default 20)")
     p.add_argument("--plot", help="write commanded against measured to this PNG")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=_cmd_compare_imu)
+    # --debug after the command too (python -m psr forward ... --debug)
+    for name, cmd in [*sub.choices.items(), *gen.choices.items()]:
+        if name != "profile":
+            cmd.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                             help="on an error, print the traceback too")
     return parser
 
 
+def _one_line(text: str) -> str:
+    return "; ".join(part.strip() for part in str(text).splitlines() if part.strip()) or "(no message)"
+
+
+def _describe(err: BaseException) -> str:
+    """The one line for a psr error, an OSError or a ValueError from a library."""
+    if isinstance(err, OSError) and err.strerror:
+        name = err.filename if err.filename is not None else ""
+        return f"{name}: {err.strerror}" if name != "" else err.strerror
+    return _one_line(err)
+
+
+def _command(argv) -> str:
+    """The command named on a command line (for messages before parsing succeeds)."""
+    names = ("forward", "workspace", "inverse", "profile", "export", "check", "replay", "compare-imu")
+    for word in argv:
+        if word in names:
+            return word
+    return ""
+
+
+def _terminate(signum, frame):
+    raise Terminated()
+
+
 def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    """Run one command; returns the exit status. Errors are one line on stderr (see the
+    module docstring); ``--debug`` adds the traceback."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    command = _command(argv)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminate)
+
+    def fail(status: int, message: str, err: BaseException | None = None) -> int:
+        if debug and err is not None:
+            import traceback
+
+            traceback.print_exception(err, file=sys.stderr)
+        print(f"psr{' ' + command if command else ''}: {_one_line(message)}", file=sys.stderr)
+        return status
+
     try:
+        args = build_parser().parse_args(argv)
+        command = args.command
         return args.run(args)
-    except (DesignError, NoHomePose, NoSolution, ValueError) as err:  # WorkspaceError, ConfigError, OutOfReach too
-        print(f"psr {args.command}: {err}", file=sys.stderr)
-        return 1
+    except SystemExit as err:  # --help
+        return err.code if isinstance(err.code, int) else 0
+    except UsageError as err:
+        return fail(2, str(err), err)
+    except KeyboardInterrupt as err:
+        return fail(130, "interrupted: nothing written", err)
+    except Terminated as err:
+        return fail(143, "interrupted: nothing written", err)
+    except MemoryError as err:
+        return fail(1, "out of memory: the input asks for more than this machine has"
+                       + (f" ({_one_line(err)})" if str(err) else ""), err)
+    except RecursionError as err:
+        return fail(1, f"internal error: RecursionError: {err}; run with --debug for the traceback", err)
+    except (ValueError, OSError) as err:  # every psr error is a ValueError (test_inputs checks)
+        return fail(1, _describe(err), err)
+    except Exception as err:  # noqa: BLE001
+        return fail(1, f"internal error: {type(err).__name__}: {_one_line(err)}; "
+                       "run with --debug for the traceback", err)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)

@@ -1,14 +1,23 @@
-"""The study configuration: loaded and validated once, against the schema Snakemake uses.
+"""The configuration: one loader, used by the Snakefile, every workflow script and every CLI command.
 
-``psr/config.schema.yaml`` (linked from ``workflow/schemas/``) holds every key with its
-default and description; :func:`study_from_dict` adds the checks JSON Schema cannot
-express, and every error names the key at fault.
+:func:`read_yaml` reads a YAML file with a strict loader (duplicate keys refused; YAML
+1.2 plain scalars only, so ``1_0``, ``0x10``, ``1:30`` or ``010`` are text, not
+numbers); :func:`validate` checks a mapping against ``psr/config.schema.yaml`` (linked
+from ``workflow/schemas/``), where every key has its type, range, default and
+description and where a "number" is always finite, then runs the checks JSON Schema
+cannot express (:func:`_cross_checks`). :func:`load` does both for a file;
+:func:`load_merged` merges several files as Snakemake does (the Snakefile's
+:func:`snakemake_config`). Every error is one :class:`ConfigError` whose message names
+the file and the key path: ``config.yaml: rig.limits.speed_mps: must be a finite number
+> 0, got nan``.
 """
 
 from __future__ import annotations
 
 import copy
 import math
+import os
+import re
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -21,18 +30,152 @@ from .workspace import Constraints, SliderGrid, WorkspaceError, scoring_polygon
 
 SCHEMA_PATH = Path(__file__).with_name("config.schema.yaml")
 
+#: A range (start, stop, step) gives at most this many values (one sweep job per arm length).
+MAX_RANGE_VALUES = 1000
+#: What a single grid, table or profile may need in memory.
+MEMORY_BUDGET_BYTES = 8 * 2**30
+#: Measured peak memory per point of a workspace sweep and of a lookup-table build, with margin.
+SWEEP_BYTES_PER_POINT = 1000
+TABLE_BYTES_PER_POINT = 500
+#: The slowest slider speed a motion file must be able to express, one step per tick at least.
+LOWEST_USEFUL_SPEED_MPS = 0.01
+#: A profile (generated, imported or resampled) has at most this many samples.
+MAX_PROFILE_SAMPLES = 1_000_000
+#: A config file larger than this is refused unread.
+MAX_CONFIG_BYTES = 1 << 20
+
+PROFILE_NAME = re.compile(r"[A-Za-z0-9_-]+")
+
 
 class ConfigError(ValueError):
-    """The configuration is invalid; the message names the key (and file)."""
+    """The configuration is invalid; the message names the file and the key path.
 
+    ``key`` is the dotted key path at fault ("" for the file as a whole), ``problem`` the
+    message without file and key."""
+
+    def __init__(self, message: str, key: str = "", source: str = "", problem: str = ""):
+        super().__init__(message)
+        self.key, self.source, self.problem = key, source, problem or message
+
+
+class _Bad(Exception):
+    """A cross-field check failed at ``key`` (turned into a :class:`ConfigError`)."""
+
+    def __init__(self, key: str, problem: str, lookup: str | None = None):
+        super().__init__(problem)
+        self.key, self.problem, self.lookup = key, problem, lookup
+
+
+# -- reading YAML ---------------------------------------------------------------------
+
+class _Resolver(yaml.resolver.BaseResolver):
+    """YAML 1.2 core-schema plain scalars, decimal only."""
+
+
+_Resolver.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
+                                list("tTfF"))
+_Resolver.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$"),
+                                list("-+0123456789"))
+_Resolver.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^(?:[-+]?(?:\.[0-9]+|(?:0|[1-9][0-9]*)(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
+               r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"),
+    list("-+0123456789."))
+_Resolver.add_implicit_resolver("tag:yaml.org,2002:null", re.compile(r"^(?:~|null|Null|NULL|)$"),
+                                ["~", "n", "N", ""])
+
+
+class _Constructor(yaml.constructor.SafeConstructor):
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    raise yaml.constructor.ConstructorError(
+                        None, None, "merge keys (<<) are not supported: write the keys out", key_node.start_mark)
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    first = seen.get(key)
+                except TypeError:
+                    raise yaml.constructor.ConstructorError(None, None, f"unhashable key {key!r}",
+                                                            key_node.start_mark) from None
+                if first is not None:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key {key!r} given twice (first on line {first.line + 1})", key_node.start_mark)
+                seen[key] = key_node.start_mark
+        return super().construct_mapping(node, deep=deep)
+
+
+class StrictLoader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, yaml.composer.Composer,
+                   _Constructor, _Resolver):
+    """A safe YAML loader that refuses duplicate keys and reads numbers as YAML 1.2 does."""
+
+    def __init__(self, stream):
+        yaml.reader.Reader.__init__(self, stream)
+        yaml.scanner.Scanner.__init__(self)
+        yaml.parser.Parser.__init__(self)
+        yaml.composer.Composer.__init__(self)
+        _Constructor.__init__(self)
+        _Resolver.__init__(self)
+
+
+def parse_yaml(text: str, source: str = "config"):
+    """The YAML document in ``text``; a syntax error names the line and column."""
+    try:
+        return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (StrictLoader is safe)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
+        problem = getattr(err, "problem", None) or str(err)
+        context = getattr(err, "context", None)
+        problem = " ".join(f"{problem}{f' ({context})' if context else ''}".split())
+        raise ConfigError(f"{source}:{where} not valid YAML: {problem}", source=source, problem=problem) from None
+
+
+def read_yaml(path):
+    """The YAML document of the file at ``path`` (psr's strict loader); an unreadable
+    file or a syntax error raises :class:`ConfigError` naming the file (and line)."""
+    path = Path(path)
+    try:
+        size = os.stat(path).st_size
+        if size > MAX_CONFIG_BYTES:
+            raise ConfigError(f"{path}: {size} bytes is too large for a config (at most {MAX_CONFIG_BYTES})",
+                              source=str(path))
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text file (UTF-8)", source=str(path)) from None
+    except IsADirectoryError:
+        raise ConfigError(f"{path}: cannot read the config: it is a directory", source=str(path)) from None
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read the config: {err.strerror}", source=str(path)) from None
+    return parse_yaml(text, str(path))
+
+
+# -- the schema -----------------------------------------------------------------------
 
 @lru_cache(maxsize=None)
 def schema() -> dict:
     return yaml.safe_load(SCHEMA_PATH.read_text())
 
 
+def _finite(x) -> bool:
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an int too large for a float
+        return False
+
+
+def _is_number(_checker, x) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and _finite(x)
+
+
+def _is_integer(_checker, x) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
 def _with_defaults(validator_class):
-    """A validator that fills in defaults of absent properties as it validates (as Snakemake's does)."""
+    """A validator that fills in defaults of absent properties as it validates (as
+    Snakemake's does) and whose numbers are finite."""
     validate_properties = validator_class.VALIDATORS["properties"]
 
     def set_defaults(validator, properties, instance, schema_):
@@ -42,30 +185,433 @@ def _with_defaults(validator_class):
                     instance[name] = copy.deepcopy(sub["default"])
         yield from validate_properties(validator, properties, instance, schema_)
 
-    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+    checker = validator_class.TYPE_CHECKER.redefine_many({"number": _is_number, "integer": _is_integer})
+    return jsonschema.validators.extend(validator_class, {"properties": set_defaults}, type_checker=checker)
+
+
+@lru_cache(maxsize=None)
+def _validator():
+    cls = _with_defaults(jsonschema.validators.validator_for(schema()))
+    return cls(schema())
+
+
+def node(pointer: str) -> dict:
+    """The schema node at a JSON pointer such as ``definitions/boat_profile/properties/n``."""
+    out = schema()
+    for part in pointer.strip("/").split("/"):
+        out = out[part]
+    return out
+
+
+@lru_cache(maxsize=None)
+def _node_validator(pointer: str):
+    return type(_validator())(node(pointer))
+
+
+def check_value(pointer: str, value) -> str | None:
+    """Why ``value`` breaks the schema rule at ``pointer`` (``must be a finite number >
+    0, got nan``), or None: the CLI's options and the generators' parameters are held to
+    the config's rules."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if any(True for _ in _node_validator(pointer).iter_errors(value)):
+        return f"must be {describe(node(pointer))}, got {_got(value)}"
+    return None
+
+
+def _g(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v) if abs(v) < 10**7 else f"{v:.6g}"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return repr(v)
+
+
+def describe(rule: dict) -> str:
+    """What a schema node accepts, in words: ``a finite number > 0``, ``an integer in [0, 9]``."""
+    if "enum" in rule:
+        return "one of " + ", ".join(_g(v) if not isinstance(v, str) else v for v in rule["enum"])
+    if "const" in rule:
+        return _g(rule["const"]) if not isinstance(rule["const"], str) else rule["const"]
+    types = rule.get("type", [])
+    types = [types] if isinstance(types, str) else list(types)
+    null = "null" in types
+    types = [t for t in types if t != "null"]
+    words = {"number": "a finite number", "integer": "an integer", "boolean": "true or false",
+             "string": "a text", "array": "a list", "object": "a mapping"}
+    text = " or ".join(words.get(t, t) for t in types) or "a value"
+    if "multipleOf" in rule and rule["multipleOf"] == 2 and types == ["integer"]:
+        text = "an even integer"
+    lo = rule.get("minimum", rule.get("exclusiveMinimum"))
+    hi = rule.get("maximum", rule.get("exclusiveMaximum"))
+    lo_open, hi_open = "exclusiveMinimum" in rule, "exclusiveMaximum" in rule
+    if lo is not None and hi is not None:
+        text += f" in {'(' if lo_open else '['}{_g(lo)}, {_g(hi)}{')' if hi_open else ']'}"
+    elif lo is not None:
+        text += f" {'>' if lo_open else '>='} {_g(lo)}"
+    elif hi is not None:
+        text += f" {'<' if hi_open else '<='} {_g(hi)}"
+    if types == ["array"]:
+        n_min, n_max = rule.get("minItems"), rule.get("maxItems")
+        if n_min is not None and n_min == n_max:
+            text = f"a list of {n_min} items"
+        elif n_min is not None and n_max is not None:
+            text = f"a list of {n_min} to {n_max} items"
+        elif n_min is not None:
+            text = f"a list of at least {n_min} items"
+    if null:
+        text += " or null"
+    return text
+
+
+def _got(value) -> str:
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return f"a list of {len(value)}"
+    if isinstance(value, str):
+        return repr(value) if len(value) < 60 else repr(value[:57] + "...")
+    if value is None:
+        return "null"
+    return _g(value)
 
 
 def _key(path) -> str:
-    return ".".join(str(p) for p in path) or "(top level)"
+    return ".".join(str(p) for p in path)
 
 
-def _values(cfg: dict, key: str, positive: bool = False, lo: float | None = None, hi: float | None = None):
+def _schema_error(e) -> tuple[str, str] | tuple[str, str, str]:
+    """(key path, problem[, the key path whose file to name]) of a jsonschema error, in psr's words."""
+    path = list(e.absolute_path)
+    kind = e.validator
+    if kind == "additionalProperties":
+        allowed = sorted(e.schema.get("properties", {}))
+        extra = sorted(set(e.instance) - set(allowed)) if isinstance(e.instance, dict) else []
+        name = extra[0] if extra else "?"
+        import difflib
+
+        close = difflib.get_close_matches(str(name), allowed, n=1)
+        hint = f" (did you mean {close[0]!r}?)" if close else (f" (known: {', '.join(allowed)})" if allowed else "")
+        return _key(path) or "(top level)", f"unknown key {name!r}{hint}", tuple(map(str, [*path, name]))
+    if kind == "required":
+        return _key(path) or "(top level)", f"missing key {e.message.split(' is a required')[0]}"
+    if kind == "propertyNames" or (kind == "pattern" and "propertyNames" in list(e.schema_path)):
+        return _key(path) or "(top level)", (f"name {_got(e.instance)} is not a safe file name "
+                                             "(letters, digits, _ and - only)"), tuple(map(str, [*path, e.instance]))
+    if kind in ("type", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "enum", "const",
+                "multipleOf", "minItems", "maxItems", "minLength"):
+        return _key(path) or "(top level)", f"must be {describe(e.schema)}, got {_got(e.instance)}"
+    return _key(path) or "(top level)", " ".join(e.message.split())
+
+
+# -- cross-field checks ---------------------------------------------------------------
+
+def _range_values(cfg: dict, key: str, positive: bool = False, lo: float | None = None,
+                  hi: float | None = None) -> tuple[float, ...]:
     r = cfg
     for part in key.split("."):
         r = r[part]
     start, stop, step = float(r["start"]), float(r["stop"]), float(r["step"])
     if stop < start:
-        raise ConfigError(f"config key '{key}': stop ({stop:g}) is below start ({start:g})")
+        raise _Bad(key, f"stop ({stop:g}) is below start ({start:g})")
     count = (stop - start) / step
+    if not count + 1 <= MAX_RANGE_VALUES:
+        raise _Bad(f"{key}.step", f"{step:g} gives {count + 1:,.0f} values from {start:g} to {stop:g}; "
+                                  f"at most {MAX_RANGE_VALUES}")
     if abs(count - round(count)) > 1e-9 * max(1.0, count):
-        raise ConfigError(f"config key '{key}.step': {step:g} does not divide the range {start:g}..{stop:g}")
+        raise _Bad(f"{key}.step", f"{step:g} does not divide the range {start:g}..{stop:g}")
     values = tuple(float(v) for v in np.round(start + step * np.arange(int(round(count)) + 1), 10))
     if positive and values[0] <= 0:
-        raise ConfigError(f"config key '{key}.start': lengths must be positive, got {start:g}")
+        raise _Bad(f"{key}.start", f"lengths must be positive, got {start:g}")
     if lo is not None and (values[0] < lo or values[-1] > hi):
-        raise ConfigError(f"config key '{key}': values must lie in [{lo:g}, {hi:g}], got {start:g}..{stop:g}")
+        raise _Bad(key, f"values must lie in [{lo:g}, {hi:g}], got {start:g}..{stop:g}")
     return values
 
+
+def _size(nbytes: float) -> str:
+    for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
+        if nbytes >= scale:
+            return f"{nbytes / scale:.3g} {unit}"
+    return f"{nbytes / 2**10:.3g} KiB"
+
+
+def memory_problem(what: str, points: float, bytes_per_point: float, most: str) -> str | None:
+    """Why ``what`` (``points`` of ``bytes_per_point``) does not fit the memory budget, or None."""
+    need = points * bytes_per_point
+    if need <= MEMORY_BUDGET_BYTES:
+        return None
+    return (f"{what} would need about {_size(need)} of memory ({points:.3g} points); the budget is "
+            f"{_size(MEMORY_BUDGET_BYTES)}: {most}")
+
+
+def max_grid_heights() -> int:
+    """The largest slider grid (heights per slider) a workspace sweep may use."""
+    return int(math.isqrt(MEMORY_BUDGET_BYTES // SWEEP_BYTES_PER_POINT))
+
+
+def max_table_increments() -> int:
+    return int(math.isqrt(MEMORY_BUDGET_BYTES // TABLE_BYTES_PER_POINT)) - 1
+
+
+def _check_study(cfg: dict) -> None:
+    g = cfg["slider_grid"]
+    n = g["heights"]
+    problem = memory_problem(f"{n} heights per slider", float(n) ** 2, SWEEP_BYTES_PER_POINT,
+                             f"at most {max_grid_heights()} heights")
+    if problem:
+        raise _Bad("slider_grid.heights", problem)
+    try:
+        SliderGrid(h1=g["slider1_height"], lo=g["min_height"], hi=g["max_height"], n=n)
+    except WorkspaceError as err:
+        raise _Bad("slider_grid", str(err)) from None
+    try:
+        scoring_polygon(cfg["scoring_polygon"])
+    except WorkspaceError as err:
+        raise _Bad("scoring_polygon", str(err)) from None
+    _range_values(cfg, "designs.arm_length", positive=True)
+    _range_values(cfg, "designs.platform_edge", positive=True)
+    _range_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0)
+
+
+def steps_per_m(motors: dict) -> float:
+    return motors["steps_per_rev"] * motors["microstepping"] / motors["travel_per_rev_m"]
+
+
+def _check_rig(cfg: dict) -> None:
+    from .design import Design, DesignError
+    from .rig import Limits
+
+    rig = cfg["rig"]
+    try:
+        limits = Limits(**rig["limits"])
+    except ValueError as err:  # "limits.speed_mps: must be ..."
+        key, _, problem = str(err).partition(": ")
+        raise _Bad(f"rig.{key}", problem) from None
+    lo, hi = rig["rail_travel_m"]
+    if not lo < hi:
+        raise _Bad("rig.rail_travel_m", f"the low end must be below the high end, got [{_g(lo)}, {_g(hi)}]")
+    margin = limits.rail_margin_m
+    if not hi - lo > 2 * margin:
+        raise _Bad("rig.limits.rail_margin_m", f"{margin:g} m from both ends leaves nothing of the rail travel "
+                                               f"{_g(lo)}..{_g(hi)} m")
+    home = rig["home_height_m"]
+    if not lo + margin <= home <= hi - margin:
+        raise _Bad("rig.home_height_m", f"{home:g} m is outside the rail travel {_g(lo)}..{_g(hi)} m less its "
+                                        f"margin {margin:g} m ({lo + margin:g}..{hi - margin:g} m)")
+    increments = rig["lookup_table"]["increments"]
+    problem = memory_problem(f"a lookup table of {increments} increments per slider", float(increments + 1) ** 2,
+                             TABLE_BYTES_PER_POINT, f"at most {max_table_increments()} increments")
+    if problem:
+        raise _Bad("rig.lookup_table.increments", problem)
+    if rig["design"] == "built":
+        try:
+            design = Design(l=rig["arm_length_r"], d=rig["platform_edge_r"], gamma_deg=rig["mounting_angle_deg"],
+                            ball_joint_limit_deg=rig["ball_joint_limit_deg"])
+        except DesignError as err:
+            raise _Bad("rig", str(err)) from None
+        if not design.has_home_pose:
+            gap = abs(1 - design.circumradius)
+            raise _Bad("rig.arm_length_r", f"the design l={design.l:g}, d={design.d:g} has no home pose: the arm is "
+                                           f"shorter than the gap {gap:g} r between rail and platform corner")
+    motors, tick = rig["motors"], rig["tick_hz"]
+    per_m = steps_per_m(motors)
+    formula = (f"{motors['steps_per_rev']} steps/rev x {motors['microstepping']} microsteps / "
+               f"{motors['travel_per_rev_m']:g} m/rev = {per_m:.4g} steps/m")
+    slow = per_m * LOWEST_USEFUL_SPEED_MPS / tick
+    if slow < 1:
+        raise _Bad("rig.motors", f"{formula}: at {LOWEST_USEFUL_SPEED_MPS:g} m/s (the slowest useful slider speed) "
+                                 f"a tick at {tick:g} Hz moves {slow:.3g} steps; a motion file needs at least 1 "
+                                 f"(more steps per metre or a lower rig.tick_hz)")
+    fast = per_m * limits.speed_mps / tick
+    if fast > limits.steps_per_tick:
+        raise _Bad("rig.limits.steps_per_tick", f"{limits.steps_per_tick} steps per tick are fewer than "
+                                                f"rig.limits.speed_mps {limits.speed_mps:g} m/s needs at {tick:g} Hz "
+                                                f"({formula}: {fast:.4g} steps per tick)")
+
+
+def _check_profiles(cfg: dict) -> None:
+    tick = cfg["rig"]["tick_hz"]
+    for name, spec in cfg["profiles"].items():
+        where = f"profiles.{name}"
+        if not isinstance(name, str) or not PROFILE_NAME.fullmatch(name):
+            raise _Bad("profiles", f"name {name!r} is not a safe file name (letters, digits, _ and - only)",
+                       ("profiles", str(name)))
+        gen = spec["generator"]
+        if gen == "boat":
+            check_boat(spec, tick, where)
+        if gen == "validation":
+            pass  # speed_deg_s's range is the schema's; the path's length is known only with the workspace
+
+
+def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
+    """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
+    from .waves import SEA_STATES, sea_state
+
+    duration = spec.get("duration_s", 120.0)
+    samples = math.floor(duration * tick_hz) + 1
+    if samples > MAX_PROFILE_SAMPLES:
+        raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
+                                          f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
+    domain = spec.get("domain_m", 400.0)
+    for key, default in (("length_m", 5.0), ("beam_m", 2.0)):
+        if spec.get(key, default) > domain:
+            raise _Bad(f"{where}.{key}", f"the hull's {spec.get(key, default):g} m is larger than the simulated "
+                                         f"sea's domain_m {domain:g} m")
+    code = spec.get("sea_state", 4)
+    preset = sea_state(code) if code in SEA_STATES else {}
+    spectrum = spec.get("spectrum", "jonswap")
+    need = ("significant_height_m", "wind_speed_mps") if spectrum == "phillips" else (
+        "significant_height_m", "peak_period_s")
+    for key in need:
+        if spec.get(key, preset.get(key)) is None:
+            raise _Bad(f"{where}.{key}", f"the {spectrum} spectrum needs {key} (or a sea_state)")
+    if spectrum == "phillips" and not spec.get("wind_speed_mps", preset.get("wind_speed_mps")) > 0:
+        raise _Bad(f"{where}.wind_speed_mps", "the Phillips spectrum needs a wind above 0 m/s (sea state 0 has none)")
+    if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", 0.0) % 90 != 0:
+        raise _Bad(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
+                                             f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
+
+
+def check_import_sources(cfg: dict, source=None) -> None:
+    """Every import profile's source: readable, well formed, at the rig's tick rate
+    unless it opts in to ``resample``. Raises :class:`ConfigError` naming the profile."""
+    from .motion import ProfileError, import_profile
+
+    for name, spec in cfg["profiles"].items():
+        if spec["generator"] != "import":
+            continue
+        try:
+            import_profile(spec["source"], cfg["rig"]["tick_hz"], resample=bool(spec.get("resample", False)))
+        except (ProfileError, OSError) as err:
+            key = f"profiles.{name}.source"
+            raise _error(source, key, str(err)) from None
+
+
+def _cross_checks(cfg: dict) -> None:
+    _check_study(cfg)
+    _check_rig(cfg)
+    _check_profiles(cfg)
+
+
+# -- validation -----------------------------------------------------------------------
+
+def _source_of(source, key: str) -> str:
+    if callable(source):
+        return source(key)
+    return source or "config"
+
+
+def _error(source, key: str, problem: str, lookup: str | None = None) -> ConfigError:
+    src = _source_of(source, lookup or key)
+    return ConfigError(f"{src}: {key}: {problem}", key=key, source=src, problem=problem)
+
+
+def validate(config, source="config") -> dict:
+    """``config`` checked against the schema and psr's cross-field rules, with the
+    defaults filled in; returns the filled copy. ``source`` names the file in messages
+    (or is a function of the key path giving the file that set it)."""
+    if config is None:
+        config = {}
+    if not isinstance(config, dict):
+        src = _source_of(source, "")
+        raise ConfigError(f"{src}: the top level must be a mapping of keys, got {type(config).__name__}", source=src)
+    filled = copy.deepcopy(config)
+    errors = sorted(_validator().iter_errors(filled), key=lambda e: (list(map(str, e.absolute_path)), e.validator))
+    if errors:
+        # the deepest error of the first key at fault: "rig.limits.speed_mps", not "rig"
+        first = errors[0]
+        same = [e for e in errors if list(e.absolute_path)[:len(first.absolute_path)] == list(first.absolute_path)]
+        e = max(same, key=lambda e: len(e.absolute_path))
+        key, problem, *lookup = _schema_error(e)
+        raise _error(source, key, problem, *lookup)
+    try:
+        _cross_checks(filled)
+    except _Bad as bad:
+        raise _error(source, bad.key, bad.problem, bad.lookup) from None
+    return filled
+
+
+def load(path, check_sources: bool = True) -> dict:
+    """Read and validate the config file at ``path``: the filled mapping. With
+    ``check_sources``, import profiles' source files are read and checked too."""
+    cfg = validate(read_yaml(path), str(path))
+    if check_sources:
+        check_import_sources(cfg, str(path))
+    return cfg
+
+
+def _merge(into: dict, new: dict, source: str, origin: dict, prefix=()) -> dict:
+    """Snakemake's ``update_config``: mappings merged key by key, anything else replaced;
+    ``origin`` records which source set each key path."""
+    for key, value in new.items():
+        path = (*prefix, str(key))
+        if isinstance(value, dict):
+            sub = into.get(key)
+            into[key] = _merge(sub if isinstance(sub, dict) else {}, value, source, origin, path)
+            origin.setdefault(path, source)
+        else:
+            into[key] = value
+            for k in [k for k in origin if k[:len(path)] == path]:
+                del origin[k]
+            origin[path] = source
+    return into
+
+
+def load_merged(files=(), overrides: dict | None = None, check_sources: bool = True) -> dict:
+    """The config of several files merged in order (later keys win, mappings merged
+    key by key, as Snakemake merges ``configfile`` and ``--configfile``), then the
+    ``--config`` ``overrides``, validated; errors name the file that set the key."""
+    merged, origin = {}, {}
+    for path in files:
+        doc = read_yaml(path)
+        if doc is None:
+            continue
+        if not isinstance(doc, dict):
+            raise ConfigError(f"{path}: the top level must be a mapping of keys, got {type(doc).__name__}",
+                              source=str(path))
+        _merge(merged, doc, str(path), origin)
+    if overrides:
+        _merge(merged, copy.deepcopy(dict(overrides)), "--config", origin)
+    default = str(files[-1]) if files else "config"
+
+    def source_of(key) -> str:
+        parts = tuple(key) if isinstance(key, tuple) else tuple(key.split(".")) if key else ()
+        while parts:
+            if parts in origin:
+                return origin[parts]
+            parts = parts[:-1]
+        return default
+
+    cfg = validate(merged, source_of)
+    if check_sources:
+        check_import_sources(cfg, source_of)
+    return cfg
+
+
+def snakemake_config(workflow, config: dict, default: str = "config.yaml") -> dict:
+    """For the Snakefile: ``default`` (the workflow's config file, unless Snakemake was
+    told to replace it) and every ``--configfile`` read by psr's loader, merged with the
+    ``--config`` overrides and validated; ``config`` is replaced by the result in place.
+    A bad config exits the Snakemake process with one line naming file and key."""
+    import sys
+
+    settings = getattr(workflow, "config_settings", None)
+    extra = [Path(p) for p in getattr(settings, "configfiles", None) or ()]
+    overrides = dict(getattr(settings, "config", None) or {})
+    replace = bool(getattr(settings, "replace_workflow_config", False))
+    files = ([] if replace or (extra and not Path(default).exists()) else [Path(default)]) + extra
+    try:
+        cfg = load_merged(files, overrides)
+    except ConfigError as err:
+        sys.exit(f"psr: {err}")
+    config.clear()
+    config.update(cfg)
+    return config
+
+
+# -- the study ------------------------------------------------------------------------
 
 @dataclass(frozen=True)
 class Study:
@@ -81,60 +627,26 @@ class Study:
     top: int
 
 
-def validate(config: dict, source: str = "config") -> dict:
-    """Validate ``config`` against the schema, filling defaults; returns the filled copy."""
-    filled = copy.deepcopy(config) if config is not None else {}
-    if not isinstance(filled, dict):
-        raise ConfigError(f"{source}: the top level must be a mapping of keys, got {type(filled).__name__}")
-    cls = _with_defaults(jsonschema.validators.validator_for(schema()))
-    errors = sorted(cls(schema()).iter_errors(filled), key=lambda e: list(e.absolute_path))
-    if errors:
-        e = errors[0]
-        raise ConfigError(f"{source}: config key '{_key(e.absolute_path)}': {e.message}")
-    return filled
-
-
 def study_from_dict(config: dict, source: str = "config") -> Study:
     """The :class:`Study` of a config mapping (as Snakemake's ``config``), validated."""
     cfg = validate(config, source)
     g = cfg["slider_grid"]
-    try:
-        grid = SliderGrid(h1=g["slider1_height"], lo=g["min_height"], hi=g["max_height"], n=g["heights"])
-    except WorkspaceError as err:
-        raise ConfigError(f"{source}: config key 'slider_grid': {err}") from None
-    try:
-        polygon = scoring_polygon(cfg["scoring_polygon"])
-    except WorkspaceError as err:
-        raise ConfigError(f"{source}: config key 'scoring_polygon': {err}") from None
-    try:
-        return Study(
-            grid=grid,
-            arm_lengths=_values(cfg, "designs.arm_length", positive=True),
-            platform_edges=_values(cfg, "designs.platform_edge", positive=True),
-            constraints=Constraints(eq14=cfg["constraints"]["eq14"], eq16=cfg["constraints"]["eq16_threshold"]),
-            ball_joint_limit_deg=float(cfg["ball_joint"]["limit_deg"]),
-            mounting_angles_deg=_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0),
-            polygon=tuple(tuple(map(float, v)) for v in np.asarray(polygon.exterior.coords)[:-1]),
-            top=int(cfg["ranking"]["top"]),
-        )
-    except ConfigError as err:
-        raise ConfigError(f"{source}: {err}") from None
+    polygon = scoring_polygon(cfg["scoring_polygon"])
+    return Study(
+        grid=SliderGrid(h1=g["slider1_height"], lo=g["min_height"], hi=g["max_height"], n=g["heights"]),
+        arm_lengths=_range_values(cfg, "designs.arm_length", positive=True),
+        platform_edges=_range_values(cfg, "designs.platform_edge", positive=True),
+        constraints=Constraints(eq14=cfg["constraints"]["eq14"], eq16=cfg["constraints"]["eq16_threshold"]),
+        ball_joint_limit_deg=float(cfg["ball_joint"]["limit_deg"]),
+        mounting_angles_deg=_range_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0),
+        polygon=tuple(tuple(map(float, v)) for v in np.asarray(polygon.exterior.coords)[:-1]),
+        top=int(cfg["ranking"]["top"]),
+    )
 
 
 def load_study(path) -> Study:
     """Read a config.yaml and return its :class:`Study`; errors name the file and key or line."""
-    path = Path(path)
-    try:
-        text = path.read_text()
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read the config: {err.strerror}") from None
-    try:
-        config = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        raise ConfigError(f"{path}:{where} not valid YAML: {getattr(err, 'problem', err)}") from None
-    return study_from_dict(config, str(path))
+    return study_from_dict(load(path, check_sources=False), str(path))
 
 
 def format_value(value: float) -> str:

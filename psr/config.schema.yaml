@@ -1,8 +1,25 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: >
-  The psr study configuration (config.yaml). Validated by the Snakefile and by
-  psr.config when it loads a config; psr also checks what JSON Schema cannot say
-  (a step that divides its range, lo < hi).
+  The psr study configuration (config.yaml): every key, its type, range, default and
+  meaning. psr.config is the one loader (the Snakefile, every workflow script and every
+  CLI command use it): it reads YAML refusing duplicate keys and non-plain numbers,
+  validates against this schema ("number" is always a finite number), then checks what
+  JSON Schema cannot say, each error naming the key path.
+# The rules psr.config adds to this schema (psr/config.py):
+#   - a range's stop is at least its start and its step divides stop - start, giving at
+#     most MAX_RANGE_VALUES (1000) values;
+#   - slider_grid: min_height < max_height; heights and rig.lookup_table.increments
+#     within the memory budget (MEMORY_BUDGET_BYTES, 8 GiB; the error says what the grid
+#     would need);
+#   - rig: rail_travel_m low < high; home_height_m inside the travel less
+#     limits.rail_margin_m; design built: a design with a home pose; the motors' steps
+#     per metre (steps_per_rev * microstepping / travel_per_rev_m) must give at least one
+#     step per tick at the slowest useful slider speed (LOWEST_USEFUL_SPEED_MPS,
+#     0.01 m/s) and limits.speed_mps in at most limits.steps_per_tick steps per tick;
+#   - profiles: a name of letters, digits, _ and - only; the generator's parameters
+#     (below); a boat profile of at most MAX_PROFILE_SAMPLES (1,000,000) samples
+#     (duration_s * tick_hz), a hull inside its domain, a spectrum with what it needs; an
+#     import's source readable, at the rig's tick rate unless resample: true.
 type: object
 additionalProperties: false
 definitions:
@@ -13,7 +30,47 @@ definitions:
     properties:
       start: {type: number, description: first value}
       stop: {type: number, description: last value (included)}
-      step: {type: number, exclusiveMinimum: 0, description: increment; must divide stop - start}
+      step: {type: number, exclusiveMinimum: 0, description: "increment; must divide stop - start, giving at most 1000 values"}
+  validation_profile:
+    description: the workspace-validation path (paper Fig. 4, dashed)
+    type: object
+    additionalProperties: false
+    properties:
+      generator: {const: validation}
+      fit: {enum: [refuse, scale]}
+      speed_deg_s: {type: number, minimum: 0.1, maximum: 100, description: "speed along the path in the roll-pitch plane, deg/s (default 5)"}
+  boat_profile:
+    description: boat motion on a simulated sea (paper Fig. 8)
+    type: object
+    additionalProperties: false
+    properties:
+      generator: {const: boat}
+      fit: {enum: [refuse, scale]}
+      duration_s: {type: number, exclusiveMinimum: 0, maximum: 86400, description: "seconds (default 120); at most 1,000,000 samples at the tick rate"}
+      sea_state: {type: [integer, "null"], minimum: 0, maximum: 9, description: "Douglas / WMO code 0-9 (default 4); null: give the spectrum's parameters"}
+      spectrum: {enum: [jonswap, pierson-moskowitz, phillips], description: "default jonswap"}
+      seed: {type: integer, minimum: 0, maximum: 18446744073709551615, description: "random phases (default 1)"}
+      significant_height_m: {type: number, minimum: 0, maximum: 30, description: "default: from the sea state"}
+      peak_period_s: {type: number, exclusiveMinimum: 0, maximum: 60, description: "default: from the sea state"}
+      wind_speed_mps: {type: number, exclusiveMinimum: 0, maximum: 100, description: "for the Phillips spectrum (default: from the sea state)"}
+      direction_deg: {type: number, minimum: -360, maximum: 360, description: "wave direction from +x (default 0)"}
+      spread: {type: [number, "null"], exclusiveMinimum: 0, maximum: 100, description: "s of the cos^2s spreading (default 2); null: long-crested"}
+      domain_m: {type: number, minimum: 1, maximum: 100000, description: "simulated sea, metres square (default 400)"}
+      n: {type: integer, minimum: 4, maximum: 512, multipleOf: 2, description: "modes per side, even (default 128)"}
+      length_m: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "hull length (default 5)"}
+      beam_m: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "hull beam (default 2)"}
+      heading_deg: {type: number, minimum: -360, maximum: 360, description: "heading from +x (default 0)"}
+      speed_mps: {type: number, minimum: -50, maximum: 50, description: "boat speed (default 1)"}
+  import_profile:
+    description: a CSV of time, roll, pitch and heave with units in the column names (docs/motion.md)
+    type: object
+    additionalProperties: false
+    required: [source]
+    properties:
+      generator: {const: import}
+      fit: {enum: [refuse, scale]}
+      source: {type: string, minLength: 1, description: the CSV to import, relative to the working directory}
+      resample: {type: boolean, description: "resample to the rig's tick rate (default false: the source must be at it)"}
 properties:
   slider_grid:
     description: the grid of slider heights swept for every design (units of r)
@@ -24,7 +81,7 @@ properties:
       slider1_height: {type: number, default: 2.5, description: height of slider 1, held fixed}
       min_height: {type: number, default: 0.0, description: lowest height of sliders 2 and 3}
       max_height: {type: number, default: 5.0, description: highest height of sliders 2 and 3}
-      heights: {type: integer, minimum: 2, default: 200, description: heights per slider}
+      heights: {type: integer, minimum: 2, default: 200, description: "heights per slider (a grid of heights^2 points: about 1 kB each, within the memory budget)"}
   designs:
     description: the design grid (units of r)
     type: object
@@ -69,6 +126,7 @@ properties:
       Fig. 3b) is not given numerically; the default stands in for it.
     type: array
     minItems: 3
+    maxItems: 1000
     items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
     default: [[-3.84, 54.0], [3.84, 54.0], [44.02, -29.71], [38.26, -38.0], [-38.26, -38.0], [-44.02, -29.71]]
   ranking:
@@ -97,7 +155,7 @@ properties:
       platform_edge_r: {type: number, exclusiveMinimum: 0, default: 1.15, description: platform edge d / r (0.46 m)}
       mounting_angle_deg: {type: number, minimum: 0, maximum: 90, default: 30, description: ball-joint mounting angle gamma}
       ball_joint_limit_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 30, description: largest ball-joint angle}
-      tick_hz: {type: number, exclusiveMinimum: 0, default: 10, description: the controller's clock, ticks per second}
+      tick_hz: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 10, description: the controller's clock, ticks per second}
       rail_travel_m:
         type: array
         minItems: 2
@@ -136,19 +194,28 @@ properties:
         default: {}
         description: the high-fidelity lookup table (paper Section VI)
         properties:
-          increments: {type: integer, minimum: 10, default: 1000, description: height increments per slider over 0..5 r (0.005 r)}
+          increments: {type: integer, minimum: 10, default: 1000, description: "height increments per slider over 0..5 r (0.005 r); (increments + 1)^2 points of about 0.5 kB each, within the memory budget"}
   profiles:
     description: >
       Motion profiles made by `make_profile` as reports/motion/<name>.profile.csv. Each
       names its generator (validation, boat or import) and that generator's parameters
-      (docs/motion.md); fit: scale opts in to scaling a profile down to fit the rig.
+      (docs/motion.md); fit: scale opts in to scaling a profile down to fit the rig. A
+      parameter left out takes the generator's default (given in its description).
     type: object
     default:
       validation: {generator: validation, speed_deg_s: 5}
       boat_state4: {generator: boat, sea_state: 4, duration_s: 120, seed: 1}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$", description: "a profile's name is part of its file names"}
     additionalProperties:
       type: object
       required: [generator]
       properties:
         generator: {enum: [validation, boat, import]}
         fit: {enum: [refuse, scale], default: refuse}
+      allOf:
+        - if: {properties: {generator: {const: validation}}}
+          then: {$ref: "#/definitions/validation_profile"}
+        - if: {properties: {generator: {const: boat}}}
+          then: {$ref: "#/definitions/boat_profile"}
+        - if: {properties: {generator: {const: import}}}
+          then: {$ref: "#/definitions/import_profile"}

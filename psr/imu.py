@@ -3,11 +3,15 @@ Section VII: 1.2 degrees mean error, 2.8-3.1 degrees standard deviation)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
 
-from .motion import Profile, ProfileError, _column, _parse
+from .motion import Profile, ProfileError, _column, _parse, check_samples
+
+#: Alignment needs at least this many overlapping samples (profile ticks).
+MIN_SAMPLES = 10
 
 
 def read_imu(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -22,6 +26,8 @@ def read_imu(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     if np.any(np.diff(t) <= 0):
         k = int(np.argmax(np.diff(t) <= 0)) + 1
         raise ProfileError(f"{path}, line {rows[k][0]}: times must increase")
+    if len(t) < MIN_SAMPLES:
+        raise ProfileError(f"{path}: {len(t)} samples are too few to align with a profile; at least {MIN_SAMPLES}")
     return t, roll, pitch
 
 
@@ -36,17 +42,31 @@ def compare(profile: Profile, t_s, roll_deg, pitch_deg, max_lag_s: float = 20.0,
     both. Returns the lag, the offsets, and per axis the mean absolute error and the
     standard deviation of the error (degrees), with the aligned series.
     """
+    if not (math.isfinite(max_lag_s) and max_lag_s >= 0):
+        raise ProfileError(f"the largest start-time offset must be a finite number >= 0 s, got {max_lag_s!r}")
+    if not (math.isfinite(offset_window_s) and offset_window_s > 0):
+        raise ProfileError(f"the offset window must be a finite number > 0 s, got {offset_window_s!r}")
     dt = 1.0 / profile.tick_hz
     t = np.asarray(t_s, float) - float(t_s[0])
-    grid = np.arange(0, t[-1] + dt / 2, dt)
+    if len(t) < MIN_SAMPLES or not np.all(np.isfinite(t)):
+        raise ProfileError(f"the IMU log has {len(t)} samples: too few to align; at least {MIN_SAMPLES}")
+    n_grid = check_samples(math.floor(t[-1] / dt + 0.5) + 1,
+                           f"the IMU log's {t[-1]:g} s at the profile's {profile.tick_hz:g} Hz")
+    grid = np.arange(n_grid) * dt
+    if len(grid) < MIN_SAMPLES or len(profile) < MIN_SAMPLES:
+        which = (f"the IMU log spans {len(grid)} profile ticks ({t[-1]:g} s)" if len(grid) < MIN_SAMPLES
+                 else f"the profile has {len(profile)} samples")
+        raise ProfileError(f"{which}: too few to align; at least {MIN_SAMPLES} ({MIN_SAMPLES * dt:g} s at "
+                           f"{profile.tick_hz:g} Hz)")
     imu = np.stack([np.interp(grid, t, roll_deg), np.interp(grid, t, pitch_deg)], axis=1)
     cmd = np.stack([profile.roll_deg, profile.pitch_deg], axis=1)
-    max_lag = int(round(max_lag_s / dt))
+    # lags beyond the records' lengths leave fewer than MIN_SAMPLES in common: never searched
+    max_lag = min(int(round(max_lag_s / dt)), len(cmd) + len(imu))
     best, best_score = 0, -np.inf
     for lag in range(-max_lag, max_lag + 1):  # IMU sample j matches profile tick j - lag
         lo_p, lo_i = max(0, -lag), max(0, lag)
         n = min(len(cmd) - lo_p, len(imu) - lo_i)
-        if n < 10:
+        if n < MIN_SAMPLES:
             continue
         c, m = cmd[lo_p:lo_p + n], imu[lo_i:lo_i + n]
         c = c - c.mean(axis=0)

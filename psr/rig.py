@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import ConfigError, validate
+from .config import ConfigError, steps_per_m, validate
 from .design import Design
 from .workspace import Constraints
 
@@ -89,17 +89,33 @@ class Rig:
     limits: Limits = Limits()
 
     def __post_init__(self) -> None:
+        # The config layer (psr.config) refuses all of this naming the config key; a Rig
+        # built in code is held to the same rules, so no caller gets a rig that fails
+        # later (a NaN radius inside CasADi, a file that never moves).
         if not isinstance(self.limits, Limits):
             object.__setattr__(self, "limits", Limits(**self.limits))
+        for name, key in (("r_m", "rail_radius_m"), ("tick_hz", "tick_hz"), ("steps_per_m", "motors")):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise ConfigError(f"rig.{key}: {name} must be a finite number > 0, got {value!r}",
+                                  key=f"rig.{key}")
+        if not isinstance(self.lookup_increments, int) or isinstance(self.lookup_increments, bool) \
+                or self.lookup_increments < 10:
+            raise ConfigError(f"rig.lookup_table.increments: must be an integer >= 10, "
+                              f"got {self.lookup_increments!r}", key="rig.lookup_table.increments")
+        if len(self.direction) != 3 or any(d not in (1, -1) for d in self.direction):
+            raise ConfigError(f"rig.motors.direction: must be three signs (1 or -1), got {self.direction!r}",
+                              key="rig.motors.direction")
         lo, hi = self.travel_m
         if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
-            raise ConfigError(f"config key 'rig.rail_travel_m': need two finite heights, low < high, got {self.travel_m}")
+            raise ConfigError(f"rig.rail_travel_m: need two finite heights, low < high, got {self.travel_m}",
+                              key="rig.rail_travel_m")
         if self.design.r != 1.0:
             raise ValueError("Rig.design is in units of r (r = 1); the scale is r_m")
         margin = self.limits.rail_margin_m
-        if not lo + margin <= self.home_height_m <= hi - margin:
-            raise ConfigError(f"config key 'rig.home_height_m': {self.home_height_m:g} m is outside the rail travel "
-                              f"{lo:g}..{hi:g} m less its margin {margin:g} m")
+        if not (math.isfinite(self.home_height_m) and lo + margin <= self.home_height_m <= hi - margin):
+            raise ConfigError(f"rig.home_height_m: {self.home_height_m:g} m is outside the rail travel "
+                              f"{lo:g}..{hi:g} m less its margin {margin:g} m", key="rig.home_height_m")
 
     @property
     def travel_r(self) -> tuple[float, float]:
@@ -122,30 +138,54 @@ class Rig:
 
 
 def rig_from_config(config: dict, source: str = "config", top6: str | Path = "reports/top6.csv") -> Rig:
-    """The :class:`Rig` of a config mapping. With ``rig.design: table_iii`` the design is
-    rank 1 of Table III in ``top6`` (made by the study)."""
+    """The :class:`Rig` of a config mapping, validated by :func:`psr.config.validate` (every
+    error names the key). With ``rig.design: table_iii`` the design is rank 1 of Table
+    III in ``top6`` (made by the study)."""
     cfg = validate(config, source)
     rig = cfg["rig"]
     l, d, gamma = rig["arm_length_r"], rig["platform_edge_r"], rig["mounting_angle_deg"]
     if rig["design"] == "table_iii":
-        import pandas as pd
-
-        try:
-            top = pd.read_csv(top6)
-        except OSError:
-            raise ConfigError(f"{source}: config key 'rig.design' is table_iii, but {top6} is missing: "
-                              "run `snakemake -j2 reports/top6.csv` first") from None
-        first = top[(top["table"] == "III") & (top["rank"] == 1)]
-        if first.empty:
-            raise ConfigError(f"{top6}: no Table III rank 1 (config key 'rig.design' is table_iii)")
-        l, d, gamma = (float(first.iloc[0][k]) for k in ("l", "d", "gamma_deg"))
-    design = Design(l=l, d=d, gamma_deg=gamma, ball_joint_limit_deg=rig["ball_joint_limit_deg"])
+        l, d, gamma = _table_iii(top6, source)
+    try:
+        design = Design(l=l, d=d, gamma_deg=gamma, ball_joint_limit_deg=rig["ball_joint_limit_deg"])
+    except ValueError as err:
+        raise ConfigError(f"{source}: rig.design: {err}", key="rig.design") from None
     if not design.has_home_pose:
-        raise ConfigError(f"{source}: config key 'rig': the design l={l:g}, d={d:g} has no home pose")
+        raise ConfigError(f"{source}: rig.design: the design l={l:g}, d={d:g} has no home pose", key="rig.design")
     c = cfg["constraints"]
-    return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=tuple(map(float, rig["rail_travel_m"])),
-               constraints=Constraints(eq14=c["eq14"], eq16=c["eq16_threshold"], ball_joint=True),
-               lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
-               home_height_m=float(rig["home_height_m"]),
-               steps_per_m=rig["motors"]["steps_per_rev"] * rig["motors"]["microstepping"] / rig["motors"]["travel_per_rev_m"],
-               direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]))
+    try:
+        return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=tuple(map(float, rig["rail_travel_m"])),
+                   constraints=Constraints(eq14=c["eq14"], eq16=c["eq16_threshold"], ball_joint=True),
+                   lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
+                   home_height_m=float(rig["home_height_m"]), steps_per_m=steps_per_m(rig["motors"]),
+                   direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]))
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}", key=err.key) from None
+
+
+def _table_iii(top6, source) -> tuple[float, float, float]:
+    """Rank 1 of Table III in the study's ``top6`` table: (l, d, gamma)."""
+    import pandas as pd
+
+    try:
+        top = pd.read_csv(top6)
+    except OSError:
+        raise ConfigError(f"{source}: rig.design is table_iii, but {top6} is missing: "
+                          "run `snakemake -j2 reports/top6.csv` first", key="rig.design") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
+        raise ConfigError(f"{top6}: not the study's top6 table (not a CSV); config key rig.design is table_iii",
+                          key="rig.design") from None
+    missing = {"table", "rank", "l", "d", "gamma_deg"} - set(top.columns)
+    if missing:
+        raise ConfigError(f"{top6}: not the study's top6 table (no column {', '.join(sorted(missing))}); "
+                          "config key rig.design is table_iii", key="rig.design")
+    first = top[(top["table"] == "III") & (top["rank"] == 1)]
+    if first.empty:
+        raise ConfigError(f"{top6}: no Table III rank 1 (config key rig.design is table_iii)", key="rig.design")
+    try:
+        values = tuple(float(first.iloc[0][k]) for k in ("l", "d", "gamma_deg"))
+    except (TypeError, ValueError):
+        values = (math.nan,) * 3
+    if not all(math.isfinite(v) for v in values):
+        raise ConfigError(f"{top6}: Table III rank 1 has no finite l, d, gamma_deg", key="rig.design")
+    return values

@@ -24,8 +24,26 @@ SEA_STATES = {0: (0.0, 0.0), 1: (0.0, 0.1), 2: (0.1, 0.5), 3: (0.5, 1.25), 4: (1
               6: (4.0, 6.0), 7: (6.0, 9.0), 8: (9.0, 14.0), 9: (14.0, 20.0)}
 
 
+#: Modes per side at most: the hull's surface is summed over n^2 modes, 128 times at once.
+MAX_MODES = 512
+
+
 class WaveError(ValueError):
     """Invalid sea, spectrum or hull parameters."""
+
+
+def _finite(name: str, value, lo: float | None = None, lo_open: bool = False, optional: bool = False):
+    """``value`` as a float if a finite number (above ``lo``); None passes where ``optional``."""
+    if value is None and optional:
+        return None
+    ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) \
+        and math.isfinite(value)
+    if ok and lo is not None:
+        ok = value > lo if lo_open else value >= lo
+    if not ok:
+        bound = "" if lo is None else f" {'>' if lo_open else '>='} {lo:g}"
+        raise WaveError(f"{name} must be a finite number{bound}, got {value!r}")
+    return float(value)
 
 
 def sea_state(code: int) -> dict:
@@ -37,7 +55,7 @@ def sea_state(code: int) -> dict:
     (19.5 m above the sea). State 4 gives Hs 2.5 m, U 10.8 m/s, Tp 7.9 s, inside the
     5-15 s open-ocean periods the paper cites.
     """
-    if code not in SEA_STATES:
+    if isinstance(code, bool) or code not in SEA_STATES:
         raise WaveError(f"unknown sea-state code {code!r}: the Douglas / WMO code runs 0..9")
     hs = SEA_STATES[code][1]
     wind = math.sqrt(hs * G / 0.21)
@@ -63,8 +81,8 @@ class Sea:
 def _grid(domain_m: float, n: int):
     if not (math.isfinite(domain_m) and domain_m > 0):
         raise WaveError(f"domain size must be a positive length in metres, got {domain_m!r}")
-    if not isinstance(n, (int, np.integer)) or n < 4 or n % 2:
-        raise WaveError(f"resolution must be an even integer >= 4, got {n!r}")
+    if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 4 or n % 2 or n > MAX_MODES:
+        raise WaveError(f"resolution must be an even integer in [4, {MAX_MODES}] (modes per side), got {n!r}")
     k = 2 * np.pi * np.fft.fftfreq(n, d=domain_m / n)
     kx, ky = np.meshgrid(k, k, indexing="xy")
     return kx, ky, (2 * np.pi / domain_m) ** 2
@@ -96,6 +114,17 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     spread : s of the cos^(2s) spreading (JONSWAP, PM); None for long-crested waves, all
         travelling along ``direction_deg``.
     """
+    direction_deg = _finite("wave direction (deg)", direction_deg)
+    spread = _finite("directional spread s", spread, 0.0, lo_open=True, optional=True)
+    if spread is not None and spread > 100:
+        raise WaveError(f"directional spread s must be at most 100, got {spread:g}")
+    gamma = _finite("JONSWAP peak enhancement gamma", gamma, 1.0)
+    significant_height_m = _finite("significant wave height (m)", significant_height_m, 0.0, optional=True)
+    peak_period_s = _finite("peak period (s)", peak_period_s, 0.0, lo_open=True, optional=True) \
+        if peak_period_s != math.inf else peak_period_s  # sea state 0: a calm sea has no peak
+    wind_speed_mps = _finite("wind speed (m/s)", wind_speed_mps, 0.0, optional=True)
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise WaveError(f"seed must be an integer >= 0, got {seed!r}")
     kx, ky, dk2 = _grid(domain_m, n)
     k = np.hypot(kx, ky)
     theta = np.arctan2(ky, kx)

@@ -17,13 +17,13 @@ def test_forward_json(capsys):
     assert out["converged"] is True
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["forward", "--l", "1", "--d", "1", "--heights", "2.5", "0", "5"], "no solution"),
-    (["forward", "--l", "0.3", "--d", "1", "--heights", "1", "1", "1"], "no home pose"),
-    (["forward", "--l", "-1", "--d", "1", "--heights", "1", "1", "1"], "'l'"),
+@pytest.mark.parametrize("argv, status, message", [
+    (["forward", "--l", "1", "--d", "1", "--heights", "2.5", "0", "5"], 1, "no solution"),
+    (["forward", "--l", "0.3", "--d", "1", "--heights", "1", "1", "1"], 1, "no home pose"),
+    (["forward", "--l", "-1", "--d", "1", "--heights", "1", "1", "1"], 2, "--l"),
 ])
-def test_forward_errors(argv, message, capsys):
-    assert main(argv) == 1
+def test_forward_errors(argv, status, message, capsys):
+    assert main(argv) == status
     assert message in capsys.readouterr().err
 
 
@@ -48,11 +48,11 @@ def test_workspace_json(capsys, tmp_path):
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-@pytest.mark.parametrize("argv, message", [
-    (["workspace", "--l", "1", "--d", "1", "--eq16", "2"], "Eq. 16"),
-    (["workspace", "--l", "1", "--d", "1", "--n", "1"], "slider grid"),
-    (["workspace", "--l", "1", "--d", "1", "--polygon", "0,0 1,1 1,0 0,1"], "polygon"),
+@pytest.mark.parametrize("argv, status, message", [
+    (["workspace", "--l", "1", "--d", "1", "--eq16", "2"], 2, "--eq16"),
+    (["workspace", "--l", "1", "--d", "1", "--n", "1"], 2, "--n"),
+    (["workspace", "--l", "1", "--d", "1", "--polygon", "0,0 1,1 1,0 0,1"], 1, "polygon"),
 ])
-def test_workspace_errors(argv, message, capsys):
-    assert main(argv) == 1
+def test_workspace_errors(argv, status, message, capsys):
+    assert main(argv) == status
     assert message in capsys.readouterr().err

@@ -60,7 +60,7 @@ def test_bad_csv_names_file_line_and_column(tmp_path, text, match):
 def test_import_converts_units_and_resamples(tmp_path):
     rows = "\n".join(f"{k * 250},{np.radians(k):.12f},{k},{k * 10}" for k in range(9))
     path = write(tmp_path, "time_ms,roll_rad,pitch_deg,heave_mm\n" + rows + "\n")
-    p = motion.import_profile(path, tick_hz=10)
+    p = motion.import_profile(path, tick_hz=10, resample=True)
     assert len(p) == 21 and p.t_s[-1] == pytest.approx(2.0)
     # linear in time: roll 1 deg per 0.25 s, heave 10 mm per 0.25 s
     np.testing.assert_allclose(p.roll_deg, 4 * p.t_s, atol=1e-9)
@@ -71,7 +71,7 @@ def test_import_converts_units_and_resamples(tmp_path):
 def test_import_units_in_the_header(tmp_path):
     path = write(tmp_path, '# units: {"t": "s", "roll": "deg", "pitch": "deg", "heave": "m"}\n'
                            "time,roll,pitch,heave\n0,1,2,0.5\n1,2,3,0.5\n")
-    p = motion.import_profile(path, tick_hz=2)
+    p = motion.import_profile(path, tick_hz=2, resample=True)
     np.testing.assert_allclose(p.roll_deg, [1, 1.5, 2])
 
 
@@ -138,9 +138,12 @@ def test_cli_profiles(tmp_path, capsys):
     assert len(motion.read_profile(out)) == 201
     src = write(tmp_path, "t_s,roll_deg,pitch_deg,heave_m\n0,0,0,0\n1,70,0,0\n", "big.csv")
     assert main(["profile", "import", str(src), "--out", str(tmp_path / "i.csv"), *common]) == 1
+    assert "resample" in capsys.readouterr().err  # 1 Hz samples for a 10 Hz rig
+    assert main(["profile", "import", str(src), "--resample", "--out", str(tmp_path / "i.csv"), *common]) == 1
     assert "out of the rig's reach" in capsys.readouterr().err
     assert not (tmp_path / "i.csv").exists()
-    assert main(["profile", "import", str(src), "--out", str(tmp_path / "i.csv"), "--fit", "scale", *common]) == 0
+    assert main(["profile", "import", str(src), "--resample", "--out", str(tmp_path / "i.csv"), "--fit", "scale",
+                 *common]) == 0
     assert "scaled by" in capsys.readouterr().out
-    assert main(["profile", "boat", "--sea-state", "11", "--out", str(tmp_path / "x.csv"), *common]) == 1
-    assert "sea-state code 11" in capsys.readouterr().err
+    assert main(["profile", "boat", "--sea-state", "11", "--out", str(tmp_path / "x.csv"), *common]) == 2
+    assert "--sea-state: must be an integer in [0, 9]" in capsys.readouterr().err

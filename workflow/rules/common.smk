@@ -2,9 +2,8 @@
 import psr.config
 from psr.config import format_value
 
-# psr's own checks on top of the schema (a step that divides its range, a simple
-# polygon, ...): a bad config fails here, before any job, naming the key.
-STUDY = psr.config.study_from_dict(config, "config.yaml")
+# The config is validated already (the Snakefile's psr.config.snakemake_config).
+STUDY = psr.config.study_from_dict(config, "config")
 
 wildcard_constraints:
     l=r"[0-9]+(\.[0-9]+)?",
