@@ -51,20 +51,19 @@ def _option(rule, integer: bool = False):
     from . import config
 
     def parse(text: str):
+        node = dict(config.node(rule)) if isinstance(rule, str) else dict(rule)
+        if isinstance(node.get("type"), list):  # null is for the config (a default); not an option value
+            node["type"] = [t for t in node["type"] if t != "null"]
         t = text.strip()
         if (_INTEGER if integer else _NUMBER).match(t):
             value = int(t) if integer else float(t)
         elif not integer and t.lower() in _WORDS:
             value = _WORDS[t.lower()]
         else:
-            node = config.node(rule) if isinstance(rule, str) else rule
             raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {text!r}")
-        if isinstance(rule, str):
-            problem = config.check_value(rule, value)
-        else:
-            problem = _check_rule(rule, value)
+        problem = config.check_value(rule, value) if isinstance(rule, str) else _check_rule(rule, value)
         if problem:
-            raise argparse.ArgumentTypeError(problem)
+            raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {config._got(value)}")
         return value
 
     parse.__name__ = "integer" if integer else "number"

@@ -223,7 +223,7 @@ def _g(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
-        return str(v) if abs(v) < 10**7 else f"{v:.6g}"
+        return str(v) if abs(v) < 10**20 else f"{v:.6g}"
     if isinstance(v, float):
         return f"{v:.6g}"
     return repr(v)
@@ -550,12 +550,12 @@ def _merge(into: dict, new: dict, source: str, origin: dict, prefix=()) -> dict:
         if isinstance(value, dict):
             sub = into.get(key)
             into[key] = _merge(sub if isinstance(sub, dict) else {}, value, source, origin, path)
-            origin.setdefault(path, source)
+            origin.setdefault(path, (source, len(origin)))
         else:
             into[key] = value
             for k in [k for k in origin if k[:len(path)] == path]:
                 del origin[k]
-            origin[path] = source
+            origin[path] = (source, len(origin) + 1)
     return into
 
 
@@ -577,10 +577,14 @@ def load_merged(files=(), overrides: dict | None = None, check_sources: bool = T
     default = str(files[-1]) if files else "config"
 
     def source_of(key) -> str:
+        """The file that last set ``key`` or anything under it (else its nearest parent)."""
         parts = tuple(key) if isinstance(key, tuple) else tuple(key.split(".")) if key else ()
+        under = [v for k, v in origin.items() if k[:len(parts)] == parts and len(k) > len(parts)]
+        if parts and under:
+            return max(under, key=lambda v: v[1])[0]
         while parts:
             if parts in origin:
-                return origin[parts]
+                return origin[parts][0]
             parts = parts[:-1]
         return default
 

@@ -49,7 +49,7 @@ definitions:
       duration_s: {type: number, exclusiveMinimum: 0, maximum: 86400, description: "seconds (default 120); at most 1,000,000 samples at the tick rate"}
       sea_state: {type: [integer, "null"], minimum: 0, maximum: 9, description: "Douglas / WMO code 0-9 (default 4); null: give the spectrum's parameters"}
       spectrum: {enum: [jonswap, pierson-moskowitz, phillips], description: "default jonswap"}
-      seed: {type: integer, minimum: 0, maximum: 18446744073709551615, description: "random phases (default 1)"}
+      seed: {type: integer, minimum: 0, maximum: 4294967295, description: "random phases (default 1)"}
       significant_height_m: {type: number, minimum: 0, maximum: 30, description: "default: from the sea state"}
       peak_period_s: {type: number, exclusiveMinimum: 0, maximum: 60, description: "default: from the sea state"}
       wind_speed_mps: {type: number, exclusiveMinimum: 0, maximum: 100, description: "for the Phillips spectrum (default: from the sea state)"}

@@ -275,7 +275,8 @@ def _rate_found(t: np.ndarray) -> str:
     return f"{1.0 / step:.6g} Hz (samples {step:g} s apart{even})"
 
 
-def check_timing(t: np.ndarray, tick_hz: float, where: str = "profile", numbers=None, tname: str = "t_s") -> None:
+def check_timing(t: np.ndarray, tick_hz: float, where: str = "profile", numbers=None, tname: str = "t_s",
+                 expected_by: str = "the rig ticks at") -> None:
     """Sample times on the ``tick_hz`` grid from the first sample, to within
     TIME_TOLERANCE of a tick; else :class:`ProfileError` naming the line and the rate
     found."""
@@ -289,8 +290,8 @@ def check_timing(t: np.ndarray, tick_hz: float, where: str = "profile", numbers=
     bad = int(np.argmax(off > TIME_TOLERANCE))
     line = f", line {numbers[bad]}, column {tname!r}" if numbers is not None else f", sample {bad}"
     raise ProfileError(f"{where}{line}: time {t[bad]:g} s is off the {tick_hz:g} Hz tick grid "
-                       f"(expected {t[0] + bad / tick_hz:g} s): the profile is at {_rate_found(t)}, the rig "
-                       f"ticks at {tick_hz:g} Hz; resample it (psr profile import --resample)")
+                       f"(expected {t[0] + bad / tick_hz:g} s): the profile is at {_rate_found(t)}, "
+                       f"{expected_by} {tick_hz:g} Hz; resample it (psr profile import --resample)")
 
 
 def read_profile(path, tick_hz: float | None = None) -> Profile:
@@ -305,23 +306,25 @@ def read_profile(path, tick_hz: float | None = None) -> Profile:
         if header is not None and abs(header - tick_hz) > 1e-9 * tick_hz:
             raise ProfileError(f"{path}: the header's tick_hz is {header:g} Hz, the rig ticks at {tick_hz:g} Hz")
     rate = tick_hz or header
+    by = "the rig ticks at" if tick_hz else "its '# tick_hz' header says"
     if rate is None:
+        by = "evenly spaced would be"
         if len(profile) < 2:
             raise ProfileError(f"{path}: a single sample and no '# tick_hz' header: no tick rate")
         rate = (len(profile) - 1) / (profile.t_s[-1] - profile.t_s[0])
         if not 0 < rate <= 1000:
             raise ProfileError(f"{path}: the profile is at {_rate_found(profile.t_s)}: a tick rate must lie in "
                                "(0, 1000] Hz")
-    check_timing(profile.t_s, rate, str(path), numbers, tname)
+    check_timing(profile.t_s, rate, str(path), numbers, tname, by)
     return profile
 
 
-def resample(profile: Profile, tick_hz: float) -> Profile:
+def resample(profile: Profile, tick_hz: float, where: str = "the profile") -> Profile:
     """The profile at ``tick_hz`` from its first sample, by linear interpolation."""
     tick_hz = check_tick_hz(tick_hz)
     span = float(profile.t_s[-1] - profile.t_s[0])
     n = check_samples(math.floor(span * tick_hz + 1e-9) + 1,
-                      f"resampled at {tick_hz:g} Hz, the profile's {span:g} s")
+                      f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s")
     t = profile.t_s[0] + np.arange(n) / tick_hz
     interp = lambda v: np.interp(t, profile.t_s, v)  # noqa: E731
     return Profile(t - t[0], interp(profile.roll_deg), interp(profile.pitch_deg), interp(profile.heave_m),
@@ -339,7 +342,7 @@ def import_profile(path, tick_hz: float = 10.0, resample: bool = False) -> Profi
     tick_hz = check_tick_hz(tick_hz)
     raw, numbers, tname = _read(path)
     if resample:
-        out = _resample(raw, tick_hz)
+        out = _resample(raw, tick_hz, str(path))
     else:
         check_timing(raw.t_s, tick_hz, str(path), numbers, tname)
         out = Profile(raw.t_s - raw.t_s[0], raw.roll_deg, raw.pitch_deg, raw.heave_m, dict(raw.meta), raw.extra)
@@ -557,24 +560,35 @@ def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, 
 
 
 def profile_from_spec(name: str, spec: dict, rig) -> Profile:
-    """The profile that a ``profiles:`` entry of the config describes (before fitting)."""
+    """The profile that a ``profiles:`` entry of the config describes (before fitting).
+    The entry is held to the config schema's rules for its generator (the config loader
+    has checked them already; a caller in code gets the same errors)."""
+    from .config import _Bad, check_boat, check_value
+
     spec = dict(spec)
-    generator = spec.pop("generator")
+    generator = spec.pop("generator", None)
     spec.pop("fit", None)
-    where = f"config key 'profiles.{name}'"
+    where = f"profiles.{name}"
     allowed = {"validation": {"speed_deg_s"}, "boat": {"duration_s", *BOAT_PARAMETERS},
-               "import": {"source"}}[generator]
+               "import": {"source", "resample"}}.get(generator)
+    if allowed is None:
+        raise ProfileError(f"{where}.generator: must be one of validation, boat, import, got {generator!r}")
     unknown = set(spec) - allowed
     if unknown:
         raise ProfileError(f"{where}: unknown key(s) {', '.join(sorted(unknown))} for generator {generator} "
                            f"(known: {', '.join(sorted(allowed))})")
-    try:
-        if generator == "validation":
-            return validation_profile(rig, tick_hz=rig.tick_hz, **spec)
-        if generator == "boat":
-            return boat_profile(tick_hz=rig.tick_hz, **spec)
-        if "source" not in spec:
-            raise ProfileError(f"{where}: an import needs 'source', the CSV to import")
-        return import_profile(spec["source"], rig.tick_hz)
-    except TypeError as err:
-        raise ProfileError(f"{where}: {err}") from None
+    for key, value in spec.items():
+        problem = check_value(f"definitions/{generator}_profile/properties/{key}", value)
+        if problem:
+            raise ProfileError(f"{where}.{key}: {problem}")
+    if generator == "validation":
+        return validation_profile(rig, tick_hz=rig.tick_hz, **spec)
+    if generator == "boat":
+        try:
+            check_boat(spec, rig.tick_hz, where)
+        except _Bad as bad:
+            raise ProfileError(f"{bad.key}: {bad.problem}") from None
+        return boat_profile(tick_hz=rig.tick_hz, **spec)
+    if "source" not in spec:
+        raise ProfileError(f"{where}: an import needs 'source', the CSV to import")
+    return import_profile(spec["source"], rig.tick_hz, resample=bool(spec.get("resample", False)))
