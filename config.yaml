@@ -1,15 +1,19 @@
 # psr study: the parameter study of Talke et al. (2019), Section V, as the paper ran it.
-# Every key is validated against workflow/schemas/config.schema.yaml before any job runs.
+# Every key is validated before any job runs (and by every `python -m psr` command that
+# reads it) by psr.config: its type, range and meaning are in
+# workflow/schemas/config.schema.yaml, whose top comment lists the rules that span
+# several keys. A key given twice is refused; numbers are plain decimals (1_0, 0x10 and
+# 010 are text); every number must be finite.
 # Lengths are in units of the rail radius r; angles in degrees.
 
 slider_grid:
   slider1_height: 2.5   # slider 1 is held here; only relative heights set the orientation
   min_height: 0.0       # sliders 2 and 3 range from here ...
   max_height: 5.0       # ... to here
-  heights: 200          # heights per slider: a 200 x 200 grid per design
+  heights: 200          # heights per slider: a 200 x 200 grid per design (at most 2930: memory)
 
 designs:
-  arm_length:           # l: one sweep job per value (41 jobs, as in the paper)
+  arm_length:           # l: one sweep job per value (41 jobs, as in the paper; at most 1000 values per range)
     start: 0.5
     stop: 1.5
     step: 0.025
@@ -52,13 +56,17 @@ rig:
   platform_edge_r: 1.15   # d / r
   mounting_angle_deg: 30  # gamma, the ball-joint mounting angle
   ball_joint_limit_deg: 30
-  tick_hz: 10             # the controller takes motor steps per tick at this rate
+  tick_hz: 10             # the controller takes motor steps per tick at this rate (at most 1000)
   rail_travel_m: [0.0, 3.0]   # usable slider heights, metres (an example: measure your rig)
-  home_height_m: 0.10     # slider height at step 0, where homing leaves each carriage (measure)
+  home_height_m: 0.10     # slider height at step 0, where homing leaves each carriage (measure;
+                          # inside the rail travel less limits.rail_margin_m)
   motors:                 # NEMA 34 steppers driving belt carriages (read off your drives)
     steps_per_rev: 200    # full steps per revolution (1.8 deg motors)
     microstepping: 8      # set on the drivers
     travel_per_rev_m: 0.2 # carriage travel per motor revolution: the pulley's pitch circumference (measure)
+                          # steps per metre = steps_per_rev * microstepping / travel_per_rev_m
+                          # (8000): at least one step per tick at 0.01 m/s, and speed_mps
+                          # within steps_per_tick
     direction: [1, 1, 1]  # per motor, the sign of a step that raises its carriage (applied at the motor)
   limits:                 # every exported motion file is checked against these, and records them
     speed_mps: 1.5        # slider speed (sea state 4 heave needs about 1.2 m/s)
@@ -70,10 +78,13 @@ rig:
     spike_factor: 4.0     # a tick may not jump beyond 4x its neighbours' step level ...
     spike_floor_steps: 50 # ... unless the jump is below this many steps
   lookup_table:
-    increments: 1000      # height increments per slider over 0..5 r: 0.005 r, about 0.1 deg
+    increments: 1000      # height increments per slider over 0..5 r: 0.005 r, about 0.1 deg (at most 4143: memory)
 
 # Motion profiles, made as reports/motion/<name>.profile.csv (docs/motion.md). A profile
 # the rig cannot follow is refused; `fit: scale` opts in to scaling it down to fit.
+# Names are letters, digits, _ and - only. Each generator's parameters and ranges are in
+# the schema (definitions: validation_profile, boat_profile, import_profile); an import's
+# source must be at the rig's tick rate unless it says `resample: true`.
 profiles:
   validation:             # the workspace-validation path (paper Fig. 4, dashed)
     generator: validation

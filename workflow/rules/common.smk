@@ -46,9 +46,10 @@ def sweep_runtime_min(wildcards):
 
 
 def sweep_mem_mb(wildcards):
-    # A sweep holds one grid of poses at a time: ~60 doubles per grid point, plus the
-    # interpreter and libraries.
-    return 600 + int(60 * 8 * STUDY.grid.n**2 / 1e6)
+    # A sweep holds one grid of poses at a time (psr.config's measured bytes per grid
+    # point, the same estimate that bounds slider_grid.heights), plus the interpreter
+    # and libraries.
+    return 600 + int(psr.config.SWEEP_BYTES_PER_POINT * STUDY.grid.n**2 / 1e6)
 
 
 def rig_settings():
