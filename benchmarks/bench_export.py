@@ -8,8 +8,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import yaml
-
+import psr.config
 from psr import export, lookup, motion
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
@@ -18,7 +17,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main():
-    rig = rig_from_config(yaml.safe_load((ROOT / "config.yaml").read_text()))
+    rig = rig_from_config(psr.config.load(ROOT / "config.yaml"))
     solver = InverseSolver(rig, lookup.build(rig))
     t = time.perf_counter()
     profile = motion.boat_profile(sea_state=4, duration_s=600, seed=1, tick_hz=rig.tick_hz, n=64, domain_m=300)

@@ -16,8 +16,8 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
+import psr.config  # noqa: E402
 from psr import lookup  # noqa: E402
 from psr.forward import evaluate_pose, solve_points  # noqa: E402
 from psr.inverse import InverseSolver  # noqa: E402
@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main():
-    rig = rig_from_config(yaml.safe_load((ROOT / "config.yaml").read_text()))
+    rig = rig_from_config(psr.config.load(ROOT / "config.yaml"))
     t = time.perf_counter()
     table = lookup.build(rig)
     build_s = time.perf_counter() - t

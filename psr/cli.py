@@ -306,17 +306,17 @@ def _cmd_profile(args) -> int:
 
     rig = _load_rig(args)
     tick = rig.tick_hz if args.tick_hz is None else args.tick_hz
-    # Everything the options and inputs decide is checked before the lookup table is
-    # loaded (or built) and the profile is made.
+    # Everything the options and inputs decide is checked, and the profile made, before
+    # the lookup table is loaded (or built).
     if args.generator == "boat":
         spec = _boat_spec(args)
         _check_boat_options(spec, tick)
         profile = motion.boat_profile(tick_hz=tick, **spec)
     elif args.generator == "import":
         profile = motion.import_profile(args.source, tick, resample=args.resample)
-    solver = _solver(args, rig)
-    if args.generator == "validation":
+    else:
         profile = motion.validation_profile(rig, speed_deg_s=args.speed_deg_s, tick_hz=tick)
+    solver = _solver(args, rig)
     profile, factor = motion.fit_to_rig(solver, profile, scale=args.fit == "scale")
     motion.write_profile(profile, args.out)
     note = f", scaled by {factor:.3f} to fit the rig" if factor != 1.0 else ""

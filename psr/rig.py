@@ -8,6 +8,7 @@ radius r; this module converts to metres.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 
@@ -96,10 +97,10 @@ class Rig:
             object.__setattr__(self, "limits", Limits(**self.limits))
         for name, key in (("r_m", "rail_radius_m"), ("tick_hz", "tick_hz"), ("steps_per_m", "motors")):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
                 raise ConfigError(f"rig.{key}: {name} must be a finite number > 0, got {value!r}",
                                   key=f"rig.{key}")
-        if not isinstance(self.lookup_increments, int) or isinstance(self.lookup_increments, bool) \
+        if not isinstance(self.lookup_increments, numbers.Integral) or isinstance(self.lookup_increments, bool) \
                 or self.lookup_increments < 10:
             raise ConfigError(f"rig.lookup_table.increments: must be an integer >= 10, "
                               f"got {self.lookup_increments!r}", key="rig.lookup_table.increments")

@@ -492,3 +492,21 @@ def test_dry_run_of_a_bad_config_fails_in_one_line(case, workflow_copy):
     assert len(lines) == 1 and expect in lines[0] and str(bad) in lines[0], run.stderr
     assert "Traceback" not in run.stderr and 'File "' not in run.stderr
     assert snapshot(workflow_copy) == before
+
+
+@pytest.mark.parametrize("field, value, key", [
+    ("r_m", float("nan"), "rig.rail_radius_m"),
+    ("tick_hz", 0.0, "rig.tick_hz"),
+    ("steps_per_m", float("inf"), "rig.motors"),
+    ("travel_m", (3.0, 0.0), "rig.rail_travel_m"),
+    ("home_height_m", 5.0, "rig.home_height_m"),
+    ("direction", (1, 0, 1), "rig.motors.direction"),
+])
+def test_a_rig_built_in_code_is_held_to_the_config_rules(field, value, key):
+    from dataclasses import replace
+
+    from psr.rig import rig_from_config
+
+    good = rig_from_config(SMALL_RIG_CONFIG)
+    with pytest.raises(psr_config.ConfigError, match=key.replace(".", r"\.")):
+        replace(good, **{field: value})
