@@ -9,8 +9,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import psr.config
 from psr import export, lookup, motion, motionfile
-import yaml
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def main():
-    rig = rig_from_config(yaml.safe_load((ROOT / "config.yaml").read_text()))
+    rig = rig_from_config(psr.config.load(ROOT / "config.yaml"))
     solver = InverseSolver(rig, lookup.build(rig))
     t = time.perf_counter()
     # Sea state 4 for 600 s lifts a slider past the rail margin once (at 579 s): scaled

@@ -49,14 +49,24 @@ def _on_signal(signum, frame):
     raise Interrupted(signum)
 
 
-def catch_signals() -> None:
+def catch_signals() -> dict:
     """Turn SIGINT and SIGTERM into :class:`Interrupted` and remember that they came:
     a library that swallows the exception (IPOPT has its own handler; CasADi may wrap
-    it in another error) cannot make an interrupted command write its file."""
+    it in another error) cannot make an interrupted command write its file. Returns the
+    handlers it replaced (for :func:`restore_signals`); outside the main thread, where
+    Python delivers no signals, it does nothing."""
+    import threading
+
     global _signal_seen
     _signal_seen = None
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, _on_signal)
+    if threading.current_thread() is not threading.main_thread():
+        return {}
+    return {signum: signal.signal(signum, _on_signal) for signum in (signal.SIGINT, signal.SIGTERM)}
+
+
+def restore_signals(previous: dict) -> None:
+    for signum, handler in previous.items():
+        signal.signal(signum, handler)
 
 
 def interrupted() -> int | None:
