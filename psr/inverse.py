@@ -222,7 +222,10 @@ class InverseSolver:
         """Heights and corners (unit of r) from the lookup table for a pose: Eq. 17's heights
         and the nearest entry's corners, both lifted to the target heave (heave moves the
         platform rigidly). Raises :class:`OutOfReach` for a pose off the table's workspace."""
-        out = self.table.interpolate(roll_deg, pitch_deg)
+        try:
+            out = self.table.interpolate(roll_deg, pitch_deg)
+        except lookup_mod.OutOfTable as err:
+            raise OutOfReach(f"{_pose_name(roll_deg, pitch_deg, heave_m)} is out of reach: {err}") from None
         if self.table.beyond(out["nearest_distance_deg"])[0] > 0:
             raise self._outside_table(roll_deg, pitch_deg, heave_m)
         shift = float(self.rig.heave_to_z_r(heave_m)) - out["center_z"][0]

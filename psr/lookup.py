@@ -71,7 +71,12 @@ class LookupTable:
 
     def nearest(self, roll_deg, pitch_deg) -> tuple[np.ndarray, np.ndarray]:
         """Row and distance (deg) of the nearest valid table point to each desired pose."""
-        dist, k = self._tree.query(np.stack([np.atleast_1d(roll_deg), np.atleast_1d(pitch_deg)], axis=1))
+        query = np.stack([np.atleast_1d(np.asarray(roll_deg, float)), np.atleast_1d(np.asarray(pitch_deg, float))], 1)
+        if not np.all(np.isfinite(query)):
+            raise OutOfTable("desired roll and pitch must be finite")
+        dist, k = self._tree.query(query)
+        if np.any(k >= len(self._rows)):  # so far off that the tree's distances overflow
+            raise OutOfTable("desired roll and pitch are far outside any workspace (degrees)")
         return self._rows[k], dist
 
     def interpolate(self, roll_deg, pitch_deg) -> dict[str, np.ndarray]:

@@ -64,11 +64,23 @@ class Profile:
                        meta, dict(self.extra))
 
 
+def _finite_or_none(value):
+    """Provenance with every non-finite number as null (JSON has no NaN or infinity: a
+    calm sea's peak period is infinite)."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
 def write_profile(profile: Profile, path, inputs=()) -> None:
     """Write ``profile`` atomically (:func:`psr.files.atomic_write`): a failed write
     leaves nothing behind. Header values are one line of JSON each, so no text in the
     provenance can reach the file as anything but data."""
-    meta = {"format": FORMAT, **profile.meta}
+    meta = {"format": FORMAT, **_finite_or_none(profile.meta)}
     lines = header_lines(meta)
     names = list(COLUMNS) + list(profile.extra)
     for name in names:

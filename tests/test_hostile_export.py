@@ -636,3 +636,19 @@ def test_the_file_records_masses_and_motor_and_is_torque_checked_alone(world, tm
     path = tmp_path / "x.steps.csv"
     path.write_text(heavier)
     assert [c.name for c in motionfile.verify(path).report.checks if not c.ok] == ["torque"]
+
+
+def test_a_calm_sea_profile_is_written_with_null_for_its_infinite_period(tmp_path):
+    calm = motion.boat_profile(sea_state=0, duration_s=3, n=32, domain_m=200)
+    motion.write_profile(calm, tmp_path / "calm.csv")
+    assert motion.read_profile(tmp_path / "calm.csv").meta["peak_period_s"] is None
+
+
+@pytest.mark.parametrize("roll", [1e308, -1e308, float("inf"), float("nan")])
+def test_the_lookup_table_refuses_poses_beyond_any_workspace(solver, roll):
+    from psr.lookup import OutOfTable
+
+    with pytest.raises(OutOfTable):
+        solver.table.nearest(roll, 0.0)
+    with pytest.raises(OutOfReach):
+        solver.interpolated(roll, 0.0, 0.0)
