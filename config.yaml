@@ -68,6 +68,21 @@ rig:
                           # (8000): at least one step per tick at 0.01 m/s, and speed_mps
                           # within steps_per_tick
     direction: [1, 1, 1]  # per motor, the sign of a step that raises its carriage (applied at the motor)
+    efficiency: 0.9       # belt and gear efficiency (docs/forces.md)
+    rotor_inertia_kgm2: 2.9e-4  # rotor plus pulley, from the motor's data sheet
+    # Pull-out torque against speed, [rev/s, N m]. An EXAMPLE shaped like a NEMA 34 of
+    # 8.5 N m holding torque on a 48-70 V driver: replace it with your motor's curve at
+    # your driver's voltage and current.
+    torque_curve: [[0, 7.0], [1, 6.8], [2, 6.3], [3, 5.6], [5, 4.3], [7.5, 3.1], [10, 2.3], [15, 1.4], [20, 0.8], [25, 0.4]]
+  masses:                 # the moving masses, for the torque check (examples: measure on your rig)
+    payload_kg: 15.0      # the paper's payload
+    payload_com_m: [0.0, 0.0, 0.10]   # its centre of mass from the platform centre, platform frame
+    payload_inertia_kgm2: [0.1625, 0.1625, 0.225]  # principal moments about it (a 0.3 x 0.3 x 0.2 m box)
+    platform_kg: 3.0      # a uniform triangle
+    arm_kg: 0.6           # each arm, a uniform rod
+    carriage_kg: 2.0      # each slider's carriage
+    counterweight_kg: 6.0 # each slider's counterweight (moves opposite its carriage)
+    gravity_mps2: 9.81
   limits:                 # every exported motion file is checked against these, and records them
     speed_mps: 1.5        # slider speed (sea state 4 heave needs about 1.2 m/s)
     acceleration_mps2: 6.0
@@ -75,6 +90,7 @@ rig:
     rail_margin_m: 0.05   # kept from both ends of the rail travel
     ball_joint_margin_deg: 1.0   # kept below the ball-joint limit
     eq16_margin_deg: 1.0  # kept above the Eq. 16 boundary (angle between arm and platform)
+    torque_safety_factor: 1.5  # a motor may be asked for its pull-out torque divided by this
     spike_factor: 4.0     # a tick may not jump beyond 4x its neighbours' step level ...
     spike_floor_steps: 50 # ... unless the jump is below this many steps
   lookup_table:

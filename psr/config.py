@@ -379,6 +379,23 @@ def steps_per_m(motors: dict) -> float:
     return motors["steps_per_rev"] * motors["microstepping"] / motors["travel_per_rev_m"]
 
 
+_DYNAMICS_KEYS = {"motor.pullout_curve": "rig.motors.torque_curve", "motor.safety_factor": "rig.limits.torque_safety_factor",
+                  "motor.": "rig.motors.", "masses.": "rig.masses."}
+
+
+def _check_masses_and_motor(rig: dict) -> None:
+    from .dynamics import DynamicsError, Masses
+    from .rig import motor_of
+
+    for what, make in (("rig.masses", lambda: Masses(**rig["masses"])), ("rig.motors", lambda: motor_of(rig))):
+        try:
+            make()
+        except DynamicsError as err:
+            name, _, problem = str(err).partition(": ")
+            key = next((name.replace(a, b, 1) for a, b in _DYNAMICS_KEYS.items() if name.startswith(a)), what)
+            raise _Bad(key, problem or str(err)) from None
+
+
 def _check_rig(cfg: dict) -> None:
     from .design import Design, DesignError
     from .rig import Limits
@@ -389,6 +406,7 @@ def _check_rig(cfg: dict) -> None:
     except ValueError as err:  # "limits.speed_mps: must be ..."
         key, _, problem = str(err).partition(": ")
         raise _Bad(f"rig.{key}", problem) from None
+    _check_masses_and_motor(rig)
     lo, hi = rig["rail_travel_m"]
     if not lo < hi:
         raise _Bad("rig.rail_travel_m", f"the low end must be below the high end, got [{_g(lo)}, {_g(hi)}]")

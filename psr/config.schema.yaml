@@ -174,6 +174,47 @@ properties:
           microstepping: {type: integer, minimum: 1, default: 8, description: microsteps per full step set on the driver}
           travel_per_rev_m: {type: number, exclusiveMinimum: 0, default: 0.2, description: carriage travel per motor revolution (belt pulley circumference), metres}
           direction: {type: array, minItems: 3, maxItems: 3, items: {enum: [1, -1]}, default: [1, 1, 1], description: sign per motor that moves its carriage up}
+          efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "belt and gear efficiency: the motor supplies F p / (2 pi) / efficiency (read off your drive; docs/forces.md)"}
+          rotor_inertia_kgm2: {type: number, minimum: 0, default: 2.9e-4, description: "rotor inertia plus what turns with it (pulley, gear), kg m^2 (read off the motor's data sheet)"}
+          torque_curve:
+            type: array
+            minItems: 2
+            items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: 0}}
+            default: [[0.0, 7.0], [1.0, 6.8], [2.0, 6.3], [3.0, 5.6], [5.0, 4.3], [7.5, 3.1], [10.0, 2.3], [15.0, 1.4], [20.0, 0.8], [25.0, 0.4]]
+            description: >
+              pull-out torque against speed, [revolutions per second, N m], speeds from 0 and
+              increasing; none beyond the last. The default is an EXAMPLE shaped like a NEMA 34
+              of 8.5 N m holding torque on a 48-70 V driver: replace it with the manufacturer's
+              curve for your motor at your driver's voltage and current
+      masses:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >
+          the moving masses, for the torque check and psr forces (docs/forces.md). The
+          defaults are examples (the paper's 15 kg payload, plausible values for the rest):
+          measure on your rig
+        properties:
+          payload_kg: {type: number, minimum: 0, default: 15.0, description: payload mass (the paper's 15 kg); measure on your rig}
+          payload_com_m:
+            type: array
+            minItems: 3
+            maxItems: 3
+            items: {type: number}
+            default: [0.0, 0.0, 0.10]
+            description: payload centre of mass from the platform centre, platform frame (x', y', z' of docs/model.md), metres; measure on your rig
+          payload_inertia_kgm2:
+            type: array
+            minItems: 3
+            maxItems: 3
+            items: {type: number, minimum: 0}
+            default: [0.1625, 0.1625, 0.225]
+            description: principal moments of inertia of the payload about its centre of mass, platform axes, kg m^2 (default a 15 kg box 0.3 x 0.3 x 0.2 m); measure on your rig
+          platform_kg: {type: number, minimum: 0, default: 3.0, description: platform mass (a uniform triangle); measure on your rig}
+          arm_kg: {type: number, minimum: 0, default: 0.6, description: mass of each arm (a uniform rod); measure on your rig}
+          carriage_kg: {type: number, minimum: 0, default: 2.0, description: mass of each slider's carriage; measure on your rig}
+          counterweight_kg: {type: number, minimum: 0, default: 6.0, description: mass of each slider's counterweight (moves opposite its carriage); measure on your rig}
+          gravity_mps2: {type: number, exclusiveMinimum: 0, default: 9.81, description: gravitational acceleration}
       limits:
         type: object
         additionalProperties: false
@@ -188,6 +229,7 @@ properties:
           eq16_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept above the Eq. 16 boundary, as an angle between arm and platform}
           spike_factor: {type: number, exclusiveMinimum: 1, default: 4.0, description: a tick's step count may differ from its neighbours' mean by at most this times their local level}
           spike_floor_steps: {type: integer, minimum: 1, default: 50, description: jumps below this many steps are never spikes}
+          torque_safety_factor: {type: number, minimum: 1, default: 1.5, description: "the torque a motor may be asked for is its pull-out curve divided by this (a stepper that runs out of torque loses steps unseen)"}
       lookup_table:
         type: object
         additionalProperties: false

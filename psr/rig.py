@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +35,7 @@ class Limits:
     eq16_margin_deg: float = 1.0
     spike_factor: float = 4.0
     spike_floor_steps: int = 50
+    torque_safety_factor: float = 1.5  # the motors' pull-out curve is divided by this
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -49,6 +50,9 @@ class Limits:
             elif f.name == "spike_factor":
                 if value <= 1:
                     raise ValueError(f"limits.{f.name}: must be > 1, got {value!r}")
+            elif f.name == "torque_safety_factor":
+                if value < 1:
+                    raise ValueError(f"limits.{f.name}: must be >= 1, got {value!r}")
             elif value <= 0:
                 raise ValueError(f"limits.{f.name}: must be > 0, got {value!r}")
             if f.type == "int" and value != int(value):
@@ -98,6 +102,9 @@ class Rig:
         # later (a NaN radius inside CasADi, a file that never moves).
         if not isinstance(self.limits, Limits):
             object.__setattr__(self, "limits", Limits(**self.limits))
+        if self.motor is not None and self.motor.safety_factor != self.limits.torque_safety_factor:
+            # one home for the rule: the limits' safety factor is the motor's
+            object.__setattr__(self, "motor", replace(self.motor, safety_factor=self.limits.torque_safety_factor))
         for name, key in (("r_m", "rail_radius_m"), ("tick_hz", "tick_hz"), ("steps_per_m", "motors")):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
@@ -163,9 +170,17 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
                    lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
                    home_height_m=float(rig["home_height_m"]), steps_per_m=steps_per_m(rig["motors"]),
                    direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]),
-                   masses=Masses(), motor=Motor(travel_per_rev_m=rig["motors"]["travel_per_rev_m"]))
+                   masses=Masses(**rig["masses"]), motor=motor_of(rig))
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}", key=err.key) from None
+
+
+def motor_of(rig: dict):
+    """The :class:`psr.dynamics.Motor` of a validated ``rig:`` section."""
+    m = rig["motors"]
+    return Motor(travel_per_rev_m=m["travel_per_rev_m"], pullout_curve=m["torque_curve"],
+                 rotor_inertia_kgm2=m["rotor_inertia_kgm2"], efficiency=m["efficiency"],
+                 safety_factor=rig["limits"]["torque_safety_factor"])
 
 
 def _table_iii(top6, source) -> tuple[float, float, float]:

@@ -308,7 +308,7 @@ def test_a_steps_v1_file_is_read_with_a_warning(world, capsys, tmp_path):
 # -- limits ----------------------------------------------------------------------------
 
 LIMIT_KEYS = ["speed_mps", "acceleration_mps2", "ball_joint_margin_deg", "eq16_margin_deg", "spike_factor",
-              "steps_per_tick", "rail_margin_m", "spike_floor_steps"]
+              "steps_per_tick", "rail_margin_m", "spike_floor_steps", "torque_safety_factor"]
 
 
 @pytest.mark.parametrize("value", [float("nan"), float("inf"), -1.0])
@@ -652,3 +652,16 @@ def test_the_lookup_table_refuses_poses_beyond_any_workspace(solver, roll):
         solver.table.nearest(roll, 0.0)
     with pytest.raises(OutOfReach):
         solver.interpolated(roll, 0.0, 0.0)
+
+
+def test_a_heavy_payload_in_the_config_is_refused_by_check_and_export(world, capsys, tmp_path):
+    cfg = tmp_path / "heavy.yaml"
+    cfg.write_text(yaml.safe_dump({"rig": {"lookup_table": {"increments": 400}, "masses": {"payload_kg": 150.0}}}))
+    rig = ["--config", cfg, "--table", world["table"]]
+    code, out, err = run(["check", world["prof"], *rig], capsys)
+    assert code == 1 and "FAIL  torque" in out and "torque" in one_line(err)
+    code, out, err = run(["check", world["steps"], *rig], capsys)  # a file written for 15 kg
+    assert code == 1 and "torque" in one_line(err)
+    out_file = tmp_path / "x.steps.csv"
+    code, _, err = run(["export", world["prof"], "--out", out_file, *rig], capsys)
+    assert code == 1 and "torque" in one_line(err) and not out_file.exists()
