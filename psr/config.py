@@ -495,7 +495,7 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
 def check_import_sources(cfg: dict, source=None) -> None:
     """Every import profile's source: readable, well formed, at the rig's tick rate
     unless it opts in to ``resample``. Raises :class:`ConfigError` naming the profile."""
-    from .motion import ProfileError, import_profile
+    from .profile import ProfileError, import_profile
 
     for name, spec in cfg["profiles"].items():
         if spec["generator"] != "import":

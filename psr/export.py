@@ -20,7 +20,7 @@ import numpy as np
 from . import motionfile
 from .files import check_target
 from .inverse import OutOfReach
-from .motion import Profile, ProfileError
+from .profile import Profile, ProfileError
 from .rig import Limits
 from .safety import Check, Commanded, SafetyReport, UnsafeProfile, central_differences, check_commanded, follow
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .motion import Profile, ProfileError, _column, _parse, check_samples
+from .profile import Profile, ProfileError, check_samples, column, read_table
 
 #: Alignment needs at least this many overlapping samples (profile ticks).
 MIN_SAMPLES = 10
@@ -18,10 +18,10 @@ def read_imu(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Time (s), roll and pitch (deg) of an IMU log: a CSV with named columns and units
     as a profile's (``t_s``/``time_ms``, ``roll_deg``/``roll_rad``, ``pitch_*``)."""
     path = Path(path)
-    meta, header, rows = _parse(path)
+    meta, header, rows = read_table(path)
     units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
     data = np.array([v for _, v in rows])
-    cols = {q: _column(header, q, units, path) for q in ("t", "roll", "pitch")}
+    cols = {q: column(header, q, units, path) for q in ("t", "roll", "pitch")}
     t, roll, pitch = (data[:, i] * f for i, f in (cols["t"], cols["roll"], cols["pitch"]))
     if np.any(np.diff(t) <= 0):
         k = int(np.argmax(np.diff(t) <= 0)) + 1

@@ -1,0 +1,362 @@
+"""The profile: what the rig is asked to do, and its one file format (docs/motion.md).
+
+A profile is a time series of roll, pitch (degrees) and heave (metres) at the rig's
+tick rate, with its provenance. CSV: ``# key: value`` header lines first (psr.files'
+format: one line of JSON each), then the columns ``t_s,roll_deg,pitch_deg,heave_m``
+(more columns may follow). Imports read any CSV of named columns with units in their
+names. The generators are in :mod:`psr.motion`.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .files import KEY, FileError, atomic_write, header_lines, parse_header, parse_header_line
+
+FORMAT = "psr-profile/1"
+COLUMNS = ("t_s", "roll_deg", "pitch_deg", "heave_m")
+
+
+class ProfileError(ValueError):
+    """A malformed profile file or invalid profile parameters; names file, line and column."""
+
+
+@dataclass
+class Profile:
+    """A motion profile. ``meta`` holds the provenance (generator, parameters, seed, ...)."""
+
+    t_s: np.ndarray
+    roll_deg: np.ndarray
+    pitch_deg: np.ndarray
+    heave_m: np.ndarray
+    meta: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)  # further columns, name -> array
+
+    def __post_init__(self):
+        n = len(self.t_s)
+        for name in COLUMNS[1:]:
+            if len(getattr(self, name)) != n:
+                raise ProfileError(f"profile column {name} has {len(getattr(self, name))} samples, t_s has {n}")
+
+    def __len__(self):
+        return len(self.t_s)
+
+    @property
+    def tick_hz(self) -> float:
+        """The sample rate: the ``tick_hz`` of its metadata, else the rate its times show
+        (:func:`read_profile` has checked that they agree), else 10 Hz."""
+        if "tick_hz" in self.meta:
+            return float(self.meta["tick_hz"])
+        if len(self.t_s) > 1 and self.t_s[-1] > self.t_s[0]:
+            return float((len(self.t_s) - 1) / (self.t_s[-1] - self.t_s[0]))
+        return 10.0
+
+    def scaled(self, factor: float) -> "Profile":
+        """Roll, pitch and heave multiplied by ``factor`` (about level and heave 0)."""
+        meta = dict(self.meta, scaled_by=factor)
+        return Profile(self.t_s.copy(), self.roll_deg * factor, self.pitch_deg * factor, self.heave_m * factor,
+                       meta, dict(self.extra))
+
+
+def _finite_or_none(value):
+    """Provenance with every non-finite number as null (JSON has no NaN or infinity: a
+    calm sea's peak period is infinite)."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def write_profile(profile: Profile, path, inputs=()) -> None:
+    """Write ``profile`` atomically (:func:`psr.files.atomic_write`): a failed write
+    leaves nothing behind. Header values are one line of JSON each, so no text in the
+    provenance can reach the file as anything but data."""
+    meta = {"format": FORMAT, **_finite_or_none(profile.meta)}
+    lines = header_lines(meta)
+    names = list(COLUMNS) + list(profile.extra)
+    for name in names:
+        if not KEY.match(name):
+            raise ProfileError(f"profile column name {name!r} is not a plain name ([A-Za-z_][A-Za-z0-9_]*)")
+    lines.append(",".join(names))
+    cols = [profile.t_s, profile.roll_deg, profile.pitch_deg, profile.heave_m, *profile.extra.values()]
+    lines += [",".join(f"{v:.10g}" for v in row) for row in zip(*cols)]
+    atomic_write(path, "\n".join(lines) + "\n", inputs=inputs)
+
+
+# Column names accepted on import, with the factor to the profile's unit.
+_UNITS = {
+    "t": {"s": 1.0, "ms": 1e-3, "min": 60.0},
+    "roll": {"deg": 1.0, "rad": 180.0 / math.pi},
+    "pitch": {"deg": 1.0, "rad": 180.0 / math.pi},
+    "heave": {"m": 1.0, "cm": 1e-2, "mm": 1e-3},
+}
+_ALIASES = {"t": ("t", "time"), "roll": ("roll",), "pitch": ("pitch",), "heave": ("heave", "z")}
+
+#: A plain decimal number: no underscores, no hex, no words (``nan``, ``inf``).
+_PLAIN = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+#: Sample times must lie on the tick grid to within this fraction of a tick.
+TIME_TOLERANCE = 1e-3
+#: A profile-like file larger than this is refused unread.
+MAX_FILE_BYTES = 512 * 2**20
+
+
+def _max_samples() -> int:
+    from .config import MAX_PROFILE_SAMPLES
+
+    return MAX_PROFILE_SAMPLES
+
+
+def check_tick_hz(tick_hz, what: str = "tick rate") -> float:
+    """``tick_hz`` as a float, if a finite rate in (0, 1000] Hz (the schema's ``rig.tick_hz``)."""
+    if isinstance(tick_hz, bool) or not isinstance(tick_hz, (int, float, np.floating, np.integer)) \
+            or not math.isfinite(tick_hz) or not 0 < tick_hz <= 1000:
+        raise ProfileError(f"{what} must be a finite number in (0, 1000] Hz, got {tick_hz!r}")
+    return float(tick_hz)
+
+
+def check_samples(n: float, what: str) -> int:
+    """Refuse a profile of more than MAX_PROFILE_SAMPLES samples before allocating it."""
+    most = _max_samples()
+    if not n <= most:
+        raise ProfileError(f"{what} is {n:,.0f} samples; at most {most:,}")
+    return int(n)
+
+
+def _number(cell: str, where: str) -> float:
+    text = cell.strip()
+    if _PLAIN.match(text):
+        v = float(text)
+        if not math.isfinite(v):
+            raise ProfileError(f"{where}: {text!r} is not a finite number")
+        return v
+    try:
+        v = float(text)
+    except ValueError:
+        raise ProfileError(f"{where}: {text!r} is not a number") from None
+    if not math.isfinite(v):
+        raise ProfileError(f"{where}: {text!r} is not a finite number")
+    raise ProfileError(f"{where}: {text!r} is not a plain decimal number (digits, '.', 'e' only)")
+
+
+def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
+    """The ``# key: value`` lines at the top (:func:`psr.files.parse_header`): meta,
+    index of the first line after them. A key given twice, or a value psr reads of the
+    wrong kind, is refused naming its line."""
+    try:
+        meta, k = parse_header(lines, "#", str(path))
+    except FileError as err:
+        raise ProfileError(str(err)) from None
+    lines_of = {}
+    for n in range(k):
+        item = parse_header_line(lines[n], "#")
+        if item is not None:
+            lines_of[item[0]] = n + 1
+    for key, value in meta.items():
+        where = f"{path}, line {lines_of[key]}: header key {key!r}"
+        if key == "tick_hz":
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+                    or not 0 < value <= 1000:
+                raise ProfileError(f"{where} must be a finite number in (0, 1000] Hz, got {value!r}")
+        elif key == "units":
+            if not isinstance(value, dict) or not all(isinstance(u, str) for u in value.values()):
+                raise ProfileError(f"{where} must be a JSON mapping of quantity to unit "
+                                   f'(e.g. {{"t": "s", "roll": "deg"}}), got {value!r}')
+            unknown = set(value) - set(_UNITS)
+            if unknown:
+                raise ProfileError(f"{where}: unknown quantity {sorted(unknown)[0]!r} "
+                                   f"(one of {', '.join(_UNITS)})")
+        elif key == "format" and not isinstance(value, str):
+            raise ProfileError(f"{where} must be a text, got {value!r}")
+    return meta, k
+
+
+def read_table(path: Path):
+    """Header, column names and numeric rows of a profile-like CSV (a profile, an import,
+    an IMU log): ``(meta, columns, [(line number, values), ...])``."""
+    try:
+        size = path.stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ProfileError(f"{path}: {size:,} bytes is too large (at most {MAX_FILE_BYTES:,})")
+        text = path.read_text(encoding="utf-8")
+    except IsADirectoryError:
+        raise ProfileError(f"{path}: cannot read: it is a directory") from None
+    except OSError as err:
+        raise ProfileError(f"{path}: cannot read: {err.strerror}") from None
+    except UnicodeDecodeError:
+        raise ProfileError(f"{path}: not a text file (UTF-8)") from None
+    lines = text.splitlines()
+    meta, k = _header(path, lines)
+    if k == len(lines):
+        raise ProfileError(f"{path}: no header row of column names")
+    header = [c.strip() for c in next(csv.reader([lines[k]]))]
+    seen = {}
+    for col, name in enumerate(header, start=1):
+        if not name:
+            raise ProfileError(f"{path}, line {k + 1}, column {col}: the column has no name")
+        if name.lower() in seen:
+            raise ProfileError(f"{path}, line {k + 1}, column {col}: column name {name!r} is given twice "
+                               f"(first as column {seen[name.lower()]})")
+        seen[name.lower()] = col
+    rows, most = [], _max_samples()
+    for number, line in enumerate(lines[k + 1:], start=k + 2):
+        if not line.strip():
+            continue
+        cells = next(csv.reader([line]))
+        if len(cells) != len(header):
+            raise ProfileError(f"{path}, line {number}: {len(cells)} cells for {len(header)} columns")
+        rows.append((number, [_number(cell, f"{path}, line {number}, column {name!r}")
+                              for name, cell in zip(header, cells)]))
+        if len(rows) > most:
+            raise ProfileError(f"{path}: more than {most:,} samples")
+    if not rows:
+        raise ProfileError(f"{path}: no samples")
+    return meta, header, rows
+
+
+def column(header, quantity, meta_units, path):
+    """Index and unit factor of ``quantity``'s column, from its name (``roll_rad``) or a
+    ``# units:`` header line (``# units: {"roll": "rad"}``). Two columns for one
+    quantity are refused."""
+    found = []
+    for idx, name in enumerate(header):
+        low = name.lower()
+        for alias in _ALIASES[quantity]:
+            if low == alias or low.startswith(alias + "_"):
+                unit = low[len(alias) + 1:] if low != alias else meta_units.get(quantity)
+                if unit is None:
+                    raise ProfileError(f"{path}: column {name!r} states no unit: name it "
+                                       f"{quantity}_{'|'.join(_UNITS[quantity])} or give '# units:'")
+                if unit not in _UNITS[quantity]:
+                    raise ProfileError(f"{path}: column {name!r}: unknown unit {unit!r} "
+                                       f"(one of {', '.join(_UNITS[quantity])})")
+                found.append((idx, _UNITS[quantity][unit], name))
+                break
+    if len(found) > 1:
+        raise ProfileError(f"{path}: columns {found[0][2]!r} (column {found[0][0] + 1}) and {found[1][2]!r} "
+                           f"(column {found[1][0] + 1}) both give {quantity}: keep one")
+    if found:
+        return found[0][:2]
+    raise ProfileError(f"{path}: missing column for {quantity} (one of "
+                       f"{', '.join(a + '_' + u for a in _ALIASES[quantity][:1] for u in _UNITS[quantity])})")
+
+
+def _read(path) -> tuple[Profile, list[int], str]:
+    """A profile-like CSV as it is: times strictly increasing, nothing else about them
+    checked. Returns the profile, the file's line number of each sample and the time
+    column's name."""
+    path = Path(path)
+    meta, header, rows = read_table(path)
+    units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
+    idx = {q: column(header, q, units, path) for q in ("t", "roll", "pitch", "heave")}
+    data = np.array([v for _, v in rows])
+    numbers = [n for n, _ in rows]
+    t = data[:, idx["t"][0]] * idx["t"][1]
+    tname = header[idx["t"][0]]
+    steps = np.diff(t)
+    if np.any(steps == 0):
+        k = int(np.argmax(steps == 0)) + 1
+        raise ProfileError(f"{path}, line {numbers[k]}, column {tname!r}: time {t[k]:g} s is repeated")
+    if np.any(steps < 0):
+        k = int(np.argmax(steps < 0)) + 1
+        raise ProfileError(f"{path}, line {numbers[k]}, column {tname!r}: time {t[k]:g} s goes back "
+                           f"(after {t[k - 1]:g} s): times must increase")
+    used = {i for i, _ in idx.values()}
+    extra = {name: data[:, i] for i, name in enumerate(header) if i not in used}
+    profile = Profile(t, data[:, idx["roll"][0]] * idx["roll"][1], data[:, idx["pitch"][0]] * idx["pitch"][1],
+                      data[:, idx["heave"][0]] * idx["heave"][1], meta, extra)
+    return profile, numbers, tname
+
+
+def _rate_found(t: np.ndarray) -> str:
+    if len(t) < 2:
+        return "a single sample"
+    step = float(np.median(np.diff(t)))
+    spread = float(np.max(np.diff(t)) - np.min(np.diff(t)))
+    even = "" if spread <= TIME_TOLERANCE * step else f", unevenly ({np.min(np.diff(t)):g} to {np.max(np.diff(t)):g} s)"
+    return f"{1.0 / step:.6g} Hz (samples {step:g} s apart{even})"
+
+
+def check_timing(t: np.ndarray, tick_hz: float, where: str = "profile", numbers=None, tname: str = "t_s",
+                 expected_by: str = "the rig ticks at") -> None:
+    """Sample times on the ``tick_hz`` grid from the first sample, to within
+    TIME_TOLERANCE of a tick; else :class:`ProfileError` naming the line and the rate
+    found."""
+    t = np.asarray(t, float)
+    if len(t) < 2:
+        return
+    k = np.arange(len(t))
+    off = np.abs(t - (t[0] + k / tick_hz)) * tick_hz
+    if np.all(off <= TIME_TOLERANCE):
+        return
+    bad = int(np.argmax(off > TIME_TOLERANCE))
+    line = f", line {numbers[bad]}, column {tname!r}" if numbers is not None else f", sample {bad}"
+    raise ProfileError(f"{where}{line}: time {t[bad]:g} s is off the {tick_hz:g} Hz tick grid "
+                       f"(expected {t[0] + bad / tick_hz:g} s): the profile is at {_rate_found(t)}, "
+                       f"{expected_by} {tick_hz:g} Hz; resample it (psr profile import --resample)")
+
+
+def read_profile(path, tick_hz: float | None = None) -> Profile:
+    """Read a profile file; a malformed one raises :class:`ProfileError` naming file, line and column.
+
+    The samples must be evenly spaced at the file's ``# tick_hz`` (or, without one, at
+    the rate their times show) and, where ``tick_hz`` is given, at that rate."""
+    profile, numbers, tname = _read(path)
+    header = profile.meta.get("tick_hz")
+    if tick_hz is not None:
+        tick_hz = check_tick_hz(tick_hz)
+        if header is not None and abs(header - tick_hz) > 1e-9 * tick_hz:
+            raise ProfileError(f"{path}: the header's tick_hz is {header:g} Hz, the rig ticks at {tick_hz:g} Hz")
+    rate = tick_hz or header
+    by = "the rig ticks at" if tick_hz else "its '# tick_hz' header says"
+    if rate is None:
+        by = "evenly spaced would be"
+        if len(profile) < 2:
+            raise ProfileError(f"{path}: a single sample and no '# tick_hz' header: no tick rate")
+        rate = (len(profile) - 1) / (profile.t_s[-1] - profile.t_s[0])
+        if not 0 < rate <= 1000:
+            raise ProfileError(f"{path}: the profile is at {_rate_found(profile.t_s)}: a tick rate must lie in "
+                               "(0, 1000] Hz")
+    check_timing(profile.t_s, rate, str(path), numbers, tname, by)
+    return profile
+
+
+def resample(profile: Profile, tick_hz: float, where: str = "the profile") -> Profile:
+    """The profile at ``tick_hz`` from its first sample, by linear interpolation."""
+    tick_hz = check_tick_hz(tick_hz)
+    span = float(profile.t_s[-1] - profile.t_s[0])
+    n = check_samples(math.floor(span * tick_hz + 1e-9) + 1,
+                      f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s")
+    t = profile.t_s[0] + np.arange(n) / tick_hz
+    interp = lambda v: np.interp(t, profile.t_s, v)  # noqa: E731
+    return Profile(t - t[0], interp(profile.roll_deg), interp(profile.pitch_deg), interp(profile.heave_m),
+                   dict(profile.meta, tick_hz=tick_hz), {k: interp(v) for k, v in profile.extra.items()})
+
+
+_resample = resample
+
+
+def import_profile(path, tick_hz: float = 10.0, resample: bool = False) -> Profile:
+    """A user's own CSV (named columns with units) as a profile at ``tick_hz``: its times
+    must lie on that tick grid (to TIME_TOLERANCE of a tick), else it is refused naming
+    the rate found; ``resample`` opts in to linear resampling to the tick rate. Times
+    start at 0."""
+    tick_hz = check_tick_hz(tick_hz)
+    raw, numbers, tname = _read(path)
+    if resample:
+        out = _resample(raw, tick_hz, str(path))
+    else:
+        check_timing(raw.t_s, tick_hz, str(path), numbers, tname)
+        out = Profile(raw.t_s - raw.t_s[0], raw.roll_deg, raw.pitch_deg, raw.heave_m, dict(raw.meta), raw.extra)
+    out.meta = {"generator": "import", "source": str(path), "tick_hz": tick_hz, "resampled": bool(resample),
+                "source_samples": len(raw),
+                **{k: v for k, v in raw.meta.items() if k not in ("format", "tick_hz", "generator", "source")}}
+    return out
