@@ -236,7 +236,8 @@ def _solver(args, rig=None):
     from .inverse import InverseSolver
 
     rig = rig or _load_rig(args)
-    return InverseSolver(rig, lookup.load_or_build(args.table, rig, inputs=_inputs(args)))
+    others = tuple(p for p in _inputs(args) if p is not args.table)  # the table may be rebuilt in its place
+    return InverseSolver(rig, lookup.load_or_build(args.table, rig, inputs=others))
 
 
 def _cmd_inverse(args) -> int:
@@ -350,13 +351,14 @@ def _cmd_export(args) -> int:
 
 
 def _file_rig(args):
-    """The rig a motion file is checked against: the config's, where there is one (the
-    file must have been made for it); else the file's own header, said so."""
+    """The rig a motion file is checked against: the config's (the file must have been
+    made for it). There is always one: a header can claim any rig."""
     from pathlib import Path
 
     if args.config is None and not Path("config.yaml").exists():
-        print("rig: from the file's own header (no config.yaml here; --config names one)")
-        return None
+        # a file checked against its own header alone proves nothing about the rig
+        raise UsageError("no config.yaml here: a motion file is checked against your rig; name its config "
+                         "with --config")
     if args.config is None:
         args.config = "config.yaml"
     return _load_rig(args)
@@ -636,6 +638,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         command = args.command
+        for name in ("out", "plot"):  # before any work: no output may replace an input
+            if getattr(args, name, None):
+                files.check_target(getattr(args, name), _inputs(args))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", MotionFileWarning)  # the commands print these themselves
             return args.run(args)

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import copy
 import math
-import os
 import re
 from dataclasses import dataclass
 from functools import lru_cache
@@ -135,19 +134,15 @@ def parse_yaml(text: str, source: str = "config"):
 def read_yaml(path):
     """The YAML document of the file at ``path`` (psr's strict loader); an unreadable
     file or a syntax error raises :class:`ConfigError` naming the file (and line)."""
+    from .files import FileError, read_regular
+
     path = Path(path)
     try:
-        size = os.stat(path).st_size
-        if size > MAX_CONFIG_BYTES:
-            raise ConfigError(f"{path}: {size} bytes is too large for a config (at most {MAX_CONFIG_BYTES})",
-                              source=str(path))
-        text = path.read_text(encoding="utf-8")
+        text = read_regular(path, MAX_CONFIG_BYTES, "config").decode("utf-8")
     except UnicodeDecodeError:
         raise ConfigError(f"{path}: not a text file (UTF-8)", source=str(path)) from None
-    except IsADirectoryError:
-        raise ConfigError(f"{path}: cannot read the config: it is a directory", source=str(path)) from None
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read the config: {err.strerror}", source=str(path)) from None
+    except FileError as err:
+        raise ConfigError(str(err), source=str(path)) from None
     return parse_yaml(text, str(path))
 
 

@@ -168,6 +168,39 @@ def _umask() -> int:
     return mask
 
 
+def read_regular(path, max_bytes: int, what: str = "file", head: int | None = None) -> bytes:
+    """The bytes of a regular file (at most ``head`` of them, if given), refusing
+    anything else: a directory, a FIFO (which would block), a device (``/dev/zero``
+    never ends), a file larger than ``max_bytes``. Raises :class:`FileError` naming it."""
+    path = Path(path)
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))  # a FIFO must not block the open
+    except OSError as err:
+        raise FileError(f"{path}: cannot read the {what}: {err.strerror}") from None
+    try:
+        st = os.fstat(fd)  # of what was opened, not of what the name pointed at a moment before
+        if not stat.S_ISREG(st.st_mode):
+            kind = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file (a FIFO, device or socket)"
+            raise FileError(f"{path}: cannot read the {what}: it is {kind}")
+        if head is None and st.st_size > max_bytes:
+            raise FileError(f"{path}: {st.st_size:,} bytes is too large for a {what} (at most {max_bytes:,})")
+        chunks, left = [], head if head is not None else max_bytes + 1
+        while left > 0:
+            chunk = os.read(fd, min(left, 1 << 20))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            left -= len(chunk)
+        data = b"".join(chunks)
+        if head is None and len(data) > max_bytes:
+            raise FileError(f"{path}: larger than a {what} can be (at most {max_bytes:,} bytes)")
+        return data
+    except OSError as err:
+        raise FileError(f"{path}: cannot read the {what}: {err.strerror}") from None
+    finally:
+        os.close(fd)
+
+
 def header_lines(meta: dict, prefix: str = "#") -> list[str]:
     """``prefix key: json`` lines (no newline) for a mapping; refuses keys that are not
     plain names."""
@@ -193,7 +226,7 @@ def parse_header_line(line: str, prefix: str = "#") -> tuple[str, object] | None
     value = value.strip()
     try:
         return key, json.loads(value, parse_constant=_no_constant)
-    except ValueError:  # JSONDecodeError, or NaN / Infinity, which JSON does not have
+    except (ValueError, RecursionError):  # not JSON, NaN / Infinity (not JSON either), nested too deep
         return key, value
 
 

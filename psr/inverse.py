@@ -29,6 +29,11 @@ from .workspace import holds
 #: Forward check: the forward solution at the answer's heights must give these.
 ANGLE_TOLERANCE_DEG = 1e-6
 HEAVE_TOLERANCE_R = 1e-9
+#: The interpolation is refused where its own pose misses the target by more than this
+#: (plus two table spacings) or by more than INTERP_TOLERANCE_M in heave: Eq. 17 on a
+#: table of this rig is far closer (docs/inverse.md).
+INTERP_TOLERANCE_DEG = 0.25
+INTERP_TOLERANCE_M = 0.01
 
 
 class OutOfReach(ValueError):
@@ -210,6 +215,13 @@ class InverseSolver:
         except NoSolution:
             raise OutOfReach(f"{name}: the interpolated heights are not on the physical branch") from None
         pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
+        miss = math.hypot(float(pose["roll_deg"]) - roll_deg, float(pose["pitch_deg"]) - pitch_deg)
+        miss_m = abs(float(self.rig.z_r_to_heave(pose["center"][2])) - heave_m)
+        if miss > INTERP_TOLERANCE_DEG + 2 * self.table.resolution_deg or miss_m > INTERP_TOLERANCE_M:
+            raise OutOfReach(f"{name}: the interpolated heights give roll {float(pose['roll_deg']):.4f}, pitch "
+                             f"{float(pose['pitch_deg']):.4f} deg ({miss:.3g} deg off) and heave off by "
+                             f"{miss_m * 1e3:.3g} mm: the lookup table is not this rig's (rebuild it), or use "
+                             "--method exact")
         c, d = self.rig.constraints, self.rig.design
         if not holds({k: np.asarray(v)[None] for k, v in pose.items()}, c, d.ball_joint_limit_deg)[0]:
             worst = float(np.max(pose["ball_joint_deg"]))

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .files import FileError, atomic_write
+from .files import FileError, atomic_write, read_regular
 from .forward import solve_grid, evaluate_pose
 from .rig import Rig
 from .workspace import SliderGrid, holds
@@ -173,17 +173,52 @@ def build(rig: Rig) -> LookupTable:
 
 
 def load(path, rig: Rig | None = None) -> LookupTable:
-    """Read a table written by :meth:`LookupTable.save`; with ``rig``, refuse one made for another design."""
+    """Read a table written by :meth:`LookupTable.save`; with ``rig``, refuse one made for
+    another design. Every array is checked for its shape, type and range first: a file
+    with the right header and wrong contents is refused, not used."""
     path = Path(path)
-    with np.load(path) as z:
-        meta = json.loads(str(z["meta"]))
-        if meta.get("format") != FORMAT:
-            raise ValueError(f"{path}: not a psr lookup table (format {meta.get('format')!r})")
-        if rig is not None and meta != _meta(rig):
-            raise ValueError(f"{path}: made for another design or grid ({meta}); rebuild it")
+    data = read_regular(path, MAX_TABLE_BYTES, "lookup table")
+    try:
+        z = np.load(io.BytesIO(data), allow_pickle=False)
+        arrays = {name: z[name] for name in _ARRAYS + ("meta",)}
+        meta = json.loads(str(arrays.pop("meta")))
+    except Exception:  # noqa: BLE001 - whatever numpy or json raise, it is no table of ours
+        raise ValueError(f"{path}: not a psr lookup table (unreadable as one)") from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        raise ValueError(f"{path}: not a psr lookup table (format {meta.get('format') if isinstance(meta, dict) else meta!r})")
+    if rig is not None and meta != _meta(rig):
+        raise ValueError(f"{path}: made for another design or grid ({meta}); rebuild it")
+    try:
         g = meta["grid"]
-        return LookupTable(meta, SliderGrid(h1=g["h1"], lo=g["lo"], hi=g["hi"], n=g["n"]), z["index"], z["heights"],
-                           z["roll_deg"], z["pitch_deg"], z["yaw_deg"], z["center_z"], z["corners"], z["valid"])
+        grid = SliderGrid(h1=g["h1"], lo=g["lo"], hi=g["hi"], n=g["n"])
+    except (KeyError, TypeError, ValueError):
+        raise ValueError(f"{path}: not a psr lookup table (its grid is {meta.get('grid')!r})") from None
+    _check_arrays(path, grid, arrays)
+    return LookupTable(meta, grid, arrays["index"], arrays["heights"], arrays["roll_deg"], arrays["pitch_deg"],
+                       arrays["yaw_deg"], arrays["center_z"], arrays["corners"], arrays["valid"])
+
+
+_ARRAYS = ("index", "heights", "roll_deg", "pitch_deg", "yaw_deg", "center_z", "corners", "valid")
+MAX_TABLE_BYTES = 4 * 2**30
+
+
+def _check_arrays(path, grid: SliderGrid, a: dict) -> None:
+    index = a["index"]
+    if index.shape != (grid.n, grid.n) or not np.issubdtype(index.dtype, np.integer):
+        raise ValueError(f"{path}: not a psr lookup table (index of shape {index.shape}, grid of {grid.n})")
+    k = int(np.count_nonzero(index >= 0))
+    shapes = {"heights": (k, 3), "corners": (k, 9), "roll_deg": (k,), "pitch_deg": (k,), "yaw_deg": (k,),
+              "center_z": (k,), "valid": (k,)}
+    for name, shape in shapes.items():
+        if a[name].shape != shape:
+            raise ValueError(f"{path}: not a psr lookup table ({name} of shape {a[name].shape}, expected {shape})")
+        if name != "valid" and not (np.issubdtype(a[name].dtype, np.floating) and np.all(np.isfinite(a[name]))):
+            raise ValueError(f"{path}: not a psr lookup table ({name} is not all finite numbers)")
+    if a["valid"].dtype != bool or not a["valid"].any():
+        raise ValueError(f"{path}: not a psr lookup table (no valid point)")
+    rows = index[index >= 0]
+    if not np.array_equal(np.sort(rows), np.arange(k)):
+        raise ValueError(f"{path}: not a psr lookup table (its index does not number its rows)")
 
 
 def load_or_build(path, rig: Rig, inputs=()) -> LookupTable:

@@ -13,9 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
 import re
-import stat
 import warnings
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -24,7 +22,7 @@ import numpy as np
 
 from .design import Design
 from .dynamics import DynamicsError, Masses, Motor
-from .files import FileError, atomic_write, header_lines, parse_header
+from .files import FileError, atomic_write, header_lines, parse_header, read_regular
 from .rig import Limits, Rig
 from .safety import Check, Commanded, SafetyReport, check_commanded
 from .workspace import Constraints
@@ -59,7 +57,7 @@ class MotionFile:
     pos: np.ndarray
     verified: bool
     warnings: list[str] = field(default_factory=list)
-    gcode_checks: list[Check] = field(default_factory=list)
+    gcode_settings: dict = field(default_factory=dict)  # M92, M201, M203 ... of a G-code file
 
 
 # -- the header --------------------------------------------------------------------------
@@ -126,13 +124,13 @@ def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     per_mm = rig.steps_per_m / 1000
     dt_ms = gcode_tick_ms(rig.tick_hz)
     dt = dt_ms / 1000.0
-    head = [GCODE_TITLE] + header_lines({"format": GCODE_FORMAT, **header}, prefix=";")
+    head = [GCODE_TITLE, "; positions in millimetres from home (step 0), one G1 per tick, F makes it last a tick"]
+    head += header_lines({"format": GCODE_FORMAT, **header}, prefix=";")
     acc, feed = lim.acceleration_mps2 * 1000, lim.speed_mps * 1000
-    lines = ["; positions: millimetres from home (step 0); one G1 per tick, F makes it last one tick",
-             "G21 ; millimetres", "G90 ; absolute positions",
-             f"M92 X{per_mm:.9g} Y{per_mm:.9g} Z{per_mm:.9g} ; steps per mm",
-             f"M201 X{acc:.9g} Y{acc:.9g} Z{acc:.9g} ; max acceleration, mm/s^2",
-             f"M203 X{feed:.9g} Y{feed:.9g} Z{feed:.9g} ; max feed rate, mm/s",
+    lines = ["G21 ; millimetres", "G90 ; absolute positions",
+             f"M92 X{per_mm:.12g} Y{per_mm:.12g} Z{per_mm:.12g} ; steps per mm",
+             f"M201 X{acc:.12g} Y{acc:.12g} Z{acc:.12g} ; max acceleration, mm/s^2",
+             f"M203 X{feed:.12g} Y{feed:.12g} Z{feed:.12g} ; max feed rate, mm/s",
              "G92 X0 Y0 Z0 ; the carriages are at home"]
     mm = np.asarray(pos, np.int64) / per_mm
     for k in range(1, len(mm)):
@@ -152,18 +150,9 @@ def write(path, text: str, inputs=()) -> Path:
 
 def _read_text(path: Path) -> str:
     try:
-        st = os.stat(path)
-    except OSError as err:
-        raise MotionFileError(f"{path}: cannot read: {err.strerror}") from None
-    if not stat.S_ISREG(st.st_mode):
-        raise MotionFileError(f"{path}: not a regular file")
-    if st.st_size > MAX_FILE_BYTES:
-        raise MotionFileError(f"{path}: {st.st_size / 2**20:.0f} MiB, larger than any motion file "
-                              f"({MAX_FILE_BYTES // 2**20} MiB at most)")
-    try:
-        data = path.read_bytes()
-    except OSError as err:
-        raise MotionFileError(f"{path}: cannot read: {err.strerror}") from None
+        data = read_regular(path, MAX_FILE_BYTES, "motion file")
+    except FileError as err:
+        raise MotionFileError(str(err)) from None
     try:
         return data.decode("ascii")
     except UnicodeDecodeError as err:
@@ -171,11 +160,11 @@ def _read_text(path: Path) -> str:
 
 
 def kind_of(path) -> str | None:
-    """``"steps"`` or ``"gcode"`` for a psr motion file (by its content), else None."""
+    """``"steps"`` or ``"gcode"`` for a psr motion file (by its content), else None
+    (a file that cannot be read, a FIFO or a device included)."""
     try:
-        with open(path, "rb") as f:
-            head = f.read(4096).decode("ascii", "replace")
-    except OSError:
+        head = read_regular(path, MAX_FILE_BYTES, "file", head=4096).decode("ascii", "replace")
+    except FileError:
         return None
     if head.startswith(GCODE_TITLE):
         return "gcode"
@@ -192,6 +181,9 @@ def _split_hash(lines: list[str], prefix: str, path: Path) -> tuple[str | None, 
     if not found:
         return None, lines
     k = found[0]
+    if not (k > 0 and lines[k - 1].startswith(prefix) and k + 1 < len(lines) and not lines[k + 1].startswith(prefix)):
+        raise MotionFileError(f"{path}, line {k + 1}: the sha256 line is not where psr writes it "
+                              "(the last line of the header)")
     value = lines[k][len(prefix) + len(" sha256:"):].strip().strip('"')
     return value, lines[:k] + lines[k + 1:]
 
@@ -229,6 +221,7 @@ def _read_steps(path: Path, lines: list[str]) -> MotionFile:
         verified = True
         if digest is None:
             raise MotionFileError(f"{path}: no sha256 line: not a complete psr-steps/2 file")
+        _require_v2(path, header)
         covered = "".join(line + "\n" for line in rest)
     elif fmt == STEPS_FORMAT_V1:
         verified = False
@@ -256,11 +249,11 @@ def _read_steps(path: Path, lines: list[str]) -> MotionFile:
             raise MotionFileError(f"{path}, line {first_line + n}: {len(cells)} cells, expected 8")
         for c, cell in enumerate(cells):
             if c == 1:
-                if not re.fullmatch(r"-?[0-9]+(\.[0-9]+)?", cell):
+                if not re.fullmatch(r"(0|[1-9][0-9]{0,9})\.[0-9]{4,6}", cell):
                     raise MotionFileError(f"{path}, line {first_line + n}, column t_s: {cell[:20]!r} is not a time")
                 data[n, c] = float(cell)
             else:
-                if not re.fullmatch(r"-?[0-9]{1,15}", cell):
+                if not re.fullmatch(r"0|-?[1-9][0-9]{0,14}", cell):  # no leading zeros: no octal
                     raise MotionFileError(f"{path}, line {first_line + n}, column {STEPS_COLUMNS[c]}: "
                                           f"{cell[:20]!r} is not a whole number")
                 data[n, c] = int(cell)
@@ -285,16 +278,38 @@ def _read_steps(path: Path, lines: list[str]) -> MotionFile:
     return MotionFile(path, "steps", header, pos, verified, notes)
 
 
+#: Keys a psr-steps/2 or psr-gcode/2 header must have beyond those of /1.
+_REQUIRED_V2 = ("format", "eq14", "eq16_threshold", "source_profile", "masses", "motor")
+
 _REQUIRED = {"tick_hz": "number", "steps_per_m": "number", "home_height_m": "number", "r_m": "number",
              "l_r": "number", "d_r": "number", "gamma_deg": "number", "ball_joint_limit_deg": "number",
              "rail_travel_m": "pair", "motor_direction": "list", "limits": "mapping", "lead_in_ticks": "count",
              "lead_out_ticks": "count", "ticks": "count", "checks": "list"}
 
 
+#: Every key a psr-steps/2 or psr-gcode/2 header has: a file with another is not ours.
+_KEYS_V2 = set(_REQUIRED_V2) | {"tick_hz", "steps_per_m", "home_height_m", "r_m", "l_r", "d_r", "gamma_deg",
+                                "ball_joint_limit_deg", "rail_travel_m", "motor_direction", "limits",
+                                "lead_in_ticks", "lead_out_ticks", "ticks", "checks"}
+
+
+def _require_v2(path, header: dict) -> None:
+    missing = [key for key in _REQUIRED_V2 if key not in header]
+    if missing:
+        raise MotionFileError(f"{path}: header key {missing[0]!r} is missing")
+    unknown = sorted(set(header) - _KEYS_V2)
+    if unknown:
+        raise MotionFileError(f"{path}: header key {unknown[0]!r} is not one psr writes")
+
+
 def _number(path, key, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise MotionFileError(f"{path}: header key {key!r}: must be a finite number, got {value!r}")
-    return float(value)
+    try:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise OverflowError
+        return float(value)
+    except OverflowError:  # a whole number too large for a float, or not finite
+        shown = repr(value) if len(repr(value)) < 40 else repr(value)[:37] + "..."
+        raise MotionFileError(f"{path}: header key {key!r}: must be a finite number, got {shown}") from None
 
 
 def rig_from_header(header: dict, path="motion file") -> Rig:
@@ -382,93 +397,95 @@ def _words(path, number, text) -> tuple[str, dict]:
     return command, words
 
 
+#: The G-code psr writes: these settings, each once and in this order, before the first move.
+_PREAMBLE = ("G21", "G90", "M92", "M201", "M203", "G92")
+
+
 def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     digest, rest = _split_hash(lines, ";", path)
     header, k = _header(path, rest, ";")
-    notes = []
     fmt = header.get("format")
-    if fmt == GCODE_FORMAT:
-        if digest is None or not _HASH.match(digest):
-            raise MotionFileError(f"{path}: no valid sha256 line: not a complete psr-gcode/2 file")
-        if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
-            raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
-        verified = True
-    elif fmt is None and digest is None:
-        verified = False
-        notes.append(f"{path}: G-code from psr-steps/1 days: no hash, the file is unverified")
-    else:
-        raise MotionFileError(f"{path}: not a psr G-code file (format {fmt!r}; expected {GCODE_FORMAT!r})")
+    if fmt != GCODE_FORMAT:
+        raise MotionFileError(f"{path}: not a psr G-code file (format {fmt!r}; expected {GCODE_FORMAT!r}; "
+                              "G-code without a hash is not read: export it again)")
+    if digest is None or not _HASH.match(digest):
+        raise MotionFileError(f"{path}: no valid sha256 line: not a complete psr-gcode/2 file")
+    if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
+        raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
+    _require_v2(path, header)
     rig = rig_from_header(header, path)
     per_mm = rig.steps_per_m / 1000
-    dt = 1.0 / rig.tick_hz
-    lim = rig.limits
+    try:
+        dt_ms = gcode_tick_ms(rig.tick_hz)
+    except MotionFileError as err:
+        raise MotionFileError(f"{path}: {err}") from None
+    dt = dt_ms / 1000.0
     settings: dict[str, dict] = {}
     positions = [np.zeros(3, np.int64)]
-    feed_excess = []  # per move: the implied per-axis speed over M203, and the move's timing error
     for number, raw in enumerate(rest[k:], start=k + 2):
         text = raw.split(";", 1)[0].strip()
         if not text:
             continue
         command, words = _words(path, number, text)
-        if command in ("G21", "G90") and not words:
-            settings[command] = {}
-        elif command in ("M92", "M201", "M203") and set(words) == {"X", "Y", "Z"}:
+        if command in _PREAMBLE:
+            expected = _PREAMBLE[len(settings)] if len(settings) < len(_PREAMBLE) else None
+            if command != expected or len(positions) > 1:
+                raise MotionFileError(f"{path}, line {number}: {text[:40]!r}: psr writes {', '.join(_PREAMBLE)} "
+                                      "once each, in that order, before the first move")
+            wanted = {"G21": set(), "G90": set(), "G92": {"X", "Y", "Z"}}.get(command, {"X", "Y", "Z"})
+            if set(words) != wanted or (command == "G92" and any(words.values())):
+                raise MotionFileError(f"{path}, line {number}: {text[:40]!r} is not the {command} psr writes")
             settings[command] = words
-        elif command == "G92" and words == {"X": 0.0, "Y": 0.0, "Z": 0.0} and len(positions) == 1:
-            settings[command] = words
-        elif command in ("G1", "G4", "G0"):
-            missing = [c for c in ("G21", "G90", "M92", "M201", "M203", "G92") if c not in settings]
-            if missing:
-                raise MotionFileError(f"{path}, line {number}: a move before {', '.join(missing)}")
+        elif command in ("G1", "G4"):
+            if len(settings) < len(_PREAMBLE):
+                raise MotionFileError(f"{path}, line {number}: a move before {_PREAMBLE[len(settings)]}")
             if command == "G4":
-                if set(words) != {"P"} or abs(words["P"] / 1000 - dt) > 1e-9:
-                    raise MotionFileError(f"{path}, line {number}: {text!r}: a tick without motion is G4 P"
-                                          f"{dt * 1000:g}")
+                if set(words) != {"P"} or words["P"] != dt_ms or not re.fullmatch(r"G4 +P[0-9]+", text):
+                    raise MotionFileError(f"{path}, line {number}: {text!r}: a tick without motion is G4 P{dt_ms}")
                 positions.append(positions[-1])
                 continue
-            if command != "G1" or set(words) != {"X", "Y", "Z", "F"}:
+            if set(words) != {"X", "Y", "Z", "F"}:
                 raise MotionFileError(f"{path}, line {number}: {text[:40]!r}: every move is G1 X Y Z F")
             target = np.array([words["X"], words["Y"], words["Z"]]) * per_mm
             steps = np.rint(target).astype(np.int64)
             if np.any(np.abs(target - steps) > 0.01):
                 raise MotionFileError(f"{path}, line {number}: a position between whole steps ({text[:60]!r})")
-            delta_mm = (steps - positions[-1]) / per_mm
-            dist = float(np.linalg.norm(delta_mm))
+            dist = float(np.linalg.norm((steps - positions[-1]) / per_mm))
             if dist == 0 or not words["F"] > 0:
                 raise MotionFileError(f"{path}, line {number}: a G1 without motion or feed ({text[:60]!r})")
             duration = dist / (words["F"] / 60)
             if abs(duration - dt) > 1e-6 * dt + 1e-6 * 60 / words["F"] * dist:
                 raise MotionFileError(f"{path}, line {number}: this move lasts {duration * 1000:.4g} ms, a tick is "
                                       f"{dt * 1000:g} ms: the file's timing is not the rig's")
-            feed_excess.append(np.abs(delta_mm) / duration)
             positions.append(steps)
         else:
             raise MotionFileError(f"{path}, line {number}: {text[:40]!r} is not a command psr writes "
                                   "(G21, G90, M92, M201, M203, G92 X0 Y0 Z0, G1 X Y Z F, G4 P)")
-    for command, expected in (("M92", per_mm), ("M201", lim.acceleration_mps2 * 1000), ("M203", lim.speed_mps * 1000)):
-        got = settings.get(command)
-        if got is None:
-            raise MotionFileError(f"{path}: no {command} line")
-        bad = [a for a in "XYZ" if abs(got[a] - expected) > 1e-6 * expected]
-        if command == "M92" and bad:
-            raise MotionFileError(f"{path}: {command} {bad[0]}{got[bad[0]]:g} differs from the header's "
-                                  f"steps_per_m ({expected:g} per mm)")
-        if bad and got[bad[0]] > expected:
-            raise MotionFileError(f"{path}: {command} {bad[0]}{got[bad[0]]:g} is above the header's limit "
-                                  f"({expected:g})")
+        if len(positions) > MAX_TICKS:
+            raise MotionFileError(f"{path}: more than {MAX_TICKS} ticks")
+    if len(settings) < len(_PREAMBLE):
+        raise MotionFileError(f"{path}: no {_PREAMBLE[len(settings)]} line")
+    bad = [a for a in "XYZ" if abs(settings["M92"][a] - per_mm) > 1e-6 * per_mm]
+    if bad:
+        raise MotionFileError(f"{path}: M92 {bad[0]}{settings['M92'][bad[0]]:g} differs from the header's "
+                              f"steps_per_m ({per_mm:g} per mm)")
     pos = np.array(positions)
-    if len(pos) > MAX_TICKS:
-        raise MotionFileError(f"{path}: {len(pos)} ticks, more than {MAX_TICKS}")
-    _consistent(path, header, pos, verified)
-    checks = _gcode_checks(pos, settings, rig, feed_excess)
-    for note in notes:
-        warnings.warn(note, MotionFileWarning, stacklevel=2)
-    return MotionFile(path, "gcode", header, pos, verified, notes, checks)
+    _consistent(path, header, pos, True)
+    return MotionFile(path, "gcode", header, pos, True, [], gcode_settings=settings)
 
 
-def _gcode_checks(pos, settings, rig, feeds) -> list[Check]:
-    """Every move's per-axis feed within the file's M203, and every change of feed between
-    moves (and from and to rest) within its M201."""
+def _gcode_checks(mf: MotionFile, rig: Rig) -> list[Check]:
+    """The firmware's own caps, M201 and M203, no looser than ``rig``'s limits; every
+    move's per-axis feed within M203 and every change of feed between moves (and from
+    and to rest) within M201."""
+    settings, pos = mf.gcode_settings, mf.pos
+    lim = rig.limits
+    for command, cap in (("M201", lim.acceleration_mps2 * 1000), ("M203", lim.speed_mps * 1000)):
+        above = [a for a in "XYZ" if settings[command][a] > cap * (1 + 1e-9)]
+        if above:
+            a = above[0]
+            raise MotionFileError(f"{mf.path}: {command} {a}{settings[command][a]:g} is above the rig's limit "
+                                  f"({cap:g}): the firmware would allow what the rig must not do")
     dt = 1.0 / rig.tick_hz
     m203 = np.array([settings["M203"][a] for a in "XYZ"])
     m201 = np.array([settings["M201"][a] for a in "XYZ"])
@@ -557,7 +574,7 @@ def verify(path, rig: Rig | None = None) -> Verification:
                                    "the whole file (check it against your config: --config)"))
     report.checks = [Check("file", True, ("sha256 over the whole file; header consistent with the body"
                                           if mf.verified else "UNVERIFIED header (older format); body hash ok"))] \
-        + report.checks + mf.gcode_checks
+        + report.checks + (_gcode_checks(mf, against) if mf.kind == "gcode" else [])
     return Verification(mf, against, report, pose, branch)
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .files import KEY, FileError, atomic_write, header_lines, parse_header, parse_header_line
+from .files import KEY, FileError, atomic_write, header_lines, parse_header, parse_header_line, read_regular
 
 FORMAT = "psr-profile/1"
 COLUMNS = ("t_s", "roll_deg", "pitch_deg", "heave_m")
@@ -182,15 +182,11 @@ def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
 def read_table(path: Path):
     """Header, column names and numeric rows of a profile-like CSV (a profile, an import,
     an IMU log): ``(meta, columns, [(line number, values), ...])``."""
+    path = Path(path)
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            raise ProfileError(f"{path}: {size:,} bytes is too large (at most {MAX_FILE_BYTES:,})")
-        text = path.read_text(encoding="utf-8")
-    except IsADirectoryError:
-        raise ProfileError(f"{path}: cannot read: it is a directory") from None
-    except OSError as err:
-        raise ProfileError(f"{path}: cannot read: {err.strerror}") from None
+        text = read_regular(path, MAX_FILE_BYTES, "profile").decode("utf-8")
+    except FileError as err:
+        raise ProfileError(str(err)) from None
     except UnicodeDecodeError:
         raise ProfileError(f"{path}: not a text file (UTF-8)") from None
     lines = text.splitlines()

@@ -42,6 +42,8 @@ class Limits:
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ValueError(f"limits.{f.name}: must be a number, got {value!r}")
+            if isinstance(value, int) and abs(value) > 2**53:
+                raise ValueError(f"limits.{f.name}: must be a finite number, got an integer of {len(str(value))} digits")
             if not math.isfinite(value):
                 raise ValueError(f"limits.{f.name}: must be a finite number, got {value!r}")
             if f.name.endswith("_margin_m") or f.name.endswith("_margin_deg"):
@@ -166,13 +168,26 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
     c = cfg["constraints"]
     try:
         return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=tuple(map(float, rig["rail_travel_m"])),
-                   constraints=Constraints(eq14=c["eq14"], eq16=c["eq16_threshold"], ball_joint=True),
+                   constraints=rig_constraints(c),
                    lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
                    home_height_m=float(rig["home_height_m"]), steps_per_m=steps_per_m(rig["motors"]),
                    direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]),
                    masses=Masses(**rig["masses"]), motor=motor_of(rig))
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}", key=err.key) from None
+
+
+#: The loosest Eq. 16 threshold a rig is held to: the built rig's (docs/export.md).
+RIG_EQ16_FLOOR = 0.45
+
+
+def rig_constraints(constraints: dict) -> Constraints:
+    """The constraints a rig's motion is held to, from the config's ``constraints:``:
+    the study may drop Eq. 14 or loosen Eq. 16 to explore, a rig never does: arms
+    inside the platform collide, and past Eq. 16 the hinges near kinematic lock. So
+    Eq. 14 always, Eq. 16 at the config's threshold or the built rig's 0.45, whichever
+    is stricter, and the ball-joint limit."""
+    return Constraints(eq14=True, eq16=max(float(constraints["eq16_threshold"]), RIG_EQ16_FLOOR), ball_joint=True)
 
 
 def motor_of(rig: dict):

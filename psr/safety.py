@@ -245,7 +245,9 @@ def _spikes(cmd: Commanded, lim: Limits) -> Check:
     jump = np.abs(s - 0.5 * (p[:-2] + p[2:]))
     kernel = np.ones(11)
     kernel[5] = 0
-    level = np.stack([np.convolve(np.abs(s[:, i]), kernel / 10, mode="same") for i in range(3)], axis=1)
+    # "full" and centred: "same" would return the kernel's length for a file shorter than it
+    level = np.stack([np.convolve(np.abs(s[:, i]), kernel / 10, mode="full")[5:5 + len(s)] for i in range(3)],
+                     axis=1)
     allowed = np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
     return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
                             f"at least {lim.spike_floor_steps:g} steps", cmd.t_s, "steps jump", "{:.0f}")

@@ -233,10 +233,10 @@ GCODE_ATTACKS = {
     "G28 injected, rehashed": (_injected, "not a command psr writes"),
     "feed halved, rehashed": (_slow_feed, "the file's timing is not the rig's"),
     "M203 below the moves, rehashed": (_m203_low, "G-code feed"),
-    "M203 above the header, rehashed": (_m203_high, "above the header's limit"),
+    "M203 above the rig's limit, rehashed": (_m203_high, "above the rig's limit"),
     "a move edited": (lambda w: w["gcode"].read_text().replace("G1 X", "G1 X1", 1), "sha256 mismatch"),
     "a comment hides a second command": (lambda w: gcode_with(w, "G21 ; millimetres", "G21 M112"),
-                                         "not a command psr writes"),
+                                         "not the G21 psr writes"),
 }
 
 
@@ -381,7 +381,8 @@ def test_gcode_feed_and_acceleration_stay_within_its_own_m201_m203(solver, tick_
         if line.startswith("G1 "):
             words = dict((w[0], float(w[1:])) for w in line.split()[1:])
             assert words["F"] / 60 <= np.sqrt(3) * m203 * (1 + 1e-9)
-    feed, accel = mf.gcode_checks
+    checks = {c.name: c for c in motionfile.verify(path).report.checks}
+    feed, accel = checks["G-code feed"], checks["G-code accel"]
     assert feed.ok and accel.ok, (feed, accel)
     assert np.abs(np.diff(pos, axis=0)).max() / 8 / dt <= m203
 
@@ -665,3 +666,191 @@ def test_a_heavy_payload_in_the_config_is_refused_by_check_and_export(world, cap
     out_file = tmp_path / "x.steps.csv"
     code, _, err = run(["export", world["prof"], "--out", out_file, *rig], capsys)
     assert code == 1 and "torque" in one_line(err) and not out_file.exists()
+
+
+# -- found by an adversarial review ---------------------------------------------------------
+
+def _gcode_lines(world):
+    return world["gcode"].read_text()[:-1].split("\n")
+
+
+def _first_move(lines):
+    return next(i for i, line in enumerate(lines) if line.startswith(("G1 ", "G4 ")))
+
+
+def _m92_mid_file(world):  # every later move would step 4x as far on the firmware
+    lines = _gcode_lines(world)
+    k = _first_move(lines)
+    lines = lines[:k] + ["M92 X32 Y32 Z32"] + lines[k:-1] + ["M92 X8 Y8 Z8", lines[-1]]
+    return rehash("\n".join(lines) + "\n", ";")
+
+
+def _forged_caps(world):  # header limits and M201/M203 raised together, hash recomputed
+    text = world["gcode"].read_text()
+    text = text.replace('"acceleration_mps2": 6.0', '"acceleration_mps2": 1000000.0')
+    text = text.replace('"speed_mps": 1.5', '"speed_mps": 1000.0')
+    for line in text.split("\n"):
+        if line.startswith("M201"):
+            text = text.replace(line, "M201 X1000000000 Y1000000000 Z1000000000")
+        elif line.startswith("M203"):
+            text = text.replace(line, "M203 X1000000 Y1000000 Z1000000")
+    return rehash(text, ";")
+
+
+def _hash_in_the_body(text):
+    lines = text[:-1].split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("# sha256:"))
+    line = lines.pop(k)
+    lines.insert(len(lines) // 2, line)
+    return "\n".join(lines) + "\n"
+
+
+def _leading_zeros(world):
+    return rehash(re.sub(r"\n5,0\.500000,(-?\d+),", lambda m: f"\n5,0.500000,000{m.group(1)},",
+                         world["steps"].read_text()))
+
+
+def _no_hash_gcode(world):
+    return "".join(l for l in _m92_mid_file(world).splitlines(True) if not l.startswith(("; format", "; sha256")))
+
+
+def _unknown_key(world):
+    return rehash(world["steps"].read_text().replace("# ticks:", "# note: " + "[" * 5000 + "]" * 5000 + "\n# ticks:"))
+
+
+REVIEW_ATTACKS = {
+    "M92 in mid-file, rehashed": ("gcode", _m92_mid_file, "once each, in that order"),
+    "caps raised in header and file, rehashed": ("gcode", _forged_caps, "above the rig's limit"),
+    "hash line moved into the body": ("steps", lambda w: _hash_in_the_body(w["steps"].read_text()),
+                                      "not where psr writes it"),
+    "G-code with its hash stripped": ("gcode", _no_hash_gcode, "without a hash is not read"),
+    "leading zeros (octal to C), rehashed": ("steps", _leading_zeros, "not a whole number"),
+    "an unknown, deeply nested header key": ("steps", _unknown_key, "not one psr writes"),
+    "a tick rate of 10**400, rehashed": ("steps", lambda w: rehash(edit_header(w["steps"].read_text(), "tick_hz",
+                                                                              10**400)), "finite number"),
+    "a steps_per_tick of 10**400, rehashed": ("steps", lambda w: rehash(w["steps"].read_text().replace(
+        '"steps_per_tick": 2000', '"steps_per_tick": 1' + "0" * 400)), "steps_per_tick"),
+    "eq16 left out, rehashed": ("steps", lambda w: rehash("".join(l for l in w["steps"].read_text().splitlines(True)
+                                                                  if not l.startswith("# eq16"))), "eq16_threshold"),
+}
+
+
+@pytest.mark.parametrize("command", ["check", "replay"])
+@pytest.mark.parametrize("case", list(REVIEW_ATTACKS))
+def test_review_attacks_are_refused(world, capsys, tmp_path, case, command):
+    kind, make, named = REVIEW_ATTACKS[case]
+    path = tmp_path / ("attack.gcode" if kind == "gcode" else "attack.steps.csv")
+    path.write_text(make(world))
+    before = snapshot(tmp_path)
+    code, out, err = run([command, path, *world["rig"]], capsys)
+    assert code == 1, out[-500:]
+    assert named in one_line(err), err
+    assert snapshot(tmp_path) == before
+
+
+def test_a_fractional_millisecond_dwell_is_refused(world, capsys, tmp_path):
+    """The writer refuses a 3 Hz G-code file; the reader refuses one made by hand."""
+    cfg = tmp_path / "c3.yaml"
+    cfg.write_text(yaml.safe_dump({"rig": {"lookup_table": {"increments": 400}, "tick_hz": 3,
+                                           "limits": {"steps_per_tick": 5000}}}))
+    text = edit_header(world["gcode"].read_text(), "tick_hz", 3.0, ";").replace("G4 P100", "G4 P333")
+    path = tmp_path / "x.gcode"
+    path.write_text(rehash(text, ";"))
+    code, _, err = run(["check", path, "--config", cfg, "--table", world["table"]], capsys)
+    assert code == 1 and "whole milliseconds" in one_line(err)
+
+
+def test_a_motion_file_is_never_checked_against_its_own_header_alone(world, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # no config.yaml here
+    for command in ("check", "replay"):
+        code, _, err = run([command, world["steps"]], capsys)
+        assert code == 2 and "--config" in one_line(err)
+
+
+@pytest.mark.parametrize("command", [["replay", "STEPS", "--plot", "STEPS"], ["replay", "STEPS", "--profile", "PROF",
+                                                                              "--plot", "PROF"]])
+def test_plot_never_replaces_an_input(world, capsys, tmp_path, command):
+    steps, prof = tmp_path / "m.steps.csv", tmp_path / "p.csv"
+    steps.write_bytes(world["steps"].read_bytes())
+    prof.write_bytes(world["prof"].read_bytes())
+    before = snapshot(tmp_path)
+    argv = [{"STEPS": steps, "PROF": prof}.get(a, a) for a in command]
+    code, _, err = run([*argv, *world["rig"]], capsys)
+    assert code == 1 and "input" in one_line(err)
+    assert snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize("what", ["config", "file"])
+def test_a_fifo_is_refused_without_hanging(world, capsys, tmp_path, what):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    argv = (["check", world["steps"], "--config", fifo, "--table", world["table"]] if what == "config"
+            else ["check", fifo, *world["rig"]])
+    code, _, err = run(argv, capsys)
+    assert code == 1 and "fifo" in one_line(err)
+
+
+def test_a_very_short_motion_is_checked(solver, world, tmp_path):
+    """Fewer ticks than the spike check's window."""
+    from dataclasses import replace
+
+    slow = InverseSolver(replace(solver.rig, tick_hz=1.0), solver.table)
+    profile = motion.Profile(np.arange(2.0), np.zeros(2), np.array([0.0, 0.5]), np.zeros(2), {"tick_hz": 1.0})
+    traj, report = export.plan(slow, profile)
+    assert traj is not None and len(traj.t_s) < 11 and any(c.name == "spike" for c in report.checks)
+
+
+@pytest.mark.parametrize("damage", ["negated roll", "short heights", "index past the rows", "no valid point"])
+def test_a_lookup_table_with_the_right_header_and_wrong_arrays(solver, tmp_path, capsys, damage):
+    import io as _io
+    import zipfile
+
+    good = tmp_path / "good.npz"
+    solver.table.save(good)
+    with np.load(good) as z:
+        arrays = {k: z[k] for k in z.files}
+    if damage == "negated roll":
+        arrays["roll_deg"] = -arrays["roll_deg"]
+    elif damage == "short heights":
+        arrays["heights"] = arrays["heights"][:-1]
+    elif damage == "index past the rows":
+        arrays["index"] = np.where(arrays["index"] >= 0, arrays["index"] + 1, -1)
+    else:
+        arrays["valid"] = np.zeros_like(arrays["valid"])
+    bad = tmp_path / "bad.npz"
+    np.savez(bad, **arrays)
+    assert zipfile.is_zipfile(bad) and _io
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    code, out, err = run(["inverse", "--roll", "2", "--pitch", "1", "--method", "interp", "--config", cfg,
+                          "--table", bad], capsys)
+    if damage == "negated roll":  # a table that reads as one but is not this rig's: the interpolation misses
+        assert code == 1 and "not this rig's" in one_line(err)
+    else:  # refused on loading; as it is a psr table file, it is rebuilt in its place
+        assert code == 0 and "heights" in out
+        from psr import lookup
+
+        lookup.load(bad)  # now whole
+
+
+def test_the_rig_keeps_eq14_and_eq16_whatever_the_study_drops(world, tmp_path):
+    from psr.config import load
+    from psr.rig import rig_from_config
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump({"constraints": {"eq14": False, "eq16_threshold": -1.0}}))
+    rig = rig_from_config(load(cfg))
+    assert rig.constraints.eq14 and rig.constraints.eq16 == 0.45
+    names = [c.name for c in motionfile.verify(world["steps"]).report.checks]
+    assert "Eq. 14" in names and "Eq. 16" in names
+
+
+def test_a_profile_whose_times_disagree_with_its_rate_is_refused(world, capsys, tmp_path):
+    for header in ("", "# tick_hz: NaN\n"):
+        src = tmp_path / "p1hz.csv"
+        src.write_text(header + "t_s,roll_deg,pitch_deg,heave_m\n" + "".join(f"{k},{min(k, 20 - k) * 0.4},0,0\n"
+                                                                             for k in range(21)))
+        out = tmp_path / "o.steps.csv"
+        code, _, err = run(["export", src, "--out", out, *world["rig"]], capsys)
+        assert code == 1 and not out.exists()
+        assert "tick" in one_line(err)
