@@ -107,12 +107,18 @@ def plot_coupling(sweep: Sweep, valid: np.ndarray, quantity: str, path, polygon:
 
 
 def plot_study_area(table, top, path) -> None:
-    """Area over the (l, d) grid: Table II score and Table III score, top designs marked."""
-    plt, fig, axes = _figure(figsize=(11.0, 4.8))
+    """Area over the (l, d) grid: Table II score and Table III score, top designs marked.
+
+    Our top six are red rings labelled by rank (placed so that no two labels overlap);
+    the paper's top six are white crosses edged in black, visible on every colour of the
+    map; one legend below both panels, off the data.
+    """
+    plt, fig, axes = _figure(figsize=(11.0, 5.2))
     fig.clf()
     axes = fig.subplots(1, 2)
     ls, ds = np.sort(table["l"].unique()), np.sort(table["d"].unique())
     ok = table["has_home_pose"] & (table["pieces"] == 1)
+    labels = []
     for ax, column, label, name in ((axes[0], "polygon_area_deg2", "Table II: area inside the polygon", "II"),
                                     (axes[1], "bj_area_deg2", "Table III: ball-joint area, best gamma", "III")):
         grid = np.full((len(ds), len(ls)), np.nan)
@@ -124,19 +130,81 @@ def plot_study_area(table, top, path) -> None:
         extent = (ls[0] - step_l / 2, ls[-1] + step_l / 2, ds[0] - step_d / 2, ds[-1] + step_d / 2)
         im = ax.imshow(grid, origin="lower", extent=extent, aspect="auto", cmap="viridis")
         fig.colorbar(im, ax=ax, label="area (deg$^2$)")
-        best = top[top["table"] == name]
-        ax.plot(best["l"], best["d"], "o", mfc="none", mec="red", ms=8, label="top six")
-        for _, r in best.iterrows():
-            ax.annotate(str(int(r["rank"])), (r["l"], r["d"]), color="red", fontsize=7,
-                        xytext=(4, 4), textcoords="offset points")
+        best = top[top["table"] == name].sort_values("rank")
+        ax.plot(best["l"], best["d"], "o", mfc="none", mec="red", mew=1.5, ms=9, label="top six (rank)",
+                gid="top six")
         paper = best[["paper_l", "paper_d"]].dropna()
-        ax.plot(paper["paper_l"], paper["paper_d"], "x", color="white", ms=6, label="paper's top six")
+        ax.plot(paper["paper_l"], paper["paper_d"], "X", mfc="white", mec="black", mew=0.8, ms=7,
+                label="paper's top six", gid="paper's top six")
+        labels.append((ax, best, paper))
         ax.set_xlabel("arm length l (r)")
         ax.set_ylabel("platform edge d (r)")
         ax.set_title(label, fontsize=10)
-        ax.legend(loc="upper right", fontsize=7)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=8)
     fig.set_layout_engine("constrained")
+    fig.canvas.draw()  # the layout, so that the labels are placed where they will be drawn
+    for ax, best, paper in labels:
+        points = np.vstack([best[["l", "d"]].to_numpy(float), paper.to_numpy(float)])
+        _place_labels(ax, best[["l", "d"]].to_numpy(float), [str(int(k)) for k in best["rank"]], points,
+                      marker_pt=9, color="red", fontsize=8)
     _save(plt, fig, path)
+
+
+def _place_labels(ax, anchors, texts, markers, marker_pt=8.0, color="k", fontsize=8):
+    """Annotate each anchor (data coordinates) with its text, joined to it by a leader
+    line, at the nearest offset (looking away from the crowd first) where the label
+    overlaps no label placed before and no marker (``markers``, data coordinates,
+    ``marker_pt`` points across) and stays inside the axes. The labels do not take part
+    in the layout: call after the figure has been drawn once. Returns the labels' boxes
+    in display coordinates."""
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    scale = fig.dpi / 72.0
+    half = marker_pt * scale / 2 + 1.0
+    pts = ax.transData.transform(np.asarray(markers, float).reshape(-1, 2))
+    boxes = [(x - half, y - half, x + half, y + half) for x, y in pts]
+    frame = ax.get_window_extent(renderer)
+    placed = []
+    directions = [(1, 1), (-1, 1), (1, -1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
+
+    def overlaps(a, b):
+        return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+    def make(anchor, text, offset, leader):
+        arrow = (dict(arrowstyle="-", color=color, lw=1.0, shrinkA=0, shrinkB=marker_pt / 2) if leader else None)
+        ann = ax.annotate(text, anchor, xytext=offset, textcoords="offset points", color=color, fontsize=fontsize,
+                          fontweight="bold", ha="center", va="center", annotation_clip=False, arrowprops=arrow,
+                          bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
+        ann.set_in_layout(False)
+        return ann
+
+    radii = [marker_pt / 2 + fontsize * f for f in (1.8, 2.6, 3.5, 4.5, 6.0)]
+    centre = pts.mean(axis=0)
+    for anchor, text in zip(np.asarray(anchors, float).reshape(-1, 2), texts):
+        ann = make(anchor, text, (0, 0), False)
+        out = ax.transData.transform(anchor) - centre
+        order = sorted(directions, key=lambda u: -(u[0] * out[0] + u[1] * out[1]) / np.hypot(*u))
+        best = None
+        for radius in radii:
+            for dx, dy in order:
+                offset = (dx * radius / np.hypot(dx, dy), dy * radius / np.hypot(dx, dy))
+                ann.xyann = offset
+                e = ann.get_window_extent(renderer)
+                box = (e.x0, e.y0, e.x1, e.y1)
+                inside = frame.x0 <= e.x0 and e.x1 <= frame.x1 and frame.y0 <= e.y0 and e.y1 <= frame.y1
+                cost = (10 * sum(overlaps(box, b) for b in placed) + sum(overlaps(box, b) for b in boxes)
+                        + (0 if inside else 5))
+                if best is None or cost < best[0]:
+                    best = (cost, offset, box, radius)
+                if cost == 0:
+                    break
+            if best[0] == 0:
+                break
+        ann.remove()
+        make(anchor, text, best[1], True)
+        placed.append(best[2])
+    return placed
 
 
 def plot_optimal_workspaces(regions: dict, polygon_vertices, path, validation_path=None) -> None:

@@ -43,3 +43,109 @@ def test_rig_picture_and_animation(tmp_path, solver):
     plotting.animate_rig(solver.rig, corners, heights, np.arange(6) / 10, tmp_path / "rig.gif")
     assert (tmp_path / "rig.png").read_bytes()[:8] == PNG
     assert (tmp_path / "rig.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+
+
+# --- the figures a user meets first: the artists and the images themselves ---
+
+import types  # noqa: E402
+
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+import shapely  # noqa: E402
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures the plotting functions save, drawn at their own dpi, to inspect."""
+    figures = []
+    save = plotting._save
+
+    def keep(plt, fig, path):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        save(plt, fig, path)
+        FigureCanvasAgg(fig)  # closing the figure left it without a canvas to draw on
+        fig.canvas.draw()
+        figures.append(fig)
+
+    monkeypatch.setattr(plotting, "_save", keep)
+    return figures
+
+
+def _overlaps(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def _legend_clear_of_axes(fig):
+    """Every legend of the figure, having checked it covers none of the data axes."""
+    legends = list(fig.legends) + [a.get_legend() for a in fig.axes if a.get_legend() is not None]
+    assert legends
+    r = fig.canvas.get_renderer()
+    for legend in legends:
+        box = legend.get_window_extent(r)
+        for ax in fig.axes:
+            if ax.get_label() == "<colorbar>":
+                continue
+            assert not _overlaps(box, ax.get_window_extent(r)), (legend, ax)
+    return legends
+
+
+def _study_tables():
+    ls = ds = np.round(np.arange(0.8, 1.21, 0.05), 3)
+    ll, dd = np.meshgrid(ls, ds)
+    table = pd.DataFrame({"l": ll.ravel(), "d": dd.ravel(), "has_home_pose": True, "pieces": 1,
+                          "polygon_area_deg2": 4000 - 2000 * (ll.ravel() - 1) ** 2 - 3000 * (dd.ravel() - 1) ** 2,
+                          "bj_area_deg2": 2500 - 1000 * (ll.ravel() - 1.1) ** 2})
+    rows = []
+    for name, cells in (("II", [(1.0, 1.0), (1.05, 1.0), (1.0, 1.05), (0.95, 1.0), (1.0, 0.95), (1.05, 1.05)]),
+                        ("III", [(1.1, 1.0), (1.1, 1.05), (1.1, 0.95), (1.15, 1.0), (1.05, 1.0), (1.1, 1.1)])):
+        for k, (l, d) in enumerate(cells):
+            rows.append({"table": name, "rank": k + 1, "area_deg2": 4000 - k, "l": l, "d": d, "gamma_deg": 30.0,
+                         "paper_area_deg2": 4100 - k, "paper_l": round(l + 0.05, 3), "paper_d": d,
+                         "paper_gamma_deg": 30.0})
+    return table, pd.DataFrame(rows)
+
+
+def test_study_area_markers_visible_legend_off_the_data_labels_apart(tmp_path, drawn):
+    from matplotlib.colors import to_rgba
+
+    table, top = _study_tables()
+    plotting.plot_study_area(table, top, tmp_path / "area.png")
+    assert (tmp_path / "area.png").read_bytes()[:8] == PNG
+    fig = drawn[0]
+    r = fig.canvas.get_renderer()
+    (legend,) = _legend_clear_of_axes(fig)
+    assert [t.get_text() for t in legend.get_texts()] == ["top six (rank)", "paper's top six"]
+    panels = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+    assert len(panels) == 2
+    for ax in panels:
+        (im,) = ax.get_images()
+        (paper,) = [line for line in ax.get_lines() if line.get_gid() == "paper's top six"]
+        face, edge = np.array(to_rgba(paper.get_markerfacecolor())), np.array(to_rgba(paper.get_markeredgecolor()))
+        # on every cell the paper's markers sit on, face or edge stands out from the map's colour
+        ls, ds = np.sort(table["l"].unique()), np.sort(table["d"].unique())
+        for x, y in zip(paper.get_xdata(), paper.get_ydata()):
+            cell = np.array(im.to_rgba(im.get_array()[np.searchsorted(ds, y), np.searchsorted(ls, x)]))
+            assert max(np.abs(face - cell)[:3].max(), np.abs(edge - cell)[:3].max()) > 0.5
+        # and in the legend, from the legend's white
+        background = np.array(to_rgba(legend.get_frame().get_facecolor()))
+        handle = [h for h, t in zip(legend.legend_handles, legend.get_texts()) if t.get_text() == "paper's top six"][0]
+        assert np.abs(np.array(to_rgba(handle.get_markeredgecolor())) - background)[:3].max() > 0.5
+        # the data markers lie inside the axes, so clear of the legend
+        markers = np.vstack([ax.transData.transform(np.c_[line.get_xdata(), line.get_ydata()])
+                             for line in ax.get_lines() if line.get_marker() not in (None, "None", "")])
+        assert len(markers) == 12
+        box = legend.get_window_extent(r)
+        assert not np.any((markers[:, 0] > box.x0) & (markers[:, 0] < box.x1) & (markers[:, 1] > box.y0)
+                          & (markers[:, 1] < box.y1))
+        # the rank labels: one per design, inside the axes, clear of one another and of every marker
+        labels = [t for t in ax.texts if t.get_text()]
+        assert sorted(t.get_text() for t in labels) == [str(k) for k in range(1, 7)]
+        boxes = [t.get_window_extent(r) for t in labels]
+        frame = ax.get_window_extent(r)
+        for i, b in enumerate(boxes):
+            assert frame.x0 <= b.x0 and b.x1 <= frame.x1 and frame.y0 <= b.y0 and b.y1 <= frame.y1
+            assert not np.any((markers[:, 0] > b.x0) & (markers[:, 0] < b.x1) & (markers[:, 1] > b.y0)
+                              & (markers[:, 1] < b.y1))
+            for other in boxes[i + 1:]:
+                assert not _overlaps(b, other)
