@@ -207,26 +207,36 @@ def _place_labels(ax, anchors, texts, markers, marker_pt=8.0, color="k", fontsiz
     return placed
 
 
-def plot_optimal_workspaces(regions: dict, polygon_vertices, path, validation_path=None) -> None:
+def plot_optimal_workspaces(regions: dict, polygon_vertices, path, validation_path=None, scores=None) -> None:
     """Paper Fig. 4 analogue: the Table II optimum and the Table III (ball-joint) optimum.
 
     ``regions`` as from :func:`psr.study.optimal_workspaces`; ``validation_path`` an
-    optional (N, 2) roll-pitch path drawn dashed.
+    optional (N, 2) roll-pitch path drawn dashed. The legend gives each optimum's score
+    as its table ranks it: Table II the area inside the scoring polygon, Table III the
+    ball-joint area; ``scores`` (``{"II": deg2, "III": deg2}``, e.g. ``top6.csv``'s
+    ``area_deg2`` of rank 1) gives them as ranked, else they are measured on the regions.
+    The legend sits below the axes, off the data.
     """
-    plt, fig, ax = _figure()
+    plt, fig, ax = _figure(figsize=(6.0, 6.4))
     styles = {"II": dict(color="tab:blue", alpha=0.35), "III": dict(color="tab:orange", alpha=0.6)}
+    polygon = shapely.Polygon(polygon_vertices)
+    scores = dict(scores or {})
     for table, (design, region) in regions.items():
-        label = (f"Table II optimum l = {design.l:g}, d = {design.d:g}: {region.area_deg2:.0f} deg$^2$"
-                 if table == "II" else
-                 f"Table III optimum l = {design.l:g}, d = {design.d:g}, gamma = {design.gamma_deg:g}: "
-                 f"{region.area_deg2:.0f} deg$^2$")
+        if table == "II":
+            score = scores.get("II", shapely.intersection(region.geometry, polygon).area)
+            label = (f"Table II optimum l = {design.l:g}, d = {design.d:g}: {score:.0f} deg$^2$ inside the polygon"
+                     f"\n(whole workspace {region.area_deg2:.0f} deg$^2$)")
+        else:
+            score = scores.get("III", region.area_deg2)
+            label = (f"Table III optimum l = {design.l:g}, d = {design.d:g}, gamma = {design.gamma_deg:g}: "
+                     f"{score:.0f} deg$^2$ ball-joint area")
         _draw_region(ax, region.geometry, label=label, **styles[table])
     poly = np.asarray(list(polygon_vertices) + [polygon_vertices[0]])
     ax.plot(poly[:, 0], poly[:, 1], "k-", lw=1, label="scoring polygon")
     if validation_path is not None:
         ax.plot(validation_path[:, 0], validation_path[:, 1], "k--", lw=1, label="workspace validation path")
     _axes(ax, "optimal workspaces (paper Fig. 4)")
-    ax.legend(loc="lower center", fontsize=7)
+    fig.legend(loc="outside lower center", fontsize=7)
     _save(plt, fig, path)
 
 

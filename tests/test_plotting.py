@@ -149,3 +149,29 @@ def test_study_area_markers_visible_legend_off_the_data_labels_apart(tmp_path, d
                               & (markers[:, 1] < b.y1))
             for other in boxes[i + 1:]:
                 assert not _overlaps(b, other)
+
+
+def _square_workspace(half):
+    from psr.workspace import Workspace
+
+    g = shapely.box(-half, -half, half, half)
+    return Workspace(g, g.area, 1, 0, (-half, half), (-half, half))
+
+
+def test_optimal_workspaces_legend_gives_the_scores_as_ranked(tmp_path, drawn):
+    polygon = [(-30.0, -30.0), (30.0, -30.0), (0.0, 30.0)]
+    regions = {"II": (Design(0.825, 1.325), _square_workspace(35.0)),
+               "III": (Design(0.975, 1.1, gamma_deg=32.0), _square_workspace(15.0))}
+    inside = shapely.intersection(regions["II"][1].geometry, shapely.Polygon(polygon)).area
+    assert inside < regions["II"][1].area_deg2
+    path = np.array([[0.0, 0.0], [5.0, 5.0], [-5.0, 5.0]])
+    plotting.plot_optimal_workspaces(regions, polygon, tmp_path / "a.png", validation_path=path)
+    plotting.plot_optimal_workspaces(regions, polygon, tmp_path / "b.png", scores={"II": 4318.0, "III": 2786.4})
+    for fig, (two, three) in zip(drawn, ((inside, 900.0), (4318.0, 2786.4))):
+        (legend,) = _legend_clear_of_axes(fig)
+        texts = [t.get_text() for t in legend.get_texts()]
+        (ii,) = [t for t in texts if t.startswith("Table II ")]
+        (iii,) = [t for t in texts if t.startswith("Table III ")]
+        assert f": {two:.0f} deg$^2$ inside the polygon" in ii
+        assert f"whole workspace {regions['II'][1].area_deg2:.0f} deg$^2$" in ii
+        assert f": {three:.0f} deg$^2$ ball-joint area" in iii

@@ -20,5 +20,7 @@ if snakemake.input.validation:
 
     profile = read_profile(snakemake.input.validation[0])
     path = np.stack([profile.roll_deg, profile.pitch_deg], axis=1)
+# the legend gives each optimum's score as ranked: top6.csv's area of rank 1 in each table
+scores = {r["table"]: float(r["area_deg2"]) for _, r in top[top["rank"] == 1].iterrows()}
 psr.plotting.plot_optimal_workspaces(psr.study.optimal_workspaces(study, top), study.polygon, snakemake.output.optimum,
-                                     validation_path=path)
+                                     validation_path=path, scores=scores)
