@@ -279,12 +279,12 @@ def plot_profile(profile, path, title: str | None = None) -> None:
 
 
 def plot_validation_path(region, path_deg, path, levels=None) -> None:
-    """The validation path on the rig's workspace (paper Fig. 4)."""
-    plt, fig, ax = _figure()
+    """The validation path on the rig's workspace (paper Fig. 4); the legend below the axes."""
+    plt, fig, ax = _figure(figsize=(6.0, 5.9))
     _draw_region(ax, region.geometry, color="tab:orange", alpha=0.4, label="ball-joint workspace")
     ax.plot(path_deg[:, 0], path_deg[:, 1], "k--", lw=1, label="validation path")
     _axes(ax, "workspace validation path" + (f" (level sets {', '.join(f'{p:.0%}' for p in levels)})" if levels else ""))
-    ax.legend(loc="lower center", fontsize=8)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=8)
     _save(plt, fig, path)
 
 
@@ -312,21 +312,48 @@ def plot_boat_profile(profile, sea, hull, path, title: str | None = None) -> Non
     _save(plt, fig, path)
 
 
-def plot_replay(profile, replayed: dict, path) -> None:
-    """Commanded against replayed roll, pitch and heave (paper Fig. 7 analogue)."""
-    plt, fig, _ = _figure(figsize=(8.0, 5.5))
+def plot_replay(profile, replayed: dict, path, tolerance_deg: float = 0.05) -> None:
+    """Commanded against replayed roll, pitch and heave (paper Fig. 7 analogue) and, with
+    a profile, a fourth panel of the roll-pitch error over time against the tolerance.
+    One legend below the panels, off the data."""
+    plt, fig, _ = _figure(figsize=(8.0, 7.0 if profile is not None else 5.8))
     fig.clf()
-    axes = fig.subplots(3, 1, sharex=True)
+    rows = 4 if profile is not None else 3
+    axes = fig.subplots(rows, 1, sharex=True, height_ratios=[1, 1, 1, 0.9][:rows])
     for a, key, label in zip(axes, ("roll_deg", "pitch_deg", "heave_m"), ("roll (deg)", "pitch (deg)", "heave (m)")):
         if profile is not None:
             a.plot(profile.t_s, getattr(profile, key), lw=2, color="tab:blue", label="commanded")
         a.plot(replayed["t_s"], replayed[key], lw=1, color="tab:red", label="replayed from the steps")
         a.set_ylabel(label)
         a.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper right")
+    if profile is not None:
+        t = np.asarray(replayed["t_s"], float)
+        err = np.hypot(np.asarray(replayed["roll_deg"]) - profile.roll_deg,
+                       np.asarray(replayed["pitch_deg"]) - profile.pitch_deg)
+        e = axes[3]
+        e.plot(t, err, lw=1, color="k", label="roll-pitch error")
+        e.axhline(tolerance_deg, color="tab:red", ls="--", lw=1.2, label=f"tolerance {tolerance_deg:g} deg")
+        e.set_ylim(0, max(1.15 * tolerance_deg, 1.05 * float(np.nanmax(err, initial=0.0))))
+        e.set_ylabel("error (deg)")
+        e.grid(alpha=0.3)
+        over = np.nonzero(~(err <= tolerance_deg))[0]
+        e.set_title(f"roll-pitch error: max {np.nanmax(err, initial=0.0):.4f} deg, "
+                    f"RMS {np.sqrt(np.nanmean(err ** 2)):.4f} deg"
+                    + (f"; over the tolerance from t = {t[over[0]]:.2f} s" if over.size else ", within the tolerance"),
+                    fontsize=9)
     if "max_error_deg" in replayed:
-        axes[0].set_title(f"replay: max error {replayed['max_error_deg']:.4f} deg, RMS {replayed['rms_error_deg']:.4f} deg",
-                          fontsize=10)
+        title = (f"replay: max error {replayed['max_error_deg']:.4f} deg, RMS {replayed['rms_error_deg']:.4f} deg"
+                 + (f", heave {replayed['max_heave_error_m'] * 1e3:.2f} mm" if "max_heave_error_m" in replayed else ""))
+    else:
+        title = f"replay of {len(replayed['t_s'])} profile ticks (no profile to compare with)"
+    fig.suptitle(title, fontsize=10)
+    handles, names = [], []
+    for a in axes:
+        for h, n in zip(*a.get_legend_handles_labels()):
+            if n not in names:
+                handles.append(h)
+                names.append(n)
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=8)
     axes[-1].set_xlabel("time (s)")
     fig.set_layout_engine("constrained")
     _save(plt, fig, path)

@@ -175,3 +175,48 @@ def test_optimal_workspaces_legend_gives_the_scores_as_ranked(tmp_path, drawn):
         assert f": {two:.0f} deg$^2$ inside the polygon" in ii
         assert f"whole workspace {regions['II'][1].area_deg2:.0f} deg$^2$" in ii
         assert f": {three:.0f} deg$^2$ ball-joint area" in iii
+
+
+def test_validation_path_legend_off_the_data(tmp_path, drawn):
+    t = np.linspace(0, 2 * np.pi, 50)
+    plotting.plot_validation_path(_square_workspace(20.0), np.c_[15 * np.cos(t), 15 * np.sin(t)],
+                                  tmp_path / "v.png", levels=[0.25, 0.5])
+    (legend,) = _legend_clear_of_axes(drawn[0])
+    assert [t.get_text() for t in legend.get_texts()] == ["ball-joint workspace", "validation path"]
+
+
+def _replayed(n=200, bump=0.0):
+    t = np.arange(n) / 10
+    profile = types.SimpleNamespace(t_s=t, roll_deg=5 * np.sin(t), pitch_deg=3 * np.cos(t), heave_m=0.1 * np.sin(t / 2))
+    roll = profile.roll_deg + 0.01 * np.sin(7 * t) + bump * (t > 15)
+    pitch = profile.pitch_deg + 0.01 * np.cos(5 * t)
+    err = np.hypot(roll - profile.roll_deg, pitch - profile.pitch_deg)
+    replayed = {"t_s": t, "roll_deg": roll, "pitch_deg": pitch, "heave_m": profile.heave_m + 1e-5,
+                "max_error_deg": float(err.max()), "rms_error_deg": float(np.sqrt(np.mean(err ** 2))),
+                "max_heave_error_m": 1e-5}
+    return profile, replayed, err
+
+
+def test_replay_shows_its_error_against_the_tolerance(tmp_path, drawn):
+    profile, replayed, err = _replayed(bump=0.1)
+    plotting.plot_replay(profile, replayed, tmp_path / "r.png")
+    fig = drawn[0]
+    (legend,) = _legend_clear_of_axes(fig)
+    assert len(fig.axes) == 4
+    error_axes = fig.axes[3]
+    lines = {line.get_label(): line for line in error_axes.get_lines()}
+    np.testing.assert_allclose(lines["roll-pitch error"].get_ydata(), err)
+    np.testing.assert_allclose(lines["tolerance 0.05 deg"].get_ydata(), 0.05)
+    assert error_axes.get_ylim()[1] >= err.max()
+    assert "over the tolerance from t = 15.10 s" in error_axes.get_title()
+    assert {"commanded", "replayed from the steps", "roll-pitch error", "tolerance 0.05 deg"} == {
+        t.get_text() for t in legend.get_texts()}
+    # within the tolerance, the tolerance line stays in view; no profile: no error panel
+    profile, replayed, _ = _replayed()
+    plotting.plot_replay(profile, replayed, tmp_path / "r2.png", tolerance_deg=0.05)
+    assert drawn[1].axes[3].get_ylim()[1] > 0.05
+    assert "within the tolerance" in drawn[1].axes[3].get_title()
+    plain = {k: replayed[k] for k in ("t_s", "roll_deg", "pitch_deg", "heave_m")}
+    plotting.plot_replay(None, plain, tmp_path / "r3.png")
+    assert len(drawn[2].axes) == 3
+    _legend_clear_of_axes(drawn[2])
