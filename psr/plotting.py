@@ -397,9 +397,18 @@ def _draw_rig(ax, rig, corners_r, heights_r):
     ax.set_ylim(-1.2 * r, 1.2 * r)
     ax.set_zlim(lo, hi)
     ax.set_box_aspect((1, 1, (hi - lo) / (2.4 * r)))
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
+    from matplotlib.ticker import MaxNLocator
+
+    # few, small tick labels: the 3-D axes are narrow; y drops its lowest, which would
+    # meet x's highest at the corner the default view puts in front
+    ax.xaxis.set_major_locator(MaxNLocator(3))
+    y = MaxNLocator(3).tick_values(-1.2 * r, 1.2 * r)
+    ax.set_yticks(y[(y > -1.2 * r) & (y <= 1.2 * r)][1:])
+    ax.zaxis.set_major_locator(MaxNLocator(3))
+    ax.tick_params(labelsize=7, pad=1)
+    ax.set_xlabel("x (m)", fontsize=8, labelpad=2)
+    ax.set_ylabel("y (m)", fontsize=8, labelpad=2)
+    ax.set_zlabel("z (m)", fontsize=8, labelpad=2)
 
 
 def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
@@ -416,34 +425,65 @@ def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
     _save(plt, fig, path)
 
 
+def _frame_plan(t_s, max_frames: int, min_frame_s: float = 0.02):
+    """The samples a real-time GIF shows and each frame's duration in milliseconds.
+
+    Frame j shows sample ``k[j]`` for the profile time up to the next frame's sample, the
+    last one up to the final sample, so the durations add up to the profile's duration
+    ``t_s[-1] - t_s[0]`` (to the GIF's 10 ms). About ``max_frames`` frames, fewer where
+    a frame would be shorter than ``min_frame_s`` (viewers slow those down).
+    """
+    t = np.asarray(t_s, float)
+    total = float(t[-1] - t[0]) if len(t) > 1 else 0.0
+    if len(t) < 2 or total <= 0:
+        return np.array([0]), np.array([100])
+    count = int(max(1, min(max_frames, len(t) - 1, np.floor(total / min_frame_s + 1e-9))))
+    bounds = np.unique(np.round(np.linspace(0, len(t) - 1, count + 1)).astype(int))
+    cs = np.round((t[bounds] - t[0]) * 100).astype(int)  # centiseconds, the GIF's unit
+    keep = np.concatenate([[True], np.diff(cs) > 0])  # a repeated time starts no frame
+    bounds, cs = bounds[keep], cs[keep]
+    if len(bounds) < 2:
+        return np.array([0]), np.array([max(10, int(round(total * 100)) * 10)])
+    return bounds[:-1], np.diff(cs) * 10
+
+
 def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames: int = 150) -> None:
-    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit of r)."""
+    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit of r).
+
+    The GIF plays in real time: about ``max_frames`` frames, each shown for the profile
+    time it covers, so that it lasts as long as the profile (``t_s[-1] - t_s[0]``, to the
+    GIF's 10 ms). ``fps`` is kept for callers; the frame times come from ``t_s``.
+    """
+    import io
+    import tempfile
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
-
-    every = max(1, int(np.ceil(len(t_s) / max_frames)))
-    frames = range(0, len(t_s), every)
-    fig = plt.figure(figsize=(4, 5.5))
-    ax = fig.add_subplot(projection="3d")
-
-    def draw(k):
-        ax.clear()
-        _draw_rig(ax, rig, corners_r[k], heights_r[k])
-        ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
-
-    import tempfile
+    from PIL import Image
 
     from .files import atomic_write, check_target
 
     check_target(path)
-    anim = FuncAnimation(fig, draw, frames=frames)
+    frames, durations_ms = _frame_plan(t_s, max_frames)
+    fig = plt.figure(figsize=(4, 5.5))
+    ax = fig.add_subplot(projection="3d")
+    images = []
+    try:
+        for k in frames:
+            ax.clear()
+            _draw_rig(ax, rig, corners_r[k], heights_r[k])
+            ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
+            buf = io.BytesIO()
+            fig.savefig(buf, format="png", dpi=100)
+            images.append(Image.open(buf).convert("RGBA"))  # as matplotlib's PillowWriter: smaller GIFs
+    finally:
+        plt.close(fig)
     with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
         frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
-        anim.save(frames_file, writer=PillowWriter(fps=max(1, fps // every)))
-        plt.close(fig)
+        images[0].save(frames_file, save_all=True, append_images=images[1:], duration=[int(d) for d in durations_ms],
+                       loop=0)
         atomic_write(path, frames_file.read_bytes())
 
 

@@ -220,3 +220,55 @@ def test_replay_shows_its_error_against_the_tolerance(tmp_path, drawn):
     plotting.plot_replay(None, plain, tmp_path / "r3.png")
     assert len(drawn[2].axes) == 3
     _legend_clear_of_axes(drawn[2])
+
+
+def test_frame_plan_plays_in_real_time():
+    t = np.arange(1201) / 10  # a 120 s profile at 10 Hz
+    frames, ms = plotting._frame_plan(t, 60)
+    assert len(frames) == 60 and frames[0] == 0
+    assert np.all(ms == 2000) and ms.sum() == 120_000
+    t = np.arange(1103) / 10  # 110.2 s: frames of 1.8 and 1.9 s, 110.2 s in all
+    frames, ms = plotting._frame_plan(t, 60)
+    assert len(frames) == 60 and ms.sum() == 110_200 and set(ms) <= {1800, 1900}
+    np.testing.assert_array_equal(ms, np.diff(np.round(t[np.append(frames, 1102)] * 100)) * 10)
+    frames, ms = plotting._frame_plan(np.arange(101) / 100, 150)  # no frame under 20 ms
+    assert len(frames) == 50 and np.all(ms == 20) and ms.sum() == 1000
+
+
+def test_animation_plays_in_real_time(tmp_path, solver):
+    from PIL import Image
+
+    poses = solver.series(np.linspace(0, 10, 4), np.zeros(4), np.linspace(0, 0.3, 4))
+    corners = np.array([p.corners_r.ravel() for p in poses])
+    heights = np.array([p.heights_r for p in poses])
+    n = 23  # 2.2 s at 10 Hz
+    pick = np.arange(n) % 4
+    plotting.animate_rig(solver.rig, corners[pick], heights[pick], np.arange(n) / 10, tmp_path / "rig.gif",
+                         fps=10, max_frames=4)
+    with Image.open(tmp_path / "rig.gif") as im:
+        assert im.n_frames == 4
+        durations = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            durations.append(im.info["duration"])
+    assert sum(durations) == 2200
+    assert all(d in (500, 600) for d in durations)
+
+
+def test_rig_ticks_are_few_and_apart(tmp_path, solver, drawn):
+    pose = solver.series(np.array([10.0]), np.array([-5.0]), np.array([0.2]))[0]
+    plotting.plot_rig(solver.rig, pose.corners_r.ravel(), pose.heights_r, tmp_path / "rig.png")
+    fig = drawn[0]
+    (ax,) = fig.axes
+    r = fig.canvas.get_renderer()
+    boxes = []
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        lo, hi = sorted(axis.get_view_interval())
+        labels = [t for t, v in zip(axis.get_ticklabels(), axis.get_ticklocs())
+                  if t.get_text() and t.get_visible() and lo - 1e-9 <= v <= hi + 1e-9]  # the drawn ones
+        assert 2 <= len(labels) <= 4
+        assert all(t.get_fontsize() <= 7 for t in labels)
+        boxes += [t.get_window_extent(r) for t in labels]
+    for i, b in enumerate(boxes):
+        for other in boxes[i + 1:]:
+            assert not _overlaps(b, other)
