@@ -145,6 +145,8 @@ def plot_study_area(table, top, path) -> None:
     fig.set_layout_engine("constrained")
     fig.canvas.draw()  # the layout, so that the labels are placed where they will be drawn
     for ax, best, paper in labels:
+        if best.empty:
+            continue
         points = np.vstack([best[["l", "d"]].to_numpy(float), paper.to_numpy(float)])
         _place_labels(ax, best[["l", "d"]].to_numpy(float), [str(int(k)) for k in best["rank"]], points,
                       marker_pt=9, color="red", fontsize=8)
