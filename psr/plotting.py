@@ -107,12 +107,18 @@ def plot_coupling(sweep: Sweep, valid: np.ndarray, quantity: str, path, polygon:
 
 
 def plot_study_area(table, top, path) -> None:
-    """Area over the (l, d) grid: Table II score and Table III score, top designs marked."""
-    plt, fig, axes = _figure(figsize=(11.0, 4.8))
+    """Area over the (l, d) grid: Table II score and Table III score, top designs marked.
+
+    Our top six are red rings labelled by rank (placed so that no two labels overlap);
+    the paper's top six are white crosses edged in black, visible on every colour of the
+    map; one legend below both panels, off the data.
+    """
+    plt, fig, axes = _figure(figsize=(11.0, 5.2))
     fig.clf()
     axes = fig.subplots(1, 2)
     ls, ds = np.sort(table["l"].unique()), np.sort(table["d"].unique())
     ok = table["has_home_pose"] & (table["pieces"] == 1)
+    labels = []
     for ax, column, label, name in ((axes[0], "polygon_area_deg2", "Table II: area inside the polygon", "II"),
                                     (axes[1], "bj_area_deg2", "Table III: ball-joint area, best gamma", "III")):
         grid = np.full((len(ds), len(ls)), np.nan)
@@ -124,41 +130,115 @@ def plot_study_area(table, top, path) -> None:
         extent = (ls[0] - step_l / 2, ls[-1] + step_l / 2, ds[0] - step_d / 2, ds[-1] + step_d / 2)
         im = ax.imshow(grid, origin="lower", extent=extent, aspect="auto", cmap="viridis")
         fig.colorbar(im, ax=ax, label="area (deg$^2$)")
-        best = top[top["table"] == name]
-        ax.plot(best["l"], best["d"], "o", mfc="none", mec="red", ms=8, label="top six")
-        for _, r in best.iterrows():
-            ax.annotate(str(int(r["rank"])), (r["l"], r["d"]), color="red", fontsize=7,
-                        xytext=(4, 4), textcoords="offset points")
+        best = top[top["table"] == name].sort_values("rank")
+        ax.plot(best["l"], best["d"], "o", mfc="none", mec="red", mew=1.5, ms=9, label="top six (rank)",
+                gid="top six")
         paper = best[["paper_l", "paper_d"]].dropna()
-        ax.plot(paper["paper_l"], paper["paper_d"], "x", color="white", ms=6, label="paper's top six")
+        ax.plot(paper["paper_l"], paper["paper_d"], "X", mfc="white", mec="black", mew=0.8, ms=7,
+                label="paper's top six", gid="paper's top six")
+        labels.append((ax, best, paper))
         ax.set_xlabel("arm length l (r)")
         ax.set_ylabel("platform edge d (r)")
         ax.set_title(label, fontsize=10)
-        ax.legend(loc="upper right", fontsize=7)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=8)
     fig.set_layout_engine("constrained")
+    fig.canvas.draw()  # the layout, so that the labels are placed where they will be drawn
+    for ax, best, paper in labels:
+        if best.empty:
+            continue
+        points = np.vstack([best[["l", "d"]].to_numpy(float), paper.to_numpy(float)])
+        _place_labels(ax, best[["l", "d"]].to_numpy(float), [str(int(k)) for k in best["rank"]], points,
+                      marker_pt=9, color="red", fontsize=8)
     _save(plt, fig, path)
 
 
-def plot_optimal_workspaces(regions: dict, polygon_vertices, path, validation_path=None) -> None:
+def _place_labels(ax, anchors, texts, markers, marker_pt=8.0, color="k", fontsize=8):
+    """Annotate each anchor (data coordinates) with its text, joined to it by a leader
+    line, at the nearest offset (looking away from the crowd first) where the label
+    overlaps no label placed before and no marker (``markers``, data coordinates,
+    ``marker_pt`` points across) and stays inside the axes. The labels do not take part
+    in the layout: call after the figure has been drawn once. Returns the labels' boxes
+    in display coordinates."""
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    scale = fig.dpi / 72.0
+    half = marker_pt * scale / 2 + 1.0
+    pts = ax.transData.transform(np.asarray(markers, float).reshape(-1, 2))
+    boxes = [(x - half, y - half, x + half, y + half) for x, y in pts]
+    frame = ax.get_window_extent(renderer)
+    placed = []
+    directions = [(1, 1), (-1, 1), (1, -1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
+
+    def overlaps(a, b):
+        return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+
+    def make(anchor, text, offset, leader):
+        arrow = (dict(arrowstyle="-", color=color, lw=1.0, shrinkA=0, shrinkB=marker_pt / 2) if leader else None)
+        ann = ax.annotate(text, anchor, xytext=offset, textcoords="offset points", color=color, fontsize=fontsize,
+                          fontweight="bold", ha="center", va="center", annotation_clip=False, arrowprops=arrow,
+                          bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="none", alpha=0.85))
+        ann.set_in_layout(False)
+        return ann
+
+    radii = [marker_pt / 2 + fontsize * f for f in (1.8, 2.6, 3.5, 4.5, 6.0)]
+    centre = pts.mean(axis=0)
+    for anchor, text in zip(np.asarray(anchors, float).reshape(-1, 2), texts):
+        ann = make(anchor, text, (0, 0), False)
+        out = ax.transData.transform(anchor) - centre
+        order = sorted(directions, key=lambda u: -(u[0] * out[0] + u[1] * out[1]) / np.hypot(*u))
+        best = None
+        for radius in radii:
+            for dx, dy in order:
+                offset = (dx * radius / np.hypot(dx, dy), dy * radius / np.hypot(dx, dy))
+                ann.xyann = offset
+                e = ann.get_window_extent(renderer)
+                box = (e.x0, e.y0, e.x1, e.y1)
+                inside = frame.x0 <= e.x0 and e.x1 <= frame.x1 and frame.y0 <= e.y0 and e.y1 <= frame.y1
+                cost = (10 * sum(overlaps(box, b) for b in placed) + sum(overlaps(box, b) for b in boxes)
+                        + (0 if inside else 5))
+                if best is None or cost < best[0]:
+                    best = (cost, offset, box, radius)
+                if cost == 0:
+                    break
+            if best[0] == 0:
+                break
+        ann.remove()
+        make(anchor, text, best[1], True)
+        placed.append(best[2])
+    return placed
+
+
+def plot_optimal_workspaces(regions: dict, polygon_vertices, path, validation_path=None, scores=None) -> None:
     """Paper Fig. 4 analogue: the Table II optimum and the Table III (ball-joint) optimum.
 
     ``regions`` as from :func:`psr.study.optimal_workspaces`; ``validation_path`` an
-    optional (N, 2) roll-pitch path drawn dashed.
+    optional (N, 2) roll-pitch path drawn dashed. The legend gives each optimum's score
+    as its table ranks it: Table II the area inside the scoring polygon, Table III the
+    ball-joint area; ``scores`` (``{"II": deg2, "III": deg2}``, e.g. ``top6.csv``'s
+    ``area_deg2`` of rank 1) gives them as ranked, else they are measured on the regions.
+    The legend sits below the axes, off the data.
     """
-    plt, fig, ax = _figure()
+    plt, fig, ax = _figure(figsize=(6.0, 6.4))
     styles = {"II": dict(color="tab:blue", alpha=0.35), "III": dict(color="tab:orange", alpha=0.6)}
+    polygon = shapely.Polygon(polygon_vertices)
+    scores = dict(scores or {})
     for table, (design, region) in regions.items():
-        label = (f"Table II optimum l = {design.l:g}, d = {design.d:g}: {region.area_deg2:.0f} deg$^2$"
-                 if table == "II" else
-                 f"Table III optimum l = {design.l:g}, d = {design.d:g}, gamma = {design.gamma_deg:g}: "
-                 f"{region.area_deg2:.0f} deg$^2$")
+        if table == "II":
+            score = scores.get("II", shapely.intersection(region.geometry, polygon).area)
+            label = (f"Table II optimum l = {design.l:g}, d = {design.d:g}: {score:.0f} deg$^2$ inside the polygon"
+                     f"\n(whole workspace {region.area_deg2:.0f} deg$^2$)")
+        else:
+            score = scores.get("III", region.area_deg2)
+            label = (f"Table III optimum l = {design.l:g}, d = {design.d:g}, gamma = {design.gamma_deg:g}: "
+                     f"{score:.0f} deg$^2$ ball-joint area")
         _draw_region(ax, region.geometry, label=label, **styles[table])
     poly = np.asarray(list(polygon_vertices) + [polygon_vertices[0]])
     ax.plot(poly[:, 0], poly[:, 1], "k-", lw=1, label="scoring polygon")
     if validation_path is not None:
         ax.plot(validation_path[:, 0], validation_path[:, 1], "k--", lw=1, label="workspace validation path")
     _axes(ax, "optimal workspaces (paper Fig. 4)")
-    ax.legend(loc="lower center", fontsize=7)
+    fig.legend(loc="outside lower center", fontsize=7)
     _save(plt, fig, path)
 
 
@@ -201,12 +281,12 @@ def plot_profile(profile, path, title: str | None = None) -> None:
 
 
 def plot_validation_path(region, path_deg, path, levels=None) -> None:
-    """The validation path on the rig's workspace (paper Fig. 4)."""
-    plt, fig, ax = _figure()
+    """The validation path on the rig's workspace (paper Fig. 4); the legend below the axes."""
+    plt, fig, ax = _figure(figsize=(6.0, 5.9))
     _draw_region(ax, region.geometry, color="tab:orange", alpha=0.4, label="ball-joint workspace")
     ax.plot(path_deg[:, 0], path_deg[:, 1], "k--", lw=1, label="validation path")
     _axes(ax, "workspace validation path" + (f" (level sets {', '.join(f'{p:.0%}' for p in levels)})" if levels else ""))
-    ax.legend(loc="lower center", fontsize=8)
+    fig.legend(loc="outside lower center", ncol=2, fontsize=8)
     _save(plt, fig, path)
 
 
@@ -234,21 +314,48 @@ def plot_boat_profile(profile, sea, hull, path, title: str | None = None) -> Non
     _save(plt, fig, path)
 
 
-def plot_replay(profile, replayed: dict, path) -> None:
-    """Commanded against replayed roll, pitch and heave (paper Fig. 7 analogue)."""
-    plt, fig, _ = _figure(figsize=(8.0, 5.5))
+def plot_replay(profile, replayed: dict, path, tolerance_deg: float = 0.05) -> None:
+    """Commanded against replayed roll, pitch and heave (paper Fig. 7 analogue) and, with
+    a profile, a fourth panel of the roll-pitch error over time against the tolerance.
+    One legend below the panels, off the data."""
+    plt, fig, _ = _figure(figsize=(8.0, 7.0 if profile is not None else 5.8))
     fig.clf()
-    axes = fig.subplots(3, 1, sharex=True)
+    rows = 4 if profile is not None else 3
+    axes = fig.subplots(rows, 1, sharex=True, height_ratios=[1, 1, 1, 0.9][:rows])
     for a, key, label in zip(axes, ("roll_deg", "pitch_deg", "heave_m"), ("roll (deg)", "pitch (deg)", "heave (m)")):
         if profile is not None:
             a.plot(profile.t_s, getattr(profile, key), lw=2, color="tab:blue", label="commanded")
         a.plot(replayed["t_s"], replayed[key], lw=1, color="tab:red", label="replayed from the steps")
         a.set_ylabel(label)
         a.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="upper right")
+    if profile is not None:
+        t = np.asarray(replayed["t_s"], float)
+        err = np.hypot(np.asarray(replayed["roll_deg"]) - profile.roll_deg,
+                       np.asarray(replayed["pitch_deg"]) - profile.pitch_deg)
+        e = axes[3]
+        e.plot(t, err, lw=1, color="k", label="roll-pitch error")
+        e.axhline(tolerance_deg, color="tab:red", ls="--", lw=1.2, label=f"tolerance {tolerance_deg:g} deg")
+        e.set_ylim(0, max(1.15 * tolerance_deg, 1.05 * float(np.nanmax(err, initial=0.0))))
+        e.set_ylabel("error (deg)")
+        e.grid(alpha=0.3)
+        over = np.nonzero(~(err <= tolerance_deg))[0]
+        e.set_title(f"roll-pitch error: max {np.nanmax(err, initial=0.0):.4f} deg, "
+                    f"RMS {np.sqrt(np.nanmean(err ** 2)):.4f} deg"
+                    + (f"; over the tolerance from t = {t[over[0]]:.2f} s" if over.size else ", within the tolerance"),
+                    fontsize=9)
     if "max_error_deg" in replayed:
-        axes[0].set_title(f"replay: max error {replayed['max_error_deg']:.4f} deg, RMS {replayed['rms_error_deg']:.4f} deg",
-                          fontsize=10)
+        title = (f"replay: max error {replayed['max_error_deg']:.4f} deg, RMS {replayed['rms_error_deg']:.4f} deg"
+                 + (f", heave {replayed['max_heave_error_m'] * 1e3:.2f} mm" if "max_heave_error_m" in replayed else ""))
+    else:
+        title = f"replay of {len(replayed['t_s'])} profile ticks (no profile to compare with)"
+    fig.suptitle(title, fontsize=10)
+    handles, names = [], []
+    for a in axes:
+        for h, n in zip(*a.get_legend_handles_labels()):
+            if n not in names:
+                handles.append(h)
+                names.append(n)
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=8)
     axes[-1].set_xlabel("time (s)")
     fig.set_layout_engine("constrained")
     _save(plt, fig, path)
@@ -292,9 +399,18 @@ def _draw_rig(ax, rig, corners_r, heights_r):
     ax.set_ylim(-1.2 * r, 1.2 * r)
     ax.set_zlim(lo, hi)
     ax.set_box_aspect((1, 1, (hi - lo) / (2.4 * r)))
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
+    from matplotlib.ticker import MaxNLocator
+
+    # few, small tick labels: the 3-D axes are narrow; y drops its lowest, which would
+    # meet x's highest at the corner the default view puts in front
+    ax.xaxis.set_major_locator(MaxNLocator(3))
+    y = MaxNLocator(3).tick_values(-1.2 * r, 1.2 * r)
+    ax.set_yticks(y[(y > -1.2 * r) & (y <= 1.2 * r)][1:])
+    ax.zaxis.set_major_locator(MaxNLocator(3))
+    ax.tick_params(labelsize=7, pad=1)
+    ax.set_xlabel("x (m)", fontsize=8, labelpad=2)
+    ax.set_ylabel("y (m)", fontsize=8, labelpad=2)
+    ax.set_zlabel("z (m)", fontsize=8, labelpad=2)
 
 
 def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
@@ -311,34 +427,65 @@ def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
     _save(plt, fig, path)
 
 
+def _frame_plan(t_s, max_frames: int, min_frame_s: float = 0.02):
+    """The samples a real-time GIF shows and each frame's duration in milliseconds.
+
+    Frame j shows sample ``k[j]`` for the profile time up to the next frame's sample, the
+    last one up to the final sample, so the durations add up to the profile's duration
+    ``t_s[-1] - t_s[0]`` (to the GIF's 10 ms). About ``max_frames`` frames, fewer where
+    a frame would be shorter than ``min_frame_s`` (viewers slow those down).
+    """
+    t = np.asarray(t_s, float)
+    total = float(t[-1] - t[0]) if len(t) > 1 else 0.0
+    if len(t) < 2 or total <= 0:
+        return np.array([0]), np.array([100])
+    count = int(max(1, min(max_frames, len(t) - 1, np.floor(total / min_frame_s + 1e-9))))
+    bounds = np.unique(np.round(np.linspace(0, len(t) - 1, count + 1)).astype(int))
+    cs = np.round((t[bounds] - t[0]) * 100).astype(int)  # centiseconds, the GIF's unit
+    keep = np.concatenate([[True], np.diff(cs) > 0])  # a repeated time starts no frame
+    bounds, cs = bounds[keep], cs[keep]
+    if len(bounds) < 2:
+        return np.array([0]), np.array([max(10, int(round(total * 100)) * 10)])
+    return bounds[:-1], np.diff(cs) * 10
+
+
 def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames: int = 150) -> None:
-    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit of r)."""
+    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit of r).
+
+    The GIF plays in real time: about ``max_frames`` frames, each shown for the profile
+    time it covers, so that it lasts as long as the profile (``t_s[-1] - t_s[0]``, to the
+    GIF's 10 ms). ``fps`` is kept for callers; the frame times come from ``t_s``.
+    """
+    import io
+    import tempfile
+
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.animation import FuncAnimation, PillowWriter
-
-    every = max(1, int(np.ceil(len(t_s) / max_frames)))
-    frames = range(0, len(t_s), every)
-    fig = plt.figure(figsize=(4, 5.5))
-    ax = fig.add_subplot(projection="3d")
-
-    def draw(k):
-        ax.clear()
-        _draw_rig(ax, rig, corners_r[k], heights_r[k])
-        ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
-
-    import tempfile
+    from PIL import Image
 
     from .files import atomic_write, check_target
 
     check_target(path)
-    anim = FuncAnimation(fig, draw, frames=frames)
+    frames, durations_ms = _frame_plan(t_s, max_frames)
+    fig = plt.figure(figsize=(4, 5.5))
+    ax = fig.add_subplot(projection="3d")
+    images = []
+    try:
+        for k in frames:
+            ax.clear()
+            _draw_rig(ax, rig, corners_r[k], heights_r[k])
+            ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
+            buf = io.BytesIO()
+            fig.savefig(buf, format="png", dpi=100)
+            images.append(Image.open(buf).convert("RGBA"))  # as matplotlib's PillowWriter: smaller GIFs
+    finally:
+        plt.close(fig)
     with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
         frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
-        anim.save(frames_file, writer=PillowWriter(fps=max(1, fps // every)))
-        plt.close(fig)
+        images[0].save(frames_file, save_all=True, append_images=images[1:], duration=[int(d) for d in durations_ms],
+                       loop=0)
         atomic_write(path, frames_file.read_bytes())
 
 

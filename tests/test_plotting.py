@@ -43,3 +43,232 @@ def test_rig_picture_and_animation(tmp_path, solver):
     plotting.animate_rig(solver.rig, corners, heights, np.arange(6) / 10, tmp_path / "rig.gif")
     assert (tmp_path / "rig.png").read_bytes()[:8] == PNG
     assert (tmp_path / "rig.gif").read_bytes()[:6] in (b"GIF89a", b"GIF87a")
+
+
+# --- the figures a user meets first: the artists and the images themselves ---
+
+import types  # noqa: E402
+
+import pandas as pd  # noqa: E402
+import pytest  # noqa: E402
+import shapely  # noqa: E402
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures the plotting functions save, drawn at their own dpi, to inspect."""
+    figures = []
+    save = plotting._save
+
+    def keep(plt, fig, path):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        save(plt, fig, path)
+        FigureCanvasAgg(fig)  # closing the figure left it without a canvas to draw on
+        fig.canvas.draw()
+        figures.append(fig)
+
+    monkeypatch.setattr(plotting, "_save", keep)
+    return figures
+
+
+def _overlaps(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def _legend_clear_of_axes(fig):
+    """Every legend of the figure, having checked it covers none of the data axes."""
+    legends = list(fig.legends) + [a.get_legend() for a in fig.axes if a.get_legend() is not None]
+    assert legends
+    r = fig.canvas.get_renderer()
+    for legend in legends:
+        box = legend.get_window_extent(r)
+        for ax in fig.axes:
+            if ax.get_label() == "<colorbar>":
+                continue
+            assert not _overlaps(box, ax.get_window_extent(r)), (legend, ax)
+    return legends
+
+
+def _study_tables():
+    ls = ds = np.round(np.arange(0.8, 1.21, 0.05), 3)
+    ll, dd = np.meshgrid(ls, ds)
+    table = pd.DataFrame({"l": ll.ravel(), "d": dd.ravel(), "has_home_pose": True, "pieces": 1,
+                          "polygon_area_deg2": 4000 - 2000 * (ll.ravel() - 1) ** 2 - 3000 * (dd.ravel() - 1) ** 2,
+                          "bj_area_deg2": 2500 - 1000 * (ll.ravel() - 1.1) ** 2})
+    rows = []
+    for name, cells in (("II", [(1.0, 1.0), (1.05, 1.0), (1.0, 1.05), (0.95, 1.0), (1.0, 0.95), (1.05, 1.05)]),
+                        ("III", [(1.1, 1.0), (1.1, 1.05), (1.1, 0.95), (1.15, 1.0), (1.05, 1.0), (1.1, 1.1)])):
+        for k, (l, d) in enumerate(cells):
+            rows.append({"table": name, "rank": k + 1, "area_deg2": 4000 - k, "l": l, "d": d, "gamma_deg": 30.0,
+                         "paper_area_deg2": 4100 - k, "paper_l": round(l + 0.05, 3), "paper_d": d,
+                         "paper_gamma_deg": 30.0})
+    return table, pd.DataFrame(rows)
+
+
+def test_study_area_markers_visible_legend_off_the_data_labels_apart(tmp_path, drawn):
+    from matplotlib.colors import to_rgba
+
+    table, top = _study_tables()
+    plotting.plot_study_area(table, top, tmp_path / "area.png")
+    assert (tmp_path / "area.png").read_bytes()[:8] == PNG
+    fig = drawn[0]
+    r = fig.canvas.get_renderer()
+    (legend,) = _legend_clear_of_axes(fig)
+    assert [t.get_text() for t in legend.get_texts()] == ["top six (rank)", "paper's top six"]
+    panels = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+    assert len(panels) == 2
+    for ax in panels:
+        (im,) = ax.get_images()
+        (paper,) = [line for line in ax.get_lines() if line.get_gid() == "paper's top six"]
+        face, edge = np.array(to_rgba(paper.get_markerfacecolor())), np.array(to_rgba(paper.get_markeredgecolor()))
+        # on every cell the paper's markers sit on, face or edge stands out from the map's colour
+        ls, ds = np.sort(table["l"].unique()), np.sort(table["d"].unique())
+        for x, y in zip(paper.get_xdata(), paper.get_ydata()):
+            cell = np.array(im.to_rgba(im.get_array()[np.searchsorted(ds, y), np.searchsorted(ls, x)]))
+            assert max(np.abs(face - cell)[:3].max(), np.abs(edge - cell)[:3].max()) > 0.5
+        # and in the legend, from the legend's white
+        background = np.array(to_rgba(legend.get_frame().get_facecolor()))
+        handle = [h for h, t in zip(legend.legend_handles, legend.get_texts()) if t.get_text() == "paper's top six"][0]
+        assert np.abs(np.array(to_rgba(handle.get_markeredgecolor())) - background)[:3].max() > 0.5
+        # the data markers lie inside the axes, so clear of the legend
+        markers = np.vstack([ax.transData.transform(np.c_[line.get_xdata(), line.get_ydata()])
+                             for line in ax.get_lines() if line.get_marker() not in (None, "None", "")])
+        assert len(markers) == 12
+        box = legend.get_window_extent(r)
+        assert not np.any((markers[:, 0] > box.x0) & (markers[:, 0] < box.x1) & (markers[:, 1] > box.y0)
+                          & (markers[:, 1] < box.y1))
+        # the rank labels: one per design, inside the axes, clear of one another and of every marker
+        labels = [t for t in ax.texts if t.get_text()]
+        assert sorted(t.get_text() for t in labels) == [str(k) for k in range(1, 7)]
+        boxes = [t.get_window_extent(r) for t in labels]
+        frame = ax.get_window_extent(r)
+        for i, b in enumerate(boxes):
+            assert frame.x0 <= b.x0 and b.x1 <= frame.x1 and frame.y0 <= b.y0 and b.y1 <= frame.y1
+            assert not np.any((markers[:, 0] > b.x0) & (markers[:, 0] < b.x1) & (markers[:, 1] > b.y0)
+                              & (markers[:, 1] < b.y1))
+            for other in boxes[i + 1:]:
+                assert not _overlaps(b, other)
+
+
+def _square_workspace(half):
+    from psr.workspace import Workspace
+
+    g = shapely.box(-half, -half, half, half)
+    return Workspace(g, g.area, 1, 0, (-half, half), (-half, half))
+
+
+def test_optimal_workspaces_legend_gives_the_scores_as_ranked(tmp_path, drawn):
+    polygon = [(-30.0, -30.0), (30.0, -30.0), (0.0, 30.0)]
+    regions = {"II": (Design(0.825, 1.325), _square_workspace(35.0)),
+               "III": (Design(0.975, 1.1, gamma_deg=32.0), _square_workspace(15.0))}
+    inside = shapely.intersection(regions["II"][1].geometry, shapely.Polygon(polygon)).area
+    assert inside < regions["II"][1].area_deg2
+    path = np.array([[0.0, 0.0], [5.0, 5.0], [-5.0, 5.0]])
+    plotting.plot_optimal_workspaces(regions, polygon, tmp_path / "a.png", validation_path=path)
+    plotting.plot_optimal_workspaces(regions, polygon, tmp_path / "b.png", scores={"II": 4318.0, "III": 2786.4})
+    for fig, (two, three) in zip(drawn, ((inside, 900.0), (4318.0, 2786.4))):
+        (legend,) = _legend_clear_of_axes(fig)
+        texts = [t.get_text() for t in legend.get_texts()]
+        (ii,) = [t for t in texts if t.startswith("Table II ")]
+        (iii,) = [t for t in texts if t.startswith("Table III ")]
+        assert f": {two:.0f} deg$^2$ inside the polygon" in ii
+        assert f"whole workspace {regions['II'][1].area_deg2:.0f} deg$^2$" in ii
+        assert f": {three:.0f} deg$^2$ ball-joint area" in iii
+
+
+def test_validation_path_legend_off_the_data(tmp_path, drawn):
+    t = np.linspace(0, 2 * np.pi, 50)
+    plotting.plot_validation_path(_square_workspace(20.0), np.c_[15 * np.cos(t), 15 * np.sin(t)],
+                                  tmp_path / "v.png", levels=[0.25, 0.5])
+    (legend,) = _legend_clear_of_axes(drawn[0])
+    assert [t.get_text() for t in legend.get_texts()] == ["ball-joint workspace", "validation path"]
+
+
+def _replayed(n=200, bump=0.0):
+    t = np.arange(n) / 10
+    profile = types.SimpleNamespace(t_s=t, roll_deg=5 * np.sin(t), pitch_deg=3 * np.cos(t), heave_m=0.1 * np.sin(t / 2))
+    roll = profile.roll_deg + 0.01 * np.sin(7 * t) + bump * (t > 15)
+    pitch = profile.pitch_deg + 0.01 * np.cos(5 * t)
+    err = np.hypot(roll - profile.roll_deg, pitch - profile.pitch_deg)
+    replayed = {"t_s": t, "roll_deg": roll, "pitch_deg": pitch, "heave_m": profile.heave_m + 1e-5,
+                "max_error_deg": float(err.max()), "rms_error_deg": float(np.sqrt(np.mean(err ** 2))),
+                "max_heave_error_m": 1e-5}
+    return profile, replayed, err
+
+
+def test_replay_shows_its_error_against_the_tolerance(tmp_path, drawn):
+    profile, replayed, err = _replayed(bump=0.1)
+    plotting.plot_replay(profile, replayed, tmp_path / "r.png")
+    fig = drawn[0]
+    (legend,) = _legend_clear_of_axes(fig)
+    assert len(fig.axes) == 4
+    error_axes = fig.axes[3]
+    lines = {line.get_label(): line for line in error_axes.get_lines()}
+    np.testing.assert_allclose(lines["roll-pitch error"].get_ydata(), err)
+    np.testing.assert_allclose(lines["tolerance 0.05 deg"].get_ydata(), 0.05)
+    assert error_axes.get_ylim()[1] >= err.max()
+    assert "over the tolerance from t = 15.10 s" in error_axes.get_title()
+    assert {"commanded", "replayed from the steps", "roll-pitch error", "tolerance 0.05 deg"} == {
+        t.get_text() for t in legend.get_texts()}
+    # within the tolerance, the tolerance line stays in view; no profile: no error panel
+    profile, replayed, _ = _replayed()
+    plotting.plot_replay(profile, replayed, tmp_path / "r2.png", tolerance_deg=0.05)
+    assert drawn[1].axes[3].get_ylim()[1] > 0.05
+    assert "within the tolerance" in drawn[1].axes[3].get_title()
+    plain = {k: replayed[k] for k in ("t_s", "roll_deg", "pitch_deg", "heave_m")}
+    plotting.plot_replay(None, plain, tmp_path / "r3.png")
+    assert len(drawn[2].axes) == 3
+    _legend_clear_of_axes(drawn[2])
+
+
+def test_frame_plan_plays_in_real_time():
+    t = np.arange(1201) / 10  # a 120 s profile at 10 Hz
+    frames, ms = plotting._frame_plan(t, 60)
+    assert len(frames) == 60 and frames[0] == 0
+    assert np.all(ms == 2000) and ms.sum() == 120_000
+    t = np.arange(1103) / 10  # 110.2 s: frames of 1.8 and 1.9 s, 110.2 s in all
+    frames, ms = plotting._frame_plan(t, 60)
+    assert len(frames) == 60 and ms.sum() == 110_200 and set(ms) <= {1800, 1900}
+    np.testing.assert_array_equal(ms, np.diff(np.round(t[np.append(frames, 1102)] * 100)) * 10)
+    frames, ms = plotting._frame_plan(np.arange(101) / 100, 150)  # no frame under 20 ms
+    assert len(frames) == 50 and np.all(ms == 20) and ms.sum() == 1000
+
+
+def test_animation_plays_in_real_time(tmp_path, solver):
+    from PIL import Image
+
+    poses = solver.series(np.linspace(0, 10, 4), np.zeros(4), np.linspace(0, 0.3, 4))
+    corners = np.array([p.corners_r.ravel() for p in poses])
+    heights = np.array([p.heights_r for p in poses])
+    n = 23  # 2.2 s at 10 Hz
+    pick = np.arange(n) % 4
+    plotting.animate_rig(solver.rig, corners[pick], heights[pick], np.arange(n) / 10, tmp_path / "rig.gif",
+                         fps=10, max_frames=4)
+    with Image.open(tmp_path / "rig.gif") as im:
+        assert im.n_frames == 4
+        durations = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            durations.append(im.info["duration"])
+    assert sum(durations) == 2200
+    assert all(d in (500, 600) for d in durations)
+
+
+def test_rig_ticks_are_few_and_apart(tmp_path, solver, drawn):
+    pose = solver.series(np.array([10.0]), np.array([-5.0]), np.array([0.2]))[0]
+    plotting.plot_rig(solver.rig, pose.corners_r.ravel(), pose.heights_r, tmp_path / "rig.png")
+    fig = drawn[0]
+    (ax,) = fig.axes
+    r = fig.canvas.get_renderer()
+    boxes = []
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        lo, hi = sorted(axis.get_view_interval())
+        labels = [t for t, v in zip(axis.get_ticklabels(), axis.get_ticklocs())
+                  if t.get_text() and t.get_visible() and lo - 1e-9 <= v <= hi + 1e-9]  # the drawn ones
+        assert 2 <= len(labels) <= 4
+        assert all(t.get_fontsize() <= 7 for t in labels)
+        boxes += [t.get_window_extent(r) for t in labels]
+    for i, b in enumerate(boxes):
+        for other in boxes[i + 1:]:
+            assert not _overlaps(b, other)
