@@ -400,7 +400,7 @@ def _cmd_replay(args) -> int:
     if args.plot:
         from .plotting import plot_replay
 
-        plot_replay(profile, out, args.plot)
+        plot_replay(profile, out, args.plot, tolerance_deg=args.tolerance_deg)
     failure = (v.report.first_failure() or ("left the physical branch" if not out["branch_ok"] else "")
                or out["first_error"])
     if profile is None:
