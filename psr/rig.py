@@ -202,6 +202,8 @@ def _table_iii(top6, source) -> tuple[float, float, float]:
     """Rank 1 of Table III in the study's ``top6`` table: (l, d, gamma)."""
     import pandas as pd
 
+    if top6 is None:
+        raise ConfigError(f"{source}: rig.design is table_iii, but no top6 table was given", key="rig.design")
     try:
         top = pd.read_csv(top6)
     except OSError:

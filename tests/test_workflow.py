@@ -116,6 +116,10 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
     (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}  # not the force maps
+    changed = dict(TINY, rig=dict(TINY["rig"], rail_radius_m=0.5))  # the table is in units of r: not rebuilt
+    (tiny / "scale.yaml").write_text(yaml.safe_dump(changed))
+    jobs = planned_jobs(tiny, "--configfile", "scale.yaml")
+    assert "build_lookup_table" not in jobs and jobs["make_profile"] == 3 and jobs["export_motion"] == 3
     changed = dict(TINY, profiles=dict(TINY["profiles"], boat=dict(TINY["profiles"]["boat"], seed=2)))
     (tiny / "seed.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "seed.yaml") == {"make_profile": 1, "export_motion": 1,

@@ -57,8 +57,15 @@ def rig_settings():
 
 
 def rig_inputs(wildcards):
-    """The study's tables, where the rig is the Table III optimum."""
+    """The study's tables, where the rig is the Table III optimum (the input named top6)."""
     return ["reports/top6.csv"] if config["rig"]["design"] == "table_iii" else []
+
+
+def lookup_table_settings():
+    """What the lookup table depends on: the design, the constraints and the table's
+    increments (it is in units of r: the scale, the motors and the limits do not change it)."""
+    keys = ("design", "arm_length_r", "platform_edge_r", "mounting_angle_deg", "ball_joint_limit_deg", "lookup_table")
+    return {"rig": {k: config["rig"][k] for k in keys if k in config["rig"]}, "constraints": config["constraints"]}
 
 
 def profile_names():

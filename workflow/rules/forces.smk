@@ -4,7 +4,7 @@
 
 rule compute_forces:
     input:
-        rig_inputs,
+        top6=rig_inputs,
         table="results/lookup_table.npz",
         profile="reports/motion/{name}.profile.csv",
     output:
@@ -24,7 +24,7 @@ rule compute_forces:
 
 rule plot_force_maps:
     input:
-        rig_inputs,
+        top6=rig_inputs,
     output:
         figure=report("reports/figures/force_maps.png", caption="../report/force_maps.rst", category="Forces"),
     params:

@@ -3,7 +3,7 @@
 
 rule make_profile:
     input:
-        rig_inputs,
+        top6=rig_inputs,
         table="results/lookup_table.npz",
     output:
         profile=report("reports/motion/{name}.profile.csv", caption="../report/profile.rst", category="Motion"),
@@ -23,7 +23,7 @@ rule make_profile:
 
 rule export_motion:
     input:
-        rig_inputs,
+        top6=rig_inputs,
         table="results/lookup_table.npz",
         profile="reports/motion/{name}.profile.csv",
     output:
@@ -45,7 +45,7 @@ rule export_motion:
 
 rule animate_motion:
     input:
-        rig_inputs,
+        top6=rig_inputs,
         table="results/lookup_table.npz",
         profile="reports/motion/{name}.profile.csv",
     output:

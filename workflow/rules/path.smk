@@ -4,11 +4,11 @@
 
 rule build_lookup_table:
     input:
-        rig_inputs,
+        top6=rig_inputs,
     output:
         table="results/lookup_table.npz",
     params:
-        rig=rig_settings(),
+        rig=lookup_table_settings(),
     log:
         "logs/build_lookup_table.log",
     resources:
@@ -21,7 +21,7 @@ rule build_lookup_table:
 
 rule plot_interpolation_error:
     input:
-        rig_inputs,
+        top6=rig_inputs,
         table="results/lookup_table.npz",
     output:
         figure=report(

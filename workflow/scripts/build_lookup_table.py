@@ -6,7 +6,7 @@ from psr import lookup
 from psr.rig import rig_from_config
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
 start = time.perf_counter()
 table = lookup.build(rig)
 table.save(snakemake.output.table)

@@ -7,7 +7,7 @@ from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
 solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
 forces = export.forces(solver, motion.read_profile(snakemake.input.profile))
 logging.info("\n%s", forces.summary())

@@ -11,7 +11,7 @@ from psr.rig import rig_from_config
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 name, spec = snakemake.wildcards.name, dict(snakemake.params.spec)
-rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
 solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
 profile = motion.profile_from_spec(name, spec, rig)
 profile, factor = export.fit_to_rig(solver, profile, scale=spec.get("fit") == "scale")

@@ -7,7 +7,7 @@ from psr import workspace as ws
 from psr.rig import rig_from_config
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-rig = rig_from_config(snakemake.params.rig, "config.yaml", top6="reports/top6.csv")
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
 sweep = ws.sweep(rig.design)
 fmap = dynamics.force_map(rig.design, rig.r_m, rig.masses, constraints=rig.constraints, sweep=sweep)
 logging.info("max static force %.1f N, max force per payload weight %.3f, max condition %.3g",

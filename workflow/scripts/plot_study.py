@@ -8,7 +8,7 @@ import psr.plotting
 import psr.study
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 table = pd.read_csv(snakemake.input.study)
 top = pd.read_csv(snakemake.input.top)
 psr.plotting.plot_study_area(table, top, snakemake.output.area)

@@ -9,7 +9,7 @@ from psr import Design
 from psr import workspace as ws
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 section_iv = ws.Constraints(eq14=True, eq15=True, eq16=None)
 polygon = ws.scoring_polygon(study.polygon)
 

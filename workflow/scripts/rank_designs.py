@@ -5,7 +5,7 @@ import psr.config
 import psr.study
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 top, table = psr.study.rank(psr.study.read_sweep_tables(list(snakemake.input.tables)), study)
 psr.study.write_csv(table, snakemake.output.study)
 psr.study.write_csv(top, snakemake.output.top)

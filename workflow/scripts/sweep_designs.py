@@ -5,6 +5,6 @@ import psr.config
 import psr.study
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
-study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 table = psr.study.sweep_arm_length(study, float(snakemake.wildcards.l))
 psr.study.write_csv(table, snakemake.output.table)
