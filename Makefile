@@ -10,11 +10,14 @@ BIN := $(VENV)/bin
 
 setup: $(VENV)/.installed
 
+# One line per step; pip's own output goes to .venv/install.log and is shown only if it fails.
 $(VENV)/.installed: pyproject.toml
-	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[test]'
-	touch $@
+	@echo "setting up $(VENV) (about a minute the first time)"
+	@$(PYTHON) -m venv $(VENV)
+	@$(BIN)/python -m pip install --upgrade pip > $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
+	@$(BIN)/python -m pip install -e '.[test]' >> $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
+	@echo "installed psr and its dependencies (log: $(VENV)/install.log)"
+	@touch $@
 
 report: $(VENV)/.installed
 	$(BIN)/snakemake --workflow-profile workflow/profiles/default

@@ -468,8 +468,16 @@ def _cmd_compare_imu(args) -> int:
     return 0
 
 
+def console() -> None:
+    """The ``psr`` command (``python -m psr`` is the same)."""
+    sys.exit(main())
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="python -m psr", description=__doc__.splitlines()[0])
+    from . import __version__
+
+    parser = _Parser(prog="psr", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"psr {__version__}")
     parser.add_argument("--debug", action="store_true", help="on an error, print the traceback too")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("forward", help="solve one pose from slider heights")

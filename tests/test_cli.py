@@ -56,3 +56,10 @@ def test_workspace_json(capsys, tmp_path):
 def test_workspace_errors(argv, status, message, capsys):
     assert main(argv) == status
     assert message in capsys.readouterr().err
+
+
+def test_version(capsys):
+    from psr import __version__
+
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"psr {__version__}"
