@@ -11,6 +11,7 @@ names it and ``--debug`` prints the traceback too.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 import json
 import math
 import re
@@ -91,6 +92,8 @@ LIMIT_DEG = _rule(exclusiveMinimum=0, exclusiveMaximum=90)
 EQ16 = _rule(minimum=-1, maximum=1)
 HEAVE_M = _rule(minimum=-100, maximum=100)
 LAG_S = _rule(minimum=0, maximum=3600)
+TOLERANCE_DEG = _rule(exclusiveMinimum=0, maximum=90)
+PAYLOAD_KG = _rule(minimum=0, maximum=100000)
 BOAT = "definitions/boat_profile/properties/"
 
 
@@ -162,10 +165,13 @@ def _vertices(text: str) -> list[tuple[float, float]]:
         pairs = [pair.split(",") for pair in text.split()]
         if any(len(p) != 2 or not all(_NUMBER.match(v.strip()) for v in p) for p in pairs):
             raise ValueError
-        return [tuple(float(v) for v in p) for p in pairs]
+        vertices = [tuple(float(v) for v in p) for p in pairs]
+        if not all(abs(v) <= 180 for p in vertices for v in p):
+            raise ValueError
+        return vertices
     except ValueError:
-        raise argparse.ArgumentTypeError(f"polygon must be 'roll,pitch roll,pitch ...' of finite numbers, "
-                                         f"got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"polygon must be 'roll,pitch roll,pitch ...' of numbers in [-180, 180] "
+                                         f"degrees, got {text!r}") from None
 
 
 def _grid_heights(text: str) -> int:
@@ -423,8 +429,6 @@ def _cmd_forces(args) -> int:
     profile = motion.read_profile(args.profile)
     solver = _solver(args)
     if args.payload_kg is not None:
-        if not (np.isfinite(args.payload_kg) and 0 <= args.payload_kg <= 1e5):
-            raise ValueError(f"--payload-kg: must be a finite number in [0, 100000], got {args.payload_kg!r}")
         rig = replace(solver.rig, masses=replace(solver.rig.masses, payload_kg=args.payload_kg))
         solver = InverseSolver(rig, solver.table)
     f = export.forces(solver, profile)
@@ -466,6 +470,9 @@ def _cmd_compare_imu(args) -> int:
     for axis in ("roll", "pitch"):
         print(f"{axis:5s} mean |error| {out['mean_abs_error_deg'][axis]:.2f} deg, SD {out['std_error_deg'][axis]:.2f} deg")
     return 0
+
+
+PLOT_FORMATS = ("png", "pdf", "svg", "jpg", "jpeg")
 
 
 def console() -> None:
@@ -565,14 +572,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("replay", help="verify a steps or G-code file, re-run every check, solve its poses forward")
     p.add_argument("file", help="a steps or G-code file psr wrote")
     p.add_argument("--profile", help="the profile to compare with (never read from the file itself)")
-    p.add_argument("--tolerance-deg", type=float, default=0.05,
+    p.add_argument("--tolerance-deg", type=_option(TOLERANCE_DEG), default=0.05,
                    help="largest roll-pitch error against --profile, degrees (default 0.05)")
     p.add_argument("--plot", help="write commanded against replayed to this PNG")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_replay, config=None)
     p = sub.add_parser("forces", help="belt forces and motor torques of a profile on the configured rig")
     p.add_argument("profile", help="profile CSV (docs/motion.md)")
-    p.add_argument("--payload-kg", type=float, default=None, help="payload mass instead of the config's, kg")
+    p.add_argument("--payload-kg", type=_option(PAYLOAD_KG), default=None,
+                   help="payload mass instead of the config's, kg")
     p.add_argument("--plot", help="write force and torque over time against the motor's curve to this PNG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _rig_arguments(p)
@@ -649,8 +657,15 @@ def main(argv: list[str] | None = None) -> int:
         for name in ("out", "plot"):  # before any work: no output may replace an input
             if getattr(args, name, None):
                 files.check_target(getattr(args, name), _inputs(args))
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", MotionFileWarning)  # the commands print these themselves
+        if getattr(args, "plot", None):
+            suffix = Path(args.plot).suffix.lower().lstrip(".")
+            if suffix not in PLOT_FORMATS:
+                raise UsageError(f"argument --plot: {args.plot!r}: a figure is one of "
+                                 f"{', '.join('.' + f for f in PLOT_FORMATS)}")
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            # the commands print these themselves; and numpy's floating-point warnings are
+            # noise on stderr: every input is range-checked, every result checked for NaN
+            warnings.simplefilter("ignore", MotionFileWarning)
             return args.run(args)
     except SystemExit as err:  # --help
         return err.code if isinstance(err.code, int) else 0

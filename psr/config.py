@@ -121,7 +121,14 @@ class StrictLoader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser,
 def parse_yaml(text: str, source: str = "config"):
     """The YAML document in ``text``; a syntax error names the line and column."""
     try:
+        for token in yaml.scan(text):
+            if isinstance(token, yaml.TagToken):  # !!int 012 would be octal: no tags, the plain value only
+                line, column = token.start_mark.line + 1, token.start_mark.column + 1
+                raise ConfigError(f"{source}: line {line}, column {column}: a YAML tag ({token.value[1]}) is not "
+                                  "allowed in a config: write the plain value", source=source, problem="YAML tag")
         return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (StrictLoader is safe)
+    except RecursionError:
+        raise ConfigError(f"{source}: nested too deeply to be a config", source=source, problem="too deep") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
@@ -446,11 +453,16 @@ def _check_rig(cfg: dict) -> None:
 
 def _check_profiles(cfg: dict) -> None:
     tick = cfg["rig"]["tick_hz"]
+    folded = {}
     for name, spec in cfg["profiles"].items():
         where = f"profiles.{name}"
         if not isinstance(name, str) or not PROFILE_NAME.fullmatch(name):
             raise _Bad("profiles", f"name {name!r} is not a safe file name (letters, digits, _ and - only)",
                        ("profiles", str(name)))
+        if name.lower() in folded:  # their files would collide where case does not count (macOS, Windows)
+            raise _Bad("profiles", f"names {folded[name.lower()]!r} and {name!r} differ only in case",
+                       ("profiles", name))
+        folded[name.lower()] = name
         gen = spec["generator"]
         if gen == "boat":
             check_boat(spec, tick, where)
@@ -460,10 +472,11 @@ def _check_profiles(cfg: dict) -> None:
 
 def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
+    from .profile import floor_or_inf
     from .waves import SEA_STATES, sea_state
 
     duration = spec.get("duration_s", 120.0)
-    samples = math.floor(duration * tick_hz) + 1
+    samples = floor_or_inf(duration * tick_hz) + 1
     if samples > MAX_PROFILE_SAMPLES:
         raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
                                           f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")

@@ -127,7 +127,7 @@ properties:
     type: array
     minItems: 3
     maxItems: 1000
-    items: {type: array, minItems: 2, maxItems: 2, items: {type: number}}
+    items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: -180, maximum: 180}}
     default: [[-3.84, 54.0], [3.84, 54.0], [44.02, -29.71], [38.26, -38.0], [-38.26, -38.0], [-44.02, -29.71]]
   ranking:
     description: the reported tables
@@ -150,7 +150,7 @@ properties:
         description: >
           built: the design below (default: the paper's prototype); table_iii: the rank-1
           design and mounting angle of Table III from reports/top6.csv
-      rail_radius_m: {type: number, exclusiveMinimum: 0, default: 0.40, description: rail radius r in metres}
+      rail_radius_m: {type: number, exclusiveMinimum: 0, maximum: 100, default: 0.40, description: rail radius r in metres}
       arm_length_r: {type: number, exclusiveMinimum: 0, default: 0.975, description: arm length l / r (0.39 m on the prototype)}
       platform_edge_r: {type: number, exclusiveMinimum: 0, default: 1.15, description: platform edge d / r (0.46 m)}
       mounting_angle_deg: {type: number, minimum: 0, maximum: 90, default: 30, description: ball-joint mounting angle gamma}
@@ -160,7 +160,7 @@ properties:
         type: array
         minItems: 2
         maxItems: 2
-        items: {type: number}
+        items: {type: number, minimum: -1000, maximum: 1000}
         default: [0.0, 3.0]
         description: lowest and highest usable slider height in metres (measure on your rig)
       home_height_m: {type: number, default: 0.10, description: slider height at step 0 (where homing leaves each carriage), metres}

@@ -95,6 +95,9 @@ def _same_file(a: Path, b: Path) -> bool:
 def check_target(path, inputs=()) -> Path:
     """``path`` as a target psr may replace: absent, or a regular file that is none of
     ``inputs``; its directory must exist or be creatable. Raises :class:`FileError`."""
+    text = os.fspath(path)
+    if text.endswith(("/", os.sep)):  # Path() would drop the slash and write a file of that name
+        raise FileError(f"{text}: names a directory (it ends in '/'); name the file to write")
     path = Path(path)
     if str(path) == "" or path.name in ("", ".", ".."):
         raise FileError(f"{str(path)!r}: not a file name")
@@ -109,7 +112,11 @@ def check_target(path, inputs=()) -> Path:
                 else "a device or special file")
         raise FileError(f"{path}: exists and is {kind}, not a regular file: psr replaces only regular files")
     for source in inputs:
-        if source is not None and st is not None and _same_file(path, Path(source)):
+        if source is None:
+            continue
+        same = (_same_file(path, Path(source)) if st is not None
+                else os.path.realpath(path) == os.path.realpath(source))  # an input this command will write first
+        if same:
             raise FileError(f"{path}: is an input of this command ({source}); write the output elsewhere")
     return path
 

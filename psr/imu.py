@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .profile import Profile, ProfileError, check_samples, column, read_table
+from .profile import (MAX_ANGLE_DEG, MAX_TIME_S, Profile, ProfileError, check_samples, column, floor_or_inf,
+                      read_table)
 
 #: Alignment needs at least this many overlapping samples (profile ticks).
 MIN_SAMPLES = 10
@@ -28,6 +29,14 @@ def read_imu(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         raise ProfileError(f"{path}, line {rows[k][0]}: times must increase")
     if len(t) < MIN_SAMPLES:
         raise ProfileError(f"{path}: {len(t)} samples are too few to align with a profile; at least {MIN_SAMPLES}")
+    for name, values, bound in (("time", t, MAX_TIME_S), ("roll", roll, MAX_ANGLE_DEG), ("pitch", pitch, MAX_ANGLE_DEG)):
+        out = np.nonzero(~(np.abs(values) <= bound))[0]
+        if out.size:
+            k = int(out[0])
+            raise ProfileError(f"{path}, line {rows[k][0]}: {name} {values[k]:g} is beyond any motion "
+                               f"(|{name}| at most {bound:g})")
+    if np.ptp(roll) == 0 and np.ptp(pitch) == 0:
+        raise ProfileError(f"{path}: the IMU log does not move (roll and pitch constant): nothing to align")
     return t, roll, pitch
 
 
@@ -50,7 +59,7 @@ def compare(profile: Profile, t_s, roll_deg, pitch_deg, max_lag_s: float = 20.0,
     t = np.asarray(t_s, float) - float(t_s[0])
     if len(t) < MIN_SAMPLES or not np.all(np.isfinite(t)):
         raise ProfileError(f"the IMU log has {len(t)} samples: too few to align; at least {MIN_SAMPLES}")
-    n_grid = check_samples(math.floor(t[-1] / dt + 0.5) + 1,
+    n_grid = check_samples(floor_or_inf(t[-1] / dt + 0.5) + 1,
                            f"the IMU log's {t[-1]:g} s at the profile's {profile.tick_hz:g} Hz")
     grid = np.arange(n_grid) * dt
     if len(grid) < MIN_SAMPLES or len(profile) < MIN_SAMPLES:

@@ -5,12 +5,11 @@ its file format are :mod:`psr.profile` (re-exported here, where psr has always h
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from .profile import (COLUMNS, FORMAT, Profile, ProfileError, check_samples, check_tick_hz, check_timing,
-                      import_profile, read_profile, resample, write_profile)
+                      floor_or_inf, import_profile, read_profile, resample, write_profile)
 
 __all__ = ["COLUMNS", "FORMAT", "LEVELS", "BOAT_PARAMETERS", "Profile", "ProfileError", "boat_profile",
            "boat_sea_and_hull", "check_samples", "check_tick_hz", "check_timing", "import_profile", "level_sets",
@@ -64,7 +63,7 @@ def _smooth_ring(ring: np.ndarray, spacing_deg: float = 0.2, window_deg: float =
 def _resample_path(points: np.ndarray, speed: float, tick_hz: float) -> np.ndarray:
     seg = np.hypot(*np.diff(points, axis=0).T)
     s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = check_samples(math.floor(s[-1] / speed * tick_hz) + 1,
+    n = check_samples(floor_or_inf(s[-1] / speed * tick_hz) + 1,
                       f"the validation path ({s[-1]:.0f} deg long) at {speed:g} deg/s and {tick_hz:g} Hz")
     at = np.minimum(np.arange(n) * speed / tick_hz, s[-1])
     if at[-1] < s[-1]:
@@ -150,7 +149,7 @@ def boat_profile(*, duration_s: float = 120.0, tick_hz: float = 10.0, **sea_and_
 
     _check_parameter("boat_profile", "duration_s", duration_s)
     tick_hz = check_tick_hz(tick_hz)
-    n = check_samples(math.floor(duration_s * tick_hz) + 1, f"{duration_s:g} s at {tick_hz:g} Hz")
+    n = check_samples(floor_or_inf(duration_s * tick_hz) + 1, f"{duration_s:g} s at {tick_hz:g} Hz")
     sea, hull, params = boat_sea_and_hull(**sea_and_hull)
     t = np.arange(n) / tick_hz
     m = waves.boat_motion(sea, hull, t)

@@ -387,7 +387,10 @@ _GCODE_WORD = re.compile(r"([A-Z])(-?[0-9]+(?:\.[0-9]+)?)\Z")
 
 
 def _words(path, number, text) -> tuple[str, dict]:
-    parts = text.split()
+    if not re.fullmatch(r"[A-Z0-9]+( [A-Z]-?[0-9]+(\.[0-9]+)?)*", text):  # single spaces, as psr writes
+        raise MotionFileError(f"{path}, line {number}: {text[:40]!r} is not a command psr writes "
+                              "(only capital letters, digits, '.', '-' and single spaces)")
+    parts = text.split(" ")
     command, words = parts[0], {}
     for part in parts[1:]:
         m = _GCODE_WORD.match(part)

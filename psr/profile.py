@@ -105,6 +105,10 @@ _ALIASES = {"t": ("t", "time"), "roll": ("roll",), "pitch": ("pitch",), "heave":
 _PLAIN = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 #: Sample times must lie on the tick grid to within this fraction of a tick.
 TIME_TOLERANCE = 1e-3
+#: Values no motion has: beyond them a file is refused (they would only overflow).
+MAX_TIME_S = 1e7
+MAX_ANGLE_DEG = 360.0
+MAX_HEAVE_M = 1000.0
 #: A profile-like file larger than this is refused unread.
 MAX_FILE_BYTES = 512 * 2**20
 
@@ -123,11 +127,18 @@ def check_tick_hz(tick_hz, what: str = "tick rate") -> float:
     return float(tick_hz)
 
 
+def floor_or_inf(x: float) -> float:
+    """``math.floor`` of a sample count that may have overflowed to infinity (or be NaN),
+    which :func:`check_samples` then refuses instead of an OverflowError."""
+    return math.floor(x) if math.isfinite(x) else math.inf
+
+
 def check_samples(n: float, what: str) -> int:
     """Refuse a profile of more than MAX_PROFILE_SAMPLES samples before allocating it."""
     most = _max_samples()
     if not n <= most:
-        raise ProfileError(f"{what} is {n:,.0f} samples; at most {most:,}")
+        shown = f"{n:,.0f}" if math.isfinite(n) else "too many"
+        raise ProfileError(f"{what} is {shown} samples; at most {most:,}")
     return int(n)
 
 
@@ -184,12 +195,16 @@ def read_table(path: Path):
     an IMU log): ``(meta, columns, [(line number, values), ...])``."""
     path = Path(path)
     try:
-        text = read_regular(path, MAX_FILE_BYTES, "profile").decode("utf-8")
+        text = read_regular(path, MAX_FILE_BYTES, "profile").decode("utf-8-sig")  # a BOM is not a column name
     except FileError as err:
         raise ProfileError(str(err)) from None
     except UnicodeDecodeError:
         raise ProfileError(f"{path}: not a text file (UTF-8)") from None
-    lines = text.splitlines()
+    # lines end at a newline only (CRLF too): splitlines() would also break at form feeds
+    # and U+2028, and every line number after one would be wrong
+    lines = [line[:-1] if line.endswith("\r") else line for line in text.split("\n")]
+    if lines and lines[-1] == "":
+        lines.pop()
     meta, k = _header(path, lines)
     if k == len(lines):
         raise ProfileError(f"{path}: no header row of column names")
@@ -228,6 +243,9 @@ def column(header, quantity, meta_units, path):
         for alias in _ALIASES[quantity]:
             if low == alias or low.startswith(alias + "_"):
                 unit = low[len(alias) + 1:] if low != alias else meta_units.get(quantity)
+                if low != alias and quantity in meta_units and meta_units[quantity] != unit:
+                    raise ProfileError(f"{path}: column {name!r} says {unit!r}, the '# units:' header says "
+                                       f"{meta_units[quantity]!r} for {quantity}: keep one")
                 if unit is None:
                     raise ProfileError(f"{path}: column {name!r} states no unit: name it "
                                        f"{quantity}_{'|'.join(_UNITS[quantity])} or give '# units:'")
@@ -269,6 +287,14 @@ def _read(path) -> tuple[Profile, list[int], str]:
     extra = {name: data[:, i] for i, name in enumerate(header) if i not in used}
     profile = Profile(t, data[:, idx["roll"][0]] * idx["roll"][1], data[:, idx["pitch"][0]] * idx["pitch"][1],
                       data[:, idx["heave"][0]] * idx["heave"][1], meta, extra)
+    for name, values, bound, unit in (("time", t, MAX_TIME_S, "s"), ("roll", profile.roll_deg, MAX_ANGLE_DEG, "deg"),
+                                      ("pitch", profile.pitch_deg, MAX_ANGLE_DEG, "deg"),
+                                      ("heave", profile.heave_m, MAX_HEAVE_M, "m")):
+        out = np.nonzero(~(np.abs(values) <= bound))[0]
+        if out.size:
+            k = int(out[0])
+            raise ProfileError(f"{path}, line {numbers[k]}: {name} {values[k]:g} {unit} is beyond any motion "
+                               f"(|{name}| at most {bound:g} {unit})")
     return profile, numbers, tname
 
 
@@ -329,7 +355,7 @@ def resample(profile: Profile, tick_hz: float, where: str = "the profile") -> Pr
     """The profile at ``tick_hz`` from its first sample, by linear interpolation."""
     tick_hz = check_tick_hz(tick_hz)
     span = float(profile.t_s[-1] - profile.t_s[0])
-    n = check_samples(math.floor(span * tick_hz + 1e-9) + 1,
+    n = check_samples(floor_or_inf(span * tick_hz + 1e-9) + 1,
                       f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s")
     t = profile.t_s[0] + np.arange(n) / tick_hz
     interp = lambda v: np.interp(t, profile.t_s, v)  # noqa: E731
@@ -347,6 +373,10 @@ def import_profile(path, tick_hz: float = 10.0, resample: bool = False) -> Profi
     start at 0."""
     tick_hz = check_tick_hz(tick_hz)
     raw, numbers, tname = _read(path)
+    declared = raw.meta.get("tick_hz")
+    if declared is not None and not resample and abs(declared - tick_hz) > 1e-9 * tick_hz:
+        raise ProfileError(f"{path}: its '# tick_hz' header says {declared:g} Hz, the rig ticks at {tick_hz:g} Hz; "
+                           "resample it (--resample)")
     if resample:
         out = _resample(raw, tick_hz, str(path))
     else:

@@ -37,5 +37,5 @@ def test_forces_json_and_plot(solver, tmp_path, capsys):
     heavy = json.loads(capsys.readouterr().out)
     assert min(heavy["min_torque_margin"]) < 1
     assert np.all(np.abs(heavy["peak_force_N"]) > np.abs(out["peak_force_N"]))
-    assert main(["forces", str(prof), "--payload-kg", "nan", *common]) == 1
+    assert main(["forces", str(prof), "--payload-kg", "nan", *common]) == 2  # a usage error
     assert "--payload-kg" in capsys.readouterr().err

@@ -854,3 +854,92 @@ def test_a_profile_whose_times_disagree_with_its_rate_is_refused(world, capsys, 
         code, _, err = run(["export", src, "--out", out, *world["rig"]], capsys)
         assert code == 1 and not out.exists()
         assert "tick" in one_line(err)
+
+
+# -- found by a second adversarial review -------------------------------------------------
+
+def _rows(step_s=0.1, n=20, roll=lambda k: 0.3 * (k % 5), columns=4):
+    return "".join(f"{k * step_s:.6g},{roll(k)}" + ",0" * (columns - 2) + "\n" for k in range(n))
+
+
+SECOND_REVIEW = {
+    # name: (files to write, argv with {d} for the folder, exit status, what the one line names)
+    "a YAML tag (octal through !!int)": ({"c.yaml": "rig: {lookup_table: {increments: 400}, motors: {microstepping: "
+                                                    "!!int 012}}\n"},
+                                         ["inverse", "--roll", "1", "--pitch", "1", "--config", "{d}/c.yaml"], 1,
+                                         "YAML tag"),
+    "a config nested 3000 deep": ({"c.yaml": "a: " + "[" * 3000 + "]" * 3000 + "\n"},
+                                  ["inverse", "--roll", "1", "--pitch", "1", "--config", "{d}/c.yaml"], 1,
+                                  "nested too deeply"),
+    "an out ending in a slash": ({"keep": "precious\n"}, ["export", "{prof}", "--out", "{d}/keep/", "{rig}"], 1,
+                                 "names a directory"),
+    "an out that is the table to be built": ({}, ["export", "{prof}", "--out", "{d}/same.x", "--config", "{cfg}",
+                                                  "--table", "{d}/same.x"], 1, "is an input"),
+    "a time of 1e308 in an import": ({"p.csv": "t_s,roll_deg,pitch_deg,heave_m\n0,0,0,0\n1e308,0,0,0\n"},
+                                     ["profile", "import", "{d}/p.csv", "--resample", "--out", "{d}/o.csv", "{rig}"], 1,
+                                     "beyond any motion"),
+    "a roll of 1e307 rad": ({"p.csv": "t_s,roll_rad,pitch_deg,heave_m\n0,0,0,0\n0.1,1e307,0,0\n"},
+                            ["export", "{d}/p.csv", "--out", "{d}/o.csv", "{rig}"], 1, "beyond any motion"),
+    "an IMU roll of 1e300": ({"imu.csv": "t_s,roll_deg,pitch_deg\n" + _rows(roll=lambda k: 1e300 * (k % 2), columns=3)},
+                             ["compare-imu", "--profile", "{prof}", "--imu", "{d}/imu.csv"], 1, "beyond any motion"),
+    "an IMU log that does not move": ({"imu.csv": "t_s,roll_deg,pitch_deg\n" + _rows(roll=lambda k: 1.0, columns=3)},
+                                      ["compare-imu", "--profile", "{prof}", "--imu", "{d}/imu.csv"], 1,
+                                      "does not move"),
+    "a polygon vertex at 1e308": ({}, ["workspace", "--l", "1", "--d", "1", "--n", "10", "--polygon",
+                                       "0,0 1,1 1e308,0"], 2, "--polygon"),
+    "--tolerance-deg 1_0": ({}, ["replay", "{steps}", "--profile", "{prof}", "--tolerance-deg", "1_0", "{rig}"], 2,
+                            "--tolerance-deg"),
+    "--payload-kg in Arabic-Indic digits": ({}, ["forces", "{prof}", "--payload-kg", "\u0661", "{rig}"], 2,
+                                            "--payload-kg"),
+    "--plot in a format there is none of": ({}, ["replay", "{steps}", "--profile", "{prof}", "--plot", "{d}/r.txt",
+                                                 "{rig}"], 2, "--plot"),
+    "a form feed before a bad cell": ({"p.csv": "t_s,roll_deg,pitch_deg,heave_m\n0,0,0,0\x0c\n0.1,0,0,0\n"
+                                                "0.2,0x1,0,0\n"},
+                                      ["export", "{d}/p.csv", "--out", "{d}/o.csv", "{rig}"], 1, "line 4,"),
+    "an import at another declared rate": ({"p.csv": "# tick_hz: 20\nt_s,roll_deg,pitch_deg,heave_m\n" + _rows()},
+                                           ["profile", "import", "{d}/p.csv", "--out", "{d}/o.csv", "{rig}"], 1,
+                                           "20 Hz"),
+    "a column unit against the units header": ({"p.csv": '# units: {"t": "ms"}\nt_s,roll_deg,pitch_deg,heave_m\n'
+                                                         + _rows()},
+                                               ["profile", "import", "{d}/p.csv", "--out", "{d}/o.csv", "{rig}"], 1,
+                                               "keep one"),
+    "profile names that differ in case": ({"c.yaml": "profiles: {boat: {generator: boat}, BOAT: {generator: boat}}\n"},
+                                          ["inverse", "--roll", "1", "--pitch", "1", "--config", "{d}/c.yaml"], 1,
+                                          "differ only in case"),
+}
+
+
+@pytest.mark.parametrize("case", list(SECOND_REVIEW))
+def test_second_review_inputs_are_refused(world, capsys, tmp_path, case):
+    contents, argv, status, named = SECOND_REVIEW[case]
+    for name, text in contents.items():
+        (tmp_path / name).write_text(text)
+    before = snapshot(tmp_path)
+    subs = {"{d}": str(tmp_path), "{prof}": str(world["prof"]), "{steps}": str(world["steps"]),
+            "{cfg}": str(world["cfg"])}
+    args = []
+    for a in argv:
+        if a == "{rig}":
+            args += world["rig"]
+            continue
+        for k, v in subs.items():
+            a = a.replace(k, v)
+        args.append(a)
+    code, _, err = run(args, capsys)
+    assert code == status, err
+    assert named in one_line(err), err
+    assert snapshot(tmp_path) == before
+
+
+def test_a_bom_is_no_part_of_the_first_column_name(world, capsys, tmp_path):
+    src = tmp_path / "bom.csv"
+    src.write_bytes(b"\xef\xbb\xbf" + b"t_s,roll_deg,pitch_deg,heave_m\n" + _rows().encode())
+    code, _, err = run(["profile", "import", src, "--out", tmp_path / "o.csv", *world["rig"]], capsys)
+    assert code == 0, err
+
+
+def test_gcode_with_a_tab_for_a_space_is_refused(world, capsys, tmp_path):
+    path = tmp_path / "x.gcode"
+    path.write_text(gcode_with(world, "G1 X", "G1\tX"))
+    code, _, err = run(["check", path, *world["rig"]], capsys)
+    assert code == 1 and "single spaces" in one_line(err)
