@@ -12,6 +12,7 @@ from __future__ import annotations
 import ctypes
 import hashlib
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -29,13 +30,17 @@ _C_LOOP = Path(__file__).with_name("_continuation.c")
 
 
 def _eval_wrapper(f: ca.Function) -> str:
-    """C that evaluates ``f(corners, heights, params)`` at n points, outputs packed per point."""
+    """C that evaluates ``f(corners, heights, params)`` at n points, outputs packed per point,
+    and over a solved grid, each output in its own block (NaN where not solved)."""
     name = f.name()
     offsets, total = [], 0
     for k in range(f.n_out()):
         offsets.append(total)
         total += f.nnz_out(k)
     res = "\n".join(f"        res[{k}] = out + {total} * k + {off};" for k, off in enumerate(offsets))
+    grid_res = "\n".join(f"        res[{k}] = out + npts * {off} + {f.nnz_out(k)} * k;" for k, off in enumerate(offsets))
+    grid_nan = "\n".join(f"            for (int c = 0; c < {f.nnz_out(k)}; c++) out[npts * {off} + {f.nnz_out(k)} * k + c] = NAN;"
+                          for k, off in enumerate(offsets))
     return f"""
 static casadi_int {name}_iw[{f.sz_iw()} + 1];
 static casadi_real {name}_w[{f.sz_w()} + 1];
@@ -45,6 +50,26 @@ int psr_eval_{name}(long n, const double *x, const double *h, const double *p, d
     for (long k = 0; k < n; k++) {{
         arg[0] = x + 9 * k; arg[1] = h + 3 * k; arg[2] = p;
 {res}
+        if ({name}(arg, res, {name}_iw, {name}_w, 0)) return 1;
+    }}
+    return 0;
+}}
+/* The grid h2 x h3 (slider 1 at h1) of psr_solve_grid: corners x (n2*n3 x 9); output k
+ * fills out[n2*n3*offset_k ...] point by point, NaN where solved[point] is 0. */
+int psr_grid_{name}(long n2, long n3, const double *x, const signed char *solved, double h1,
+                    const double *h2, const double *h3, const double *p, double *out) {{
+    const casadi_real *arg[{f.sz_arg()}];
+    casadi_real *res[{f.sz_res()}];
+    long npts = n2 * n3;
+    double h[3] = {{h1, 0.0, 0.0}};
+    for (long k = 0; k < npts; k++) {{
+        if (!solved[k]) {{
+{grid_nan}
+            continue;
+        }}
+        h[1] = h2[k / n3]; h[2] = h3[k % n3];
+        arg[0] = x + 9 * k; arg[1] = h; arg[2] = p;
+{grid_res}
         if ({name}(arg, res, {name}_iw, {name}_w, 0)) return 1;
     }}
     return 0;
@@ -62,7 +87,10 @@ def _source() -> str:
         f"#define PSR_SZ_ARG {f.sz_arg()}\n#define PSR_SZ_RES {f.sz_res()}\n"
         f"#define PSR_SZ_IW {f.sz_iw()}\n#define PSR_SZ_W {f.sz_w()}\n"
     )
-    return cg.dump() + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
+    # CasADi's scalar helpers (casadi_sq, ...) are exported functions: in a shared
+    # library each call goes through the PLT. Static, the compiler inlines them.
+    generated = re.sub(r"^casadi_real (casadi_\w+)\(", r"static inline casadi_real \1(", cg.dump(), flags=re.M)
+    return generated + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
 
 
 def _compiler() -> str | None:
@@ -86,10 +114,15 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     lib.psr_solve_grid.restype = c_long
     lib.psr_solve_grid.argtypes = [dbl, c_double, dbl, c_long, dbl, c_long, c_long, c_long, dbl,
                                    c_double, c_int, c_double, dbl, i8, i32]
+    lib.psr_stats.restype = None
+    lib.psr_stats.argtypes = [np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")]
     for name in model.POINTWISE:
         fn = getattr(lib, f"psr_eval_{name}")
         fn.restype = c_int
         fn.argtypes = [c_long, dbl, dbl, dbl, dbl]
+        fn = getattr(lib, f"psr_grid_{name}")
+        fn.restype = c_int
+        fn.argtypes = [c_long, c_long, dbl, i8, c_double, dbl, dbl, dbl, dbl]
     return lib
 
 

@@ -14,76 +14,143 @@
 static casadi_int psr_iw[PSR_SZ_IW + 1];
 static casadi_real psr_w[PSR_SZ_W + 1];
 
-static void residual_jacobian(const double *x, const double *h, const double *p, double *g, double *J) {
+/* Counters for the benchmarks (psr_stats): Newton calls, failed calls, residual and
+ * Jacobian evaluations, LU factorisations, Newton steps of the failed calls. */
+static long psr_counts[6];
+
+/* g = residual at x; A = its Jacobian, row-major (A[i * NX + c] = d g_i / d x_c). */
+static void residual_jacobian(const double *x, const double *h, const double *p, double *g, double *A) {
     const casadi_real *arg[PSR_SZ_ARG];
     casadi_real *res[PSR_SZ_RES];
+    double J[NX * NX];
     arg[0] = x; arg[1] = h; arg[2] = p;
     res[0] = g; res[1] = J;
     constraints_jacobian(arg, res, psr_iw, psr_w, 0);
+    psr_counts[2]++;
+    /* CasADi's dense output is column-major: transpose, so that elimination runs along rows. */
+    for (int i = 0; i < NX; i++)
+        for (int c = 0; c < NX; c++) A[i * NX + c] = J[i + NX * c];
 }
 
-/* Solve J dx = g in place (g becomes dx); J is column-major and is overwritten.
- * Returns the sign of det(J), 0 where J is singular. Gaussian elimination with
- * partial pivoting. */
-static int solve9(double *J, double *g) {
+/* LU factorisation with partial pivoting of the row-major 9 x 9 A, in place: row perm[k]
+ * of A holds row k of the factors (unit lower factor left of the diagonal, U from it on),
+ * inv[k] the reciprocal of U's diagonal. Returns the sign of det(A), 0 where A is
+ * singular. The pivot is that of plain Gaussian elimination with partial pivoting (the
+ * largest magnitude in the column, the first of equals). Rows are exchanged by index,
+ * the pivot search is branch-free and every loop has a fixed trip count once unrolled:
+ * a third of the time of the textbook loop. */
+static int lu9(double *A, int *perm, double *inv) {
+    double *row[NX];
     int sign = 1;
+    psr_counts[3]++;
+    for (int i = 0; i < NX; i++) { row[i] = A + i * NX; perm[i] = i; }
+#pragma GCC unroll 9
     for (int k = 0; k < NX; k++) {
         int piv = k;
-        double best = fabs(J[k + NX * k]);
+        double best = fabs(row[k][k]);
+#pragma GCC unroll 9
         for (int i = k + 1; i < NX; i++) {
-            double v = fabs(J[i + NX * k]);
-            if (v > best) { best = v; piv = i; }
+            double v = fabs(row[i][k]);
+            int better = v > best;
+            best = better ? v : best;
+            piv = better ? i : piv;
         }
         if (!(best > 1e-300)) return 0;
-        if (piv != k) {
-            for (int c = 0; c < NX; c++) {
-                double t = J[k + NX * c]; J[k + NX * c] = J[piv + NX * c]; J[piv + NX * c] = t;
-            }
-            double t = g[k]; g[k] = g[piv]; g[piv] = t;
-            sign = -sign;
-        }
-        double d = J[k + NX * k];
-        if (d < 0) sign = -sign;
+        double *t = row[k]; row[k] = row[piv]; row[piv] = t;
+        int ti = perm[k]; perm[k] = perm[piv]; perm[piv] = ti;
+        sign = piv != k ? -sign : sign;
+        const double *rk = row[k];
+        double d = rk[k];
+        sign = d < 0 ? -sign : sign;
+        double r = 1.0 / d;
+        inv[k] = r;
+#pragma GCC unroll 9
         for (int i = k + 1; i < NX; i++) {
-            double f = J[i + NX * k] / d;
-            if (f == 0.0) continue;
-            for (int c = k + 1; c < NX; c++) J[i + NX * c] -= f * J[k + NX * c];
-            g[i] -= f * g[k];
+            double *ri = row[i];
+            double f = ri[k] * r;
+            ri[k] = f;
+#pragma GCC unroll 9
+            for (int c = k + 1; c < NX; c++) ri[c] -= f * rk[c];
         }
-    }
-    for (int k = NX - 1; k >= 0; k--) {
-        double s = g[k];
-        for (int c = k + 1; c < NX; c++) s -= J[k + NX * c] * g[c];
-        g[k] = s / J[k + NX * k];
     }
     return sign;
 }
 
+/* Solve A x = b with the factors of lu9; b becomes x. Column by column, so that the
+ * updates of one column are independent of one another (short dependency chains). */
+static void lu9_solve(const double *A, const int *perm, const double *inv, double *b) {
+    double y[NX];
+#pragma GCC unroll 9
+    for (int k = 0; k < NX; k++) y[k] = b[perm[k]];
+#pragma GCC unroll 9
+    for (int c = 0; c < NX - 1; c++) {
+        double v = y[c];
+#pragma GCC unroll 9
+        for (int i = c + 1; i < NX; i++) y[i] -= A[perm[i] * NX + c] * v;
+    }
+#pragma GCC unroll 9
+    for (int c = NX - 1; c >= 0; c--) {
+        double v = y[c] * inv[c];
+        y[c] = v;
+#pragma GCC unroll 9
+        for (int i = 0; i < c; i++) y[i] -= A[perm[i] * NX + c] * v;
+    }
+    memcpy(b, y, sizeof(y));
+}
+
+static double max_abs(const double *g) {
+    double worst = 0.0;
+    for (int i = 0; i < NX; i++) {
+        double a = fabs(g[i]);
+        if (!(a <= worst)) worst = a; /* NaN propagates as "not converged" */
+    }
+    return worst;
+}
+
 /* Newton from x (overwritten). Returns 1 when max|residual| <= tol, else 0.
- * *iters: steps taken; *detsign: sign of det(Jacobian) at the last linearisation. */
-static int newton(double *x, const double *h, const double *p, double tol, int maxit,
-                  int *iters, int *detsign) {
-    double g[NX], J[NX * NX];
+ * *iters: steps taken; *detsign: sign of det(Jacobian) at the last linearisation.
+ * give_up > 0 (the grid continuation): stop early where the residual has not fallen
+ * below give_up times its first value after 4 steps; a converging Newton step there
+ * has long since squared it. */
+static int newton_opt(double *x, const double *h, const double *p, double tol, int maxit, double give_up,
+                      int *iters, int *detsign) {
+    double g[NX], A[NX * NX];
+    int perm[NX];
+    double inv[NX];
+    double first = 0.0;
     *iters = 0;
     *detsign = 0;
+    psr_counts[0]++;
     for (int k = 0;; k++) {
-        residual_jacobian(x, h, p, g, J);
-        double worst = 0.0;
-        for (int i = 0; i < NX; i++) {
-            double a = fabs(g[i]);
-            if (!(a <= worst)) worst = a; /* NaN propagates as "not converged" */
-        }
+        residual_jacobian(x, h, p, g, A);
+        double worst = max_abs(g);
         if (worst <= tol) {
-            if (k == 0) *detsign = solve9(J, g);
+            if (k == 0) *detsign = lu9(A, perm, inv);
             return 1;
         }
-        if (k == maxit || isnan(worst)) return 0;
-        int s = solve9(J, g);
-        if (s == 0) return 0;
+        if (k == 0) first = worst;
+        if (k == maxit || isnan(worst) || (give_up > 0 && k >= 4 && !(worst <= give_up * first))) {
+            psr_counts[1]++;
+            psr_counts[5] += k;
+            return 0;
+        }
+        int s = lu9(A, perm, inv);
+        if (s == 0) { psr_counts[1]++; psr_counts[5] += k; return 0; }
         *detsign = s;
+        lu9_solve(A, perm, inv, g);
         for (int i = 0; i < NX; i++) x[i] -= g[i];
         *iters = k + 1;
     }
+}
+
+static int newton(double *x, const double *h, const double *p, double tol, int maxit, int *iters, int *detsign) {
+    return newton_opt(x, h, p, tol, maxit, 0.0, iters, detsign);
+}
+
+/* Copy the counters into out[6] and reset them. */
+void psr_stats(long *out) {
+    memcpy(out, psr_counts, sizeof(psr_counts));
+    memset(psr_counts, 0, sizeof(psr_counts));
 }
 
 /* Independent points: heights H (n x 3), guesses X (n x 9, overwritten by the solutions). */
@@ -98,13 +165,21 @@ int psr_solve_points(const double *p, long n, const double *H, double *X, double
     return 0;
 }
 
+/* The grid continuation gives up on a Newton call whose residual has not halved in 4
+ * steps. Such calls are points off the branch (the mechanism cannot be assembled
+ * there); they used to run all MAX_ITERATIONS steps, a fifth of the continuation's
+ * time. Over the default study (1,608 designs with a home pose, 200 x 200 grids) the
+ * solved sets are unchanged; a few points are solved from another neighbour instead,
+ * their corners within 4e-10 r of before. */
+#define GIVE_UP 0.5
+
 /* Continuation over the grid h2[i] x h3[j] (slider 1 at h1), breadth first from the seed
  * (i0, j0) whose guess is x0. A point is solved from an already solved 4-neighbour (its
  * parent), with a linear predictor where the point beyond the parent is solved too. The
  * solution is kept only where Newton converges, the corners moved at most max_step from
  * the parent's, and det(J) has the seed's sign: a change of sign means the path crossed a
  * singularity, i.e. left the physical branch.
- * Outputs: X (n2*n3 x 9), solved (0/1), iters. Returns the number of solved points,
+ * Outputs: X (n2*n3 x 9, NaN where not solved), solved (0/1), iters. Returns the number of solved points,
  * -1 where the seed fails, -2 when out of memory. */
 long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const double *h3, long n3,
                     long i0, long j0, const double *x0, double tol, int maxit, double max_step,
@@ -143,7 +218,13 @@ long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const
         }
         int done = 0;
         while (!done) {
-            if (head == tail) { free(queue); return count; }
+            if (head == tail) {
+                free(queue);
+                for (long k = 0; k < npts; k++)
+                    if (!solved[k])
+                        for (int c = 0; c < NX; c++) X[NX * k + c] = NAN;
+                return count;
+            }
             long pt = queue[2 * head], parent = queue[2 * head + 1];
             head++;
             if (solved[pt]) continue;
@@ -155,7 +236,7 @@ long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const
             h[1] = h2[pt / n3];
             h[2] = h3[pt % n3];
             int ds;
-            if (!newton(x, h, p, tol, maxit, &it, &ds) || ds != seedsign) continue;
+            if (!newton_opt(x, h, p, tol, maxit, GIVE_UP, &it, &ds) || ds != seedsign) continue;
             double moved = 0.0;
             for (int k = 0; k < NX; k++) {
                 double a = fabs(x[k] - xp[k]);

@@ -265,11 +265,14 @@ def solve_grid(design: Design, h2, h3, h1: float = 2.5, *, use_compiled: bool = 
                                    MAX_ITERATIONS, max_step, x, solved, iterations)
         if count == -2:
             raise MemoryError("psr: out of memory in the grid continuation")
-        solved = solved.astype(bool).reshape(n2, n3)
+        solved = solved.view(bool).reshape(n2, n3)
+        if count < 0:
+            x[:] = np.nan
+        x = x.reshape(n2, n3, 3, 3)  # NaN where not solved (set by the C loop)
     else:
         x, solved, iterations = _grid_numpy(design, float(h1), h2, h3, i0, j0, home, tol, max_step)
-    x = x.reshape(n2, n3, 3, 3)
-    x[~solved] = np.nan
+        x = x.reshape(n2, n3, 3, 3)
+        x[~solved] = np.nan
     return GridSolution(float(h1), h2, h3, x, solved, iterations.reshape(n2, n3))
 
 

@@ -87,21 +87,8 @@ POSE_OUTPUTS = (
 )
 
 
-@lru_cache(maxsize=None)
-def pose() -> ca.Function:
-    """``pose(corners, heights, params) -> center, roll_deg, ..., arm_normal_cos``.
-
-    Outputs (GEOMETRY.md, "Pose of a solution" and "Physical constraints"):
-
-    - ``center`` (3,): platform centre p; surge, sway, heave are its x, y, z.
-    - ``roll_deg``, ``pitch_deg``, ``yaw_deg``: Eqs. 7-9, degrees.
-    - ``hinge_deg`` (3,): Eq. 10.  ``ball_joint_deg`` (3,): Eq. 11 at the design's gamma.
-    - ``arm_dot_rail`` (3,): <s_i - c_i, t_i>, Eq. 14 holds where >= 0.
-    - ``arm_dot_normal`` (3,): <s_i - c_i, z'>, Eq. 15 holds where >= 0.
-    - ``arm_normal_cos`` (3,): <s_i - c_i, z'> / l, Eq. 16 holds where >= its threshold.
-    - ``ball_joint_cos`` (3,): cos of the ball-joint angle, <s_i - c_i, b_i> / l.
-    """
-    x, h, prm = _symbols()
+def _pose_outputs(x, h, prm) -> dict:
+    """The expressions of :func:`pose`'s outputs, by name."""
     l, gamma = prm[1], prm[3]
     c, _, a, t = _parts(x, h, prm)
     center = (c[0] + c[1] + c[2]) / 3
@@ -121,7 +108,27 @@ def pose() -> ca.Function:
         ca.vertcat(*[ca.dot(a[i], t[i]) for i in range(3)]), arm_dot_normal, arm_dot_normal / l,
         _ball_joint_cos(a, t, l, gamma),
     ]
-    return ca.Function("pose", [x, h, prm], outputs, ["corners", "heights", "params"], list(POSE_OUTPUTS))
+    return dict(zip(POSE_OUTPUTS, outputs))
+
+
+@lru_cache(maxsize=None)
+def pose() -> ca.Function:
+    """``pose(corners, heights, params) -> center, roll_deg, ..., arm_normal_cos``.
+
+    Outputs (GEOMETRY.md, "Pose of a solution" and "Physical constraints"):
+
+    - ``center`` (3,): platform centre p; surge, sway, heave are its x, y, z.
+    - ``roll_deg``, ``pitch_deg``, ``yaw_deg``: Eqs. 7-9, degrees.
+    - ``hinge_deg`` (3,): Eq. 10.  ``ball_joint_deg`` (3,): Eq. 11 at the design's gamma.
+    - ``arm_dot_rail`` (3,): <s_i - c_i, t_i>, Eq. 14 holds where >= 0.
+    - ``arm_dot_normal`` (3,): <s_i - c_i, z'>, Eq. 15 holds where >= 0.
+    - ``arm_normal_cos`` (3,): <s_i - c_i, z'> / l, Eq. 16 holds where >= its threshold.
+    - ``ball_joint_cos`` (3,): cos of the ball-joint angle, <s_i - c_i, b_i> / l.
+    """
+    x, h, prm = _symbols()
+    outputs = _pose_outputs(x, h, prm)
+    return ca.Function("pose", [x, h, prm], [outputs[k] for k in POSE_OUTPUTS], ["corners", "heights", "params"],
+                       list(POSE_OUTPUTS))
 
 
 @lru_cache(maxsize=None)
@@ -137,6 +144,23 @@ def ball_joint() -> ca.Function:
                        ["corners", "heights", "params"], ["ball_joint_deg"])
 
 
+def _ball_joint_range(x, h, prm):
+    """The expressions of :func:`ball_joint_range`'s outputs (gamma_min, gamma_max)."""
+    l, limit = prm[1], prm[4]
+    _, _, a, t = _parts(x, h, prm)
+    lo, hi = -ca.inf, ca.inf
+    for i in range(3):
+        u, w = ca.dot(a[i], t[i]) / l, a[i][2] / l
+        rho = ca.sqrt(u**2 + w**2)
+        phi = ca.atan2(u, w)
+        phi = ca.if_else(phi < -3 * ca.pi / 4, phi + 2 * ca.pi, phi)  # centre the branch cut away from [0, 90]
+        ratio = ca.cos(limit) / rho
+        alpha = ca.acos(ca.fmin(1, ratio))
+        lo = ca.if_else(ratio > 1, ca.inf, ca.fmax(lo, phi - alpha))
+        hi = ca.if_else(ratio > 1, -ca.inf, ca.fmin(hi, phi + alpha))
+    return lo, hi
+
+
 @lru_cache(maxsize=None)
 def ball_joint_range() -> ca.Function:
     """``ball_joint_range(corners, heights, params) -> gamma_min, gamma_max`` (radians).
@@ -150,21 +174,29 @@ def ball_joint_range() -> ca.Function:
     One evaluation scores every mounting angle of the study.
     """
     x, h, prm = _symbols()
-    l, limit = prm[1], prm[4]
-    _, _, a, t = _parts(x, h, prm)
-    lo, hi = -ca.inf, ca.inf
-    for i in range(3):
-        u, w = ca.dot(a[i], t[i]) / l, a[i][2] / l
-        rho = ca.sqrt(u**2 + w**2)
-        phi = ca.atan2(u, w)
-        phi = ca.if_else(phi < -3 * ca.pi / 4, phi + 2 * ca.pi, phi)  # centre the branch cut away from [0, 90]
-        ratio = ca.cos(limit) / rho
-        alpha = ca.acos(ca.fmin(1, ratio))
-        lo = ca.if_else(ratio > 1, ca.inf, ca.fmax(lo, phi - alpha))
-        hi = ca.if_else(ratio > 1, -ca.inf, ca.fmin(hi, phi + alpha))
+    lo, hi = _ball_joint_range(x, h, prm)
     return ca.Function("ball_joint_range", [x, h, prm], [lo, hi], ["corners", "heights", "params"],
                        ["gamma_min", "gamma_max"])
 
 
+#: What a workspace sweep reads at every grid point (:func:`sweep_pose`).
+SWEEP_OUTPUTS = ("roll_deg", "pitch_deg", "arm_dot_rail", "arm_dot_normal", "arm_normal_cos", "gamma_min", "gamma_max")
+
+
+@lru_cache(maxsize=None)
+def sweep_pose() -> ca.Function:
+    """``sweep_pose(corners, heights, params) -> roll_deg, ..., gamma_min, gamma_max``.
+
+    The outputs of :func:`pose` and :func:`ball_joint_range` that a workspace sweep
+    reads (``SWEEP_OUTPUTS``), the same expressions, so the same values: the other
+    five pose outputs are not computed.
+    """
+    x, h, prm = _symbols()
+    outputs = _pose_outputs(x, h, prm)
+    outputs["gamma_min"], outputs["gamma_max"] = _ball_joint_range(x, h, prm)
+    return ca.Function("sweep_pose", [x, h, prm], [outputs[k] for k in SWEEP_OUTPUTS],
+                       ["corners", "heights", "params"], list(SWEEP_OUTPUTS))
+
+
 #: The model Functions evaluated point by point over whole grids (compiled where possible).
-POINTWISE = ("pose", "ball_joint", "ball_joint_range")
+POINTWISE = ("pose", "ball_joint", "ball_joint_range", "sweep_pose")

@@ -32,9 +32,9 @@ import numpy as np
 import shapely
 from scipy import ndimage
 
-from . import _compiled
+from . import _compiled, model
 from .design import Design
-from .forward import GridSolution, evaluate_pose, solve_grid
+from .forward import GridSolution, solve_grid
 
 
 #: Rings of grid cells around the folded cells that are treated as folded too.
@@ -174,12 +174,9 @@ class Sweep:
     solution: GridSolution
     roll_deg: np.ndarray
     pitch_deg: np.ndarray
-    yaw_deg: np.ndarray
-    center: np.ndarray  # (n, n, 3)
     arm_dot_rail: np.ndarray  # (n, n, 3)
     arm_dot_normal: np.ndarray
     arm_normal_cos: np.ndarray
-    ball_joint_deg: np.ndarray  # at the design's gamma
     gamma_min_deg: np.ndarray  # mounting angles for which every ball joint is within its limit
     gamma_max_deg: np.ndarray
     _cache: dict = field(default_factory=dict, repr=False)
@@ -187,6 +184,26 @@ class Sweep:
     @property
     def solved(self) -> np.ndarray:
         return self.solution.solved
+
+    @cached_property
+    def _pose(self) -> dict:
+        # The rest of the pose, evaluated the first time it is asked for (the study reads
+        # none of it).
+        return grid_outputs("pose", self.solution, self.design.params)
+
+    @property
+    def yaw_deg(self) -> np.ndarray:
+        return self._pose["yaw_deg"]
+
+    @property
+    def center(self) -> np.ndarray:
+        """Platform centre, (n, n, 3)."""
+        return self._pose["center"]
+
+    @property
+    def ball_joint_deg(self) -> np.ndarray:
+        """Ball-joint angles at the design's mounting angle, (n, n, 3)."""
+        return self._pose["ball_joint_deg"]
 
     def valid(self, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
         """Grid points where the constraints in force hold, (n, n) bool."""
@@ -232,6 +249,38 @@ class Sweep:
         return _Cells(x, y, np.abs(signed), regular, reversed_, lower, upper)
 
 
+def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[str, np.ndarray]:
+    """The model Function ``name`` at every point of a grid solution, by output name:
+    arrays (n2, n3) or (n2, n3, width), NaN where there is no solution.
+
+    Compiled, straight from the solution's corners into one array per output; without
+    a compiler, CasADi at the solved points.
+    """
+    fn = getattr(model, name)()
+    names = [fn.name_out(k) for k in range(fn.n_out())]
+    widths = [fn.nnz_out(k) for k in range(fn.n_out())]
+    n2, n3 = solution.solved.shape
+    lib = _compiled.library()
+    if lib is not None:
+        out = np.empty(n2 * n3 * sum(widths))
+        corners = np.ascontiguousarray(solution.corners, dtype=float).reshape(-1, 9)
+        solved = np.ascontiguousarray(solution.solved, dtype=np.int8).reshape(-1)
+        if getattr(lib, f"psr_grid_{name}")(n2, n3, corners, solved, solution.h1, solution.h2, solution.h3,
+                                            np.ascontiguousarray(params, dtype=float), out):
+            raise RuntimeError(f"psr: evaluating {name} failed")
+        blocks = np.split(out, n2 * n3 * np.cumsum(widths)[:-1])
+        values = [b.reshape(n2, n3, w) for b, w in zip(blocks, widths)]
+    else:
+        ok = solution.solved
+        at = _compiled.evaluate(name, solution.corners[ok], solution.heights[ok], params)
+        values = []
+        for v, w in zip(at, widths):
+            full = np.full((n2, n3, w), np.nan)
+            full[ok] = v
+            values.append(full)
+    return {k: (v[..., 0] if w == 1 else v) for k, v, w in zip(names, values, widths)}
+
+
 def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
     """Solve the grid for ``design`` and evaluate the pose at every solved point.
 
@@ -242,24 +291,12 @@ def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
     """
     h = grid.heights
     sol = solve_grid(design, h, h, grid.h1)
-    heights = sol.heights[sol.solved]
-    corners = sol.corners[sol.solved]
-    pose = evaluate_pose(design, corners, heights)
-    gamma_min, gamma_max = _compiled.evaluate("ball_joint_range", corners, heights, design.params)
-
-    def grid_of(values):
-        values = np.asarray(values)
-        out = np.full(sol.solved.shape + values.shape[1:], np.nan)
-        out[sol.solved] = values
-        return out
-
+    pose = grid_outputs("sweep_pose", sol, design.params)
     return Sweep(
         design=design, grid=grid, solution=sol,
-        roll_deg=grid_of(pose["roll_deg"]), pitch_deg=grid_of(pose["pitch_deg"]), yaw_deg=grid_of(pose["yaw_deg"]),
-        center=grid_of(pose["center"]), arm_dot_rail=grid_of(pose["arm_dot_rail"]),
-        arm_dot_normal=grid_of(pose["arm_dot_normal"]), arm_normal_cos=grid_of(pose["arm_normal_cos"]),
-        ball_joint_deg=grid_of(pose["ball_joint_deg"]),
-        gamma_min_deg=grid_of(np.degrees(gamma_min[:, 0])), gamma_max_deg=grid_of(np.degrees(gamma_max[:, 0])),
+        roll_deg=pose["roll_deg"], pitch_deg=pose["pitch_deg"], arm_dot_rail=pose["arm_dot_rail"],
+        arm_dot_normal=pose["arm_dot_normal"], arm_normal_cos=pose["arm_normal_cos"],
+        gamma_min_deg=np.degrees(pose["gamma_min"]), gamma_max_deg=np.degrees(pose["gamma_max"]),
     )
 
 
