@@ -27,6 +27,7 @@ import numpy as np
 from . import model
 
 _C_LOOP = Path(__file__).with_name("_continuation.c")
+_C_GEOMETRY = Path(__file__).with_name("_geometry.c")
 
 
 def _eval_wrapper(f: ca.Function) -> str:
@@ -90,7 +91,8 @@ def _source() -> str:
     # CasADi's scalar helpers (casadi_sq, ...) are exported functions: in a shared
     # library each call goes through the PLT. Static, the compiler inlines them.
     generated = re.sub(r"^casadi_real (casadi_\w+)\(", r"static inline casadi_real \1(", cg.dump(), flags=re.M)
-    return generated + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
+    return (generated + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
+            + _C_GEOMETRY.read_text())
 
 
 def _compiler() -> str | None:
@@ -114,6 +116,15 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     lib.psr_solve_grid.restype = c_long
     lib.psr_solve_grid.argtypes = [dbl, c_double, dbl, c_long, dbl, c_long, c_long, c_long, dbl,
                                    c_double, c_int, c_double, dbl, i8, i32]
+    c_long_p = np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")
+    lib.psr_cells.restype = c_double
+    lib.psr_cells.argtypes = [c_long, dbl, dbl, c_long, dbl, i8, dbl, dbl]
+    lib.psr_mask_area.restype = c_int
+    lib.psr_mask_area.argtypes = [c_long, dbl, dbl, c_double, i8, dbl, dbl, dbl, i8, i8, c_long, dbl, dbl, dbl]
+    lib.psr_pieces.restype = c_long
+    lib.psr_pieces.argtypes = [c_long, c_long, i8]
+    lib.psr_interval_scores.restype = c_int
+    lib.psr_interval_scores.argtypes = [c_long, c_long, dbl, dbl, dbl, i8, c_long, dbl, dbl, c_long_p, c_long_p]
     lib.psr_stats.restype = None
     lib.psr_stats.argtypes = [np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")]
     for name in model.POINTWISE:

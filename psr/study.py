@@ -8,6 +8,8 @@ turns the concatenated tables into Tables II and III.
 from __future__ import annotations
 
 import logging
+import time
+from functools import lru_cache
 
 import numpy as np
 import pandas as pd
@@ -15,6 +17,7 @@ import pandas as pd
 from . import workspace as ws
 from .config import Study, format_value
 from .design import Design
+from .forward import solve_grid
 
 log = logging.getLogger(__name__)
 
@@ -35,10 +38,28 @@ def ball_joint_columns(gamma_deg: float) -> tuple[str, str]:
     return f"bj_area_deg2_g{g}", f"bj_pieces_g{g}"
 
 
+#: CPU seconds spent per stage of :func:`score_design` in this process (solver, pose,
+#: areas, the rest), for the benchmarks; :func:`sweep_arm_length` logs them.
+STAGE_CPU_S = {"solver": 0.0, "pose": 0.0, "areas": 0.0, "rest": 0.0}
+
+
+class _Stages:
+    """Adds the CPU time between calls to ``STAGE_CPU_S[stage]``."""
+
+    def __init__(self):
+        self.t = time.process_time()
+
+    def __call__(self, stage: str) -> None:
+        t = time.process_time()
+        STAGE_CPU_S[stage] += t - self.t
+        self.t = t
+
+
 def score_design(study: Study, l: float, d: float) -> dict:
     """Scores of one design: home pose, pieces, raw area and area inside the scoring
     polygon (the study's constraints: Eqs. 14 and 16), and the ball-joint area and
     pieces at every mounting angle."""
+    stage = _Stages()
     design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
     row = {"l": l, "d": d, "has_home_pose": design.has_home_pose}
     angles = study.mounting_angles_deg
@@ -47,26 +68,42 @@ def score_design(study: Study, l: float, d: float) -> dict:
         for g in angles:
             a, p = ball_joint_columns(g)
             row[a], row[p] = 0.0, 0
+        stage("rest")
         return row
-    sweep = ws.sweep(design, study.grid)
+    h = study.grid.heights
+    solution = solve_grid(design, h, h, study.grid.h1)
+    stage("solver")
+    sweep = ws.sweep(design, study.grid, solution=solution)
+    stage("pose")
     valid = sweep.valid(study.constraints)
-    polygon = ws.scoring_polygon(study.polygon)
-    row.update(pieces=ws.pieces(valid), area_deg2=ws.area(sweep, valid),
-               polygon_area_deg2=ws.area(sweep, valid, polygon))
+    polygon = _polygon(tuple(map(tuple, study.polygon)))
+    n_pieces = ws.pieces(valid)
+    stage("rest")
+    raw, inside = ws.areas(sweep, valid, polygon)
     areas, pieces = ws.mounting_angle_areas(sweep, study.constraints, angles)
+    stage("areas")
+    row.update(pieces=n_pieces, area_deg2=raw, polygon_area_deg2=inside)
     for g, a_val, p_val in zip(angles, areas, pieces):
         a, p = ball_joint_columns(g)
         row[a], row[p] = float(a_val), int(p_val)
+    stage("rest")
     return row
+
+
+@lru_cache(maxsize=8)
+def _polygon(vertices) -> "ws.shapely.Polygon":
+    return ws.scoring_polygon(vertices)
 
 
 def sweep_arm_length(study: Study, l: float) -> pd.DataFrame:
     """Scores of every design with arm length ``l`` over the study's platform edges."""
     rows = []
+    before = dict(STAGE_CPU_S)
     for d in study.platform_edges:
         rows.append(score_design(study, l, d))
         log.info("l=%s d=%s area=%.1f polygon=%.1f pieces=%d", format_value(l), format_value(d),
                  rows[-1]["area_deg2"], rows[-1]["polygon_area_deg2"], rows[-1]["pieces"])
+    log.info("stage_cpu_s %s", " ".join(f"{k}={STAGE_CPU_S[k] - before[k]:.4f}" for k in STAGE_CPU_S))
     return pd.DataFrame(rows)
 
 

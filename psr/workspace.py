@@ -30,7 +30,6 @@ from functools import cached_property
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
 from . import _compiled, model
 from .design import Design
@@ -144,21 +143,49 @@ class Workspace:
         return self.pieces > 1
 
 
-@dataclass(frozen=True)
+#: Corner k = 0..3 of cell (i, j) is grid point (i + di, j + dj): counter-clockwise in grid order.
+_CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
+
+
+@dataclass(frozen=True, eq=False)
 class _Cells:
     """The images of the grid cells, computed once per sweep."""
 
-    x: np.ndarray  # (4, n-1, n-1) roll of corner k of each cell, counter-clockwise in grid order
-    y: np.ndarray  # (4, n-1, n-1) pitch
+    roll: np.ndarray  # (n, n) the grid's images
+    pitch: np.ndarray
     area: np.ndarray  # (n-1, n-1) absolute image areas
     regular: np.ndarray  # (n-1, n-1) convex with the orientation of the sheet through home
     reversed: np.ndarray  # (n-1, n-1) convex with the other orientation
     lower: np.ndarray  # (2, n-1, n-1) bounding box: lowest roll, pitch
     upper: np.ndarray
+    orientation: float  # +1 or -1: the sign of the signed area of the sheet through home
+
+    @cached_property
+    def x(self) -> np.ndarray:
+        """(4, n-1, n-1) roll of corner k of each cell."""
+        return np.stack([_corner(self.roll, k) for k in range(4)])
+
+    @cached_property
+    def y(self) -> np.ndarray:
+        """(4, n-1, n-1) pitch of corner k of each cell."""
+        return np.stack([_corner(self.pitch, k) for k in range(4)])
+
+    @cached_property
+    def kind(self) -> np.ndarray:
+        """(n-1, n-1) int8: 1 regular, -1 reversed, 0 neither (the compiled area's input)."""
+        return self.regular.astype(np.int8) - self.reversed.astype(np.int8)
 
     def quads(self, mask: np.ndarray) -> np.ndarray:
         """Corners of the masked cells, (k, 4, 2)."""
-        return np.stack([self.x[:, mask].T, self.y[:, mask].T], axis=-1)
+        i, j = np.nonzero(mask)
+        return np.stack([np.stack([self.roll[i + di, j + dj], self.pitch[i + di, j + dj]], axis=-1)
+                         for di, dj in _CORNERS], axis=1)
+
+
+def _corner(values: np.ndarray, k: int) -> np.ndarray:
+    di, dj = _CORNERS[k]
+    n = values.shape[0]
+    return values[di: n - 1 + di, dj: n - 1 + dj]
 
 
 @dataclass(frozen=True, eq=False)
@@ -221,18 +248,27 @@ class Sweep:
     @cached_property
     def cells(self) -> _Cells:
         r, p = self.roll_deg, self.pitch_deg
-        # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
-        # throughout (strided reductions over a corner axis cost ten times more).
-        xs = [r[:-1, :-1], r[1:, :-1], r[1:, 1:], r[:-1, 1:]]
-        ys = [p[:-1, :-1], p[1:, :-1], p[1:, 1:], p[:-1, 1:]]
-        ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
-        ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
-        turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
-        signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
         # The orientation of the sheet through the home pose (the cell at the grid point
         # nearest it): the map is regular there, and the workspace is that sheet.
         h = self.grid.heights
         i0 = min(int(np.argmin(np.abs(h - self.grid.h1))), len(h) - 2)
+        lib = _compiled.library()
+        if lib is not None:
+            n = r.shape[0]
+            area = np.empty((n - 1, n - 1))
+            kind = np.empty((n - 1, n - 1), np.int8)
+            lower, upper = np.empty((2, n - 1, n - 1)), np.empty((2, n - 1, n - 1))
+            orientation = lib.psr_cells(n, np.ascontiguousarray(r), np.ascontiguousarray(p), i0 * (n - 1) + i0,
+                                        area, kind, lower, upper)
+            return _Cells(r, p, area, kind == 1, kind == -1, lower, upper, orientation)
+        # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
+        # throughout (strided reductions over a corner axis cost ten times more).
+        xs = [_corner(r, k) for k in range(4)]
+        ys = [_corner(p, k) for k in range(4)]
+        ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
+        ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
+        turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
+        signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
         home = signed[i0, i0]
         with np.errstate(invalid="ignore"):
             if np.isfinite(home) and home != 0:
@@ -246,7 +282,7 @@ class Sweep:
         x, y = np.stack(xs), np.stack(ys)
         lower = np.stack([x.min(axis=0), y.min(axis=0)])
         upper = np.stack([x.max(axis=0), y.max(axis=0)])
-        return _Cells(x, y, np.abs(signed), regular, reversed_, lower, upper)
+        return _Cells(r, p, np.abs(signed), regular, reversed_, lower, upper, orientation)
 
 
 def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[str, np.ndarray]:
@@ -281,8 +317,11 @@ def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[
     return {k: (v[..., 0] if w == 1 else v) for k, v, w in zip(names, values, widths)}
 
 
-def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
+def sweep(design: Design, grid: SliderGrid = SliderGrid(), *, solution: GridSolution | None = None) -> Sweep:
     """Solve the grid for ``design`` and evaluate the pose at every solved point.
+
+    ``solution``: the grid already solved (``solve_grid(design, grid.heights,
+    grid.heights, grid.h1)``), to time the two apart.
 
     Raises
     ------
@@ -290,7 +329,7 @@ def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
         If the design has no home pose.
     """
     h = grid.heights
-    sol = solve_grid(design, h, h, grid.h1)
+    sol = solve_grid(design, h, h, grid.h1) if solution is None else solution
     pose = grid_outputs("sweep_pose", sol, design.params)
     return Sweep(
         design=design, grid=grid, solution=sol,
@@ -375,6 +414,8 @@ def _union_parts(parts):
 def _union(cells: _Cells, mask: np.ndarray):
     """Exact union of the images of the masked cells: convex cells by orientation and
     edge-connected group (:func:`_tiled_union`), twisted cells as triangles."""
+    from scipy import ndimage  # only this path needs it (scipy's import is a fifth of a second)
+
     parts = []
     for convex in (mask & cells.regular, mask & cells.reversed):
         labels, count = ndimage.label(convex)
@@ -383,6 +424,29 @@ def _union(cells: _Cells, mask: np.ndarray):
     if twisted.any():
         parts.append(shapely.union_all(_polygons(cells, twisted)))
     return _union_parts(parts)
+
+
+def _dilate(mask: np.ndarray, rings: int) -> np.ndarray:
+    """``mask`` grown by ``rings`` rings of cells, diagonal neighbours included (a binary
+    dilation by a (2 rings + 1)-square, as ``rings`` dilations by the 3 x 3 square)."""
+    out = np.zeros_like(mask)
+    n1, n2 = mask.shape
+    rows = np.zeros_like(mask)
+    for d in range(-rings, rings + 1):
+        rows[max(0, d): n1 + min(0, d)] |= mask[max(0, -d): n1 - max(0, d)]
+    for d in range(-rings, rings + 1):
+        out[:, max(0, d): n2 + min(0, d)] |= rows[:, max(0, -d): n2 - max(0, d)]
+    return out
+
+
+def _fold_mask(cells: _Cells, mask: np.ndarray) -> np.ndarray:
+    """F: the masked cells that are not regular and two rings of masked cells around them."""
+    folded = mask & ~cells.regular
+    if not folded.any():
+        return folded
+    # Cells whose corners look regular can still overlap next to a fold (the map folds
+    # inside them): two rings of cells around the folded ones join them.
+    return _dilate(folded, FOLD_MARGIN) & mask
 
 
 def _folded_part(sweep: Sweep, mask: np.ndarray):
@@ -399,7 +463,7 @@ def _folded_part(sweep: Sweep, mask: np.ndarray):
     # Cells whose corners look regular can still overlap next to a fold (the map folds
     # inside them): two rings of cells around the folded ones join them. One ring
     # leaves differences of 5e-5 of the area; two leave rounding (benchmarks/bench_workspace.py).
-    folded = ndimage.binary_dilation(folded, structure=np.ones((3, 3), bool), iterations=FOLD_MARGIN) & mask
+    folded = _dilate(folded, FOLD_MARGIN) & mask
     regular = mask & ~folded
     key = ("folded", np.packbits(mask).tobytes())
     if key not in sweep._cache:
@@ -474,19 +538,54 @@ def _inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
     return sweep._cache[key]
 
 
+def _ring(polygon: shapely.Polygon) -> tuple[np.ndarray, np.ndarray] | None:
+    """A polygon's outline, counter-clockwise, or None where it has holes (or is not one polygon)."""
+    if polygon.geom_type != "Polygon" or len(polygon.interiors) > 0:
+        return None
+    xy = np.asarray(polygon.exterior.coords, dtype=float)[:-1]
+    x, y = np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
+    if np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) < 0:
+        x, y = np.ascontiguousarray(x[::-1]), np.ascontiguousarray(y[::-1])
+    return x, y
+
+
+def areas(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
+    """(area, area inside ``polygon``) in square degrees, as :func:`area` gives them, in
+    one pass where compiled (the second is 0 where ``polygon`` is None)."""
+    lib = _compiled.library()
+    ring = _ring(polygon) if polygon is not None else None
+    if lib is None or (polygon is not None and ring is None):
+        return area(sweep, valid), (area(sweep, valid, polygon) if polygon is not None else 0.0)
+    mask = cell_mask(valid)
+    cells = sweep.cells
+    qx, qy = ring if ring is not None else (np.zeros(0), np.zeros(0))
+    out = np.zeros(2)
+    status = lib.psr_mask_area(cells.roll.shape[0], np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch),
+                               cells.orientation, cells.kind, cells.area, cells.lower, cells.upper,
+                               mask.view(np.int8), _fold_mask(cells, mask).view(np.int8), len(qx), qx, qy, out)
+    if status:
+        raise MemoryError("psr: out of memory in the workspace area")
+    return float(out[0]), float(out[1])
+
+
 def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None, method: str = "fast") -> float:
     """Area in square degrees of the workspace of the valid points, inside ``polygon`` if given.
 
+    ``method="fast"``: the exact area of :mod:`psr._geometry` (compiled; without a
+    compiler, or for a polygon with holes, the shapely path ``"shapely"``).
     ``method="union"`` takes the plain shapely union of every cell image (slow; the
-    reference the fast path is tested against).
+    reference the others are tested against).
     """
     mask = cell_mask(valid)
     cells = sweep.cells
     if method == "union":
         geom = shapely.union_all(_polygons(cells, mask))
         return float((geom if polygon is None else _intersection(geom, polygon)).area)
-    if method != "fast":
-        raise ValueError(f"method must be 'fast' or 'union', got {method!r}")
+    if method not in ("fast", "shapely"):
+        raise ValueError(f"method must be 'fast', 'shapely' or 'union', got {method!r}")
+    if method == "fast" and _compiled.library() is not None and (polygon is None or _ring(polygon) is not None):
+        raw, inside = areas(sweep, valid, polygon)
+        return raw if polygon is None else inside
     # area(R u F) = area(R) + area(F) - area(R n F), with R the regular cells (which do
     # not overlap one another, so area(R n F) is a sum over cells) and F the folded union.
     regular, folded, candidates = _folded_part(sweep, mask)
@@ -508,7 +607,13 @@ def pieces(valid: np.ndarray) -> int:
     where their roll-pitch images overlap, since the sliders cannot pass from one to the
     other (docs/workspace.md).
     """
-    return int(ndimage.label(cell_mask(valid))[1])
+    mask = cell_mask(valid)
+    lib = _compiled.library()
+    if lib is not None:
+        return int(lib.psr_pieces(mask.shape[0], mask.shape[1], np.ascontiguousarray(mask).view(np.int8)))
+    from scipy import ndimage
+
+    return int(ndimage.label(mask)[1])
 
 
 def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
@@ -544,13 +649,35 @@ def mounting_angle_areas(sweep: Sweep, constraints: Constraints, gammas_deg) -> 
     interval (:func:`psr.model.ball_joint_range`).
     """
     base = sweep.valid(Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False))
-    areas, counts = [], []
-    for g in np.asarray(gammas_deg, dtype=float):
+    gammas = np.ascontiguousarray(np.asarray(gammas_deg, dtype=float).reshape(-1))
+    lib = _compiled.library()
+    if lib is None:
+        found, counts = [], []
+        for g in gammas:
+            with np.errstate(invalid="ignore"):
+                v = base & (sweep.gamma_min_deg <= g) & (g <= sweep.gamma_max_deg)
+            found.append(area(sweep, v))
+            counts.append(pieces(v))
+        return np.array(found), np.array(counts)
+    # A cell is valid at gamma where each corner is: gamma within [the largest of its
+    # corners' gamma_min, the smallest gamma_max]. One pass scores every angle; where a
+    # valid cell is not regular the angle takes the exact union (area).
+    cells = sweep.cells
+    lo = np.maximum.reduce([_corner(sweep.gamma_min_deg, k) for k in range(4)])
+    hi = np.minimum.reduce([_corner(sweep.gamma_max_deg, k) for k in range(4)])
+    lo[~cell_mask(base)] = np.nan
+    m1, m2 = lo.shape
+    found = np.zeros(len(gammas))
+    counts = np.zeros(len(gammas), np.int64)
+    irregular = np.zeros(len(gammas), np.int64)
+    if lib.psr_interval_scores(m1, m2, lo, np.ascontiguousarray(hi), cells.area, cells.kind, len(gammas), gammas,
+                               found, counts, irregular):
+        raise MemoryError("psr: out of memory scoring the mounting angles")
+    for k in np.nonzero(irregular)[0]:
         with np.errstate(invalid="ignore"):
-            v = base & (sweep.gamma_min_deg <= g) & (g <= sweep.gamma_max_deg)
-        areas.append(area(sweep, v))
-        counts.append(pieces(v))
-    return np.array(areas), np.array(counts)
+            v = base & (sweep.gamma_min_deg <= gammas[k]) & (gammas[k] <= sweep.gamma_max_deg)
+        found[k] = area(sweep, v)
+    return found, counts
 
 
 def surge_sway(sweep: Sweep) -> tuple[np.ndarray, np.ndarray]:
