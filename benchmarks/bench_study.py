@@ -1,13 +1,22 @@
 """The whole default study, as a user runs it: `snakemake -j2 reports/top6.csv` from an
 empty results/ (a copy of the workflow in a temporary folder, so the repository's own
-results are untouched). Prints the job count, the wall time and the Table II/III tops.
+results are untouched).
 
-    .venv/bin/python benchmarks/bench_study.py
+Prints the job count, the wall time, the Table II/III tops and the paper checks; the CPU
+seconds of each stage summed over the designs (solver, pose, areas, the rest, from the
+sweep jobs' logs); the wall time over half the solver's CPU time (how far the whole is
+from its kinematics alone on 2 cores); and, with ``--reference DIR`` (a copy of an
+earlier run's reports/top6.csv and results/sweep/), whether every table equals it to
+1e-9 relative. The last line is ``study_s=<s> solver_cpu_s=<s> areas_cpu_s=<s>``.
+
+    .venv/bin/python benchmarks/bench_study.py [--cores 2] [--reference DIR] [--keep DIR]
 """
 
+import argparse
 import io
 import os
 import platform
+import re
 import shutil
 import subprocess
 import sys
@@ -16,6 +25,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+STAGES = ("solver", "pose", "areas", "rest")
 
 
 def check(top_csv: str) -> None:
@@ -37,25 +47,92 @@ def check(top_csv: str) -> None:
         print(f"{'PASS' if ok else 'FAIL'}  {name}")
 
 
+def stage_cpu(logs: Path) -> dict[str, float]:
+    """CPU seconds per stage summed over the sweep jobs' logs (psr.study.sweep_rows writes them)."""
+    total = dict.fromkeys(STAGES, 0.0)
+    for log in sorted(logs.glob("*.log")):
+        for line in log.read_text().splitlines():
+            if "stage_cpu_s" in line:
+                for key, value in re.findall(r"(\w+)=([0-9.eE+-]+)", line):
+                    if key in total:
+                        total[key] += float(value)
+    return total
+
+
+def same_tables(reference: Path, work: Path, rtol: float = 1e-9) -> bool:
+    """Every table of the run equal to the reference's: same rows in the same order,
+    other columns exactly, floats to ``rtol`` relative."""
+    import numpy as np
+    import pandas as pd
+
+    pairs = [(reference / "top6.csv", work / "reports" / "top6.csv")]
+    pairs += [(p, work / "results" / "sweep" / p.name) for p in sorted((reference / "sweep").glob("*.csv"))]
+    ok = True
+    for ref_path, new_path in pairs:
+        if not new_path.exists():
+            print(f"DIFF  {new_path.name}: missing")
+            ok = False
+            continue
+        a, b = pd.read_csv(ref_path), pd.read_csv(new_path)
+        if list(a.columns) != list(b.columns) or len(a) != len(b):
+            print(f"DIFF  {new_path.name}: columns or rows differ")
+            ok = False
+            continue
+        for c in a.columns:
+            x, y = a[c].to_numpy(), b[c].to_numpy()
+            if a[c].dtype.kind == "f" or b[c].dtype.kind == "f":
+                x, y = x.astype(float), y.astype(float)
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    rel = np.abs(x - y) / np.abs(x)
+                bad = (np.isnan(x) != np.isnan(y)) | (~np.isnan(x) & (x != y) & ~(rel <= rtol))
+            else:
+                bad = x != y
+            if bad.any():
+                ok = False
+                worst = np.nanmax(rel[bad]) if a[c].dtype.kind == "f" else float("nan")
+                print(f"DIFF  {new_path.name} {c}: {int(bad.sum())} rows (largest relative difference {worst:.2e})")
+    return ok
+
+
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cores", type=int, default=2)
+    parser.add_argument("--reference", type=Path, help="folder with top6.csv and sweep/*.csv of an earlier run")
+    parser.add_argument("--keep", type=Path, help="copy the run's reports/ and results/ here")
+    args = parser.parse_args()
     snakemake = Path(sys.executable).with_name("snakemake")
+    jflag = f"-j{args.cores}"
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         for name in ("Snakefile", "config.yaml"):
             shutil.copy(ROOT / name, work / name)
         shutil.copytree(ROOT / "workflow", work / "workflow", symlinks=False)
-        dry = subprocess.run([str(snakemake), "-n", "-j2", "reports/top6.csv"], cwd=work, capture_output=True,
+        dry = subprocess.run([str(snakemake), "-n", jflag, "reports/top6.csv"], cwd=work, capture_output=True,
                              text=True, check=True)
         jobs = next((line.split()[1] for line in dry.stdout.splitlines() if line.strip().startswith("total")), "?")
         t = time.perf_counter()
-        subprocess.run([str(snakemake), "-j2", "reports/top6.csv"], cwd=work, check=True,
+        subprocess.run([str(snakemake), jflag, "reports/top6.csv"], cwd=work, check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         wall = time.perf_counter() - t
         top = (work / "reports" / "top6.csv").read_text()
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores; snakemake -j2 reports/top6.csv, {jobs} jobs")
+        stages = stage_cpu(work / "logs" / "sweep_designs")
+        same = same_tables(args.reference, work) if args.reference else None
+        if args.keep:
+            for sub in ("reports", "results", "logs"):
+                shutil.copytree(work / sub, args.keep / sub, dirs_exist_ok=True)
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores (load average {load:.1f} after the run); "
+          f"snakemake {jflag} reports/top6.csv, {jobs} jobs")
     print(top.rstrip())
     check(top)
-    print(f"study_s={wall:.1f} jobs={jobs}")
+    compute = sum(stages.values())
+    print("CPU s per stage, summed over the designs: " + ", ".join(f"{k} {stages[k]:.1f}" for k in STAGES)
+          + f"; total {compute:.1f} (best possible on {args.cores} cores: {compute / args.cores:.1f} s)")
+    if stages["solver"] > 0:
+        print(f"study wall / (solver CPU / {args.cores}): {wall / (stages['solver'] / args.cores):.2f}")
+    if same is not None:
+        print(f"tables equal to {args.reference} to 1e-9: {'yes' if same else 'NO'}")
+    print(f"study_s={wall:.1f} solver_cpu_s={stages['solver']:.1f} areas_cpu_s={stages['areas']:.1f}")
 
 
 if __name__ == "__main__":

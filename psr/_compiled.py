@@ -78,6 +78,17 @@ int psr_grid_{name}(long n2, long n3, const double *x, const signed char *solved
 """
 
 
+def _arm_blocks() -> bool:
+    """Whether arm equation i (residual rows 0-2) involves corner i (unknowns 3i..3i+2)
+    only, in the CasADi Jacobian's sparsity: the Newton step's elimination uses it."""
+    x, h, p = ca.SX.sym("x", 9), ca.SX.sym("h", 3), ca.SX.sym("p", 5)
+    pattern = np.array(ca.DM(ca.jacobian(model._residual(x, h, p), x).sparsity(), 1)) != 0
+    own = np.zeros((3, 9), bool)
+    for i in range(3):
+        own[i, 3 * i: 3 * i + 3] = True
+    return bool(pattern.shape == (9, 9) and not np.any(pattern[:3] & ~own))
+
+
 def _source() -> str:
     f = model.constraints_jacobian()
     pointwise = [getattr(model, name)() for name in model.POINTWISE]
@@ -88,6 +99,9 @@ def _source() -> str:
         f"#define PSR_SZ_ARG {f.sz_arg()}\n#define PSR_SZ_RES {f.sz_res()}\n"
         f"#define PSR_SZ_IW {f.sz_iw()}\n#define PSR_SZ_W {f.sz_w()}\n"
     )
+    if _arm_blocks():
+        sizes += "#define PSR_ARM_BLOCKS 1\n"
+
     # CasADi's scalar helpers (casadi_sq, ...) are exported functions: in a shared
     # library each call goes through the PLT. Static, the compiler inlines them.
     generated = re.sub(r"^casadi_real (casadi_\w+)\(", r"static inline casadi_real \1(", cg.dump(), flags=re.M)

@@ -32,70 +32,149 @@ static void residual_jacobian(const double *x, const double *h, const double *p,
         for (int c = 0; c < NX; c++) A[i * NX + c] = J[i + NX * c];
 }
 
-/* LU factorisation with partial pivoting of the row-major 9 x 9 A, in place: row perm[k]
- * of A holds row k of the factors (unit lower factor left of the diagonal, U from it on),
- * inv[k] the reciprocal of U's diagonal. Returns the sign of det(A), 0 where A is
- * singular. The pivot is that of plain Gaussian elimination with partial pivoting (the
- * largest magnitude in the column, the first of equals). Rows are exchanged by index,
- * the pivot search is branch-free and every loop has a fixed trip count once unrolled:
- * a third of the time of the textbook loop. */
-static int lu9(double *A, int *perm, double *inv) {
-    double *row[NX];
-    int sign = 1;
+/* LU factorisation with partial pivoting of a row-major N x N matrix A, in place: row
+ * perm[k] of A holds row k of the factors (unit lower factor left of the diagonal, U from
+ * it on), inv[k] the reciprocal of U's diagonal. Returns the sign of det(A), 0 where A
+ * is singular. The pivot is that of plain Gaussian elimination with partial pivoting
+ * (the largest magnitude in the column, the first of equals). Rows are exchanged by
+ * index, the pivot search is branch-free and every loop has a fixed trip count once
+ * unrolled: a third of the time of the textbook loop. solve: A x = b, b becomes x,
+ * column by column (the updates of one column are independent of one another). */
+#define PSR_DENSE_LU(NAME, N)                                                              \
+    static int NAME(double *A, int *perm, double *inv) {                                   \
+        double *row[N];                                                                    \
+        int sign = 1;                                                                      \
+        for (int i = 0; i < N; i++) { row[i] = A + i * N; perm[i] = i; }                   \
+        _Pragma("GCC unroll 9") for (int k = 0; k < N; k++) {                              \
+            int piv = k;                                                                   \
+            double best = fabs(row[k][k]);                                                 \
+            _Pragma("GCC unroll 9") for (int i = k + 1; i < N; i++) {                      \
+                double v = fabs(row[i][k]);                                                \
+                int better = v > best;                                                     \
+                best = better ? v : best;                                                  \
+                piv = better ? i : piv;                                                    \
+            }                                                                              \
+            if (!(best > 1e-300)) return 0;                                                \
+            double *t = row[k]; row[k] = row[piv]; row[piv] = t;                           \
+            int ti = perm[k]; perm[k] = perm[piv]; perm[piv] = ti;                         \
+            sign = piv != k ? -sign : sign;                                                \
+            const double *rk = row[k];                                                     \
+            double d = rk[k];                                                              \
+            sign = d < 0 ? -sign : sign;                                                   \
+            double r = 1.0 / d;                                                            \
+            inv[k] = r;                                                                    \
+            _Pragma("GCC unroll 9") for (int i = k + 1; i < N; i++) {                      \
+                double *ri = row[i];                                                       \
+                double f = ri[k] * r;                                                      \
+                ri[k] = f;                                                                 \
+                _Pragma("GCC unroll 9") for (int c = k + 1; c < N; c++) ri[c] -= f * rk[c]; \
+            }                                                                              \
+        }                                                                                  \
+        return sign;                                                                       \
+    }                                                                                      \
+    static void NAME##_solve(const double *A, const int *perm, const double *inv, double *b) { \
+        double y[N];                                                                       \
+        _Pragma("GCC unroll 9") for (int k = 0; k < N; k++) y[k] = b[perm[k]];             \
+        _Pragma("GCC unroll 9") for (int c = 0; c < N - 1; c++) {                          \
+            double v = y[c];                                                               \
+            _Pragma("GCC unroll 9") for (int i = c + 1; i < N; i++) y[i] -= A[perm[i] * N + c] * v; \
+        }                                                                                  \
+        _Pragma("GCC unroll 9") for (int c = N - 1; c >= 0; c--) {                         \
+            double v = y[c] * inv[c];                                                      \
+            y[c] = v;                                                                      \
+            _Pragma("GCC unroll 9") for (int i = 0; i < c; i++) y[i] -= A[perm[i] * N + c] * v; \
+        }                                                                                  \
+        memcpy(b, y, sizeof(y));                                                           \
+    }
+
+PSR_DENSE_LU(lu9, NX)
+PSR_DENSE_LU(lu6, 6)
+
+/* The factors of the Newton matrix J (row-major). Where CasADi's Jacobian has the
+ * sparsity psr/_compiled.py checks for (PSR_ARM_BLOCKS: arm equation i, rows 0-2,
+ * touches corner i, columns 3i..3i+2, only), each arm row is eliminated first with its
+ * largest entry as pivot (at least |a_i| / sqrt(3) = l / sqrt(3) in magnitude: never
+ * small), which touches the other six rows and no other arm row; what remains is a
+ * dense 6 x 6 system in the six other unknowns, factorised with partial pivoting: about
+ * a third of the work of the 9 x 9 LU. Otherwise the 9 x 9 LU. */
+typedef struct {
+    double M[NX * NX];   /* the 9 x 9 factors, or the 6 x 6 ones (first 36) */
+    int perm[NX];
+    double inv[NX];
+#ifdef PSR_ARM_BLOCKS
+    double arm[3][3];    /* arm row k within its corner's columns, pivot first */
+    double arm_inv[3];   /* reciprocals of the pivots */
+    double mult[6][3];   /* multipliers of the arm rows in rows 3..8 */
+    int pivot[3];        /* which column of its corner arm row k pivots on (0..2) */
+#endif
+} psr_factors;
+
+/* Factorise J (row-major, not modified); returns the sign of det(J), 0 where singular. */
+static int factor(const double *J, psr_factors *f) {
     psr_counts[3]++;
-    for (int i = 0; i < NX; i++) { row[i] = A + i * NX; perm[i] = i; }
-#pragma GCC unroll 9
-    for (int k = 0; k < NX; k++) {
-        int piv = k;
-        double best = fabs(row[k][k]);
-#pragma GCC unroll 9
-        for (int i = k + 1; i < NX; i++) {
-            double v = fabs(row[i][k]);
-            int better = v > best;
-            best = better ? v : best;
-            piv = better ? i : piv;
-        }
+#ifdef PSR_ARM_BLOCKS
+    double W[6][NX];
+    memcpy(W, J + 3 * NX, sizeof(W));
+    int sign = 1;
+    for (int k = 0; k < 3; k++) {
+        const double *r = J + k * NX + 3 * k;
+        double v0 = fabs(r[0]), v1 = fabs(r[1]), v2 = fabs(r[2]);
+        int t = v1 > v0 ? 1 : 0;
+        double best = v1 > v0 ? v1 : v0;
+        t = v2 > best ? 2 : t;
+        best = v2 > best ? v2 : best;
         if (!(best > 1e-300)) return 0;
-        double *t = row[k]; row[k] = row[piv]; row[piv] = t;
-        int ti = perm[k]; perm[k] = perm[piv]; perm[piv] = ti;
-        sign = piv != k ? -sign : sign;
-        const double *rk = row[k];
-        double d = rk[k];
-        sign = d < 0 ? -sign : sign;
-        double r = 1.0 / d;
-        inv[k] = r;
-#pragma GCC unroll 9
-        for (int i = k + 1; i < NX; i++) {
-            double *ri = row[i];
-            double f = ri[k] * r;
-            ri[k] = f;
-#pragma GCC unroll 9
-            for (int c = k + 1; c < NX; c++) ri[c] -= f * rk[c];
+        f->pivot[k] = t;
+        /* the pivot's column to the front of its corner's columns (a swap where t > 0) */
+        int o1 = t == 1 ? 0 : 1, o2 = t == 2 ? 0 : 2;
+        double a0 = r[t], a1 = r[o1], a2 = r[o2];
+        f->arm[k][0] = a0; f->arm[k][1] = a1; f->arm[k][2] = a2;
+        sign = (a0 < 0) != (t != 0) ? -sign : sign;
+        double ip = 1.0 / a0;
+        f->arm_inv[k] = ip;
+        for (int i = 0; i < 6; i++) {
+            double *w = W[i] + 3 * k;
+            double w0 = w[t], w1 = w[o1], w2 = w[o2];
+            double m = w0 * ip;
+            f->mult[i][k] = m;
+            w[0] = 0.0;
+            w[1] = w1 - m * a1;
+            w[2] = w2 - m * a2;
         }
     }
-    return sign;
+    /* columns then in the order (pivots 0, 3, 6, then 1, 2, 4, 5, 7, 8): an even
+     * permutation (six inversions), the sign stays */
+    static const int rest[6] = {1, 2, 4, 5, 7, 8};
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) f->M[i * 6 + j] = W[i][rest[j]];
+    int s6 = lu6(f->M, f->perm, f->inv);
+    return s6 == 0 ? 0 : sign * s6;
+#else
+    memcpy(f->M, J, sizeof(f->M));
+    return lu9(f->M, f->perm, f->inv);
+#endif
 }
 
-/* Solve A x = b with the factors of lu9; b becomes x. Column by column, so that the
- * updates of one column are independent of one another (short dependency chains). */
-static void lu9_solve(const double *A, const int *perm, const double *inv, double *b) {
-    double y[NX];
-#pragma GCC unroll 9
-    for (int k = 0; k < NX; k++) y[k] = b[perm[k]];
-#pragma GCC unroll 9
-    for (int c = 0; c < NX - 1; c++) {
-        double v = y[c];
-#pragma GCC unroll 9
-        for (int i = c + 1; i < NX; i++) y[i] -= A[perm[i] * NX + c] * v;
+/* Solve J x = b with the factors of J; b becomes x. */
+static void factor_solve(const psr_factors *f, double *b) {
+#ifdef PSR_ARM_BLOCKS
+    double y[6], x[NX];
+    for (int i = 0; i < 6; i++) y[i] = b[3 + i] - f->mult[i][0] * b[0] - f->mult[i][1] * b[1] - f->mult[i][2] * b[2];
+    lu6_solve(f->M, f->perm, f->inv, y);
+    for (int k = 0; k < 3; k++) {
+        double x1 = y[2 * k], x2 = y[2 * k + 1];
+        double x0 = (b[k] - f->arm[k][1] * x1 - f->arm[k][2] * x2) * f->arm_inv[k];
+        /* back to the corner's own column order */
+        int t = f->pivot[k];
+        double *o = x + 3 * k;
+        o[0] = t == 0 ? x0 : t == 1 ? x1 : x2;
+        o[1] = t == 1 ? x0 : x1;
+        o[2] = t == 2 ? x0 : x2;
     }
-#pragma GCC unroll 9
-    for (int c = NX - 1; c >= 0; c--) {
-        double v = y[c] * inv[c];
-        y[c] = v;
-#pragma GCC unroll 9
-        for (int i = 0; i < c; i++) y[i] -= A[perm[i] * NX + c] * v;
-    }
-    memcpy(b, y, sizeof(y));
+    memcpy(b, x, sizeof(x));
+#else
+    lu9_solve(f->M, f->perm, f->inv, b);
+#endif
 }
 
 static double max_abs(const double *g) {
@@ -115,8 +194,7 @@ static double max_abs(const double *g) {
 static int newton_opt(double *x, const double *h, const double *p, double tol, int maxit, double give_up,
                       int *iters, int *detsign) {
     double g[NX], A[NX * NX];
-    int perm[NX];
-    double inv[NX];
+    psr_factors f;
     double first = 0.0;
     *iters = 0;
     *detsign = 0;
@@ -125,7 +203,7 @@ static int newton_opt(double *x, const double *h, const double *p, double tol, i
         residual_jacobian(x, h, p, g, A);
         double worst = max_abs(g);
         if (worst <= tol) {
-            if (k == 0) *detsign = lu9(A, perm, inv);
+            if (k == 0) *detsign = factor(A, &f);
             return 1;
         }
         if (k == 0) first = worst;
@@ -134,10 +212,10 @@ static int newton_opt(double *x, const double *h, const double *p, double tol, i
             psr_counts[5] += k;
             return 0;
         }
-        int s = lu9(A, perm, inv);
+        int s = factor(A, &f);
         if (s == 0) { psr_counts[1]++; psr_counts[5] += k; return 0; }
         *detsign = s;
-        lu9_solve(A, perm, inv, g);
+        factor_solve(&f, g);
         for (int i = 0; i < NX; i++) x[i] -= g[i];
         *iters = k + 1;
     }

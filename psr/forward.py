@@ -258,7 +258,7 @@ def solve_grid(design: Design, h2, h3, h1: float = 2.5, *, use_compiled: bool = 
     n2, n3 = h2.size, h3.size
     lib = _compiled.library() if use_compiled else None
     if lib is not None:
-        x = np.full((n2 * n3, 9), np.nan)
+        x = np.empty((n2 * n3, 9))  # every row written by the C loop (NaN where not solved)
         solved = np.zeros(n2 * n3, np.int8)
         iterations = np.zeros(n2 * n3, np.int32)
         count = lib.psr_solve_grid(design.params, float(h1), h2, n2, h3, n3, i0, j0, home, tol,

@@ -8,16 +8,24 @@ turns the concatenated tables into Tables II and III.
 from __future__ import annotations
 
 import logging
+import math
 import time
 from functools import lru_cache
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from . import workspace as ws
 from .config import Study, format_value
 from .design import Design
 from .forward import solve_grid
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+# pandas is imported where a table is made: a sweep job (one process per arm length)
+# writes its rows without it, a tenth of a second sooner.
 
 log = logging.getLogger(__name__)
 
@@ -95,8 +103,9 @@ def _polygon(vertices) -> "ws.shapely.Polygon":
     return ws.scoring_polygon(vertices)
 
 
-def sweep_arm_length(study: Study, l: float) -> pd.DataFrame:
-    """Scores of every design with arm length ``l`` over the study's platform edges."""
+def sweep_rows(study: Study, l: float) -> list[dict]:
+    """Scores of every design with arm length ``l`` over the study's platform edges, one
+    dict per design (the rows of :func:`sweep_arm_length`)."""
     rows = []
     before = dict(STAGE_CPU_S)
     for d in study.platform_edges:
@@ -104,7 +113,36 @@ def sweep_arm_length(study: Study, l: float) -> pd.DataFrame:
         log.info("l=%s d=%s area=%.1f polygon=%.1f pieces=%d", format_value(l), format_value(d),
                  rows[-1]["area_deg2"], rows[-1]["polygon_area_deg2"], rows[-1]["pieces"])
     log.info("stage_cpu_s %s", " ".join(f"{k}={STAGE_CPU_S[k] - before[k]:.4f}" for k in STAGE_CPU_S))
-    return pd.DataFrame(rows)
+    return rows
+
+
+def sweep_arm_length(study: Study, l: float) -> pd.DataFrame:
+    """Scores of every design with arm length ``l`` over the study's platform edges."""
+    import pandas as pd
+
+    return pd.DataFrame(sweep_rows(study, l))
+
+
+def write_rows_csv(rows: list[dict], path) -> None:
+    """Write score rows as :func:`write_csv` writes their DataFrame, byte for byte (floats
+    as ``%.10g``, NaN empty), without pandas; atomically."""
+    from pathlib import Path
+
+    columns = list(rows[0]) if rows else []
+    floats = {c for c in columns if any(isinstance(r[c], (float, np.floating)) for r in rows)}
+
+    def cell(value, column):
+        if column in floats:
+            value = float(value)
+            return "" if math.isnan(value) else "%.10g" % value
+        return str(value)
+
+    lines = [",".join(columns)] + [",".join(cell(r[c], c) for c in columns) for r in rows]
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text("".join(line + "\n" for line in lines))
+    tmp.replace(path)
 
 
 def best_mounting_angles(table: pd.DataFrame, study: Study) -> pd.DataFrame:
@@ -134,6 +172,8 @@ def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]
     largest one-piece ball-joint area over the mounting angles. Ties go to the smaller
     l, then the smaller d.
     """
+    import pandas as pd
+
     full = best_mounting_angles(table, study).sort_values(["l", "d"]).reset_index(drop=True)
     eligible = full["has_home_pose"] & (full["pieces"] == 1)
     key = ["l", "d"]
@@ -158,6 +198,8 @@ def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]
 
 def read_sweep_tables(paths) -> pd.DataFrame:
     """Concatenate sweep tables, refusing a table whose columns differ from the first."""
+    import pandas as pd
+
     tables = [pd.read_csv(p) for p in paths]
     if not tables:
         raise ValueError("no sweep tables to rank")

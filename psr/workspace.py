@@ -94,6 +94,15 @@ class Constraints:
             object.__setattr__(self, "eq16", value)
 
 
+def _every_arm(values: np.ndarray, compare, threshold) -> np.ndarray:
+    """compare(values[..., k], threshold) for every arm k (the last axis), all of them.
+    Arm by arm: a reduction over a length-3 last axis costs several times more."""
+    ok = compare(values[..., 0], threshold)
+    for k in range(1, values.shape[-1]):
+        ok &= compare(values[..., k], threshold)
+    return ok
+
+
 def holds(pose: dict, constraints: Constraints, ball_joint_limit_deg: float) -> np.ndarray:
     """Where the constraints in force hold, from the model's pose outputs (arrays with the
     arm axis last), the ball joint by its angle at the pose's own mounting angle."""
@@ -101,13 +110,13 @@ def holds(pose: dict, constraints: Constraints, ball_joint_limit_deg: float) -> 
     ok = np.ones(arms.shape[:-1], bool)
     with np.errstate(invalid="ignore"):
         if constraints.eq14:
-            ok &= np.all(arms >= 0, axis=-1)
+            ok &= _every_arm(arms, np.greater_equal, 0)
         if constraints.eq15:
-            ok &= np.all(pose["arm_dot_normal"] >= 0, axis=-1)
+            ok &= _every_arm(pose["arm_dot_normal"], np.greater_equal, 0)
         if constraints.eq16 is not None:
-            ok &= np.all(pose["arm_normal_cos"] >= constraints.eq16, axis=-1)
+            ok &= _every_arm(pose["arm_normal_cos"], np.greater_equal, constraints.eq16)
         if constraints.ball_joint:
-            ok &= np.all(pose["ball_joint_deg"] <= ball_joint_limit_deg, axis=-1)
+            ok &= _every_arm(pose["ball_joint_deg"], np.less_equal, ball_joint_limit_deg)
     return ok
 
 
@@ -236,9 +245,12 @@ class Sweep:
         """Grid points where the constraints in force hold, (n, n) bool."""
         # the ball joint by its interval of mounting angles, so that any angle can be asked
         others = Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False)
-        pose = {"arm_dot_rail": self.arm_dot_rail, "arm_dot_normal": self.arm_dot_normal,
-                "arm_normal_cos": self.arm_normal_cos}
-        ok = self.solved & holds(pose, others, self.design.ball_joint_limit_deg)
+        key = ("valid", others)
+        if key not in self._cache:  # a study asks for the same constraints more than once
+            pose = {"arm_dot_rail": self.arm_dot_rail, "arm_dot_normal": self.arm_dot_normal,
+                    "arm_normal_cos": self.arm_normal_cos}
+            self._cache[key] = self.solved & holds(pose, others, self.design.ball_joint_limit_deg)
+        ok = self._cache[key].copy()
         if constraints.ball_joint:
             g = self.design.gamma_deg if gamma_deg is None else float(gamma_deg)
             with np.errstate(invalid="ignore"):

@@ -6,5 +6,5 @@ import psr.study
 
 logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
 study = psr.config.study_from_dict(snakemake.params.study, "config.yaml")
-table = psr.study.sweep_arm_length(study, float(snakemake.wildcards.l))
-psr.study.write_csv(table, snakemake.output.table)
+rows = psr.study.sweep_rows(study, float(snakemake.wildcards.l))
+psr.study.write_rows_csv(rows, snakemake.output.table)  # the format of write_csv, without pandas
