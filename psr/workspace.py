@@ -550,41 +550,54 @@ def _inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
     return sweep._cache[key]
 
 
-def _ring(polygon: shapely.Polygon) -> tuple[np.ndarray, np.ndarray] | None:
-    """A polygon's outline, counter-clockwise, or None where it has holes (or is not one polygon)."""
-    if polygon.geom_type != "Polygon" or len(polygon.interiors) > 0:
+def _rings(polygon) -> list[tuple[np.ndarray, np.ndarray, int]] | None:
+    """A polygonal region as simple rings, counter-clockwise, each with its sign: the
+    area inside it is the sum of sign times the area inside each ring (outlines +1, holes
+    -1). None where it is not a Polygon or MultiPolygon."""
+    if polygon.geom_type == "Polygon":
+        parts = [polygon]
+    elif polygon.geom_type == "MultiPolygon":
+        parts = list(polygon.geoms)
+    else:
         return None
-    xy = np.asarray(polygon.exterior.coords, dtype=float)[:-1]
-    x, y = np.ascontiguousarray(xy[:, 0]), np.ascontiguousarray(xy[:, 1])
-    if np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) < 0:
-        x, y = np.ascontiguousarray(x[::-1]), np.ascontiguousarray(y[::-1])
-    return x, y
+    rings = []
+    for part in parts:
+        for ring, sign in [(part.exterior, 1)] + [(hole, -1) for hole in part.interiors]:
+            xy = np.asarray(ring.coords, dtype=float)[:-1]
+            x, y = xy[:, 0], xy[:, 1]
+            if np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) < 0:
+                x, y = x[::-1], y[::-1]
+            rings.append((np.ascontiguousarray(x), np.ascontiguousarray(y), sign))
+    return rings
 
 
 def areas(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
     """(area, area inside ``polygon``) in square degrees, as :func:`area` gives them, in
     one pass where compiled (the second is 0 where ``polygon`` is None)."""
     lib = _compiled.library()
-    ring = _ring(polygon) if polygon is not None else None
-    if lib is None or (polygon is not None and ring is None):
+    rings = _rings(polygon) if polygon is not None else []
+    if lib is None or rings is None:
         return area(sweep, valid), (area(sweep, valid, polygon) if polygon is not None else 0.0)
-    mask = cell_mask(valid)
     cells = sweep.cells
-    qx, qy = ring if ring is not None else (np.zeros(0), np.zeros(0))
-    out = np.zeros(2)
-    status = lib.psr_mask_area(cells.roll.shape[0], np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch),
-                               cells.orientation, cells.kind, cells.area, cells.lower, cells.upper,
-                               mask.view(np.int8), _fold_mask(cells, mask).view(np.int8), len(qx), qx, qy, out)
-    if status:
-        raise MemoryError("psr: out of memory in the workspace area")
-    return float(out[0]), float(out[1])
+    bool_mask = cell_mask(valid)
+    mask, fold = bool_mask.view(np.int8), _fold_mask(cells, bool_mask).view(np.int8)
+    roll, pitch = np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch)
+    raw, inside = None, 0.0
+    for qx, qy, sign in rings or [(np.zeros(0), np.zeros(0), 0)]:
+        out = np.zeros(2)
+        if lib.psr_mask_area(roll.shape[0], roll, pitch, cells.orientation, cells.kind, cells.area, cells.lower,
+                             cells.upper, mask, fold, len(qx), qx, qy, out):
+            raise MemoryError("psr: out of memory in the workspace area")
+        raw = float(out[0])
+        inside += sign * float(out[1])
+    return raw, inside
 
 
 def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None, method: str = "fast") -> float:
     """Area in square degrees of the workspace of the valid points, inside ``polygon`` if given.
 
-    ``method="fast"``: the exact area of :mod:`psr._geometry` (compiled; without a
-    compiler, or for a polygon with holes, the shapely path ``"shapely"``).
+    ``method="fast"``: the exact area of ``psr/_geometry.c`` (compiled; without a
+    compiler, the shapely path ``"shapely"``).
     ``method="union"`` takes the plain shapely union of every cell image (slow; the
     reference the others are tested against).
     """
@@ -595,7 +608,7 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
         return float((geom if polygon is None else _intersection(geom, polygon)).area)
     if method not in ("fast", "shapely"):
         raise ValueError(f"method must be 'fast', 'shapely' or 'union', got {method!r}")
-    if method == "fast" and _compiled.library() is not None and (polygon is None or _ring(polygon) is not None):
+    if method == "fast" and _compiled.library() is not None and (polygon is None or _rings(polygon) is not None):
         raw, inside = areas(sweep, valid, polygon)
         return raw if polygon is None else inside
     # area(R u F) = area(R) + area(F) - area(R n F), with R the regular cells (which do

@@ -184,3 +184,29 @@ def test_without_a_compiler_numpy_takes_over(monkeypatch):
     np.testing.assert_array_equal(fallback.solved, compiled.solved)
     np.testing.assert_allclose(fallback.corners[fallback.solved], compiled.corners[compiled.solved], atol=1e-8)
     assert pose.roll_deg == pytest.approx(14.6, abs=0.05)
+
+
+def test_newton_step_uses_the_arm_rows_sparsity():
+    """The compiled Newton step eliminates the arm rows first where CasADi's Jacobian has
+    that sparsity (it has); the compiled and numpy paths agree above either way."""
+    from psr import _compiled
+
+    assert _compiled._arm_blocks()
+    assert "#define PSR_ARM_BLOCKS 1" in _compiled._source()
+
+
+def test_grid_continuation_gives_up_early_off_the_branch():
+    """Newton calls off the branch stop after a few steps instead of MAX_ITERATIONS."""
+    from psr import _compiled
+
+    lib = _compiled.library()
+    if lib is None:
+        pytest.skip("no compiler")
+    design, h = Design(1.0, 1.0), np.linspace(0, 5, 60)
+    counts = np.zeros(6, np.int64)
+    lib.psr_stats(counts)
+    grid = solve_grid(design, h, h)
+    lib.psr_stats(counts)
+    calls, failed, failed_steps = counts[0], counts[1], counts[5]
+    assert calls >= grid.solved.sum() and failed > 0
+    assert failed_steps < 10 * failed  # was MAX_ITERATIONS (25) steps each

@@ -117,3 +117,25 @@ def test_table_iii_near_the_papers_optimum():
     first = top[top.table == "III"].iloc[0]
     assert 0.95 <= first.l <= 1.0 and 1.05 <= first.d <= 1.175 and 29 <= first.gamma_deg <= 34
     assert first.area_deg2 == pytest.approx(2816.5, rel=0.03)
+
+
+def test_sweep_rows_are_written_as_pandas_writes_them(tmp_path):
+    """Sweep jobs write their rows without pandas: the bytes of write_csv, with a design
+    without a home pose among them."""
+    study = study_from_dict({"slider_grid": {"heights": 30},
+                             "designs": {"arm_length": {"start": 0.5, "stop": 0.5, "step": 0.1},
+                                         "platform_edge": {"start": 0.5, "stop": 1.5, "step": 0.5}}})
+    rows = st.sweep_rows(study, 0.5)
+    assert not all(r["has_home_pose"] for r in rows) and any(r["has_home_pose"] for r in rows)
+    st.write_rows_csv(rows, tmp_path / "rows.csv")
+    st.write_csv(pd.DataFrame(rows), tmp_path / "pandas.csv")
+    assert (tmp_path / "rows.csv").read_bytes() == (tmp_path / "pandas.csv").read_bytes()
+    assert list(st.sweep_arm_length(study, 0.5).columns) == list(rows[0])
+
+
+def test_stage_times_add_up():
+    before = dict(st.STAGE_CPU_S)
+    st.score_design(SMALL, 1.0, 1.1)
+    spent = {k: st.STAGE_CPU_S[k] - before[k] for k in before}
+    assert set(spent) == {"solver", "pose", "areas", "rest"}
+    assert all(v >= 0 for v in spent.values()) and spent["solver"] > 0

@@ -186,3 +186,124 @@ def test_empty_workspace(sweeps):
     none = np.zeros_like(s.solved)
     assert ws.area(s, none) == 0.0
     assert ws.region(s, none).pieces == 0
+
+
+# --- The compiled area (psr/_geometry.c) and the paths around it ----------------------
+
+
+@pytest.mark.parametrize("name, constraints", CASES)
+def test_shapely_fallback_equals_plain_union(sweeps, name, constraints):
+    """The shapely path (no compiler, or a polygon with holes) stays exact too."""
+    s = sweeps[name]
+    valid = s.valid(constraints)
+    polygon = ws.scoring_polygon(PAPER_POLYGON)
+    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(valid)))
+    assert ws.area(s, valid, method="shapely") == pytest.approx(plain.area, rel=FAST_RTOL)
+    assert ws.area(s, valid, polygon, method="shapely") == pytest.approx(plain.intersection(polygon).area, rel=FAST_RTOL)
+
+
+def test_compiled_area_on_the_study_grid():
+    """l = 1.2, d = 0.55 on the study's 200 x 200 grid: the shapely path is 1.8e-7 off
+    here; the compiled area is the plain union's, inside any polygon (convex or not, with
+    holes or not)."""
+    s = ws.sweep(Design(1.2, 0.55))
+    valid = s.valid(ws.Constraints())
+    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(valid)))
+    polygon = ws.scoring_polygon(PAPER_POLYGON)
+    notched = ws.scoring_polygon([(-40, -35), (40, -35), (40, 50), (0, 10), (-40, 50)])  # not convex
+    raw, inside = ws.areas(s, valid, polygon)
+    assert raw == pytest.approx(plain.area, rel=1e-12)
+    assert inside == pytest.approx(plain.intersection(polygon).area, rel=1e-12)
+    assert ws.area(s, valid, notched) == pytest.approx(plain.intersection(notched).area, rel=1e-12)
+    holed = shapely.Polygon(polygon.exterior.coords, [[(-5, -5), (5, -5), (5, 5), (-5, 5)]])
+    assert ws.area(s, valid, holed) == pytest.approx(plain.intersection(holed).area, rel=1e-12)
+
+
+@pytest.mark.parametrize("name, constraints", [("built", ws.Constraints()), ("nominal", ws.Constraints(eq16=None))])
+def test_mounting_angles_in_one_pass(sweeps, name, constraints):
+    """All angles from the per-cell angle intervals against each angle's own mask: area by
+    the plain union, pieces by scipy's labelling (without Eq. 16 some angles keep folded
+    cells and take the exact union)."""
+    from scipy import ndimage
+
+    s = sweeps[name]
+    gammas = np.array([20.0, 27.5, 30.0, 36.0, 45.0])
+    areas, pieces = ws.mounting_angle_areas(s, constraints, gammas)
+    with_ball_joint = ws.Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=True)
+    for g, a, p in zip(gammas, areas, pieces):
+        v = s.valid(with_ball_joint, g)
+        assert a == pytest.approx(ws.area(s, v, method="union"), rel=FAST_RTOL, abs=1e-9)
+        assert p == ndimage.label(ws.cell_mask(v))[1]
+
+
+def test_pieces_against_scipy():
+    """Edge-connected groups: diagonal contact does not join two groups; holes do not split one."""
+    from scipy import ndimage
+
+    rng = np.random.default_rng(3)
+    for density in (0.3, 0.5, 0.6, 0.8):
+        cells = rng.random((61, 47)) < density
+        valid = np.zeros((62, 48), bool)
+        valid[:-1, :-1] = cells  # a point mask whose cell mask is close to ``cells``
+        assert ws.pieces(valid) == ndimage.label(ws.cell_mask(valid))[1]
+    checker = np.indices((10, 10)).sum(axis=0) % 2 == 0
+    valid = np.kron(checker, np.ones((2, 2), bool))  # 2 x 2 point blocks: one cell each, corners touching
+    assert ws.pieces(valid) == ndimage.label(ws.cell_mask(valid))[1] == 50
+
+
+def test_compiled_cells_equal_numpy(sweeps, monkeypatch):
+    from psr import _compiled
+
+    s = sweeps["fig3b"]
+    fast = s.cells
+    monkeypatch.setattr(_compiled, "library", lambda: None)
+    slow = ws.Sweep(s.design, s.grid, s.solution, s.roll_deg, s.pitch_deg, s.arm_dot_rail, s.arm_dot_normal,
+                    s.arm_normal_cos, s.gamma_min_deg, s.gamma_max_deg).cells
+    ok = ws.cell_mask(s.solved)
+    for name in ("area", "regular", "reversed"):
+        np.testing.assert_array_equal(getattr(fast, name)[ok], getattr(slow, name)[ok])
+    np.testing.assert_array_equal(fast.lower[:, ok], slow.lower[:, ok])
+    np.testing.assert_array_equal(fast.upper[:, ok], slow.upper[:, ok])
+    assert fast.orientation == slow.orientation
+    np.testing.assert_array_equal(fast.quads(ok), slow.quads(ok))
+
+
+def test_sweep_pose_is_the_pose(sweeps):
+    """The sweep's outputs (sweep_pose over the grid) and the rest of the pose (on demand)
+    equal the model's pose and ball-joint range at the solved points, bit for bit."""
+    from psr import _compiled, evaluate_pose
+
+    s = sweeps["built"]
+    ok = s.solved
+    corners, heights = s.solution.corners[ok], s.solution.heights[ok]
+    pose = evaluate_pose(s.design, corners, heights)
+    gmin, gmax = _compiled.evaluate("ball_joint_range", corners, heights, s.design.params)
+    for name in ("roll_deg", "pitch_deg", "yaw_deg", "center", "arm_dot_rail", "arm_dot_normal", "arm_normal_cos",
+                 "ball_joint_deg"):
+        np.testing.assert_array_equal(getattr(s, name)[ok], pose[name])
+        assert np.all(np.isnan(getattr(s, name)[~ok]))
+    np.testing.assert_array_equal(s.gamma_min_deg[ok], np.degrees(gmin[:, 0]))
+    np.testing.assert_array_equal(s.gamma_max_deg[ok], np.degrees(gmax[:, 0]))
+
+
+def test_workspace_without_a_compiler(monkeypatch):
+    """No compiler: sweep, areas, pieces and mounting angles on the numpy and shapely paths agree."""
+    from psr import _compiled
+
+    design, grid = Design(0.975, 1.15), ws.SliderGrid(n=40)
+    polygon = ws.scoring_polygon(PAPER_POLYGON)
+    gammas = np.arange(26, 35, 4)
+
+    def scores():
+        s = ws.sweep(design, grid)
+        v = s.valid(ws.Constraints())
+        return (ws.area(s, v), ws.area(s, v, polygon), ws.pieces(v), *ws.mounting_angle_areas(s, ws.Constraints(), gammas))
+
+    compiled = scores()
+    monkeypatch.setattr(_compiled, "library", lambda: None)
+    fallback = scores()
+    assert fallback[0] == pytest.approx(compiled[0], rel=FAST_RTOL)
+    assert fallback[1] == pytest.approx(compiled[1], rel=FAST_RTOL)
+    assert fallback[2] == compiled[2]
+    np.testing.assert_allclose(fallback[3], compiled[3], rtol=FAST_RTOL)
+    np.testing.assert_array_equal(fallback[4], compiled[4])
