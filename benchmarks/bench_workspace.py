@@ -3,8 +3,10 @@
 For the built design (l = 0.975, d = 1.15) on the paper's 200 x 200 grid, one core:
 the areas with the ball-joint limit at all 26 mounting angles (20..45 deg), and the
 Eq. 14 + 16 area raw and inside the scoring polygon, each by psr's fast path and by
-the plain union of every cell image; then the largest fast-vs-union difference over a
-spread of designs.
+the plain union of every cell image; all areas of the design as the study scores them
+(cell images, Eq. 14 + 16 raw and in the polygon, 26 angles, from a fresh sweep); the
+study's scoring of one design at 200 x 200 and 800 x 800 heights; then the largest
+fast-vs-union difference over a spread of designs.
 
     .venv/bin/python benchmarks/bench_workspace.py
 """
@@ -51,12 +53,30 @@ def main():
           f"({t_union / t_fast:.0f}x), largest relative difference {err:.1e}")
     print(f"  best mounting angle {GAMMAS[np.argmax(areas)]} deg: {max(areas):.1f} deg^2")
     v = s.valid(base)
+
+    def all_areas():
+        fresh = ws.Sweep(s.design, s.grid, s.solution, s.roll_deg, s.pitch_deg, s.arm_dot_rail, s.arm_dot_normal,
+                         s.arm_normal_cos, s.gamma_min_deg, s.gamma_max_deg)  # no cell images yet
+        fresh_valid = fresh.valid(base)
+        return ws.areas(fresh, fresh_valid, POLYGON), ws.mounting_angle_areas(fresh, base, GAMMAS)
+
+    t_all, _ = timed(all_areas, 20)
+    print(f"all areas of the design (cell images, Eq. 14 + 16 raw and in the polygon, 26 angles): {t_all * 1e3:.1f} ms")
     for label, poly in (("raw", None), ("in polygon", POLYGON)):
         s._cache.clear()
         tf, a = timed(lambda p=poly: (s._cache.clear(), ws.area(s, v, p))[1], 3)
         tu, b = timed(lambda p=poly: ws.area(s, v, p, method="union"), 1)
         print(f"Eq. 14 + 16 area {label}: fast {tf * 1e3:.1f} ms, plain union {tu * 1e3:.0f} ms, "
               f"{a:.2f} vs {b:.2f} deg^2")
+    import psr.config
+    import psr.study
+
+    per_grid = {}
+    for n in (200, 800):
+        study = psr.config.study_from_dict({"slider_grid": {"heights": n}}, "bench")
+        per_grid[n], _ = timed(lambda st=study: psr.study.score_design(st, 0.975, 1.15), 5 if n == 200 else 2)
+        print(f"scoring the design at {n} x {n} heights (solve, pose, areas, pieces): {per_grid[n] * 1e3:.0f} ms")
+    print(f"  800 x 800 over 200 x 200: {per_grid[800] / per_grid[200]:.1f}x for 16x the grid points")
     worst = 0.0
     for l in np.linspace(0.6, 1.5, 5):
         for d in np.linspace(0.6, 1.5, 5):
@@ -70,7 +90,8 @@ def main():
                 if u > 0:
                     worst = max(worst, abs(ws.area(s, vv) - u) / u)
     print(f"fast vs union over 25 designs x 3 constraint sets (100 x 100 grids): largest relative difference {worst:.1e}")
-    print(f"workspace_26_angles_ms={t_fast * 1e3:.1f} baseline_ms={t_union * 1e3:.0f}")
+    print(f"workspace_26_angles_ms={t_fast * 1e3:.1f} all_areas_ms={t_all * 1e3:.1f} baseline_ms={t_union * 1e3:.0f} "
+          f"scale_800_over_200={per_grid[800] / per_grid[200]:.1f}")
 
 
 if __name__ == "__main__":

@@ -89,8 +89,18 @@ def _arm_blocks() -> bool:
     return bool(pattern.shape == (9, 9) and not np.any(pattern[:3] & ~own))
 
 
-def _source() -> str:
+def _newton_system() -> ca.Function:
+    """The model's constraints_jacobian with its Jacobian transposed: CasADi writes dense
+    outputs column by column, so this one comes out row by row, as the Newton step's
+    elimination reads it (the same expressions, the same values)."""
     f = model.constraints_jacobian()
+    x, h, p = ca.SX.sym("x", 9), ca.SX.sym("h", 3), ca.SX.sym("p", 5)
+    g, jac = f(x, h, p)
+    return ca.Function("psr_newton_system", [x, h, p], [g, ca.densify(jac.T)])
+
+
+def _source() -> str:
+    f = _newton_system()  # the work array sizes below are its
     pointwise = [getattr(model, name)() for name in model.POINTWISE]
     cg = ca.CodeGenerator("psr_model", {"with_header": False, "with_export": False})
     for fn in [f, *pointwise]:

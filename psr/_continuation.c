@@ -1,8 +1,8 @@
 /* Newton's method and grid continuation for the nine 3-PSR equations.
  *
  * Compiled at run time after the C that CasADi generates for the model's
- * `constraints_jacobian` Function (see psr/_compiled.py): the equations come from
- * the CasADi model, only the loop around them is written by hand.
+ * `constraints_jacobian` Function (its Jacobian transposed, see psr/_compiled.py): the
+ * equations come from the CasADi model, only the loop around them is written by hand.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -18,18 +18,15 @@ static casadi_real psr_w[PSR_SZ_W + 1];
  * Jacobian evaluations, LU factorisations, Newton steps of the failed calls. */
 static long psr_counts[6];
 
-/* g = residual at x; A = its Jacobian, row-major (A[i * NX + c] = d g_i / d x_c). */
+/* g = residual at x; A = its Jacobian, row-major (A[i * NX + c] = d g_i / d x_c): the
+ * model's constraints_jacobian with the Jacobian transposed (psr_newton_system). */
 static void residual_jacobian(const double *x, const double *h, const double *p, double *g, double *A) {
     const casadi_real *arg[PSR_SZ_ARG];
     casadi_real *res[PSR_SZ_RES];
-    double J[NX * NX];
     arg[0] = x; arg[1] = h; arg[2] = p;
-    res[0] = g; res[1] = J;
-    constraints_jacobian(arg, res, psr_iw, psr_w, 0);
+    res[0] = g; res[1] = A;
+    psr_newton_system(arg, res, psr_iw, psr_w, 0);
     psr_counts[2]++;
-    /* CasADi's dense output is column-major: transpose, so that elimination runs along rows. */
-    for (int i = 0; i < NX; i++)
-        for (int c = 0; c < NX; c++) A[i * NX + c] = J[i + NX * c];
 }
 
 /* LU factorisation with partial pivoting of a row-major N x N matrix A, in place: row
@@ -264,7 +261,9 @@ long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const
                     double *X, signed char *solved, int *iters) {
     long npts = n2 * n3;
     long cap = 4 * npts + 1;
-    long *queue = (long *)malloc(sizeof(long) * 2 * cap);
+    /* (point, parent) pairs as 32-bit indices: half the memory traffic of longs */
+    if (npts > 2147483647L) return -2;
+    int *queue = (int *)malloc(sizeof(int) * 2 * (size_t)cap);
     if (!queue) return -2;
     memset(solved, 0, (size_t)npts);
     for (long k = 0; k < npts; k++) iters[k] = 0;
@@ -290,8 +289,8 @@ long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const
             if (ni < 0 || ni >= n2 || nj < 0 || nj >= n3) continue;
             long nb = ni * n3 + nj;
             if (solved[nb] || tail >= cap) continue;
-            queue[2 * tail] = nb;
-            queue[2 * tail + 1] = cur;
+            queue[2 * tail] = (int)nb;
+            queue[2 * tail + 1] = (int)cur;
             tail++;
         }
         int done = 0;
