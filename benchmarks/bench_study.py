@@ -59,14 +59,12 @@ def stage_cpu(logs: Path) -> dict[str, float]:
     return total
 
 
-def same_tables(reference: Path, work: Path, rtol: float = 1e-9) -> bool:
-    """Every table of the run equal to the reference's: same rows in the same order,
-    other columns exactly, floats to ``rtol`` relative."""
+def same_tables(pairs, rtol: float = 1e-9) -> bool:
+    """Each table equal to its reference: same rows in the same order, other columns
+    exactly, floats to ``rtol`` relative. Prints what differs."""
     import numpy as np
     import pandas as pd
 
-    pairs = [(reference / "top6.csv", work / "reports" / "top6.csv")]
-    pairs += [(p, work / "results" / "sweep" / p.name) for p in sorted((reference / "sweep").glob("*.csv"))]
     ok = True
     for ref_path, new_path in pairs:
         if not new_path.exists():
@@ -116,7 +114,10 @@ def main():
         wall = time.perf_counter() - t
         top = (work / "reports" / "top6.csv").read_text()
         stages = stage_cpu(work / "logs" / "sweep_designs")
-        same = same_tables(args.reference, work) if args.reference else None
+        same = None
+        if args.reference:
+            sweeps = [(p, work / "results" / "sweep" / p.name) for p in sorted((args.reference / "sweep").glob("*.csv"))]
+            same = (same_tables([(args.reference / "top6.csv", work / "reports" / "top6.csv")]), same_tables(sweeps))
         if args.keep:
             for sub in ("reports", "results", "logs"):
                 shutil.copytree(work / sub, args.keep / sub, dirs_exist_ok=True)
@@ -131,7 +132,8 @@ def main():
     if stages["solver"] > 0:
         print(f"study wall / (solver CPU / {args.cores}): {wall / (stages['solver'] / args.cores):.2f}")
     if same is not None:
-        print(f"tables equal to {args.reference} to 1e-9: {'yes' if same else 'NO'}")
+        print(f"equal to {args.reference} to 1e-9: top6.csv {'yes' if same[0] else 'NO'}, "
+              f"results/sweep/*.csv {'yes' if same[1] else 'NO (DIFF lines above)'}")
     print(f"study_s={wall:.1f} solver_cpu_s={stages['solver']:.1f} areas_cpu_s={stages['areas']:.1f}")
 
 

@@ -28,12 +28,12 @@ POLYGON = ws.scoring_polygon([(-3.84, 54.0), (3.84, 54.0), (44.02, -29.71), (38.
 GAMMAS = np.arange(20, 46)
 
 
-def timed(fn, repeat=5):
+def timed(fn, repeat=5, clock=time.perf_counter):
     best, out = np.inf, None
     for _ in range(repeat):
-        t = time.perf_counter()
+        t = clock()
         out = fn()
-        best = min(best, time.perf_counter() - t)
+        best = min(best, clock() - t)
     return best, out
 
 
@@ -74,8 +74,10 @@ def main():
     per_grid = {}
     for n in (200, 800):
         study = psr.config.study_from_dict({"slider_grid": {"heights": n}}, "bench")
-        per_grid[n], _ = timed(lambda st=study: psr.study.score_design(st, 0.975, 1.15), 5 if n == 200 else 2)
-        print(f"scoring the design at {n} x {n} heights (solve, pose, areas, pieces): {per_grid[n] * 1e3:.0f} ms")
+        psr.study.score_design(study, 0.975, 1.15)  # first touch of the larger arrays outside the timing
+        per_grid[n], _ = timed(lambda st=study: psr.study.score_design(st, 0.975, 1.15), 7 if n == 200 else 3,
+                               clock=time.process_time)
+        print(f"scoring the design at {n} x {n} heights (solve, pose, areas, pieces): {per_grid[n] * 1e3:.0f} ms CPU")
     print(f"  800 x 800 over 200 x 200: {per_grid[800] / per_grid[200]:.1f}x for 16x the grid points")
     worst = 0.0
     for l in np.linspace(0.6, 1.5, 5):
