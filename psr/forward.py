@@ -233,6 +233,8 @@ def solve_grid(design: Design, h2, h3, h1: float = 2.5, *, use_compiled: bool = 
     the corners moved at most a few grid steps from the neighbour's, and the sign of
     det(Jacobian) is the home pose's (a change of sign means the path crossed a
     singularity). Points not reached this way have no solution on the physical branch.
+    The compiled loop gives up on a Newton call whose residual has not halved in 4 steps
+    (points off the branch; ``psr/_continuation.c``) rather than run MAX_ITERATIONS.
 
     Parameters
     ----------

@@ -11,15 +11,25 @@ the workspace (the kinematic-lock regions), so the area is that of the union of 
 cell images, not their sum. A cell is "regular" where its image is a convex
 quadrilateral with the orientation of the sheet through the home pose; the others
 ("folded": reversed, twisted or degenerate) and two rings of cells around them form F.
-Regular cells R outside F do not overlap one another (the map is a local homeomorphism
-there and the sheet through home covers each point once), so
+A regular cell whose bounding box meets that of no cell of F overlaps no other cell (the
+map is a local homeomorphism there and the sheet through home covers each point once),
+so
 
-    area(R u F) = sum of the areas of R + area(union of F) - sum over r in R of area(r n F)
+    area = sum of the areas of those cells + area(union of the rest),
 
-which needs a general union over the few hundred cells of F only, and cheap
-cell-by-polygon intersections for the cells of R that meet it. The tests and
-``benchmarks/bench_workspace.py`` compare this with the plain union of every cell,
-on folded, disjoint and holed designs across the study's range.
+the rest being F and the regular cells near it. Compiled (``psr/_geometry.c``), that
+union is exact by the boundary formula: the parts of the cells' edges inside no other
+cell, integrated; an edge two neighbouring cells share cancels, so the work follows
+the outline of F, not its cells. Inside a scoring polygon, the summed cells it cuts
+are clipped one by one and the boundary of the polygon inside the union is added. All
+mounting angles are scored in one pass: a cell is valid at the angles between the
+largest gamma_min and the smallest gamma_max of its corners. Without a compiler a
+similar decomposition runs on shapely (a general union over F only, cheap
+cell-by-polygon intersections for the regular cells that meet it); it assumes more
+(regular cells outside F overlap no other cell) and is up to 1.8e-7 off on a few of
+the study's designs (l = 1.2, d = 0.55). The tests and
+``benchmarks/bench_workspace.py`` compare both with the plain union of every cell, on
+folded, disjoint and holed designs across the study's range.
 """
 
 from __future__ import annotations
