@@ -223,8 +223,8 @@ static int newton(double *x, const double *h, const double *p, double tol, int m
 }
 
 /* Copy the counters into out[6] and reset them. */
-void psr_stats(long *out) {
-    memcpy(out, psr_counts, sizeof(psr_counts));
+void psr_stats(long long *out) {
+    for (int k = 0; k < 6; k++) out[k] = psr_counts[k];
     memset(psr_counts, 0, sizeof(psr_counts));
 }
 

@@ -633,8 +633,8 @@ long psr_pieces(long m1, long m2, const signed char *mask) {
  * their total area, their pieces and how many of them are not regular (kind != 1).
  * m1 x m2 cells; work: one m1 x m2 mask. Returns 0, -2 when out of memory. */
 int psr_interval_scores(long m1, long m2, const double *lo, const double *hi, const double *area,
-                        const signed char *kind, long ng, const double *g, double *areas, long *pieces,
-                        long *irregular) {
+                        const signed char *kind, long ng, const double *g, double *areas, long long *pieces,
+                        long long *irregular) {
     long nc = m1 * m2;
     signed char *mask = (signed char *)malloc((size_t)nc + 1);
     psr_runs r = {NULL, NULL, NULL, NULL, 0};
