@@ -84,8 +84,11 @@ static void residual_jacobian(const double *x, const double *h, const double *p,
         memcpy(b, y, sizeof(y));                                                           \
     }
 
-PSR_DENSE_LU(lu9, NX)
+#ifdef PSR_ARM_BLOCKS
 PSR_DENSE_LU(lu6, 6)
+#else
+PSR_DENSE_LU(lu9, NX)
+#endif
 
 /* The factors of the Newton matrix J (row-major). Where CasADi's Jacobian has the
  * sparsity psr/_compiled.py checks for (PSR_ARM_BLOCKS: arm equation i, rows 0-2,
