@@ -645,7 +645,10 @@ def pieces(valid: np.ndarray) -> int:
     mask = cell_mask(valid)
     lib = _compiled.library()
     if lib is not None:
-        return int(lib.psr_pieces(mask.shape[0], mask.shape[1], np.ascontiguousarray(mask).view(np.int8)))
+        count = int(lib.psr_pieces(mask.shape[0], mask.shape[1], np.ascontiguousarray(mask).view(np.int8)))
+        if count < 0:
+            raise MemoryError("psr: out of memory counting the workspace's pieces")
+        return count
     from scipy import ndimage
 
     return int(ndimage.label(mask)[1])
