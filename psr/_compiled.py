@@ -39,16 +39,21 @@ import numpy as np
 from . import model
 
 _C_LOOP = Path(__file__).with_name("_continuation.c")
+_C_GEOMETRY = Path(__file__).with_name("_geometry.c")
 
 
 def _eval_wrapper(f: ca.Function) -> str:
-    """C that evaluates ``f(corners, heights, params)`` at n points, outputs packed per point."""
+    """C that evaluates ``f(corners, heights, params)`` at n points, outputs packed per point,
+    and over a solved grid, each output in its own block (NaN where not solved)."""
     name = f.name()
     offsets, total = [], 0
     for k in range(f.n_out()):
         offsets.append(total)
         total += f.nnz_out(k)
     res = "\n".join(f"        res[{k}] = out + {total} * k + {off};" for k, off in enumerate(offsets))
+    grid_res = "\n".join(f"        res[{k}] = out + npts * {off} + {f.nnz_out(k)} * k;" for k, off in enumerate(offsets))
+    grid_nan = "\n".join(f"            for (int c = 0; c < {f.nnz_out(k)}; c++) out[npts * {off} + {f.nnz_out(k)} * k + c] = NAN;"
+                          for k, off in enumerate(offsets))
     return f"""
 static casadi_int {name}_iw[{f.sz_iw()} + 1];
 static casadi_real {name}_w[{f.sz_w()} + 1];
@@ -62,11 +67,52 @@ int psr_eval_{name}(long n, const double *x, const double *h, const double *p, d
     }}
     return 0;
 }}
+/* The grid h2 x h3 (slider 1 at h1) of psr_solve_grid: corners x (n2*n3 x 9); output k
+ * fills out[n2*n3*offset_k ...] point by point, NaN where solved[point] is 0. */
+int psr_grid_{name}(long n2, long n3, const double *x, const signed char *solved, double h1,
+                    const double *h2, const double *h3, const double *p, double *out) {{
+    const casadi_real *arg[{f.sz_arg()}];
+    casadi_real *res[{f.sz_res()}];
+    long npts = n2 * n3;
+    double h[3] = {{h1, 0.0, 0.0}};
+    for (long k = 0; k < npts; k++) {{
+        if (!solved[k]) {{
+{grid_nan}
+            continue;
+        }}
+        h[1] = h2[k / n3]; h[2] = h3[k % n3];
+        arg[0] = x + 9 * k; arg[1] = h; arg[2] = p;
+{grid_res}
+        if ({name}(arg, res, {name}_iw, {name}_w, 0)) return 1;
+    }}
+    return 0;
+}}
 """
 
 
-def _source() -> str:
+def _arm_blocks() -> bool:
+    """Whether arm equation i (residual rows 0-2) involves corner i (unknowns 3i..3i+2)
+    only, in the CasADi Jacobian's sparsity: the Newton step's elimination uses it."""
+    x, h, p = ca.SX.sym("x", 9), ca.SX.sym("h", 3), ca.SX.sym("p", 5)
+    pattern = np.array(ca.DM(ca.jacobian(model._residual(x, h, p), x).sparsity(), 1)) != 0
+    own = np.zeros((3, 9), bool)
+    for i in range(3):
+        own[i, 3 * i: 3 * i + 3] = True
+    return bool(pattern.shape == (9, 9) and not np.any(pattern[:3] & ~own))
+
+
+def _newton_system() -> ca.Function:
+    """The model's constraints_jacobian with its Jacobian transposed: CasADi writes dense
+    outputs column by column, so this one comes out row by row, as the Newton step's
+    elimination reads it (the same expressions, the same values)."""
     f = model.constraints_jacobian()
+    x, h, p = ca.SX.sym("x", 9), ca.SX.sym("h", 3), ca.SX.sym("p", 5)
+    g, jac = f(x, h, p)
+    return ca.Function("psr_newton_system", [x, h, p], [g, ca.densify(jac.T)])
+
+
+def _source() -> str:
+    f = _newton_system()  # the work array sizes below are its
     pointwise = [getattr(model, name)() for name in model.POINTWISE]
     cg = ca.CodeGenerator("psr_model", {"with_header": False, "with_export": False})
     for fn in [f, *pointwise]:
@@ -75,7 +121,14 @@ def _source() -> str:
         f"#define PSR_SZ_ARG {f.sz_arg()}\n#define PSR_SZ_RES {f.sz_res()}\n"
         f"#define PSR_SZ_IW {f.sz_iw()}\n#define PSR_SZ_W {f.sz_w()}\n"
     )
-    return cg.dump() + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
+    if _arm_blocks():
+        sizes += "#define PSR_ARM_BLOCKS 1\n"
+
+    # CasADi's scalar helpers (casadi_sq, ...) are exported functions: in a shared
+    # library each call goes through the PLT. Static, the compiler inlines them.
+    generated = re.sub(r"^casadi_real (casadi_\w+)\(", r"static inline casadi_real \1(", cg.dump(), flags=re.M)
+    return (generated + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
+            + _C_GEOMETRY.read_text())
 
 
 def _compiler() -> str | None:
@@ -298,10 +351,24 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     lib.psr_solve_grid.restype = c_long
     lib.psr_solve_grid.argtypes = [dbl, c_double, dbl, c_long, dbl, c_long, c_long, c_long, dbl,
                                    c_double, c_int, c_double, dbl, i8, i32]
+    c_long_p = np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")
+    lib.psr_cells.restype = c_double
+    lib.psr_cells.argtypes = [c_long, dbl, dbl, c_long, dbl, i8, dbl, dbl]
+    lib.psr_mask_area.restype = c_int
+    lib.psr_mask_area.argtypes = [c_long, dbl, dbl, c_double, i8, dbl, dbl, dbl, i8, i8, c_long, dbl, dbl, dbl]
+    lib.psr_pieces.restype = c_long
+    lib.psr_pieces.argtypes = [c_long, c_long, i8]
+    lib.psr_interval_scores.restype = c_int
+    lib.psr_interval_scores.argtypes = [c_long, c_long, dbl, dbl, dbl, i8, c_long, dbl, dbl, c_long_p, c_long_p]
+    lib.psr_stats.restype = None
+    lib.psr_stats.argtypes = [np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")]
     for name in model.POINTWISE:
         fn = getattr(lib, f"psr_eval_{name}")
         fn.restype = c_int
         fn.argtypes = [c_long, dbl, dbl, dbl, dbl]
+        fn = getattr(lib, f"psr_grid_{name}")
+        fn.restype = c_int
+        fn.argtypes = [c_long, c_long, dbl, i8, c_double, dbl, dbl, dbl, dbl]
     return lib
 
 

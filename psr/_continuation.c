@@ -1,8 +1,8 @@
 /* Newton's method and grid continuation for the nine 3-PSR equations.
  *
  * Compiled at run time after the C that CasADi generates for the model's
- * `constraints_jacobian` Function (see psr/_compiled.py): the equations come from
- * the CasADi model, only the loop around them is written by hand.
+ * `constraints_jacobian` Function (its Jacobian transposed, see psr/_compiled.py): the
+ * equations come from the CasADi model, only the loop around them is written by hand.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -14,76 +14,221 @@
 static casadi_int psr_iw[PSR_SZ_IW + 1];
 static casadi_real psr_w[PSR_SZ_W + 1];
 
-static void residual_jacobian(const double *x, const double *h, const double *p, double *g, double *J) {
+/* Counters for the benchmarks (psr_stats): Newton calls, failed calls, residual and
+ * Jacobian evaluations, LU factorisations, Newton steps of the failed calls. */
+static long psr_counts[6];
+
+/* g = residual at x; A = its Jacobian, row-major (A[i * NX + c] = d g_i / d x_c): the
+ * model's constraints_jacobian with the Jacobian transposed (psr_newton_system). */
+static void residual_jacobian(const double *x, const double *h, const double *p, double *g, double *A) {
     const casadi_real *arg[PSR_SZ_ARG];
     casadi_real *res[PSR_SZ_RES];
     arg[0] = x; arg[1] = h; arg[2] = p;
-    res[0] = g; res[1] = J;
-    constraints_jacobian(arg, res, psr_iw, psr_w, 0);
+    res[0] = g; res[1] = A;
+    psr_newton_system(arg, res, psr_iw, psr_w, 0);
+    psr_counts[2]++;
 }
 
-/* Solve J dx = g in place (g becomes dx); J is column-major and is overwritten.
- * Returns the sign of det(J), 0 where J is singular. Gaussian elimination with
- * partial pivoting. */
-static int solve9(double *J, double *g) {
+/* LU factorisation with partial pivoting of a row-major N x N matrix A, in place: row
+ * perm[k] of A holds row k of the factors (unit lower factor left of the diagonal, U from
+ * it on), inv[k] the reciprocal of U's diagonal. Returns the sign of det(A), 0 where A
+ * is singular. The pivot is that of plain Gaussian elimination with partial pivoting
+ * (the largest magnitude in the column, the first of equals). Rows are exchanged by
+ * index, the pivot search is branch-free and every loop has a fixed trip count once
+ * unrolled: a third of the time of the textbook loop. solve: A x = b, b becomes x,
+ * column by column (the updates of one column are independent of one another). */
+#define PSR_DENSE_LU(NAME, N)                                                              \
+    static int NAME(double *A, int *perm, double *inv) {                                   \
+        double *row[N];                                                                    \
+        int sign = 1;                                                                      \
+        for (int i = 0; i < N; i++) { row[i] = A + i * N; perm[i] = i; }                   \
+        _Pragma("GCC unroll 9") for (int k = 0; k < N; k++) {                              \
+            int piv = k;                                                                   \
+            double best = fabs(row[k][k]);                                                 \
+            _Pragma("GCC unroll 9") for (int i = k + 1; i < N; i++) {                      \
+                double v = fabs(row[i][k]);                                                \
+                int better = v > best;                                                     \
+                best = better ? v : best;                                                  \
+                piv = better ? i : piv;                                                    \
+            }                                                                              \
+            if (!(best > 1e-300)) return 0;                                                \
+            double *t = row[k]; row[k] = row[piv]; row[piv] = t;                           \
+            int ti = perm[k]; perm[k] = perm[piv]; perm[piv] = ti;                         \
+            sign = piv != k ? -sign : sign;                                                \
+            const double *rk = row[k];                                                     \
+            double d = rk[k];                                                              \
+            sign = d < 0 ? -sign : sign;                                                   \
+            double r = 1.0 / d;                                                            \
+            inv[k] = r;                                                                    \
+            _Pragma("GCC unroll 9") for (int i = k + 1; i < N; i++) {                      \
+                double *ri = row[i];                                                       \
+                double f = ri[k] * r;                                                      \
+                ri[k] = f;                                                                 \
+                _Pragma("GCC unroll 9") for (int c = k + 1; c < N; c++) ri[c] -= f * rk[c]; \
+            }                                                                              \
+        }                                                                                  \
+        return sign;                                                                       \
+    }                                                                                      \
+    static void NAME##_solve(const double *A, const int *perm, const double *inv, double *b) { \
+        double y[N];                                                                       \
+        _Pragma("GCC unroll 9") for (int k = 0; k < N; k++) y[k] = b[perm[k]];             \
+        _Pragma("GCC unroll 9") for (int c = 0; c < N - 1; c++) {                          \
+            double v = y[c];                                                               \
+            _Pragma("GCC unroll 9") for (int i = c + 1; i < N; i++) y[i] -= A[perm[i] * N + c] * v; \
+        }                                                                                  \
+        _Pragma("GCC unroll 9") for (int c = N - 1; c >= 0; c--) {                         \
+            double v = y[c] * inv[c];                                                      \
+            y[c] = v;                                                                      \
+            _Pragma("GCC unroll 9") for (int i = 0; i < c; i++) y[i] -= A[perm[i] * N + c] * v; \
+        }                                                                                  \
+        memcpy(b, y, sizeof(y));                                                           \
+    }
+
+#ifdef PSR_ARM_BLOCKS
+PSR_DENSE_LU(lu6, 6)
+#else
+PSR_DENSE_LU(lu9, NX)
+#endif
+
+/* The factors of the Newton matrix J (row-major). Where CasADi's Jacobian has the
+ * sparsity psr/_compiled.py checks for (PSR_ARM_BLOCKS: arm equation i, rows 0-2,
+ * touches corner i, columns 3i..3i+2, only), each arm row is eliminated first with its
+ * largest entry as pivot (at least |a_i| / sqrt(3) = l / sqrt(3) in magnitude: never
+ * small), which touches the other six rows and no other arm row; what remains is a
+ * dense 6 x 6 system in the six other unknowns, factorised with partial pivoting: about
+ * a third of the work of the 9 x 9 LU. Otherwise the 9 x 9 LU. */
+typedef struct {
+    double M[NX * NX];   /* the 9 x 9 factors, or the 6 x 6 ones (first 36) */
+    int perm[NX];
+    double inv[NX];
+#ifdef PSR_ARM_BLOCKS
+    double arm[3][3];    /* arm row k within its corner's columns, pivot first */
+    double arm_inv[3];   /* reciprocals of the pivots */
+    double mult[6][3];   /* multipliers of the arm rows in rows 3..8 */
+    int pivot[3];        /* which column of its corner arm row k pivots on (0..2) */
+#endif
+} psr_factors;
+
+/* Factorise J (row-major, not modified); returns the sign of det(J), 0 where singular. */
+static int factor(const double *J, psr_factors *f) {
+    psr_counts[3]++;
+#ifdef PSR_ARM_BLOCKS
+    double W[6][NX];
+    memcpy(W, J + 3 * NX, sizeof(W));
     int sign = 1;
-    for (int k = 0; k < NX; k++) {
-        int piv = k;
-        double best = fabs(J[k + NX * k]);
-        for (int i = k + 1; i < NX; i++) {
-            double v = fabs(J[i + NX * k]);
-            if (v > best) { best = v; piv = i; }
-        }
+    for (int k = 0; k < 3; k++) {
+        const double *r = J + k * NX + 3 * k;
+        double v0 = fabs(r[0]), v1 = fabs(r[1]), v2 = fabs(r[2]);
+        int t = v1 > v0 ? 1 : 0;
+        double best = v1 > v0 ? v1 : v0;
+        t = v2 > best ? 2 : t;
+        best = v2 > best ? v2 : best;
         if (!(best > 1e-300)) return 0;
-        if (piv != k) {
-            for (int c = 0; c < NX; c++) {
-                double t = J[k + NX * c]; J[k + NX * c] = J[piv + NX * c]; J[piv + NX * c] = t;
-            }
-            double t = g[k]; g[k] = g[piv]; g[piv] = t;
-            sign = -sign;
-        }
-        double d = J[k + NX * k];
-        if (d < 0) sign = -sign;
-        for (int i = k + 1; i < NX; i++) {
-            double f = J[i + NX * k] / d;
-            if (f == 0.0) continue;
-            for (int c = k + 1; c < NX; c++) J[i + NX * c] -= f * J[k + NX * c];
-            g[i] -= f * g[k];
+        f->pivot[k] = t;
+        /* the pivot's column to the front of its corner's columns (a swap where t > 0) */
+        int o1 = t == 1 ? 0 : 1, o2 = t == 2 ? 0 : 2;
+        double a0 = r[t], a1 = r[o1], a2 = r[o2];
+        f->arm[k][0] = a0; f->arm[k][1] = a1; f->arm[k][2] = a2;
+        sign = (a0 < 0) != (t != 0) ? -sign : sign;
+        double ip = 1.0 / a0;
+        f->arm_inv[k] = ip;
+        for (int i = 0; i < 6; i++) {
+            double *w = W[i] + 3 * k;
+            double w0 = w[t], w1 = w[o1], w2 = w[o2];
+            double m = w0 * ip;
+            f->mult[i][k] = m;
+            w[0] = 0.0;
+            w[1] = w1 - m * a1;
+            w[2] = w2 - m * a2;
         }
     }
-    for (int k = NX - 1; k >= 0; k--) {
-        double s = g[k];
-        for (int c = k + 1; c < NX; c++) s -= J[k + NX * c] * g[c];
-        g[k] = s / J[k + NX * k];
+    /* columns then in the order (pivots 0, 3, 6, then 1, 2, 4, 5, 7, 8): an even
+     * permutation (six inversions), the sign stays */
+    static const int rest[6] = {1, 2, 4, 5, 7, 8};
+    for (int i = 0; i < 6; i++)
+        for (int j = 0; j < 6; j++) f->M[i * 6 + j] = W[i][rest[j]];
+    int s6 = lu6(f->M, f->perm, f->inv);
+    return s6 == 0 ? 0 : sign * s6;
+#else
+    memcpy(f->M, J, sizeof(f->M));
+    return lu9(f->M, f->perm, f->inv);
+#endif
+}
+
+/* Solve J x = b with the factors of J; b becomes x. */
+static void factor_solve(const psr_factors *f, double *b) {
+#ifdef PSR_ARM_BLOCKS
+    double y[6], x[NX];
+    for (int i = 0; i < 6; i++) y[i] = b[3 + i] - f->mult[i][0] * b[0] - f->mult[i][1] * b[1] - f->mult[i][2] * b[2];
+    lu6_solve(f->M, f->perm, f->inv, y);
+    for (int k = 0; k < 3; k++) {
+        double x1 = y[2 * k], x2 = y[2 * k + 1];
+        double x0 = (b[k] - f->arm[k][1] * x1 - f->arm[k][2] * x2) * f->arm_inv[k];
+        /* back to the corner's own column order */
+        int t = f->pivot[k];
+        double *o = x + 3 * k;
+        o[0] = t == 0 ? x0 : t == 1 ? x1 : x2;
+        o[1] = t == 1 ? x0 : x1;
+        o[2] = t == 2 ? x0 : x2;
     }
-    return sign;
+    memcpy(b, x, sizeof(x));
+#else
+    lu9_solve(f->M, f->perm, f->inv, b);
+#endif
+}
+
+static double max_abs(const double *g) {
+    double worst = 0.0;
+    for (int i = 0; i < NX; i++) {
+        double a = fabs(g[i]);
+        if (!(a <= worst)) worst = a; /* NaN propagates as "not converged" */
+    }
+    return worst;
 }
 
 /* Newton from x (overwritten). Returns 1 when max|residual| <= tol, else 0.
- * *iters: steps taken; *detsign: sign of det(Jacobian) at the last linearisation. */
-static int newton(double *x, const double *h, const double *p, double tol, int maxit,
-                  int *iters, int *detsign) {
-    double g[NX], J[NX * NX];
+ * *iters: steps taken; *detsign: sign of det(Jacobian) at the last linearisation.
+ * give_up > 0 (the grid continuation): stop early where the residual has not fallen
+ * below give_up times its first value after 4 steps; a converging Newton step there
+ * has long since squared it. */
+static int newton_opt(double *x, const double *h, const double *p, double tol, int maxit, double give_up,
+                      int *iters, int *detsign) {
+    double g[NX], A[NX * NX];
+    psr_factors f;
+    double first = 0.0;
     *iters = 0;
     *detsign = 0;
+    psr_counts[0]++;
     for (int k = 0;; k++) {
-        residual_jacobian(x, h, p, g, J);
-        double worst = 0.0;
-        for (int i = 0; i < NX; i++) {
-            double a = fabs(g[i]);
-            if (!(a <= worst)) worst = a; /* NaN propagates as "not converged" */
-        }
+        residual_jacobian(x, h, p, g, A);
+        double worst = max_abs(g);
         if (worst <= tol) {
-            if (k == 0) *detsign = solve9(J, g);
+            if (k == 0) *detsign = factor(A, &f);
             return 1;
         }
-        if (k == maxit || isnan(worst)) return 0;
-        int s = solve9(J, g);
-        if (s == 0) return 0;
+        if (k == 0) first = worst;
+        if (k == maxit || isnan(worst) || (give_up > 0 && k >= 4 && !(worst <= give_up * first))) {
+            psr_counts[1]++;
+            psr_counts[5] += k;
+            return 0;
+        }
+        int s = factor(A, &f);
+        if (s == 0) { psr_counts[1]++; psr_counts[5] += k; return 0; }
         *detsign = s;
+        factor_solve(&f, g);
         for (int i = 0; i < NX; i++) x[i] -= g[i];
         *iters = k + 1;
     }
+}
+
+static int newton(double *x, const double *h, const double *p, double tol, int maxit, int *iters, int *detsign) {
+    return newton_opt(x, h, p, tol, maxit, 0.0, iters, detsign);
+}
+
+/* Copy the counters into out[6] and reset them. */
+void psr_stats(long long *out) {
+    for (int k = 0; k < 6; k++) out[k] = psr_counts[k];
+    memset(psr_counts, 0, sizeof(psr_counts));
 }
 
 /* Independent points: heights H (n x 3), guesses X (n x 9, overwritten by the solutions). */
@@ -98,20 +243,30 @@ int psr_solve_points(const double *p, long n, const double *H, double *X, double
     return 0;
 }
 
+/* The grid continuation gives up on a Newton call whose residual has not halved in 4
+ * steps. Such calls are points off the branch (the mechanism cannot be assembled
+ * there); they used to run all MAX_ITERATIONS steps, a fifth of the continuation's
+ * time. Over the default study (1,608 designs with a home pose, 200 x 200 grids) the
+ * solved sets are unchanged; a few points are solved from another neighbour instead,
+ * their corners within 4e-10 r of before. */
+#define GIVE_UP 0.5
+
 /* Continuation over the grid h2[i] x h3[j] (slider 1 at h1), breadth first from the seed
  * (i0, j0) whose guess is x0. A point is solved from an already solved 4-neighbour (its
  * parent), with a linear predictor where the point beyond the parent is solved too. The
  * solution is kept only where Newton converges, the corners moved at most max_step from
  * the parent's, and det(J) has the seed's sign: a change of sign means the path crossed a
  * singularity, i.e. left the physical branch.
- * Outputs: X (n2*n3 x 9), solved (0/1), iters. Returns the number of solved points,
+ * Outputs: X (n2*n3 x 9, NaN where not solved), solved (0/1), iters. Returns the number of solved points,
  * -1 where the seed fails, -2 when out of memory. */
 long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const double *h3, long n3,
                     long i0, long j0, const double *x0, double tol, int maxit, double max_step,
                     double *X, signed char *solved, int *iters) {
     long npts = n2 * n3;
     long cap = 4 * npts + 1;
-    long *queue = (long *)malloc(sizeof(long) * 2 * cap);
+    /* (point, parent) pairs as 32-bit indices: half the memory traffic of longs */
+    if (npts > 2147483647L) return -2;
+    int *queue = (int *)malloc(sizeof(int) * 2 * (size_t)cap);
     if (!queue) return -2;
     memset(solved, 0, (size_t)npts);
     for (long k = 0; k < npts; k++) iters[k] = 0;
@@ -137,13 +292,19 @@ long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const
             if (ni < 0 || ni >= n2 || nj < 0 || nj >= n3) continue;
             long nb = ni * n3 + nj;
             if (solved[nb] || tail >= cap) continue;
-            queue[2 * tail] = nb;
-            queue[2 * tail + 1] = cur;
+            queue[2 * tail] = (int)nb;
+            queue[2 * tail + 1] = (int)cur;
             tail++;
         }
         int done = 0;
         while (!done) {
-            if (head == tail) { free(queue); return count; }
+            if (head == tail) {
+                free(queue);
+                for (long k = 0; k < npts; k++)
+                    if (!solved[k])
+                        for (int c = 0; c < NX; c++) X[NX * k + c] = NAN;
+                return count;
+            }
             long pt = queue[2 * head], parent = queue[2 * head + 1];
             head++;
             if (solved[pt]) continue;
@@ -155,7 +316,7 @@ long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const
             h[1] = h2[pt / n3];
             h[2] = h3[pt % n3];
             int ds;
-            if (!newton(x, h, p, tol, maxit, &it, &ds) || ds != seedsign) continue;
+            if (!newton_opt(x, h, p, tol, maxit, GIVE_UP, &it, &ds) || ds != seedsign) continue;
             double moved = 0.0;
             for (int k = 0; k < NX; k++) {
                 double a = fabs(x[k] - xp[k]);

@@ -233,6 +233,8 @@ def solve_grid(design: Design, h2, h3, h1: float = 2.5, *, use_compiled: bool = 
     the corners moved at most a few grid steps from the neighbour's, and the sign of
     det(Jacobian) is the home pose's (a change of sign means the path crossed a
     singularity). Points not reached this way have no solution on the physical branch.
+    The compiled loop gives up on a Newton call whose residual has not halved in 4 steps
+    (points off the branch; ``psr/_continuation.c``) rather than run MAX_ITERATIONS.
 
     Parameters
     ----------
@@ -258,18 +260,21 @@ def solve_grid(design: Design, h2, h3, h1: float = 2.5, *, use_compiled: bool = 
     n2, n3 = h2.size, h3.size
     lib = _compiled.library() if use_compiled else None
     if lib is not None:
-        x = np.full((n2 * n3, 9), np.nan)
+        x = np.empty((n2 * n3, 9))  # every row written by the C loop (NaN where not solved)
         solved = np.zeros(n2 * n3, np.int8)
         iterations = np.zeros(n2 * n3, np.int32)
         count = lib.psr_solve_grid(design.params, float(h1), h2, n2, h3, n3, i0, j0, home, tol,
                                    MAX_ITERATIONS, max_step, x, solved, iterations)
         if count == -2:
             raise MemoryError("psr: out of memory in the grid continuation")
-        solved = solved.astype(bool).reshape(n2, n3)
+        solved = solved.view(bool).reshape(n2, n3)
+        if count < 0:
+            x[:] = np.nan
+        x = x.reshape(n2, n3, 3, 3)  # NaN where not solved (set by the C loop)
     else:
         x, solved, iterations = _grid_numpy(design, float(h1), h2, h3, i0, j0, home, tol, max_step)
-    x = x.reshape(n2, n3, 3, 3)
-    x[~solved] = np.nan
+        x = x.reshape(n2, n3, 3, 3)
+        x[~solved] = np.nan
     return GridSolution(float(h1), h2, h3, x, solved, iterations.reshape(n2, n3))
 
 

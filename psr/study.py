@@ -8,13 +8,25 @@ turns the concatenated tables into Tables II and III.
 from __future__ import annotations
 
 import logging
+import math
+import time
+from functools import lru_cache
+
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from . import workspace as ws
 from .config import Study, format_value
 from .design import Design
+from .files import atomic_write
+from .forward import solve_grid
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+# pandas is imported where a table is made: a sweep job (one process per arm length)
+# writes its rows without it, a tenth of a second sooner.
 
 log = logging.getLogger(__name__)
 
@@ -35,10 +47,28 @@ def ball_joint_columns(gamma_deg: float) -> tuple[str, str]:
     return f"bj_area_deg2_g{g}", f"bj_pieces_g{g}"
 
 
+#: CPU seconds spent per stage of :func:`score_design` in this process (solver, pose,
+#: areas, the rest), for the benchmarks; :func:`sweep_arm_length` logs them.
+STAGE_CPU_S = {"solver": 0.0, "pose": 0.0, "areas": 0.0, "rest": 0.0}
+
+
+class _Stages:
+    """Adds the CPU time between calls to ``STAGE_CPU_S[stage]``."""
+
+    def __init__(self):
+        self.t = time.process_time()
+
+    def __call__(self, stage: str) -> None:
+        t = time.process_time()
+        STAGE_CPU_S[stage] += t - self.t
+        self.t = t
+
+
 def score_design(study: Study, l: float, d: float) -> dict:
     """Scores of one design: home pose, pieces, raw area and area inside the scoring
     polygon (the study's constraints: Eqs. 14 and 16), and the ball-joint area and
     pieces at every mounting angle."""
+    stage = _Stages()
     design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
     row = {"l": l, "d": d, "has_home_pose": design.has_home_pose}
     angles = study.mounting_angles_deg
@@ -47,27 +77,67 @@ def score_design(study: Study, l: float, d: float) -> dict:
         for g in angles:
             a, p = ball_joint_columns(g)
             row[a], row[p] = 0.0, 0
+        stage("rest")
         return row
-    sweep = ws.sweep(design, study.grid)
+    h = study.grid.heights
+    solution = solve_grid(design, h, h, study.grid.h1)
+    stage("solver")
+    sweep = ws.sweep(design, study.grid, solution=solution)
+    stage("pose")
     valid = sweep.valid(study.constraints)
-    polygon = ws.scoring_polygon(study.polygon)
-    row.update(pieces=ws.pieces(valid), area_deg2=ws.area(sweep, valid),
-               polygon_area_deg2=ws.area(sweep, valid, polygon))
+    polygon = _polygon(tuple(map(tuple, study.polygon)))
+    n_pieces = ws.pieces(valid)
+    stage("rest")
+    raw, inside = ws.areas(sweep, valid, polygon)
     areas, pieces = ws.mounting_angle_areas(sweep, study.constraints, angles)
+    stage("areas")
+    row.update(pieces=n_pieces, area_deg2=raw, polygon_area_deg2=inside)
     for g, a_val, p_val in zip(angles, areas, pieces):
         a, p = ball_joint_columns(g)
         row[a], row[p] = float(a_val), int(p_val)
+    stage("rest")
     return row
 
 
-def sweep_arm_length(study: Study, l: float) -> pd.DataFrame:
-    """Scores of every design with arm length ``l`` over the study's platform edges."""
+@lru_cache(maxsize=8)
+def _polygon(vertices) -> "ws.shapely.Polygon":
+    return ws.scoring_polygon(vertices)
+
+
+def sweep_rows(study: Study, l: float) -> list[dict]:
+    """Scores of every design with arm length ``l`` over the study's platform edges, one
+    dict per design (the rows of :func:`sweep_arm_length`)."""
     rows = []
+    before = dict(STAGE_CPU_S)
     for d in study.platform_edges:
         rows.append(score_design(study, l, d))
         log.info("l=%s d=%s area=%.1f polygon=%.1f pieces=%d", format_value(l), format_value(d),
                  rows[-1]["area_deg2"], rows[-1]["polygon_area_deg2"], rows[-1]["pieces"])
-    return pd.DataFrame(rows)
+    log.info("stage_cpu_s %s", " ".join(f"{k}={STAGE_CPU_S[k] - before[k]:.4f}" for k in STAGE_CPU_S))
+    return rows
+
+
+def sweep_arm_length(study: Study, l: float) -> pd.DataFrame:
+    """Scores of every design with arm length ``l`` over the study's platform edges."""
+    import pandas as pd
+
+    return pd.DataFrame(sweep_rows(study, l))
+
+
+def write_rows_csv(rows: list[dict], path) -> None:
+    """Write score rows as :func:`write_csv` writes their DataFrame, byte for byte (floats
+    as ``%.10g``, NaN empty), without pandas; atomically."""
+    columns = list(rows[0]) if rows else []
+    floats = {c for c in columns if any(isinstance(r[c], (float, np.floating)) for r in rows)}
+
+    def cell(value, column):
+        if column in floats:
+            value = float(value)
+            return "" if math.isnan(value) else "%.10g" % value
+        return str(value)
+
+    lines = [",".join(columns)] + [",".join(cell(r[c], c) for c in columns) for r in rows]
+    atomic_write(path, "".join(line + "\n" for line in lines))
 
 
 def best_mounting_angles(table: pd.DataFrame, study: Study) -> pd.DataFrame:
@@ -97,6 +167,8 @@ def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]
     largest one-piece ball-joint area over the mounting angles. Ties go to the smaller
     l, then the smaller d.
     """
+    import pandas as pd
+
     full = best_mounting_angles(table, study).sort_values(["l", "d"]).reset_index(drop=True)
     eligible = full["has_home_pose"] & (full["pieces"] == 1)
     key = ["l", "d"]
@@ -121,6 +193,8 @@ def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]
 
 def read_sweep_tables(paths) -> pd.DataFrame:
     """Concatenate sweep tables, refusing a table whose columns differ from the first."""
+    import pandas as pd
+
     tables = [pd.read_csv(p) for p in paths]
     if not tables:
         raise ValueError("no sweep tables to rank")
@@ -132,14 +206,9 @@ def read_sweep_tables(paths) -> pd.DataFrame:
 
 
 def write_csv(table: pd.DataFrame, path) -> None:
-    """Write a table atomically: a failed write leaves no partial file behind."""
-    from pathlib import Path
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    table.to_csv(tmp, index=False, float_format="%.10g")
-    tmp.replace(path)
+    """Write a table atomically (:func:`psr.files.atomic_write`): a failed write leaves no
+    partial file behind."""
+    atomic_write(path, table.to_csv(index=False, float_format="%.10g"))
 
 
 def optimal_workspaces(study: Study, top: pd.DataFrame) -> dict:

@@ -11,15 +11,25 @@ the workspace (the kinematic-lock regions), so the area is that of the union of 
 cell images, not their sum. A cell is "regular" where its image is a convex
 quadrilateral with the orientation of the sheet through the home pose; the others
 ("folded": reversed, twisted or degenerate) and two rings of cells around them form F.
-Regular cells R outside F do not overlap one another (the map is a local homeomorphism
-there and the sheet through home covers each point once), so
+A regular cell whose bounding box meets that of no cell of F overlaps no other cell (the
+map is a local homeomorphism there and the sheet through home covers each point once),
+so
 
-    area(R u F) = sum of the areas of R + area(union of F) - sum over r in R of area(r n F)
+    area = sum of the areas of those cells + area(union of the rest),
 
-which needs a general union over the few hundred cells of F only, and cheap
-cell-by-polygon intersections for the cells of R that meet it. The tests and
-``benchmarks/bench_workspace.py`` compare this with the plain union of every cell,
-on folded, disjoint and holed designs across the study's range.
+the rest being F and the regular cells near it. Compiled (``psr/_geometry.c``), that
+union is exact by the boundary formula: the parts of the cells' edges inside no other
+cell, integrated; an edge two neighbouring cells share cancels, so the work follows
+the outline of F, not its cells. Inside a scoring polygon, the summed cells it cuts
+are clipped one by one and the boundary of the polygon inside the union is added. All
+mounting angles are scored in one pass: a cell is valid at the angles between the
+largest gamma_min and the smallest gamma_max of its corners. Without a compiler a
+similar decomposition runs on shapely (a general union over F only, cheap
+cell-by-polygon intersections for the regular cells that meet it); it assumes more
+(regular cells outside F overlap no other cell) and is up to 1.8e-7 off on a few of
+the study's designs (l = 1.2, d = 0.55). The tests and
+``benchmarks/bench_workspace.py`` compare both with the plain union of every cell, on
+folded, disjoint and holed designs across the study's range.
 """
 
 from __future__ import annotations
@@ -30,11 +40,10 @@ from functools import cached_property
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
-from . import _compiled
+from . import _compiled, model
 from .design import Design
-from .forward import GridSolution, evaluate_pose, solve_grid
+from .forward import GridSolution, solve_grid
 
 
 #: Rings of grid cells around the folded cells that are treated as folded too.
@@ -95,6 +104,15 @@ class Constraints:
             object.__setattr__(self, "eq16", value)
 
 
+def _every_arm(values: np.ndarray, compare, threshold) -> np.ndarray:
+    """compare(values[..., k], threshold) for every arm k (the last axis), all of them.
+    Arm by arm: a reduction over a length-3 last axis costs several times more."""
+    ok = compare(values[..., 0], threshold)
+    for k in range(1, values.shape[-1]):
+        ok &= compare(values[..., k], threshold)
+    return ok
+
+
 def holds(pose: dict, constraints: Constraints, ball_joint_limit_deg: float) -> np.ndarray:
     """Where the constraints in force hold, from the model's pose outputs (arrays with the
     arm axis last), the ball joint by its angle at the pose's own mounting angle."""
@@ -102,13 +120,13 @@ def holds(pose: dict, constraints: Constraints, ball_joint_limit_deg: float) -> 
     ok = np.ones(arms.shape[:-1], bool)
     with np.errstate(invalid="ignore"):
         if constraints.eq14:
-            ok &= np.all(arms >= 0, axis=-1)
+            ok &= _every_arm(arms, np.greater_equal, 0)
         if constraints.eq15:
-            ok &= np.all(pose["arm_dot_normal"] >= 0, axis=-1)
+            ok &= _every_arm(pose["arm_dot_normal"], np.greater_equal, 0)
         if constraints.eq16 is not None:
-            ok &= np.all(pose["arm_normal_cos"] >= constraints.eq16, axis=-1)
+            ok &= _every_arm(pose["arm_normal_cos"], np.greater_equal, constraints.eq16)
         if constraints.ball_joint:
-            ok &= np.all(pose["ball_joint_deg"] <= ball_joint_limit_deg, axis=-1)
+            ok &= _every_arm(pose["ball_joint_deg"], np.less_equal, ball_joint_limit_deg)
     return ok
 
 
@@ -144,21 +162,49 @@ class Workspace:
         return self.pieces > 1
 
 
-@dataclass(frozen=True)
+#: Corner k = 0..3 of cell (i, j) is grid point (i + di, j + dj): counter-clockwise in grid order.
+_CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
+
+
+@dataclass(frozen=True, eq=False)
 class _Cells:
     """The images of the grid cells, computed once per sweep."""
 
-    x: np.ndarray  # (4, n-1, n-1) roll of corner k of each cell, counter-clockwise in grid order
-    y: np.ndarray  # (4, n-1, n-1) pitch
+    roll: np.ndarray  # (n, n) the grid's images
+    pitch: np.ndarray
     area: np.ndarray  # (n-1, n-1) absolute image areas
     regular: np.ndarray  # (n-1, n-1) convex with the orientation of the sheet through home
     reversed: np.ndarray  # (n-1, n-1) convex with the other orientation
     lower: np.ndarray  # (2, n-1, n-1) bounding box: lowest roll, pitch
     upper: np.ndarray
+    orientation: float  # +1 or -1: the sign of the signed area of the sheet through home
+
+    @cached_property
+    def x(self) -> np.ndarray:
+        """(4, n-1, n-1) roll of corner k of each cell."""
+        return np.stack([_corner(self.roll, k) for k in range(4)])
+
+    @cached_property
+    def y(self) -> np.ndarray:
+        """(4, n-1, n-1) pitch of corner k of each cell."""
+        return np.stack([_corner(self.pitch, k) for k in range(4)])
+
+    @cached_property
+    def kind(self) -> np.ndarray:
+        """(n-1, n-1) int8: 1 regular, -1 reversed, 0 neither (the compiled area's input)."""
+        return self.regular.astype(np.int8) - self.reversed.astype(np.int8)
 
     def quads(self, mask: np.ndarray) -> np.ndarray:
         """Corners of the masked cells, (k, 4, 2)."""
-        return np.stack([self.x[:, mask].T, self.y[:, mask].T], axis=-1)
+        i, j = np.nonzero(mask)
+        return np.stack([np.stack([self.roll[i + di, j + dj], self.pitch[i + di, j + dj]], axis=-1)
+                         for di, dj in _CORNERS], axis=1)
+
+
+def _corner(values: np.ndarray, k: int) -> np.ndarray:
+    di, dj = _CORNERS[k]
+    n = values.shape[0]
+    return values[di: n - 1 + di, dj: n - 1 + dj]
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,12 +220,9 @@ class Sweep:
     solution: GridSolution
     roll_deg: np.ndarray
     pitch_deg: np.ndarray
-    yaw_deg: np.ndarray
-    center: np.ndarray  # (n, n, 3)
     arm_dot_rail: np.ndarray  # (n, n, 3)
     arm_dot_normal: np.ndarray
     arm_normal_cos: np.ndarray
-    ball_joint_deg: np.ndarray  # at the design's gamma
     gamma_min_deg: np.ndarray  # mounting angles for which every ball joint is within its limit
     gamma_max_deg: np.ndarray
     _cache: dict = field(default_factory=dict, repr=False)
@@ -188,13 +231,36 @@ class Sweep:
     def solved(self) -> np.ndarray:
         return self.solution.solved
 
+    @cached_property
+    def _pose(self) -> dict:
+        # The rest of the pose, evaluated the first time it is asked for (the study reads
+        # none of it).
+        return grid_outputs("pose", self.solution, self.design.params)
+
+    @property
+    def yaw_deg(self) -> np.ndarray:
+        return self._pose["yaw_deg"]
+
+    @property
+    def center(self) -> np.ndarray:
+        """Platform centre, (n, n, 3)."""
+        return self._pose["center"]
+
+    @property
+    def ball_joint_deg(self) -> np.ndarray:
+        """Ball-joint angles at the design's mounting angle, (n, n, 3)."""
+        return self._pose["ball_joint_deg"]
+
     def valid(self, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
         """Grid points where the constraints in force hold, (n, n) bool."""
         # the ball joint by its interval of mounting angles, so that any angle can be asked
         others = Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False)
-        pose = {"arm_dot_rail": self.arm_dot_rail, "arm_dot_normal": self.arm_dot_normal,
-                "arm_normal_cos": self.arm_normal_cos}
-        ok = self.solved & holds(pose, others, self.design.ball_joint_limit_deg)
+        key = ("valid", others)
+        if key not in self._cache:  # a study asks for the same constraints more than once
+            pose = {"arm_dot_rail": self.arm_dot_rail, "arm_dot_normal": self.arm_dot_normal,
+                    "arm_normal_cos": self.arm_normal_cos}
+            self._cache[key] = self.solved & holds(pose, others, self.design.ball_joint_limit_deg)
+        ok = self._cache[key].copy()
         if constraints.ball_joint:
             g = self.design.gamma_deg if gamma_deg is None else float(gamma_deg)
             with np.errstate(invalid="ignore"):
@@ -204,18 +270,27 @@ class Sweep:
     @cached_property
     def cells(self) -> _Cells:
         r, p = self.roll_deg, self.pitch_deg
-        # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
-        # throughout (strided reductions over a corner axis cost ten times more).
-        xs = [r[:-1, :-1], r[1:, :-1], r[1:, 1:], r[:-1, 1:]]
-        ys = [p[:-1, :-1], p[1:, :-1], p[1:, 1:], p[:-1, 1:]]
-        ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
-        ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
-        turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
-        signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
         # The orientation of the sheet through the home pose (the cell at the grid point
         # nearest it): the map is regular there, and the workspace is that sheet.
         h = self.grid.heights
         i0 = min(int(np.argmin(np.abs(h - self.grid.h1))), len(h) - 2)
+        lib = _compiled.library()
+        if lib is not None:
+            n = r.shape[0]
+            area = np.empty((n - 1, n - 1))
+            kind = np.empty((n - 1, n - 1), np.int8)
+            lower, upper = np.empty((2, n - 1, n - 1)), np.empty((2, n - 1, n - 1))
+            orientation = lib.psr_cells(n, np.ascontiguousarray(r), np.ascontiguousarray(p), i0 * (n - 1) + i0,
+                                        area, kind, lower, upper)
+            return _Cells(r, p, area, kind == 1, kind == -1, lower, upper, orientation)
+        # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
+        # throughout (strided reductions over a corner axis cost ten times more).
+        xs = [_corner(r, k) for k in range(4)]
+        ys = [_corner(p, k) for k in range(4)]
+        ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
+        ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
+        turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
+        signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
         home = signed[i0, i0]
         with np.errstate(invalid="ignore"):
             if np.isfinite(home) and home != 0:
@@ -229,11 +304,46 @@ class Sweep:
         x, y = np.stack(xs), np.stack(ys)
         lower = np.stack([x.min(axis=0), y.min(axis=0)])
         upper = np.stack([x.max(axis=0), y.max(axis=0)])
-        return _Cells(x, y, np.abs(signed), regular, reversed_, lower, upper)
+        return _Cells(r, p, np.abs(signed), regular, reversed_, lower, upper, orientation)
 
 
-def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
+def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[str, np.ndarray]:
+    """The model Function ``name`` at every point of a grid solution, by output name:
+    arrays (n2, n3) or (n2, n3, width), NaN where there is no solution.
+
+    Compiled, straight from the solution's corners into one array per output; without
+    a compiler, CasADi at the solved points.
+    """
+    fn = getattr(model, name)()
+    names = [fn.name_out(k) for k in range(fn.n_out())]
+    widths = [fn.nnz_out(k) for k in range(fn.n_out())]
+    n2, n3 = solution.solved.shape
+    lib = _compiled.library()
+    if lib is not None:
+        out = np.empty(n2 * n3 * sum(widths))
+        corners = np.ascontiguousarray(solution.corners, dtype=float).reshape(-1, 9)
+        solved = np.ascontiguousarray(solution.solved, dtype=np.int8).reshape(-1)
+        if getattr(lib, f"psr_grid_{name}")(n2, n3, corners, solved, solution.h1, solution.h2, solution.h3,
+                                            np.ascontiguousarray(params, dtype=float), out):
+            raise RuntimeError(f"psr: evaluating {name} failed")
+        blocks = np.split(out, n2 * n3 * np.cumsum(widths)[:-1])
+        values = [b.reshape(n2, n3, w) for b, w in zip(blocks, widths)]
+    else:
+        ok = solution.solved
+        at = _compiled.evaluate(name, solution.corners[ok], solution.heights[ok], params)
+        values = []
+        for v, w in zip(at, widths):
+            full = np.full((n2, n3, w), np.nan)
+            full[ok] = v
+            values.append(full)
+    return {k: (v[..., 0] if w == 1 else v) for k, v, w in zip(names, values, widths)}
+
+
+def sweep(design: Design, grid: SliderGrid = SliderGrid(), *, solution: GridSolution | None = None) -> Sweep:
     """Solve the grid for ``design`` and evaluate the pose at every solved point.
+
+    ``solution``: the grid already solved (``solve_grid(design, grid.heights,
+    grid.heights, grid.h1)``), to time the two apart.
 
     Raises
     ------
@@ -241,25 +351,13 @@ def sweep(design: Design, grid: SliderGrid = SliderGrid()) -> Sweep:
         If the design has no home pose.
     """
     h = grid.heights
-    sol = solve_grid(design, h, h, grid.h1)
-    heights = sol.heights[sol.solved]
-    corners = sol.corners[sol.solved]
-    pose = evaluate_pose(design, corners, heights)
-    gamma_min, gamma_max = _compiled.evaluate("ball_joint_range", corners, heights, design.params)
-
-    def grid_of(values):
-        values = np.asarray(values)
-        out = np.full(sol.solved.shape + values.shape[1:], np.nan)
-        out[sol.solved] = values
-        return out
-
+    sol = solve_grid(design, h, h, grid.h1) if solution is None else solution
+    pose = grid_outputs("sweep_pose", sol, design.params)
     return Sweep(
         design=design, grid=grid, solution=sol,
-        roll_deg=grid_of(pose["roll_deg"]), pitch_deg=grid_of(pose["pitch_deg"]), yaw_deg=grid_of(pose["yaw_deg"]),
-        center=grid_of(pose["center"]), arm_dot_rail=grid_of(pose["arm_dot_rail"]),
-        arm_dot_normal=grid_of(pose["arm_dot_normal"]), arm_normal_cos=grid_of(pose["arm_normal_cos"]),
-        ball_joint_deg=grid_of(pose["ball_joint_deg"]),
-        gamma_min_deg=grid_of(np.degrees(gamma_min[:, 0])), gamma_max_deg=grid_of(np.degrees(gamma_max[:, 0])),
+        roll_deg=pose["roll_deg"], pitch_deg=pose["pitch_deg"], arm_dot_rail=pose["arm_dot_rail"],
+        arm_dot_normal=pose["arm_dot_normal"], arm_normal_cos=pose["arm_normal_cos"],
+        gamma_min_deg=np.degrees(pose["gamma_min"]), gamma_max_deg=np.degrees(pose["gamma_max"]),
     )
 
 
@@ -338,6 +436,8 @@ def _union_parts(parts):
 def _union(cells: _Cells, mask: np.ndarray):
     """Exact union of the images of the masked cells: convex cells by orientation and
     edge-connected group (:func:`_tiled_union`), twisted cells as triangles."""
+    from scipy import ndimage  # only this path needs it (scipy's import is a fifth of a second)
+
     parts = []
     for convex in (mask & cells.regular, mask & cells.reversed):
         labels, count = ndimage.label(convex)
@@ -346,6 +446,29 @@ def _union(cells: _Cells, mask: np.ndarray):
     if twisted.any():
         parts.append(shapely.union_all(_polygons(cells, twisted)))
     return _union_parts(parts)
+
+
+def _dilate(mask: np.ndarray, rings: int) -> np.ndarray:
+    """``mask`` grown by ``rings`` rings of cells, diagonal neighbours included (a binary
+    dilation by a (2 rings + 1)-square, as ``rings`` dilations by the 3 x 3 square)."""
+    out = np.zeros_like(mask)
+    n1, n2 = mask.shape
+    rows = np.zeros_like(mask)
+    for d in range(-rings, rings + 1):
+        rows[max(0, d): n1 + min(0, d)] |= mask[max(0, -d): n1 - max(0, d)]
+    for d in range(-rings, rings + 1):
+        out[:, max(0, d): n2 + min(0, d)] |= rows[:, max(0, -d): n2 - max(0, d)]
+    return out
+
+
+def _fold_mask(cells: _Cells, mask: np.ndarray) -> np.ndarray:
+    """F: the masked cells that are not regular and two rings of masked cells around them."""
+    folded = mask & ~cells.regular
+    if not folded.any():
+        return folded
+    # Cells whose corners look regular can still overlap next to a fold (the map folds
+    # inside them): two rings of cells around the folded ones join them.
+    return _dilate(folded, FOLD_MARGIN) & mask
 
 
 def _folded_part(sweep: Sweep, mask: np.ndarray):
@@ -362,7 +485,7 @@ def _folded_part(sweep: Sweep, mask: np.ndarray):
     # Cells whose corners look regular can still overlap next to a fold (the map folds
     # inside them): two rings of cells around the folded ones join them. One ring
     # leaves differences of 5e-5 of the area; two leave rounding (benchmarks/bench_workspace.py).
-    folded = ndimage.binary_dilation(folded, structure=np.ones((3, 3), bool), iterations=FOLD_MARGIN) & mask
+    folded = _dilate(folded, FOLD_MARGIN) & mask
     regular = mask & ~folded
     key = ("folded", np.packbits(mask).tobytes())
     if key not in sweep._cache:
@@ -437,19 +560,67 @@ def _inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
     return sweep._cache[key]
 
 
+def _rings(polygon) -> list[tuple[np.ndarray, np.ndarray, int]] | None:
+    """A polygonal region as simple rings, counter-clockwise, each with its sign: the
+    area inside it is the sum of sign times the area inside each ring (outlines +1, holes
+    -1). None where it is not a Polygon or MultiPolygon."""
+    if polygon.geom_type == "Polygon":
+        parts = [polygon]
+    elif polygon.geom_type == "MultiPolygon":
+        parts = list(polygon.geoms)
+    else:
+        return None
+    rings = []
+    for part in parts:
+        for ring, sign in [(part.exterior, 1)] + [(hole, -1) for hole in part.interiors]:
+            xy = np.asarray(ring.coords, dtype=float)[:-1]
+            x, y = xy[:, 0], xy[:, 1]
+            if np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y) < 0:
+                x, y = x[::-1], y[::-1]
+            rings.append((np.ascontiguousarray(x), np.ascontiguousarray(y), sign))
+    return rings
+
+
+def areas(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
+    """(area, area inside ``polygon``) in square degrees, as :func:`area` gives them, in
+    one pass where compiled (the second is 0 where ``polygon`` is None)."""
+    lib = _compiled.library()
+    rings = _rings(polygon) if polygon is not None else []
+    if lib is None or rings is None:
+        return area(sweep, valid), (area(sweep, valid, polygon) if polygon is not None else 0.0)
+    cells = sweep.cells
+    bool_mask = cell_mask(valid)
+    mask, fold = bool_mask.view(np.int8), _fold_mask(cells, bool_mask).view(np.int8)
+    roll, pitch = np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch)
+    raw, inside = None, 0.0
+    for qx, qy, sign in rings or [(np.zeros(0), np.zeros(0), 0)]:
+        out = np.zeros(2)
+        if lib.psr_mask_area(roll.shape[0], roll, pitch, cells.orientation, cells.kind, cells.area, cells.lower,
+                             cells.upper, mask, fold, len(qx), qx, qy, out):
+            raise MemoryError("psr: out of memory in the workspace area")
+        raw = float(out[0])
+        inside += sign * float(out[1])
+    return raw, inside
+
+
 def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None, method: str = "fast") -> float:
     """Area in square degrees of the workspace of the valid points, inside ``polygon`` if given.
 
+    ``method="fast"``: the exact area of ``psr/_geometry.c`` (compiled; without a
+    compiler, the shapely path ``"shapely"``).
     ``method="union"`` takes the plain shapely union of every cell image (slow; the
-    reference the fast path is tested against).
+    reference the others are tested against).
     """
     mask = cell_mask(valid)
     cells = sweep.cells
     if method == "union":
         geom = shapely.union_all(_polygons(cells, mask))
         return float((geom if polygon is None else _intersection(geom, polygon)).area)
-    if method != "fast":
-        raise ValueError(f"method must be 'fast' or 'union', got {method!r}")
+    if method not in ("fast", "shapely"):
+        raise ValueError(f"method must be 'fast', 'shapely' or 'union', got {method!r}")
+    if method == "fast" and _compiled.library() is not None and (polygon is None or _rings(polygon) is not None):
+        raw, inside = areas(sweep, valid, polygon)
+        return raw if polygon is None else inside
     # area(R u F) = area(R) + area(F) - area(R n F), with R the regular cells (which do
     # not overlap one another, so area(R n F) is a sum over cells) and F the folded union.
     regular, folded, candidates = _folded_part(sweep, mask)
@@ -471,7 +642,16 @@ def pieces(valid: np.ndarray) -> int:
     where their roll-pitch images overlap, since the sliders cannot pass from one to the
     other (docs/workspace.md).
     """
-    return int(ndimage.label(cell_mask(valid))[1])
+    mask = cell_mask(valid)
+    lib = _compiled.library()
+    if lib is not None:
+        count = int(lib.psr_pieces(mask.shape[0], mask.shape[1], np.ascontiguousarray(mask).view(np.int8)))
+        if count < 0:
+            raise MemoryError("psr: out of memory counting the workspace's pieces")
+        return count
+    from scipy import ndimage
+
+    return int(ndimage.label(mask)[1])
 
 
 def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
@@ -507,13 +687,35 @@ def mounting_angle_areas(sweep: Sweep, constraints: Constraints, gammas_deg) -> 
     interval (:func:`psr.model.ball_joint_range`).
     """
     base = sweep.valid(Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False))
-    areas, counts = [], []
-    for g in np.asarray(gammas_deg, dtype=float):
+    gammas = np.ascontiguousarray(np.asarray(gammas_deg, dtype=float).reshape(-1))
+    lib = _compiled.library()
+    if lib is None:
+        found, counts = [], []
+        for g in gammas:
+            with np.errstate(invalid="ignore"):
+                v = base & (sweep.gamma_min_deg <= g) & (g <= sweep.gamma_max_deg)
+            found.append(area(sweep, v))
+            counts.append(pieces(v))
+        return np.array(found), np.array(counts)
+    # A cell is valid at gamma where each corner is: gamma within [the largest of its
+    # corners' gamma_min, the smallest gamma_max]. One pass scores every angle; where a
+    # valid cell is not regular the angle takes the exact union (area).
+    cells = sweep.cells
+    lo = np.maximum.reduce([_corner(sweep.gamma_min_deg, k) for k in range(4)])
+    hi = np.minimum.reduce([_corner(sweep.gamma_max_deg, k) for k in range(4)])
+    lo[~cell_mask(base)] = np.nan
+    m1, m2 = lo.shape
+    found = np.zeros(len(gammas))
+    counts = np.zeros(len(gammas), np.int64)
+    irregular = np.zeros(len(gammas), np.int64)
+    if lib.psr_interval_scores(m1, m2, lo, np.ascontiguousarray(hi), cells.area, cells.kind, len(gammas), gammas,
+                               found, counts, irregular):
+        raise MemoryError("psr: out of memory scoring the mounting angles")
+    for k in np.nonzero(irregular)[0]:
         with np.errstate(invalid="ignore"):
-            v = base & (sweep.gamma_min_deg <= g) & (g <= sweep.gamma_max_deg)
-        areas.append(area(sweep, v))
-        counts.append(pieces(v))
-    return np.array(areas), np.array(counts)
+            v = base & (sweep.gamma_min_deg <= gammas[k]) & (gammas[k] <= sweep.gamma_max_deg)
+        found[k] = area(sweep, v)
+    return found, counts
 
 
 def surge_sway(sweep: Sweep) -> tuple[np.ndarray, np.ndarray]:
