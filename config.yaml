@@ -4,7 +4,8 @@
 # workflow/schemas/config.schema.yaml, whose top comment lists the rules that span
 # several keys. A key given twice is refused; numbers are plain decimals (1_0, 0x10 and
 # 010 are text); every number must be finite.
-# Lengths are in units of the rail radius r; angles in degrees.
+# Lengths are in units of the rail radius r (keys ending _r) or in metres (_m); speeds
+# and accelerations in metres (they do not scale with the rig); angles in degrees.
 
 slider_grid:
   slider1_height: 2.5   # slider 1 is held here; only relative heights set the orientation
@@ -57,9 +58,13 @@ rig:
   mounting_angle_deg: 30  # gamma, the ball-joint mounting angle
   ball_joint_limit_deg: 30
   tick_hz: 10             # the controller takes motor steps per tick at this rate (at most 1000)
-  rail_travel_m: [0.0, 3.0]   # usable slider heights, metres (an example: measure your rig)
-  home_height_m: 0.10     # slider height at step 0, where homing leaves each carriage (measure;
-                          # inside the rail travel less limits.rail_margin_m)
+  # Rail travel, home height and rail margin in units of r, so that rail_radius_m alone
+  # sets the scale (docs/sizing.md); each may be given in metres instead (rail_travel_m,
+  # home_height_m, limits.rail_margin_m: one of each pair). At r = 0.40 m these are the
+  # prototype's 0..3.0 m, 0.10 m and 0.05 m (examples: measure your rig).
+  rail_travel_r: [0.0, 7.5]   # usable slider heights, units of r
+  home_height_r: 0.25     # slider height at step 0, where homing leaves each carriage (inside
+                          # the rail travel less the rail margin)
   motors:                 # NEMA 34 steppers driving belt carriages (read off your drives)
     steps_per_rev: 200    # full steps per revolution (1.8 deg motors)
     microstepping: 8      # set on the drivers
@@ -87,7 +92,7 @@ rig:
     speed_mps: 1.5        # slider speed (sea state 4 heave needs about 1.2 m/s)
     acceleration_mps2: 6.0
     steps_per_tick: 2000  # what the controller can issue in one tick
-    rail_margin_m: 0.05   # kept from both ends of the rail travel
+    rail_margin_r: 0.125  # kept from both ends of the rail travel, units of r (0.05 m at r = 0.40 m)
     ball_joint_margin_deg: 1.0   # kept below the ball-joint limit
     eq16_margin_deg: 1.0  # kept above the Eq. 16 boundary (angle between arm and platform)
     torque_safety_factor: 1.5  # a motor may be asked for its pull-out torque divided by this

@@ -396,28 +396,127 @@ def _check_masses_and_motor(rig: dict) -> None:
             raise _Bad(key, problem or str(err)) from None
 
 
+# -- rig lengths in metres or in units of r -------------------------------------------
+
+#: Rig lengths that may be given in metres (``<stem>_m``) or in units of r (``<stem>_r``),
+#: exactly one of each pair: the section's key path and the stem, with the default in
+#: metres (where the rig's lengths are in metres) and in units of r (else). Both defaults
+#: give the prototype's rig at r = 0.40 m.
+LENGTH_PAIRS = {
+    ("rig", "rail_travel"): ([0.0, 3.0], [0.0, 7.5]),
+    ("rig", "home_height"): (0.10, 0.25),
+    ("rig", "limits", "rail_margin"): (0.05, 0.125),
+}
+#: The key path of each key of a length pair, to its partner's name (for merging files).
+_PARTNERS = {(*pair[:-1], f"{pair[-1]}_{unit}"): f"{pair[-1]}_{other}"
+             for pair in LENGTH_PAIRS for unit, other in (("m", "r"), ("r", "m"))}
+
+
+def _section(cfg: dict, path: tuple) -> dict:
+    out = cfg
+    for part in path:
+        out = out.setdefault(part, {})
+    return out
+
+
+def to_metres(value_r, r_m: float):
+    """A length (or a list of them) in units of r as metres, to 12 significant digits (so
+    that 7.5 r at r = 0.40 m is 3.0 m, not 3.0000000000000004)."""
+    if isinstance(value_r, (list, tuple)):
+        return [to_metres(v, r_m) for v in value_r]
+    return float(f"{float(value_r) * float(r_m):.12g}")
+
+
+def length_keys(rig: dict) -> dict[str, str]:
+    """For a filled ``rig:`` section: each length stem (``rail_travel``, ``home_height``,
+    ``rail_margin``) to the dotted key it is given by (``rig.rail_travel_r``, ...)."""
+    out = {}
+    for (*path, stem) in LENGTH_PAIRS:
+        section = rig if path == ["rig"] else rig.get("limits", {})
+        where = ".".join(path)
+        unit = "r" if f"{stem}_r" in section else "m"
+        out[stem] = f"{where}.{stem}_{unit}"
+    return out
+
+
+def rig_lengths(rig: dict) -> dict:
+    """The rail travel, home height and rail margin of a filled ``rig:`` section in
+    metres, whichever unit each was given in: ``rail_travel_m`` (lo, hi),
+    ``home_height_m``, ``rail_margin_m``."""
+    r = rig["rail_radius_m"]
+    limits = rig.get("limits", {})
+
+    def get(section, stem):
+        if f"{stem}_r" in section:
+            return to_metres(section[f"{stem}_r"], r)
+        return section[f"{stem}_m"]
+
+    lo, hi = get(rig, "rail_travel")
+    return {"rail_travel_m": (float(lo), float(hi)), "home_height_m": float(get(rig, "home_height")),
+            "rail_margin_m": float(get(limits, "rail_margin"))}
+
+
+def limits_in_metres(rig: dict) -> dict:
+    """The ``limits:`` of a filled ``rig:`` section as :class:`psr.rig.Limits` takes them
+    (the rail margin in metres)."""
+    limits = {k: v for k, v in rig["limits"].items() if k != "rail_margin_r"}
+    limits["rail_margin_m"] = rig_lengths(rig)["rail_margin_m"]
+    return limits
+
+
+def _fill_lengths(cfg: dict) -> None:
+    """Exactly one key of each length pair; fill in the ones left out (metres where any
+    of the rig's lengths is in metres, else units of r)."""
+    sections = {pair: _section(cfg, pair[:-1]) for pair in LENGTH_PAIRS}
+    for pair, section in sections.items():
+        stem, where = pair[-1], ".".join(pair[:-1])
+        if f"{stem}_m" in section and f"{stem}_r" in section:
+            raise _Bad(f"{where}.{stem}_r", f"give {where}.{stem}_m (metres) or {where}.{stem}_r (units of r), "
+                                            "not both")
+    metres = any(f"{pair[-1]}_m" in section for pair, section in sections.items())
+    for pair, section in sections.items():
+        stem = pair[-1]
+        if f"{stem}_m" not in section and f"{stem}_r" not in section:
+            default_m, default_r = LENGTH_PAIRS[pair]
+            section[f"{stem}_{'m' if metres else 'r'}"] = copy.deepcopy(default_m if metres else default_r)
+
+
+def _in_r(value_m: float, r_m: float) -> str:
+    return f"{value_m / r_m:.4g} r"
+
+
 def _check_rig(cfg: dict) -> None:
     from .design import Design, DesignError
     from .rig import Limits
 
     rig = cfg["rig"]
+    _fill_lengths(cfg)
+    keys = length_keys(rig)
+    lengths = rig_lengths(rig)
+    r = rig["rail_radius_m"]
     try:
-        limits = Limits(**rig["limits"])
+        limits = Limits(**limits_in_metres(rig))
     except ValueError as err:  # "limits.speed_mps: must be ..."
         key, _, problem = str(err).partition(": ")
+        if key == "limits.rail_margin_m":
+            key = keys["rail_margin"][len("rig."):]
         raise _Bad(f"rig.{key}", problem) from None
     _check_masses_and_motor(rig)
-    lo, hi = rig["rail_travel_m"]
+    lo, hi = lengths["rail_travel_m"]
+    in_r = {k: v.endswith("_r") for k, v in keys.items()}
     if not lo < hi:
-        raise _Bad("rig.rail_travel_m", f"the low end must be below the high end, got [{_g(lo)}, {_g(hi)}]")
+        given = rig.get("rail_travel_r", rig.get("rail_travel_m"))
+        raise _Bad(keys["rail_travel"], f"the low end must be below the high end, got [{_g(given[0])}, {_g(given[1])}]")
+    travel = f"{_g(lo)}..{_g(hi)} m" + (f" ({lo / r:.4g}..{_in_r(hi, r)})" if in_r["rail_travel"] else "")
     margin = limits.rail_margin_m
+    margin_text = f"{margin:g} m" + (f" ({_in_r(margin, r)})" if in_r["rail_margin"] else "")
     if not hi - lo > 2 * margin:
-        raise _Bad("rig.limits.rail_margin_m", f"{margin:g} m from both ends leaves nothing of the rail travel "
-                                               f"{_g(lo)}..{_g(hi)} m")
-    home = rig["home_height_m"]
+        raise _Bad(keys["rail_margin"], f"{margin_text} from both ends leaves nothing of the rail travel {travel}")
+    home = lengths["home_height_m"]
     if not lo + margin <= home <= hi - margin:
-        raise _Bad("rig.home_height_m", f"{home:g} m is outside the rail travel {_g(lo)}..{_g(hi)} m less its "
-                                        f"margin {margin:g} m ({lo + margin:g}..{hi - margin:g} m)")
+        home_text = f"{home:g} m" + (f" ({_in_r(home, r)})" if in_r["home_height"] else "")
+        raise _Bad(keys["home_height"], f"{home_text} is outside the rail travel {travel} less its "
+                                        f"margin {margin_text} ({lo + margin:g}..{hi - margin:g} m)")
     increments = rig["lookup_table"]["increments"]
     problem = memory_problem(f"a lookup table of {increments} increments per slider", float(increments + 1) ** 2,
                              TABLE_BYTES_PER_POINT, f"at most {max_table_increments()} increments")
@@ -574,6 +673,10 @@ def _merge(into: dict, new: dict, source: str, origin: dict, prefix=()) -> dict:
             for k in [k for k in origin if k[:len(path)] == path]:
                 del origin[k]
             origin[path] = (source, len(origin) + 1)
+            partner = _PARTNERS.get(path)
+            if partner is not None and partner in into:  # a length in the other unit: replaced
+                del into[partner]
+                origin.pop((*prefix, partner), None)
     return into
 
 

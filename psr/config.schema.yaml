@@ -5,17 +5,34 @@ description: >
   CLI command use it): it reads YAML refusing duplicate keys and non-plain numbers,
   validates against this schema ("number" is always a finite number), then checks what
   JSON Schema cannot say, each error naming the key path.
+# Units: a key ending _r is in units of the rail radius r (rig.rail_radius_m); _m in
+# metres, _mps metres per second, _mps2 metres per second squared, _deg degrees, _kg, _hz;
+# the study's sections (slider_grid, designs) and the design (arm_length_r,
+# platform_edge_r) are in units of r. In units of r: rig.arm_length_r,
+# rig.platform_edge_r, rig.rail_travel_r, rig.home_height_r, rig.limits.rail_margin_r. In
+# metres: rig.rail_radius_m, rig.rail_travel_m, rig.home_height_m,
+# rig.limits.rail_margin_m, rig.motors.travel_per_rev_m, rig.masses.payload_com_m; speeds
+# and accelerations (rig.limits.speed_mps, acceleration_mps2) are always in metres: they
+# are what a user measures, and they do not scale with the rig.
 # The rules psr.config adds to this schema (psr/config.py):
 #   - a range's stop is at least its start and its step divides stop - start, giving at
 #     most MAX_RANGE_VALUES (1000) values;
 #   - slider_grid: min_height < max_height; heights and rig.lookup_table.increments
 #     within the memory budget (MEMORY_BUDGET_BYTES, 8 GiB; the error says what the grid
 #     would need);
-#   - rig: rail_travel_m low < high; home_height_m inside the travel less
-#     limits.rail_margin_m; design built: a design with a home pose; the motors' steps
+#   - rig: rail travel low < high; home height inside the travel less the rail
+#     margin; design built: a design with a home pose; the motors' steps
 #     per metre (steps_per_rev * microstepping / travel_per_rev_m) must give at least one
 #     step per tick at the slowest useful slider speed (LOWEST_USEFUL_SPEED_MPS,
 #     0.01 m/s) and limits.speed_mps in at most limits.steps_per_tick steps per tick;
+#   - rig lengths in r or in metres: rail travel, home height and rail margin may each be
+#     given in metres (rail_travel_m, home_height_m, limits.rail_margin_m) or in units of
+#     r (rail_travel_r, home_height_r, limits.rail_margin_r), exactly one of each pair
+#     (a later config file's key replaces the other of its pair from an earlier file);
+#     psr.config resolves them to metres (value x rail_radius_m, to 12 significant
+#     digits), so a Rig always holds metres. One left out takes its default in metres if
+#     any of the three is given in metres (an older config keeps its meaning), else in
+#     units of r: then rig.rail_radius_m alone sets the scale (docs/sizing.md);
 #   - profiles: a name of letters, digits, _ and - only; the generator's parameters
 #     (below); a boat profile of at most MAX_PROFILE_SAMPLES (1,000,000) samples
 #     (duration_s * tick_hz), a hull inside its domain, a spectrum with what it needs; an
@@ -139,7 +156,8 @@ properties:
   rig:
     description: >
       The rig that motion files are made for (paper Section VII). Lengths of the design
-      in units of the rail radius, the rest in metres.
+      in units of the rail radius r; rail travel, home height and rail margin in units of
+      r (_r) or in metres (_m), one of each pair; everything else in metres.
     type: object
     additionalProperties: false
     default: {}
@@ -161,9 +179,21 @@ properties:
         minItems: 2
         maxItems: 2
         items: {type: number}
-        default: [0.0, 3.0]
-        description: lowest and highest usable slider height in metres (measure on your rig)
-      home_height_m: {type: number, default: 0.10, description: slider height at step 0 (where homing leaves each carriage), metres}
+        description: >
+          lowest and highest usable slider height in METRES (measure on your rig); give
+          this or rail_travel_r, not both. Default [0.0, 3.0] m where the rig's lengths
+          are in metres, else rail_travel_r's
+      rail_travel_r:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number}
+        description: >
+          the rail travel in UNITS OF r (metres = this x rail_radius_m): it scales with
+          the rig. Give this or rail_travel_m, not both. Default [0.0, 7.5] (0..3.0 m at
+          r = 0.40 m)
+      home_height_m: {type: number, description: "slider height at step 0 (where homing leaves each carriage), METRES; this or home_height_r, not both. Default 0.10 m where the rig's lengths are in metres"}
+      home_height_r: {type: number, description: "the home height in UNITS OF r; this or home_height_m, not both. Default 0.25 (0.10 m at r = 0.40 m)"}
       motors:
         type: object
         additionalProperties: false
@@ -224,7 +254,8 @@ properties:
           speed_mps: {type: number, exclusiveMinimum: 0, default: 1.5, description: largest slider speed}
           acceleration_mps2: {type: number, exclusiveMinimum: 0, default: 6.0, description: largest slider acceleration}
           steps_per_tick: {type: integer, minimum: 1, default: 2000, description: largest step count in one tick}
-          rail_margin_m: {type: number, minimum: 0, default: 0.05, description: distance kept from either end of the rail travel}
+          rail_margin_m: {type: number, minimum: 0, description: "distance kept from either end of the rail travel, METRES; this or rail_margin_r, not both. Default 0.05 m where the rig's lengths are in metres"}
+          rail_margin_r: {type: number, minimum: 0, description: "the rail margin in UNITS OF r; this or rail_margin_m, not both. Default 0.125 (0.05 m at r = 0.40 m)"}
           ball_joint_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept below the ball-joint limit}
           eq16_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept above the Eq. 16 boundary, as an angle between arm and platform}
           spike_factor: {type: number, exclusiveMinimum: 1, default: 4.0, description: a tick's step count may differ from its neighbours' mean by at most this times their local level}

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import ConfigError, steps_per_m, validate
+from .config import ConfigError, limits_in_metres, rig_lengths, steps_per_m, validate
 from .design import Design
 from .dynamics import Masses, Motor
 from .workspace import Constraints
@@ -164,12 +164,13 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
     if not design.has_home_pose:
         raise ConfigError(f"{source}: rig.design: the design l={l:g}, d={d:g} has no home pose", key="rig.design")
     c = cfg["constraints"]
+    lengths = rig_lengths(rig)  # in metres, whether given in metres or in units of r
     try:
-        return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=tuple(map(float, rig["rail_travel_m"])),
+        return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=lengths["rail_travel_m"],
                    constraints=Constraints(eq14=c["eq14"], eq16=c["eq16_threshold"], ball_joint=True),
                    lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
-                   home_height_m=float(rig["home_height_m"]), steps_per_m=steps_per_m(rig["motors"]),
-                   direction=tuple(rig["motors"]["direction"]), limits=Limits(**rig["limits"]),
+                   home_height_m=lengths["home_height_m"], steps_per_m=steps_per_m(rig["motors"]),
+                   direction=tuple(rig["motors"]["direction"]), limits=Limits(**limits_in_metres(rig)),
                    masses=Masses(**rig["masses"]), motor=motor_of(rig))
     except ConfigError as err:
         raise ConfigError(f"{source}: {err}", key=err.key) from None
