@@ -466,6 +466,91 @@ def _cmd_compare_imu(args) -> int:
     return 0
 
 
+SIZE = "definitions/sizing_requirement/properties/"
+#: psr size's options and the requirement key each sets.
+SIZE_OPTIONS = {"payload_kg": "--payload-kg", "payload_footprint_m": "--footprint",
+                "payload_com_height_m": "--com-height", "max_rail_m": "--max-rail-m", "max_rail_r": "--max-rail-r",
+                "motors": "--motors", "pulleys_m": "--pulleys", "counterweight_kg": "--counterweight-kg",
+                "speed_mps": "--speed-mps", "acceleration_mps2": "--acceleration-mps2"}
+SIZE_SEA_OPTIONS = {"sea_state": "sea_state", "spectrum": "spectrum", "hs": "significant_height_m",
+                    "tp": "peak_period_s", "wind": "wind_speed_mps", "duration": "duration_s", "seed": "seed",
+                    "n": "n", "domain": "domain_m"}
+
+
+def _size_spec(args, cfg: dict) -> tuple[str, dict]:
+    """The requirement of ``psr size``: the config's ``sizing.NAME`` (``--requirement``),
+    with any option given on top, or the options alone."""
+    from .config import PROFILE_NAME
+
+    spec, name = {}, args.name
+    if args.requirement is not None:
+        known = cfg.get("sizing", {})
+        if args.requirement not in known:
+            raise UsageError(f"argument --requirement: no sizing.{args.requirement} in {args.config} (known: "
+                             f"{', '.join(known) or 'none'})")
+        spec, name = dict(known[args.requirement]), args.name or args.requirement
+    name = name or "requirement"
+    if not PROFILE_NAME.fullmatch(name):
+        raise UsageError(f"argument --name: {name!r} is not a safe file name (letters, digits, _ and - only)")
+    sea = {key: getattr(args, opt) for opt, key in SIZE_SEA_OPTIONS.items() if getattr(args, opt) is not None}
+    if sea:
+        spec["sea"] = {**spec.get("sea", {}), **sea}
+    if "sea" in spec and "sea_state" not in spec["sea"] and "significant_height_m" not in spec["sea"]:
+        raise UsageError("argument --sea-state: give the sea state (or --hs and --tp) of the sea to replicate")
+    if args.profile:
+        spec["profiles"] = list(args.profile)
+    for key, opt in SIZE_OPTIONS.items():
+        value = getattr(args, opt.lstrip("-").replace("-", "_"))
+        if value is not None:
+            spec[key] = list(value) if isinstance(value, (list, tuple)) else value
+    if args.balance_counterweights:
+        spec["balance_counterweights"] = True
+    if "payload_kg" not in spec:
+        raise UsageError("argument --payload-kg: required (or --requirement NAME of the config's sizing: section)")
+    if "sea" not in spec and "profiles" not in spec:
+        raise UsageError("argument --sea-state: give the sea to replicate (--sea-state N, or --hs and --tp) "
+                         "or --profile FILE")
+    if "sea" in spec:
+        opts = {"duration_s": "--duration", "significant_height_m": "--hs", "peak_period_s": "--tp",
+                "wind_speed_mps": "--wind", "domain_m": "--domain", "n": "--n", "sea_state": "--sea-state"}
+        from . import config
+
+        try:
+            config.check_boat(spec["sea"], cfg["rig"]["tick_hz"], "sea")
+        except config._Bad as bad:
+            key = bad.key.split(".")[-1]
+            raise UsageError(f"argument {opts.get(key, key)}: {bad.problem}") from None
+    return name, spec
+
+
+def _cmd_size(args) -> int:
+    from pathlib import Path
+
+    from . import config, sizing
+
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise sizing.SizingError(f"--out {args.out}: exists and is not a directory")
+    cfg = config.load(args.config, check_sources=False)
+    name, spec = _size_spec(args, cfg)
+    req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name,
+                                       where=f"sizing.{args.requirement}" if args.requirement else "psr size",
+                                       options={"motors": "argument --motors", "profiles": "argument --profile",
+                                               "sea": "the sea of --sea-state"} if not args.requirement else None)
+    result = sizing.size(cfg, req, top6=args.top6, source=args.config)
+    if not result.ok:
+        print(sizing.report_markdown(result, figure=None))
+        raise sizing.SizingError(result.failure_line())
+    inputs = tuple(p for p in (args.config, args.top6, args.motors, *(args.profile or ())) if p)
+    paths = sizing.write_outputs(result, out, inputs=inputs)
+    if args.json:
+        print(json.dumps(_json(result.as_json())))
+        return 0
+    print(sizing.summary(result))
+    print("wrote " + ", ".join(str(p) for p in paths.values()))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="python -m psr", description=__doc__.splitlines()[0])
     parser.add_argument("--debug", action="store_true", help="on an error, print the traceback too")
@@ -575,6 +660,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", help="write commanded against measured to this PNG")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=_cmd_compare_imu)
+    p = sub.add_parser("size", help="size a rig for a sea and a payload: a config.yaml you can build, and a report")
+    p.add_argument("--sea-state", type=_option(BOAT + "sea_state", integer=True), default=None,
+                   help="Douglas / WMO code 0..9 of the sea to replicate")
+    p.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default=None)
+    p.add_argument("--hs", type=_option(BOAT + "significant_height_m"), help="significant wave height, m")
+    p.add_argument("--tp", type=_option(BOAT + "peak_period_s"), help="peak period, s")
+    p.add_argument("--wind", type=_option(BOAT + "wind_speed_mps"), help="wind speed, m/s (Phillips)")
+    p.add_argument("--duration", type=_option(BOAT + "duration_s"), default=None,
+                   help="seconds of the sea to replicate (default 120)")
+    p.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=None, help="random phases (default 1)")
+    p.add_argument("--n", type=_option(BOAT + "n", integer=True), default=None, help="modes per side (default 128)")
+    p.add_argument("--domain", type=_option(BOAT + "domain_m"), default=None, help="simulated sea, m (default 400)")
+    p.add_argument("--profile", action="append", help="a profile CSV the rig must run too (repeat for more)")
+    p.add_argument("--requirement", help="NAME: the requirement of the config's sizing.NAME (options add to it)")
+    p.add_argument("--payload-kg", type=_option(SIZE + "payload_kg"), help="payload mass, kg")
+    p.add_argument("--footprint", type=_option(SIZE + "payload_footprint_m/items"), nargs=2,
+                   metavar=("LENGTH", "WIDTH"), help="payload base, m, centred on the platform (default 0.2 0.2)")
+    p.add_argument("--com-height", type=_option(SIZE + "payload_com_height_m"),
+                   help="payload centre of mass above the platform, m (default 0.10)")
+    p.add_argument("--max-rail-m", type=_option(SIZE + "max_rail_m"), help="ceiling on the rail travel, m")
+    p.add_argument("--max-rail-r", type=_option(SIZE + "max_rail_r"),
+                   help="ceiling on the rail travel in units of r (a frame proportion; the prototype's is 7.5)")
+    p.add_argument("--motors", help="motor catalogue YAML (docs/motors.example.yaml; default: the config's motor)")
+    p.add_argument("--pulleys", type=_option(SIZE + "pulleys_m/items"), nargs="+", metavar="M",
+                   help="belt travel per motor turn to choose from, m (default 0.1 0.12 0.15 0.2 0.25 0.3)")
+    p.add_argument("--counterweight-kg", type=_option(SIZE + "counterweight_kg"),
+                   help="each slider's counterweight, kg (default: the config's)")
+    p.add_argument("--balance-counterweights", action="store_true",
+                   help="counterweights that balance the weight at home instead")
+    p.add_argument("--speed-mps", type=_option(SIZE + "speed_mps"), help="slider speed limit (default: the config's)")
+    p.add_argument("--acceleration-mps2", type=_option(SIZE + "acceleration_mps2"),
+                   help="slider acceleration limit (default: the config's)")
+    p.add_argument("--name", help="the requirement's name, in the written config's profiles (default requirement)")
+    p.add_argument("--out", required=True, help="directory for config.yaml, sizing.md, sizing.png, sizing.json")
+    p.add_argument("--config", default="config.yaml", help="the base config: margins, limits, masses (default config.yaml)")
+    p.add_argument("--top6", default="reports/top6.csv", help="the study's ranking (default reports/top6.csv)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(run=_cmd_size)
     # --debug after the command too (python -m psr forward ... --debug)
     for name, cmd in [*sub.choices.items(), *gen.choices.items()]:
         if name != "profile":
@@ -597,7 +720,8 @@ def _describe(err: BaseException) -> str:
 
 def _command(argv) -> str:
     """The command named on a command line (for messages before parsing succeeds)."""
-    names = ("forward", "workspace", "inverse", "profile", "export", "check", "replay", "forces", "compare-imu")
+    names = ("forward", "workspace", "inverse", "profile", "export", "check", "replay", "forces", "compare-imu",
+             "size")
     for word in argv:
         if word in names:
             return word

@@ -606,10 +606,27 @@ def check_import_sources(cfg: dict, source=None) -> None:
             raise _error(source, key, str(err)) from None
 
 
+def _check_sizing(cfg: dict) -> None:
+    """Each sizing requirement: a sea or profiles to replicate, a sea the boat generator can make."""
+    tick = cfg["rig"]["tick_hz"]
+    for name, spec in cfg.get("sizing", {}).items():
+        where = f"sizing.{name}"
+        if "sea" not in spec and "profiles" not in spec:
+            raise _Bad(where, "give the sea to replicate (sea: {sea_state: ...}) or profiles (a list of CSVs), or both")
+        sea = spec.get("sea")
+        if sea is not None:
+            for key in ("generator", "fit"):
+                if key in sea:
+                    raise _Bad(f"{where}.sea.{key}", "a requirement is the sea itself: it is never scaled to fit, "
+                                                     "and its generator is the boat's")
+            check_boat(sea, tick, f"{where}.sea")
+
+
 def _cross_checks(cfg: dict) -> None:
     _check_study(cfg)
     _check_rig(cfg)
     _check_profiles(cfg)
+    _check_sizing(cfg)
 
 
 # -- validation -----------------------------------------------------------------------

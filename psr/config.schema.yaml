@@ -88,6 +88,77 @@ definitions:
       fit: {enum: [refuse, scale]}
       source: {type: string, minLength: 1, description: the CSV to import, relative to the working directory}
       resample: {type: boolean, description: "resample to the rig's tick rate (default false: the source must be at it)"}
+  sizing_requirement:
+    description: >
+      What a rig must replicate (psr size, docs/sizing.md): a sea (boat-profile
+      parameters) and/or profile files, the payload, and optionally a rail ceiling, a
+      motor catalogue, pulleys, counterweights and speed limits. Lengths in metres.
+    type: object
+    additionalProperties: false
+    required: [payload_kg]
+    properties:
+      sea:
+        $ref: "#/definitions/boat_profile"
+        description: "boat-profile parameters of the sea to replicate (definitions/boat_profile: sea_state, duration_s, seed, spectrum, ...); generator and fit are not used"
+      profiles:
+        type: array
+        minItems: 1
+        maxItems: 100
+        items: {type: string, minLength: 1}
+        description: profile CSVs (psr profile import's format) the rig must run too, at the rig's tick rate
+      payload_kg: {type: number, minimum: 0, maximum: 100000, description: payload mass}
+      payload_footprint_m:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number, exclusiveMinimum: 0, maximum: 100}
+        description: "the payload's base, length x width in metres, centred on the platform (default [0.2, 0.2]): it must fit inside the platform triangle"
+      payload_com_height_m: {type: number, minimum: 0, maximum: 100, description: "height of the payload's centre of mass above the platform, metres (default 0.10)"}
+      max_rail_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, description: "ceiling on the rail travel, metres (default none)"}
+      max_rail_r: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, description: "ceiling on the rail travel in units of r, a frame proportion (default none; the prototype's is 7.5)"}
+      motors: {type: string, minLength: 1, description: "a motor catalogue (YAML, docs/sizing.md; default: the config's motor alone)"}
+      pulleys_m:
+        type: array
+        minItems: 1
+        maxItems: 100
+        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+        description: "carriage travel per motor turn to choose from, metres (default [0.1, 0.12, 0.15, 0.2, 0.25, 0.3])"
+      counterweight_kg: {type: number, minimum: 0, maximum: 100000, description: "each slider's counterweight (default: rig.masses.counterweight_kg)"}
+      balance_counterweights: {type: boolean, description: "counterweights that balance the weight at home (a third of payload, platform and arms, plus a carriage), instead of counterweight_kg (default false)"}
+      speed_mps: {type: number, exclusiveMinimum: 0, maximum: 100, description: "slider speed limit of the sized rig (default: rig.limits.speed_mps)"}
+      acceleration_mps2: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "slider acceleration limit of the sized rig (default: rig.limits.acceleration_mps2)"}
+  motor_catalogue:
+    description: a motor catalogue for psr size (docs/sizing.md, docs/motors.example.yaml)
+    type: object
+    additionalProperties: false
+    required: [motors]
+    properties:
+      format: {const: psr-motors/1}
+      rank_by: {type: string, minLength: 1, description: "the key every motor has a number for; the smallest is chosen first among those strong enough (default price)"}
+      pulleys_m:
+        type: array
+        minItems: 1
+        maxItems: 100
+        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+        description: pulleys (travel per turn, metres) to choose from, if the requirement names none
+      motors:
+        type: array
+        minItems: 1
+        maxItems: 1000
+        items:
+          type: object
+          required: [name, torque_curve, rotor_inertia_kgm2]
+          properties:
+            name: {type: string, minLength: 1, maxLength: 100}
+            torque_curve:
+              type: array
+              minItems: 2
+              items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: 0}}
+              description: pull-out torque against speed, [rev/s, N m], speeds from 0 and increasing (as rig.motors.torque_curve)
+            rotor_inertia_kgm2: {type: number, minimum: 0, maximum: 100}
+            steps_per_rev: {type: integer, minimum: 1, maximum: 100000}
+            note: {type: string}
+          additionalProperties: {type: [number, string]}
 properties:
   slider_grid:
     description: the grid of slider heights swept for every design (units of r)
@@ -268,6 +339,14 @@ properties:
         description: the high-fidelity lookup table (paper Section VI)
         properties:
           increments: {type: integer, minimum: 10, default: 1000, description: "height increments per slider over 0..5 r (0.005 r); (increments + 1)^2 points of about 0.5 kB each, within the memory budget"}
+  sizing:
+    description: >
+      Requirements to size a rig for (psr size; the workflow's size target writes
+      reports/sizing/<name>/config.yaml and its report). None by default.
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$", description: "a requirement's name is part of its file names"}
+    additionalProperties: {$ref: "#/definitions/sizing_requirement"}
   profiles:
     description: >
       Motion profiles made by `make_profile` as reports/motion/<name>.profile.csv. Each

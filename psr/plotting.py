@@ -410,3 +410,42 @@ def plot_force_maps(sweep: Sweep, fmap, path, workspace=None) -> None:
     fig.suptitle(f"static forces over the workspace, l = {d.l:g} r, d = {d.d:g} r, gamma = {d.gamma_deg:g} deg",
                  fontsize=11)
     _save(plt, fig, path)
+
+
+def plot_sizing(workspace, envelopes, forces, path, title: str = "") -> None:
+    """A sized rig (psr size, docs/sizing.md): left, the requirement's roll-pitch samples
+    and their convex envelope inside the rig's workspace (``workspace``, a
+    :class:`psr.workspace.Workspace`); right, the least torque margin of the three motors
+    over time for each requirement profile (``forces``: (label, ProfileForces) pairs),
+    against 1 (the pull-out curve over the safety factor)."""
+    plt, fig, _ = _figure(figsize=(11.0, 4.8))
+    fig.clf()
+    left, right = fig.subplots(1, 2, gridspec_kw={"width_ratios": [1, 1.4]})
+    _draw_region(left, workspace.geometry, color="tab:blue", alpha=0.25, lw=0)
+    colours = ("tab:red", "tab:orange", "tab:purple", "tab:brown", "tab:pink")
+    for k, (label, roll, pitch) in enumerate(envelopes):
+        c = colours[k % len(colours)]
+        left.plot(roll, pitch, ".", ms=1.5, color=c, alpha=0.5)
+        pts = shapely.MultiPoint(np.stack([roll, pitch], 1)).convex_hull
+        if pts.geom_type == "Polygon":
+            x, y = pts.exterior.xy
+            left.plot(x, y, "-", color=c, lw=1.2, label=f"{label}: envelope")
+    left.plot([], [], "s", color="tab:blue", alpha=0.25, label="the rig's workspace")
+    _axes(left, "requirement in the workspace")
+    left.legend(fontsize=7, loc="lower center")
+    for k, (label, f) in enumerate(forces):
+        margin = np.min(np.where(np.isfinite(f.margin), f.margin, np.nan), axis=1)
+        right.plot(f.t_s, margin, lw=0.8, color=colours[k % len(colours)], label=f"{label} (least {np.nanmin(margin):.2f})")
+    right.axhline(1.0, color="k", ls="--", lw=1, label="1: curve / safety factor")
+    right.set_xlabel("time (s), lead-in and lead-out included")
+    right.set_ylabel("least torque margin of the three motors")
+    finite = [np.min(np.where(np.isfinite(f.margin), f.margin, np.nan), axis=1) for _, f in forces]
+    top = max([float(np.nanpercentile(m, 90)) for m in finite if np.isfinite(m).any()] or [3.0])
+    right.set_ylim(0, max(2.0, min(8.0, 1.3 * top)))
+    right.grid(alpha=0.3)
+    right.legend(fontsize=7, loc="upper right")
+    right.set_title("torque margin (available / required)", fontsize=10)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)
