@@ -189,6 +189,12 @@ def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement",
     from . import motion
 
     check_requirement(spec, tick_hz, where)
+    catalogue = None  # read first: the sea takes longer to make
+    if "motors" in spec:
+        try:
+            catalogue = read_catalogue(spec["motors"] if base_dir is None else Path(base_dir) / spec["motors"])
+        except SizingError as err:
+            raise SizingError(f"{options.get('motors', f'{where}.motors')}: {err}") from None
     profiles, specs, labels = [], [], []
     sea = spec.get("sea")
     if sea is not None:
@@ -211,12 +217,6 @@ def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement",
             raise SizingError(f"{options.get('profiles', f'{where}.profiles[{k}]')}: {err}") from None
         specs.append({"generator": "import", "source": str(source)})
         labels.append(f"profile {source}")
-    catalogue = None
-    if "motors" in spec:
-        try:
-            catalogue = read_catalogue(spec["motors"] if base_dir is None else Path(base_dir) / spec["motors"])
-        except SizingError as err:
-            raise SizingError(f"{options.get('motors', f'{where}.motors')}: {err}") from None
     return Requirement(
         name=name, profiles=profiles, specs=specs, labels=labels, payload_kg=float(spec["payload_kg"]),
         footprint_m=tuple(map(float, spec.get("payload_footprint_m", DEFAULT_FOOTPRINT_M))),

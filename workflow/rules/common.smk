@@ -102,3 +102,34 @@ def force_map_settings():
     settings = rig_settings()
     settings["rig"] = {k: v for k, v in settings["rig"].items() if k != "lookup_table"}
     return settings
+
+
+# -- sizing (workflow/rules/sizing.smk) ------------------------------------------------
+
+def sizing_names():
+    return list(config.get("sizing", {}))
+
+
+def sizing_names_pattern():
+    import re
+
+    return "|".join(re.escape(n) for n in sizing_names()) or "(?!)"
+
+
+def sizing_spec(wildcards):
+    return config["sizing"][wildcards.name]
+
+
+def sizing_sources(wildcards):
+    """The files a requirement reads: its profiles and its motor catalogue."""
+    spec = config["sizing"][wildcards.name]
+    return list(spec.get("profiles", [])) + ([spec["motors"]] if "motors" in spec else [])
+
+
+def sizing_settings():
+    """The base config a sizing starts from: everything but the profiles and requirements."""
+    return {k: v for k, v in config.items() if k not in ("profiles", "sizing")}
+
+
+def sizing_targets():
+    return expand("reports/sizing/{name}/{file}", name=sizing_names(), file=("config.yaml", "sizing.md"))

@@ -1,0 +1,316 @@
+"""Sizing a rig to a requirement (psr size, docs/sizing.md), the rig's lengths in units of r,
+and the scale laws."""
+
+import math
+import re
+import shutil
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from psr import config as psr_config
+from psr import export, lookup, motion, motionfile, sizing
+from psr.cli import main
+from psr.dynamics import Masses, Motor, static_forces
+from psr.inverse import InverseSolver
+from psr.rig import rig_from_config
+
+ROOT = Path(__file__).resolve().parents[1]
+CATALOGUE = ROOT / "docs" / "motors.example.yaml"
+SMALL = {"rig": {"lookup_table": {"increments": 300}}}
+#: A short, coarse sea: 40 s of sea state 4 on 32 x 32 modes (a few tenths of a second to make).
+SEA = {"sea_state": 4, "duration_s": 40, "seed": 2, "n": 32, "domain_m": 200}
+METRES = {"rail_travel_m": [0.0, 3.0], "home_height_m": 0.10, "limits": {"rail_margin_m": 0.05}}
+
+
+def raw_config() -> dict:
+    return yaml.safe_load((ROOT / "config.yaml").read_text())
+
+
+# -- lengths in units of r ---------------------------------------------------------------
+
+def test_the_default_config_gives_the_prototype_exactly():
+    rig = rig_from_config(psr_config.load(ROOT / "config.yaml"))
+    assert rig == rig_from_config({}) == rig_from_config({"rig": METRES})
+    assert rig.travel_m == (0.0, 3.0) and rig.home_height_m == 0.10 and rig.limits.rail_margin_m == 0.05
+    assert "rail_travel_r" in raw_config()["rig"]  # the repository's config scales with r
+
+
+@pytest.mark.parametrize("k", [0.5, 1.5, 2.0, 3.7])
+def test_rail_radius_alone_sets_the_scale(k):
+    cfg = raw_config()
+    base = rig_from_config(cfg)
+    cfg["rig"]["rail_radius_m"] = 0.40 * k
+    rig = rig_from_config(cfg)
+    assert rig.design == base.design  # l/r, d/r, gamma: scale-free
+    np.testing.assert_allclose(rig.travel_m, np.multiply(base.travel_m, k), rtol=1e-11)
+    assert rig.home_height_m == pytest.approx(base.home_height_m * k, rel=1e-11)
+    assert rig.limits.rail_margin_m == pytest.approx(base.limits.rail_margin_m * k, rel=1e-11)
+    assert rig.limits.speed_mps == base.limits.speed_mps  # measured in metres: not scaled
+    assert rig.heave_reference_r == pytest.approx(base.heave_reference_r)
+
+
+def test_a_config_in_metres_keeps_its_meaning():
+    rig = rig_from_config({"rig": {"rail_radius_m": 0.8, "rail_travel_m": [0.0, 3.0]}})
+    assert rig.travel_m == (0.0, 3.0) and rig.home_height_m == 0.10 and rig.limits.rail_margin_m == 0.05
+    rig = rig_from_config({"rig": {"rail_radius_m": 0.8}})  # nothing in metres: units of r
+    assert rig.travel_m == (0.0, 6.0) and rig.home_height_m == 0.2 and rig.limits.rail_margin_m == 0.1
+
+
+@pytest.mark.parametrize("rig, key", [
+    ({"rail_travel_m": [0, 3], "rail_travel_r": [0, 7.5]}, "rig.rail_travel_r: give rig.rail_travel_m"),
+    ({"home_height_m": 0.1, "home_height_r": 0.25}, "rig.home_height_r"),
+    ({"limits": {"rail_margin_m": 0.05, "rail_margin_r": 0.125}}, "rig.limits.rail_margin_r"),
+    ({"home_height_r": 7.45}, "rig.home_height_r: 2.98 m (7.45 r) is outside"),
+    ({"rail_travel_r": [2, 1]}, "rig.rail_travel_r: the low end"),
+    ({"rail_travel_r": [0, 0.2]}, "rig.limits.rail_margin_r: 0.05 m (0.125 r) from both ends"),
+    ({"limits": {"rail_margin_r": -1}}, "rig.limits.rail_margin_r: must be"),
+])
+def test_lengths_in_r_are_refused_by_their_key(rig, key):
+    with pytest.raises(psr_config.ConfigError, match=key.replace(".", r"\.").replace("(", r"\(").replace(")", r"\)")):
+        psr_config.validate({"rig": rig})
+
+
+def test_a_later_file_replaces_the_other_unit(tmp_path):
+    extra = tmp_path / "metres.yaml"
+    extra.write_text("rig:\n  rail_travel_m: [0.0, 2.0]\n  home_height_m: 0.2\n")
+    cfg = psr_config.load_merged([ROOT / "config.yaml", extra])
+    assert "rail_travel_r" not in cfg["rig"] and "home_height_r" not in cfg["rig"]
+    rig = rig_from_config(cfg)
+    assert rig.travel_m == (0.0, 2.0) and rig.home_height_m == 0.2 and rig.limits.rail_margin_m == 0.05
+    assert psr_config.validate(cfg) == cfg  # a filled config validates as it is
+
+
+# -- the scale laws ----------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def unit_table():
+    """One lookup table serves every scale: it is in units of r."""
+    return lookup.build(rig_from_config(SMALL))
+
+
+@pytest.mark.parametrize("k", [0.5, 2.5])
+def test_scale_laws_of_the_kinematics(unit_table, k):
+    """Same design at r and k r: every angle equal; the heights of a pose and the rail
+    travel scale by k when the heave does; the tilt's slider motion (and speed) by k."""
+    r0 = 0.40
+    small = rig_from_config(SMALL)
+    big = rig_from_config({"rig": {**SMALL["rig"], "rail_radius_m": r0 * k}})
+    a, b = InverseSolver(small, unit_table), InverseSolver(big, unit_table)
+    for roll, pitch, heave in ((0.0, 0.0, 0.0), (12.0, -7.0, 0.3), (-20.0, 15.0, -0.5)):
+        x = a.exact(roll, pitch, heave)
+        y = b.exact(roll, pitch, heave * k)
+        np.testing.assert_allclose(y.heights_m, k * x.heights_m, rtol=1e-9)
+        assert (y.roll_deg, y.pitch_deg, y.yaw_deg) == pytest.approx((x.roll_deg, x.pitch_deg, x.yaw_deg), abs=1e-7)
+    # a heave in metres is the same slider motion at any r: a tilt's grows with r
+    tilt = [s.exact(10.0, 5.0, 0.2).heights_m - s.exact(0.0, 0.0, 0.2).heights_m for s in (a, b)]
+    heave = [s.exact(0.0, 0.0, 0.2).heights_m - s.exact(0.0, 0.0, 0.0).heights_m for s in (a, b)]
+    np.testing.assert_allclose(tilt[1], k * tilt[0], rtol=1e-8)
+    np.testing.assert_allclose(heave[1], heave[0], rtol=1e-8)
+
+
+@pytest.mark.parametrize("k", [0.5, 3.0])
+def test_scale_laws_of_the_forces(unit_table, k):
+    """At fixed masses (the payload's centre and inertia scaled with the rig) the static
+    belt forces are equal at r and k r; the static torque scales with the pulley alone."""
+    rig = rig_from_config(SMALL)
+    pose = InverseSolver(rig, unit_table).exact(15.0, -10.0, 0.0)
+    m = Masses(payload_com_m=(0.02, -0.01, 0.10))
+    mk = replace(m, payload_com_m=tuple(k * c for c in m.payload_com_m),
+                 payload_inertia_kgm2=tuple(k * k * i for i in m.payload_inertia_kgm2))
+    f = static_forces(rig.design, rig.r_m, m, pose.heights_m[None], pose.corners_r[None])
+    fk = static_forces(rig.design, k * rig.r_m, mk, k * pose.heights_m[None], pose.corners_r[None])
+    np.testing.assert_allclose(fk, f, rtol=1e-9)
+    torque = [Motor(travel_per_rev_m=p).torque_nm(f, np.zeros_like(f)) for p in (0.1, 0.1 * k)]
+    np.testing.assert_allclose(torque[1], k * torque[0], rtol=1e-12)
+
+
+def test_platform_edge_for_a_footprint():
+    d, turn = sizing.platform_edge_for((0.2, 0.2))
+    # a centred square of side s touches the two slanted edges: d = s sqrt3 (1 + sqrt3) / 2
+    assert d == pytest.approx(0.2 * math.sqrt(3) * (1 + math.sqrt(3)) / 2) and turn == 0.0
+    d_long, turn_long = sizing.platform_edge_for((0.5, 0.1))
+    d_wide, turn_wide = sizing.platform_edge_for((0.1, 0.5))
+    assert d_long == pytest.approx(d_wide) and {turn_long, turn_wide} == {0.0, 90.0}
+
+
+# -- the catalogue -----------------------------------------------------------------------
+
+def test_the_example_catalogue():
+    cat = sizing.read_catalogue(CATALOGUE)
+    assert 2 <= len(cat.motors) <= 4 and all(m.name.startswith("EXAMPLE") for m in cat.motors)
+    assert [m.rank for m in cat.motors] == sorted(m.rank for m in cat.motors) and cat.rank_by == "price"
+    assert "NOT any" in CATALOGUE.read_text() and "EXAMPLE" in CATALOGUE.read_text()
+
+
+@pytest.mark.parametrize("text, expect", [
+    ("motors: []\n", "motors: must be a list of 1 to 1000 items, got a list of 0"),
+    ("motors: [{name: a, torque_curve: [[0, 1], [1, 1]], rotor_inertia_kgm2: 0}]\n", "price (the ranking key)"),
+    ("motors: [{name: a, torque_curve: [[1, 1], [0, 1]], rotor_inertia_kgm2: 0, price: 1}]\n", "speeds must start"),
+    ("motors: [{name: a, torque_curve: [[0, 1], [1, 1]], rotor_inertia_kgm2: -1, price: 1}]\n", "rotor_inertia_kgm2"),
+    ("rank_by: cost\nmotors: [{name: a, torque_curve: [[0, 1], [1, 1]], rotor_inertia_kgm2: 0, price: 1}]\n",
+     "cost (the ranking key)"),
+    ("motorz: []\n", "unknown key 'motorz'"),
+])
+def test_a_bad_catalogue_names_the_key(tmp_path, text, expect):
+    path = tmp_path / "cat.yaml"
+    path.write_text(text)
+    with pytest.raises(sizing.SizingError, match=re.escape(expect)):
+        sizing.read_catalogue(path)
+
+
+
+
+
+# -- sizing, end to end ------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def sized(tmp_path_factory):
+    base = psr_config.load(ROOT / "config.yaml")
+    spec = {"sea": SEA, "payload_kg": 15, "motors": str(CATALOGUE)}
+    req = sizing.requirement_from_spec(spec, base["rig"]["tick_hz"], name="ss4")
+    result = sizing.size(base, req, top6=None, increments=300)
+    out = tmp_path_factory.mktemp("sized")
+    paths = sizing.write_outputs(result, out)
+    return base, spec, result, paths
+
+
+def test_sizing_names_every_binding_constraint(sized):
+    _, _, result, paths = sized
+    assert result.ok, result.failure_line()
+    what = {d.what: d for d in result.decisions}
+    assert {"l/r, d/r, gamma", "rail radius r", "rail travel", "frame height", "motor", "pulley (travel per turn)"} <= set(what)
+    assert what["rail radius r"].binding == "platform footprint"  # 0.2 x 0.2 m needs d >= 0.473 m
+    assert result.r_m == pytest.approx(0.415) and result.chosen.design.l == 0.975  # no ranking: the built design
+    assert what["rail travel"].binding == "heave" and what["motor"].binding in ("torque", "speed")
+    assert "no study ranking" in result.design_source
+    for p in paths.values():
+        assert p.exists() and p.stat().st_size > 0
+    text = paths["report"].read_text()
+    assert "binding constraint" in text and "sizing.png" in text and "PASS  torque" in text
+
+
+def test_the_written_config_runs_the_requirement_end_to_end(sized, tmp_path):
+    """The config psr size writes: the requirement's profile is generated from it,
+    checked and exported against it, and passes every check, torque included."""
+    _, _, result, paths = sized
+    cfg = psr_config.load(paths["config"])
+    rig = rig_from_config(cfg, str(paths["config"]))
+    assert rig == result.rig and rig.r_m == result.r_m and rig.travel_m == (0.0, result.travel_m)
+    assert rig.motor.travel_per_rev_m == result.pulley_m and list(cfg["profiles"]) == ["ss4"]
+    solver = InverseSolver(rig, lookup.build(replace(rig, lookup_increments=300)))
+    profile = motion.profile_from_spec("ss4", cfg["profiles"]["ss4"], rig)
+    profile, factor = export.fit_to_rig(solver, profile)  # refuses anything the rig cannot run
+    assert factor == 1.0
+    steps = tmp_path / "ss4.steps.csv"
+    _, report = export.export(solver, profile, steps)
+    assert report.ok and {c.name for c in report.checks} >= {"torque", "rail travel", "speed", "ball joint"}
+    v = motionfile.verify(steps, rig)
+    assert v.ok and any(c.name == "torque" and c.ok for c in v.report.checks)
+
+
+def test_a_lower_rail_ceiling_fails_by_how_much(sized):
+    base, spec, result, _ = sized
+    ceiling = round(result.travel_m - 0.03, 2)
+    req = sizing.requirement_from_spec({**spec, "max_rail_m": ceiling}, 10.0, name="ss4")
+    low = sizing.size(base, req, top6=None, increments=300)
+    assert not low.ok and low.failures[0].constraint == "heave (rail ceiling)"
+    assert f"the ceiling is {ceiling:g} m: short by" in low.failures[0].text
+    assert "no rig meets the requirement: heave (rail ceiling)" in low.failure_line()
+
+
+def test_angles_no_rig_reaches_fail_at_any_scale(tmp_path):
+    src = tmp_path / "steep.csv"
+    t = np.arange(101) / 10
+    src.write_text("t_s,roll_deg,pitch_deg,heave_m\n" + "".join(
+        f"{a:g},{40 * math.sin(a):.6f},0,0\n" for a in t))
+    req = sizing.requirement_from_spec({"profiles": [str(src)], "payload_kg": 10}, 10.0)
+    out = sizing.size(psr_config.load(ROOT / "config.yaml"), req, top6=None, increments=300)
+    assert not out.ok and out.failures[0].constraint == "workspace angle"
+    scale = float(re.search(r"fit scaled to ([0-9.]+), at any r", out.failures[0].text).group(1))
+    assert 0.6 < scale < 0.8  # about 28 of the 40 degrees fit, with the margins
+
+
+def test_no_motor_strong_enough():
+    base = psr_config.load(ROOT / "config.yaml")
+    req = sizing.requirement_from_spec({"sea": SEA, "payload_kg": 150, "counterweight_kg": 0}, 10.0)
+    out = sizing.size(base, req, top6=None, increments=300)
+    assert not out.ok and out.failures[0].constraint == "torque"
+    assert "short by" in out.failures[0].text and "least margin of 0." in out.failures[0].text
+
+
+def test_the_ranking_gives_the_designs(tmp_path):
+    top6 = tmp_path / "top6.csv"
+    top6.write_text("table,rank,area_deg2,l,d,gamma_deg,paper_area_deg2,paper_l,paper_d,paper_gamma_deg\n"
+                    "III,1,2786.5,0.975,1.1,32,,,,\nIII,2,2783.9,0.975,1.125,31,,,,\nII,1,4318,0.825,1.325,,,,,\n")
+    designs, source = sizing.candidate_designs(psr_config.validate({}), top6)
+    assert [(d.l, d.d, d.gamma_deg) for _, d in designs] == [(0.975, 1.1, 32.0), (0.975, 1.125, 31.0)]
+    assert "Table III ranks 1-2" in source
+    top6.write_text("nonsense\n")
+    with pytest.raises(sizing.SizingError, match="not the study's top6 table"):
+        sizing.candidate_designs(psr_config.validate({}), top6)
+
+
+# -- the CLI and the workflow ------------------------------------------------------------
+
+@pytest.mark.parametrize("argv, expect", [
+    (["--payload-kg", "nan", "--sea-state", "4"], "argument --payload-kg: must be a finite number in [0, 100000]"),
+    (["--sea-state", "4"], "argument --payload-kg: required"),
+    (["--payload-kg", "10"], "argument --sea-state: give the sea"),
+    (["--payload-kg", "10", "--sea-state", "4", "--footprint", "0.2", "-1"], "argument --footprint"),
+    (["--payload-kg", "10", "--sea-state", "4", "--max-rail-m", "0"], "argument --max-rail-m"),
+    (["--payload-kg", "10", "--sea-state", "4", "--pulleys", "0.1", "inf"], "argument --pulleys"),
+    (["--payload-kg", "10", "--sea-state", "4", "--duration", "1e9"], "argument --duration"),
+    (["--payload-kg", "10", "--sea-state", "4", "--motors", "nope.yaml"], "argument --motors: nope.yaml"),
+    (["--payload-kg", "10", "--requirement", "nope"], "argument --requirement: no sizing.nope"),
+    (["--payload-kg", "10", "--sea-state", "4", "--name", "../x"], "argument --name"),
+])
+def test_size_refuses_bad_options_in_one_line(argv, expect, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    shutil.copy(ROOT / "config.yaml", tmp_path / "config.yaml")
+    status = main(["size", *argv, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.splitlines()
+    assert status in (1, 2) and len(err) == 1 and err[0].startswith("psr size: ") and expect in err[0], err
+    assert not (tmp_path / "out").exists()
+
+
+def test_size_on_the_command_line(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    argv = ["size", "--sea-state", "4", "--duration", "30", "--n", "32", "--domain", "200", "--payload-kg", "15",
+            "--top6", str(tmp_path / "none.csv")]
+    assert main([*argv, "--max-rail-m", "1.5", "--out", str(tmp_path / "low")]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "no rig meets the requirement: heave (rail ceiling)" in err[0] and "short by" in err[0]
+    assert not (tmp_path / "low").exists()
+    assert main([*argv, "--out", str(tmp_path / "out"), "--json"]) == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert out["ok"] and out["rail_radius_m"] == pytest.approx(0.415) and out["min_torque_margin"] >= 1
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["config.yaml", "sizing.json", "sizing.md",
+                                                                    "sizing.png"]
+
+
+def test_the_workflow_sizes_only_what_the_config_asks(tmp_path):
+    for name in ("Snakefile", "config.yaml"):
+        shutil.copy(ROOT / name, tmp_path / name)
+    shutil.copytree(ROOT / "workflow", tmp_path / "workflow")
+    snakemake = str(Path(sys.executable).with_name("snakemake"))
+
+    def jobs(*args):
+        run = subprocess.run([snakemake, "-n", "-j1", *args], cwd=tmp_path, capture_output=True, text=True)
+        assert run.returncode == 0, run.stdout + run.stderr
+        return run.stdout
+
+    assert "size_rig" not in jobs()  # no sizing: section, no sizing
+    (tmp_path / "sizing.yaml").write_text(yaml.safe_dump(
+        {"sizing": {"ss5": {"sea": {"sea_state": 5}, "payload_kg": 40, "motors": "docs/motors.example.yaml"}}}))
+    (tmp_path / "docs").mkdir()
+    shutil.copy(CATALOGUE, tmp_path / "docs" / "motors.example.yaml")
+    planned = jobs("size", "--configfile", "sizing.yaml")
+    assert "reports/sizing/ss5/config.yaml" in planned and "size_rig" in planned

@@ -1,0 +1,18 @@
+# One rig sized to one requirement of the config's sizing: section (docs/sizing.md). A
+# requirement no rig meets fails the job, naming the constraint and by how much; nothing
+# is written then.
+import logging
+from pathlib import Path
+
+from psr import sizing
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+name = snakemake.wildcards.name
+cfg = dict(snakemake.params.config)
+req = sizing.requirement_from_spec(dict(snakemake.params.spec), cfg["rig"]["tick_hz"], name=name,
+                                   where=f"sizing.{name}")
+result = sizing.size(cfg, req, top6=snakemake.input.top6, source="config.yaml")
+logging.info("\n%s", sizing.summary(result))
+if not result.ok:
+    raise SystemExit(f"psr: sizing.{name}: {result.failure_line()}")
+sizing.write_outputs(result, Path(snakemake.output.config).parent, inputs=list(snakemake.input))
