@@ -115,3 +115,18 @@ profiles:
     sea_state: 4          # Douglas / WMO code: waves 1.25-2.5 m
     duration_s: 120
     seed: 1
+
+# Rigs to size to a requirement (psr size, docs/sizing.md): `snakemake -j2 size` writes,
+# for each entry, reports/sizing/<name>/config.yaml (a complete config for that rig) and
+# its report (sizing.md, sizing.png). None by default; an example:
+# sizing:
+#   ss5_40kg:                        # a name: letters, digits, _ and - only
+#     sea: {sea_state: 5, duration_s: 120, seed: 1}   # the sea to replicate (boat-profile parameters)
+#     # profiles: [my_log.csv]       # and/or profile CSVs the rig must run too
+#     payload_kg: 40
+#     payload_footprint_m: [0.4, 0.4]  # its base, centred on the platform
+#     payload_com_height_m: 0.15     # its centre of mass above the platform
+#     max_rail_m: 6.0                # a ceiling on the rail travel (optional)
+#     motors: docs/motors.example.yaml   # a motor catalogue (EXAMPLE motors; default this config's motor)
+#     speed_mps: 2.0                 # the sized rig's slider speed limit (default rig.limits.speed_mps)
+#     balance_counterweights: true   # or counterweight_kg: 6.0 (default rig.masses.counterweight_kg)

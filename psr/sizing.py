@@ -685,7 +685,8 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
         if s.r_m is not None and (best is None or s.r_m < best.r_m - 1e-12):
             best = s
     if best is None:
-        first_ok = next((s for s in out.screens if s.angles_ok), None)
+        fits = [s for s in out.screens if s.angles_ok]  # why none: at the smallest r any of them allows
+        first_ok = min(fits, key=lambda s: s.r_footprint_m) if fits else None
         if first_ok is None:
             worst = max(out.screens, key=lambda s: s.angle_scale)
             out.failures.append(Failure("workspace angle", worst.angle_failure))
