@@ -96,8 +96,6 @@ class Catalogue:
 def _schema_check(pointer: str, value, where: str) -> None:
     """``value`` against the schema definition at ``pointer`` (refs resolved in the
     whole schema); raises :class:`SizingError` naming ``where`` and the key path."""
-    import jsonschema
-
     schema = psr_config.schema()
     root = {"$ref": f"#/{pointer}", "definitions": schema["definitions"]}
     cls = type(psr_config._validator())
@@ -108,7 +106,6 @@ def _schema_check(pointer: str, value, where: str) -> None:
         key, problem, *_ = psr_config._schema_error(e)
         key = key if key != "(top level)" else ""
         raise SizingError(f"{where}{': ' + key if key else ''}: {problem}")
-    del jsonschema
 
 
 def read_catalogue(path) -> Catalogue:
@@ -487,12 +484,12 @@ class _Bounds:
             out.append(Failure("heave (rail proportion)",
                                f"at r = {r:.3f} m the heave and tilt need {need:.2f} m = {need / r:.2f} r of rail "
                                f"travel, more than max_rail_r {self.req.max_rail_r:g} r ({self.req.max_rail_r * r:.2f} "
-                               f"m; short by {need - self.req.max_rail_r * r:.2f} m)"))
+                               f"m; short by {need - self.req.max_rail_r * r:.3f} m)"))
         if self.req.max_rail_m is not None and need > self.req.max_rail_m + 1e-9:
             out.append(Failure("heave (rail ceiling)",
                                f"at r = {r:.3f} m the heave and tilt need {need:.2f} m of rail travel "
                                f"(2 x {self.margin_m(r):.3g} m margin included), the ceiling is "
-                               f"{self.req.max_rail_m:g} m: short by {need - self.req.max_rail_m:.2f} m"))
+                               f"{self.req.max_rail_m:g} m: short by {need - self.req.max_rail_m:.3f} m"))
         v = self.s.speed_mps(r)
         if v > SCREEN_SLACK * self.speed:
             heave_v = self.s.speed_mps(0.0)
