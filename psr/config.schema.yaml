@@ -5,17 +5,34 @@ description: >
   CLI command use it): it reads YAML refusing duplicate keys and non-plain numbers,
   validates against this schema ("number" is always a finite number), then checks what
   JSON Schema cannot say, each error naming the key path.
+# Units: a key ending _r is in units of the rail radius r (rig.rail_radius_m); _m in
+# metres, _mps metres per second, _mps2 metres per second squared, _deg degrees, _kg, _hz;
+# the study's sections (slider_grid, designs) and the design (arm_length_r,
+# platform_edge_r) are in units of r. In units of r: rig.arm_length_r,
+# rig.platform_edge_r, rig.rail_travel_r, rig.home_height_r, rig.limits.rail_margin_r. In
+# metres: rig.rail_radius_m, rig.rail_travel_m, rig.home_height_m,
+# rig.limits.rail_margin_m, rig.motors.travel_per_rev_m, rig.masses.payload_com_m; speeds
+# and accelerations (rig.limits.speed_mps, acceleration_mps2) are always in metres: they
+# are what a user measures, and they do not scale with the rig.
 # The rules psr.config adds to this schema (psr/config.py):
 #   - a range's stop is at least its start and its step divides stop - start, giving at
 #     most MAX_RANGE_VALUES (1000) values;
 #   - slider_grid: min_height < max_height; heights and rig.lookup_table.increments
 #     within the memory budget (MEMORY_BUDGET_BYTES, 8 GiB; the error says what the grid
 #     would need);
-#   - rig: rail_travel_m low < high; home_height_m inside the travel less
-#     limits.rail_margin_m; design built: a design with a home pose; the motors' steps
+#   - rig: rail travel low < high; home height inside the travel less the rail
+#     margin; design built: a design with a home pose; the motors' steps
 #     per metre (steps_per_rev * microstepping / travel_per_rev_m) must give at least one
 #     step per tick at the slowest useful slider speed (LOWEST_USEFUL_SPEED_MPS,
 #     0.01 m/s) and limits.speed_mps in at most limits.steps_per_tick steps per tick;
+#   - rig lengths in r or in metres: rail travel, home height and rail margin may each be
+#     given in metres (rail_travel_m, home_height_m, limits.rail_margin_m) or in units of
+#     r (rail_travel_r, home_height_r, limits.rail_margin_r), exactly one of each pair
+#     (a later config file's key replaces the other of its pair from an earlier file);
+#     psr.config resolves them to metres (value x rail_radius_m, to 12 significant
+#     digits), so a Rig always holds metres. One left out takes its default in metres if
+#     any of the three is given in metres (an older config keeps its meaning), else in
+#     units of r: then rig.rail_radius_m alone sets the scale (docs/sizing.md);
 #   - profiles: a name of letters, digits, _ and - only; the generator's parameters
 #     (below); a boat profile of at most MAX_PROFILE_SAMPLES (1,000,000) samples
 #     (duration_s * tick_hz), a hull inside its domain, a spectrum with what it needs; an
@@ -71,6 +88,77 @@ definitions:
       fit: {enum: [refuse, scale]}
       source: {type: string, minLength: 1, description: the CSV to import, relative to the working directory}
       resample: {type: boolean, description: "resample to the rig's tick rate (default false: the source must be at it)"}
+  sizing_requirement:
+    description: >
+      What a rig must replicate (psr size, docs/sizing.md): a sea (boat-profile
+      parameters) and/or profile files, the payload, and optionally a rail ceiling, a
+      motor catalogue, pulleys, counterweights and speed limits. Lengths in metres.
+    type: object
+    additionalProperties: false
+    required: [payload_kg]
+    properties:
+      sea:
+        $ref: "#/definitions/boat_profile"
+        description: "boat-profile parameters of the sea to replicate (definitions/boat_profile: sea_state, duration_s, seed, spectrum, ...); generator and fit are not used"
+      profiles:
+        type: array
+        minItems: 1
+        maxItems: 100
+        items: {type: string, minLength: 1}
+        description: profile CSVs (psr profile import's format) the rig must run too, at the rig's tick rate
+      payload_kg: {type: number, minimum: 0, maximum: 100000, description: payload mass}
+      payload_footprint_m:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number, exclusiveMinimum: 0, maximum: 100}
+        description: "the payload's base, length x width in metres, centred on the platform (default [0.2, 0.2]): it must fit inside the platform triangle"
+      payload_com_height_m: {type: number, minimum: 0, maximum: 100, description: "height of the payload's centre of mass above the platform, metres (default 0.10)"}
+      max_rail_m: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, description: "ceiling on the rail travel, metres (default none)"}
+      max_rail_r: {type: [number, "null"], exclusiveMinimum: 0, maximum: 1000, description: "ceiling on the rail travel in units of r, a frame proportion (default none; the prototype's is 7.5)"}
+      motors: {type: string, minLength: 1, description: "a motor catalogue (YAML, docs/sizing.md; default: the config's motor alone)"}
+      pulleys_m:
+        type: array
+        minItems: 1
+        maxItems: 100
+        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+        description: "carriage travel per motor turn to choose from, metres (default [0.1, 0.12, 0.15, 0.2, 0.25, 0.3])"
+      counterweight_kg: {type: number, minimum: 0, maximum: 100000, description: "each slider's counterweight (default: rig.masses.counterweight_kg)"}
+      balance_counterweights: {type: boolean, description: "counterweights that balance the weight at home (a third of payload, platform and arms, plus a carriage), instead of counterweight_kg (default false)"}
+      speed_mps: {type: number, exclusiveMinimum: 0, maximum: 100, description: "slider speed limit of the sized rig (default: rig.limits.speed_mps)"}
+      acceleration_mps2: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "slider acceleration limit of the sized rig (default: rig.limits.acceleration_mps2)"}
+  motor_catalogue:
+    description: a motor catalogue for psr size (docs/sizing.md, docs/motors.example.yaml)
+    type: object
+    additionalProperties: false
+    required: [motors]
+    properties:
+      format: {const: psr-motors/1}
+      rank_by: {type: string, minLength: 1, description: "the key every motor has a number for; the smallest is chosen first among those strong enough (default price)"}
+      pulleys_m:
+        type: array
+        minItems: 1
+        maxItems: 100
+        items: {type: number, exclusiveMinimum: 0, maximum: 10}
+        description: pulleys (travel per turn, metres) to choose from, if the requirement names none
+      motors:
+        type: array
+        minItems: 1
+        maxItems: 1000
+        items:
+          type: object
+          required: [name, torque_curve, rotor_inertia_kgm2]
+          properties:
+            name: {type: string, minLength: 1, maxLength: 100}
+            torque_curve:
+              type: array
+              minItems: 2
+              items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: 0}}
+              description: pull-out torque against speed, [rev/s, N m], speeds from 0 and increasing (as rig.motors.torque_curve)
+            rotor_inertia_kgm2: {type: number, minimum: 0, maximum: 100}
+            steps_per_rev: {type: integer, minimum: 1, maximum: 100000}
+            note: {type: string}
+          additionalProperties: {type: [number, string]}
 properties:
   slider_grid:
     description: the grid of slider heights swept for every design (units of r)
@@ -139,7 +227,8 @@ properties:
   rig:
     description: >
       The rig that motion files are made for (paper Section VII). Lengths of the design
-      in units of the rail radius, the rest in metres.
+      in units of the rail radius r; rail travel, home height and rail margin in units of
+      r (_r) or in metres (_m), one of each pair; everything else in metres.
     type: object
     additionalProperties: false
     default: {}
@@ -161,9 +250,21 @@ properties:
         minItems: 2
         maxItems: 2
         items: {type: number, minimum: -1000, maximum: 1000}
-        default: [0.0, 3.0]
-        description: lowest and highest usable slider height in metres (measure on your rig)
-      home_height_m: {type: number, default: 0.10, description: slider height at step 0 (where homing leaves each carriage), metres}
+        description: >
+          lowest and highest usable slider height in METRES (measure on your rig); give
+          this or rail_travel_r, not both. Default [0.0, 3.0] m where the rig's lengths
+          are in metres, else rail_travel_r's
+      rail_travel_r:
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number}
+        description: >
+          the rail travel in UNITS OF r (metres = this x rail_radius_m): it scales with
+          the rig. Give this or rail_travel_m, not both. Default [0.0, 7.5] (0..3.0 m at
+          r = 0.40 m)
+      home_height_m: {type: number, description: "slider height at step 0 (where homing leaves each carriage), METRES; this or home_height_r, not both. Default 0.10 m where the rig's lengths are in metres"}
+      home_height_r: {type: number, description: "the home height in UNITS OF r; this or home_height_m, not both. Default 0.25 (0.10 m at r = 0.40 m)"}
       motors:
         type: object
         additionalProperties: false
@@ -224,7 +325,8 @@ properties:
           speed_mps: {type: number, exclusiveMinimum: 0, default: 1.5, description: largest slider speed}
           acceleration_mps2: {type: number, exclusiveMinimum: 0, default: 6.0, description: largest slider acceleration}
           steps_per_tick: {type: integer, minimum: 1, default: 2000, description: largest step count in one tick}
-          rail_margin_m: {type: number, minimum: 0, default: 0.05, description: distance kept from either end of the rail travel}
+          rail_margin_m: {type: number, minimum: 0, description: "distance kept from either end of the rail travel, METRES; this or rail_margin_r, not both. Default 0.05 m where the rig's lengths are in metres"}
+          rail_margin_r: {type: number, minimum: 0, description: "the rail margin in UNITS OF r; this or rail_margin_m, not both. Default 0.125 (0.05 m at r = 0.40 m)"}
           ball_joint_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept below the ball-joint limit}
           eq16_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept above the Eq. 16 boundary, as an angle between arm and platform}
           spike_factor: {type: number, exclusiveMinimum: 1, default: 4.0, description: a tick's step count may differ from its neighbours' mean by at most this times their local level}
@@ -237,6 +339,14 @@ properties:
         description: the high-fidelity lookup table (paper Section VI)
         properties:
           increments: {type: integer, minimum: 10, default: 1000, description: "height increments per slider over 0..5 r (0.005 r); (increments + 1)^2 points of about 0.5 kB each, within the memory budget"}
+  sizing:
+    description: >
+      Requirements to size a rig for (psr size; the workflow's size target writes
+      reports/sizing/<name>/config.yaml and its report). None by default.
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]+$", description: "a requirement's name is part of its file names"}
+    additionalProperties: {$ref: "#/definitions/sizing_requirement"}
   profiles:
     description: >
       Motion profiles made by `make_profile` as reports/motion/<name>.profile.csv. Each
