@@ -41,5 +41,6 @@ rule all:
         export_targets(),
         animation_targets(),
         forces_targets(),
+        study_force_targets(),
         "reports/figures/force_maps.png",
         sizing_targets(),  # none unless config.yaml has a sizing: section

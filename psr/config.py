@@ -775,6 +775,7 @@ class Study:
     mounting_angles_deg: tuple[float, ...]
     polygon: tuple[tuple[float, float], ...]
     top: int
+    payload_force_stride: int = 0  # 0: no force column (study_forces.payload_force_stride)
 
 
 def study_from_dict(config: dict, source: str = "config") -> Study:
@@ -791,6 +792,7 @@ def study_from_dict(config: dict, source: str = "config") -> Study:
         mounting_angles_deg=_range_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0),
         polygon=tuple(tuple(map(float, v)) for v in np.asarray(polygon.exterior.coords)[:-1]),
         top=int(cfg["ranking"]["top"]),
+        payload_force_stride=int(cfg["study_forces"]["payload_force_stride"]),
     )
 
 

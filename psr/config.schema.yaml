@@ -217,6 +217,22 @@ properties:
     maxItems: 1000
     items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: -180, maximum: 180}}
     default: [[-3.84, 54.0], [3.84, 54.0], [44.02, -29.71], [38.26, -38.0], [-38.26, -38.0], [-44.02, -29.71]]
+  study_forces:
+    description: >
+      an optional column of the study (docs/forces.md): for every design, the largest
+      static belt force per unit payload weight over its scored workspace (Table II's:
+      Eqs. 14 and 16, inside the scoring polygon), the payload alone at the platform
+      centre, so designs can be compared by force as well as by area
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      payload_force_stride:
+        type: integer
+        minimum: 0
+        maximum: 50
+        default: 0
+        description: "0: no force column (the default: it costs time); k: evaluated at every k-th height of each slider of the scored workspace (1: every point; 4: a sixteenth of them)"
   ranking:
     description: the reported tables
     type: object

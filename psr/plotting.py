@@ -596,3 +596,29 @@ def plot_sizing(workspace, envelopes, forces, path, title: str = "") -> None:
         fig.suptitle(title, fontsize=10)
     fig.set_layout_engine("constrained")
     _save(plt, fig, path)
+
+
+def plot_study_force(table, top, path) -> None:
+    """Every design's Table II area against its largest static belt force per unit
+    payload weight over its scored workspace (``payload_force_ratio``), with the study's
+    and the paper's Table II and III designs marked."""
+    plt, fig, ax = _figure(figsize=(7.5, 5.4))
+    ok = table["has_home_pose"] & (table["pieces"] == 1) & table["payload_force_ratio"].notna()
+    t = table[ok]
+    sc = ax.scatter(t["payload_force_ratio"], t["polygon_area_deg2"], c=t["l"], s=8, cmap="viridis",
+                    rasterized=True)
+    fig.colorbar(sc, ax=ax, label="arm length l (r)", shrink=0.85)
+    marks = (("II", "l", "d", "o", "tab:red", "Table II top (ours)"),
+             ("II", "paper_l", "paper_d", "s", "black", "Table II (paper)"),
+             ("III", "paper_l", "paper_d", "D", "tab:orange", "Table III (paper's l, d)"))
+    for name, lc, dc, marker, colour, label in marks:
+        rows = top[top["table"] == name][[lc, dc]].dropna()
+        hit = t.merge(rows, left_on=["l", "d"], right_on=[lc, dc])
+        ax.plot(hit["payload_force_ratio"], hit["polygon_area_deg2"], marker, mfc="none", mec=colour, ms=9, mew=1.5,
+                ls="none", label=label)
+    ax.set_xlabel("largest static belt force / payload weight over the scored workspace")
+    ax.set_ylabel("Table II area inside the polygon (deg$^2$)")
+    ax.grid(alpha=0.3)
+    ax.set_title("the study by area and by force", fontsize=10)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8, frameon=False)
+    _save(plt, fig, path)

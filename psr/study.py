@@ -49,7 +49,7 @@ def ball_joint_columns(gamma_deg: float) -> tuple[str, str]:
 
 #: CPU seconds spent per stage of :func:`score_design` in this process (solver, pose,
 #: areas, the rest), for the benchmarks; :func:`sweep_arm_length` logs them.
-STAGE_CPU_S = {"solver": 0.0, "pose": 0.0, "areas": 0.0, "rest": 0.0}
+STAGE_CPU_S = {"solver": 0.0, "pose": 0.0, "areas": 0.0, "rest": 0.0, "forces": 0.0}
 
 
 class _Stages:
@@ -77,6 +77,8 @@ def score_design(study: Study, l: float, d: float) -> dict:
         for g in angles:
             a, p = ball_joint_columns(g)
             row[a], row[p] = 0.0, 0
+        if study.payload_force_stride:
+            row["payload_force_ratio"] = math.nan
         stage("rest")
         return row
     h = study.grid.heights
@@ -96,7 +98,29 @@ def score_design(study: Study, l: float, d: float) -> dict:
         a, p = ball_joint_columns(g)
         row[a], row[p] = float(a_val), int(p_val)
     stage("rest")
+    if study.payload_force_stride:
+        row["payload_force_ratio"] = payload_force_ratio(sweep, valid & ws.inside(sweep, polygon),
+                                                         study.payload_force_stride)
+        stage("forces")
     return row
+
+
+def payload_force_ratio(sweep, scored: np.ndarray, stride: int = 1) -> float:
+    """The largest static belt force per unit payload weight over the scored grid points
+    (every ``stride``-th height of each slider), the payload alone at the platform centre
+    (:func:`psr.dynamics.payload_force_ratio`): dimensionless, scale-free. NaN where no
+    point is scored."""
+    from .dynamics import Masses
+    from .dynamics import payload_force_ratio as ratio
+
+    take = np.zeros_like(scored)
+    take[::stride, ::stride] = True
+    take &= scored
+    if not take.any():
+        return math.nan
+    sol = sweep.solution
+    payload = Masses(payload_kg=1.0, payload_com_m=(0.0, 0.0, 0.0), payload_inertia_kgm2=(0.0, 0.0, 0.0))
+    return float(np.max(ratio(sweep.design, 1.0, payload, sol.heights[take], sol.corners[take].reshape(-1, 9))))
 
 
 @lru_cache(maxsize=8)

@@ -551,6 +551,11 @@ def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, insid
     return float(total)
 
 
+def inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
+    """Where each grid point's (roll, pitch) lies inside ``polygon`` (False off the branch)."""
+    return _inside(sweep, polygon)
+
+
 def _inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
     key = ("inside", polygon.wkb)
     if key not in sweep._cache:

@@ -139,3 +139,31 @@ def test_stage_times_add_up():
     spent = {k: st.STAGE_CPU_S[k] - before[k] for k in before}
     assert set(spent) == {"solver", "pose", "areas", "rest"}
     assert all(v >= 0 for v in spent.values()) and spent["solver"] > 0
+
+
+def test_the_optional_force_column():
+    """The largest static belt force per unit payload weight over the scored workspace:
+    equal to the force map's over the same points, at least the home pose's third, a
+    stride that never exceeds it, and no column unless asked for."""
+    import numpy as np
+
+    from psr import dynamics
+    from psr import workspace as ws
+    from psr.config import study_from_dict
+    from psr.design import Design
+    from psr.study import score_design
+
+    base = {"slider_grid": {"heights": 80}}
+    assert "payload_force_ratio" not in score_design(study_from_dict(base), 0.975, 1.15)
+    every = study_from_dict({**base, "study_forces": {"payload_force_stride": 1}})
+    row = score_design(every, 0.975, 1.15)
+    design = Design(l=0.975, d=1.15)
+    sweep = ws.sweep(design, every.grid)
+    scored = sweep.valid(every.constraints) & ws.inside(sweep, ws.scoring_polygon(every.polygon))
+    payload = dynamics.Masses(payload_kg=2.0, payload_com_m=(0, 0, 0), payload_inertia_kgm2=(0, 0, 0), platform_kg=0,
+                              arm_kg=0, carriage_kg=0, counterweight_kg=0)
+    fmap = dynamics.force_map(design, 0.4, payload, sweep=sweep)
+    assert row["payload_force_ratio"] == pytest.approx(np.nanmax(fmap.payload_ratio[scored]), rel=1e-9)
+    assert row["payload_force_ratio"] > 1 / 3
+    coarse = score_design(study_from_dict({**base, "study_forces": {"payload_force_stride": 3}}), 0.975, 1.15)
+    assert row["payload_force_ratio"] * 0.95 < coarse["payload_force_ratio"] <= row["payload_force_ratio"]

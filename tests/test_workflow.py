@@ -137,3 +137,11 @@ def test_bad_config_fails_before_any_job(tmp_path):
     assert run.returncode != 0 and "heights" in run.stdout + run.stderr
     assert not (work / "results").exists()
 
+
+
+def test_the_force_column_adds_its_figure(tmp_path):
+    work = copy_workflow(tmp_path)
+    (work / "forces.yaml").write_text(yaml.safe_dump({"study_forces": {"payload_force_stride": 4}}))
+    assert "plot_study_force" not in planned_jobs(work)
+    jobs = planned_jobs(work, "--configfile", "forces.yaml")
+    assert jobs["plot_study_force"] == 1 and jobs["sweep_designs"] == 41

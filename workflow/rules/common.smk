@@ -19,7 +19,7 @@ def sweep_tables(wildcards):
 
 def sweep_settings():
     """The config a sweep job depends on: changing anything else does not rerun it."""
-    keys = ("slider_grid", "constraints", "ball_joint", "scoring_polygon")
+    keys = ("slider_grid", "constraints", "ball_joint", "scoring_polygon", "study_forces")
     settings = {k: config[k] for k in keys}
     settings["designs"] = {"platform_edge": config["designs"]["platform_edge"]}
     return settings
@@ -140,3 +140,8 @@ def sizing_settings():
 
 def sizing_targets():
     return expand("reports/sizing/{name}/{file}", name=sizing_names(), file=("config.yaml", "sizing.md"))
+
+
+def study_force_targets():
+    """The area-against-force figure, where the study computes its force column."""
+    return ["reports/figures/study_force.png"] if STUDY.payload_force_stride else []

@@ -15,3 +15,17 @@ rule plot_workspaces:
         "../envs/psr.yaml"
     script:
         "../scripts/plot_workspaces.py"
+
+
+rule plot_study_force:
+    input:
+        study="reports/study.csv",
+        top="reports/top6.csv",
+    output:
+        figure=report("reports/figures/study_force.png", caption="../report/study_force.rst", category="Study"),
+    log:
+        "logs/plot_study_force.log",
+    conda:
+        "../envs/psr.yaml"
+    script:
+        "../scripts/plot_study_force.py"
