@@ -137,8 +137,8 @@ def test_stage_times_add_up():
     before = dict(st.STAGE_CPU_S)
     st.score_design(SMALL, 1.0, 1.1)
     spent = {k: st.STAGE_CPU_S[k] - before[k] for k in before}
-    assert set(spent) == {"solver", "pose", "areas", "rest"}
-    assert all(v >= 0 for v in spent.values()) and spent["solver"] > 0
+    assert set(spent) == {"solver", "pose", "areas", "rest", "forces"}  # forces: the optional force column
+    assert all(v >= 0 for v in spent.values()) and spent["solver"] > 0 and spent["forces"] == 0  # not asked for
 
 
 def test_the_optional_force_column():
