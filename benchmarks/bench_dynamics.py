@@ -36,16 +36,9 @@ from psr.inverse import InverseSolver  # noqa: E402
 from psr.rig import rig_from_config  # noqa: E402
 from psr.workspace import SliderGrid, sweep  # noqa: E402
 
+from timing import best_of  # benchmarks/timing.py, beside this script
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def best_of(n, fn):
-    times, out = [], None
-    for _ in range(n):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
 
 
 def solver_for(config):

@@ -22,14 +22,7 @@ import numpy as np  # noqa: E402
 from psr import Design, solve_grid  # noqa: E402
 from psr import _compiled  # noqa: E402
 
-
-def best_of(n, fn):
-    times, out = [], None
-    for _ in range(n):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), out
+from timing import best_of  # benchmarks/timing.py, beside this script
 
 
 def main():
