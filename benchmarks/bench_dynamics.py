@@ -23,7 +23,6 @@ if hasattr(os, "sched_setaffinity"):
 
 import platform  # noqa: E402
 import sys  # noqa: E402
-import time  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
