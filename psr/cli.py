@@ -270,7 +270,8 @@ def _rig_arguments(p) -> None:
     p.add_argument("--config", default="config.yaml", help="config with the rig: section (default config.yaml)")
     p.add_argument("--table", default="results/lookup_table.npz",
                    help="lookup table file, built if missing or made for another design (default results/lookup_table.npz)")
-    p.add_argument("--top6", default="reports/top6.csv", help="the study's tables, for rig.design: table_iii")
+    p.add_argument("--top6", default="reports/top6.csv",
+                   help="the study's tables, for rig.design: table_iii (default reports/top6.csv)")
 
 
 #: The boat generator's options and the parameter (and schema rule) each sets.
@@ -565,14 +566,45 @@ def _cmd_size(args) -> int:
     return 0
 
 
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Help as written: the epilog's examples keep their lines."""
+
+    def __init__(self, prog, **kwargs):
+        kwargs.setdefault("max_help_position", 32)
+        super().__init__(prog, **kwargs)
+
+
+def _add(sub, name: str, summary: str, *examples: str, **kwargs) -> argparse.ArgumentParser:
+    """A subcommand with its one-line description (``summary``) and its examples."""
+    epilog = "example:\n" + "\n".join(f"  {e}" for e in examples)
+    return sub.add_parser(name, help=summary, description=summary[0].upper() + summary[1:] + ".", epilog=epilog,
+                          formatter_class=_Formatter, **kwargs)
+
+
+#: The one example of the top-level help (the subcommands have theirs).
+_EXAMPLES = """examples:
+  psr forward --l 1 --d 1 --heights 2.5 2 2.5
+  psr profile boat --sea-state 4 --spectrum phillips --out boat.csv
+  psr export boat.csv --out boat.steps.csv
+  psr replay boat.steps.csv --profile boat.csv
+
+'psr COMMAND --help' for a command's options; 'python -m psr ...' is the same program."""
+
+
 def build_parser() -> argparse.ArgumentParser:
     from . import __version__
 
-    parser = _Parser(prog="psr", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="psr", description="psr (or python -m psr): the things a person does by hand with a "
+                     "3-PSR rig: poses, workspaces, motion profiles, motion files, sizing.",
+                     epilog=_EXAMPLES, formatter_class=_Formatter)
     parser.add_argument("--version", action="version", version=f"psr {__version__}")
     parser.add_argument("--debug", action="store_true", help="on an error, print the traceback too")
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("forward", help="solve one pose from slider heights")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar (one is drawn only when stderr is a terminal)")
+    sub = parser.add_subparsers(dest="command", required=True, title="commands",
+                                help="'psr COMMAND --help' for its options")
+    p = _add(sub, "forward", "solve one pose from slider heights", "psr forward --l 1 --d 1 --heights 2.5 2 2.5",
+             "psr forward --l 1 --d 1 --heights 2.5 2 2.5 --json")
     _design_arguments(p)
     p.add_argument("--heights", type=_option(HEIGHT_R), nargs=3, required=True, metavar=("H1", "H2", "H3"),
                    help="slider heights, in the unit of r")
@@ -580,20 +612,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_forward)
 
-    p = sub.add_parser("workspace", help="the roll-pitch workspace of one design")
+    p = _add(sub, "workspace", "the roll-pitch workspace of one design: area, pieces, ranges, coupling",
+             "psr workspace --l 0.975 --d 1.15 --gamma 30 --plot workspace.png",
+             "psr workspace --l 1 --d 1 --eq16 none --n 400 --json")
     _design_arguments(p, gamma_help="given: the ball-joint limit is in force at this angle")
     p.add_argument("--eq16", type=_threshold, default=0.45, help="Eq. 16 threshold, or 'none' (default 0.45)")
     p.add_argument("--eq15", action="store_true", help="also require Eq. 15")
     p.add_argument("--no-eq14", action="store_true", help="do not require Eq. 14")
     p.add_argument("--n", type=_grid_heights, default=200, help="heights per slider (default 200)")
-    p.add_argument("--polygon", type=_vertices, help="scoring polygon 'roll,pitch roll,pitch ...' (degrees)")
+    p.add_argument("--polygon", type=_vertices,
+                   help="scoring polygon 'roll,pitch roll,pitch ...' (degrees); its area is reported too "
+                        "(default: none)")
     p.add_argument("--plot", help="write the workspace with its slider curves to this PNG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_workspace)
 
-    p = sub.add_parser("inverse", help="slider heights for a desired roll, pitch and heave of the configured rig")
-    p.add_argument("--roll", type=_option(ANGLE_DEG), required=True, help="degrees")
-    p.add_argument("--pitch", type=_option(ANGLE_DEG), required=True, help="degrees")
+    p = _add(sub, "inverse", "slider heights for a desired roll, pitch and heave of the configured rig",
+             "psr inverse --roll 10 --pitch 5 --heave 0.03", "psr inverse --roll 10 --pitch 5 --method interp --json")
+    p.add_argument("--roll", type=_option(ANGLE_DEG), required=True, help="roll, degrees in [-90, 90]")
+    p.add_argument("--pitch", type=_option(ANGLE_DEG), required=True, help="pitch, degrees in [-90, 90]")
     p.add_argument("--heave", type=_option(HEAVE_M), default=0.0,
                    help="metres above the mid-travel home pose (default 0)")
     p.add_argument("--method", choices=("exact", "interp"), default="exact",
@@ -602,24 +639,33 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_inverse)
 
-    p = sub.add_parser("profile", help="make a motion profile for the configured rig")
-    gen = p.add_subparsers(dest="generator", required=True)
+    p = _add(sub, "profile", "make a motion profile (a CSV of time, roll, pitch, heave) for the configured rig",
+             "psr profile validation --out validation.csv",
+             "psr profile boat --sea-state 4 --spectrum phillips --out boat.csv",
+             "psr profile import log.csv --resample --out imported.csv")
+    gen = p.add_subparsers(dest="generator", required=True, title="generators",
+                           help="'psr profile GENERATOR --help' for its options")
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("--out", required=True, help="the profile CSV to write")
+    common.add_argument("--out", required=True, help="the profile CSV to write (nothing is written on an error)")
     common.add_argument("--tick-hz", type=_option("properties/rig/properties/tick_hz"), default=None,
                         help="sample rate, Hz in (0, 1000] (default: the rig's tick rate)")
     common.add_argument("--fit", choices=("refuse", "scale"), default="refuse",
                         help="a profile the rig cannot follow: refuse (default) or scale it down uniformly to fit")
     _rig_arguments(common)
-    v = gen.add_parser("validation", parents=[common], help="the workspace-validation path (paper Fig. 4)")
+    v = _add(gen, "validation", "the workspace-validation path (paper Fig. 4)",
+             "psr profile validation --speed-deg-s 5 --out validation.csv", parents=[common])
     v.add_argument("--speed-deg-s", type=_option("definitions/validation_profile/properties/speed_deg_s"),
                    default=5.0, help="speed along the path, deg/s (default 5)")
-    b = gen.add_parser("boat", parents=[common], help="boat motion on a simulated sea (paper Fig. 8)")
+    b = _add(gen, "boat", "boat motion on a simulated sea (paper Fig. 8)",
+             "psr profile boat --sea-state 4 --spectrum phillips --duration 120 --out boat.csv",
+             "psr profile boat --hs 1.5 --tp 6 --long-crested --fit scale --out boat.csv", parents=[common])
     b.add_argument("--sea-state", type=_option(BOAT + "sea_state", integer=True), default=4,
                    help="Douglas / WMO code 0..9 (default 4)")
-    b.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default="jonswap")
+    b.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default="jonswap",
+                   help="ocean wave spectrum (default jonswap; the paper used phillips)")
     b.add_argument("--duration", type=_option(BOAT + "duration_s"), default=120.0, help="seconds (default 120)")
-    b.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=1)
+    b.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=1,
+                   help="seed of the random wave phases: the same seed, the same sea (default 1)")
     b.add_argument("--hs", type=_option(BOAT + "significant_height_m"),
                    help="significant wave height, m (default: from the sea state)")
     b.add_argument("--tp", type=_option(BOAT + "peak_period_s"), help="peak period, s (default: from the sea state)")
@@ -629,7 +675,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="wave direction, deg from +x (default 0)")
     b.add_argument("--spread", type=_option(BOAT + "spread"), default=2.0,
                    help="s of the cos^2s directional spreading (default 2)")
-    b.add_argument("--long-crested", action="store_true", help="all waves along --direction")
+    b.add_argument("--long-crested", action="store_true", help="all waves along --direction (no --spread)")
     b.add_argument("--domain", type=_option(BOAT + "domain_m"), default=400.0,
                    help="simulated sea, m square (default 400)")
     b.add_argument("--n", type=_option(BOAT + "n", integer=True), default=128, help="modes per side (default 128)")
@@ -638,53 +684,69 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--heading", type=_option(BOAT + "heading_deg"), default=0.0,
                    help="heading, deg from +x (default 0)")
     b.add_argument("--speed", type=_option(BOAT + "speed_mps"), default=1.0, help="boat speed, m/s (default 1)")
-    i = gen.add_parser("import", parents=[common], help="import a CSV of time, roll, pitch, heave")
+    i = _add(gen, "import", "import a CSV of time, roll, pitch, heave",
+             "psr profile import log.csv --out imported.csv",
+             "psr profile import log.csv --resample --tick-hz 50 --out imported.csv", parents=[common])
     i.add_argument("source", help="CSV with named columns and units (t_s, roll_deg, pitch_deg, heave_m, ...)")
     i.add_argument("--resample", action="store_true",
                    help="resample to the tick rate (default: the source's times must be on the tick grid)")
     p.set_defaults(run=_cmd_profile)
 
-    p = sub.add_parser("export", help="check a profile and write the rig's motion file (nothing when unsafe)")
+    p = _add(sub, "export", "check a profile and write the rig's motion file (nothing when unsafe)",
+             "psr export boat.csv --out boat.steps.csv", "psr export boat.csv --format gcode --out boat.gcode")
     p.add_argument("profile", help="profile CSV (docs/motion.md)")
-    p.add_argument("--out", required=True, help="motion file to write")
-    p.add_argument("--format", choices=("steps", "gcode"), default="steps", help="steps per tick (default) or G-code")
+    p.add_argument("--out", required=True, help="motion file to write (nothing is written when unsafe)")
+    p.add_argument("--format", choices=("steps", "gcode"), default="steps",
+                   help="steps: motor steps per tick; gcode: G-code (default steps)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_export)
-    p = sub.add_parser("check", help="the safety report of a profile, or of a written motion file (exit 1 when unsafe)")
+    p = _add(sub, "check", "the safety report of a profile, or of a written motion file (exit 1 when unsafe)",
+             "psr check boat.csv", "psr check boat.steps.csv --config config.yaml")
     p.add_argument("profile", help="a profile CSV, or a steps or G-code file psr wrote (checked from the file alone)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_check, config=None)
-    p = sub.add_parser("replay", help="verify a steps or G-code file, re-run every check, solve its poses forward")
+    p = _add(sub, "replay", "verify a steps or G-code file, re-run every check, solve its poses forward",
+             "psr replay boat.steps.csv --profile boat.csv", "psr replay boat.gcode --profile boat.csv --plot replay.png")
     p.add_argument("file", help="a steps or G-code file psr wrote")
-    p.add_argument("--profile", help="the profile to compare with (never read from the file itself)")
+    p.add_argument("--profile",
+                   help="the profile to compare with (never read from the file itself; default: no comparison)")
     p.add_argument("--tolerance-deg", type=_option(TOLERANCE_DEG), default=0.05,
                    help="largest roll-pitch error against --profile, degrees (default 0.05)")
-    p.add_argument("--plot", help="write commanded against replayed to this PNG")
+    p.add_argument("--plot", help="write commanded against replayed to this PNG (or .pdf, .svg, .jpg)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_replay, config=None)
-    p = sub.add_parser("forces", help="belt forces and motor torques of a profile on the configured rig")
+    p = _add(sub, "forces", "belt forces and motor torques of a profile on the configured rig",
+             "psr forces boat.csv", "psr forces boat.csv --payload-kg 20 --plot forces.png")
     p.add_argument("profile", help="profile CSV (docs/motion.md)")
     p.add_argument("--payload-kg", type=_option(PAYLOAD_KG), default=None,
-                   help="payload mass instead of the config's, kg")
+                   help="payload mass instead of the config's, kg (default: the config's)")
     p.add_argument("--plot", help="write force and torque over time against the motor's curve to this PNG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_forces)
-    p = sub.add_parser("compare-imu", help="align an IMU log with the commanded profile and measure the error")
+    p = _add(sub, "compare-imu", "align an IMU log with the commanded profile and measure the error",
+             "psr compare-imu --profile boat.csv --imu imu_log.csv",
+             "psr compare-imu --profile boat.csv --imu imu_log.csv --max-lag 5 --plot imu.png")
     p.add_argument("--profile", required=True, help="the commanded profile")
     p.add_argument("--imu", required=True, help="IMU log CSV: time, roll, pitch with units in the column names")
     p.add_argument("--max-lag", type=_option(LAG_S), default=20.0,
                    help="largest start-time offset searched, s in [0, 3600] (default 20)")
     p.add_argument("--plot", help="write commanded against measured to this PNG")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_compare_imu)
-    p = sub.add_parser("size", help="size a rig for a sea and a payload: a config.yaml you can build, and a report")
+    p = _add(sub, "size", "size a rig for a sea and a payload: a config.yaml you can build, and a report",
+             "psr size --sea-state 5 --payload-kg 40 --footprint 0.4 0.4 --motors docs/motors.example.yaml "
+             "--out reports/sizing/mine",
+             "psr size --requirement ss5_40kg --out reports/sizing/ss5_40kg")
     p.add_argument("--sea-state", type=_option(BOAT + "sea_state", integer=True), default=None,
                    help="Douglas / WMO code 0..9 of the sea to replicate")
-    p.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default=None)
-    p.add_argument("--hs", type=_option(BOAT + "significant_height_m"), help="significant wave height, m")
-    p.add_argument("--tp", type=_option(BOAT + "peak_period_s"), help="peak period, s")
-    p.add_argument("--wind", type=_option(BOAT + "wind_speed_mps"), help="wind speed, m/s (Phillips)")
+    p.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default=None,
+                   help="ocean wave spectrum (default jonswap)")
+    p.add_argument("--hs", type=_option(BOAT + "significant_height_m"),
+                   help="significant wave height, m (default: from the sea state)")
+    p.add_argument("--tp", type=_option(BOAT + "peak_period_s"), help="peak period, s (default: from the sea state)")
+    p.add_argument("--wind", type=_option(BOAT + "wind_speed_mps"),
+                   help="wind speed, m/s, for the Phillips spectrum (default: from the sea state)")
     p.add_argument("--duration", type=_option(BOAT + "duration_s"), default=None,
                    help="seconds of the sea to replicate (default 120)")
     p.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=None, help="random phases (default 1)")
@@ -721,6 +783,8 @@ def build_parser() -> argparse.ArgumentParser:
         if name != "profile":
             cmd.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="on an error, print the traceback too")
+            cmd.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
+                             help="no progress bar (one is drawn only when stderr is a terminal)")
     return parser
 
 
@@ -778,6 +842,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
         command = args.command
+        from . import progress
+
+        progress.set_quiet(getattr(args, "quiet", False))
         for name in ("out", "plot"):  # before any work: no output may replace an input
             if getattr(args, name, None):
                 files.check_target(getattr(args, name), _inputs(args))

@@ -247,8 +247,10 @@ def column(header, quantity, meta_units, path):
                     raise ProfileError(f"{path}: column {name!r} says {unit!r}, the '# units:' header says "
                                        f"{meta_units[quantity]!r} for {quantity}: keep one")
                 if unit is None:
+                    names = [f"'{quantity}_{u}'" for u in _UNITS[quantity]]
                     raise ProfileError(f"{path}: column {name!r} states no unit: name it "
-                                       f"{quantity}_{'|'.join(_UNITS[quantity])} or give '# units:'")
+                                       f"{', '.join(names[:-1])} or {names[-1]}, or give a '# units:' "
+                                       f"header line (# units: {{\"{quantity}\": \"{next(iter(_UNITS[quantity]))}\"}})")
                 if unit not in _UNITS[quantity]:
                     raise ProfileError(f"{path}: column {name!r}: unknown unit {unit!r} "
                                        f"(one of {', '.join(_UNITS[quantity])})")
