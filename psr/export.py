@@ -120,17 +120,21 @@ def check(rig, traj: Trajectory) -> SafetyReport:
     return report
 
 
-def plan(solver, profile: Profile) -> tuple[Trajectory | None, SafetyReport]:
+def plan(solver, profile: Profile, phase=None) -> tuple[Trajectory | None, SafetyReport]:
     """The trajectory and its safety report; an unreachable sample fails the report's
     first check instead of raising. The one test of whether the rig can run a profile:
-    ``psr check``, the export and fitting a profile to the rig all decide by it."""
+    ``psr check``, the export and fitting a profile to the rig all decide by it.
+    ``phase``, if given, is called with "plan" and "check" as each begins (a progress bar)."""
+    phase = phase or (lambda name: None)
     Limits(**solver.rig.limits.as_dict())  # refuses to start on a limit that is not finite and in range
+    phase("plan")
     try:
         traj = trajectory(solver, profile)
     except OutOfReach as err:
         k = err.sample
         where = f"sample {k} (t = {profile.t_s[k]:.2f} s)" if k is not None else "a sample"
         return None, SafetyReport([Check("reachable", False, str(err), where)])
+    phase("check")
     report = check(solver.rig, traj)
     report.checks.insert(0, Check("reachable", True, f"all {len(profile)} samples, exact inverse within the constraints"))
     return traj, report
@@ -162,6 +166,8 @@ def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, 
     ``scale``, the profile scaled down uniformly by the largest factor (to 0.1 %) whose
     plan passes, with the factor. Without ``scale`` a profile the rig cannot run raises
     :class:`ProfileError` naming the checks that fail, first and worst."""
+    from . import progress
+
     _, report = plan(solver, profile)
     if report.ok:
         return profile, 1.0
@@ -169,12 +175,14 @@ def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, 
         raise ProfileError("the profile is out of the rig's reach or limits: " + report.failure_text().split(": ", 1)[1]
                            + " (scale it down with --fit scale, or fit: scale in the config)")
     lo, hi = 0.0, 1.0
-    while hi - lo > 1e-3:
-        mid = 0.5 * (lo + hi)
-        if plan(solver, profile.scaled(mid))[1].ok:
-            lo = mid
-        else:
-            hi = mid
+    with progress.phases("fitting the profile to the rig", 10) as bar:  # 10 halvings to 0.1 %
+        while hi - lo > 1e-3:
+            mid = 0.5 * (lo + hi)
+            bar.phase(f"trying scale {mid:.3f}")
+            if plan(solver, profile.scaled(mid))[1].ok:
+                lo = mid
+            else:
+                hi = mid
     if lo == 0.0:
         raise ProfileError("no scale factor lets the rig run the profile: " + report.failure_text().split(": ", 1)[1])
     return profile.scaled(lo), lo
@@ -212,14 +220,19 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
         check_target(path, inputs)
     if "gcode" in targets:
         motionfile.gcode_tick_ms(solver.rig.tick_hz)
-    traj, report = plan(solver, profile)
-    if not report.ok:
-        raise UnsafeProfile(report)
-    written = texts(solver, traj, report, tuple(targets), source)
-    for f, text in written.items():
-        _verified(text, solver.rig, targets[f])
-    for f, text in written.items():
-        motionfile.write(targets[f], text, inputs=inputs)
+    from . import progress
+
+    with progress.phases(f"export {len(profile)} samples", 4) as bar:
+        traj, report = plan(solver, profile, phase=bar.phase)
+        if not report.ok:
+            raise UnsafeProfile(report)
+        written = texts(solver, traj, report, tuple(targets), source)
+        bar.phase("verify")
+        for f, text in written.items():
+            _verified(text, solver.rig, targets[f])
+        bar.phase("write")
+        for f, text in written.items():
+            motionfile.write(targets[f], text, inputs=inputs)
     return traj, report
 
 

@@ -157,17 +157,23 @@ def _meta(rig: Rig) -> dict:
 
 def build(rig: Rig) -> LookupTable:
     """Solve the rig's design on the fine grid (by continuation from the home pose)."""
+    from . import progress
+
     meta = _meta(rig)
     g = meta["grid"]
     grid = SliderGrid(h1=g["h1"], lo=g["lo"], hi=g["hi"], n=g["n"])
     h = grid.heights
-    sol = solve_grid(rig.design, h, h, grid.h1)
-    index = np.full(sol.solved.shape, -1, np.int64)
-    index[sol.solved] = np.arange(int(sol.solved.sum()))
-    heights = sol.heights[sol.solved]
-    corners = sol.corners[sol.solved].reshape(-1, 9)
-    pose = evaluate_pose(rig.design, corners, heights)
-    valid = holds(pose, rig.constraints, rig.design.ball_joint_limit_deg)
+    with progress.phases(f"lookup table {g['n']} x {g['n']}", 3) as bar:
+        bar.phase("solving the grid")
+        sol = solve_grid(rig.design, h, h, grid.h1)
+        index = np.full(sol.solved.shape, -1, np.int64)
+        index[sol.solved] = np.arange(int(sol.solved.sum()))
+        heights = sol.heights[sol.solved]
+        corners = sol.corners[sol.solved].reshape(-1, 9)
+        bar.phase("poses")
+        pose = evaluate_pose(rig.design, corners, heights)
+        bar.phase("constraints")
+        valid = holds(pose, rig.constraints, rig.design.ball_joint_limit_deg)
     return LookupTable(meta, grid, index, heights, pose["roll_deg"], pose["pitch_deg"], pose["yaw_deg"],
                        pose["center"][:, 2], corners, valid)
 
