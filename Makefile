@@ -20,7 +20,7 @@ $(VENV)/.installed: pyproject.toml
 	@touch $@
 
 report: $(VENV)/.installed
-	$(BIN)/snakemake --workflow-profile workflow/profiles/default
+	$(BIN)/snakemake    # the workflow profile (profiles/default -> workflow/profiles/default) applies by itself
 	$(BIN)/snakemake --report reports/report.html
 
 test: $(VENV)/.installed

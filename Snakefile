@@ -6,6 +6,7 @@
 from snakemake.utils import min_version
 
 import psr.config
+import psr.summary
 
 min_version("8.0")
 
@@ -27,6 +28,14 @@ include: "workflow/rules/sizing.smk"
 
 
 report: "workflow/report/workflow.rst"
+
+
+# The answer, at the end of every run that made (or found up to date) reports/top6.csv:
+# each table's rank 1 against the paper's, the motion files and their safety status,
+# the report's path; printed and written to reports/summary.md (psr/summary.py).
+onsuccess:
+    if psr.summary.in_run(workflow):
+        print(psr.summary.write("reports/summary.md"), end="")
 
 
 rule all:

@@ -91,6 +91,10 @@ def test_tiny_study_runs(tiny):
         profile = pd.read_csv(tiny / "reports" / "motion" / f"{name}.profile.csv", comment="#")
         assert len(forces) == len(profile) and forces.filter(like="margin_").min().min() > 1
     assert (tiny / "reports" / "figures" / "force_maps.png").stat().st_size > 1000
+    # The run ends with its answer (the Snakefile's onsuccess, psr/summary.py).
+    summary = (tiny / "reports" / "summary.md").read_text()
+    assert "Table II rank 1" in summary and "Table III rank 1" in summary
+    assert "- boat: boat.gcode, boat.steps.csv — safe" in summary
     # The winner's score, computed again directly with the plain union.
     best = top[(top.table == "II") & (top["rank"] == 1)].iloc[0]
     s = ws.sweep(Design(best.l, best.d), ws.SliderGrid(n=50))

@@ -1,7 +1,10 @@
-# The workflow profile: `snakemake --workflow-profile workflow/profiles/default` (what
-# `make report` runs). Snakemake looks for profiles/default next to the Snakefile, and
-# ours is under workflow/, so it is named on the command line.
+# The workflow profile. Snakemake picks it up by itself: with no --workflow-profile it
+# looks for profiles/default next to the Snakefile and in the working directory, and
+# profiles/default at the root is a link to this directory (the Snakefile is at the
+# root, the profile lives under workflow/). `--workflow-profile none` runs without it.
 cores: 2              # the reference machine has 2 cores; the 41 sweep jobs run two at a time
-printshellcmds: true
-default-resources:
-  mem_mb: 1000        # rules that declare none (ranking, figures) need little
+show-failed-logs: true  # a failed job's log on the terminal, not only its path
+# No printshellcmds: every rule runs a script, and "Shell command: None" is noise.
+# No default-resources: the rules that declare none (ranking, figures) need little, and an
+# entry here would replace the SLURM profile's default-resources (account, partition,
+# runtime) whenever both profiles apply.
