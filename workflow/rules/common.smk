@@ -5,6 +5,7 @@ from psr.config import format_value
 # The config is validated already (the Snakefile's psr.config.snakemake_config).
 STUDY = psr.config.study_from_dict(config, "config")
 
+
 wildcard_constraints:
     l=r"[0-9]+(\.[0-9]+)?",
 
@@ -112,6 +113,7 @@ def force_map_settings():
 
 
 # -- sizing (workflow/rules/sizing.smk) ------------------------------------------------
+
 
 def sizing_names():
     return list(config.get("sizing", {}))
