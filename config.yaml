@@ -113,8 +113,10 @@ profiles:
   boat_state4:            # boat motion in sea state 4 (paper Fig. 8)
     generator: boat
     sea_state: 4          # Douglas / WMO code: waves 1.25-2.5 m
+    spectrum: phillips    # as the paper did (jonswap and pierson-moskowitz are available too)
     duration_s: 120
     seed: 1
+    fit: scale            # Phillips' sea state 4 leaves the rails (slider 1 at 27 s): scaled down to fit
 
 # Rigs to size to a requirement (psr size, docs/sizing.md): `snakemake -j2 size` writes,
 # for each entry, reports/sizing/<name>/config.yaml (a complete config for that rig) and
