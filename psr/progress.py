@@ -42,8 +42,9 @@ class _Silent:
 
 
 class _Phases:
-    def __init__(self, bar):
+    def __init__(self, bar, description: str):
         self._bar = bar
+        self._description = description
         self._started = False
 
     def phase(self, name: str) -> None:
@@ -51,7 +52,7 @@ class _Phases:
         if self._started:
             self._bar.update(1)
         self._started = True
-        self._bar.set_postfix_str(name, refresh=True)
+        self._bar.set_description_str(f"{self._description}: {name}", refresh=True)
 
 
 @contextmanager
@@ -66,10 +67,10 @@ def phases(description: str, total: int):
         return
     from tqdm import tqdm
 
-    bar = tqdm(total=total, desc=description, file=sys.stderr, leave=False, dynamic_ncols=True,
-               bar_format="{desc}: {n_fmt}/{total_fmt} |{bar}| {postfix} [{elapsed}]")
+    bar = tqdm(total=total, desc=description, file=sys.stderr, leave=False,
+               bar_format="{desc}  {n_fmt}/{total_fmt} |{bar:20}| {elapsed}")
     try:
-        yield _Phases(bar)
+        yield _Phases(bar, description)
         bar.update(bar.total - bar.n)
     finally:
         bar.close()
