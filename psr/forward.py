@@ -26,6 +26,9 @@ from .design import Design, NoHomePose
 #: Newton converges when every residual is below this, in units of r (squared lengths / r^2).
 TOLERANCE = 1e-10
 MAX_ITERATIONS = 25
+#: Between two solutions of neighbouring heights, a move of a corner by more than this
+#: (unit of r), besides the rigid lift by the sliders' mean rise, is a hop to another branch.
+BRANCH_JUMP_R = 0.25
 
 
 class NoSolution(ValueError):
@@ -221,7 +224,7 @@ def _max_step(design: Design, h2: np.ndarray, h3: np.ndarray) -> float:
     # (about 3.6 at the study's grid, near the edge of the workspace); a Newton solution
     # much farther than that from its parent jumped to another branch.
     spacing = max(np.max(np.diff(h2), initial=0.0), np.max(np.diff(h3), initial=0.0))
-    return max(0.25 * design.r, 10.0 * spacing)
+    return max(BRANCH_JUMP_R * design.r, 10.0 * spacing)
 
 
 def solve_grid(design: Design, h2, h3, h1: float = 2.5, *, use_compiled: bool = True) -> GridSolution:
@@ -363,6 +366,57 @@ def evaluate_pose(design: Design, corners, heights) -> dict[str, np.ndarray]:
     return result
 
 
+def _home(design: Design, mean: float) -> tuple[np.ndarray, int]:
+    """The home pose with every slider at ``mean``, by Newton from the design's home
+    corners: its corners (1, 9) and the sign of det(Jacobian) there (0 if not converged)."""
+    h = np.full((1, 3), mean)
+    x, _, _, sign = _solve_points_raw(design, h, design.home_corners(mean).reshape(1, 9).copy())
+    return x, int(sign[0])
+
+
+def home_sign(design: Design, heights) -> int:
+    """Sign of det(Jacobian) on the physical branch: that of the home pose at the mean of
+    ``heights`` (3,). A solution with the other sign is on another branch."""
+    return _home(design, float(np.mean(heights)))[1]
+
+
+def rigid_lift(corners, rise) -> np.ndarray:
+    """Corners (..., 9) lifted by ``rise``: heave moves the platform rigidly, so the corners
+    at heights raised by a common ``rise`` start from these."""
+    return corners + np.tile([0.0, 0.0, rise], 3)
+
+
+def follow(design: Design, heights_r: np.ndarray, start_corners=None) -> tuple[np.ndarray, np.ndarray]:
+    """Corners along a series of slider heights (N, 3), each solved from the previous one,
+    the first by continuation from the home pose (or ``start_corners``); and whether each
+    stayed on the physical branch (N,). Where one did not, its corners are the fresh
+    continuation's, or the previous ones where there is none."""
+    n = len(heights_r)
+    x = np.empty((n, 9))
+    ok = np.ones(n, bool)
+    try:
+        x[0] = forward(design, heights_r[0]).corners.ravel() if start_corners is None else start_corners
+    except ValueError:
+        x[:] = np.nan
+        ok[:] = False
+        return x, ok
+    sign = home_sign(design, heights_r[0])
+    for k in range(1, n):
+        guess = rigid_lift(x[k - 1], heights_r[k].mean() - heights_r[k - 1].mean())
+        sol = solve_points(design, heights_r[k][None], guess[None])
+        good = (sol.converged[0] and sol.det_sign[0] == sign
+                and np.max(np.abs(sol.corners[0].ravel() - guess)) < BRANCH_JUMP_R)
+        if good:
+            x[k] = sol.corners[0].ravel()
+        else:
+            ok[k] = False
+            try:
+                x[k] = forward(design, heights_r[k]).corners.ravel()
+            except ValueError:
+                x[k] = x[k - 1]
+    return x, ok
+
+
 def forward(design: Design, heights, *, step: float = 0.05) -> Pose:
     """The pose at one set of slider heights, on the physical branch.
 
@@ -382,17 +436,15 @@ def forward(design: Design, heights, *, step: float = 0.05) -> Pose:
         raise ValueError(f"forward takes one set of 3 heights, got shape {np.shape(heights)}")
     mean = float(target.mean())
     start = np.full(3, mean)
-    x = design.home_corners(mean).reshape(1, 9)
-    x, conv, _, sign = _solve_points_raw(design, start[None].copy(), x.copy())
-    home_sign = sign[0]
-    max_step = max(0.25 * design.r, 10.0 * step * design.r)
+    x, sign0 = _home(design, mean)
+    max_step = max(BRANCH_JUMP_R * design.r, 10.0 * step * design.r)
     span = float(np.max(np.abs(target - start)))
     s, ds = 0.0, min(1.0, step * design.r / span) if span > 0 else 1.0
     while s < 1.0:
         ds = min(ds, 1.0 - s)
         h = (start + (s + ds) * (target - start))[None]
         sol, conv, _, sign = _solve_points_raw(design, h, x.copy())
-        if conv[0] and sign[0] == home_sign and np.max(np.abs(sol - x)) <= max_step:
+        if conv[0] and sign[0] == sign0 and np.max(np.abs(sol - x)) <= max_step:
             x, s = sol, s + ds
             ds *= 1.5
         else:

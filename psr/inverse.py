@@ -22,7 +22,7 @@ import numpy as np
 from . import lookup as lookup_mod
 from . import model
 from .files import note_interrupt
-from .forward import NoSolution, evaluate_pose, forward, solve_points
+from .forward import BRANCH_JUMP_R, NoSolution, evaluate_pose, forward, home_sign, rigid_lift, solve_points
 from .rig import Rig
 from .workspace import holds
 
@@ -241,7 +241,7 @@ class InverseSolver:
         if self.table.beyond(out["nearest_distance_deg"])[0] > 0:
             raise self._outside_table(roll_deg, pitch_deg, heave_m)
         shift = float(self.rig.heave_to_z_r(heave_m)) - out["center_z"][0]
-        return out["heights"][0] + shift, self.table.corners[out["nearest"][0]] + np.tile([0.0, 0.0, shift], 3)
+        return out["heights"][0] + shift, rigid_lift(self.table.corners[out["nearest"][0]], shift)
 
     def _outside_table(self, roll_deg, pitch_deg, heave_m) -> OutOfReach:
         name = _pose_name(roll_deg, pitch_deg, heave_m)
@@ -251,7 +251,7 @@ class InverseSolver:
         # equations from the nearest table point and see what fails there.
         z = float(self.rig.heave_to_z_r(heave_m))
         shift = z - self.table.center_z[k]
-        v0 = np.concatenate([self.table.corners[k] + np.tile([0, 0, shift], 3), self.table.heights[k] + shift])
+        v0 = np.concatenate([rigid_lift(self.table.corners[k], shift), self.table.heights[k] + shift])
         why = self._why(v0, np.array([roll_deg, pitch_deg, z]), name)
         return OutOfReach(f"{why} (the nearest reachable pose is {dist[0]:.1f} deg away)")
 
@@ -321,10 +321,8 @@ class InverseSolver:
                 if k == 0 or not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
                     by_ipopt(k)
                     continue
-                guess = v[k - 1].copy()
                 rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
-                guess[[2, 5, 8]] += rise
-                guess[9:] += rise
+                guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
                 vk, ok = self._newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
                 if ok:
                     v[k] = vk
@@ -350,7 +348,7 @@ class InverseSolver:
         # the series from the home pose's branch
         home = forward(design, heights[0])
         sol = solve_points(design, heights, corners)
-        ok = sol.converged & (sol.det_sign == _home_sign(design, heights[0]))
+        ok = sol.converged & (sol.det_sign == home_sign(design, heights[0]))
         ok[0] &= np.allclose(home.corners.ravel(), sol.corners[0].ravel(), atol=1e-8)
         x = np.where(ok[:, None], sol.corners.reshape(-1, 9), corners)
         pose = evaluate_pose(design, x, heights)
@@ -360,11 +358,10 @@ class InverseSolver:
         lo, hi = self.rig.travel_r
         ok &= np.all((heights >= lo) & (heights <= hi), axis=1)
         ok &= holds(pose, c, design.ball_joint_limit_deg)
-        # A jump of a quarter of r between samples, besides the rigid lift by the sliders'
-        # mean rise, is a branch hop.
+        # A jump between samples, besides the rigid lift by the sliders' mean rise, is a branch hop.
         shape = np.diff(x, axis=0)
         shape[:, [2, 5, 8]] -= np.diff(heights.mean(axis=1))[:, None]
-        ok[1:] &= np.max(np.abs(shape), axis=1, initial=0.0) <= 0.25
+        ok[1:] &= np.max(np.abs(shape), axis=1, initial=0.0) <= BRANCH_JUMP_R
         bad = np.nonzero(~ok & ~trusted)[0]
         return (int(bad[0]) if bad.size else None), pose
 
@@ -372,13 +369,3 @@ class InverseSolver:
         return [InverseResult(v[k, 9:], v[k, :9].reshape(3, 3), float(pose["roll_deg"][k]),
                               float(pose["pitch_deg"][k]), float(pose["yaw_deg"][k]), pose["center"][k], "exact",
                               self.rig.r_m) for k in range(len(v))]
-
-
-class _NewtonFailed(Exception):
-    pass
-
-
-def _home_sign(design, heights) -> int:
-    """Sign of det(Jacobian) on the physical branch (that of the home pose)."""
-    h = np.full(3, float(np.mean(heights)))
-    return int(solve_points(design, h[None], design.home_corners(h[0]).reshape(1, 9)).det_sign[0])

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .forward import evaluate_pose, forward, solve_points
+from .forward import evaluate_pose, follow  # noqa: F401 (follow: re-exported, its home is psr.forward)
 from .rig import Limits, Rig
 
 
@@ -98,37 +98,6 @@ def central_differences(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarra
     first = (-p[4:] + 8 * p[3:-1] - 8 * p[1:-3] + p[:-4]) / (12 * dt)
     second = (-p[4:] + 16 * p[3:-1] - 30 * p[2:-2] + 16 * p[1:-3] - p[:-4]) / (12 * dt**2)
     return first, second
-
-
-def follow(design, heights_r: np.ndarray, start_corners=None) -> tuple[np.ndarray, np.ndarray]:
-    """Corners along a series of slider heights, each solved from the previous one, the
-    first by continuation from the home pose; and whether each stayed on the physical branch."""
-    n = len(heights_r)
-    x = np.empty((n, 9))
-    ok = np.ones(n, bool)
-    try:
-        x[0] = forward(design, heights_r[0]).corners.ravel() if start_corners is None else start_corners
-    except ValueError:
-        x[:] = np.nan
-        ok[:] = False
-        return x, ok
-    h0 = np.full(3, heights_r[0].mean())
-    sign = solve_points(design, h0[None], design.home_corners(h0[0]).reshape(1, 9)).det_sign[0]
-    for k in range(1, n):
-        # guess: the previous corners, lifted by the sliders' mean rise (heave moves the
-        # platform rigidly); a solution far from that hopped branch
-        guess = x[k - 1] + np.tile([0.0, 0.0, heights_r[k].mean() - heights_r[k - 1].mean()], 3)
-        sol = solve_points(design, heights_r[k][None], guess[None])
-        good = sol.converged[0] and sol.det_sign[0] == sign and np.max(np.abs(sol.corners[0].ravel() - guess)) < 0.25
-        if good:
-            x[k] = sol.corners[0].ravel()
-        else:
-            ok[k] = False
-            try:
-                x[k] = forward(design, heights_r[k]).corners.ravel()
-            except ValueError:
-                x[k] = x[k - 1]
-    return x, ok
 
 
 def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}"):
