@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _compiled, model
+from .constraints import holds_one
 from .design import Design, NoHomePose
 
 #: Newton converges when every residual is below this, in units of r (squared lengths / r^2).
@@ -102,12 +103,11 @@ class Pose:
     ball_joint_cos: np.ndarray
 
     def holds(self, eq16_threshold: float = 0.45) -> dict[str, bool]:
-        """Whether Eqs. 14, 15 and 16 (with its threshold) hold at this pose."""
-        return {
-            "eq14": bool(np.all(self.arm_dot_rail >= 0)),
-            "eq15": bool(np.all(self.arm_dot_normal >= 0)),
-            "eq16": bool(np.all(self.arm_normal_cos >= eq16_threshold)),
-        }
+        """Whether Eqs. 14, 15 and 16 (with its threshold) hold at this pose, each on its own."""
+        pose = {"arm_dot_rail": self.arm_dot_rail, "arm_dot_normal": self.arm_dot_normal,
+                "arm_normal_cos": self.arm_normal_cos}
+        return {name: bool(holds_one(pose, name, threshold))
+                for name, threshold in (("eq14", 0), ("eq15", 0), ("eq16", eq16_threshold))}
 
 
 def _as_heights(heights, name: str = "heights") -> np.ndarray:

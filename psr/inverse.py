@@ -21,10 +21,10 @@ import numpy as np
 
 from . import lookup as lookup_mod
 from . import model
+from .constraints import holds
 from .files import note_interrupt
 from .forward import BRANCH_JUMP_R, NoSolution, evaluate_pose, forward, home_sign, rigid_lift, solve_points
 from .rig import Rig
-from .workspace import holds
 
 #: Forward check: the forward solution at the answer's heights must give these.
 ANGLE_TOLERANCE_DEG = 1e-6

@@ -19,7 +19,8 @@ from scipy.spatial import cKDTree
 from .files import FileError, atomic_write, read_regular
 from .forward import solve_grid, evaluate_pose
 from .rig import Rig
-from .workspace import SliderGrid, holds
+from .constraints import holds
+from .workspace import SliderGrid
 
 FORMAT = "psr-lookup-table/1"
 

@@ -17,7 +17,7 @@ import numpy as np
 from .config import ConfigError, limits_in_metres, rig_lengths, steps_per_m, validate
 from .design import Design
 from .dynamics import Masses, Motor
-from .workspace import Constraints
+from .constraints import Constraints
 
 
 @dataclass(frozen=True)

@@ -42,16 +42,13 @@ import numpy as np
 import shapely
 
 from . import _compiled, model
+from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
 
 
 #: Rings of grid cells around the folded cells that are treated as folded too.
 FOLD_MARGIN = 2
-
-
-class WorkspaceError(ValueError):
-    """Invalid workspace input: grid, constraint threshold or scoring polygon."""
 
 
 @dataclass(frozen=True)
@@ -80,54 +77,6 @@ class SliderGrid:
     @property
     def step(self) -> float:
         return (self.hi - self.lo) / (self.n - 1)
-
-
-@dataclass(frozen=True)
-class Constraints:
-    """Which physical constraints are in force (GEOMETRY.md, "Physical constraints").
-
-    The physical branch is always required. ``eq16`` is the threshold of Eq. 16 in
-    [-1, 1], or None where Eq. 16 is not in force. ``ball_joint`` applies the ball-joint
-    limit at the mounting angle given to :meth:`Sweep.valid` (default: the design's).
-    """
-
-    eq14: bool = True
-    eq15: bool = False
-    eq16: float | None = 0.45
-    ball_joint: bool = False
-
-    def __post_init__(self) -> None:
-        if self.eq16 is not None:
-            value = float(self.eq16)
-            if not (-1.0 <= value <= 1.0):
-                raise WorkspaceError(f"Eq. 16 threshold must lie in [-1, 1] (it bounds a cosine), got {self.eq16!r}")
-            object.__setattr__(self, "eq16", value)
-
-
-def _every_arm(values: np.ndarray, compare, threshold) -> np.ndarray:
-    """compare(values[..., k], threshold) for every arm k (the last axis), all of them.
-    Arm by arm: a reduction over a length-3 last axis costs several times more."""
-    ok = compare(values[..., 0], threshold)
-    for k in range(1, values.shape[-1]):
-        ok &= compare(values[..., k], threshold)
-    return ok
-
-
-def holds(pose: dict, constraints: Constraints, ball_joint_limit_deg: float) -> np.ndarray:
-    """Where the constraints in force hold, from the model's pose outputs (arrays with the
-    arm axis last), the ball joint by its angle at the pose's own mounting angle."""
-    arms = pose["arm_dot_rail"]
-    ok = np.ones(arms.shape[:-1], bool)
-    with np.errstate(invalid="ignore"):
-        if constraints.eq14:
-            ok &= _every_arm(arms, np.greater_equal, 0)
-        if constraints.eq15:
-            ok &= _every_arm(pose["arm_dot_normal"], np.greater_equal, 0)
-        if constraints.eq16 is not None:
-            ok &= _every_arm(pose["arm_normal_cos"], np.greater_equal, constraints.eq16)
-        if constraints.ball_joint:
-            ok &= _every_arm(pose["ball_joint_deg"], np.less_equal, ball_joint_limit_deg)
-    return ok
 
 
 def scoring_polygon(vertices) -> shapely.Polygon:
@@ -254,7 +203,7 @@ class Sweep:
     def valid(self, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
         """Grid points where the constraints in force hold, (n, n) bool."""
         # the ball joint by its interval of mounting angles, so that any angle can be asked
-        others = Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False)
+        others = constraints.without_ball_joint()
         key = ("valid", others)
         if key not in self._cache:  # a study asks for the same constraints more than once
             pose = {"arm_dot_rail": self.arm_dot_rail, "arm_dot_normal": self.arm_dot_normal,
@@ -691,7 +640,7 @@ def mounting_angle_areas(sweep: Sweep, constraints: Constraints, gammas_deg) -> 
     solve of the grid serves every angle: each point's valid mounting angles are an
     interval (:func:`psr.model.ball_joint_range`).
     """
-    base = sweep.valid(Constraints(constraints.eq14, constraints.eq15, constraints.eq16, ball_joint=False))
+    base = sweep.valid(constraints.without_ball_joint())
     gammas = np.ascontiguousarray(np.asarray(gammas_deg, dtype=float).reshape(-1))
     lib = _compiled.library()
     if lib is None:
