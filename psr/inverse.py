@@ -75,16 +75,15 @@ def _pose_name(roll_deg, pitch_deg, heave_m) -> str:
     return f"roll {roll_deg:.4g} deg, pitch {pitch_deg:.4g} deg, heave {heave_m:.4g} m"
 
 
-class InverseSolver:
-    """Exact and interpolated inverse queries for one rig."""
+class _PoseProblem:
+    """The NLP of one rig: the twelve equations (nine constraint equations, roll, pitch and
+    the centre's height at their targets) in the corners and heights, with the physical
+    constraints and the rail travel as bounds; solved by IPOPT (:meth:`solve`), by Newton
+    on the equations alone (:meth:`newton`), and what stops a pose (:meth:`why`)."""
 
-    def __init__(self, rig: Rig, table: lookup_mod.LookupTable):
+    def __init__(self, rig: Rig):
         self.rig = rig
-        self.table = table
-        self._build()
-
-    def _build(self) -> None:
-        d, c = self.rig.design, self.rig.constraints
+        d, c = rig.design, rig.constraints
         x = ca.SX.sym("corners", 9)
         h = ca.SX.sym("heights", 3)
         target = ca.SX.sym("target", 3)  # roll (deg), pitch (deg), centre height (r)
@@ -107,7 +106,7 @@ class InverseSolver:
         g = ca.vertcat(equations, *inequalities)
         self._lbg = np.concatenate([np.zeros(12), lower])
         self._ubg = np.concatenate([np.zeros(12), np.full(len(lower), np.inf)])
-        lo, hi = self.rig.travel_r
+        lo, hi = rig.travel_r
         self._lbx = np.concatenate([np.full(9, -np.inf), np.full(3, lo)])
         self._ubx = np.concatenate([np.full(9, np.inf), np.full(3, hi)])
         v = ca.vertcat(x, h)
@@ -119,12 +118,30 @@ class InverseSolver:
                 "ipopt.nlp_scaling_method": "none", "ipopt.linear_system_scaling": "none",
                 "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0,
                 "error_on_fail": False}
-        self._nlp = ca.nlpsol("inverse", "ipopt", {"x": v, "p": target, "f": 0, "g": g}, opts)
+        #: the CasADi nlpsol Function (IPOPT)
+        self.nlp = ca.nlpsol("inverse", "ipopt", {"x": v, "p": target, "f": 0, "g": g}, opts)
         # The twelve equations alone, for Newton polishing and for naming what stops a pose.
         self._equations = ca.Function("inverse_equations", [v, target], [equations, ca.jacobian(equations, v)])
 
-    # -- helpers -------------------------------------------------------------------
-    def _newton(self, v, target, iterations=20):
+    def solve(self, v0, target, name) -> np.ndarray:
+        """IPOPT from ``v0`` (corners and heights, 12) to ``target`` (roll, pitch, centre
+        height), polished by Newton to rounding; raises :class:`OutOfReach` naming what stops it."""
+        sol = self.nlp(x0=v0, p=target, lbg=self._lbg, ubg=self._ubg, lbx=self._lbx, ubx=self._ubx)
+        stats = self.nlp.stats()
+        if stats.get("return_status") == "User_Requested_Stop":
+            note_interrupt()  # IPOPT caught a Ctrl-C with its own handler: it is the user's
+        if not stats["success"]:
+            raise OutOfReach(self.why(v0, target, name))
+        v = np.asarray(sol["x"]).ravel()
+        if np.max(np.abs(np.asarray(sol["g"]).ravel()[:12])) > 1e-13:
+            v, ok = self.newton(v, target, 3)  # polish to rounding
+            if not ok:
+                raise OutOfReach(self.why(v0, target, name))
+        return v
+
+    def newton(self, v, target, iterations=20):
+        """Newton's method on the twelve equations alone from ``v``: the solution and
+        whether it converged."""
         for _ in range(iterations):
             f, jac = self._equations(v, target)
             f = np.asarray(f).ravel()
@@ -137,9 +154,9 @@ class InverseSolver:
         f = np.asarray(self._equations(v, target)[0]).ravel()
         return v, bool(np.max(np.abs(f)) < 1e-11)
 
-    def _why(self, v0, target, name) -> str:
+    def why(self, v0, target, name) -> str:
         """What stops the pose: the constraint violated where the equations alone are solved."""
-        v, ok = self._newton(v0.copy(), target, 50)
+        v, ok = self.newton(v0.copy(), target, 50)
         if not ok:
             return f"{name} is out of reach: the arms cannot take the platform to this orientation and height"
         x, h = v[:9], v[9:]
@@ -163,74 +180,17 @@ class InverseSolver:
             return f"{name} is out of reach on the physical branch"
         return f"{name} is out of reach: " + "; ".join(worst)
 
-    def _check(self, heights, target, name, corners_guess=None) -> tuple[np.ndarray, dict]:
-        """The forward solver's pose at ``heights`` on the physical branch, compared with the target."""
-        if corners_guess is not None:
-            sol = solve_points(self.rig.design, heights[None], corners_guess[None])
-            corners = sol.corners[0] if sol.converged[0] else None
-        else:
-            corners = None
-        if corners is None:
-            try:
-                corners = forward(self.rig.design, heights).corners
-            except NoSolution:
-                raise OutOfReach(f"{name}: the slider heights found are not on the physical branch") from None
-        pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
-        roll, pitch, z = float(pose["roll_deg"]), float(pose["pitch_deg"]), float(pose["center"][2])
-        if abs(roll - target[0]) > ANGLE_TOLERANCE_DEG or abs(pitch - target[1]) > ANGLE_TOLERANCE_DEG \
-                or abs(z - target[2]) > HEAVE_TOLERANCE_R:
-            raise OutOfReach(f"{name}: the forward check found roll {roll:.7f}, pitch {pitch:.7f}, centre {z:.10f} r "
-                             "(not on the physical branch)")
-        return corners, pose
 
-    def _result(self, heights, corners, pose, method) -> InverseResult:
-        return InverseResult(heights_r=np.asarray(heights, float), corners_r=np.asarray(corners).reshape(3, 3),
-                             roll_deg=float(pose["roll_deg"]), pitch_deg=float(pose["pitch_deg"]),
-                             yaw_deg=float(pose["yaw_deg"]), center_r=np.asarray(pose["center"]).ravel(),
-                             method=method, r_m=self.rig.r_m)
+class _TableStart:
+    """Where a query starts from: the lookup table's entry for the pose, lifted to its
+    heave; and, off the table's workspace, what stops the pose there."""
 
-    def _validate(self, roll_deg, pitch_deg, heave_m):
-        for label, value in (("roll", roll_deg), ("pitch", pitch_deg), ("heave", heave_m)):
-            if not math.isfinite(value):
-                raise OutOfReach(f"{label} must be a finite number, got {value}")
+    def __init__(self, rig: Rig, table: lookup_mod.LookupTable, problem: _PoseProblem):
+        self.rig = rig
+        self.table = table
+        self.problem = problem
 
-    # -- queries -------------------------------------------------------------------
-    def interpolated(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0) -> InverseResult:
-        """The paper's method: Eq. 17 on the lookup table, heave by a common slider offset.
-
-        Refuses what the exact inverse refuses (it is asked first), and heights whose own
-        pose breaks a constraint or the rail travel: the interpolation is never a way
-        past a limit."""
-        self.exact(roll_deg, pitch_deg, heave_m)
-        name = _pose_name(roll_deg, pitch_deg, heave_m)
-        heights, guess = self._table_start(roll_deg, pitch_deg, heave_m)
-        lo, hi = self.rig.travel_r
-        for i in range(3):
-            if not lo <= heights[i] <= hi:
-                raise OutOfReach(f"{name} is out of reach: slider {i + 1} at {heights[i] * self.rig.r_m:.3f} m, "
-                                 f"outside the rail travel {self.rig.travel_m[0]:g}..{self.rig.travel_m[1]:g} m")
-        sol = solve_points(self.rig.design, heights[None], guess.reshape(1, 9))
-        try:
-            corners = sol.corners[0] if sol.converged[0] else forward(self.rig.design, heights).corners
-        except NoSolution:
-            raise OutOfReach(f"{name}: the interpolated heights are not on the physical branch") from None
-        pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
-        miss = math.hypot(float(pose["roll_deg"]) - roll_deg, float(pose["pitch_deg"]) - pitch_deg)
-        miss_m = abs(float(self.rig.z_r_to_heave(pose["center"][2])) - heave_m)
-        if miss > INTERP_TOLERANCE_DEG + 2 * self.table.resolution_deg or miss_m > INTERP_TOLERANCE_M:
-            raise OutOfReach(f"{name}: the interpolated heights give roll {float(pose['roll_deg']):.4f}, pitch "
-                             f"{float(pose['pitch_deg']):.4f} deg ({miss:.3g} deg off) and heave off by "
-                             f"{miss_m * 1e3:.3g} mm: the lookup table is not this rig's (rebuild it), or use "
-                             "--method exact")
-        c, d = self.rig.constraints, self.rig.design
-        if not holds({k: np.asarray(v)[None] for k, v in pose.items()}, c, d.ball_joint_limit_deg)[0]:
-            worst = float(np.max(pose["ball_joint_deg"]))
-            raise OutOfReach(f"{name}: the interpolated heights break a constraint (ball joint {worst:.2f} deg, "
-                             f"limit {d.ball_joint_limit_deg:g}; or Eq. 14/16) although the exact pose is within "
-                             "them: use --method exact")
-        return self._result(heights, corners, pose, "interp")
-
-    def _table_start(self, roll_deg, pitch_deg, heave_m):
+    def start(self, roll_deg, pitch_deg, heave_m):
         """Heights and corners (unit of r) from the lookup table for a pose: Eq. 17's heights
         and the nearest entry's corners, both lifted to the target heave (heave moves the
         platform rigidly). Raises :class:`OutOfReach` for a pose off the table's workspace."""
@@ -239,11 +199,12 @@ class InverseSolver:
         except lookup_mod.OutOfTable as err:
             raise OutOfReach(f"{_pose_name(roll_deg, pitch_deg, heave_m)} is out of reach: {err}") from None
         if self.table.beyond(out["nearest_distance_deg"])[0] > 0:
-            raise self._outside_table(roll_deg, pitch_deg, heave_m)
+            raise self.outside(roll_deg, pitch_deg, heave_m)
         shift = float(self.rig.heave_to_z_r(heave_m)) - out["center_z"][0]
         return out["heights"][0] + shift, rigid_lift(self.table.corners[out["nearest"][0]], shift)
 
-    def _outside_table(self, roll_deg, pitch_deg, heave_m) -> OutOfReach:
+    def outside(self, roll_deg, pitch_deg, heave_m) -> OutOfReach:
+        """The error for a pose off the table's workspace."""
         name = _pose_name(roll_deg, pitch_deg, heave_m)
         rows, dist = self.table.nearest(roll_deg, pitch_deg)
         k = rows[0]
@@ -252,52 +213,30 @@ class InverseSolver:
         z = float(self.rig.heave_to_z_r(heave_m))
         shift = z - self.table.center_z[k]
         v0 = np.concatenate([rigid_lift(self.table.corners[k], shift), self.table.heights[k] + shift])
-        why = self._why(v0, np.array([roll_deg, pitch_deg, z]), name)
+        why = self.problem.why(v0, np.array([roll_deg, pitch_deg, z]), name)
         return OutOfReach(f"{why} (the nearest reachable pose is {dist[0]:.1f} deg away)")
 
-    def exact(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0,
-              warm: InverseResult | None = None) -> InverseResult:
-        """Solve exactly (IPOPT), warm-started from ``warm`` or the interpolated table entry."""
-        self._validate(roll_deg, pitch_deg, heave_m)
-        name = _pose_name(roll_deg, pitch_deg, heave_m)
-        z = float(self.rig.heave_to_z_r(heave_m))
-        target = np.array([roll_deg, pitch_deg, z])
-        if warm is None:
-            heights0, corners0 = self._table_start(roll_deg, pitch_deg, heave_m)
-        else:
-            heights0, corners0 = warm.heights_r, warm.corners_r.ravel()
-        v0 = np.concatenate([corners0, heights0])
-        sol = self._nlp(x0=v0, p=target, lbg=self._lbg, ubg=self._ubg, lbx=self._lbx, ubx=self._ubx)
-        stats = self._nlp.stats()
-        if stats.get("return_status") == "User_Requested_Stop":
-            note_interrupt()  # IPOPT caught a Ctrl-C with its own handler: it is the user's
-        if not stats["success"]:
-            raise OutOfReach(self._why(v0, target, name))
-        v = np.asarray(sol["x"]).ravel()
-        if np.max(np.abs(np.asarray(sol["g"]).ravel()[:12])) > 1e-13:
-            v, ok = self._newton(v, target, 3)  # polish to rounding
-            if not ok:
-                raise OutOfReach(self._why(v0, target, name))
-        heights = v[9:]
-        corners, pose = self._check(heights, target, name, corners_guess=v[:9] if warm is not None else None)
-        return self._result(heights, corners, pose, "exact")
+
+class _SeriesPath:
+    """A time series of poses: Newton from sample to sample, one check of the whole series
+    on the physical branch, IPOPT (the solver's :meth:`InverseSolver.exact`) where that fails."""
+
+    def __init__(self, solver: "InverseSolver"):
+        self.solver = solver
+
+    @property
+    def rig(self) -> Rig:
+        return self.solver.rig
 
     def series(self, roll_deg, pitch_deg, heave_m, method: str = "exact") -> list[InverseResult]:
-        """A time series of poses, each warm-started from the previous; the first sample
-        that cannot be reached raises :class:`OutOfReach` with its index.
-
-        Exact: IPOPT for the first sample; then, each sample from the previous one,
-        Newton's method on the same twelve equations (a few tenths of a millisecond where
-        IPOPT takes about two). The whole series is then checked at once: inequalities,
-        rail travel, and the forward solver on the physical branch; a sample that fails
-        goes to IPOPT, which either reaches it within the constraints or names what stops it.
-        """
+        """:meth:`InverseSolver.series`."""
+        solver = self.solver
         roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
         if method != "exact":
             out = []
             for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
                 try:
-                    out.append(self.interpolated(float(r), float(p), float(hv)))
+                    out.append(solver.interpolated(float(r), float(p), float(hv)))
                 except OutOfReach as err:
                     raise OutOfReach(f"sample {k}: {err}", sample=k) from None
             return out
@@ -309,7 +248,7 @@ class InverseSolver:
         def by_ipopt(k):
             warm = self._as_result(v[k - 1]) if k > 0 else None
             try:
-                res = self.exact(float(roll[k]), float(pitch[k]), float(heave[k]), warm=warm)
+                res = solver.exact(float(roll[k]), float(pitch[k]), float(heave[k]), warm=warm)
             except OutOfReach as err:
                 raise OutOfReach(f"sample {k}: {err}", sample=k) from None
             v[k] = np.concatenate([res.corners_r.ravel(), res.heights_r])
@@ -323,7 +262,7 @@ class InverseSolver:
                     continue
                 rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
                 guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
-                vk, ok = self._newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
+                vk, ok = solver._problem.newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
                 if ok:
                     v[k] = vk
                 else:
@@ -369,3 +308,121 @@ class InverseSolver:
         return [InverseResult(v[k, 9:], v[k, :9].reshape(3, 3), float(pose["roll_deg"][k]),
                               float(pose["pitch_deg"][k]), float(pose["yaw_deg"][k]), pose["center"][k], "exact",
                               self.rig.r_m) for k in range(len(v))]
+
+
+class InverseSolver:
+    """Exact and interpolated inverse queries for one rig: the NLP (:class:`_PoseProblem`),
+    the table start (:class:`_TableStart`) and the series path (:class:`_SeriesPath`),
+    with the forward check of every answer."""
+
+    def __init__(self, rig: Rig, table: lookup_mod.LookupTable):
+        self.rig = rig
+        self.table = table
+        self._problem = _PoseProblem(rig)
+        self._start = _TableStart(rig, table, self._problem)
+        self._series = _SeriesPath(self)
+
+    @property
+    def _nlp(self):
+        """The CasADi nlpsol Function of the exact query (IPOPT)."""
+        return self._problem.nlp
+
+    @_nlp.setter
+    def _nlp(self, function) -> None:
+        self._problem.nlp = function
+
+    def _check(self, heights, target, name, corners_guess=None) -> tuple[np.ndarray, dict]:
+        """The forward solver's pose at ``heights`` on the physical branch, compared with the target."""
+        if corners_guess is not None:
+            sol = solve_points(self.rig.design, heights[None], corners_guess[None])
+            corners = sol.corners[0] if sol.converged[0] else None
+        else:
+            corners = None
+        if corners is None:
+            try:
+                corners = forward(self.rig.design, heights).corners
+            except NoSolution:
+                raise OutOfReach(f"{name}: the slider heights found are not on the physical branch") from None
+        pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
+        roll, pitch, z = float(pose["roll_deg"]), float(pose["pitch_deg"]), float(pose["center"][2])
+        if abs(roll - target[0]) > ANGLE_TOLERANCE_DEG or abs(pitch - target[1]) > ANGLE_TOLERANCE_DEG \
+                or abs(z - target[2]) > HEAVE_TOLERANCE_R:
+            raise OutOfReach(f"{name}: the forward check found roll {roll:.7f}, pitch {pitch:.7f}, centre {z:.10f} r "
+                             "(not on the physical branch)")
+        return corners, pose
+
+    def _result(self, heights, corners, pose, method) -> InverseResult:
+        return InverseResult(heights_r=np.asarray(heights, float), corners_r=np.asarray(corners).reshape(3, 3),
+                             roll_deg=float(pose["roll_deg"]), pitch_deg=float(pose["pitch_deg"]),
+                             yaw_deg=float(pose["yaw_deg"]), center_r=np.asarray(pose["center"]).ravel(),
+                             method=method, r_m=self.rig.r_m)
+
+    def _validate(self, roll_deg, pitch_deg, heave_m):
+        for label, value in (("roll", roll_deg), ("pitch", pitch_deg), ("heave", heave_m)):
+            if not math.isfinite(value):
+                raise OutOfReach(f"{label} must be a finite number, got {value}")
+
+    # -- queries -------------------------------------------------------------------
+    def interpolated(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0) -> InverseResult:
+        """The paper's method: Eq. 17 on the lookup table, heave by a common slider offset.
+
+        Refuses what the exact inverse refuses (it is asked first), and heights whose own
+        pose breaks a constraint or the rail travel: the interpolation is never a way
+        past a limit."""
+        self.exact(roll_deg, pitch_deg, heave_m)
+        name = _pose_name(roll_deg, pitch_deg, heave_m)
+        heights, guess = self._start.start(roll_deg, pitch_deg, heave_m)
+        lo, hi = self.rig.travel_r
+        for i in range(3):
+            if not lo <= heights[i] <= hi:
+                raise OutOfReach(f"{name} is out of reach: slider {i + 1} at {heights[i] * self.rig.r_m:.3f} m, "
+                                 f"outside the rail travel {self.rig.travel_m[0]:g}..{self.rig.travel_m[1]:g} m")
+        sol = solve_points(self.rig.design, heights[None], guess.reshape(1, 9))
+        try:
+            corners = sol.corners[0] if sol.converged[0] else forward(self.rig.design, heights).corners
+        except NoSolution:
+            raise OutOfReach(f"{name}: the interpolated heights are not on the physical branch") from None
+        pose = {k: v[0] for k, v in evaluate_pose(self.rig.design, corners.reshape(1, 9), heights[None]).items()}
+        miss = math.hypot(float(pose["roll_deg"]) - roll_deg, float(pose["pitch_deg"]) - pitch_deg)
+        miss_m = abs(float(self.rig.z_r_to_heave(pose["center"][2])) - heave_m)
+        if miss > INTERP_TOLERANCE_DEG + 2 * self.table.resolution_deg or miss_m > INTERP_TOLERANCE_M:
+            raise OutOfReach(f"{name}: the interpolated heights give roll {float(pose['roll_deg']):.4f}, pitch "
+                             f"{float(pose['pitch_deg']):.4f} deg ({miss:.3g} deg off) and heave off by "
+                             f"{miss_m * 1e3:.3g} mm: the lookup table is not this rig's (rebuild it), or use "
+                             "--method exact")
+        c, d = self.rig.constraints, self.rig.design
+        if not holds({k: np.asarray(v)[None] for k, v in pose.items()}, c, d.ball_joint_limit_deg)[0]:
+            worst = float(np.max(pose["ball_joint_deg"]))
+            raise OutOfReach(f"{name}: the interpolated heights break a constraint (ball joint {worst:.2f} deg, "
+                             f"limit {d.ball_joint_limit_deg:g}; or Eq. 14/16) although the exact pose is within "
+                             "them: use --method exact")
+        return self._result(heights, corners, pose, "interp")
+
+    def exact(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0,
+              warm: InverseResult | None = None) -> InverseResult:
+        """Solve exactly (IPOPT), warm-started from ``warm`` or the interpolated table entry."""
+        self._validate(roll_deg, pitch_deg, heave_m)
+        name = _pose_name(roll_deg, pitch_deg, heave_m)
+        z = float(self.rig.heave_to_z_r(heave_m))
+        target = np.array([roll_deg, pitch_deg, z])
+        if warm is None:
+            heights0, corners0 = self._start.start(roll_deg, pitch_deg, heave_m)
+        else:
+            heights0, corners0 = warm.heights_r, warm.corners_r.ravel()
+        v0 = np.concatenate([corners0, heights0])
+        v = self._problem.solve(v0, target, name)
+        heights = v[9:]
+        corners, pose = self._check(heights, target, name, corners_guess=v[:9] if warm is not None else None)
+        return self._result(heights, corners, pose, "exact")
+
+    def series(self, roll_deg, pitch_deg, heave_m, method: str = "exact") -> list[InverseResult]:
+        """A time series of poses, each warm-started from the previous; the first sample
+        that cannot be reached raises :class:`OutOfReach` with its index.
+
+        Exact: IPOPT for the first sample; then, each sample from the previous one,
+        Newton's method on the same twelve equations (a few tenths of a millisecond where
+        IPOPT takes about two). The whole series is then checked at once: inequalities,
+        rail travel, and the forward solver on the physical branch; a sample that fails
+        goes to IPOPT, which either reaches it within the constraints or names what stops it.
+        """
+        return self._series.series(roll_deg, pitch_deg, heave_m, method)
