@@ -185,7 +185,7 @@ properties:
         default: {start: 0.5, stop: 1.5, step: 0.025}
         description: platform edges d
   constraints:
-    description: physical constraints of the study (GEOMETRY.md)
+    description: physical constraints of the study (docs/model.md)
     type: object
     additionalProperties: false
     default: {}

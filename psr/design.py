@@ -11,7 +11,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-#: Angles of rails 1, 2, 3 around the z axis, degrees (GEOMETRY.md, "Frame and parts").
+#: Angles of rails 1, 2, 3 around the z axis, degrees (docs/model.md, "Frame and parts").
 RAIL_ANGLES_DEG = (90.0, -30.0, 210.0)
 
 
@@ -104,7 +104,7 @@ class Design:
     def home_corners(self, height: float = 0.0) -> np.ndarray:
         """Corners c_1, c_2, c_3 with every slider at ``height``, shape (3, 3).
 
-        Corner i points at rail i and hangs below its slider (GEOMETRY.md, home pose).
+        Corner i points at rail i and hangs below its slider (docs/model.md, "Frame and parts").
 
         Raises
         ------

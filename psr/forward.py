@@ -5,7 +5,7 @@ Three entry points, all evaluating the CasADi model of :mod:`psr.model`:
 - :func:`solve_points`: Newton from a given guess at each of N points.
 - :func:`solve_grid`: continuation over a grid of slider 2 and 3 heights (slider 1
   fixed), outward from the home pose, so that every solution is on the physical
-  branch (GEOMETRY.md, "Branch").
+  branch (docs/model.md, "The physical branch").
 - :func:`forward`: one set of heights, by continuation along the straight line from
   the home pose; returns a :class:`Pose`.
 

@@ -2,7 +2,7 @@
 
 Every numeric path of the project (forward solver, workspace, study, lookup table,
 inverse query, replay) evaluates the Functions built here; no second copy of these
-equations exists. Conventions: ``../shared/GEOMETRY.md`` restated in ``docs/model.md``.
+equations exists. Conventions: ``docs/model.md``.
 
 Symbols
 -------
@@ -50,7 +50,7 @@ def _residual(corners, heights, params):
 
 def _ball_joint_cos(a, t, l, gamma):
     """cos of Eq. 11's angle, <a_i, b_i> / l, with the mounting axis b_i = sin(gamma) t_i +
-    cos(gamma) z (GEOMETRY.md). Smooth, unlike the angle at 0: what optimisers constrain."""
+    cos(gamma) z (docs/model.md, "Pose"). Smooth, unlike the angle at 0: what optimisers constrain."""
     return ca.vertcat(*[ca.dot(a[i], ca.sin(gamma) * t[i] + ca.cos(gamma) * ca.DM([0, 0, 1])) / l for i in range(3)])
 
 
@@ -115,7 +115,7 @@ def _pose_outputs(x, h, prm) -> dict:
 def pose() -> ca.Function:
     """``pose(corners, heights, params) -> center, roll_deg, ..., arm_normal_cos``.
 
-    Outputs (GEOMETRY.md, "Pose of a solution" and "Physical constraints"):
+    Outputs (docs/model.md, "Pose"):
 
     - ``center`` (3,): platform centre p; surge, sway, heave are its x, y, z.
     - ``roll_deg``, ``pitch_deg``, ``yaw_deg``: Eqs. 7-9, degrees.

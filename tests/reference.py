@@ -1,6 +1,7 @@
-"""An independent numpy restatement of GEOMETRY.md, for checking the CasADi model.
+"""An independent numpy restatement of the equations of docs/model.md, for checking the
+CasADi model.
 
-Written from GEOMETRY.md directly, not from psr.model: the tests compare the two.
+Written from docs/model.md directly, independently of psr.model: the tests compare the two.
 """
 
 import numpy as np
@@ -29,7 +30,7 @@ def residual(c, h, r, l, d):
 
 
 def pose(c, h, r, l, gamma_deg):
-    """Roll, pitch, yaw (deg), centre, ball-joint angles (deg) per GEOMETRY.md."""
+    """Roll, pitch, yaw (deg), centre, ball-joint angles (deg) per docs/model.md."""
     s = sliders(h, r)
     p = c.mean(axis=0)
     z = np.cross(c[0] - c[2], c[0] - c[1])

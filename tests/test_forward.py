@@ -1,4 +1,4 @@
-"""Forward kinematics: references from GEOMETRY.md, invariants, branch tracking, bad input."""
+"""Forward kinematics: reference poses of the model (docs/model.md), invariants, branch tracking, bad input."""
 
 import numpy as np
 import pytest
@@ -10,7 +10,7 @@ from psr import Design, NoHomePose, NoSolution, forward, model, solve_grid, solv
 from psr.forward import TOLERANCE
 
 
-# GEOMETRY.md gives these to one decimal ("about"): half a unit of the last digit.
+# The reference poses are given to one decimal ("about"): half a unit of the last digit.
 @pytest.mark.parametrize("heights, roll, pitch", [
     ((2.0, 2.5, 2.5), 0.0, -16.9),   # slider 1 lowered by 0.5 r
     ((2.5, 2.0, 2.5), 14.6, 8.6),    # slider 2 lowered by 0.5 r

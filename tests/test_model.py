@@ -1,4 +1,4 @@
-"""The CasADi model against an independent numpy restatement of GEOMETRY.md."""
+"""The CasADi model against an independent numpy restatement of docs/model.md (tests/reference.py)."""
 
 import numpy as np
 import pytest
