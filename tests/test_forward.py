@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import reference
-from psr import Design, NoHomePose, NoSolution, forward, model, solve_grid, solve_points
+from psr import Design, NoHomePose, NoSolution, _compiled, forward, model, solve_grid, solve_points
 from psr.forward import TOLERANCE
 
 
@@ -112,6 +112,7 @@ def test_grid_branch_does_not_depend_on_resolution(l, d):
     np.testing.assert_allclose(coarse.corners[both], fine.corners[::2, ::2][both], atol=1e-8)
 
 
+@pytest.mark.skipif(_compiled.library() is None, reason="no C compiler (or PSR_NO_COMPILE): both paths are numpy")
 @pytest.mark.parametrize("l, d", [(1.0, 1.0), (1.0, 0.6)])
 def test_compiled_and_numpy_paths_agree(l, d):
     design = Design(l, d)
