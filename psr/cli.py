@@ -273,20 +273,19 @@ def _rig_arguments(p) -> None:
     p.add_argument("--top6", default="reports/top6.csv", help="the study's tables, for rig.design: table_iii")
 
 
-#: The boat generator's options and the parameter (and schema rule) each sets.
-BOAT_OPTIONS = {"duration_s": "--duration", "sea_state": "--sea-state", "seed": "--seed",
+#: The boat generator's options and the parameter (and schema rule) each sets: the
+#: duration, then :class:`psr.motion.BoatSpec`'s parameters in its order. Each option's
+#: value is ``args.<option without "--", "-" as "_">``.
+BOAT_OPTIONS = {"duration_s": "--duration", "sea_state": "--sea-state", "spectrum": "--spectrum", "seed": "--seed",
                 "significant_height_m": "--hs", "peak_period_s": "--tp", "wind_speed_mps": "--wind",
                 "direction_deg": "--direction", "spread": "--spread", "domain_m": "--domain", "n": "--n",
-                "length_m": "--length", "beam_m": "--beam", "heading_deg": "--heading", "speed_mps": "--speed",
-                "spectrum": "--spectrum"}
+                "length_m": "--length", "beam_m": "--beam", "heading_deg": "--heading", "speed_mps": "--speed"}
 
 
 def _boat_spec(args) -> dict:
-    spec = {"duration_s": args.duration, "sea_state": args.sea_state, "spectrum": args.spectrum, "seed": args.seed,
-            "significant_height_m": args.hs, "peak_period_s": args.tp, "wind_speed_mps": args.wind,
-            "direction_deg": args.direction, "spread": None if args.long_crested else args.spread,
-            "domain_m": args.domain, "n": args.n, "length_m": args.length, "beam_m": args.beam,
-            "heading_deg": args.heading, "speed_mps": args.speed}
+    spec = {name: getattr(args, option[2:].replace("-", "_")) for name, option in BOAT_OPTIONS.items()}
+    if args.long_crested:
+        spec["spread"] = None
     return {k: v for k, v in spec.items() if v is not None or k == "spread"}
 
 

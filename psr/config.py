@@ -571,22 +571,24 @@ def _check_profiles(cfg: dict) -> None:
 
 def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
+    from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
     from .profile import floor_or_inf
     from .waves import SEA_STATES, sea_state
 
-    duration = spec.get("duration_s", 120.0)
+    duration = spec.get("duration_s", BOAT_DURATION_S)
     samples = floor_or_inf(duration * tick_hz) + 1
     if samples > MAX_PROFILE_SAMPLES:
         raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
                                           f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
-    domain = spec.get("domain_m", 400.0)
-    for key, default in (("length_m", 5.0), ("beam_m", 2.0)):
-        if spec.get(key, default) > domain:
-            raise _Bad(f"{where}.{key}", f"the hull's {spec.get(key, default):g} m is larger than the simulated "
+    domain = spec.get("domain_m", BOAT_DEFAULTS["domain_m"])
+    for key in ("length_m", "beam_m"):
+        length = spec.get(key, BOAT_DEFAULTS[key])
+        if length > domain:
+            raise _Bad(f"{where}.{key}", f"the hull's {length:g} m is larger than the simulated "
                                          f"sea's domain_m {domain:g} m")
-    code = spec.get("sea_state", 4)
+    code = spec.get("sea_state", BOAT_DEFAULTS["sea_state"])
     preset = sea_state(code) if code in SEA_STATES else {}
-    spectrum = spec.get("spectrum", "jonswap")
+    spectrum = spec.get("spectrum", BOAT_DEFAULTS["spectrum"])
     need = ("significant_height_m", "wind_speed_mps") if spectrum == "phillips" else (
         "significant_height_m", "peak_period_s")
     for key in need:
@@ -594,7 +596,7 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
             raise _Bad(f"{where}.{key}", f"the {spectrum} spectrum needs {key} (or a sea_state)")
     if spectrum == "phillips" and not spec.get("wind_speed_mps", preset.get("wind_speed_mps")) > 0:
         raise _Bad(f"{where}.wind_speed_mps", "the Phillips spectrum needs a wind above 0 m/s (sea state 0 has none)")
-    if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", 0.0) % 90 != 0:
+    if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", BOAT_DEFAULTS["direction_deg"]) % 90 != 0:
         raise _Bad(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
                                              f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
 

@@ -5,13 +5,14 @@ its file format are :mod:`psr.profile` (re-exported here, where psr has always h
 
 from __future__ import annotations
 
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
 from .profile import (COLUMNS, FORMAT, Profile, ProfileError, check_samples, check_tick_hz, check_timing,
                       floor_or_inf, import_profile, read_profile, resample, write_profile)
 
-__all__ = ["COLUMNS", "FORMAT", "LEVELS", "BOAT_PARAMETERS", "Profile", "ProfileError", "boat_profile",
+__all__ = ["COLUMNS", "FORMAT", "LEVELS", "BOAT_PARAMETERS", "BoatSpec", "Profile", "ProfileError", "boat_profile",
            "boat_sea_and_hull", "check_samples", "check_tick_hz", "check_timing", "import_profile", "level_sets",
            "profile_from_spec", "read_profile", "resample", "validation_path", "validation_profile", "write_profile"]
 
@@ -106,51 +107,77 @@ def validation_profile(rig, speed_deg_s: float = 5.0, tick_hz: float = 10.0, gri
     return Profile(t, path[:, 0], path[:, 1], np.zeros(len(t)), meta)
 
 
-def boat_sea_and_hull(*, sea_state: int | None = 4, spectrum: str = "jonswap", seed: int = 1,
-                      significant_height_m: float | None = None, peak_period_s: float | None = None,
-                      wind_speed_mps: float | None = None, direction_deg: float = 0.0, spread: float | None = 2.0,
-                      domain_m: float = 400.0, n: int = 128, length_m: float = 5.0, beam_m: float = 2.0,
-                      heading_deg: float = 0.0, speed_mps: float = 1.0):
-    """The sea and hull of a boat profile, and the parameters that made them (its provenance).
-    A sea-state code fills in the spectrum's parameters not given explicitly."""
+@dataclass(frozen=True)
+class BoatSpec:
+    """The boat generator's sea and hull parameters, with their defaults (the config's
+    ``profiles:`` entries with ``generator: boat`` and ``psr profile boat``'s options set
+    them by these names). Each is held to its rule in the config schema on construction;
+    a sea-state code fills in the spectrum's parameters left None
+    (:func:`boat_sea_and_hull`)."""
+
+    sea_state: int | None = 4
+    spectrum: str = "jonswap"
+    seed: int = 1
+    significant_height_m: float | None = None
+    peak_period_s: float | None = None
+    wind_speed_mps: float | None = None
+    direction_deg: float = 0.0
+    spread: float | None = 2.0  # None: long-crested
+    domain_m: float = 400.0
+    n: int = 128
+    length_m: float = 5.0
+    beam_m: float = 2.0
+    heading_deg: float = 0.0
+    speed_mps: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in BOAT_PARAMETERS:
+            value = getattr(self, name)
+            if value is not None or name in ("sea_state", "spread"):
+                _check_parameter("boat_profile", name, value)
+
+    def as_dict(self) -> dict:
+        return {name: getattr(self, name) for name in BOAT_PARAMETERS}
+
+
+#: The boat generator's parameters by name, in :class:`BoatSpec`'s order, and their defaults.
+BOAT_PARAMETERS = tuple(f.name for f in fields(BoatSpec))
+BOAT_DEFAULTS = {f.name: f.default for f in fields(BoatSpec)}
+#: A boat profile's duration unless given, seconds.
+BOAT_DURATION_S = 120.0
+
+
+def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
+    """The sea and hull of a boat profile, and the parameters that made them (its provenance),
+    from ``spec`` and/or :class:`BoatSpec`'s parameters by keyword. A sea-state code fills in
+    the spectrum's parameters not given explicitly."""
     from . import waves
 
-    for name, value in (("sea_state", sea_state), ("spectrum", spectrum), ("seed", seed),
-                        ("significant_height_m", significant_height_m), ("peak_period_s", peak_period_s),
-                        ("wind_speed_mps", wind_speed_mps), ("direction_deg", direction_deg), ("spread", spread),
-                        ("domain_m", domain_m), ("n", n), ("length_m", length_m), ("beam_m", beam_m),
-                        ("heading_deg", heading_deg), ("speed_mps", speed_mps)):
-        if value is not None or name in ("sea_state", "spread"):
-            _check_parameter("boat_profile", name, value)
-    preset = waves.sea_state(sea_state) if sea_state is not None else {}
-    hs = significant_height_m if significant_height_m is not None else preset.get("significant_height_m")
-    tp = peak_period_s if peak_period_s is not None else preset.get("peak_period_s")
-    wind = wind_speed_mps if wind_speed_mps is not None else preset.get("wind_speed_mps")
-    sea = waves.sea(spectrum, domain_m=domain_m, n=n, seed=seed, direction_deg=direction_deg,
-                    significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind, spread=spread)
+    spec = BoatSpec(**parameters) if spec is None else replace(spec, **parameters)
+    preset = waves.sea_state(spec.sea_state) if spec.sea_state is not None else {}
+    hs = spec.significant_height_m if spec.significant_height_m is not None else preset.get("significant_height_m")
+    tp = spec.peak_period_s if spec.peak_period_s is not None else preset.get("peak_period_s")
+    wind = spec.wind_speed_mps if spec.wind_speed_mps is not None else preset.get("wind_speed_mps")
+    sea = waves.sea(spec.spectrum, domain_m=spec.domain_m, n=spec.n, seed=spec.seed, direction_deg=spec.direction_deg,
+                    significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind, spread=spec.spread)
     # The hull starts in the middle of the (periodic) domain.
-    hull = waves.Hull(length_m=length_m, beam_m=beam_m, heading_deg=heading_deg, speed_mps=speed_mps,
-                      start_m=(domain_m / 2, domain_m / 2))
-    params = {"seed": seed, "sea_state": sea_state, "spectrum": spectrum, "significant_height_m": hs,
-              "peak_period_s": tp, "wind_speed_mps": wind, "direction_deg": direction_deg, "spread": spread,
-              "domain_m": domain_m, "n": n, "length_m": length_m, "beam_m": beam_m, "heading_deg": heading_deg,
-              "speed_mps": speed_mps}
+    hull = waves.Hull(length_m=spec.length_m, beam_m=spec.beam_m, heading_deg=spec.heading_deg,
+                      speed_mps=spec.speed_mps, start_m=(spec.domain_m / 2, spec.domain_m / 2))
+    params = {"seed": spec.seed, **spec.as_dict()}  # the seed first, as the provenance has always had it
+    params.update(significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind)
     return sea, hull, params
 
 
-BOAT_PARAMETERS = ("sea_state", "spectrum", "seed", "significant_height_m", "peak_period_s", "wind_speed_mps",
-                   "direction_deg", "spread", "domain_m", "n", "length_m", "beam_m", "heading_deg", "speed_mps")
-
-
-def boat_profile(*, duration_s: float = 120.0, tick_hz: float = 10.0, **sea_and_hull) -> Profile:
-    """Boat motion on a simulated sea (paper Fig. 8); parameters of :func:`boat_sea_and_hull`.
-    Deterministic for a seed."""
+def boat_profile(spec: BoatSpec | None = None, /, *, duration_s: float = BOAT_DURATION_S, tick_hz: float = 10.0,
+                 **sea_and_hull) -> Profile:
+    """Boat motion on a simulated sea (paper Fig. 8): ``spec`` and/or :class:`BoatSpec`'s
+    parameters by keyword (:func:`boat_sea_and_hull`). Deterministic for a seed."""
     from . import waves
 
     _check_parameter("boat_profile", "duration_s", duration_s)
     tick_hz = check_tick_hz(tick_hz)
     n = check_samples(floor_or_inf(duration_s * tick_hz) + 1, f"{duration_s:g} s at {tick_hz:g} Hz")
-    sea, hull, params = boat_sea_and_hull(**sea_and_hull)
+    sea, hull, params = boat_sea_and_hull(spec, **sea_and_hull)
     t = np.arange(n) / tick_hz
     m = waves.boat_motion(sea, hull, t)
     meta = {"generator": "boat", "tick_hz": tick_hz, "duration_s": duration_s, **params}
