@@ -21,10 +21,10 @@ import numpy as np
 
 from . import lookup as lookup_mod
 from . import model
+from .constraints import holds
 from .files import note_interrupt
-from .forward import NoSolution, evaluate_pose, forward, solve_points
+from .forward import BRANCH_JUMP_R, NoSolution, evaluate_pose, forward, home_sign, rigid_lift, solve_points
 from .rig import Rig
-from .workspace import holds
 
 #: Forward check: the forward solution at the answer's heights must give these.
 ANGLE_TOLERANCE_DEG = 1e-6
@@ -75,16 +75,15 @@ def _pose_name(roll_deg, pitch_deg, heave_m) -> str:
     return f"roll {roll_deg:.4g} deg, pitch {pitch_deg:.4g} deg, heave {heave_m:.4g} m"
 
 
-class InverseSolver:
-    """Exact and interpolated inverse queries for one rig."""
+class _PoseProblem:
+    """The NLP of one rig: the twelve equations (nine constraint equations, roll, pitch and
+    the centre's height at their targets) in the corners and heights, with the physical
+    constraints and the rail travel as bounds; solved by IPOPT (:meth:`solve`), by Newton
+    on the equations alone (:meth:`newton`), and what stops a pose (:meth:`why`)."""
 
-    def __init__(self, rig: Rig, table: lookup_mod.LookupTable):
+    def __init__(self, rig: Rig):
         self.rig = rig
-        self.table = table
-        self._build()
-
-    def _build(self) -> None:
-        d, c = self.rig.design, self.rig.constraints
+        d, c = rig.design, rig.constraints
         x = ca.SX.sym("corners", 9)
         h = ca.SX.sym("heights", 3)
         target = ca.SX.sym("target", 3)  # roll (deg), pitch (deg), centre height (r)
@@ -107,7 +106,7 @@ class InverseSolver:
         g = ca.vertcat(equations, *inequalities)
         self._lbg = np.concatenate([np.zeros(12), lower])
         self._ubg = np.concatenate([np.zeros(12), np.full(len(lower), np.inf)])
-        lo, hi = self.rig.travel_r
+        lo, hi = rig.travel_r
         self._lbx = np.concatenate([np.full(9, -np.inf), np.full(3, lo)])
         self._ubx = np.concatenate([np.full(9, np.inf), np.full(3, hi)])
         v = ca.vertcat(x, h)
@@ -119,12 +118,30 @@ class InverseSolver:
                 "ipopt.nlp_scaling_method": "none", "ipopt.linear_system_scaling": "none",
                 "ipopt.mumps_scaling": 0, "ipopt.mumps_permuting_scaling": 0,
                 "error_on_fail": False}
-        self._nlp = ca.nlpsol("inverse", "ipopt", {"x": v, "p": target, "f": 0, "g": g}, opts)
+        #: the CasADi nlpsol Function (IPOPT)
+        self.nlp = ca.nlpsol("inverse", "ipopt", {"x": v, "p": target, "f": 0, "g": g}, opts)
         # The twelve equations alone, for Newton polishing and for naming what stops a pose.
         self._equations = ca.Function("inverse_equations", [v, target], [equations, ca.jacobian(equations, v)])
 
-    # -- helpers -------------------------------------------------------------------
-    def _newton(self, v, target, iterations=20):
+    def solve(self, v0, target, name) -> np.ndarray:
+        """IPOPT from ``v0`` (corners and heights, 12) to ``target`` (roll, pitch, centre
+        height), polished by Newton to rounding; raises :class:`OutOfReach` naming what stops it."""
+        sol = self.nlp(x0=v0, p=target, lbg=self._lbg, ubg=self._ubg, lbx=self._lbx, ubx=self._ubx)
+        stats = self.nlp.stats()
+        if stats.get("return_status") == "User_Requested_Stop":
+            note_interrupt()  # IPOPT caught a Ctrl-C with its own handler: it is the user's
+        if not stats["success"]:
+            raise OutOfReach(self.why(v0, target, name))
+        v = np.asarray(sol["x"]).ravel()
+        if np.max(np.abs(np.asarray(sol["g"]).ravel()[:12])) > 1e-13:
+            v, ok = self.newton(v, target, 3)  # polish to rounding
+            if not ok:
+                raise OutOfReach(self.why(v0, target, name))
+        return v
+
+    def newton(self, v, target, iterations=20):
+        """Newton's method on the twelve equations alone from ``v``: the solution and
+        whether it converged."""
         for _ in range(iterations):
             f, jac = self._equations(v, target)
             f = np.asarray(f).ravel()
@@ -137,9 +154,9 @@ class InverseSolver:
         f = np.asarray(self._equations(v, target)[0]).ravel()
         return v, bool(np.max(np.abs(f)) < 1e-11)
 
-    def _why(self, v0, target, name) -> str:
+    def why(self, v0, target, name) -> str:
         """What stops the pose: the constraint violated where the equations alone are solved."""
-        v, ok = self._newton(v0.copy(), target, 50)
+        v, ok = self.newton(v0.copy(), target, 50)
         if not ok:
             return f"{name} is out of reach: the arms cannot take the platform to this orientation and height"
         x, h = v[:9], v[9:]
@@ -162,6 +179,157 @@ class InverseSolver:
         if not worst:
             return f"{name} is out of reach on the physical branch"
         return f"{name} is out of reach: " + "; ".join(worst)
+
+
+class _TableStart:
+    """Where a query starts from: the lookup table's entry for the pose, lifted to its
+    heave; and, off the table's workspace, what stops the pose there."""
+
+    def __init__(self, rig: Rig, table: lookup_mod.LookupTable, problem: _PoseProblem):
+        self.rig = rig
+        self.table = table
+        self.problem = problem
+
+    def start(self, roll_deg, pitch_deg, heave_m):
+        """Heights and corners (unit of r) from the lookup table for a pose: Eq. 17's heights
+        and the nearest entry's corners, both lifted to the target heave (heave moves the
+        platform rigidly). Raises :class:`OutOfReach` for a pose off the table's workspace."""
+        try:
+            out = self.table.interpolate(roll_deg, pitch_deg)
+        except lookup_mod.OutOfTable as err:
+            raise OutOfReach(f"{_pose_name(roll_deg, pitch_deg, heave_m)} is out of reach: {err}") from None
+        if self.table.beyond(out["nearest_distance_deg"])[0] > 0:
+            raise self.outside(roll_deg, pitch_deg, heave_m)
+        shift = float(self.rig.heave_to_z_r(heave_m)) - out["center_z"][0]
+        return out["heights"][0] + shift, rigid_lift(self.table.corners[out["nearest"][0]], shift)
+
+    def outside(self, roll_deg, pitch_deg, heave_m) -> OutOfReach:
+        """The error for a pose off the table's workspace."""
+        name = _pose_name(roll_deg, pitch_deg, heave_m)
+        rows, dist = self.table.nearest(roll_deg, pitch_deg)
+        k = rows[0]
+        # Name the constraint that bounds the workspace nearest the pose: solve the
+        # equations from the nearest table point and see what fails there.
+        z = float(self.rig.heave_to_z_r(heave_m))
+        shift = z - self.table.center_z[k]
+        v0 = np.concatenate([rigid_lift(self.table.corners[k], shift), self.table.heights[k] + shift])
+        why = self.problem.why(v0, np.array([roll_deg, pitch_deg, z]), name)
+        return OutOfReach(f"{why} (the nearest reachable pose is {dist[0]:.1f} deg away)")
+
+
+class _SeriesPath:
+    """A time series of poses: Newton from sample to sample, one check of the whole series
+    on the physical branch, IPOPT (the solver's :meth:`InverseSolver.exact`) where that fails."""
+
+    def __init__(self, solver: "InverseSolver"):
+        self.solver = solver
+
+    @property
+    def rig(self) -> Rig:
+        return self.solver.rig
+
+    def series(self, roll_deg, pitch_deg, heave_m, method: str = "exact") -> list[InverseResult]:
+        """:meth:`InverseSolver.series`."""
+        solver = self.solver
+        roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
+        if method != "exact":
+            out = []
+            for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
+                try:
+                    out.append(solver.interpolated(float(r), float(p), float(hv)))
+                except OutOfReach as err:
+                    raise OutOfReach(f"sample {k}: {err}", sample=k) from None
+            return out
+        z = self.rig.heave_to_z_r(heave)
+        n = len(roll)
+        v = np.empty((n, 12))
+        trusted = np.zeros(n, bool)  # solved by exact(), which did its own checks
+
+        def by_ipopt(k):
+            warm = self._as_result(v[k - 1]) if k > 0 else None
+            try:
+                res = solver.exact(float(roll[k]), float(pitch[k]), float(heave[k]), warm=warm)
+            except OutOfReach as err:
+                raise OutOfReach(f"sample {k}: {err}", sample=k) from None
+            v[k] = np.concatenate([res.corners_r.ravel(), res.heights_r])
+            trusted[k] = True
+
+        start = 0
+        while True:
+            for k in range(start, n):
+                if k == 0 or not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
+                    by_ipopt(k)
+                    continue
+                rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
+                guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
+                vk, ok = solver._problem.newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
+                if ok:
+                    v[k] = vk
+                else:
+                    by_ipopt(k)
+            bad, pose = self._failing(v, roll, pitch, z, trusted)
+            if bad is None:
+                return self._results(v, pose)
+            by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
+            start = bad + 1
+
+    def _as_result(self, vk) -> InverseResult:
+        return InverseResult(vk[9:], vk[:9].reshape(3, 3), math.nan, math.nan, math.nan, np.zeros(3), "exact",
+                             self.rig.r_m)
+
+    def _failing(self, v, roll, pitch, z, trusted):
+        """First untrusted sample whose solution breaks a constraint, leaves the physical
+        branch or misses its target by more than the forward check allows (None if none
+        does), and the forward solver's poses of the series."""
+        design, c = self.rig.design, self.rig.constraints
+        heights, corners = v[:, 9:], v[:, :9]
+        # forward check: the forward solver's solution at these heights, continued along
+        # the series from the home pose's branch
+        home = forward(design, heights[0])
+        sol = solve_points(design, heights, corners)
+        ok = sol.converged & (sol.det_sign == home_sign(design, heights[0]))
+        ok[0] &= np.allclose(home.corners.ravel(), sol.corners[0].ravel(), atol=1e-8)
+        x = np.where(ok[:, None], sol.corners.reshape(-1, 9), corners)
+        pose = evaluate_pose(design, x, heights)
+        ok &= np.abs(pose["roll_deg"] - roll) <= ANGLE_TOLERANCE_DEG
+        ok &= np.abs(pose["pitch_deg"] - pitch) <= ANGLE_TOLERANCE_DEG
+        ok &= np.abs(pose["center"][:, 2] - z) <= HEAVE_TOLERANCE_R
+        lo, hi = self.rig.travel_r
+        ok &= np.all((heights >= lo) & (heights <= hi), axis=1)
+        ok &= holds(pose, c, design.ball_joint_limit_deg)
+        # A jump between samples, besides the rigid lift by the sliders' mean rise, is a branch hop.
+        shape = np.diff(x, axis=0)
+        shape[:, [2, 5, 8]] -= np.diff(heights.mean(axis=1))[:, None]
+        ok[1:] &= np.max(np.abs(shape), axis=1, initial=0.0) <= BRANCH_JUMP_R
+        bad = np.nonzero(~ok & ~trusted)[0]
+        return (int(bad[0]) if bad.size else None), pose
+
+    def _results(self, v, pose) -> list[InverseResult]:
+        return [InverseResult(v[k, 9:], v[k, :9].reshape(3, 3), float(pose["roll_deg"][k]),
+                              float(pose["pitch_deg"][k]), float(pose["yaw_deg"][k]), pose["center"][k], "exact",
+                              self.rig.r_m) for k in range(len(v))]
+
+
+class InverseSolver:
+    """Exact and interpolated inverse queries for one rig: the NLP (:class:`_PoseProblem`),
+    the table start (:class:`_TableStart`) and the series path (:class:`_SeriesPath`),
+    with the forward check of every answer."""
+
+    def __init__(self, rig: Rig, table: lookup_mod.LookupTable):
+        self.rig = rig
+        self.table = table
+        self._problem = _PoseProblem(rig)
+        self._start = _TableStart(rig, table, self._problem)
+        self._series = _SeriesPath(self)
+
+    @property
+    def _nlp(self):
+        """The CasADi nlpsol Function of the exact query (IPOPT)."""
+        return self._problem.nlp
+
+    @_nlp.setter
+    def _nlp(self, function) -> None:
+        self._problem.nlp = function
 
     def _check(self, heights, target, name, corners_guess=None) -> tuple[np.ndarray, dict]:
         """The forward solver's pose at ``heights`` on the physical branch, compared with the target."""
@@ -203,7 +371,7 @@ class InverseSolver:
         past a limit."""
         self.exact(roll_deg, pitch_deg, heave_m)
         name = _pose_name(roll_deg, pitch_deg, heave_m)
-        heights, guess = self._table_start(roll_deg, pitch_deg, heave_m)
+        heights, guess = self._start.start(roll_deg, pitch_deg, heave_m)
         lo, hi = self.rig.travel_r
         for i in range(3):
             if not lo <= heights[i] <= hi:
@@ -230,31 +398,6 @@ class InverseSolver:
                              "them: use --method exact")
         return self._result(heights, corners, pose, "interp")
 
-    def _table_start(self, roll_deg, pitch_deg, heave_m):
-        """Heights and corners (unit of r) from the lookup table for a pose: Eq. 17's heights
-        and the nearest entry's corners, both lifted to the target heave (heave moves the
-        platform rigidly). Raises :class:`OutOfReach` for a pose off the table's workspace."""
-        try:
-            out = self.table.interpolate(roll_deg, pitch_deg)
-        except lookup_mod.OutOfTable as err:
-            raise OutOfReach(f"{_pose_name(roll_deg, pitch_deg, heave_m)} is out of reach: {err}") from None
-        if self.table.beyond(out["nearest_distance_deg"])[0] > 0:
-            raise self._outside_table(roll_deg, pitch_deg, heave_m)
-        shift = float(self.rig.heave_to_z_r(heave_m)) - out["center_z"][0]
-        return out["heights"][0] + shift, self.table.corners[out["nearest"][0]] + np.tile([0.0, 0.0, shift], 3)
-
-    def _outside_table(self, roll_deg, pitch_deg, heave_m) -> OutOfReach:
-        name = _pose_name(roll_deg, pitch_deg, heave_m)
-        rows, dist = self.table.nearest(roll_deg, pitch_deg)
-        k = rows[0]
-        # Name the constraint that bounds the workspace nearest the pose: solve the
-        # equations from the nearest table point and see what fails there.
-        z = float(self.rig.heave_to_z_r(heave_m))
-        shift = z - self.table.center_z[k]
-        v0 = np.concatenate([self.table.corners[k] + np.tile([0, 0, shift], 3), self.table.heights[k] + shift])
-        why = self._why(v0, np.array([roll_deg, pitch_deg, z]), name)
-        return OutOfReach(f"{why} (the nearest reachable pose is {dist[0]:.1f} deg away)")
-
     def exact(self, roll_deg: float, pitch_deg: float, heave_m: float = 0.0,
               warm: InverseResult | None = None) -> InverseResult:
         """Solve exactly (IPOPT), warm-started from ``warm`` or the interpolated table entry."""
@@ -263,21 +406,11 @@ class InverseSolver:
         z = float(self.rig.heave_to_z_r(heave_m))
         target = np.array([roll_deg, pitch_deg, z])
         if warm is None:
-            heights0, corners0 = self._table_start(roll_deg, pitch_deg, heave_m)
+            heights0, corners0 = self._start.start(roll_deg, pitch_deg, heave_m)
         else:
             heights0, corners0 = warm.heights_r, warm.corners_r.ravel()
         v0 = np.concatenate([corners0, heights0])
-        sol = self._nlp(x0=v0, p=target, lbg=self._lbg, ubg=self._ubg, lbx=self._lbx, ubx=self._ubx)
-        stats = self._nlp.stats()
-        if stats.get("return_status") == "User_Requested_Stop":
-            note_interrupt()  # IPOPT caught a Ctrl-C with its own handler: it is the user's
-        if not stats["success"]:
-            raise OutOfReach(self._why(v0, target, name))
-        v = np.asarray(sol["x"]).ravel()
-        if np.max(np.abs(np.asarray(sol["g"]).ravel()[:12])) > 1e-13:
-            v, ok = self._newton(v, target, 3)  # polish to rounding
-            if not ok:
-                raise OutOfReach(self._why(v0, target, name))
+        v = self._problem.solve(v0, target, name)
         heights = v[9:]
         corners, pose = self._check(heights, target, name, corners_guess=v[:9] if warm is not None else None)
         return self._result(heights, corners, pose, "exact")
@@ -292,93 +425,4 @@ class InverseSolver:
         rail travel, and the forward solver on the physical branch; a sample that fails
         goes to IPOPT, which either reaches it within the constraints or names what stops it.
         """
-        roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
-        if method != "exact":
-            out = []
-            for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
-                try:
-                    out.append(self.interpolated(float(r), float(p), float(hv)))
-                except OutOfReach as err:
-                    raise OutOfReach(f"sample {k}: {err}", sample=k) from None
-            return out
-        z = self.rig.heave_to_z_r(heave)
-        n = len(roll)
-        v = np.empty((n, 12))
-        trusted = np.zeros(n, bool)  # solved by exact(), which did its own checks
-
-        def by_ipopt(k):
-            warm = self._as_result(v[k - 1]) if k > 0 else None
-            try:
-                res = self.exact(float(roll[k]), float(pitch[k]), float(heave[k]), warm=warm)
-            except OutOfReach as err:
-                raise OutOfReach(f"sample {k}: {err}", sample=k) from None
-            v[k] = np.concatenate([res.corners_r.ravel(), res.heights_r])
-            trusted[k] = True
-
-        start = 0
-        while True:
-            for k in range(start, n):
-                if k == 0 or not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
-                    by_ipopt(k)
-                    continue
-                guess = v[k - 1].copy()
-                rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
-                guess[[2, 5, 8]] += rise
-                guess[9:] += rise
-                vk, ok = self._newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
-                if ok:
-                    v[k] = vk
-                else:
-                    by_ipopt(k)
-            bad, pose = self._failing(v, roll, pitch, z, trusted)
-            if bad is None:
-                return self._results(v, pose)
-            by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
-            start = bad + 1
-
-    def _as_result(self, vk) -> InverseResult:
-        return InverseResult(vk[9:], vk[:9].reshape(3, 3), math.nan, math.nan, math.nan, np.zeros(3), "exact",
-                             self.rig.r_m)
-
-    def _failing(self, v, roll, pitch, z, trusted):
-        """First untrusted sample whose solution breaks a constraint, leaves the physical
-        branch or misses its target by more than the forward check allows (None if none
-        does), and the forward solver's poses of the series."""
-        design, c = self.rig.design, self.rig.constraints
-        heights, corners = v[:, 9:], v[:, :9]
-        # forward check: the forward solver's solution at these heights, continued along
-        # the series from the home pose's branch
-        home = forward(design, heights[0])
-        sol = solve_points(design, heights, corners)
-        ok = sol.converged & (sol.det_sign == _home_sign(design, heights[0]))
-        ok[0] &= np.allclose(home.corners.ravel(), sol.corners[0].ravel(), atol=1e-8)
-        x = np.where(ok[:, None], sol.corners.reshape(-1, 9), corners)
-        pose = evaluate_pose(design, x, heights)
-        ok &= np.abs(pose["roll_deg"] - roll) <= ANGLE_TOLERANCE_DEG
-        ok &= np.abs(pose["pitch_deg"] - pitch) <= ANGLE_TOLERANCE_DEG
-        ok &= np.abs(pose["center"][:, 2] - z) <= HEAVE_TOLERANCE_R
-        lo, hi = self.rig.travel_r
-        ok &= np.all((heights >= lo) & (heights <= hi), axis=1)
-        ok &= holds(pose, c, design.ball_joint_limit_deg)
-        # A jump of a quarter of r between samples, besides the rigid lift by the sliders'
-        # mean rise, is a branch hop.
-        shape = np.diff(x, axis=0)
-        shape[:, [2, 5, 8]] -= np.diff(heights.mean(axis=1))[:, None]
-        ok[1:] &= np.max(np.abs(shape), axis=1, initial=0.0) <= 0.25
-        bad = np.nonzero(~ok & ~trusted)[0]
-        return (int(bad[0]) if bad.size else None), pose
-
-    def _results(self, v, pose) -> list[InverseResult]:
-        return [InverseResult(v[k, 9:], v[k, :9].reshape(3, 3), float(pose["roll_deg"][k]),
-                              float(pose["pitch_deg"][k]), float(pose["yaw_deg"][k]), pose["center"][k], "exact",
-                              self.rig.r_m) for k in range(len(v))]
-
-
-class _NewtonFailed(Exception):
-    pass
-
-
-def _home_sign(design, heights) -> int:
-    """Sign of det(Jacobian) on the physical branch (that of the home pose)."""
-    h = np.full(3, float(np.mean(heights)))
-    return int(solve_points(design, h[None], design.home_corners(h[0]).reshape(1, 9)).det_sign[0])
+        return self._series.series(roll_deg, pitch_deg, heave_m, method)

@@ -1,4 +1,4 @@
-"""Forward kinematics: references from GEOMETRY.md, invariants, branch tracking, bad input."""
+"""Forward kinematics: reference poses of the model (docs/model.md), invariants, branch tracking, bad input."""
 
 import numpy as np
 import pytest
@@ -6,11 +6,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import reference
-from psr import Design, NoHomePose, NoSolution, forward, model, solve_grid, solve_points
+from psr import Design, NoHomePose, NoSolution, _compiled, forward, model, solve_grid, solve_points
 from psr.forward import TOLERANCE
 
 
-# GEOMETRY.md gives these to one decimal ("about"): half a unit of the last digit.
+# The reference poses are given to one decimal ("about"): half a unit of the last digit.
 @pytest.mark.parametrize("heights, roll, pitch", [
     ((2.0, 2.5, 2.5), 0.0, -16.9),   # slider 1 lowered by 0.5 r
     ((2.5, 2.0, 2.5), 14.6, 8.6),    # slider 2 lowered by 0.5 r
@@ -112,6 +112,7 @@ def test_grid_branch_does_not_depend_on_resolution(l, d):
     np.testing.assert_allclose(coarse.corners[both], fine.corners[::2, ::2][both], atol=1e-8)
 
 
+@pytest.mark.skipif(_compiled.library() is None, reason="no C compiler (or PSR_NO_COMPILE): both paths are numpy")
 @pytest.mark.parametrize("l, d", [(1.0, 1.0), (1.0, 0.6)])
 def test_compiled_and_numpy_paths_agree(l, d):
     design = Design(l, d)
