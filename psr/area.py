@@ -1,0 +1,258 @@
+"""The area engine on shapely: the union of the grid cells' images without the plain
+union of every cell (the path psr takes without a C compiler; the compiled engine is
+``psr/_geometry.c``, the method is in :mod:`psr.workspace`'s docstring). The cells'
+images, the folded set F and the rings around it, the union over F and the regular cells
+clipped one by one: functions of the cells and masks they are given, nothing else.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import shapely
+
+if TYPE_CHECKING:
+    from .workspace import Sweep
+
+#: Rings of grid cells around the folded cells that are treated as folded too.
+FOLD_MARGIN = 2
+
+
+#: Corner k = 0..3 of cell (i, j) is grid point (i + di, j + dj): counter-clockwise in grid order.
+_CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
+
+
+@dataclass(frozen=True, eq=False)
+class _Cells:
+    """The images of the grid cells, computed once per sweep."""
+
+    roll: np.ndarray  # (n, n) the grid's images
+    pitch: np.ndarray
+    area: np.ndarray  # (n-1, n-1) absolute image areas
+    regular: np.ndarray  # (n-1, n-1) convex with the orientation of the sheet through home
+    reversed: np.ndarray  # (n-1, n-1) convex with the other orientation
+    lower: np.ndarray  # (2, n-1, n-1) bounding box: lowest roll, pitch
+    upper: np.ndarray
+    orientation: float  # +1 or -1: the sign of the signed area of the sheet through home
+
+    @cached_property
+    def x(self) -> np.ndarray:
+        """(4, n-1, n-1) roll of corner k of each cell."""
+        return np.stack([_corner(self.roll, k) for k in range(4)])
+
+    @cached_property
+    def y(self) -> np.ndarray:
+        """(4, n-1, n-1) pitch of corner k of each cell."""
+        return np.stack([_corner(self.pitch, k) for k in range(4)])
+
+    @cached_property
+    def kind(self) -> np.ndarray:
+        """(n-1, n-1) int8: 1 regular, -1 reversed, 0 neither (the compiled area's input)."""
+        return self.regular.astype(np.int8) - self.reversed.astype(np.int8)
+
+    def quads(self, mask: np.ndarray) -> np.ndarray:
+        """Corners of the masked cells, (k, 4, 2)."""
+        i, j = np.nonzero(mask)
+        return np.stack([np.stack([self.roll[i + di, j + dj], self.pitch[i + di, j + dj]], axis=-1)
+                         for di, dj in _CORNERS], axis=1)
+
+
+def _corner(values: np.ndarray, k: int) -> np.ndarray:
+    di, dj = _CORNERS[k]
+    n = values.shape[0]
+    return values[di: n - 1 + di, dj: n - 1 + dj]
+
+
+def cell_mask(valid: np.ndarray) -> np.ndarray:
+    """Cells whose four corners are valid, (n-1, n-1)."""
+    return valid[:-1, :-1] & valid[1:, :-1] & valid[1:, 1:] & valid[:-1, 1:]
+
+
+def _polygons(cells: _Cells, mask: np.ndarray) -> np.ndarray:
+    """Cell images as valid polygons: regular cells as quadrilaterals, folded ones as the
+    two triangles (p0, p1, p2) and (p0, p2, p3), since a twisted quadrilateral is not a
+    valid polygon (the same two triangles make up a regular cell)."""
+    regular = mask & cells.regular
+    folded = cells.quads(mask & ~cells.regular)
+    tri = np.concatenate([folded[:, [0, 1, 2]], folded[:, [0, 2, 3]]])
+    x, y = tri[..., 0], tri[..., 1]
+    doubled = np.abs(x[:, 0] * (y[:, 1] - y[:, 2]) + x[:, 1] * (y[:, 2] - y[:, 0]) + x[:, 2] * (y[:, 0] - y[:, 1]))
+    tri = tri[doubled > 0]
+    return np.concatenate([shapely.polygons(cells.quads(regular)), shapely.polygons(tri)])
+
+
+def _tiled_union(cells: _Cells, mask: np.ndarray):
+    """Union of convex cells of one orientation.
+
+    Where they tile the plane edge to edge, their coverage union is exact and far cheaper
+    than a general union; it is then a valid geometry with the sum of their areas, and
+    anything else means an overlap (a sheet that folds twice). Then the block is halved
+    along its longer side in the grid and each half tried again, so that only the small
+    blocks holding an overlap take the general union.
+    """
+    rows, cols = np.nonzero(mask)
+    polys = shapely.polygons(cells.quads(mask))
+    try:
+        tiled = shapely.coverage_union_all(polys)
+        if tiled.is_valid and math.isclose(tiled.area, cells.area[mask].sum(), rel_tol=1e-12):
+            return tiled
+    except shapely.errors.GEOSException:
+        pass
+    if len(polys) <= 64:
+        return shapely.union_all(polys)
+    halves = []
+    if rows.max() - rows.min() >= cols.max() - cols.min():
+        cut = (rows.min() + rows.max()) // 2
+        split = np.zeros_like(mask)
+        split[: cut + 1] = True
+    else:
+        cut = (cols.min() + cols.max()) // 2
+        split = np.zeros_like(mask)
+        split[:, : cut + 1] = True
+    for half in (mask & split, mask & ~split):
+        if half.any():
+            halves.append(_tiled_union(cells, half))
+    return _union_parts(halves)
+
+
+def _intersection(a, b):
+    """a n b; where GEOS finds the two "non-noded" (edges that cross within rounding),
+    the same with both snapped to 1e-9 degrees."""
+    try:
+        return shapely.intersection(a, b)
+    except shapely.errors.GEOSException:
+        return shapely.intersection(a, b, grid_size=1e-9)
+
+
+def _union_parts(parts):
+    if len(parts) == 1:
+        return parts[0]
+    try:
+        return shapely.union_all(parts)
+    except shapely.errors.GEOSException:
+        # Parts meet along shared edges that GEOS can find "non-noded"; snapping to 1e-9
+        # degrees settles it, at twice the cost, so only where needed.
+        return shapely.union_all(parts, grid_size=1e-9)
+
+
+def _union(cells: _Cells, mask: np.ndarray):
+    """Exact union of the images of the masked cells: convex cells by orientation and
+    edge-connected group (:func:`_tiled_union`), twisted cells as triangles."""
+    from scipy import ndimage  # only this path needs it (scipy's import is a fifth of a second)
+
+    parts = []
+    for convex in (mask & cells.regular, mask & cells.reversed):
+        labels, count = ndimage.label(convex)
+        parts += [_tiled_union(cells, labels == k) for k in range(1, count + 1)]
+    twisted = mask & ~cells.regular & ~cells.reversed
+    if twisted.any():
+        parts.append(shapely.union_all(_polygons(cells, twisted)))
+    return _union_parts(parts)
+
+
+def _dilate(mask: np.ndarray, rings: int) -> np.ndarray:
+    """``mask`` grown by ``rings`` rings of cells, diagonal neighbours included (a binary
+    dilation by a (2 rings + 1)-square, as ``rings`` dilations by the 3 x 3 square)."""
+    out = np.zeros_like(mask)
+    n1, n2 = mask.shape
+    rows = np.zeros_like(mask)
+    for d in range(-rings, rings + 1):
+        rows[max(0, d): n1 + min(0, d)] |= mask[max(0, -d): n1 - max(0, d)]
+    for d in range(-rings, rings + 1):
+        out[:, max(0, d): n2 + min(0, d)] |= rows[:, max(0, -d): n2 - max(0, d)]
+    return out
+
+
+def _fold_mask(cells: _Cells, mask: np.ndarray) -> np.ndarray:
+    """F: the masked cells that are not regular and two rings of masked cells around them."""
+    folded = mask & ~cells.regular
+    if not folded.any():
+        return folded
+    # Cells whose corners look regular can still overlap next to a fold (the map folds
+    # inside them): two rings of cells around the folded ones join them.
+    return _dilate(folded, FOLD_MARGIN) & mask
+
+
+def _folded_part(sweep: Sweep, mask: np.ndarray):
+    """Split the masked cells for the exact area (cached per mask on the sweep).
+
+    Returns (regular, folded union, candidates): the mask of the regular cells, the
+    union of the folded cells' images (None where there are none), and the regular
+    cells whose images may meet that union (shapely polygons, or None).
+    """
+    cells = sweep.cells
+    folded = mask & ~cells.regular
+    if not folded.any():
+        return mask.copy(), None, None
+    # Cells whose corners look regular can still overlap next to a fold (the map folds
+    # inside them): two rings of cells around the folded ones join them. One ring
+    # leaves differences of 5e-5 of the area; two leave rounding (benchmarks/bench_workspace.py).
+    folded = _dilate(folded, FOLD_MARGIN) & mask
+    regular = mask & ~folded
+    key = ("folded", np.packbits(mask).tobytes())
+    if key not in sweep._cache:
+        union = _union(cells, folded)
+        # Candidates: regular cells whose bounding box meets that of a piece of the union
+        # (the folds sit at separate corners, so one box for all would take in most cells).
+        boxes = shapely.bounds(np.asarray(getattr(union, "geoms", [union])))
+        idx = np.nonzero(regular)
+        lo, hi = cells.lower[:, idx[0], idx[1]].T, cells.upper[:, idx[0], idx[1]].T
+        hit = np.zeros(len(lo), bool)
+        for x0, y0, x1, y1 in boxes:
+            hit |= (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
+        near = np.zeros_like(regular)
+        near[idx[0][hit], idx[1][hit]] = True
+        for old in [k for k in sweep._cache if k[0] == "folded"]:
+            del sweep._cache[old]  # one mask at a time: a sweep's masks are scored in turn
+        sweep._cache[key] = union, shapely.polygons(cells.quads(near))
+    return (regular, *sweep._cache[key])
+
+
+def _overlap(union, candidates) -> float:
+    """Area shared by ``union`` and the (mutually non-overlapping) candidate cells."""
+    if union is None or union.is_empty or candidates is None or len(candidates) == 0:
+        return 0.0
+    shapely.prepare(union)
+    hit = candidates[shapely.intersects(union, candidates)]
+    inside = shapely.contains(union, hit)  # cheap, and most hits lie wholly inside
+    return float(shapely.area(hit[inside]).sum() + _shared_area(hit[~inside], union))
+
+
+def _shared_area(polys: np.ndarray, union) -> float:
+    """Total area of ``polys`` (non-overlapping cells) inside ``union``.
+
+    Their coverage union overlaid once with ``union`` costs far less than one overlay
+    per cell; where GEOS cannot take that path (the cells do not quite tile, or the
+    overlay meets a robustness failure), one overlay per cell.
+    """
+    if len(polys) == 0:
+        return 0.0
+    try:
+        tiled = shapely.coverage_union_all(polys)
+        if tiled.is_valid and math.isclose(tiled.area, shapely.area(polys).sum(), rel_tol=1e-12):
+            return float(_intersection(tiled, union).area)
+    except shapely.errors.GEOSException:
+        pass
+    return float(shapely.area(_intersection(polys, union)).sum())
+
+
+def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, inside_point: np.ndarray) -> float:
+    """Sum over ``far`` cells of the area of their images inside ``polygon``."""
+    inside = cell_mask(inside_point)
+    px, py = np.asarray(polygon.exterior.coords)[:-1].T
+    lo, hi = cells.lower[:, far].T, cells.upper[:, far].T
+    holds_vertex = np.zeros(len(lo), bool)
+    for x, y in zip(px, py):
+        holds_vertex |= (lo[:, 0] <= x) & (x <= hi[:, 0]) & (lo[:, 1] <= y) & (y <= hi[:, 1])
+    any_inside = (inside_point[:-1, :-1] | inside_point[1:, :-1] | inside_point[1:, 1:] | inside_point[:-1, 1:])[far]
+    full = inside[far] & ~holds_vertex
+    cut = ~full & (any_inside | holds_vertex)
+    total = cells.area[far][full].sum()
+    if cut.any():
+        total += shapely.area(shapely.intersection(shapely.polygons(cells.quads(far)[cut]), polygon)).sum()
+    return float(total)
