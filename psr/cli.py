@@ -658,31 +658,38 @@ def build_parser() -> argparse.ArgumentParser:
     b = _add(gen, "boat", "boat motion on a simulated sea (paper Fig. 8)",
              "psr profile boat --sea-state 4 --spectrum phillips --duration 120 --out boat.csv",
              "psr profile boat --hs 1.5 --tp 6 --long-crested --fit scale --out boat.csv", parents=[common])
-    b.add_argument("--sea-state", type=_option(BOAT + "sea_state", integer=True), default=4,
-                   help="Douglas / WMO code 0..9 (default 4)")
-    b.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default="jonswap",
-                   help="ocean wave spectrum (default jonswap; the paper used phillips)")
-    b.add_argument("--duration", type=_option(BOAT + "duration_s"), default=120.0, help="seconds (default 120)")
-    b.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=1,
-                   help="seed of the random wave phases: the same seed, the same sea (default 1)")
+    from .motion import BOAT_DEFAULTS as D, BOAT_DURATION_S  # the boat's defaults live in BoatSpec
+
+    b.add_argument("--sea-state", type=_option(BOAT + "sea_state", integer=True), default=D["sea_state"],
+                   help=f"Douglas / WMO code 0..9 (default {D['sea_state']:g})")
+    b.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default=D["spectrum"],
+                   help=f"ocean wave spectrum (default {D['spectrum']}; the paper used phillips)")
+    b.add_argument("--duration", type=_option(BOAT + "duration_s"), default=BOAT_DURATION_S,
+                   help=f"seconds (default {BOAT_DURATION_S:g})")
+    b.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=D["seed"],
+                   help=f"seed of the random wave phases: the same seed, the same sea (default {D['seed']:g})")
     b.add_argument("--hs", type=_option(BOAT + "significant_height_m"),
                    help="significant wave height, m (default: from the sea state)")
     b.add_argument("--tp", type=_option(BOAT + "peak_period_s"), help="peak period, s (default: from the sea state)")
     b.add_argument("--wind", type=_option(BOAT + "wind_speed_mps"),
                    help="wind speed, m/s, for the Phillips spectrum (default: from the sea state)")
-    b.add_argument("--direction", type=_option(BOAT + "direction_deg"), default=0.0,
-                   help="wave direction, deg from +x (default 0)")
-    b.add_argument("--spread", type=_option(BOAT + "spread"), default=2.0,
-                   help="s of the cos^2s directional spreading (default 2)")
+    b.add_argument("--direction", type=_option(BOAT + "direction_deg"), default=D["direction_deg"],
+                   help=f"wave direction, deg from +x (default {D['direction_deg']:g})")
+    b.add_argument("--spread", type=_option(BOAT + "spread"), default=D["spread"],
+                   help=f"s of the cos^2s directional spreading (default {D['spread']:g})")
     b.add_argument("--long-crested", action="store_true", help="all waves along --direction (no --spread)")
-    b.add_argument("--domain", type=_option(BOAT + "domain_m"), default=400.0,
-                   help="simulated sea, m square (default 400)")
-    b.add_argument("--n", type=_option(BOAT + "n", integer=True), default=128, help="modes per side (default 128)")
-    b.add_argument("--length", type=_option(BOAT + "length_m"), default=5.0, help="hull length, m (default 5)")
-    b.add_argument("--beam", type=_option(BOAT + "beam_m"), default=2.0, help="hull beam, m (default 2)")
-    b.add_argument("--heading", type=_option(BOAT + "heading_deg"), default=0.0,
-                   help="heading, deg from +x (default 0)")
-    b.add_argument("--speed", type=_option(BOAT + "speed_mps"), default=1.0, help="boat speed, m/s (default 1)")
+    b.add_argument("--domain", type=_option(BOAT + "domain_m"), default=D["domain_m"],
+                   help=f"simulated sea, m square (default {D['domain_m']:g})")
+    b.add_argument("--n", type=_option(BOAT + "n", integer=True), default=D["n"],
+                   help=f"modes per side (default {D['n']:g})")
+    b.add_argument("--length", type=_option(BOAT + "length_m"), default=D["length_m"],
+                   help=f"hull length, m (default {D['length_m']:g})")
+    b.add_argument("--beam", type=_option(BOAT + "beam_m"), default=D["beam_m"],
+                   help=f"hull beam, m (default {D['beam_m']:g})")
+    b.add_argument("--heading", type=_option(BOAT + "heading_deg"), default=D["heading_deg"],
+                   help=f"heading, deg from +x (default {D['heading_deg']:g})")
+    b.add_argument("--speed", type=_option(BOAT + "speed_mps"), default=D["speed_mps"],
+                   help=f"boat speed, m/s (default {D['speed_mps']:g})")
     i = _add(gen, "import", "import a CSV of time, roll, pitch, heave",
              "psr profile import log.csv --out imported.csv",
              "psr profile import log.csv --resample --tick-hz 50 --out imported.csv", parents=[common])

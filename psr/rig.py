@@ -20,6 +20,21 @@ from .dynamics import Masses, Motor
 from .constraints import Constraints
 
 
+class RigError(ValueError):
+    """A :class:`Rig` value out of its domain; ``field`` names it (the config layer
+    says which config key set it)."""
+
+    def __init__(self, field: str, problem: str):
+        super().__init__(f"Rig.{field}: {problem}")
+        self.field, self.problem = field, problem
+
+
+#: The config key that sets each Rig field (for the config layer's messages).
+CONFIG_KEYS = {"r_m": "rig.rail_radius_m", "tick_hz": "rig.tick_hz", "steps_per_m": "rig.motors",
+               "lookup_increments": "rig.lookup_table.increments", "direction": "rig.motors.direction",
+               "travel_m": "rig.rail_travel_m", "home_height_m": "rig.home_height_m"}
+
+
 @dataclass(frozen=True)
 class Limits:
     """What every motion file is checked against (docs/export.md). Every value is a
@@ -100,35 +115,31 @@ class Rig:
 
     def __post_init__(self) -> None:
         # The config layer (psr.config) refuses all of this naming the config key; a Rig
-        # built in code is held to the same rules, so no caller gets a rig that fails
-        # later (a NaN radius inside CasADi, a file that never moves).
+        # built in code is held to the same rules, naming its own field, so no caller gets
+        # a rig that fails later (a NaN radius inside CasADi, a file that never moves).
         if not isinstance(self.limits, Limits):
             object.__setattr__(self, "limits", Limits(**self.limits))
         if self.motor is not None and self.motor.safety_factor != self.limits.torque_safety_factor:
             # one home for the rule: the limits' safety factor is the motor's
             object.__setattr__(self, "motor", replace(self.motor, safety_factor=self.limits.torque_safety_factor))
-        for name, key in (("r_m", "rail_radius_m"), ("tick_hz", "tick_hz"), ("steps_per_m", "motors")):
+        for name in ("r_m", "tick_hz", "steps_per_m"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
-                raise ConfigError(f"rig.{key}: {name} must be a finite number > 0, got {value!r}",
-                                  key=f"rig.{key}")
+                raise RigError(name, f"must be a finite number > 0, got {value!r}")
         if not isinstance(self.lookup_increments, numbers.Integral) or isinstance(self.lookup_increments, bool) \
                 or self.lookup_increments < 10:
-            raise ConfigError(f"rig.lookup_table.increments: must be an integer >= 10, "
-                              f"got {self.lookup_increments!r}", key="rig.lookup_table.increments")
+            raise RigError("lookup_increments", f"must be an integer >= 10, got {self.lookup_increments!r}")
         if len(self.direction) != 3 or any(d not in (1, -1) for d in self.direction):
-            raise ConfigError(f"rig.motors.direction: must be three signs (1 or -1), got {self.direction!r}",
-                              key="rig.motors.direction")
+            raise RigError("direction", f"must be three signs (1 or -1), got {self.direction!r}")
         lo, hi = self.travel_m
         if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
-            raise ConfigError(f"rig.rail_travel_m: need two finite heights, low < high, got {self.travel_m}",
-                              key="rig.rail_travel_m")
+            raise RigError("travel_m", f"need two finite heights, low < high, got {self.travel_m}")
         if self.design.r != 1.0:
             raise ValueError("Rig.design is in units of r (r = 1); the scale is r_m")
         margin = self.limits.rail_margin_m
         if not (math.isfinite(self.home_height_m) and lo + margin <= self.home_height_m <= hi - margin):
-            raise ConfigError(f"rig.home_height_m: {self.home_height_m:g} m is outside the rail travel "
-                              f"{lo:g}..{hi:g} m less its margin {margin:g} m", key="rig.home_height_m")
+            raise RigError("home_height_m", f"{self.home_height_m:g} m is outside the rail travel {lo:g}..{hi:g} m "
+                                            f"less its margin {margin:g} m")
 
     @property
     def travel_r(self) -> tuple[float, float]:
@@ -174,8 +185,9 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
                    home_height_m=lengths["home_height_m"], steps_per_m=steps_per_m(rig["motors"]),
                    direction=tuple(rig["motors"]["direction"]), limits=Limits(**limits_in_metres(rig)),
                    masses=Masses(**rig["masses"]), motor=motor_of(rig))
-    except ConfigError as err:
-        raise ConfigError(f"{source}: {err}", key=err.key) from None
+    except RigError as err:
+        key = CONFIG_KEYS[err.field]
+        raise ConfigError(f"{source}: {key}: {err.problem}", key=key) from None
 
 
 #: The loosest Eq. 16 threshold a rig is held to: the built rig's (docs/export.md).

@@ -507,10 +507,12 @@ def test_dry_run_of_a_bad_config_fails_in_one_line(case, workflow_copy):
     ("direction", (1, 0, 1), "rig.motors.direction"),
 ])
 def test_a_rig_built_in_code_is_held_to_the_config_rules(field, value, key):
+    """A Rig built in code names its own field; the config layer names the key that set it."""
     from dataclasses import replace
 
-    from psr.rig import rig_from_config
+    from psr.rig import CONFIG_KEYS, RigError, rig_from_config
 
     good = rig_from_config(SMALL_RIG_CONFIG)
-    with pytest.raises(psr_config.ConfigError, match=key.replace(".", r"\.")):
+    with pytest.raises(RigError, match=rf"Rig\.{field}: "):
         replace(good, **{field: value})
+    assert CONFIG_KEYS[field] == key
