@@ -852,6 +852,8 @@ def main(argv: list[str] | None = None) -> int:
 
         progress.set_quiet(getattr(args, "quiet", False))
         for name in ("out", "plot"):  # before any work: no output may replace an input
+            if name == "out" and command == "size":
+                continue  # a folder of outputs: psr size vets each file it writes there
             if getattr(args, name, None):
                 files.check_target(getattr(args, name), _inputs(args))
         if getattr(args, "plot", None):

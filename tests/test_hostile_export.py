@@ -943,3 +943,13 @@ def test_gcode_with_a_tab_for_a_space_is_refused(world, capsys, tmp_path):
     path.write_text(gcode_with(world, "G1 X", "G1\tX"))
     code, _, err = run(["check", path, *world["rig"]], capsys)
     assert code == 1 and "single spaces" in one_line(err)
+
+
+def test_size_writes_into_an_existing_folder(capsys, tmp_path, monkeypatch):
+    """psr size's --out is a folder: the output checks vet the files in it, not the folder."""
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])  # the project's config.yaml
+    out = tmp_path / "sized"
+    out.mkdir()
+    code, _, err = run(["size", "--sea-state", "3", "--payload-kg", "10", "--duration", "20", "--n", "32",
+                        "--domain", "200", "--max-rail-m", "0.3", "--out", out], capsys)
+    assert code == 1 and "directory" not in one_line(err) and "rail" in err
