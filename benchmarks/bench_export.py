@@ -11,6 +11,7 @@ from pathlib import Path
 
 import psr.config
 from psr import export, lookup, motion, motionfile
+from psr.files import atomic_write
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
@@ -37,7 +38,7 @@ def main():
         t3 = time.perf_counter()
         paths = {f: Path(tmp) / f"boat.{f}" for f in texts}
         for f, text in texts.items():
-            motionfile.write(paths[f], text)
+            atomic_write(paths[f], text)
         t4 = time.perf_counter()
         v_steps = motionfile.verify(paths["steps"], rig)
         t5 = time.perf_counter()

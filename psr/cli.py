@@ -708,7 +708,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_cmd_export)
     p = _add(sub, "check", "the safety report of a profile, or of a written motion file (exit 1 when unsafe)",
              "psr check boat.csv", "psr check boat.steps.csv --config config.yaml")
-    p.add_argument("profile", help="a profile CSV, or a steps or G-code file psr wrote (checked from the file alone)")
+    p.add_argument("profile", help="a profile CSV, or a steps or G-code file psr wrote (checked from its bytes "
+                                     "against the config's rig)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_check, config=None)
     p = _add(sub, "replay", "verify a steps or G-code file, re-run every check, solve its poses forward",

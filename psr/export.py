@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from . import motionfile
-from .files import check_target
+from .files import atomic_write, check_target
 from .inverse import OutOfReach
 from .profile import Profile, ProfileError
 from .rig import Limits
@@ -232,7 +232,7 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
             _verified(text, solver.rig, targets[f])
         bar.phase("write")
         for f, text in written.items():
-            motionfile.write(targets[f], text, inputs=inputs)
+            atomic_write(targets[f], text, inputs=inputs)
     return traj, report
 
 

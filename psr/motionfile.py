@@ -22,7 +22,7 @@ import numpy as np
 
 from .design import Design
 from .dynamics import DynamicsError, Masses, Motor
-from .files import FileError, atomic_write, header_lines, parse_header, read_regular
+from .files import FileError, header_lines, parse_header, read_regular
 from .rig import Limits, Rig
 from .safety import Check, Commanded, SafetyReport, check_commanded
 from .workspace import Constraints
@@ -140,10 +140,6 @@ def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
         else:
             lines.append(f"G1 X{mm[k, 0]:.6f} Y{mm[k, 1]:.6f} Z{mm[k, 2]:.6f} F{dist / dt * 60:.6f}")
     return _with_hash(head + lines, ";", len(head))
-
-
-def write(path, text: str, inputs=()) -> Path:
-    return atomic_write(path, text, inputs=inputs)
 
 
 # -- reading back ------------------------------------------------------------------------
