@@ -132,3 +132,19 @@ profiles:
 #     motors: docs/motors.example.yaml   # a motor catalogue (EXAMPLE motors; default this config's motor)
 #     speed_mps: 2.0                 # the sized rig's slider speed limit (default rig.limits.speed_mps)
 #     balance_counterweights: true   # or counterweight_kg: 6.0 (default rig.masses.counterweight_kg)
+
+# The study beyond its grid (psr/refine.py, docs/study.md "Beyond the grid"):
+# reports/optimum.csv, reports/convergence.csv, reports/polygon_sensitivity.csv.
+refine:
+  starts: 5                 # the optimiser starts from ranks 1..5 of each table
+  tolerance_steps: 0.02     # it stops when its simplex is this fraction of a design-grid step across ...
+  tolerance_deg2: 0.01      # ... and the scores on it agree to this (deg^2)
+  max_evaluations: 200      # per start
+  map_points: 21            # the objective map around each optimum: 21 x 21 designs ...
+  map_half_width_steps: 2   # ... spanning 2 design-grid steps to each side
+  convergence_heights: [100, 200, 400, 800]  # slider grids (heights per side) of the convergence study
+  convergence_top: 10       # ranks of each table in it (the paper's twelve designs join them)
+  polygon_members: 8        # scoring polygons in the sensitivity ensemble ...
+  polygon_shift_deg: 2      # ... each vertex moved by up to this (uniform in a disc) ...
+  polygon_candidates: 40    # ... re-scoring Table II's first 40 designs
+  seed: 1                   # the ensemble's random draws

@@ -808,3 +808,50 @@ def format_value(value: float) -> str:
     if not math.isfinite(value):
         raise ValueError(f"not a finite value: {value}")
     return f"{value:.6g}"
+
+
+# -- the study beyond its grid (psr/refine.py) ----------------------------------------
+
+@dataclass(frozen=True)
+class Refine:
+    """The ``refine:`` section: the optimiser, the convergence study and the polygon ensemble."""
+
+    starts: int = 5
+    tolerance_steps: float = 0.02
+    tolerance_deg2: float = 0.01
+    max_evaluations: int = 200
+    map_points: int = 21
+    map_half_width_steps: float = 2.0
+    convergence_heights: tuple[int, ...] = (100, 200, 400, 800)
+    convergence_top: int = 10
+    polygon_members: int = 8
+    polygon_shift_deg: float = 2.0
+    polygon_candidates: int = 40
+    seed: int = 1
+
+
+def _check_refine(cfg: dict) -> None:
+    heights = cfg["refine"]["convergence_heights"]
+    if any(b <= a for a, b in zip(heights, heights[1:])):
+        raise _Bad("refine.convergence_heights", f"must increase strictly (coarse to fine), got {heights}")
+    problem = memory_problem(f"{heights[-1]} heights per slider", float(heights[-1]) ** 2, SWEEP_BYTES_PER_POINT,
+                             f"at most {max_grid_heights()} heights")
+    if problem:
+        raise _Bad("refine.convergence_heights", problem)
+
+
+# The refine section's checks join the others. They are chained here, at the end of the
+# module, rather than written into _cross_checks above, so that this section stays an
+# addition to the file (fold it into _cross_checks when nobody else is editing it).
+_cross_checks_before_refine = _cross_checks
+
+
+def _cross_checks(cfg: dict) -> None:  # noqa: F811 (extends the definition above)
+    _cross_checks_before_refine(cfg)
+    _check_refine(cfg)
+
+
+def refine_from_dict(config: dict, source: str = "config") -> Refine:
+    """The :class:`Refine` settings of a config mapping, validated (errors name the key)."""
+    r = validate(config, source)["refine"]
+    return Refine(**{**r, "convergence_heights": tuple(int(n) for n in r["convergence_heights"])})
