@@ -622,3 +622,158 @@ def plot_study_force(table, top, path) -> None:
     ax.set_title("the study by area and by force", fontsize=10)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=3, fontsize=8, frameon=False)
     _save(plt, fig, path)
+
+
+# --- the study beyond its grid (psr/refine.py) ---
+
+def plot_optimum(maps: dict, paths, optimum, grid_l, grid_d, path) -> None:
+    """The objective around each table's continuous optimum: a contour of the score in
+    l and d (Table III at the optimum's gamma), the design grid's points, each start's
+    path (its successive best points) and the grid and continuous optima.
+
+    ``maps``: ``{"II": DataFrame, "III": DataFrame}`` of :func:`psr.refine.objective_map`;
+    ``paths``: the evaluations (:data:`psr.refine.PATH_COLUMNS`); ``optimum``: the rows
+    of ``reports/optimum.csv``; ``grid_l``, ``grid_d``: the design grid's values (units of r).
+    """
+    plt, fig, _ = _figure(figsize=(11.0, 5.4))
+    fig.clf()
+    tables = [t for t in ("II", "III") if t in maps]
+    axes = np.atleast_1d(fig.subplots(1, len(tables)))
+    grid_l, grid_d = np.asarray(grid_l, float), np.asarray(grid_d, float)
+    for ax, table in zip(axes, tables):
+        m = maps[table]
+        ls, ds = np.sort(m["l"].unique()), np.sort(m["d"].unique())
+        z = m.pivot(index="d", columns="l", values="area_deg2").reindex(index=ds, columns=ls).to_numpy(float)
+        # the colours resolve the top 2 % of the scores (the optimum's neighbourhood); lower is the lowest colour
+        top = np.nanmax(z)
+        cs = ax.contourf(ls, ds, np.ma.masked_invalid(z), levels=np.linspace(0.98 * top, top, 15), cmap="viridis",
+                         extend="min")
+        fig.colorbar(cs, ax=ax, label="area (deg$^2$)", shrink=0.85)
+        tol = 1e-9  # design values from a range carry rounding: 1.1 may be 1.1000000000000005
+        gl, gd = np.meshgrid(grid_l[(grid_l >= ls[0] - tol) & (grid_l <= ls[-1] + tol)],
+                             grid_d[(grid_d >= ds[0] - tol) & (grid_d <= ds[-1] + tol)])
+        ax.plot(gl.ravel(), gd.ravel(), ".", color="0.2", ms=3, label="design grid", gid="design grid")
+        p = paths[(paths["table"] == table) & paths["best"].astype(bool)]
+        for k, (_, run) in enumerate(p.groupby("start")):
+            ax.plot(run["l"], run["d"], "-", color="tab:red", lw=0.9, marker="o", ms=2.5,
+                    label="optimiser paths (best so far)" if k == 0 else None, gid="path")
+        o = optimum[optimum["table"] == table].iloc[0]
+        ax.plot([o["grid_l"]], [o["grid_d"]], "s", mfc="none", mec="black", mew=1.5, ms=9,
+                label="grid optimum", gid="grid optimum")
+        ax.plot([o["l"]], [o["d"]], "*", color="white", mec="black", ms=14, label="continuous optimum",
+                gid="continuous optimum")
+        ax.set_xlim(ls[0], ls[-1])
+        ax.set_ylim(ds[0], ds[-1])
+        ax.set_xlabel("arm length l (r)")
+        ax.set_ylabel("platform edge d (r)")
+        title = (f"Table II: area inside the polygon\n{o['area_deg2']:.1f} at l = {o['l']:.4f}, d = {o['d']:.4f} "
+                 f"(grid {o['grid_area_deg2']:.1f})" if table == "II" else
+                 f"Table III: ball-joint area at gamma = {o['gamma_deg']:.2f}\n{o['area_deg2']:.1f} at "
+                 f"l = {o['l']:.4f}, d = {o['d']:.4f} (grid {o['grid_area_deg2']:.1f})")
+        ax.set_title(title, fontsize=9)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=8)
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)
+
+
+def plot_convergence(conv, path, span_r: float = 5.0) -> None:
+    """Area against the slider grid's step h per design (``reports/convergence.csv``):
+    one panel per table, our ranks coloured in order, the paper's designs dashed grey,
+    each design's Richardson limit with its error bar at h = 0 (a first-order sequence is
+    a straight line toward it); ``span_r`` is the slider range (max - min height, units
+    of r), h = span_r / (heights - 1). The vertical scale is set by our ranks; a paper design
+    wholly below it says so in the legend."""
+    import pandas as pd
+
+    plt, fig, _ = _figure(figsize=(12.0, 5.6))
+    fig.clf()
+    tables = [t for t in ("II", "III") if (conv["table"] == t).any()]
+    axes = np.atleast_1d(fig.subplots(1, len(tables)))
+    cmap = plt.get_cmap("plasma")
+    for ax, table in zip(axes, tables):
+        t = conv[conv["table"] == table].copy()
+        heights = np.sort(t["heights"].unique())
+        step = {int(n): span_r / (n - 1) for n in heights}
+        t["h"] = [step[int(n)] for n in t["heights"]]
+        keys = t.drop_duplicates(["l", "d", "gamma_deg"])
+        ours = t[t["rank"].notna()]
+        ranks = keys["rank"].dropna()
+        top = float(ranks.max()) if len(ranks) else 1.0
+        if len(ours):
+            lo = float(ours["area_deg2"].min())
+            hi = float((ours["extrapolated_area_deg2"] + ours["error_deg2"]).max())
+            pad = 0.05 * max(hi - lo, 1.0)
+            ylim = (lo - pad, hi + pad)
+        else:
+            ylim = None
+        width = max(step.values())
+        for j, (_, k) in enumerate(keys.iterrows()):
+            same_gamma = t["gamma_deg"].isna() if pd.isna(k["gamma_deg"]) else t["gamma_deg"] == k["gamma_deg"]
+            rows = t[(t["l"] == k["l"]) & (t["d"] == k["d"]) & same_gamma].sort_values("heights")
+            name = f"{k['l']:g}, {k['d']:g}" + ("" if table == "II" else f", {k['gamma_deg']:g}")
+            if not pd.isna(k["rank"]):
+                colour, style = cmap(0.85 * (float(k["rank"]) - 1) / max(top - 1, 1)), "-"
+                label = f"rank {int(k['rank'])}: {name}" + (" (paper's too)" if k["source"] == "study+paper" else "")
+            else:
+                colour, style = "0.5", "--"
+                label = f"paper {int(k['paper_rank'])}: {name}"
+            if ylim is not None and (rows["area_deg2"].max() < ylim[0]):
+                label += f" (below: {rows['area_deg2'].min():.0f}..{k['extrapolated_area_deg2']:.0f})"
+            ax.plot(rows["h"], rows["area_deg2"], style, marker="o", ms=3, color=colour, lw=1, label=label)
+            x0 = -0.02 * width * (1 + j % 8)
+            ax.errorbar([x0], [k["extrapolated_area_deg2"]], yerr=[k["error_deg2"]], fmt="_", color=colour, lw=1,
+                        capsize=2)
+        ax.axvline(0.0, color="0.6", lw=0.8)
+        if ylim is not None:
+            ax.set_ylim(*ylim)
+        ax.set_xlim(-0.2 * width, 1.05 * width)
+        ax.set_xlabel("slider grid step h (r); limits left of h = 0")
+        ax.set_ylabel("area inside the polygon (deg$^2$)" if table == "II" else "ball-joint area (deg$^2$)")
+        ax.set_title(f"Table {table}: area against the slider grid, Richardson limit +/- error", fontsize=9)
+        ax.grid(alpha=0.3)
+        twin = ax.secondary_xaxis("top")
+        twin.set_xticks([step[int(n)] for n in heights], [str(int(n)) for n in heights], fontsize=7)
+        twin.set_xlabel("heights per side", fontsize=8)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6, frameon=False)
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)
+
+
+def plot_polygon_sensitivity(sensitivity, vertices, path, top: int = 10) -> None:
+    """Table II under the scoring-polygon ensemble: left, the polygons (the study's
+    bold); right, each member's rank of the nominal first ``top`` designs (ranks that
+    hold lie on the diagonal)."""
+    plt, fig, _ = _figure(figsize=(11.0, 5.0))
+    fig.clf()
+    left, right = fig.subplots(1, 2)
+    top = int(min(top, sensitivity["nominal_rank"].max()))
+    for m, v in vertices.groupby("member"):
+        xy = v.sort_values("vertex")[["roll_deg", "pitch_deg"]].to_numpy(float)
+        xy = np.vstack([xy, xy[:1]])
+        if m == 0:
+            left.plot(xy[:, 0], xy[:, 1], "k-", lw=2, label="the study's polygon", gid="nominal")
+        else:
+            left.plot(xy[:, 0], xy[:, 1], "-", color="tab:blue", lw=0.7, alpha=0.7,
+                      label="ensemble" if m == 1 else None, gid="member")
+    _axes(left, f"scoring polygons: the study's and {vertices['member'].max()} members")
+    left.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8, frameon=False)
+    s = sensitivity[(sensitivity["nominal_rank"] <= top) & (sensitivity["member"] > 0)]
+    members = s["member"].max() if len(s) else 1
+    jitter = 0.25 * (s["member"] - (members + 1) / 2) / max(members, 1)
+    right.plot(s["nominal_rank"] + jitter, s["rank"], "o", ms=4, color="tab:blue", alpha=0.7, ls="none",
+               label="rank under a member", gid="ranks")
+    right.plot([0.5, top + 0.5], [0.5, top + 0.5], "k:", lw=1, label="rank held")
+    right.set_xticks(range(1, top + 1))
+    names = (sensitivity[(sensitivity["member"] == 0) & (sensitivity["nominal_rank"] <= top)]
+             .sort_values("nominal_rank"))
+    right.set_xticklabels([f"{k}\n{l:g}\n{d:g}" for k, l, d in zip(names["nominal_rank"], names["l"], names["d"])],
+                          fontsize=7)
+    right.set_xlabel("rank with the study's polygon (l, d below)")
+    right.set_ylabel("rank with the member's polygon")
+    right.invert_yaxis()
+    right.grid(alpha=0.3)
+    right.set_title("Table II's ranks under the ensemble", fontsize=10)
+    right.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), ncol=2, fontsize=8, frameon=False)
+    fig.set_layout_engine("constrained")
+    _save(plt, fig, path)
