@@ -1,6 +1,7 @@
 # psr: the 3-PSR design study (Talke et al. 2019) as a Snakemake workflow.
 #   snakemake -j2 reports/top6.csv      Tables II and III
 #   snakemake -j2                       everything, with the figures
+#   snakemake -j2 reports/convergence.csv  the study beyond its grid (also optimum.csv, polygon_sensitivity.csv)
 #   snakemake -j2 size                  the rigs of the config's sizing: section (docs/sizing.md)
 #   snakemake --report reports/report.html
 from snakemake.utils import min_version
@@ -25,6 +26,7 @@ include: "workflow/rules/path.smk"
 include: "workflow/rules/motion.smk"
 include: "workflow/rules/forces.smk"
 include: "workflow/rules/sizing.smk"
+include: "workflow/rules/refine.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -53,3 +55,7 @@ rule all:
         study_force_targets(),
         "reports/figures/force_maps.png",
         sizing_targets(),  # none unless config.yaml has a sizing: section
+        "reports/optimum.csv",
+        "reports/convergence.csv",
+        "reports/polygon_sensitivity.csv",
+        rules.plot_refinement.output,

@@ -22,7 +22,11 @@ TINY = {
     "rig": {"lookup_table": {"increments": 200}},
     "profiles": {"validation": {"generator": "validation", "speed_deg_s": 10},
                  "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}},
+    "refine": {"starts": 2, "max_evaluations": 30, "map_points": 5, "convergence_heights": [20, 30, 40],
+               "convergence_top": 2, "polygon_members": 2, "polygon_candidates": 4},
 }
+#: The jobs of the study beyond its grid (workflow/rules/refine.smk), which read the sweep tables.
+REFINE_JOBS = {"refine_designs": 1, "extrapolate_areas": 1, "perturb_polygon": 1, "plot_refinement": 1}
 
 
 def copy_workflow(dest: Path) -> Path:
@@ -116,7 +120,8 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     rig_jobs = {"build_lookup_table": 1, "plot_interpolation_error": 1, "make_profile": 3, "export_motion": 3,
                 "animate_motion": 3, "compute_forces": 3}
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
-                                                               "plot_study": 1, "plot_force_maps": 1, **rig_jobs}
+                                                               "plot_study": 1, "plot_force_maps": 1, **rig_jobs,
+                                                               **REFINE_JOBS}
     changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
     (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}  # not the force maps
@@ -149,3 +154,48 @@ def test_the_force_column_adds_its_figure(tmp_path):
     assert "plot_study_force" not in planned_jobs(work)
     jobs = planned_jobs(work, "--configfile", "forces.yaml")
     assert jobs["plot_study_force"] == 1 and jobs["sweep_designs"] == 41
+
+
+def test_tiny_study_refines(tiny):
+    """The study beyond its grid in the default run: its tables, with the columns the
+    issue names first, and its figures."""
+    optimum = pd.read_csv(tiny / "reports" / "optimum.csv")
+    assert list(optimum.columns) == ["table", "l", "d", "gamma_deg", "area_deg2", "grid_l", "grid_d",
+                                     "grid_gamma_deg", "grid_area_deg2"]
+    assert list(optimum["table"]) == ["II", "III"]
+    assert (optimum["area_deg2"] >= optimum["grid_area_deg2"]).all()
+    top = pd.read_csv(tiny / "reports" / "top6.csv")
+    for _, r in optimum.iterrows():  # it started from the grid's rank 1, as ranked
+        first = top[(top["table"] == r["table"]) & (top["rank"] == 1)].iloc[0]
+        assert (r["grid_l"], r["grid_d"]) == (first["l"], first["d"])
+        assert r["grid_area_deg2"] == pytest.approx(first["area_deg2"], rel=1e-9)
+    conv = pd.read_csv(tiny / "reports" / "convergence.csv")
+    assert list(conv.columns[:8]) == ["table", "l", "d", "gamma_deg", "heights", "area_deg2",
+                                      "extrapolated_area_deg2", "error_deg2"]
+    assert sorted(conv["heights"].unique()) == [20, 30, 40]
+    # two ranks per table and the paper's twelve (some are both), three grids each
+    designs = conv.drop_duplicates(["table", "l", "d", "gamma_deg"])
+    assert len(conv) == 3 * len(designs) and (designs["paper_rank"].notna()).sum() == 12
+    sens = pd.read_csv(tiny / "reports" / "polygon_sensitivity.csv")
+    assert sorted(sens["member"].unique()) == [0, 1, 2] and sens["nominal_rank"].max() == 4
+    for fig in ("optimum.png", "convergence.png", "polygon_sensitivity.png"):
+        assert (tiny / "reports" / "figures" / fig).stat().st_size > 1000
+
+
+def test_refinement_reruns_only_when_its_designs_or_grids_change(tiny):
+    refine_rules = set(REFINE_JOBS)
+    changed = dict(TINY, rig=dict(TINY["rig"], limits={"speed_mps": 1.2}))
+    (tiny / "speed.yaml").write_text(yaml.safe_dump(changed))
+    assert not refine_rules & set(planned_jobs(tiny, "--configfile", "speed.yaml"))
+    changed = dict(TINY, refine=dict(TINY["refine"], convergence_heights=[20, 30, 50]))
+    (tiny / "heights.yaml").write_text(yaml.safe_dump(changed))
+    assert planned_jobs(tiny, "--configfile", "heights.yaml") == {"extrapolate_areas": 1, "plot_refinement": 1}
+    changed = dict(TINY, refine=dict(TINY["refine"], polygon_members=3))
+    (tiny / "members.yaml").write_text(yaml.safe_dump(changed))
+    assert planned_jobs(tiny, "--configfile", "members.yaml") == {"perturb_polygon": 1, "plot_refinement": 1}
+    # the number of slider heights of the study sets its sweeps (and so the designs), not
+    # the convergence study's grids: the convergence rule reruns for the new sweep tables
+    changed = dict(TINY, slider_grid={"heights": 40})
+    (tiny / "grid.yaml").write_text(yaml.safe_dump(changed))
+    jobs = planned_jobs(tiny, "--configfile", "grid.yaml")
+    assert jobs["sweep_designs"] == 3 and refine_rules <= set(jobs)

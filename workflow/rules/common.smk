@@ -147,3 +147,48 @@ def sizing_targets():
 def study_force_targets():
     """The area-against-force figure, where the study computes its force column."""
     return ["reports/figures/study_force.png"] if STUDY.payload_force_stride else []
+
+
+# -- the study beyond its grid (workflow/rules/refine.smk) -----------------------------
+
+
+def _area_setting():
+    """The area rule (config key area), where the config has one."""
+    return {k: config[k] for k in ("area",) if k in config}
+
+
+def refine_settings():
+    """What the optimiser depends on: the study's grid, design ranges, constraints, mounting
+    angles, polygon and area rule (its start designs come from the sweep tables), and its own
+    settings."""
+    keys = ("slider_grid", "designs", "constraints", "ball_joint", "scoring_polygon")
+    settings = {k: config[k] for k in keys}
+    own = ("starts", "tolerance_steps", "tolerance_deg2", "max_evaluations", "map_points", "map_half_width_steps")
+    settings["refine"] = {k: config["refine"][k] for k in own}
+    return {**settings, **_area_setting()}
+
+
+def convergence_settings():
+    """What the convergence study depends on besides its designs (the sweep tables, its
+    input): its grids (the study's slider range, not its number of heights), constraints,
+    mounting angles, polygon, area rule and how many ranks it takes."""
+    grid = {k: v for k, v in config["slider_grid"].items() if k != "heights"}
+    settings = {k: config[k] for k in ("constraints", "ball_joint", "scoring_polygon")}
+    settings["slider_grid"] = grid
+    settings["refine"] = {k: config["refine"][k] for k in ("convergence_heights", "convergence_top")}
+    return {**settings, **_area_setting()}
+
+
+def sensitivity_settings():
+    """What the polygon ensemble depends on: the study's grid, constraints, polygon and area
+    rule, the mounting angles (the sweep tables it ranks have their columns; they change with
+    them anyway), and the ensemble's settings."""
+    settings = {k: config[k] for k in ("slider_grid", "constraints", "ball_joint", "scoring_polygon")}
+    own = ("polygon_members", "polygon_shift_deg", "polygon_candidates", "seed")
+    settings["refine"] = {k: config["refine"][k] for k in own}
+    return {**settings, **_area_setting()}
+
+
+def refinement_figure_settings():
+    """The figures draw the design grid's points (the design ranges) and the slider grid's steps."""
+    return {k: config[k] for k in ("designs", "slider_grid")}

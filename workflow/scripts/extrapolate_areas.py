@@ -1,0 +1,14 @@
+# The slider grid's discretisation error: areas at several grids, Richardson limits.
+import logging
+
+import psr.config
+import psr.refine
+import psr.study
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+settings = psr.config.refine_from_dict(snakemake.params.study, "the workflow's config")
+conv = psr.refine.run_convergence(study, settings, psr.study.read_sweep_tables(list(snakemake.input.tables)))
+psr.study.write_csv(conv, snakemake.output.convergence)
+for by in ("rank", "paper_rank"):
+    logging.info("separations by %s:\n%s", by, psr.refine.separations(conv, by).to_string(index=False))

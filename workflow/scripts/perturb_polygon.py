@@ -1,0 +1,15 @@
+# Table II under an ensemble of scoring polygons (a stand-in for the paper's Fig. 3b).
+import logging
+
+import psr.config
+import psr.refine
+import psr.study
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+settings = psr.config.refine_from_dict(snakemake.params.study, "the workflow's config")
+table = psr.study.read_sweep_tables(list(snakemake.input.tables))
+sensitivity, vertices = psr.refine.run_sensitivity(study, settings, table)
+psr.study.write_csv(sensitivity, snakemake.output.sensitivity)
+psr.study.write_csv(vertices, snakemake.output.vertices)
+logging.info("\n%s", psr.refine.survivors(sensitivity).to_string(index=False))

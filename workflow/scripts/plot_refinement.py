@@ -1,0 +1,18 @@
+# Figures of the study beyond its grid: the optimum, the convergence, the polygon ensemble.
+import logging
+
+import pandas as pd
+
+import psr.config
+import psr.plotting
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+maps = pd.read_csv(snakemake.input.maps)
+psr.plotting.plot_optimum({t: m for t, m in maps.groupby("table")}, pd.read_csv(snakemake.input.path),
+                          pd.read_csv(snakemake.input.optimum), study.arm_lengths, study.platform_edges,
+                          snakemake.output.optimum)
+psr.plotting.plot_convergence(pd.read_csv(snakemake.input.convergence), snakemake.output.convergence,
+                              span_r=study.grid.hi - study.grid.lo)
+psr.plotting.plot_polygon_sensitivity(pd.read_csv(snakemake.input.sensitivity), pd.read_csv(snakemake.input.vertices),
+                                      snakemake.output.sensitivity)

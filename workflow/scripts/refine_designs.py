@@ -1,0 +1,16 @@
+# The continuous optimum of Tables II and III, from the grid's best designs.
+import logging
+
+import psr.config
+import psr.refine
+import psr.study
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+settings = psr.config.refine_from_dict(snakemake.params.study, "the workflow's config")
+table = psr.study.read_sweep_tables(list(snakemake.input.tables))
+optimum, path, maps = psr.refine.run_optimum(study, settings, table)
+psr.study.write_csv(optimum, snakemake.output.optimum)
+psr.study.write_csv(path, snakemake.output.path)
+psr.study.write_csv(maps, snakemake.output.maps)
+logging.info("\n%s", optimum.to_string(index=False))
