@@ -624,3 +624,10 @@ def run_sensitivity(study: Study, settings, sweep_table):
     top = ranked(sweep_table, study, settings.polygon_candidates)
     cand = top[top["table"] == "II"].sort_values("rank")[["l", "d"]].to_numpy(float)
     return polygon_sensitivity(study, cand, settings.polygon_members, settings.polygon_shift_deg, settings.seed)
+
+
+def deepest_entrant(sensitivity, top: int = 6) -> int:
+    """The deepest nominal rank that enters any member's first ``top`` ranks: far above
+    the number of candidates re-scored, the candidates were enough."""
+    t = sensitivity[sensitivity["rank"] <= top]
+    return int(t["nominal_rank"].max()) if len(t) else 0

@@ -223,6 +223,7 @@ def test_polygon_sensitivity(tiny_study):
     assert sorted(vertices["member"].unique()) == [0, 1, 2]
     survive = rf.survivors(sens, top=2)
     assert list(survive["nominal_rank"]) == [1, 2] and survive["worst_rank"].ge(survive["best_rank"]).all()
+    assert 2 <= rf.deepest_entrant(sens, top=2) <= 3
 
 
 # -- config ----------------------------------------------------------------------------

@@ -13,3 +13,5 @@ sensitivity, vertices = psr.refine.run_sensitivity(study, settings, table)
 psr.study.write_csv(sensitivity, snakemake.output.sensitivity)
 psr.study.write_csv(vertices, snakemake.output.vertices)
 logging.info("\n%s", psr.refine.survivors(sensitivity).to_string(index=False))
+logging.info("deepest nominal rank in any member's top 6: %d of %d candidates", psr.refine.deepest_entrant(sensitivity),
+             settings.polygon_candidates)
