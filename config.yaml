@@ -34,6 +34,13 @@ ball_joint:
     stop: 45
     step: 1
 
+# How a workspace's area is measured (docs/workspace.md, "Two area rules"). boundary:
+# the whole grid cells and the valid parts of the cells the constraint boundary cuts
+# (converges at second order in the slider grid: within 0.05 % of its limit at 200
+# heights). cells: whole cells only, as the paper measured (first order: 2-3 % low at
+# 200 heights, enough to reorder Table III). reports/top6.csv gives both.
+area: boundary
+
 # Table II scores the workspace area inside this (roll, pitch) polygon, degrees. The
 # paper's polygon (its Fig. 3b) is not given in its text: these vertices stand in for it,
 # chosen to cut the kinematic-lock corners of the workspace.

@@ -355,7 +355,13 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     lib.psr_cells.restype = c_double
     lib.psr_cells.argtypes = [c_long, dbl, dbl, c_long, dbl, i8, dbl, dbl]
     lib.psr_mask_area.restype = c_int
-    lib.psr_mask_area.argtypes = [c_long, dbl, dbl, c_double, i8, dbl, dbl, dbl, i8, i8, c_long, dbl, dbl, dbl]
+    lib.psr_mask_area.argtypes = [c_long, dbl, dbl, c_double, i8, dbl, dbl, dbl, i8, i8, c_long, dbl, dbl,
+                                  c_long, dbl, i8, dbl]
+    lib.psr_boundary_cells.restype = c_int
+    lib.psr_boundary_cells.argtypes = [c_long, c_long, dbl, dbl, dbl, i8, i8]
+    lib.psr_boundary_interval_scores.restype = c_int
+    lib.psr_boundary_interval_scores.argtypes = [c_long, dbl, dbl, dbl, dbl, dbl, i8, i8, dbl, dbl, c_long, dbl, dbl,
+                                                 dbl, c_double, c_double, c_long, dbl, dbl, dbl, c_long_p, c_long_p]
     lib.psr_pieces.restype = c_long
     lib.psr_pieces.argtypes = [c_long, c_long, i8]
     lib.psr_interval_scores.restype = c_int

@@ -20,9 +20,14 @@
  * inside U.
  */
 
+/* A cell's image has 3 or 4 vertices; the valid part of a triangle clipped by K <= 12
+ * constraint margins (the boundary area, below) gains at most one vertex per margin. */
+#define PSR_MAXV 16
+#define PSR_MAXK 12
+
 typedef struct {
-    int n;            /* 3 or 4 vertices, counter-clockwise */
-    double x[4], y[4];
+    int n;            /* 3 to PSR_MAXV vertices, counter-clockwise, convex */
+    double x[PSR_MAXV], y[PSR_MAXV];
     double x0, y0, x1, y1; /* bounding box */
 } psr_poly;
 
@@ -207,7 +212,7 @@ static int intervals_push(psr_intervals *v, double a, double b) {
  * directions (neighbouring cells of one sheet) lies inside their union and its two
  * copies cancel: both are skipped; of an edge shared with the same direction (a fold
  * line) the first copy is kept. Neighbours share their corners bit for bit, so a hash
- * of the exact coordinates finds them. skip[4 * i + e] is set for edge e of polygon i.
+ * of the exact coordinates finds them. skip[PSR_MAXV * i + e] is set for edge e of polygon i.
  * Returns 0 when out of memory. */
 static unsigned long long hash_edge(double ax, double ay, double bx, double by) {
     double v[4] = {ax, ay, bx, by};
@@ -223,11 +228,11 @@ static unsigned long long hash_edge(double ax, double ay, double bx, double by) 
 
 static int mark_shared_edges(const psr_poly *p, long np, signed char *skip) {
     long cap = 16;
-    while (cap < 8 * np) cap *= 2;
+    while (cap < 2 * PSR_MAXV * np) cap *= 2;
     long *slot = (long *)malloc(sizeof(long) * (size_t)cap);
     if (!slot) return 0;
     for (long k = 0; k < cap; k++) slot[k] = -1;
-    memset(skip, 0, (size_t)(4 * np));
+    memset(skip, 0, (size_t)(PSR_MAXV * np));
     for (long i = 0; i < np; i++) {
         for (int e = 0; e < p[i].n; e++) {
             int f = e + 1 == p[i].n ? 0 : e + 1;
@@ -238,12 +243,12 @@ static int mark_shared_edges(const psr_poly *p, long np, signed char *skip) {
             long k = (long)(h & (unsigned long long)(cap - 1));
             for (;; k = (k + 1) & (cap - 1)) {
                 long id = slot[k];
-                if (id < 0) { slot[k] = 4 * i + e; break; }
-                long j = id / 4;
-                int g = (int)(id % 4), gn = g + 1 == p[j].n ? 0 : g + 1;
+                if (id < 0) { slot[k] = PSR_MAXV * i + e; break; }
+                long j = id / PSR_MAXV;
+                int g = (int)(id % PSR_MAXV), gn = g + 1 == p[j].n ? 0 : g + 1;
                 double cx = p[j].x[g], cy = p[j].y[g], dx = p[j].x[gn], dy = p[j].y[gn];
-                if (cx == ax && cy == ay && dx == bx && dy == by) { skip[4 * i + e] = 1; break; }
-                if (cx == bx && cy == by && dx == ax && dy == ay) { skip[4 * i + e] = 1; skip[id] = 1; break; }
+                if (cx == ax && cy == ay && dx == bx && dy == by) { skip[PSR_MAXV * i + e] = 1; break; }
+                if (cx == bx && cy == by && dx == ax && dy == ay) { skip[PSR_MAXV * i + e] = 1; skip[id] = 1; break; }
             }
         }
     }
@@ -262,7 +267,7 @@ static int union_area(const psr_poly *p, long np, const psr_region *q, double ox
     if (!bins_build(&g, p, np)) { bins_free(&g); return 0; }
     long *stamp = (long *)malloc(sizeof(long) * (size_t)np);
     double *ts = q ? (double *)malloc(sizeof(double) * (size_t)(q->n + 1)) : NULL;
-    signed char *skip = (signed char *)malloc((size_t)(4 * np));
+    signed char *skip = (signed char *)malloc((size_t)(PSR_MAXV * np));
     psr_intervals cov = {NULL, NULL, 0, 0};
     if (!stamp || !skip || (q && !ts) || !mark_shared_edges(p, np, skip)) {
         free(stamp); free(ts); free(skip); bins_free(&g); return 0;
@@ -274,7 +279,7 @@ static int union_area(const psr_poly *p, long np, const psr_region *q, double ox
     for (long i = 0; i < np && ok; i++) {
         const psr_poly *pi = p + i;
         for (int e = 0; e < pi->n && ok; e++) {
-            if (skip[4 * i + e]) continue;
+            if (skip[PSR_MAXV * i + e]) continue;
             int f = e + 1 == pi->n ? 0 : e + 1;
             double ax = pi->x[e], ay = pi->y[e], bx = pi->x[f], by = pi->y[f];
             double dx = bx - ax, dy = by - ay;
@@ -462,15 +467,135 @@ double psr_cells(long n, const double *x, const double *y, long home, double *ar
     return orientation;
 }
 
+/* The boundary area: the valid parts of the cells the constraint boundary cuts.
+ *
+ * Each constraint is a margin, smooth in the slider heights, that holds where >= 0. On
+ * each triangle (p0 p1 p2), (p0 p2 p3) of a cell the margins are taken linear, as the
+ * map to (roll, pitch) is: the valid part is the triangle's image clipped by every
+ * margin in turn (Sutherland-Hodgman, a crossing interpolated along the edge it cuts, as
+ * marching squares does), a convex polygon. Linear interpolation of smooth functions
+ * puts the boundary within O(h^2) of the true one, so the area converges at second
+ * order where the cell union (whole cells only) converges at first. */
+typedef struct {
+    double x, y, m[PSR_MAXK];
+} psr_vertex;
+
+/* The crossing of margin k on the edge (a, b), where it changes sign: computed from the
+ * edge's ends in a fixed order, so that the two cells sharing an edge find the same point
+ * bit for bit. */
+static void crossing(const psr_vertex *a, const psr_vertex *b, long K, int k, psr_vertex *out) {
+    if (b->x < a->x || (b->x == a->x && b->y < a->y)) { const psr_vertex *t = a; a = b; b = t; }
+    double s = a->m[k] / (a->m[k] - b->m[k]);
+    out->x = a->x + s * (b->x - a->x);
+    out->y = a->y + s * (b->y - a->y);
+    for (long j = 0; j < K; j++) out->m[j] = a->m[j] + s * (b->m[j] - a->m[j]);
+    out->m[k] = 0.0;
+}
+
+/* The valid part of the triangle of points (pa, pb, pc) as a counter-clockwise polygon;
+ * returns 0 where it is empty or has no area. margins: point-major, K per point. */
+static int valid_part(const double *x, const double *y, long K, const double *margins, long pa, long pb, long pc,
+                      psr_poly *out) {
+    psr_vertex buf[2][PSR_MAXV + 1];
+    long pts[3] = {pa, pb, pc};
+    int nv = 3, cur = 0;
+    for (int v = 0; v < 3; v++) {
+        buf[0][v].x = x[pts[v]];
+        buf[0][v].y = y[pts[v]];
+        for (long k = 0; k < K; k++) buf[0][v].m[k] = margins[pts[v] * K + k];
+    }
+    for (long k = 0; k < K && nv > 0; k++) {
+        int any_out = 0;
+        for (int v = 0; v < nv; v++) any_out |= !(buf[cur][v].m[k] >= 0.0);
+        if (!any_out) continue;
+        const psr_vertex *in = buf[cur];
+        psr_vertex *res = buf[1 - cur];
+        int nr = 0;
+        for (int v = 0; v < nv && nr < PSR_MAXV; v++) {
+            const psr_vertex *a = in + v, *b = in + (v + 1 == nv ? 0 : v + 1);
+            int ia = a->m[k] >= 0.0, ib = b->m[k] >= 0.0;
+            if (ia) res[nr++] = *a;
+            if (ia != ib && nr < PSR_MAXV) crossing(a, b, K, (int)k, res + nr++);
+        }
+        nv = nr;
+        cur = 1 - cur;
+    }
+    if (nv < 3) return 0;
+    double twice = 0.0;
+    const psr_vertex *w = buf[cur];
+    for (int v = 0; v < nv; v++) {
+        int u = v + 1 == nv ? 0 : v + 1;
+        twice += cross2(w[v].x - w[0].x, w[v].y - w[0].y, w[u].x - w[0].x, w[u].y - w[0].y);
+    }
+    if (!(twice != 0.0)) return 0;
+    out->n = nv;
+    for (int v = 0; v < nv; v++) {
+        int s = twice > 0 ? v : nv - 1 - v;
+        out->x[v] = w[s].x;
+        out->y[v] = w[s].y;
+    }
+    poly_box(out);
+    return 1;
+}
+
+/* The valid parts of a cell from its corners 0..3 (images cx, cy; margins cm[corner * K + k]),
+ * its two triangles (0 1 2), (0 2 3) as cell_poly splits it, into out[0..2); returns their number. */
+static int corner_valid_parts(const double *cx, const double *cy, long K, const double *cm, psr_poly *out) {
+    int np = valid_part(cx, cy, K, cm, 0, 1, 2, out);
+    np += valid_part(cx, cy, K, cm, 0, 2, 3, out + np);
+    return np;
+}
+
+/* The same for cell (i, j) of the grid, margins n^2 x K (point-major). */
+static int cell_valid_parts(long n, const double *x, const double *y, long K, const double *margins, long i, long j,
+                            psr_poly *out) {
+    long c[4] = {i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1};
+    double cx[4], cy[4], cm[4 * PSR_MAXK];
+    for (int v = 0; v < 4; v++) {
+        cx[v] = x[c[v]];
+        cy[v] = y[c[v]];
+        for (long k = 0; k < K; k++) cm[v * K + k] = margins[c[v] * K + k];
+    }
+    return corner_valid_parts(cx, cy, K, cm, out);
+}
+
+static double poly_area(const psr_poly *p) {
+    double twice = 0.0;
+    for (int v = 1; v + 1 < p->n; v++)
+        twice += cross2(p->x[v] - p->x[0], p->y[v] - p->y[0], p->x[v + 1] - p->x[0], p->y[v + 1] - p->y[0]);
+    return 0.5 * twice;
+}
+
+typedef struct {
+    psr_poly *p;
+    long n, cap;
+} psr_polys;
+
+/* Room for k more polygons; 0 when out of memory. */
+static int polys_reserve(psr_polys *v, long k) {
+    if (v->n + k <= v->cap) return 1;
+    long cap = v->cap ? v->cap : 256;
+    while (cap < v->n + k) cap *= 2;
+    psr_poly *p = (psr_poly *)realloc(v->p, sizeof(psr_poly) * (size_t)cap);
+    if (!p) return 0;
+    v->p = p;
+    v->cap = cap;
+    return 1;
+}
+
 /* Exact area of the union of the images of the cells in mask ((n-1)^2, 0/1), and of its
  * part inside q (nq > 0 vertices, counter-clockwise; out[1] = 0 where nq == 0).
  * kind, area, lower, upper: psr_cells; fold: the cells of F (non-convex cells and
- * rings around them, within mask). Cells of F that are convex enter as quadrilaterals,
- * the others as their two triangles. Returns 0, or -2 when out of memory. */
+ * rings around them, within mask or cut). Cells of F that are convex enter as
+ * quadrilaterals, the others as their two triangles. cut (NULL: none): cells the
+ * constraint boundary cuts, which enter as their valid parts under the K margins
+ * (n^2 x K, point-major; see valid_part) instead of whole. Returns 0, or -2 when out of memory. */
 int psr_mask_area(long n, const double *x, const double *y, double orientation, const signed char *kind,
                   const double *area, const double *lower, const double *upper, const signed char *mask,
-                  const signed char *fold, long nq, const double *qx, const double *qy, double *out) {
+                  const signed char *fold, long nq, const double *qx, const double *qy, long K,
+                  const double *margins, const signed char *cut, double *out) {
     long m = n - 1, nc = m * m;
+    if (K > PSR_MAXK) return -3;
     psr_region region = {nq, qx, qy, 0, 0, 0, 0};
     psr_region *q = nq > 0 ? &region : NULL;
     if (q) {
@@ -483,31 +608,33 @@ int psr_mask_area(long n, const double *x, const double *y, double orientation, 
             if (qy[k] > region.y1) region.y1 = qy[k];
         }
     }
-    long nf = 0;
-    for (long c = 0; c < nc; c++) nf += fold[c] != 0;
-    psr_poly *polys = (psr_poly *)malloc(sizeof(psr_poly) * (size_t)(2 * nf + nc + 1));
+    psr_polys polys = {NULL, 0, 0};
     double *ts = (double *)malloc(sizeof(double) * (size_t)(nq + 1));
     signed char *inside = q ? (signed char *)malloc((size_t)(n * n)) : NULL;
-    if (!polys || !ts || (q && !inside)) { free(polys); free(ts); free(inside); return -2; }
+    if (!ts || (q && !inside) || !polys_reserve(&polys, 256)) { free(polys.p); free(ts); free(inside); return -2; }
     if (q) memset(inside, -1, (size_t)(n * n));
-    long np = 0;
     for (long c = 0; c < nc; c++) {
         if (!fold[c]) continue;
         long i = c / m, j = c % m;
-        if (kind[c] != 0) {
+        if (!polys_reserve(&polys, 2)) { free(polys.p); free(ts); free(inside); return -2; }
+        psr_poly *p = polys.p + polys.n;
+        if (cut && cut[c]) {
+            polys.n += cell_valid_parts(n, x, y, K, margins, i, j, p);
+        } else if (kind[c] != 0) {
             /* convex: its own orientation is the sheet's (kind 1) or the other (kind -1) */
-            np += cell_poly(n, x, y, i, j, -1, kind[c] > 0 ? orientation : -orientation, polys + np);
+            polys.n += cell_poly(n, x, y, i, j, -1, kind[c] > 0 ? orientation : -orientation, p);
         } else {
-            np += cell_poly(n, x, y, i, j, 0, orientation, polys + np);
-            np += cell_poly(n, x, y, i, j, 1, orientation, polys + np);
+            polys.n += cell_poly(n, x, y, i, j, 0, orientation, p);
+            polys.n += cell_poly(n, x, y, i, j, 1, orientation, polys.p + polys.n);
         }
     }
-    long nfold = np;
+    long nfold = polys.n;
     psr_bins g = {0, 0, 0, 0, 0, NULL, NULL};
-    if (nfold > 0 && !bins_build(&g, polys, nfold)) { bins_free(&g); free(polys); free(ts); free(inside); return -2; }
+    if (nfold > 0 && !bins_build(&g, polys.p, nfold)) { bins_free(&g); free(polys.p); free(ts); free(inside); return -2; }
     double sum = 0.0, sum_q = 0.0;
     for (long c = 0; c < nc; c++) {
-        if (!mask[c] || fold[c]) continue;
+        int is_cut = cut && cut[c];
+        if ((!mask[c] && !is_cut) || fold[c]) continue;
         long i = c / m, j = c % m;
         double x0 = lower[c], y0 = lower[nc + c], x1 = upper[c], y1 = upper[nc + c];
         int near = 0;
@@ -518,14 +645,28 @@ int psr_mask_area(long n, const double *x, const double *y, double orientation, 
                 for (long xb = bx0; xb <= bx1 && !near; xb++) {
                     long b = yb * g.nb + xb;
                     for (long s = g.start[b]; s < g.start[b + 1]; s++) {
-                        const psr_poly *pf = polys + g.items[s];
+                        const psr_poly *pf = polys.p + g.items[s];
                         if (!(pf->x1 < x0 || pf->x0 > x1 || pf->y1 < y0 || pf->y0 > y1)) { near = 1; break; }
                     }
                 }
         }
+        if (is_cut) {
+            /* the valid parts of a cut cell: summed (clipped to q) where the cell is far
+             * from F, as whole cells are; united with F where it is near */
+            if (!polys_reserve(&polys, 2)) { bins_free(&g); free(polys.p); free(ts); free(inside); return -2; }
+            psr_poly *p = polys.p + polys.n;
+            int k = cell_valid_parts(n, x, y, K, margins, i, j, p);
+            if (near) { polys.n += k; continue; }
+            for (int e = 0; e < k; e++) {
+                sum += poly_area(p + e);
+                if (q) sum_q += clipped_area(p + e, q, ts);
+            }
+            continue;
+        }
         if (near) {
-            cell_poly(n, x, y, i, j, -1, orientation, polys + np);
-            np++;
+            if (!polys_reserve(&polys, 1)) { bins_free(&g); free(polys.p); free(ts); free(inside); return -2; }
+            cell_poly(n, x, y, i, j, -1, orientation, polys.p + polys.n);
+            polys.n++;
             continue;
         }
         sum += area[c];
@@ -554,10 +695,10 @@ int psr_mask_area(long n, const double *x, const double *y, double orientation, 
     bins_free(&g);
     /* a local origin keeps the boundary sums' terms small */
     double ox = 0.0, oy = 0.0;
-    if (np > 0) { ox = polys[0].x[0]; oy = polys[0].y[0]; }
+    if (polys.n > 0) { ox = polys.p[0].x[0]; oy = polys.p[0].y[0]; }
     double u = 0.0, u_q = 0.0;
-    int ok = union_area(polys, np, q, ox, oy, &u, &u_q);
-    free(polys);
+    int ok = union_area(polys.p, polys.n, q, ox, oy, &u, &u_q);
+    free(polys.p);
     free(ts);
     free(inside);
     if (!ok) return -2;
@@ -675,4 +816,128 @@ int psr_interval_scores(long m1, long m2, const double *lo, const double *hi, co
     free(mask);
     free(r.parent); free(r.run_start); free(r.run_end);
     return status;
+}
+
+/* The boundary area for each mounting angle g[k] (degrees), with the cell-union area
+ * psr_interval_scores gives: a cell is whole where lo <= g <= hi (lo, hi per cell), cut
+ * where one to three of its corners are valid at g (base[point] and gmin <= g <= gmax
+ * there) and every margin is finite at its four corners. A cut cell's valid part is
+ * clipped by the K0 base margins (n^2 x K0, point-major: Eqs. 14-16) and the three
+ * ball-joint margins (u_i sin g + w_i cos g) / l - cos_limit (u, w: n^2 x 3). areas_cells, areas_boundary: the sums
+ * over the cells (exact where every whole and cut cell is regular: irregular[k] counts
+ * those that are not, whose angle the caller scores with the exact union); pieces: of
+ * the whole cells. Returns 0, -2 when out of memory, -3 when K0 + 3 > PSR_MAXK. */
+int psr_boundary_interval_scores(long n, const double *x, const double *y, const double *lo, const double *hi,
+                                 const double *area, const signed char *kind, const signed char *base,
+                                 const double *gmin, const double *gmax, long K0, const double *base_margins,
+                                 const double *u, const double *w, double l, double cos_limit, long ng, const double *g,
+                                 double *areas_cells, double *areas_boundary, long long *pieces,
+                                 long long *irregular) {
+    long m = n - 1, nc = m * m, npt = n * n, K = K0 + 3;
+    if (K > PSR_MAXK) return -3;
+    /* the cells that can be whole or cut at any angle: those with a corner valid at some angle */
+    long i0 = m, i1 = -1, j0 = m, j1 = -1;
+    for (long p = 0; p < npt; p++) {
+        if (base[p] && gmin[p] <= gmax[p]) {
+            long i = p / n, j = p % n;
+            long a0 = i > 0 ? i - 1 : 0, a1 = i < m ? i : m - 1, b0 = j > 0 ? j - 1 : 0, b1 = j < m ? j : m - 1;
+            if (a0 < i0) i0 = a0;
+            if (a1 > i1) i1 = a1;
+            if (b0 < j0) j0 = b0;
+            if (b1 > j1) j1 = b1;
+        }
+    }
+    signed char *mask = (signed char *)malloc((size_t)nc + 1);
+    signed char *pv = (signed char *)malloc((size_t)npt + 1);
+    psr_runs r = {NULL, NULL, NULL, NULL, 0};
+    if (!mask || !pv) { free(mask); free(pv); return -2; }
+    int status = 0;
+    for (long k = 0; k < ng; k++) {
+        double v = g[k], total = 0.0, extra = 0.0;
+        long bad = 0;
+        areas_cells[k] = areas_boundary[k] = 0.0;
+        pieces[k] = irregular[k] = 0;
+        if (i1 < 0) continue;
+        double rad = v * 0.017453292519943295; /* pi / 180 */
+        double sg = sin(rad), cg = cos(rad);
+        for (long i = i0; i <= i1 + 1; i++)
+            for (long j = j0; j <= j1 + 1; j++) {
+                long p = i * n + j;
+                pv[p] = base[p] && gmin[p] <= v && v <= gmax[p];
+            }
+        long wd = j1 - j0 + 1;
+        for (long i = i0; i <= i1; i++) {
+            for (long j = j0; j <= j1; j++) {
+                long c = i * m + j;
+                int on = lo[c] <= v && v <= hi[c];
+                mask[(i - i0) * wd + (j - j0)] = (signed char)on;
+                if (on) {
+                    total += area[c];
+                    bad += kind[c] != 1;
+                    continue;
+                }
+                long pt[4] = {i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1};
+                int valid = pv[pt[0]] + pv[pt[1]] + pv[pt[2]] + pv[pt[3]];
+                if (valid == 0) continue;
+                double cx[4], cy[4], cm[4 * PSR_MAXK];
+                int finite = 1;
+                for (int e = 0; e < 4 && finite; e++) {
+                    long q = pt[e];
+                    cx[e] = x[q];
+                    cy[e] = y[q];
+                    for (long b = 0; b < K0; b++) cm[e * K + b] = base_margins[q * K0 + b];
+                    for (int a = 0; a < 3; a++) cm[e * K + K0 + a] = (u[q * 3 + a] * sg + w[q * 3 + a] * cg) / l - cos_limit;
+                    finite = isfinite(cx[e]) && isfinite(cy[e]);
+                    for (long b = 0; b < K && finite; b++) finite = isfinite(cm[e * K + b]);
+                }
+                if (!finite) continue;
+                bad += kind[c] != 1;
+                psr_poly parts[2];
+                int np = corner_valid_parts(cx, cy, K, cm, parts);
+                for (int e = 0; e < np; e++) extra += poly_area(parts + e);
+            }
+        }
+        areas_cells[k] = total;
+        areas_boundary[k] = total + extra;
+        irregular[k] = bad;
+        pieces[k] = count_pieces(i1 - i0 + 1, wd, mask, &r);
+        if (pieces[k] < 0) { status = -2; break; }
+    }
+    free(mask);
+    free(pv);
+    free(r.parent); free(r.run_start); free(r.run_end);
+    return status;
+}
+
+/* The boundary rule's cells from the point-major margins (n^2 x K) and images (x, y):
+ * whole[c] where every margin holds at the cell's four corners, cut[c] where one to
+ * three corners are valid and every margin and image is a number at all four (as
+ * workspace.boundary_cells). work: n^2 bytes, allocated here. Returns 0, -2 when out of
+ * memory. */
+int psr_boundary_cells(long n, long K, const double *margins, const double *x, const double *y, signed char *whole,
+                       signed char *cut) {
+    long m = n - 1, npt = n * n;
+    signed char *state = (signed char *)malloc((size_t)npt + 1); /* 0 not a number, 1 invalid, 2 valid */
+    if (!state) return -2;
+    for (long p = 0; p < npt; p++) {
+        int finite = isfinite(x[p]) && isfinite(y[p]), ok = 1;
+        const double *mp = margins + p * K;
+        for (long k = 0; k < K && finite; k++) {
+            finite = isfinite(mp[k]);
+            ok &= mp[k] >= 0.0;
+        }
+        state[p] = (signed char)(finite ? 1 + ok : 0);
+    }
+    for (long i = 0; i < m; i++) {
+        for (long j = 0; j < m; j++) {
+            signed char a = state[i * n + j], b = state[(i + 1) * n + j], c = state[(i + 1) * n + j + 1],
+                        d = state[i * n + j + 1];
+            int valid = (a == 2) + (b == 2) + (c == 2) + (d == 2);
+            int numbers = a && b && c && d;
+            whole[i * m + j] = (signed char)(valid == 4);
+            cut[i * m + j] = (signed char)(numbers && valid > 0 && valid < 4);
+        }
+    }
+    free(state);
+    return 0;
 }

@@ -256,3 +256,75 @@ def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, insid
     if cut.any():
         total += shapely.area(shapely.intersection(shapely.polygons(cells.quads(far)[cut]), polygon)).sum()
     return float(total)
+
+
+def _crossing(a, b, k):
+    """The crossing of margin k on the edge (a, b) of a clipped polygon; vertices are
+    (roll, pitch, margins). From the edge's ends in a fixed order, as psr/_geometry.c does."""
+    if (b[0], b[1]) < (a[0], a[1]):
+        a, b = b, a
+    s = a[2][k] / (a[2][k] - b[2][k])
+    m = [ma + s * (mb - ma) for ma, mb in zip(a[2], b[2])]
+    m[k] = 0.0
+    return (a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), m)
+
+
+def valid_parts(cells: _Cells, margin: np.ndarray, cut: np.ndarray) -> list[np.ndarray]:
+    """The valid parts of the cut cells, each a (k, 2) array of (roll, pitch) vertices,
+    counter-clockwise: on each triangle (p0 p1 p2), (p0 p2 p3) of a cell, the image clipped
+    by every margin taken linear on it (the method of psr/_geometry.c's valid_part, written
+    again here for the path without a compiler and as the tests' second implementation)."""
+    parts = []
+    for i, j in zip(*np.nonzero(cut)):
+        corners = [(i + di, j + dj) for di, dj in _CORNERS]
+        verts = [(float(cells.roll[p]), float(cells.pitch[p]), [float(v) for v in margin[(slice(None), *p)]])
+                 for p in corners]
+        for tri in ((0, 1, 2), (0, 2, 3)):
+            poly = [verts[t] for t in tri]
+            for k in range(margin.shape[0]):
+                if all(v[2][k] >= 0 for v in poly):
+                    continue
+                clipped = []
+                for e, a in enumerate(poly):
+                    b = poly[(e + 1) % len(poly)]
+                    if a[2][k] >= 0:
+                        clipped.append(a)
+                    if (a[2][k] >= 0) != (b[2][k] >= 0):
+                        clipped.append(_crossing(a, b, k))
+                poly = clipped
+                if not poly:
+                    break
+            if len(poly) < 3:
+                continue
+            xy = np.array([(v[0], v[1]) for v in poly])
+            twice = np.sum(xy[:, 0] * np.roll(xy[:, 1], -1) - np.roll(xy[:, 0], -1) * xy[:, 1])
+            if twice != 0:
+                parts.append(xy if twice > 0 else xy[::-1])
+    return parts
+
+
+def _part_polygons(parts: list[np.ndarray]) -> np.ndarray:
+    """Valid parts (vertex arrays of any length) as an array of shapely polygons."""
+    out = np.empty(len(parts), dtype=object)
+    out[:] = [shapely.Polygon(p) for p in parts]
+    return out
+
+
+def _boundary_area(cells: _Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray, fold: np.ndarray,
+                   polygon) -> tuple[float, float]:
+    """(area, area inside ``polygon``) of the whole cells and the cut cells' valid parts, on
+    shapely: summed where every cell is regular (they tile), else their plain union."""
+    parts = _part_polygons(valid_parts(cells, margin, cut))
+    if fold.any():
+        geom = shapely.union_all(np.concatenate([_polygons(cells, whole), parts]))
+        return float(geom.area), (float(_intersection(geom, polygon).area) if polygon is not None else 0.0)
+    raw = float(cells.area[whole].sum() + shapely.area(parts).sum())
+    if polygon is None:
+        return raw, 0.0
+    with np.errstate(invalid="ignore"):
+        inside_point = shapely.contains_xy(polygon, np.nan_to_num(cells.roll, nan=1e9),
+                                           np.nan_to_num(cells.pitch, nan=1e9))
+    inside = _clipped_sum(cells, whole, polygon, inside_point)
+    if len(parts):
+        inside += float(shapely.area(_intersection(parts, polygon)).sum())
+    return raw, inside

@@ -204,6 +204,11 @@ def _cmd_workspace(args) -> int:
     }
     if polygon is not None:
         out["polygon_area_deg2"] = ws.area(sweep, valid, polygon)
+    # area_deg2 is the region's (whole cells, the paper's rule); the boundary rule's beside it
+    boundary = ws.workspace_areas(sweep, constraints, polygon)
+    out["boundary_area_deg2"] = boundary[0]
+    if polygon is not None:
+        out["boundary_polygon_area_deg2"] = boundary[1]
     if args.plot:
         from .plotting import plot_workspace_with_slider_curves
 
@@ -217,9 +222,10 @@ def _cmd_workspace(args) -> int:
           + (f" gamma={design.gamma_deg:g} deg (ball-joint limit {design.ball_joint_limit_deg:g})"
              if constraints.ball_joint else ""))
     print(f"grid        slider 1 at {grid.h1:g}, sliders 2 and 3: {grid.n} heights in [{grid.lo:g}, {grid.hi:g}]")
-    print(f"area        {region.area_deg2:.1f} deg^2 in {region.pieces} piece(s), {region.holes} hole(s)")
+    print(f"area        {region.area_deg2:.1f} deg^2 in {region.pieces} piece(s), {region.holes} hole(s) "
+          f"(whole cells; with the cut cells' valid parts {boundary[0]:.1f})")
     if polygon is not None:
-        print(f"in polygon  {out['polygon_area_deg2']:.1f} deg^2")
+        print(f"in polygon  {out['polygon_area_deg2']:.1f} deg^2 (with the cut cells' parts {boundary[1]:.1f})")
     print(f"roll        {span(region.roll_range_deg)}")
     print(f"pitch       {span(region.pitch_range_deg)}")
     print(f"max |yaw|   {out['max_abs_yaw_deg']:.2f} deg; max |surge| {out['max_abs_surge']:.3f} r, "

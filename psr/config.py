@@ -778,6 +778,7 @@ class Study:
     polygon: tuple[tuple[float, float], ...]
     top: int
     payload_force_stride: int = 0  # 0: no force column (study_forces.payload_force_stride)
+    area_rule: str = "boundary"  # config key area: "cells" (the paper's) or "boundary" (psr.workspace.AREA_RULES)
 
 
 def study_from_dict(config: dict, source: str = "config") -> Study:
@@ -795,6 +796,7 @@ def study_from_dict(config: dict, source: str = "config") -> Study:
         polygon=tuple(tuple(map(float, v)) for v in np.asarray(polygon.exterior.coords)[:-1]),
         top=int(cfg["ranking"]["top"]),
         payload_force_stride=int(cfg["study_forces"]["payload_force_stride"]),
+        area_rule=cfg["area"],
     )
 
 

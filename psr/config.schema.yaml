@@ -208,6 +208,15 @@ properties:
         $ref: "#/definitions/range"
         default: {start: 20, stop: 45, step: 1}
         description: mounting angles gamma tried for every design, degrees in [0, 90]
+  area:
+    description: >
+      how a workspace's area is measured (docs/workspace.md, "Two area rules"): cells, the
+      union of the grid cells whose four corners are valid (the paper's rule: it drops the
+      cells the constraint boundary cuts, so it converges at first order in the slider
+      grid and is 2-3 % low at 200 heights); boundary, which adds the valid parts of those
+      cells, interpolated (second order: within 0.05 % of the converged area at 200)
+    enum: [cells, boundary]
+    default: boundary
   scoring_polygon:
     description: >
       (roll, pitch) vertices in degrees of the Table II scoring polygon. The paper's (its

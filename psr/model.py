@@ -180,7 +180,8 @@ def ball_joint_range() -> ca.Function:
 
 
 #: What a workspace sweep reads at every grid point (:func:`sweep_pose`).
-SWEEP_OUTPUTS = ("roll_deg", "pitch_deg", "arm_dot_rail", "arm_dot_normal", "arm_normal_cos", "gamma_min", "gamma_max")
+SWEEP_OUTPUTS = ("roll_deg", "pitch_deg", "arm_dot_rail", "arm_dot_normal", "arm_normal_cos", "gamma_min", "gamma_max",
+                 "arm_dot_z")
 
 
 @lru_cache(maxsize=None)
@@ -189,11 +190,16 @@ def sweep_pose() -> ca.Function:
 
     The outputs of :func:`pose` and :func:`ball_joint_range` that a workspace sweep
     reads (``SWEEP_OUTPUTS``), the same expressions, so the same values: the other
-    five pose outputs are not computed.
+    five pose outputs are not computed. ``arm_dot_z`` (3,), <s_i - c_i, z>, with
+    ``arm_dot_rail`` gives the ball-joint cosine at any mounting angle (Eq. 11:
+    (<a_i, t_i> sin(gamma) + <a_i, z> cos(gamma)) / l), a margin smooth in the heights
+    for the boundary area (:mod:`psr.workspace`).
     """
     x, h, prm = _symbols()
     outputs = _pose_outputs(x, h, prm)
     outputs["gamma_min"], outputs["gamma_max"] = _ball_joint_range(x, h, prm)
+    _, _, a, _ = _parts(x, h, prm)
+    outputs["arm_dot_z"] = ca.vertcat(*[a[i][2] for i in range(3)])
     return ca.Function("sweep_pose", [x, h, prm], [outputs[k] for k in SWEEP_OUTPUTS],
                        ["corners", "heights", "params"], list(SWEEP_OUTPUTS))
 

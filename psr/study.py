@@ -38,13 +38,21 @@ PAPER_TABLE_III = ((2816.5, 0.975, 1.15, 30), (2813.9, 1.0, 1.075, 32), (2812.7,
                    (2811.5, 0.95, 1.075, 34), (2809.2, 1.0, 1.05, 33), (2805.1, 1.0, 1.1, 31))
 
 TOP_COLUMNS = ["table", "rank", "area_deg2", "l", "d", "gamma_deg",
-               "paper_area_deg2", "paper_l", "paper_d", "paper_gamma_deg"]
+               "paper_area_deg2", "paper_l", "paper_d", "paper_gamma_deg",
+               # added with the boundary area (issue 16): which rule ranked, and both rules' areas
+               "area_rule", "cells_area_deg2", "boundary_area_deg2"]
 
 
 def ball_joint_columns(gamma_deg: float) -> tuple[str, str]:
     """Column names of the ball-joint area and pieces at one mounting angle."""
     g = format_value(gamma_deg)
     return f"bj_area_deg2_g{g}", f"bj_pieces_g{g}"
+
+
+def rule_column(column: str, rule: str) -> str:
+    """The column of an area column by one rule (``cells_polygon_area_deg2``): a row holds
+    the study's rule's areas under the plain names and both rules' under these."""
+    return f"{ws.check_rule(rule)}_{column}"
 
 
 #: CPU seconds spent per stage of :func:`score_design` in this process (solver, pose,
@@ -67,16 +75,22 @@ class _Stages:
 def score_design(study: Study, l: float, d: float) -> dict:
     """Scores of one design: home pose, pieces, raw area and area inside the scoring
     polygon (the study's constraints: Eqs. 14 and 16), and the ball-joint area and
-    pieces at every mounting angle."""
+    pieces at every mounting angle. The areas under the plain names are by the study's
+    area rule; each rule's are under :func:`rule_column` names as well (both come from
+    one solve; pieces are counted on whole cells by either rule)."""
     stage = _Stages()
     design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
     row = {"l": l, "d": d, "has_home_pose": design.has_home_pose}
     angles = study.mounting_angles_deg
+    rule = study.area_rule
     if not design.has_home_pose:
         row.update(pieces=0, area_deg2=0.0, polygon_area_deg2=0.0)
         for g in angles:
             a, p = ball_joint_columns(g)
             row[a], row[p] = 0.0, 0
+        for r in ws.AREA_RULES:
+            row.update({rule_column("area_deg2", r): 0.0, rule_column("polygon_area_deg2", r): 0.0})
+            row.update({rule_column(ball_joint_columns(g)[0], r): 0.0 for g in angles})
         if study.payload_force_stride:
             row["payload_force_ratio"] = math.nan
         stage("rest")
@@ -90,13 +104,19 @@ def score_design(study: Study, l: float, d: float) -> dict:
     polygon = _polygon(tuple(map(tuple, study.polygon)))
     n_pieces = ws.pieces(valid)
     stage("rest")
-    raw, inside = ws.areas(sweep, valid, polygon)
-    areas, pieces = ws.mounting_angle_areas(sweep, study.constraints, angles)
+    by_rule = {"cells": ws.areas(sweep, valid, polygon),
+               "boundary": ws.workspace_areas(sweep, study.constraints, polygon, rule="boundary")}
+    cells_bj, boundary_bj, pieces = ws.mounting_angle_scores(sweep, study.constraints, angles)
+    bj = {"cells": cells_bj, "boundary": boundary_bj}
     stage("areas")
+    raw, inside = by_rule[rule]
     row.update(pieces=n_pieces, area_deg2=raw, polygon_area_deg2=inside)
-    for g, a_val, p_val in zip(angles, areas, pieces):
+    for k, g in enumerate(angles):
         a, p = ball_joint_columns(g)
-        row[a], row[p] = float(a_val), int(p_val)
+        row[a], row[p] = float(bj[rule][k]), int(pieces[k])
+    for r in ws.AREA_RULES:
+        row.update({rule_column("area_deg2", r): by_rule[r][0], rule_column("polygon_area_deg2", r): by_rule[r][1]})
+        row.update({rule_column(ball_joint_columns(g)[0], r): float(bj[r][k]) for k, g in enumerate(angles)})
     stage("rest")
     if study.payload_force_stride:
         row["payload_force_ratio"] = payload_force_ratio(sweep, valid & ws.inside(sweep, polygon),
@@ -188,7 +208,8 @@ def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]
     Returns (top, study_table). A design enters the ranking only with a home pose and a
     one-piece workspace (Eqs. 14 and 16): disjoint designs are discarded, as in the
     paper. Table II ranks by the area inside the scoring polygon; Table III by the
-    largest one-piece ball-joint area over the mounting angles. Ties go to the smaller
+    largest one-piece ball-joint area over the mounting angles, both by the study's area
+    rule; ``top`` gives each ranked design's area by both rules. Ties go to the smaller
     l, then the smaller d.
     """
     import pandas as pd
@@ -204,13 +225,18 @@ def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]
     full.loc[t2.index, "rank_ii"] = np.arange(1, len(t2) + 1)
     full.loc[t3.index, "rank_iii"] = np.arange(1, len(t3) + 1)
 
+    def both(r, column):
+        return [float(r.get(rule_column(column, rule), np.nan)) for rule in ws.AREA_RULES]
+
     rows = []
     for k, (_, r) in enumerate(t2.iterrows()):
         paper = PAPER_TABLE_II[k] if k < len(PAPER_TABLE_II) else (np.nan,) * 3
-        rows.append(["II", k + 1, r["polygon_area_deg2"], r["l"], r["d"], np.nan, *paper, np.nan])
+        rows.append(["II", k + 1, r["polygon_area_deg2"], r["l"], r["d"], np.nan, *paper, np.nan,
+                     study.area_rule, *both(r, "polygon_area_deg2")])
     for k, (_, r) in enumerate(t3.iterrows()):
         paper = PAPER_TABLE_III[k] if k < len(PAPER_TABLE_III) else (np.nan,) * 4
-        rows.append(["III", k + 1, r["bj_area_deg2"], r["l"], r["d"], r["bj_gamma_deg"], *paper])
+        rows.append(["III", k + 1, r["bj_area_deg2"], r["l"], r["d"], r["bj_gamma_deg"], *paper,
+                     study.area_rule, *both(r, ball_joint_columns(r["bj_gamma_deg"])[0])])
     top = pd.DataFrame(rows, columns=TOP_COLUMNS)
     return top, full
 

@@ -35,15 +35,15 @@ folded, disjoint and holed designs across the study's range.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
 import shapely
 
 from . import _compiled, model
-from .area import (_Cells, _clipped_sum, _corner, _fold_mask, _folded_part, _intersection, _overlap,  # noqa: F401
-                   _polygons, cell_mask)  # the shapely engine, psr.area (re-exported: tests use them)
+from .area import (_boundary_area, _Cells, _clipped_sum, _corner, _fold_mask, _folded_part,  # noqa: F401
+                   _intersection, _overlap, _polygons, cell_mask)  # the shapely engine, psr.area (re-exported: tests use them)
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
@@ -127,7 +127,13 @@ class Sweep:
     arm_normal_cos: np.ndarray
     gamma_min_deg: np.ndarray  # mounting angles for which every ball joint is within its limit
     gamma_max_deg: np.ndarray
+    arm_dot_z: np.ndarray | None = None  # (n, n, 3), <s_i - c_i, z>: the ball-joint margins; None: evaluated when asked
     _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self) -> None:
+        if self.arm_dot_z is None:
+            object.__setattr__(self, "arm_dot_z", grid_outputs("sweep_pose", self.solution,
+                                                               self.design.params)["arm_dot_z"])
 
     @property
     def solved(self) -> np.ndarray:
@@ -171,42 +177,48 @@ class Sweep:
 
     @cached_property
     def cells(self) -> _Cells:
-        r, p = self.roll_deg, self.pitch_deg
         # The orientation of the sheet through the home pose (the cell at the grid point
         # nearest it): the map is regular there, and the workspace is that sheet.
         h = self.grid.heights
         i0 = min(int(np.argmin(np.abs(h - self.grid.h1))), len(h) - 2)
-        lib = _compiled.library()
-        if lib is not None:
-            n = r.shape[0]
-            area = np.empty((n - 1, n - 1))
-            kind = np.empty((n - 1, n - 1), np.int8)
-            lower, upper = np.empty((2, n - 1, n - 1)), np.empty((2, n - 1, n - 1))
-            orientation = lib.psr_cells(n, np.ascontiguousarray(r), np.ascontiguousarray(p), i0 * (n - 1) + i0,
-                                        area, kind, lower, upper)
-            return _Cells(r, p, area, kind == 1, kind == -1, lower, upper, orientation)
-        # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
-        # throughout (strided reductions over a corner axis cost ten times more).
-        xs = [_corner(r, k) for k in range(4)]
-        ys = [_corner(p, k) for k in range(4)]
-        ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
-        ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
-        turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
-        signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
-        home = signed[i0, i0]
-        with np.errstate(invalid="ignore"):
-            if np.isfinite(home) and home != 0:
-                orientation = 1.0 if home > 0 else -1.0
-            else:
-                orientation = 1.0 if np.sum(signed > 0) >= np.sum(signed < 0) else -1.0
-            regular = reversed_ = np.ones_like(signed, bool)
-            for t in turns:
-                regular = regular & (t * orientation > 0)
-                reversed_ = reversed_ & (t * orientation < 0)
-        x, y = np.stack(xs), np.stack(ys)
-        lower = np.stack([x.min(axis=0), y.min(axis=0)])
-        upper = np.stack([x.max(axis=0), y.max(axis=0)])
-        return _Cells(r, p, np.abs(signed), regular, reversed_, lower, upper, orientation)
+        return cell_images(self.roll_deg, self.pitch_deg, (i0, i0))
+
+
+def cell_images(r: np.ndarray, p: np.ndarray, home: tuple[int, int]) -> _Cells:
+    """The images of the cells of a grid of (roll, pitch) points, (n, n) each; the sheet's
+    orientation is that of cell ``home`` (where it has an area)."""
+    i0, j0 = home
+    lib = _compiled.library()
+    if lib is not None:
+        n = r.shape[0]
+        area = np.empty((n - 1, n - 1))
+        kind = np.empty((n - 1, n - 1), np.int8)
+        lower, upper = np.empty((2, n - 1, n - 1)), np.empty((2, n - 1, n - 1))
+        orientation = lib.psr_cells(n, np.ascontiguousarray(r), np.ascontiguousarray(p), i0 * (n - 1) + j0,
+                                    area, kind, lower, upper)
+        return _Cells(r, p, area, kind == 1, kind == -1, lower, upper, orientation)
+    # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
+    # throughout (strided reductions over a corner axis cost ten times more).
+    xs = [_corner(r, k) for k in range(4)]
+    ys = [_corner(p, k) for k in range(4)]
+    ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
+    ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
+    turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
+    signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
+    home = signed[i0, j0]
+    with np.errstate(invalid="ignore"):
+        if np.isfinite(home) and home != 0:
+            orientation = 1.0 if home > 0 else -1.0
+        else:
+            orientation = 1.0 if np.sum(signed > 0) >= np.sum(signed < 0) else -1.0
+        regular = reversed_ = np.ones_like(signed, bool)
+        for t in turns:
+            regular = regular & (t * orientation > 0)
+            reversed_ = reversed_ & (t * orientation < 0)
+    x, y = np.stack(xs), np.stack(ys)
+    lower = np.stack([x.min(axis=0), y.min(axis=0)])
+    upper = np.stack([x.max(axis=0), y.max(axis=0)])
+    return _Cells(r, p, np.abs(signed), regular, reversed_, lower, upper, orientation)
 
 
 def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[str, np.ndarray]:
@@ -260,6 +272,7 @@ def sweep(design: Design, grid: SliderGrid = SliderGrid(), *, solution: GridSolu
         roll_deg=pose["roll_deg"], pitch_deg=pose["pitch_deg"], arm_dot_rail=pose["arm_dot_rail"],
         arm_dot_normal=pose["arm_dot_normal"], arm_normal_cos=pose["arm_normal_cos"],
         gamma_min_deg=np.degrees(pose["gamma_min"]), gamma_max_deg=np.degrees(pose["gamma_max"]),
+        arm_dot_z=pose["arm_dot_z"],
     )
 
 
@@ -298,6 +311,9 @@ def _rings(polygon) -> list[tuple[np.ndarray, np.ndarray, int]] | None:
     return rings
 
 
+_NO_MARGINS = np.zeros(1)  # the cell rule: no margins, no cut cells
+
+
 def areas(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
     """(area, area inside ``polygon``) in square degrees, as :func:`area` gives them, in
     one pass where compiled (the second is 0 where ``polygon`` is None)."""
@@ -313,7 +329,7 @@ def areas(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = Non
     for qx, qy, sign in rings or [(np.zeros(0), np.zeros(0), 0)]:
         out = np.zeros(2)
         if lib.psr_mask_area(roll.shape[0], roll, pitch, cells.orientation, cells.kind, cells.area, cells.lower,
-                             cells.upper, mask, fold, len(qx), qx, qy, out):
+                             cells.upper, mask, fold, len(qx), qx, qy, 0, _NO_MARGINS, np.zeros_like(mask), out):
             raise MemoryError("psr: out of memory in the workspace area")
         raw = float(out[0])
         inside += sign * float(out[1])
@@ -349,6 +365,156 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
         folded = _intersection(folded, polygon)
         total += folded.area - _overlap(folded, candidates)
     return total
+
+
+#: How a workspace's area is measured (config key ``area``, docs/workspace.md): ``cells``,
+#: the union of the images of the grid cells whose four corners are valid (the paper's
+#: rule; it drops the cells the constraint boundary cuts, so it converges at first order
+#: in the slider grid), or ``boundary``, which adds the valid parts of those cells
+#: (marching squares on the constraint margins; second order).
+AREA_RULES = ("cells", "boundary")
+
+
+def check_rule(rule: str) -> str:
+    if rule not in AREA_RULES:
+        raise WorkspaceError(f"area rule must be one of {', '.join(AREA_RULES)}, got {rule!r}")
+    return rule
+
+
+def margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
+    """Each constraint in force as a margin at every grid point, (K, n, n): smooth in the
+    slider heights, >= 0 exactly where it holds, NaN off the branch. Arm by arm, in this
+    order: Eq. 14 <a_i, t_i>; Eq. 15 <a_i, z'>; Eq. 16 <a_i, z'>/l minus its threshold; the
+    ball joint cos(beta_i) - cos(limit) at mounting angle ``gamma_deg`` (the design's where
+    None). The same tests as :meth:`Sweep.valid` (the ball joint there by its interval of
+    angles, the same inequality). A view of a point-major (n, n, K) array, the layout the
+    compiled area reads."""
+    return np.moveaxis(_point_margins(sweep, constraints, gamma_deg), -1, 0)
+
+
+def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
+    """:func:`margins` as (n, n, K), C-contiguous; the ball-joint-free ones cached on the sweep."""
+    key = ("margins", constraints.without_ball_joint())
+    if key not in sweep._cache:
+        parts = []
+        if constraints.eq14:
+            parts.append(sweep.arm_dot_rail)
+        if constraints.eq15:
+            parts.append(sweep.arm_dot_normal)
+        if constraints.eq16 is not None:
+            parts.append(sweep.arm_normal_cos - constraints.eq16)
+        base = np.concatenate(parts, axis=-1) if parts else np.zeros((*sweep.solved.shape, 0))
+        # (grid_outputs gives NaN off the branch already: this keeps a Sweep built otherwise honest)
+        np.copyto(base, np.nan, where=~sweep.solved[..., None])
+        base.flags.writeable = False  # shared by every later call
+        sweep._cache[key] = base
+    base = sweep._cache[key]
+    if not constraints.ball_joint:
+        return base
+    g = math.radians(sweep.design.gamma_deg if gamma_deg is None else float(gamma_deg))
+    l, cos_limit = sweep.design.l, math.cos(math.radians(sweep.design.ball_joint_limit_deg))
+    ball = (sweep.arm_dot_rail * math.sin(g) + sweep.arm_dot_z * math.cos(g)) / l - cos_limit
+    np.copyto(ball, np.nan, where=~sweep.solved[..., None])
+    return np.concatenate([base, ball], axis=-1)
+
+
+def boundary_cells(cells: _Cells, margin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(whole, cut) cell masks of the boundary rule: whole where every margin holds at the
+    four corners (the cell rule's cells), cut where one to three corners are valid and
+    every margin is a number at all four (the cut cells' valid parts are interpolated).
+    A grid point whose image is not a number (off the branch) is never valid."""
+    on_branch = np.isfinite(cells.roll) & np.isfinite(cells.pitch)
+    with np.errstate(invalid="ignore"):
+        ok = on_branch & np.all(margin >= 0, axis=0)
+    finite = on_branch & np.all(np.isfinite(margin), axis=0)
+    whole = cell_mask(ok)
+    some = ok[:-1, :-1] | ok[1:, :-1] | ok[1:, 1:] | ok[:-1, 1:]
+    return whole, some & cell_mask(finite) & ~whole
+
+
+def workspace_areas(sweep: Sweep, constraints: Constraints, polygon: shapely.Polygon | None = None, *,
+                    gamma_deg: float | None = None, rule: str = "boundary") -> tuple[float, float]:
+    """(area, area inside ``polygon``) in square degrees of the workspace where
+    ``constraints`` hold (the ball joint at ``gamma_deg``), by ``rule`` (:data:`AREA_RULES`):
+    ``cells`` as :func:`areas`; ``boundary`` as :func:`boundary_areas`. The second is 0
+    where ``polygon`` is None."""
+    if check_rule(rule) == "cells":
+        return areas(sweep, sweep.valid(constraints, gamma_deg), polygon)
+    return boundary_areas(sweep.cells, margins(sweep, constraints, gamma_deg), polygon)
+
+
+def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
+    """(area, area inside ``polygon``) of the boundary rule: the union of the whole cells'
+    images and the cut cells' valid parts (``margin`` (K, n, n), :func:`margins`), exact
+    as :func:`areas` is for whole cells (the cut cells' parts are summed where they are
+    regular and far from a fold, united with the fold where not)."""
+    lib = _compiled.library()
+    rings = _rings(polygon) if polygon is not None else []
+    if lib is None or rings is None:
+        whole, cut = boundary_cells(cells, margin)
+        return _boundary_area(cells, margin, whole, cut, _fold_mask(cells, whole | cut), polygon)
+    k, n = len(margin), cells.roll.shape[0]
+    flat = np.ascontiguousarray(np.moveaxis(margin, 0, -1)).reshape(-1) if k else np.zeros(1)  # point-major
+    whole, cut = np.empty((2, n - 1, n - 1), np.int8)
+    if lib.psr_boundary_cells(n, k, flat, np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch),
+                              whole, cut):
+        raise MemoryError("psr: out of memory in the workspace area")
+    whole, cut = whole.view(bool), cut.view(bool)
+    fold = _fold_mask(cells, whole | cut)
+    roll, pitch = np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch)
+    args = (cells.orientation, cells.kind, cells.area, cells.lower, cells.upper, whole.view(np.int8),
+            fold.view(np.int8))
+    raw, inside = 0.0, 0.0
+    for qx, qy, sign in rings or [(np.zeros(0), np.zeros(0), 0)]:
+        out = np.zeros(2)
+        if lib.psr_mask_area(roll.shape[0], roll, pitch, *args, len(qx), qx, qy, k, flat, cut.view(np.int8), out):
+            raise MemoryError("psr: out of memory in the workspace area")
+        raw = float(out[0])
+        inside += sign * float(out[1])
+    return raw, inside
+
+
+def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) -> tuple[np.ndarray, np.ndarray,
+                                                                                       np.ndarray]:
+    """(cell-rule areas, boundary-rule areas, pieces) with the ball-joint limit at each
+    mounting angle, as :func:`mounting_angle_areas` gives them, both rules in one pass."""
+    base_constraints = constraints.without_ball_joint()
+    gammas = np.ascontiguousarray(np.asarray(gammas_deg, dtype=float).reshape(-1))
+    lib = _compiled.library()
+    with_bj = replace(base_constraints, ball_joint=True)
+    if lib is None:
+        cells_areas, counts = mounting_angle_areas(sweep, base_constraints, gammas)
+        boundary = [workspace_areas(sweep, with_bj, gamma_deg=g)[0] for g in gammas]
+        return cells_areas, np.array(boundary, dtype=float), counts
+    base = sweep.valid(base_constraints)
+    cells = sweep.cells
+    lo = np.maximum.reduce([_corner(sweep.gamma_min_deg, k) for k in range(4)])
+    hi = np.minimum.reduce([_corner(sweep.gamma_max_deg, k) for k in range(4)])
+    lo[~cell_mask(base)] = np.nan
+    base_margin = _point_margins(sweep, base_constraints)
+    k0 = base_margin.shape[-1]
+    flat = base_margin.reshape(-1) if k0 else np.zeros(1)
+    u, w = np.ascontiguousarray(sweep.arm_dot_rail), np.ascontiguousarray(sweep.arm_dot_z)
+    n = sweep.roll_deg.shape[0]
+    cells_areas, boundary = np.zeros(len(gammas)), np.zeros(len(gammas))
+    counts, irregular = np.zeros(len(gammas), np.int64), np.zeros(len(gammas), np.int64)
+    with np.errstate(invalid="ignore"):
+        gmin = np.ascontiguousarray(np.where(np.isnan(sweep.gamma_min_deg), np.inf, sweep.gamma_min_deg))
+        gmax = np.ascontiguousarray(np.where(np.isnan(sweep.gamma_max_deg), -np.inf, sweep.gamma_max_deg))
+    status = lib.psr_boundary_interval_scores(
+        n, np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch), lo, np.ascontiguousarray(hi),
+        cells.area, cells.kind, np.ascontiguousarray(base).view(np.int8), gmin, gmax, k0, flat, u, w,
+        sweep.design.l, math.cos(math.radians(sweep.design.ball_joint_limit_deg)), len(gammas), gammas, cells_areas, boundary,
+        counts, irregular)
+    if status:
+        raise MemoryError("psr: out of memory scoring the mounting angles")
+    for k in np.nonzero(irregular)[0]:
+        # a fold or a cell of the other orientation among them: the exact union
+        with np.errstate(invalid="ignore"):
+            v = base & (sweep.gamma_min_deg <= gammas[k]) & (gammas[k] <= sweep.gamma_max_deg)
+        cells_areas[k] = area(sweep, v)
+        boundary[k] = workspace_areas(sweep, with_bj, gamma_deg=gammas[k])[0]
+    return cells_areas, boundary, counts
 
 
 def pieces(valid: np.ndarray) -> int:

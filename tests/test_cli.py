@@ -45,6 +45,10 @@ def test_workspace_json(capsys, tmp_path):
     assert out["pieces"] == 1 and out["constraints"]["ball_joint"] is True
     assert out["roll_range_deg"][0] == pytest.approx(-out["roll_range_deg"][1])
     assert out["polygon_area_deg2"] <= out["area_deg2"] + 1e-9
+    # the boundary rule beside the paper's (area_deg2, whole cells): at n = 120 within 0.2 % of
+    # this design's converged ball-joint area, 2856.4 deg^2 (the boundary rule at n = 800)
+    assert out["boundary_area_deg2"] == pytest.approx(2856.4, rel=2e-3) and out["area_deg2"] < 2800
+    assert out["polygon_area_deg2"] < out["boundary_polygon_area_deg2"] <= out["boundary_area_deg2"]
     assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

@@ -59,18 +59,33 @@ def test_no_one_piece_ball_joint_workspace():
 
 
 def test_score_design_matches_workspace_module():
-    row = st.score_design(SMALL, 1.0, 1.1)
+    """A row's cell-rule areas are the plain union's; its boundary-rule areas are
+    psr.workspace's (tests/test_boundary_area.py checks those), at least as large; the
+    plain names carry the study's rule (boundary by default, cells on request)."""
+    from dataclasses import replace
+
     from psr import Design
     from psr import workspace as ws
 
+    row = st.score_design(SMALL, 1.0, 1.1)
     s = ws.sweep(Design(1.0, 1.1), SMALL.grid)
     v = s.valid(SMALL.constraints)
-    assert row["polygon_area_deg2"] == pytest.approx(
-        ws.area(s, v, ws.scoring_polygon(SMALL.polygon), method="union"), rel=1e-9)
-    assert row["area_deg2"] == pytest.approx(ws.area(s, v, method="union"), rel=1e-9)
+    polygon = ws.scoring_polygon(SMALL.polygon)
+    cells, boundary = (lambda c: st.rule_column(c, "cells")), (lambda c: st.rule_column(c, "boundary"))
+    assert row[cells("polygon_area_deg2")] == pytest.approx(ws.area(s, v, polygon, method="union"), rel=1e-9)
+    assert row[cells("area_deg2")] == pytest.approx(ws.area(s, v, method="union"), rel=1e-9)
     ca, cp = st.ball_joint_columns(30)
-    assert row[ca] == pytest.approx(ws.area(s, s.valid(ws.Constraints(ball_joint=True), 30), method="union"), rel=1e-9)
+    bj = ws.Constraints(ball_joint=True)
+    assert row[cells(ca)] == pytest.approx(ws.area(s, s.valid(bj, 30), method="union"), rel=1e-9)
     assert row[cp] == 1
+    want = ws.workspace_areas(s, SMALL.constraints, polygon)
+    assert (row[boundary("area_deg2")], row[boundary("polygon_area_deg2")]) == pytest.approx(want, rel=1e-12)
+    assert row[boundary(ca)] == pytest.approx(ws.workspace_areas(s, bj, gamma_deg=30)[0], rel=1e-12)
+    for column in ("area_deg2", "polygon_area_deg2", ca):
+        assert row[column] == row[boundary(column)] > row[cells(column)]
+    by_cells = st.score_design(replace(SMALL, area_rule="cells"), 1.0, 1.1)
+    for column in ("area_deg2", "polygon_area_deg2", ca):
+        assert by_cells[column] == row[cells(column)]
 
 
 def test_design_without_home_pose_scores_zero():

@@ -76,7 +76,9 @@ def test_lint_is_clean():
 def test_tiny_study_runs(tiny):
     top = pd.read_csv(tiny / "reports" / "top6.csv")
     assert list(top.columns) == ["table", "rank", "area_deg2", "l", "d", "gamma_deg",
-                                 "paper_area_deg2", "paper_l", "paper_d", "paper_gamma_deg"]
+                                 "paper_area_deg2", "paper_l", "paper_d", "paper_gamma_deg",
+                                 "area_rule", "cells_area_deg2", "boundary_area_deg2"]
+    assert set(top["area_rule"]) == {"boundary"} and (top["area_deg2"] == top["boundary_area_deg2"]).all()
     assert set(top["table"]) == {"II", "III"}
     study = pd.read_csv(tiny / "reports" / "study.csv")
     assert len(study) == 9
@@ -100,7 +102,8 @@ def test_tiny_study_runs(tiny):
     s = ws.sweep(Design(best.l, best.d), ws.SliderGrid(n=50))
     v = s.valid(ws.Constraints())
     polygon = ws.scoring_polygon(yaml.safe_load((ROOT / "config.yaml").read_text())["scoring_polygon"])
-    assert best.area_deg2 == pytest.approx(ws.area(s, v, polygon, method="union"), rel=1e-9)
+    assert best.cells_area_deg2 == pytest.approx(ws.area(s, v, polygon, method="union"), rel=1e-9)
+    assert best.area_deg2 == pytest.approx(ws.workspace_areas(s, ws.Constraints(), polygon)[1], rel=1e-9)  # %.10g
 
 
 def test_config_change_reruns_exactly_the_affected_jobs(tiny):
@@ -117,6 +120,10 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
                 "animate_motion": 3, "compute_forces": 3}
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
                                                                "plot_study": 1, "plot_force_maps": 1, **rig_jobs}
+    changed = dict(TINY, area="cells")  # the sweeps hold both rules' areas, but rank by one
+    (tiny / "cells.yaml").write_text(yaml.safe_dump(changed))
+    assert planned_jobs(tiny, "--configfile", "cells.yaml") == {"sweep_designs": 3, "rank_designs": 1,
+                                                                "plot_study": 1}
     changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
     (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}  # not the force maps

@@ -20,14 +20,14 @@ def sweep_tables(wildcards):
 
 def sweep_settings():
     """The config a sweep job depends on: changing anything else does not rerun it."""
-    keys = ("slider_grid", "constraints", "ball_joint", "scoring_polygon", "study_forces")
+    keys = ("slider_grid", "constraints", "ball_joint", "area", "scoring_polygon", "study_forces")
     settings = {k: config[k] for k in keys}
     settings["designs"] = {"platform_edge": config["designs"]["platform_edge"]}
     return settings
 
 
 def ranking_settings():
-    return {"ball_joint": config["ball_joint"], "ranking": config["ranking"]}
+    return {"ball_joint": config["ball_joint"], "ranking": config["ranking"], "area": config["area"]}
 
 
 def workspace_figure_settings():
