@@ -79,6 +79,13 @@ def main():
     print(f"both refinements: {refine_s:.1f} s, {evaluations} evaluations on 1 core "
           f"({refine_s / evaluations * 1e3:.1f} ms each; target < 60 s)")
 
+    optima = pd.DataFrame([{"table": r.table, "l": r.best[0], "d": r.best[1],
+                            "gamma_deg": r.best[2] if len(r.best) > 2 else float("nan"), "rank": 1,
+                            "paper_rank": float("nan"), "source": "optimum"} for r in results])
+    for _, o in rf.convergence(study, optima, settings.convergence_heights).drop_duplicates("table").iterrows():
+        print(f"Table {o['table']} continuous optimum on finer slider grids: Richardson limit "
+              f"{o['extrapolated_area_deg2']:.2f} +- {o['error_deg2']:.2g} deg^2 (order {o['order']:.2f})")
+
     t = time.perf_counter()
     for r in results:
         _, _, scale = rf.design_bounds(study, r.table)
