@@ -357,6 +357,8 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     lib.psr_mask_area.restype = c_int
     lib.psr_mask_area.argtypes = [c_long, dbl, dbl, c_double, i8, dbl, dbl, dbl, i8, i8, c_long, dbl, dbl,
                                   c_long, dbl, i8, dbl]
+    lib.psr_base_margins.restype = None
+    lib.psr_base_margins.argtypes = [c_long, c_int, c_int, c_int, c_double, dbl, dbl, dbl, i8, dbl]
     lib.psr_boundary_cells.restype = c_int
     lib.psr_boundary_cells.argtypes = [c_long, c_long, dbl, dbl, dbl, i8, i8]
     lib.psr_boundary_interval_scores.restype = c_int

@@ -941,3 +941,22 @@ int psr_boundary_cells(long n, long K, const double *margins, const double *x, c
     free(state);
     return 0;
 }
+
+/* The ball-joint-free margins, point-major (n^2 x K0, K0 = 3 per constraint in force, in
+ * the order Eq. 14, Eq. 15, Eq. 16; as workspace._point_margins): <a_i, t_i> (adr),
+ * <a_i, z'> (adn), <a_i, z'>/l - eq16_threshold (anc), each n^2 x 3; NaN where not solved. */
+void psr_base_margins(long npt, int eq14, int eq15, int eq16, double eq16_threshold, const double *adr,
+                      const double *adn, const double *anc, const signed char *solved, double *out) {
+    long K0 = 3L * ((eq14 != 0) + (eq15 != 0) + (eq16 != 0));
+    for (long p = 0; p < npt; p++) {
+        double *o = out + p * K0;
+        if (!solved[p]) {
+            for (long k = 0; k < K0; k++) o[k] = NAN;
+            continue;
+        }
+        int k = 0;
+        if (eq14) for (int a = 0; a < 3; a++) o[k++] = adr[p * 3 + a];
+        if (eq15) for (int a = 0; a < 3; a++) o[k++] = adn[p * 3 + a];
+        if (eq16) for (int a = 0; a < 3; a++) o[k++] = anc[p * 3 + a] - eq16_threshold;
+    }
+}

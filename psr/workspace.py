@@ -396,16 +396,24 @@ def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | No
     """:func:`margins` as (n, n, K), C-contiguous; the ball-joint-free ones cached on the sweep."""
     key = ("margins", constraints.without_ball_joint())
     if key not in sweep._cache:
-        parts = []
-        if constraints.eq14:
-            parts.append(sweep.arm_dot_rail)
-        if constraints.eq15:
-            parts.append(sweep.arm_dot_normal)
-        if constraints.eq16 is not None:
-            parts.append(sweep.arm_normal_cos - constraints.eq16)
-        base = np.concatenate(parts, axis=-1) if parts else np.zeros((*sweep.solved.shape, 0))
-        # (grid_outputs gives NaN off the branch already: this keeps a Sweep built otherwise honest)
-        np.copyto(base, np.nan, where=~sweep.solved[..., None])
+        c, lib = constraints, _compiled.library()
+        k0 = 3 * (bool(c.eq14) + bool(c.eq15) + (c.eq16 is not None))
+        if lib is not None:  # one pass, no temporaries: the study asks this of every design
+            base = np.empty((*sweep.solved.shape, k0))
+            lib.psr_base_margins(sweep.solved.size, c.eq14, c.eq15, c.eq16 is not None,
+                                 0.0 if c.eq16 is None else c.eq16, np.ascontiguousarray(sweep.arm_dot_rail),
+                                 np.ascontiguousarray(sweep.arm_dot_normal), np.ascontiguousarray(sweep.arm_normal_cos),
+                                 np.ascontiguousarray(sweep.solved).view(np.int8), base)
+        else:
+            parts = []
+            if c.eq14:
+                parts.append(sweep.arm_dot_rail)
+            if c.eq15:
+                parts.append(sweep.arm_dot_normal)
+            if c.eq16 is not None:
+                parts.append(sweep.arm_normal_cos - c.eq16)
+            base = np.concatenate(parts, axis=-1) if parts else np.zeros((*sweep.solved.shape, 0))
+            np.copyto(base, np.nan, where=~sweep.solved[..., None])
         base.flags.writeable = False  # shared by every later call
         sweep._cache[key] = base
     base = sweep._cache[key]
