@@ -22,8 +22,13 @@ def _tables(top6: Path) -> list[str]:
     for row in rows:
         ours, paper = float(row["area_deg2"]), float(row["paper_area_deg2"])
         same = _design(row) == _design(row, "paper_")
-        lines.append(f"- Table {row['table']} rank 1: {_design(row)}, {ours:.1f} deg^2; paper {_design(row, 'paper_')}, "
-                     f"{paper:.1f} deg^2 ({100 * (ours - paper) / paper:+.1f} %"
+        rule = row.get("area_rule")  # None in a top6.csv from before the boundary area
+        if rule == "boundary" and row.get("cells_area_deg2"):
+            rule = f" (boundary area; {float(row['cells_area_deg2']):.1f} by whole cells)"
+        else:
+            rule = f" ({rule} area)" if rule else ""
+        lines.append(f"- Table {row['table']} rank 1: {_design(row)}, {ours:.1f} deg^2{rule}; "
+                     f"paper {_design(row, 'paper_')}, {paper:.1f} deg^2 ({100 * (ours - paper) / paper:+.1f} %"
                      f"{', the same design' if same else ''})")
     return lines
 

@@ -34,6 +34,19 @@ def test_rank_one_of_each_table_against_the_paper(tmp_path):
     assert "rank 2" not in out
 
 
+def test_both_area_rules_are_named(tmp_path):
+    """A top6.csv with the boundary area's columns says which rule ranked and gives the
+    whole cells' area beside it."""
+    paths = _reports(tmp_path)
+    paths["top6"].write_text(
+        "table,rank,area_deg2,l,d,gamma_deg,paper_area_deg2,paper_l,paper_d,paper_gamma_deg,area_rule,"
+        "cells_area_deg2,boundary_area_deg2\n"
+        "III,1,2864.678245,0.975,1.1,32,2816.5,0.975,1.15,30,boundary,2786.452783,2864.678245\n")
+    out = summary.text(**paths)
+    assert ("Table III rank 1: l = 0.975, d = 1.1, gamma = 32 deg, 2864.7 deg^2 (boundary area; 2786.5 by whole "
+            "cells); paper l = 0.975, d = 1.15, gamma = 30 deg, 2816.5 deg^2 (+1.7 %)") in out
+
+
 def test_motion_files_and_their_safety(tmp_path):
     paths = _reports(tmp_path, safety=("safe: 11 of 11 checks pass", "UNSAFE: 10 of 11 checks pass"))
     out = summary.text(**paths)
