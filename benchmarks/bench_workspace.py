@@ -6,7 +6,9 @@ Eq. 14 + 16 area raw and inside the scoring polygon, each by psr's fast path and
 the plain union of every cell image; all areas of the design as the study scores them
 (cell images, Eq. 14 + 16 raw and in the polygon, 26 angles, from a fresh sweep); the
 study's scoring of one design at 200 x 200 and 800 x 800 heights; then the largest
-fast-vs-union difference over a spread of designs.
+fast-vs-union difference over a spread of designs. The boundary rule: both rules' 26
+angles in one pass, its Table II area against the plain union of the same pieces, and
+both rules at 100-800 heights per side.
 
     .venv/bin/python benchmarks/bench_workspace.py
 """
@@ -68,6 +70,28 @@ def main():
         tu, b = timed(lambda p=poly: ws.area(s, v, p, method="union"), 1)
         print(f"Eq. 14 + 16 area {label}: fast {tf * 1e3:.1f} ms, plain union {tu * 1e3:.0f} ms, "
               f"{a:.2f} vs {b:.2f} deg^2")
+    # The boundary rule (docs/workspace.md): its cost beside the cell rule's, its baseline the
+    # plain union of the same pieces, and how both rules converge in the slider grid.
+    from psr.area import _part_polygons, valid_parts
+
+    t_both, (_, b26, _) = timed(lambda: ws.mounting_angle_scores(s, base, GAMMAS), 10)
+    print(f"26 mounting angles, both rules in one pass: {t_both * 1e3:.1f} ms (cells alone {t_fast * 1e3:.1f} ms)")
+    tb, (braw, binside) = timed(lambda: ws.workspace_areas(s, base, POLYGON), 5)
+    margin = ws.margins(s, base)
+    whole, cut = ws.boundary_cells(s.cells, margin)
+
+    def plain_boundary():
+        parts = _part_polygons(valid_parts(s.cells, margin, cut))
+        return ws.shapely.union_all(np.concatenate([ws._polygons(s.cells, whole), parts])).intersection(POLYGON).area
+
+    tpb, pb = timed(plain_boundary, 1)
+    print(f"Eq. 14 + 16 boundary area in polygon: fast {tb * 1e3:.1f} ms, plain union of the same pieces "
+          f"{tpb * 1e3:.0f} ms, {binside:.4f} vs {pb:.4f} deg^2 ({cut.sum()} cut cells)")
+    bj = ws.Constraints(ball_joint=True)
+    print("built design, ball joint at 30 deg, by heights per side: whole cells / boundary rule (deg^2)")
+    for n in (100, 200, 400, 800):
+        sn = ws.sweep(Design(0.975, 1.15, gamma_deg=30), ws.SliderGrid(n=n))
+        print(f"  {n:4d}: {ws.workspace_areas(sn, bj, rule='cells')[0]:9.2f} / {ws.workspace_areas(sn, bj)[0]:9.3f}")
     import psr.config
     import psr.study
 
@@ -93,7 +117,7 @@ def main():
                     worst = max(worst, abs(ws.area(s, vv) - u) / u)
     print(f"fast vs union over 25 designs x 3 constraint sets (100 x 100 grids): largest relative difference {worst:.1e}")
     print(f"workspace_26_angles_ms={t_fast * 1e3:.1f} all_areas_ms={t_all * 1e3:.1f} baseline_ms={t_union * 1e3:.0f} "
-          f"scale_800_over_200={per_grid[800] / per_grid[200]:.1f}")
+          f"scale_800_over_200={per_grid[800] / per_grid[200]:.1f} boundary_26_angles_ms={t_both * 1e3:.1f}")
 
 
 if __name__ == "__main__":
