@@ -33,6 +33,8 @@ def test_repository_config_is_valid():
     ({"scoring_polygon": [[0, 0], [1, 1], [1, 0], [0, 1]]}, "scoring_polygon"),
     ({"scoring_polygon": [[0, 0], [1, 1]]}, "scoring_polygon"),
     ({"ranking": {"top": 0}}, "ranking.top"),
+    ({"area": "polygon"}, "area"),
+    ({"area": ["cells"]}, "area"),
     ({"rig_typo": {}}, "top level"),
 ])
 def test_bad_config_names_the_key(config, key):
