@@ -848,9 +848,25 @@ int psr_boundary_interval_scores(long n, const double *x, const double *y, const
         }
     }
     signed char *mask = (signed char *)malloc((size_t)nc + 1);
-    signed char *pv = (signed char *)malloc((size_t)npt + 1);
+    /* per cell, the hull of its valid corners' angle intervals: outside it no corner is
+     * valid, so most cells are passed over with two comparisons per angle */
+    double *hull = (double *)malloc(sizeof(double) * (size_t)(2 * nc + 1));
     psr_runs r = {NULL, NULL, NULL, NULL, 0};
-    if (!mask || !pv) { free(mask); free(pv); return -2; }
+    if (!mask || !hull) { free(mask); free(hull); return -2; }
+    for (long c = 0; c < nc; c++) {
+        long i = c / m, j = c % m;
+        long pt[4] = {i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1};
+        double a = INFINITY, b = -INFINITY;
+        for (int e = 0; e < 4; e++) {
+            long q = pt[e];
+            if (base[q] && gmin[q] <= gmax[q]) {
+                if (gmin[q] < a) a = gmin[q];
+                if (gmax[q] > b) b = gmax[q];
+            }
+        }
+        hull[2 * c] = a;
+        hull[2 * c + 1] = b;
+    }
     int status = 0;
     for (long k = 0; k < ng; k++) {
         double v = g[k], total = 0.0, extra = 0.0;
@@ -860,11 +876,6 @@ int psr_boundary_interval_scores(long n, const double *x, const double *y, const
         if (i1 < 0) continue;
         double rad = v * 0.017453292519943295; /* pi / 180 */
         double sg = sin(rad), cg = cos(rad);
-        for (long i = i0; i <= i1 + 1; i++)
-            for (long j = j0; j <= j1 + 1; j++) {
-                long p = i * n + j;
-                pv[p] = base[p] && gmin[p] <= v && v <= gmax[p];
-            }
         long wd = j1 - j0 + 1;
         for (long i = i0; i <= i1; i++) {
             for (long j = j0; j <= j1; j++) {
@@ -876,8 +887,10 @@ int psr_boundary_interval_scores(long n, const double *x, const double *y, const
                     bad += kind[c] != 1;
                     continue;
                 }
+                if (!(hull[2 * c] <= v && v <= hull[2 * c + 1])) continue;
                 long pt[4] = {i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1};
-                int valid = pv[pt[0]] + pv[pt[1]] + pv[pt[2]] + pv[pt[3]];
+                int valid = 0;
+                for (int e = 0; e < 4; e++) valid += base[pt[e]] && gmin[pt[e]] <= v && v <= gmax[pt[e]];
                 if (valid == 0) continue;
                 double cx[4], cy[4], cm[4 * PSR_MAXK];
                 int finite = 1;
@@ -904,7 +917,7 @@ int psr_boundary_interval_scores(long n, const double *x, const double *y, const
         if (pieces[k] < 0) { status = -2; break; }
     }
     free(mask);
-    free(pv);
+    free(hull);
     free(r.parent); free(r.run_start); free(r.run_end);
     return status;
 }
