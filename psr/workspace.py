@@ -30,6 +30,15 @@ cell-by-polygon intersections for the regular cells that meet it); it assumes mo
 the study's designs (l = 1.2, d = 0.55). The tests and
 ``benchmarks/bench_workspace.py`` compare both with the plain union of every cell, on
 folded, disjoint and holed designs across the study's range.
+
+Two area rules
+--------------
+Whole cells only (``cells``, the paper's) drop the strip of cells the constraint
+boundary cuts: first order in the grid step. ``boundary`` (:func:`workspace_areas`, the
+study's default) adds their valid parts: each constraint as a smooth margin
+(:func:`margins`), each cut cell's two triangles clipped by the margins taken linear on
+them, the parts summed or united with the folds as whole cells are (second order;
+docs/workspace.md, "Two area rules").
 """
 
 from __future__ import annotations
@@ -42,8 +51,9 @@ import numpy as np
 import shapely
 
 from . import _compiled, model
+# the shapely engine, psr.area (re-exported: tests use them)
 from .area import (_boundary_area, _Cells, _clipped_sum, _corner, _fold_mask, _folded_part,  # noqa: F401
-                   _intersection, _overlap, _polygons, cell_mask)  # the shapely engine, psr.area (re-exported: tests use them)
+                   _intersection, _overlap, _polygons, cell_mask)
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
