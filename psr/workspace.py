@@ -30,6 +30,15 @@ cell-by-polygon intersections for the regular cells that meet it); it assumes mo
 the study's designs (l = 1.2, d = 0.55). The tests and
 ``benchmarks/bench_workspace.py`` compare both with the plain union of every cell, on
 folded, disjoint and holed designs across the study's range.
+
+Two area rules
+--------------
+Whole cells only (``cells``, the paper's) drop the strip of cells the constraint
+boundary cuts: first order in the grid step. ``boundary`` (:func:`workspace_areas`, the
+study's default) adds their valid parts: each constraint as a smooth margin
+(:func:`margins`), each cut cell's two triangles clipped by the margins taken linear on
+them, the parts summed or united with the folds as whole cells are (second order;
+docs/workspace.md, "Two area rules").
 """
 
 from __future__ import annotations
@@ -42,8 +51,9 @@ import numpy as np
 import shapely
 
 from . import _compiled, model
+# the shapely engine, psr.area (re-exported: tests use them)
 from .area import (_boundary_area, _Cells, _clipped_sum, _corner, _fold_mask, _folded_part,  # noqa: F401
-                   _intersection, _overlap, _polygons, cell_mask)  # the shapely engine, psr.area (re-exported: tests use them)
+                   _intersection, _overlap, _polygons, cell_mask)
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
@@ -396,16 +406,24 @@ def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | No
     """:func:`margins` as (n, n, K), C-contiguous; the ball-joint-free ones cached on the sweep."""
     key = ("margins", constraints.without_ball_joint())
     if key not in sweep._cache:
-        parts = []
-        if constraints.eq14:
-            parts.append(sweep.arm_dot_rail)
-        if constraints.eq15:
-            parts.append(sweep.arm_dot_normal)
-        if constraints.eq16 is not None:
-            parts.append(sweep.arm_normal_cos - constraints.eq16)
-        base = np.concatenate(parts, axis=-1) if parts else np.zeros((*sweep.solved.shape, 0))
-        # (grid_outputs gives NaN off the branch already: this keeps a Sweep built otherwise honest)
-        np.copyto(base, np.nan, where=~sweep.solved[..., None])
+        c, lib = constraints, _compiled.library()
+        k0 = 3 * (bool(c.eq14) + bool(c.eq15) + (c.eq16 is not None))
+        if lib is not None:  # one pass, no temporaries: the study asks this of every design
+            base = np.empty((*sweep.solved.shape, k0))
+            lib.psr_base_margins(sweep.solved.size, c.eq14, c.eq15, c.eq16 is not None,
+                                 0.0 if c.eq16 is None else c.eq16, np.ascontiguousarray(sweep.arm_dot_rail),
+                                 np.ascontiguousarray(sweep.arm_dot_normal), np.ascontiguousarray(sweep.arm_normal_cos),
+                                 np.ascontiguousarray(sweep.solved).view(np.int8), base)
+        else:
+            parts = []
+            if c.eq14:
+                parts.append(sweep.arm_dot_rail)
+            if c.eq15:
+                parts.append(sweep.arm_dot_normal)
+            if c.eq16 is not None:
+                parts.append(sweep.arm_normal_cos - c.eq16)
+            base = np.concatenate(parts, axis=-1) if parts else np.zeros((*sweep.solved.shape, 0))
+            np.copyto(base, np.nan, where=~sweep.solved[..., None])
         base.flags.writeable = False  # shared by every later call
         sweep._cache[key] = base
     base = sweep._cache[key]
