@@ -2,8 +2,9 @@
 
 Modules, in the order the data flows: :mod:`psr.model` (the equations, in CasADi),
 :mod:`psr.forward` (forward kinematics), :mod:`psr.workspace` (one design's workspace),
-:mod:`psr.config` and :mod:`psr.study` (the parameter study), :mod:`psr.rig`,
-:mod:`psr.lookup` and :mod:`psr.inverse` (path generation), :mod:`psr.waves` and
+:mod:`psr.config` and :mod:`psr.study` (the parameter study), :mod:`psr.refine` (the
+study beyond its grid: continuous optimum, discretisation error, polygon sensitivity),
+:mod:`psr.rig`, :mod:`psr.lookup` and :mod:`psr.inverse` (path generation), :mod:`psr.waves` and
 :mod:`psr.motion` (motion profiles), :mod:`psr.export` and :mod:`psr.imu` (the rig's
 files and its measurements), :mod:`psr.plotting` (figures).
 """
