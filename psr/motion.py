@@ -171,15 +171,22 @@ def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
 def boat_profile(spec: BoatSpec | None = None, /, *, duration_s: float = BOAT_DURATION_S, tick_hz: float = 10.0,
                  **sea_and_hull) -> Profile:
     """Boat motion on a simulated sea (paper Fig. 8): ``spec`` and/or :class:`BoatSpec`'s
-    parameters by keyword (:func:`boat_sea_and_hull`). Deterministic for a seed."""
-    from . import waves
+    parameters by keyword (:func:`boat_sea_and_hull`). Deterministic for a seed.
+
+    A progress bar (:mod:`psr.progress`: on a terminal only) follows the sea's synthesis
+    and the surface's sum under the hull, block by block of
+    :data:`psr.waves.SURFACE_BLOCK` samples."""
+    from . import progress, waves
 
     _check_parameter("boat_profile", "duration_s", duration_s)
     tick_hz = check_tick_hz(tick_hz)
     n = check_samples(floor_or_inf(duration_s * tick_hz) + 1, f"{duration_s:g} s at {tick_hz:g} Hz")
-    sea, hull, params = boat_sea_and_hull(spec, **sea_and_hull)
-    t = np.arange(n) / tick_hz
-    m = waves.boat_motion(sea, hull, t)
+    blocks = waves.surface_blocks(n)
+    with progress.phases(f"boat profile {n} samples", 1 + blocks) as bar:
+        bar.phase("sea spectrum")
+        sea, hull, params = boat_sea_and_hull(spec, **sea_and_hull)
+        t = np.arange(n) / tick_hz
+        m = waves.boat_motion(sea, hull, t, on_block=lambda k, total: bar.phase(f"sea surface {k}/{total}"))
     meta = {"generator": "boat", "tick_hz": tick_hz, "duration_s": duration_s, **params}
     return Profile(t, m["roll_deg"], m["pitch_deg"], m["heave_m"], meta)
 

@@ -1,5 +1,6 @@
 """Progress bars for the operations that take more than a couple of seconds (building a
-lookup table, exporting a long profile, fitting a profile to the rig).
+lookup table, exporting a long profile, fitting a profile to the rig, generating a boat
+profile's sea).
 
 A bar is drawn on stderr only when stderr is a terminal: never under ``psr --quiet``
 (:func:`set_quiet`), never with ``PSR_QUIET`` set in the environment, never inside a

@@ -189,18 +189,31 @@ def _long_crested(per_k, kx, ky, direction, dk2):
     return np.where(along, per_k * dk / dk2, 0.0)
 
 
-def surface_at(sea: Sea, x_m, y_m, t_s) -> np.ndarray:
+#: Times per block of :func:`surface_at`'s sum (a block's phases are (128, P, modes)).
+SURFACE_BLOCK = 128
+
+
+def surface_blocks(n_times: int) -> int:
+    """How many blocks :func:`surface_at` sums ``n_times`` times in (its progress steps)."""
+    return -(-int(n_times) // SURFACE_BLOCK)
+
+
+def surface_at(sea: Sea, x_m, y_m, t_s, on_block=None) -> np.ndarray:
     """Surface elevation (m) at moving points: ``x_m``, ``y_m`` (T, P) at times ``t_s`` (T,).
 
     The direct sum over the sea's modes, exact at any point (the FFT grid is the same
-    sum at the grid's points)."""
+    sum at the grid's points). ``on_block(k, blocks)``, if given, is called as block k
+    (from 1) of :func:`surface_blocks` begins (a progress bar)."""
     t = np.atleast_1d(np.asarray(t_s, float))
     x = np.asarray(x_m, float).reshape(t.size, -1)
     y = np.asarray(y_m, float).reshape(t.size, -1)
     out = np.empty(x.shape)
     w = sea.omega
-    for start in range(0, t.size, 128):
-        sl = slice(start, start + 128)
+    blocks = surface_blocks(t.size)
+    for start in range(0, t.size, SURFACE_BLOCK):
+        if on_block is not None:
+            on_block(start // SURFACE_BLOCK + 1, blocks)
+        sl = slice(start, start + SURFACE_BLOCK)
         phase = (x[sl, :, None] * sea.kx + y[sl, :, None] * sea.ky - t[sl, None, None] * w)
         out[sl] = np.real(np.exp(1j * phase) @ sea.amplitude)
     return out
@@ -247,14 +260,14 @@ class Hull:
         return pts[..., 0], pts[..., 1]
 
 
-def boat_motion(sea: Sea, hull: Hull, t_s) -> dict[str, np.ndarray]:
+def boat_motion(sea: Sea, hull: Hull, t_s, on_block=None) -> dict[str, np.ndarray]:
     """Roll, pitch (deg) and heave (m) of the boat over time, from the plane through the
     surface under its bow and stern corners.
 
     The hull points become the corners c_1 (bow), c_2 (starboard stern), c_3 (port
     stern) of the model's pose equations in the boat's frame (bow along +y, starboard
     along +x), so the boat's roll and pitch follow Eqs. 7-8 exactly as the platform's do
-    and a rig replays them with its rail 1 at the bow.
+    and a rig replays them with its rail 1 at the bow. ``on_block``: :func:`surface_at`'s.
     """
     from . import model
     from .design import Design
@@ -264,7 +277,7 @@ def boat_motion(sea: Sea, hull: Hull, t_s) -> dict[str, np.ndarray]:
                         f"domain ({sea.domain_m:g} m): enlarge the domain")
     t = np.atleast_1d(t_s).astype(float)
     x, y = hull.points(t)
-    heights = surface_at(sea, x, y, t)  # (T, 3)
+    heights = surface_at(sea, x, y, t, on_block)  # (T, 3)
     L, B = hull.length_m, hull.beam_m
     corners = np.zeros((t.size, 3, 3))
     corners[:, 0, :2] = (0.0, L / 2)
