@@ -1,5 +1,6 @@
 # psr: the 3-PSR design study (Talke et al. 2019) as a Snakemake workflow.
 #   snakemake -j2 reports/top6.csv      Tables II and III
+#   snakemake -j2 reports/explorer.html the design explorer (one HTML page, docs/study.md)
 #   snakemake -j2                       everything, with the figures
 #   snakemake -j2 size                  the rigs of the config's sizing: section (docs/sizing.md)
 #   snakemake --report reports/report.html
@@ -44,6 +45,7 @@ rule all:
         "reports/study.csv",
         "reports/figures/study_area.png",
         "reports/figures/optimal_workspace.png",
+        "reports/explorer.html",
         rules.plot_workspaces.output,
         "reports/figures/interpolation_error.png",
         profile_targets(),

@@ -91,6 +91,9 @@ def test_tiny_study_runs(tiny):
         profile = pd.read_csv(tiny / "reports" / "motion" / f"{name}.profile.csv", comment="#")
         assert len(forces) == len(profile) and forces.filter(like="margin_").min().min() > 1
     assert (tiny / "reports" / "figures" / "force_maps.png").stat().st_size > 1000
+    # the design explorer: one page, plotly inlined (tests/test_explorer.py opens one in a browser)
+    page = (tiny / "reports" / "explorer.html").read_text()
+    assert "Plotly.newPlot" in page and "<script src=" not in page
     # The run ends with its answer (the Snakefile's onsuccess, psr/summary.py).
     summary = (tiny / "reports" / "summary.md").read_text()
     assert "Table II rank 1" in summary and "Table III rank 1" in summary
@@ -107,7 +110,8 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     assert planned_jobs(tiny, "--configfile", "tiny.yaml") == {}
     changed = dict(TINY, ranking={"top": 3})
     (tiny / "top3.yaml").write_text(yaml.safe_dump(changed))
-    assert planned_jobs(tiny, "--configfile", "top3.yaml") == {"rank_designs": 1, "plot_study": 1}
+    assert planned_jobs(tiny, "--configfile", "top3.yaml") == {"rank_designs": 1, "plot_study": 1,
+                                                               "design_explorer": 1}
     changed = dict(TINY, constraints={"eq16_threshold": 0.5})
     (tiny / "eq16.yaml").write_text(yaml.safe_dump(changed))
     # Eq. 16 bounds the rig's workspace too: the lookup table and its accuracy follow.
@@ -116,7 +120,8 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     rig_jobs = {"build_lookup_table": 1, "plot_interpolation_error": 1, "make_profile": 3, "export_motion": 3,
                 "animate_motion": 3, "compute_forces": 3}
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
-                                                               "plot_study": 1, "plot_force_maps": 1, **rig_jobs}
+                                                               "plot_study": 1, "plot_force_maps": 1,
+                                                               "design_explorer": 1, **rig_jobs}
     changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
     (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}  # not the force maps

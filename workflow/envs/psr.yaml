@@ -14,6 +14,7 @@ dependencies:
   - matplotlib>=3.8
   - pyyaml>=6.0
   - jsonschema>=4.18
+  - plotly>=5.18
   - pip
   - pip:
       - -e ../..

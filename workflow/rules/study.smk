@@ -52,3 +52,19 @@ rule plot_study:
         "../envs/psr.yaml"
     script:
         "../scripts/plot_study.py"
+
+
+rule design_explorer:
+    input:
+        study="reports/study.csv",
+    output:
+        page=report("reports/explorer.html", caption="../report/explorer.rst", category="Study"),
+    params:
+        study=figure_settings(),
+    log:
+        "logs/design_explorer.log",
+    threads: 2  # the outlines, by arm length (psr.explorer)
+    conda:
+        "../envs/psr.yaml"
+    script:
+        "../scripts/design_explorer.py"

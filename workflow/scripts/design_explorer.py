@@ -1,0 +1,13 @@
+# The design explorer: reports/explorer.html from the study's table (psr/explorer.py).
+import logging
+
+import psr.config
+import psr.explorer
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+table = psr.explorer.read_study_table(snakemake.input.study)
+data = psr.explorer.explorer_data(study, table, source=snakemake.input.study, log=logging.info,
+                                  processes=snakemake.threads)
+size = psr.explorer.write_explorer(snakemake.output.page, data, inputs=[snakemake.input.study])
+logging.info("%s: %.2f MB", snakemake.output.page, size / 1e6)
