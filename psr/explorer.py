@@ -11,13 +11,14 @@ Outlines
 Every design with a home pose gets two outlines: its workspace under the study's
 constraints (Eqs. 14 and 16: Table II's) and its ball-joint workspace at its best
 mounting angle (Table III's), each simplified to ``SIMPLIFY_DEG`` (shapely's
-``simplify``) and rounded to 0.01 degree. Solving all 1,681 designs on the study's
-200 x 200 grid and taking the union of their cells takes about 140 s on one core of
-the machine this was written on; on an ``OUTLINE_HEIGHTS`` x ``OUTLINE_HEIGHTS`` grid it
-takes a sixth of that. So the outlines are drawn from that coarser grid, except those
-of the ranked designs (``rank_ii`` / ``rank_iii``) and the paper's Table II and III
-designs, which are drawn from the study's own grid; the page says which grid each
-outline comes from. The areas and ranks shown are always the study's (study.csv).
+``simplify``) and rounded to 0.1 degree. Solving all 1,681 designs on the study's
+200 x 200 grid and taking the union of their cells takes about 140 CPU s on the
+machine this was written on; on an ``OUTLINE_HEIGHTS`` x ``OUTLINE_HEIGHTS`` grid, 60 x
+60, about 20. So the outlines are drawn from that coarser grid, except those of the
+ranked designs (``rank_ii`` / ``rank_iii``) and the paper's Table II and III designs,
+which are drawn from the study's own grid; the page says which grid each outline comes
+from. The areas and ranks shown are always the study's (study.csv). Worker processes
+(``processes``) take one arm length at a time.
 """
 
 from __future__ import annotations
@@ -113,16 +114,22 @@ def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFram
 def outline_xy(geometry, tolerance_deg: float = SIMPLIFY_DEG, decimals: int = 1) -> tuple[list, list]:
     """The rings of a roll-pitch region (every piece's exterior and holes), simplified to
     ``tolerance_deg`` and rounded to ``decimals``: (roll, pitch) lists in degrees, rings
-    separated by None (a break in a plotted line). Empty lists for an empty region."""
+    separated by None (a break in a plotted line). Empty lists for an empty region.
+
+    Pieces and holes smaller than ``tolerance_deg`` squared are left out: slivers of the
+    folded corners that no drawing at that tolerance can show."""
     xs: list = []
     ys: list = []
     if geometry is None or geometry.is_empty:
         return xs, ys
     simple = shapely.simplify(geometry, tolerance_deg, preserve_topology=True)
+    smallest = tolerance_deg**2
     for part in getattr(simple, "geoms", [simple]):
-        if not isinstance(part, shapely.Polygon) or part.is_empty:
+        if not isinstance(part, shapely.Polygon) or part.is_empty or part.area < smallest:
             continue
         for ring in (part.exterior, *part.interiors):
+            if ring is not part.exterior and shapely.Polygon(ring).area < smallest:
+                continue
             c = np.round(np.asarray(ring.coords), decimals)
             if xs:
                 xs.append(None)
