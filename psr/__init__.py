@@ -5,7 +5,8 @@ Modules, in the order the data flows: :mod:`psr.model` (the equations, in CasADi
 :mod:`psr.config` and :mod:`psr.study` (the parameter study), :mod:`psr.rig`,
 :mod:`psr.lookup` and :mod:`psr.inverse` (path generation), :mod:`psr.waves` and
 :mod:`psr.motion` (motion profiles), :mod:`psr.export` and :mod:`psr.imu` (the rig's
-files and its measurements), :mod:`psr.plotting` (figures).
+files and its measurements), :mod:`psr.plotting` (figures), :mod:`psr.explorer` (the
+design explorer's page).
 """
 
 from .design import Design, DesignError, NoHomePose, rail_directions

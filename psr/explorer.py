@@ -72,7 +72,8 @@ def read_study_table(path) -> pd.DataFrame:
 
 def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFrame:
     """``table`` with its columns checked and typed: every required column present, l and
-    d finite and positive, ``has_home_pose`` true/false, the rest numbers (empty: NaN).
+    d finite and positive, ``has_home_pose`` true/false, ``pieces`` a count, the rest
+    numbers (empty: NaN).
     Raises :class:`ExplorerError` naming ``source`` and the column."""
     import pandas as pd
 
@@ -98,6 +99,10 @@ def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFram
         if bad.any():
             row = int(np.flatnonzero(bad)[0])
             raise ExplorerError(f"{source}, row {row + 2}: column {column} must be a number, "
+                                f"got {table[column].iloc[row]!r}")
+        if column == "pieces" and not (np.isfinite(values) & (values >= 0) & (values == np.round(values))).all():
+            row = int(np.flatnonzero(~(np.isfinite(values) & (values >= 0) & (values == np.round(values))))[0])
+            raise ExplorerError(f"{source}, row {row + 2}: column pieces must be a count (0, 1, 2, ...), "
                                 f"got {table[column].iloc[row]!r}")
         if column in ("l", "d") and not (np.isfinite(values) & (values > 0)).all():
             row = int(np.flatnonzero(~(np.isfinite(values) & (values > 0)))[0])

@@ -116,6 +116,15 @@ def test_a_table_missing_a_column_is_refused_by_name(tiny, tmp_path):
     bad.to_csv(path, index=False)
     with pytest.raises(explorer.ExplorerError, match=r"study\.csv, row 4: column pieces must be a number"):
         explorer.read_study_table(path)
+    bad = table.copy()
+    bad.loc[1, "pieces"] = np.nan
+    bad.to_csv(path, index=False)
+    with pytest.raises(explorer.ExplorerError, match=r"row 3: column pieces must be a count"):
+        explorer.read_study_table(path)
+    bad = table.drop(columns=["payload_force_ratio"])
+    bad.loc[0, "l"] = -1
+    with pytest.raises(explorer.ExplorerError, match=r"mine, row 2: column l must be a positive length"):
+        explorer.check_table(bad, "mine")
     with pytest.raises(explorer.ExplorerError, match="no such file"):
         explorer.read_study_table(tmp_path / "absent.csv")
 
