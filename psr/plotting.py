@@ -653,7 +653,8 @@ p.note {{ font-size: 0.9em; color: #444; max-width: 70em; }}
 coloured by its Table II score (the workspace area inside the scoring polygon, Eqs. 14 and 16) or, with the
 buttons, by its Table III score (the one-piece ball-joint workspace at the best mounting angle). Crosses are
 disjoint designs (discarded, as in the paper); small grey circles have no home pose or no workspace. The
-paper's Table II designs are black circles, its Table III designs black diamonds. Hover over a design (or
+paper's Table II designs are black circles, its Table III designs black diamonds; red numbers are this study's
+ranks in the table shown. Hover over a design (or
 click it) to see its workspace outline in the roll-pitch plane and its scores below. {grids}</p>
 <script>var PSR = {data};</script>
 {plot}
@@ -806,6 +807,13 @@ def explorer_html(data: dict) -> str:
             text=[f"paper's Table {table} rank {p['rank']}: {p['area_deg2']} deg²" for p in marks],
             hovertemplate="l = %{x} r, d = %{y} r<br>%{text}<extra></extra>",
             marker={"symbol": symbol, "size": 13, "color": "black", "line": {"width": 2}}), "both", 1)
+    for table, column in (("II", "rank_ii"), ("III", "rank_iii")):
+        ranked = where(lambda o: o[column] is not None)
+        add(f"ranks_{table}", go.Scatter(
+            x=[designs[k]["l"] for k in ranked], y=[designs[k]["d"] for k in ranked], mode="text",
+            text=[str(designs[k][column]) for k in ranked], textposition="top right",
+            textfont={"color": "red", "size": 13}, name=f"this study's Table {table} ranks", hoverinfo="skip"),
+            table, 1)
     add("selected", go.Scatter(x=[first["l"]], y=[first["d"]], mode="markers", name="shown on the right",
                                hoverinfo="skip", marker={"symbol": "circle-open", "size": 17, "color": "red",
                                                          "line": {"width": 3}}), "both", 1)

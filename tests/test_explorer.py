@@ -248,6 +248,10 @@ def test_the_page_renders_and_follows_the_pointer(browser, tiny, data, tmp_path)
     page.get_by_text("Table III: ball-joint area").click()
     page.wait_for_function(f"document.getElementById(PSR.div).data[PSR.traces.table_iii].visible === true")
     assert page.evaluate(visible) == [False, True]
+    ranks = page.evaluate("() => { const gd = document.getElementById(PSR.div), T = PSR.traces; "
+                          "return [gd.data[T.ranks_II].visible, gd.data[T.ranks_III].text]; }")
+    assert ranks[0] is False and sorted(ranks[1]) == sorted(str(o["rank_iii"]) for o in data["designs"]
+                                                            if o["rank_iii"] is not None)
     assert errors == []
     page.close()
 
