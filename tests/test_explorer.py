@@ -266,3 +266,20 @@ def test_without_the_force_column_the_page_says_not_computed(browser, tiny, tmp_
     assert "payload force ratio\tnot computed" in _shown(page)["info"]
     assert errors == [] and json.loads(json.dumps(page.evaluate("PSR.force_column"))) is False
     page.close()
+
+
+def test_an_outline_where_the_region_union_fails():
+    """psr.workspace.region raises a GEOS TopologyException on l = 1.075, d = 0.525 at 60 x
+    60 (seen while building the default study's page); the explorer then draws the plain
+    union of the valid cells, whose area is the area by definition (method="union")."""
+    from dataclasses import replace
+
+    from psr import workspace as ws
+    from psr.design import Design
+
+    study = psr.config.study_from_dict({}, "defaults")
+    sweep = ws.sweep(Design(1.075, 0.525), replace(study.grid, n=60))
+    valid = sweep.valid(study.constraints)
+    geometry = explorer._region(sweep, valid)
+    assert geometry.area == pytest.approx(ws.area(sweep, valid, method="union"), rel=1e-6)
+    assert explorer.outline_xy(geometry)[0]
