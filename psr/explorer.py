@@ -163,15 +163,9 @@ def design_outlines(study: Study, l: float, d: float, gamma_deg: float | None, g
 
 
 def _region(sweep: ws.Sweep, valid: np.ndarray):
-    """The workspace's geometry (:func:`psr.workspace.region`); where GEOS's union fails on
-    it (a topology error, seen on a few designs on coarse grids), the plain union of every
-    valid cell's image, which is the same region by definition (slower, drawn only)."""
-    try:
-        return ws.region(sweep, valid).geometry
-    except shapely.errors.GEOSException:
-        from .area import _polygons, cell_mask
-
-        return shapely.union_all(_polygons(sweep.cells, cell_mask(valid)), grid_size=1e-6)
+    """The workspace's geometry (:func:`psr.workspace.region`, which also settles GEOS's
+    robustness failures on nearly degenerate folds)."""
+    return ws.region(sweep, valid).geometry
 
 
 def _number(value):

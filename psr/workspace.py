@@ -53,7 +53,7 @@ import shapely
 from . import _compiled, model
 # the shapely engine, psr.area (re-exported: tests use them)
 from .area import (_boundary_area, _Cells, _clipped_sum, _corner, _fold_mask, _folded_part,  # noqa: F401
-                   _intersection, _overlap, _polygons, cell_mask)
+                   _intersection, _overlap, _polygons, _union, cell_mask)
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
@@ -555,25 +555,38 @@ def pieces(valid: np.ndarray) -> int:
     return int(ndimage.label(mask)[1])
 
 
+def _region_geometry(sweep: Sweep, mask: np.ndarray):
+    """The union of the masked cells' images, by coverage unions where the cells tile."""
+    cells = sweep.cells
+    regular, folded, candidates = _folded_part(sweep, mask)
+    if folded is None:
+        # Regular cells tile the plane edge to edge: their coverage union is exact and fast.
+        return shapely.coverage_union_all(_polygons(cells, regular))
+    # Regular cells that meet the folded union may overlap one another (a sheet that
+    # folds twice): they join the general union; the rest still tile.
+    shapely.prepare(folded)
+    meet = candidates[shapely.intersects(folded, candidates)]
+    far = regular.copy()
+    far[regular] = ~shapely.intersects(folded, shapely.polygons(cells.quads(regular)))
+    return shapely.union_all([shapely.coverage_union_all(_polygons(cells, far)),
+                              shapely.union_all(np.append(meet, folded))], grid_size=1e-9)
+
+
 def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
     """The workspace of the valid points as a shapely geometry with its area, pieces and extents."""
     cells = sweep.cells
     mask = cell_mask(valid)
     if not mask.any():
         return Workspace(shapely.Polygon(), 0.0, 0, 0, (math.nan, math.nan), (math.nan, math.nan))
-    regular, folded, candidates = _folded_part(sweep, mask)
-    if folded is None:
-        # Regular cells tile the plane edge to edge: their coverage union is exact and fast.
-        geom = shapely.coverage_union_all(_polygons(cells, regular))
-    else:
-        # Regular cells that meet the folded union may overlap one another (a sheet that
-        # folds twice): they join the general union; the rest still tile.
-        shapely.prepare(folded)
-        meet = candidates[shapely.intersects(folded, candidates)]
-        far = regular.copy()
-        far[regular] = ~shapely.intersects(folded, shapely.polygons(cells.quads(regular)))
-        geom = shapely.union_all([shapely.coverage_union_all(_polygons(cells, far)),
-                                  shapely.union_all(np.append(meet, folded))], grid_size=1e-9)
+    try:
+        geom = _region_geometry(sweep, mask)
+    except shapely.errors.GEOSException:
+        # GEOS can meet a robustness failure ("side location conflict") where a coverage
+        # union of a nearly degenerate fold is not quite valid: the exact union by parts
+        # (psr.area._union, which snaps where it must) then gives the same region.
+        geom = _union(cells, mask)
+        if not geom.is_valid:
+            geom = shapely.make_valid(geom)
     parts = list(getattr(geom, "geoms", [geom]))
     x0, y0, x1, y1 = geom.bounds
     return Workspace(geom, float(geom.area), pieces(valid), sum(len(p.interiors) for p in parts),

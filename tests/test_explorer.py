@@ -62,7 +62,7 @@ def test_every_design_has_its_record(tiny, data):
 
 
 def test_an_outline_is_its_workspace(tiny, data):
-    """The outline's area is the study's raw area (Eqs. 14 and 16) on the same grid, to the
+    """The outline's area is the study's raw cell-rule area (Eqs. 14 and 16) on the same grid, to the
     simplification: a 0.25 deg tolerance on a boundary of some 250 deg moves at most
     about 0.25 * 250 deg^2, a few per cent of the ~2000 deg^2 here; 0.1 deg rounding less."""
     study, table = tiny
@@ -73,7 +73,9 @@ def test_an_outline_is_its_workspace(tiny, data):
         xy = np.array([record["ii"]["roll"], record["ii"]["pitch"]], dtype=float).T
         rings = np.split(xy, np.flatnonzero(np.isnan(xy[:, 0])))
         area = shapely.Polygon(rings[0]).area - sum(shapely.Polygon(r[1:]).area for r in rings[1:])
-        assert area == pytest.approx(row["area_deg2"], rel=0.04)
+        # the outline is the region of whole cells: the cell rule's area (the study ranks by the
+        # boundary rule, which adds the cut cells' parts)
+        assert area == pytest.approx(row["cells_area_deg2"], rel=0.04)
         if record["bj_area_deg2"] is not None:
             assert record["bj"]["roll"] and record["bj_gamma_deg"] in study.mounting_angles_deg
         assert record["outline_heights"] == study.grid.n
@@ -269,9 +271,9 @@ def test_without_the_force_column_the_page_says_not_computed(browser, tiny, tmp_
 
 
 def test_an_outline_where_the_region_union_fails():
-    """psr.workspace.region raises a GEOS TopologyException on l = 1.075, d = 0.525 at 60 x
-    60 (seen while building the default study's page); the explorer then draws the plain
-    union of the valid cells, whose area is the area by definition (method="union")."""
+    """psr.workspace.region raised a GEOS TopologyException on l = 1.075, d = 0.525 at 60 x
+    60 (seen while building the default study's page); it now settles it itself, and the
+    outline is the plain union of the valid cells, the area by definition (method="union")."""
     from dataclasses import replace
 
     from psr import workspace as ws

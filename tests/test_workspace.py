@@ -307,3 +307,15 @@ def test_workspace_without_a_compiler(monkeypatch):
     assert fallback[2] == compiled[2]
     np.testing.assert_allclose(fallback[3], compiled[3], rtol=FAST_RTOL)
     np.testing.assert_array_equal(fallback[4], compiled[4])
+
+
+@pytest.mark.parametrize("l, d, n", [(1.075, 0.525, 60), (1.025, 0.55, 80)])
+def test_region_survives_a_geos_robustness_failure(l, d, n):
+    """These coarse grids made GEOS's coverage union fail ("side location conflict");
+    region falls back to the exact union by parts: a valid geometry with the plain union's
+    area, in one piece."""
+    s = ws.sweep(Design(l, d), ws.SliderGrid(n=n))
+    v = s.valid(ws.Constraints())
+    r = ws.region(s, v)
+    assert r.geometry.is_valid and r.pieces == 1
+    assert r.area_deg2 == pytest.approx(ws.area(s, v, method="union"), rel=1e-12)
