@@ -632,11 +632,22 @@ def _check_sizing(cfg: dict) -> None:
             check_boat(sea, tick, f"{where}.sea")
 
 
+def _check_refine(cfg: dict) -> None:
+    heights = cfg["refine"]["convergence_heights"]
+    if any(b <= a for a, b in zip(heights, heights[1:])):
+        raise _Bad("refine.convergence_heights", f"must increase strictly (coarse to fine), got {heights}")
+    problem = memory_problem(f"{heights[-1]} heights per slider", float(heights[-1]) ** 2, SWEEP_BYTES_PER_POINT,
+                             f"at most {max_grid_heights()} heights")
+    if problem:
+        raise _Bad("refine.convergence_heights", problem)
+
+
 def _cross_checks(cfg: dict) -> None:
     _check_study(cfg)
     _check_rig(cfg)
     _check_profiles(cfg)
     _check_sizing(cfg)
+    _check_refine(cfg)
 
 
 # -- validation -----------------------------------------------------------------------
@@ -830,27 +841,6 @@ class Refine:
     polygon_shift_deg: float = 2.0
     polygon_candidates: int = 40
     seed: int = 1
-
-
-def _check_refine(cfg: dict) -> None:
-    heights = cfg["refine"]["convergence_heights"]
-    if any(b <= a for a, b in zip(heights, heights[1:])):
-        raise _Bad("refine.convergence_heights", f"must increase strictly (coarse to fine), got {heights}")
-    problem = memory_problem(f"{heights[-1]} heights per slider", float(heights[-1]) ** 2, SWEEP_BYTES_PER_POINT,
-                             f"at most {max_grid_heights()} heights")
-    if problem:
-        raise _Bad("refine.convergence_heights", problem)
-
-
-# The refine section's checks join the others. They are chained here, at the end of the
-# module, rather than written into _cross_checks above, so that this section stays an
-# addition to the file (fold it into _cross_checks when nobody else is editing it).
-_cross_checks_before_refine = _cross_checks
-
-
-def _cross_checks(cfg: dict) -> None:  # noqa: F811 (extends the definition above)
-    _cross_checks_before_refine(cfg)
-    _check_refine(cfg)
 
 
 def refine_from_dict(config: dict, source: str = "config") -> Refine:
