@@ -58,7 +58,7 @@ def main():
 
     def all_areas():
         fresh = ws.Sweep(s.design, s.grid, s.solution, s.roll_deg, s.pitch_deg, s.arm_dot_rail, s.arm_dot_normal,
-                         s.arm_normal_cos, s.gamma_min_deg, s.gamma_max_deg)  # no cell images yet
+                         s.arm_normal_cos, s.gamma_min_deg, s.gamma_max_deg, s.arm_dot_z)  # no cell images yet
         fresh_valid = fresh.valid(base)
         return ws.areas(fresh, fresh_valid, POLYGON), ws.mounting_angle_areas(fresh, base, GAMMAS)
 

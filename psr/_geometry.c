@@ -20,14 +20,17 @@
  * inside U.
  */
 
-/* A cell's image has 3 or 4 vertices; the valid part of a triangle clipped by K <= 12
- * constraint margins (the boundary area, below) gains at most one vertex per margin. */
-#define PSR_MAXV 16
+/* The valid part of a triangle clipped by K <= PSR_MAXK constraint margins (the
+ * boundary area, below) gains at most one vertex per margin: at most PSR_MAXV - 1. It
+ * enters the union as a fan of PSR_CHUNKS convex quadrilaterals at most, so that every
+ * polygon there keeps a cell's 3 or 4 vertices (a smaller record: the union runs faster). */
 #define PSR_MAXK 12
+#define PSR_MAXV 16
+#define PSR_CHUNKS 7
 
 typedef struct {
-    int n;            /* 3 to PSR_MAXV vertices, counter-clockwise, convex */
-    double x[PSR_MAXV], y[PSR_MAXV];
+    int n;            /* 3 or 4 vertices, counter-clockwise, convex */
+    double x[4], y[4];
     double x0, y0, x1, y1; /* bounding box */
 } psr_poly;
 
@@ -212,7 +215,7 @@ static int intervals_push(psr_intervals *v, double a, double b) {
  * directions (neighbouring cells of one sheet) lies inside their union and its two
  * copies cancel: both are skipped; of an edge shared with the same direction (a fold
  * line) the first copy is kept. Neighbours share their corners bit for bit, so a hash
- * of the exact coordinates finds them. skip[PSR_MAXV * i + e] is set for edge e of polygon i.
+ * of the exact coordinates finds them. skip[4 * i + e] is set for edge e of polygon i.
  * Returns 0 when out of memory. */
 static unsigned long long hash_edge(double ax, double ay, double bx, double by) {
     double v[4] = {ax, ay, bx, by};
@@ -228,11 +231,11 @@ static unsigned long long hash_edge(double ax, double ay, double bx, double by) 
 
 static int mark_shared_edges(const psr_poly *p, long np, signed char *skip) {
     long cap = 16;
-    while (cap < 2 * PSR_MAXV * np) cap *= 2;
+    while (cap < 8 * np) cap *= 2;
     long *slot = (long *)malloc(sizeof(long) * (size_t)cap);
     if (!slot) return 0;
     for (long k = 0; k < cap; k++) slot[k] = -1;
-    memset(skip, 0, (size_t)(PSR_MAXV * np));
+    memset(skip, 0, (size_t)(4 * np));
     for (long i = 0; i < np; i++) {
         for (int e = 0; e < p[i].n; e++) {
             int f = e + 1 == p[i].n ? 0 : e + 1;
@@ -243,12 +246,12 @@ static int mark_shared_edges(const psr_poly *p, long np, signed char *skip) {
             long k = (long)(h & (unsigned long long)(cap - 1));
             for (;; k = (k + 1) & (cap - 1)) {
                 long id = slot[k];
-                if (id < 0) { slot[k] = PSR_MAXV * i + e; break; }
-                long j = id / PSR_MAXV;
-                int g = (int)(id % PSR_MAXV), gn = g + 1 == p[j].n ? 0 : g + 1;
+                if (id < 0) { slot[k] = 4 * i + e; break; }
+                long j = id / 4;
+                int g = (int)(id % 4), gn = g + 1 == p[j].n ? 0 : g + 1;
                 double cx = p[j].x[g], cy = p[j].y[g], dx = p[j].x[gn], dy = p[j].y[gn];
-                if (cx == ax && cy == ay && dx == bx && dy == by) { skip[PSR_MAXV * i + e] = 1; break; }
-                if (cx == bx && cy == by && dx == ax && dy == ay) { skip[PSR_MAXV * i + e] = 1; skip[id] = 1; break; }
+                if (cx == ax && cy == ay && dx == bx && dy == by) { skip[4 * i + e] = 1; break; }
+                if (cx == bx && cy == by && dx == ax && dy == ay) { skip[4 * i + e] = 1; skip[id] = 1; break; }
             }
         }
     }
@@ -267,7 +270,7 @@ static int union_area(const psr_poly *p, long np, const psr_region *q, double ox
     if (!bins_build(&g, p, np)) { bins_free(&g); return 0; }
     long *stamp = (long *)malloc(sizeof(long) * (size_t)np);
     double *ts = q ? (double *)malloc(sizeof(double) * (size_t)(q->n + 1)) : NULL;
-    signed char *skip = (signed char *)malloc((size_t)(PSR_MAXV * np));
+    signed char *skip = (signed char *)malloc((size_t)(4 * np));
     psr_intervals cov = {NULL, NULL, 0, 0};
     if (!stamp || !skip || (q && !ts) || !mark_shared_edges(p, np, skip)) {
         free(stamp); free(ts); free(skip); bins_free(&g); return 0;
@@ -279,7 +282,7 @@ static int union_area(const psr_poly *p, long np, const psr_region *q, double ox
     for (long i = 0; i < np && ok; i++) {
         const psr_poly *pi = p + i;
         for (int e = 0; e < pi->n && ok; e++) {
-            if (skip[PSR_MAXV * i + e]) continue;
+            if (skip[4 * i + e]) continue;
             int f = e + 1 == pi->n ? 0 : e + 1;
             double ax = pi->x[e], ay = pi->y[e], bx = pi->x[f], by = pi->y[f];
             double dx = bx - ax, dy = by - ay;
@@ -492,10 +495,11 @@ static void crossing(const psr_vertex *a, const psr_vertex *b, long K, int k, ps
     out->m[k] = 0.0;
 }
 
-/* The valid part of the triangle of points (pa, pb, pc) as a counter-clockwise polygon;
- * returns 0 where it is empty or has no area. margins: point-major, K per point. */
+/* The valid part of the triangle of points (pa, pb, pc) as a counter-clockwise convex
+ * polygon of (px, py)[0..returned), PSR_MAXV at most; returns 0 where it is empty or has no
+ * area. margins: point-major, K per point. */
 static int valid_part(const double *x, const double *y, long K, const double *margins, long pa, long pb, long pc,
-                      psr_poly *out) {
+                      double *px, double *py) {
     psr_vertex buf[2][PSR_MAXV + 1];
     long pts[3] = {pa, pb, pc};
     int nv = 3, cur = 0;
@@ -528,21 +532,45 @@ static int valid_part(const double *x, const double *y, long K, const double *ma
         twice += cross2(w[v].x - w[0].x, w[v].y - w[0].y, w[u].x - w[0].x, w[u].y - w[0].y);
     }
     if (!(twice != 0.0)) return 0;
-    out->n = nv;
     for (int v = 0; v < nv; v++) {
         int s = twice > 0 ? v : nv - 1 - v;
-        out->x[v] = w[s].x;
-        out->y[v] = w[s].y;
+        px[v] = w[s].x;
+        py[v] = w[s].y;
     }
-    poly_box(out);
-    return 1;
+    return nv;
+}
+
+/* A convex counter-clockwise polygon of nv vertices as the fan (0 1 2 3), (0 3 4 5), ...
+ * of convex quadrilaterals (a triangle last where nv is odd), those with an area, into
+ * out; returns their number. The fan's diagonals are shared, in opposite directions, bit
+ * for bit: inside the union, they cancel. */
+static int fan(int nv, const double *px, const double *py, psr_poly *out) {
+    int k = 0;
+    for (int a = 1; a + 1 < nv; a += 2) {
+        int idx[4] = {0, a, a + 1, a + 2}, m = a + 2 < nv ? 4 : 3;
+        psr_poly *p = out + k;
+        double twice = 0.0;
+        for (int v = 0; v < m; v++) {
+            p->x[v] = px[idx[v]];
+            p->y[v] = py[idx[v]];
+        }
+        for (int v = 1; v + 1 < m; v++)
+            twice += cross2(p->x[v] - p->x[0], p->y[v] - p->y[0], p->x[v + 1] - p->x[0], p->y[v + 1] - p->y[0]);
+        if (!(twice > 0.0)) continue;
+        p->n = m;
+        poly_box(p);
+        k++;
+    }
+    return k;
 }
 
 /* The valid parts of a cell from its corners 0..3 (images cx, cy; margins cm[corner * K + k]),
- * its two triangles (0 1 2), (0 2 3) as cell_poly splits it, into out[0..2); returns their number. */
+ * its two triangles (0 1 2), (0 2 3) as cell_poly splits it, as convex pieces of at most
+ * four vertices into out[0 .. 2 PSR_CHUNKS); returns their number. */
 static int corner_valid_parts(const double *cx, const double *cy, long K, const double *cm, psr_poly *out) {
-    int np = valid_part(cx, cy, K, cm, 0, 1, 2, out);
-    np += valid_part(cx, cy, K, cm, 0, 2, 3, out + np);
+    double px[PSR_MAXV], py[PSR_MAXV];
+    int np = fan(valid_part(cx, cy, K, cm, 0, 1, 2, px, py), px, py, out);
+    np += fan(valid_part(cx, cy, K, cm, 0, 2, 3, px, py), px, py, out + np);
     return np;
 }
 
@@ -616,7 +644,7 @@ int psr_mask_area(long n, const double *x, const double *y, double orientation, 
     for (long c = 0; c < nc; c++) {
         if (!fold[c]) continue;
         long i = c / m, j = c % m;
-        if (!polys_reserve(&polys, 2)) { free(polys.p); free(ts); free(inside); return -2; }
+        if (!polys_reserve(&polys, 2 * PSR_CHUNKS)) { free(polys.p); free(ts); free(inside); return -2; }
         psr_poly *p = polys.p + polys.n;
         if (cut && cut[c]) {
             polys.n += cell_valid_parts(n, x, y, K, margins, i, j, p);
@@ -653,7 +681,9 @@ int psr_mask_area(long n, const double *x, const double *y, double orientation, 
         if (is_cut) {
             /* the valid parts of a cut cell: summed (clipped to q) where the cell is far
              * from F, as whole cells are; united with F where it is near */
-            if (!polys_reserve(&polys, 2)) { bins_free(&g); free(polys.p); free(ts); free(inside); return -2; }
+            if (!polys_reserve(&polys, 2 * PSR_CHUNKS)) {
+                bins_free(&g); free(polys.p); free(ts); free(inside); return -2;
+            }
             psr_poly *p = polys.p + polys.n;
             int k = cell_valid_parts(n, x, y, K, margins, i, j, p);
             if (near) { polys.n += k; continue; }
@@ -905,7 +935,7 @@ int psr_boundary_interval_scores(long n, const double *x, const double *y, const
                 }
                 if (!finite) continue;
                 bad += kind[c] != 1;
-                psr_poly parts[2];
+                psr_poly parts[2 * PSR_CHUNKS];
                 int np = corner_valid_parts(cx, cy, K, cm, parts);
                 for (int e = 0; e < np; e++) extra += poly_area(parts + e);
             }
