@@ -527,11 +527,19 @@ def polygon_ensemble(vertices, members: int, shift_deg: float, seed: int) -> lis
     """``members`` scoring polygons, each vertex of ``vertices`` moved by a random
     vector of length up to ``shift_deg`` degrees (uniform over the disc, independently
     per vertex and member; numpy's default generator seeded with ``seed``). A draw that
-    would make the polygon cross itself is drawn again."""
+    would make the polygon cross itself is drawn again, a thousand times per member at
+    most (a thin polygon of many vertices under a large shift could otherwise draw for
+    ever): then ValueError, naming the key."""
     rng = np.random.default_rng(seed)
     v = np.asarray(vertices, float)
     out = []
+    draws = 0
     while len(out) < members:
+        draws += 1
+        if draws > 1000 * members:
+            raise ValueError(f"refine.polygon_shift_deg: moving the scoring polygon's vertices by up to {shift_deg:g} "
+                             f"deg gave only {len(out)} of {members} valid polygons in {draws - 1} draws (the others "
+                             "cross themselves): use a smaller shift")
         r = shift_deg * np.sqrt(rng.random(len(v)))
         a = 2 * np.pi * rng.random(len(v))
         moved = v + np.c_[r * np.cos(a), r * np.sin(a)]

@@ -323,3 +323,12 @@ def test_convergence_and_sensitivity_figures(tmp_path, drawn):
     assert [line.get_gid() for line in left.get_lines()] == ["nominal", "member", "member"]
     (ranks,) = [line for line in right.get_lines() if line.get_gid() == "ranks"]
     assert sorted(ranks.get_ydata()) == [1, 1, 2, 2, 3, 3]  # the two members' ranks
+
+
+def test_an_ensemble_that_cannot_be_drawn_is_refused_not_drawn_for_ever():
+    """A thin zigzag polygon of many vertices: any shift of 30 deg makes it cross itself.
+    The ensemble gives up after its bounded number of draws, naming the key."""
+    x = np.linspace(-40, 40, 200)
+    zigzag = [(xi, 0.5 * (k % 2)) for k, xi in enumerate(x)] + [(40, -1.0), (-40, -1.0)]
+    with pytest.raises(ValueError, match="refine.polygon_shift_deg"):
+        rf.polygon_ensemble(zigzag, 2, 30.0, seed=1)
