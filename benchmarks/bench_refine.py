@@ -49,7 +49,7 @@ def main():
     args = parser.parse_args()
     cfg = config.load(args.config, check_sources=False)
     study, settings = config.study_from_dict(cfg, str(args.config)), config.refine_from_dict(cfg, str(args.config))
-    print(f"area rule: {rf.area_rule(study)}; slider grid {study.grid.n}; "
+    print(f"area rule: {study.area_rule}; slider grid {study.grid.n}; "
           f"{len(study.arm_lengths)} x {len(study.platform_edges)} designs, {len(study.mounting_angles_deg)} angles")
 
     grid_s = float("nan")

@@ -52,11 +52,6 @@ PATH_COLUMNS = ["table", "start", "evaluation", "l", "d", "gamma_deg", "area_deg
 SENSITIVITY_COLUMNS = ["member", "l", "d", "nominal_rank", "rank", "area_deg2"]
 
 
-def area_rule(study: Study) -> str:
-    """The study's area rule (``"cells"`` where the study predates the rule)."""
-    return getattr(study, "area_rule", "cells")
-
-
 def with_grid(study: Study, heights: int) -> Study:
     """The study at ``heights`` slider heights per side (the same range and slider 1)."""
     return dataclasses.replace(study, grid=dataclasses.replace(study.grid, n=int(heights)))
@@ -461,7 +456,7 @@ def convergence(study: Study, designs, heights, scores: dict | None = None):
     heights = sorted(int(n) for n in heights)
     scores = score_grids(study, designs, heights) if scores is None else scores
     steps = [with_grid(study, n).grid.step for n in heights]
-    q = ASSUMED_ORDER.get(area_rule(study), 1.0)
+    q = ASSUMED_ORDER[study.area_rule]
     angles = [float(g) for g in study.mounting_angles_deg]
     rows, limits = [], []
     for _, dsg in designs.iterrows():
