@@ -19,3 +19,23 @@ def solver():
 
     rig = rig_from_config(SMALL_RIG_CONFIG)
     return InverseSolver(rig, lookup.build(rig))
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures psr.plotting's functions save, drawn at their own dpi, to inspect."""
+    from psr import plotting
+
+    figures = []
+    save = plotting._save
+
+    def keep(plt, fig, path):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        save(plt, fig, path)
+        FigureCanvasAgg(fig)  # closing the figure left it without a canvas to draw on
+        fig.canvas.draw()
+        figures.append(fig)
+
+    monkeypatch.setattr(plotting, "_save", keep)
+    return figures

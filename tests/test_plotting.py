@@ -54,24 +54,6 @@ import pytest  # noqa: E402
 import shapely  # noqa: E402
 
 
-@pytest.fixture
-def drawn(monkeypatch):
-    """The figures the plotting functions save, drawn at their own dpi, to inspect."""
-    figures = []
-    save = plotting._save
-
-    def keep(plt, fig, path):
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-        save(plt, fig, path)
-        FigureCanvasAgg(fig)  # closing the figure left it without a canvas to draw on
-        fig.canvas.draw()
-        figures.append(fig)
-
-    monkeypatch.setattr(plotting, "_save", keep)
-    return figures
-
-
 def _overlaps(a, b) -> bool:
     return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
 

@@ -249,23 +249,6 @@ def test_refine_defaults_are_the_config_files():
 
 # -- figures ---------------------------------------------------------------------------
 
-@pytest.fixture
-def drawn(monkeypatch):
-    figures = []
-    save = plotting._save
-
-    def keep(plt, fig, path):
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-        save(plt, fig, path)
-        FigureCanvasAgg(fig)
-        fig.canvas.draw()
-        figures.append(fig)
-
-    monkeypatch.setattr(plotting, "_save", keep)
-    return figures
-
-
 def _panels(fig):
     return [a for a in fig.axes if a.get_label() != "<colorbar>" and a.get_xlabel()]
 
