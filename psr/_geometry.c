@@ -322,30 +322,83 @@ static int union_area(const psr_poly *p, long np, const psr_region *q, double ox
             }
         }
     }
-    /* The boundary of q inside the union. */
+    /* The boundary of q inside the union: the parts of q's edges inside a polygon, and
+     * the gaps between those whose side inside q is inside the union all the same (an
+     * edge of q along edges that neighbouring cells share lies inside no polygon's
+     * interior, but inside the union: the point just inside q beside the gap's middle
+     * tells, the gaps cut where a polygon's vertex lies on the edge). */
+    double *on = NULL;
+    long on_cap = 0;
     if (q && ok) {
         for (long k = 0; k < q->n && ok; k++) {
             long j = k + 1 == q->n ? 0 : k + 1;
             double ax = q->x[k], ay = q->y[k], dx = q->x[j] - ax, dy = q->y[j] - ay;
             double ex0 = dx > 0 ? ax : ax + dx, ex1 = dx > 0 ? ax + dx : ax;
             double ey0 = dy > 0 ? ay : ay + dy, ey1 = dy > 0 ? ay + dy : ay;
+            double len2 = dx * dx + dy * dy;
+            long non = 0;
             cov.n = 0;
-            for (long i = 0; i < np; i++) {
+            for (long i = 0; i < np && ok; i++) {
                 const psr_poly *pi = p + i;
                 if (pi->x1 < ex0 || pi->x0 > ex1 || pi->y1 < ey0 || pi->y0 > ey1) continue;
                 double t0, t1;
                 if (clip_convex(pi, ax, ay, dx, dy, &t0, &t1) && !intervals_push(&cov, t0, t1)) { ok = 0; break; }
+                for (int v = 0; v < pi->n; v++) {
+                    if (cross2(dx, dy, pi->x[v] - ax, pi->y[v] - ay) != 0.0 || !(len2 > 0.0)) continue;
+                    double t = ((pi->x[v] - ax) * dx + (pi->y[v] - ay) * dy) / len2;
+                    if (!(t > 0.0 && t < 1.0)) continue;
+                    if (non == on_cap) {
+                        long cap = on_cap ? 2 * on_cap : 64;
+                        double *grown = (double *)realloc(on, sizeof(double) * (size_t)cap);
+                        if (!grown) { ok = 0; break; }
+                        on = grown;
+                        on_cap = cap;
+                    }
+                    on[non++] = t;
+                }
             }
+            if (!ok) break;
+            for (long a = 1; a < non; a++) {  /* insertion sort: few, and only on degenerate edges */
+                double t = on[a];
+                long b = a;
+                while (b > 0 && on[b - 1] > t) { on[b] = on[b - 1]; b--; }
+                on[b] = t;
+            }
+            double len = sqrt(len2), eps = 1e-9 * (len > 1.0 ? len : 1.0);
+            double nx = len > 0.0 ? -dy / len : 0.0, ny = len > 0.0 ? dx / len : 0.0; /* into q */
             double u = 0.0;
-            for (long c = 0; c < cov.n; c++) {
-                double s0 = cov.t0[c] > u ? cov.t0[c] : u, s1 = cov.t1[c];
-                if (s1 > s0) {
-                    total_q += piece(ax, ay, dx, dy, s0, s1, ox, oy);
+            long next_on = 0;
+            for (long c = 0; c <= cov.n; c++) {
+                double s0 = c < cov.n ? cov.t0[c] : 1.0;
+                /* the gap [u, s0), cut at the vertices on the edge */
+                while (u < s0) {
+                    while (next_on < non && on[next_on] <= u) next_on++;
+                    double e = next_on < non && on[next_on] < s0 ? on[next_on] : s0;
+                    double mt = 0.5 * (u + e), mx = ax + mt * dx + eps * nx, my = ay + mt * dy + eps * ny;
+                    int inside = 0;
+                    long b = bin_of(my, g.y0, g.sy, g.nb) * g.nb + bin_of(mx, g.x0, g.sx, g.nb);
+                    for (long it = g.start[b]; it < g.start[b + 1] && !inside; it++) {
+                        const psr_poly *pi = p + g.items[it];
+                        if (mx < pi->x0 || mx > pi->x1 || my < pi->y0 || my > pi->y1) continue;
+                        inside = 1;
+                        for (int v = 0; v < pi->n && inside; v++) {
+                            int w = v + 1 == pi->n ? 0 : v + 1;
+                            inside = cross2(pi->x[w] - pi->x[v], pi->y[w] - pi->y[v], mx - pi->x[v], my - pi->y[v]) > 0.0;
+                        }
+                    }
+                    if (inside && e > u) total_q += piece(ax, ay, dx, dy, u, e, ox, oy);
+                    u = e;
+                }
+                if (c == cov.n) break;
+                double s1 = cov.t1[c];
+                if (s1 > u) {
+                    total_q += piece(ax, ay, dx, dy, u > s0 ? u : s0, s1, ox, oy);
                     u = s1;
                 }
             }
         }
     }
+    free(on);
     free(cov.t0);
     free(cov.t1);
     free(stamp);

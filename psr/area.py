@@ -310,12 +310,16 @@ def _part_polygons(parts: list[np.ndarray]) -> np.ndarray:
     return out
 
 
-def _boundary_area(cells: _Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray, fold: np.ndarray,
+def _boundary_area(cells: _Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray,
                    polygon) -> tuple[float, float]:
     """(area, area inside ``polygon``) of the whole cells and the cut cells' valid parts, on
-    shapely: summed where every cell is regular (they tile), else their plain union."""
+    shapely: summed where every cell is regular and they form one piece (they tile), else
+    their plain union."""
+    from scipy import ndimage
+
     parts = _part_polygons(valid_parts(cells, margin, cut))
-    if fold.any():
+    both = whole | cut
+    if (both & ~cells.regular).any() or ndimage.label(both)[1] > 1:
         geom = shapely.union_all(np.concatenate([_polygons(cells, whole), parts]))
         return float(geom.area), (float(_intersection(geom, polygon).area) if polygon is not None else 0.0)
     raw = float(cells.area[whole].sum() + shapely.area(parts).sum())

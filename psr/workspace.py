@@ -10,26 +10,22 @@ The map from slider heights to (roll, pitch) folds over itself near the corners 
 the workspace (the kinematic-lock regions), so the area is that of the union of the
 cell images, not their sum. A cell is "regular" where its image is a convex
 quadrilateral with the orientation of the sheet through the home pose; the others
-("folded": reversed, twisted or degenerate) and two rings of cells around them form F.
-A regular cell whose bounding box meets that of no cell of F overlaps no other cell (the
-map is a local homeomorphism there and the sheet through home covers each point once),
-so
-
-    area = sum of the areas of those cells + area(union of the rest),
-
-the rest being F and the regular cells near it. Compiled (``psr/_geometry.c``), that
-union is exact by the boundary formula: the parts of the cells' edges inside no other
-cell, integrated; an edge two neighbouring cells share cancels, so the work follows
-the outline of F, not its cells. Inside a scoring polygon, the summed cells it cuts
-are clipped one by one and the boundary of the polygon inside the union is added. All
-mounting angles are scored in one pass: a cell is valid at the angles between the
-largest gamma_min and the smallest gamma_max of its corners. Without a compiler a
-similar decomposition runs on shapely (a general union over F only, cheap
-cell-by-polygon intersections for the regular cells that meet it); it assumes more
-(regular cells outside F overlap no other cell) and is up to 1.8e-7 off on a few of
-the study's designs (l = 1.2, d = 0.55). The tests and
+("folded": reversed, twisted or degenerate) enter as their two triangles. Compiled
+(``psr/_geometry.c``), the union of every valid cell is exact by the boundary formula:
+the parts of the cells' edges inside no other cell, integrated. An edge two neighbouring
+cells share cancels, so the work follows the workspace's outline and its folds, not its
+cells (1.1-1.5 ms for 40,000 cells). No cell is assumed to overlap nothing: uniting
+only the folded cells and two rings around them, and summing the rest, missed a pleat
+(two folds close together) whose sheets overlap many rings away, 156 deg^2 too much on
+a design outside the study. Inside a scoring polygon, the polygon's edges inside the
+union are added (where one runs along edges neighbours share, the point just inside the
+polygon beside it decides). All mounting angles are scored in one pass over the cells:
+a cell is valid at the angles between the largest gamma_min and the smallest gamma_max
+of its corners; where every valid cell is regular their areas add up, where not that
+angle takes the exact union. Without a compiler shapely does the same: one regular
+sheet in one piece is summed, anything else united by parts. The tests and
 ``benchmarks/bench_workspace.py`` compare both with the plain union of every cell, on
-folded, disjoint and holed designs across the study's range.
+folded, pleated, disjoint and holed designs.
 
 Two area rules
 --------------
@@ -333,7 +329,12 @@ def areas(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = Non
         return area(sweep, valid), (area(sweep, valid, polygon) if polygon is not None else 0.0)
     cells = sweep.cells
     bool_mask = cell_mask(valid)
-    mask, fold = bool_mask.view(np.int8), _fold_mask(cells, bool_mask).view(np.int8)
+    # Every cell enters the boundary-formula union (the "fold" set is all of them): the
+    # edges neighbours share cancel, so the work follows the workspace's outline and the
+    # folds, and no cell is assumed to overlap nothing (a pleat, two folds close together,
+    # overlaps cells many rings from its folded cells: 156 deg^2 too much when only two
+    # rings around the folds were united).
+    mask = fold = bool_mask.view(np.int8)
     roll, pitch = np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch)
     raw, inside = None, 0.0
     for qx, qy, sign in rings or [(np.zeros(0), np.zeros(0), 0)]:
@@ -364,17 +365,14 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
     if method == "fast" and _compiled.library() is not None and (polygon is None or _rings(polygon) is not None):
         raw, inside = areas(sweep, valid, polygon)
         return raw if polygon is None else inside
-    # area(R u F) = area(R) + area(F) - area(R n F), with R the regular cells (which do
-    # not overlap one another, so area(R n F) is a sum over cells) and F the folded union.
-    regular, folded, candidates = _folded_part(sweep, mask)
-    if polygon is None:
-        extra = folded.area - _overlap(folded, candidates) if folded is not None else 0.0
-        return float(cells.area[regular].sum()) + extra
-    total = _clipped_sum(cells, regular, polygon, _inside(sweep, polygon))
-    if folded is not None:
-        folded = _intersection(folded, polygon)
-        total += folded.area - _overlap(folded, candidates)
-    return total
+    # Without a compiler: one regular sheet in one piece tiles the plane (its cells'
+    # areas add up, clipped to the polygon); anything else takes the exact union by parts.
+    if not (mask & ~cells.regular).any() and pieces(valid) == 1:
+        if polygon is None:
+            return float(cells.area[mask].sum())
+        return _clipped_sum(cells, mask, polygon, _inside(sweep, polygon))
+    geom = _union(cells, mask)
+    return float((geom if polygon is None else _intersection(geom, polygon)).area)
 
 
 #: How a workspace's area is measured (config key ``area``, docs/workspace.md): ``cells``,
@@ -470,7 +468,7 @@ def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon |
     rings = _rings(polygon) if polygon is not None else []
     if lib is None or rings is None:
         whole, cut = boundary_cells(cells, margin)
-        return _boundary_area(cells, margin, whole, cut, _fold_mask(cells, whole | cut), polygon)
+        return _boundary_area(cells, margin, whole, cut, polygon)
     k, n = len(margin), cells.roll.shape[0]
     flat = np.ascontiguousarray(np.moveaxis(margin, 0, -1)).reshape(-1) if k else np.zeros(1)  # point-major
     whole, cut = np.empty((2, n - 1, n - 1), np.int8)
@@ -478,7 +476,7 @@ def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon |
                               whole, cut):
         raise MemoryError("psr: out of memory in the workspace area")
     whole, cut = whole.view(bool), cut.view(bool)
-    fold = _fold_mask(cells, whole | cut)
+    fold = whole | cut  # every cell and part in the union, as in areas()
     roll, pitch = np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch)
     args = (cells.orientation, cells.kind, cells.area, cells.lower, cells.upper, whole.view(np.int8),
             fold.view(np.int8))
@@ -495,7 +493,10 @@ def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon |
 def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) -> tuple[np.ndarray, np.ndarray,
                                                                                        np.ndarray]:
     """(cell-rule areas, boundary-rule areas, pieces) with the ball-joint limit at each
-    mounting angle, as :func:`mounting_angle_areas` gives them, both rules in one pass."""
+    mounting angle, as :func:`mounting_angle_areas` gives them, both rules in one pass.
+    At an angle whose workspace is in several pieces of regular cells the areas are the
+    pieces' sums (more than the union where their images overlap; the study ranks only
+    one-piece angles)."""
     base_constraints = constraints.without_ball_joint()
     gammas = np.ascontiguousarray(np.asarray(gammas_deg, dtype=float).reshape(-1))
     lib = _compiled.library()
@@ -527,7 +528,9 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
     if status:
         raise MemoryError("psr: out of memory scoring the mounting angles")
     for k in np.nonzero(irregular)[0]:
-        # a fold or a cell of the other orientation among them: the exact union
+        # a fold or a cell of the other orientation among them: the exact union. (Regular
+        # cells in several pieces are summed: where two pieces' images overlap, that is
+        # more than their union; such an angle is never ranked, Table III needs one piece.)
         with np.errstate(invalid="ignore"):
             v = base & (sweep.gamma_min_deg <= gammas[k]) & (gammas[k] <= sweep.gamma_max_deg)
         cells_areas[k] = area(sweep, v)
@@ -625,7 +628,7 @@ def mounting_angle_areas(sweep: Sweep, constraints: Constraints, gammas_deg) -> 
     if lib.psr_interval_scores(m1, m2, lo, np.ascontiguousarray(hi), cells.area, cells.kind, len(gammas), gammas,
                                found, counts, irregular):
         raise MemoryError("psr: out of memory scoring the mounting angles")
-    for k in np.nonzero(irregular)[0]:
+    for k in np.nonzero(irregular)[0]:  # as in mounting_angle_scores
         with np.errstate(invalid="ignore"):
             v = base & (sweep.gamma_min_deg <= gammas[k]) & (gammas[k] <= sweep.gamma_max_deg)
         found[k] = area(sweep, v)

@@ -319,3 +319,34 @@ def test_region_survives_a_geos_robustness_failure(l, d, n):
     r = ws.region(s, v)
     assert r.geometry.is_valid and r.pieces == 1
     assert r.area_deg2 == pytest.approx(ws.area(s, v, method="union"), rel=1e-12)
+
+
+# Found by a hostile review: a pleat (two folds close together) overlaps cells many rings
+# away from its folded cells, so uniting only two rings around them counted up to 156 deg^2
+# twice. Every cell now enters the compiled union; the path without a compiler unites by
+# parts unless one regular sheet in one piece tiles.
+PLEATS = [
+    (Design(1.327, 2.756), ws.SliderGrid(n=50), ws.Constraints(eq14=False, eq16=-0.3)),
+    (Design(1.208, 1.473), ws.SliderGrid(n=50), ws.Constraints(eq14=True, eq15=True, eq16=None)),
+    (Design(l=0.6990467963319864, d=2.4611705432016806), ws.SliderGrid(h1=2.5173495122042358, lo=-1.0196452912704235,
+                                                                         hi=4.0447771101006085, n=78),
+     ws.Constraints(eq14=False, eq16=-0.9311468722681311)),
+]
+
+
+@pytest.mark.parametrize("design, grid, constraints", PLEATS)
+@pytest.mark.parametrize("engine", ["compiled", "shapely"])
+def test_pleated_workspaces_are_counted_once(design, grid, constraints, engine, monkeypatch):
+    from psr import _compiled
+
+    s = ws.sweep(design, grid)
+    v = s.valid(constraints)
+    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(v)))
+    polygon = ws.scoring_polygon([(-60, -60), (60, -60), (60, 60), (-60, 60)])
+    inside = plain.intersection(polygon).area
+    if engine == "shapely":
+        monkeypatch.setattr(_compiled, "library", lambda: None)
+    assert ws.area(s, v) == pytest.approx(plain.area, rel=1e-9)
+    assert ws.area(s, v, polygon) == pytest.approx(inside, rel=1e-9)
+    cells_raw = ws.area(s, v)
+    assert ws.workspace_areas(s, constraints)[0] >= cells_raw - 1e-9  # never below the cell rule
