@@ -5,9 +5,7 @@
  *
  * The workspace is the union of the cell images: convex quadrilaterals where the map is
  * regular, two triangles (p0, p1, p2), (p0, p2, p3) where a cell is folded or twisted.
- * Regular cells away from the folds do not overlap anything and are summed; the cells
- * that may overlap (the folded set F of workspace.py and the regular cells whose
- * bounding box meets one of F's) are united exactly by the boundary formula
+ * Every valid cell is united exactly by the boundary formula
  *
  *     area(U) = 1/2 * sum over the boundary of U of (x dy - y dx),
  *
@@ -17,7 +15,8 @@
  * cover the same side of it) counts once. Neighbouring cells share their corners bit
  * for bit, so those coincidences are found exactly. Inside a polygon Q (the scoring
  * polygon), the boundary of U n Q is the boundary of U inside Q plus the boundary of Q
- * inside U.
+ * inside U. Edges two neighbours share in opposite directions cancel and are skipped,
+ * so the work follows the outline of U and its folds, not its cells.
  */
 
 /* The valid part of a triangle clipped by K <= PSR_MAXK constraint margins (the
@@ -666,9 +665,10 @@ static int polys_reserve(psr_polys *v, long k) {
 
 /* Exact area of the union of the images of the cells in mask ((n-1)^2, 0/1), and of its
  * part inside q (nq > 0 vertices, counter-clockwise; out[1] = 0 where nq == 0).
- * kind, area, lower, upper: psr_cells; fold: the cells of F (non-convex cells and
- * rings around them, within mask or cut). Cells of F that are convex enter as
- * quadrilaterals, the others as their two triangles. cut (NULL: none): cells the
+ * kind, area, lower, upper: psr_cells; fold: the cells that enter the union (psr.workspace
+ * passes every cell of mask and cut: a cell left out is summed where its bounding box
+ * meets no united cell, which is exact only where no sheet overlaps it). Convex cells
+ * enter as quadrilaterals, the others as their two triangles. cut (NULL: none): cells the
  * constraint boundary cuts, which enter as their valid parts under the K margins
  * (n^2 x K, point-major; see valid_part) instead of whole. Returns 0, or -2 when out of memory. */
 int psr_mask_area(long n, const double *x, const double *y, double orientation, const signed char *kind,

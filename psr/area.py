@@ -1,8 +1,8 @@
-"""The area engine on shapely: the union of the grid cells' images without the plain
-union of every cell (the path psr takes without a C compiler; the compiled engine is
+"""The area engine on shapely: the union of the grid cells' images (the path psr takes
+without a C compiler, and the region's geometry; the compiled engine is
 ``psr/_geometry.c``, the method is in :mod:`psr.workspace`'s docstring). The cells'
-images, the folded set F and the rings around it, the union over F and the regular cells
-clipped one by one: functions of the cells and masks they are given, nothing else.
+images, their exact union by parts, the cells clipped one by one by a polygon, and the
+boundary rule's valid parts: functions of the cells and masks they are given, nothing else.
 """
 
 from __future__ import annotations
@@ -18,10 +18,6 @@ import shapely
 
 if TYPE_CHECKING:
     from .workspace import Sweep
-
-#: Rings of grid cells around the folded cells that are treated as folded too.
-FOLD_MARGIN = 2
-
 
 #: Corner k = 0..3 of cell (i, j) is grid point (i + di, j + dj): counter-clockwise in grid order.
 _CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
@@ -153,92 +149,6 @@ def _union(cells: _Cells, mask: np.ndarray):
     if twisted.any():
         parts.append(shapely.union_all(_polygons(cells, twisted)))
     return _union_parts(parts)
-
-
-def _dilate(mask: np.ndarray, rings: int) -> np.ndarray:
-    """``mask`` grown by ``rings`` rings of cells, diagonal neighbours included (a binary
-    dilation by a (2 rings + 1)-square, as ``rings`` dilations by the 3 x 3 square)."""
-    out = np.zeros_like(mask)
-    n1, n2 = mask.shape
-    rows = np.zeros_like(mask)
-    for d in range(-rings, rings + 1):
-        rows[max(0, d): n1 + min(0, d)] |= mask[max(0, -d): n1 - max(0, d)]
-    for d in range(-rings, rings + 1):
-        out[:, max(0, d): n2 + min(0, d)] |= rows[:, max(0, -d): n2 - max(0, d)]
-    return out
-
-
-def _fold_mask(cells: _Cells, mask: np.ndarray) -> np.ndarray:
-    """F: the masked cells that are not regular and two rings of masked cells around them."""
-    folded = mask & ~cells.regular
-    if not folded.any():
-        return folded
-    # Cells whose corners look regular can still overlap next to a fold (the map folds
-    # inside them): two rings of cells around the folded ones join them.
-    return _dilate(folded, FOLD_MARGIN) & mask
-
-
-def _folded_part(sweep: Sweep, mask: np.ndarray):
-    """Split the masked cells for the exact area (cached per mask on the sweep).
-
-    Returns (regular, folded union, candidates): the mask of the regular cells, the
-    union of the folded cells' images (None where there are none), and the regular
-    cells whose images may meet that union (shapely polygons, or None).
-    """
-    cells = sweep.cells
-    folded = mask & ~cells.regular
-    if not folded.any():
-        return mask.copy(), None, None
-    # Cells whose corners look regular can still overlap next to a fold (the map folds
-    # inside them): two rings of cells around the folded ones join them. One ring
-    # leaves differences of 5e-5 of the area; two leave rounding (benchmarks/bench_workspace.py).
-    folded = _dilate(folded, FOLD_MARGIN) & mask
-    regular = mask & ~folded
-    key = ("folded", np.packbits(mask).tobytes())
-    if key not in sweep._cache:
-        union = _union(cells, folded)
-        # Candidates: regular cells whose bounding box meets that of a piece of the union
-        # (the folds sit at separate corners, so one box for all would take in most cells).
-        boxes = shapely.bounds(np.asarray(getattr(union, "geoms", [union])))
-        idx = np.nonzero(regular)
-        lo, hi = cells.lower[:, idx[0], idx[1]].T, cells.upper[:, idx[0], idx[1]].T
-        hit = np.zeros(len(lo), bool)
-        for x0, y0, x1, y1 in boxes:
-            hit |= (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
-        near = np.zeros_like(regular)
-        near[idx[0][hit], idx[1][hit]] = True
-        for old in [k for k in sweep._cache if k[0] == "folded"]:
-            del sweep._cache[old]  # one mask at a time: a sweep's masks are scored in turn
-        sweep._cache[key] = union, shapely.polygons(cells.quads(near))
-    return (regular, *sweep._cache[key])
-
-
-def _overlap(union, candidates) -> float:
-    """Area shared by ``union`` and the (mutually non-overlapping) candidate cells."""
-    if union is None or union.is_empty or candidates is None or len(candidates) == 0:
-        return 0.0
-    shapely.prepare(union)
-    hit = candidates[shapely.intersects(union, candidates)]
-    inside = shapely.contains(union, hit)  # cheap, and most hits lie wholly inside
-    return float(shapely.area(hit[inside]).sum() + _shared_area(hit[~inside], union))
-
-
-def _shared_area(polys: np.ndarray, union) -> float:
-    """Total area of ``polys`` (non-overlapping cells) inside ``union``.
-
-    Their coverage union overlaid once with ``union`` costs far less than one overlay
-    per cell; where GEOS cannot take that path (the cells do not quite tile, or the
-    overlay meets a robustness failure), one overlay per cell.
-    """
-    if len(polys) == 0:
-        return 0.0
-    try:
-        tiled = shapely.coverage_union_all(polys)
-        if tiled.is_valid and math.isclose(tiled.area, shapely.area(polys).sum(), rel_tol=1e-12):
-            return float(_intersection(tiled, union).area)
-    except shapely.errors.GEOSException:
-        pass
-    return float(shapely.area(_intersection(polys, union)).sum())
 
 
 def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, inside_point: np.ndarray) -> float:

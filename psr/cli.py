@@ -52,6 +52,8 @@ def _option(rule, integer: bool = False):
         t = text.strip()
         if (_INTEGER if integer else _NUMBER).match(t):
             value = int(t) if integer else float(t)
+            if integer and not config._finite(value):  # no float holds it: beyond every range
+                raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {config._g(value)}")
         elif not integer and t.lower() in _WORDS:
             value = _WORDS[t.lower()]
         else:

@@ -172,7 +172,10 @@ def _is_number(_checker, x) -> bool:
 
 
 def _is_integer(_checker, x) -> bool:
-    return isinstance(x, int) and not isinstance(x, bool)
+    # an integer no float can hold (2^1024 and up) is refused as a number is: otherwise it
+    # would pass as an integer while jsonschema skips its minimum and maximum, which apply
+    # to numbers only
+    return isinstance(x, int) and not isinstance(x, bool) and _finite(x)
 
 
 def _with_defaults(validator_class):
@@ -225,7 +228,9 @@ def _g(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, int):
-        return str(v) if abs(v) < 10**20 else f"{v:.6g}"
+        if abs(v) < 10**20:
+            return str(v)
+        return f"{v:.6g}" if _finite(v) else f"an integer of {len(str(abs(v)))} digits"
     if isinstance(v, float):
         return f"{v:.6g}"
     return repr(v)
@@ -333,6 +338,8 @@ def _range_values(cfg: dict, key: str, positive: bool = False, lo: float | None 
 
 
 def _size(nbytes: float) -> str:
+    if not math.isfinite(nbytes):
+        return "more than any machine has"
     for unit, scale in (("TiB", 2**40), ("GiB", 2**30), ("MiB", 2**20)):
         if nbytes >= scale:
             return f"{nbytes / scale:.3g} {unit}"
@@ -360,7 +367,7 @@ def max_table_increments() -> int:
 def _check_study(cfg: dict) -> None:
     g = cfg["slider_grid"]
     n = g["heights"]
-    problem = memory_problem(f"{n} heights per slider", float(n) ** 2, SWEEP_BYTES_PER_POINT,
+    problem = memory_problem(f"{n} heights per slider", float(n) * float(n), SWEEP_BYTES_PER_POINT,
                              f"at most {max_grid_heights()} heights")
     if problem:
         raise _Bad("slider_grid.heights", problem)
@@ -520,7 +527,7 @@ def _check_rig(cfg: dict) -> None:
         raise _Bad(keys["home_height"], f"{home_text} is outside the rail travel {travel} less its "
                                         f"margin {margin_text} ({lo + margin:g}..{hi - margin:g} m)")
     increments = rig["lookup_table"]["increments"]
-    problem = memory_problem(f"a lookup table of {increments} increments per slider", float(increments + 1) ** 2,
+    problem = memory_problem(f"a lookup table of {increments} increments per slider", float(increments + 1) * float(increments + 1),
                              TABLE_BYTES_PER_POINT, f"at most {max_table_increments()} increments")
     if problem:
         raise _Bad("rig.lookup_table.increments", problem)
@@ -636,7 +643,7 @@ def _check_refine(cfg: dict) -> None:
     heights = cfg["refine"]["convergence_heights"]
     if any(b <= a for a, b in zip(heights, heights[1:])):
         raise _Bad("refine.convergence_heights", f"must increase strictly (coarse to fine), got {heights}")
-    problem = memory_problem(f"{heights[-1]} heights per slider", float(heights[-1]) ** 2, SWEEP_BYTES_PER_POINT,
+    problem = memory_problem(f"{heights[-1]} heights per slider", float(heights[-1]) * float(heights[-1]), SWEEP_BYTES_PER_POINT,
                              f"at most {max_grid_heights()} heights")
     if problem:
         raise _Bad("refine.convergence_heights", problem)

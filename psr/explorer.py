@@ -62,12 +62,27 @@ def read_study_table(path) -> pd.DataFrame:
     import pandas as pd
 
     try:
-        table = pd.read_csv(path)
+        _check_fields(path)
+        table = pd.read_csv(path, index_col=False)
     except FileNotFoundError:
         raise ExplorerError(f"{path}: no such file (the study's table: snakemake reports/study.csv)") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
         raise ExplorerError(f"{path}: not a study table: {str(err).strip()}") from None
     return check_table(table, str(path))
+
+
+def _check_fields(path) -> None:
+    """Every line of a CSV file with as many fields as its header: pandas would take a
+    longer row's first fields for an index and shift the rest, and pad a shorter one."""
+    import csv
+
+    with open(path, newline="", encoding="utf-8-sig") as f:
+        rows = csv.reader(f)
+        header = next(rows, None)
+        for row in rows:
+            if row and header is not None and len(row) != len(header):
+                raise ExplorerError(f"{path}, line {rows.line_num}: {len(row)} fields where the header has "
+                                    f"{len(header)}")
 
 
 def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFrame:
@@ -104,9 +119,16 @@ def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFram
             row = int(np.flatnonzero(~(np.isfinite(values) & (values >= 0) & (values == np.round(values))))[0])
             raise ExplorerError(f"{source}, row {row + 2}: column pieces must be a count (0, 1, 2, ...), "
                                 f"got {table[column].iloc[row]!r}")
-        if column in ("l", "d") and not (np.isfinite(values) & (values > 0)).all():
-            row = int(np.flatnonzero(~(np.isfinite(values) & (values > 0)))[0])
-            raise ExplorerError(f"{source}, row {row + 2}: column {column} must be a positive length (r), "
+        if column in ("l", "d") and not (np.isfinite(values) & (values > 0) & (values <= 1000)).all():
+            row = int(np.flatnonzero(~(np.isfinite(values) & (values > 0) & (values <= 1000)))[0])
+            raise ExplorerError(f"{source}, row {row + 2}: column {column} must be a positive length (r) of at most "
+                                f"1000, got {table[column].iloc[row]!r}")
+        # a number where given (empty: NaN, as the study writes a missing value), never infinite;
+        # the Table II score is always given
+        wrong = np.isinf(values) | (values.isna() if column == "polygon_area_deg2" else False)
+        if wrong.any():
+            row = int(np.flatnonzero(wrong)[0])
+            raise ExplorerError(f"{source}, row {row + 2}: column {column} must be a finite number, "
                                 f"got {table[column].iloc[row]!r}")
         out[column] = values.astype(float)
     if out.duplicated(["l", "d"]).any():

@@ -48,8 +48,8 @@ import shapely
 
 from . import _compiled, model
 # the shapely engine, psr.area (re-exported: tests use them)
-from .area import (_boundary_area, _Cells, _clipped_sum, _corner, _fold_mask, _folded_part,  # noqa: F401
-                   _intersection, _overlap, _polygons, _union, cell_mask)
+from .area import (_boundary_area, _Cells, _clipped_sum, _corner, _intersection, _polygons,  # noqa: F401
+                   _union, cell_mask)
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
@@ -72,6 +72,11 @@ class SliderGrid:
             raise WorkspaceError(f"slider grid 'n' must be an integer >= 2 (an empty grid has no cells), got {self.n!r}")
         if not self.hi > self.lo:
             raise WorkspaceError(f"slider grid needs 'lo' < 'hi', got lo={self.lo!r}, hi={self.hi!r}")
+        with np.errstate(over="ignore", invalid="ignore"):
+            h = np.linspace(float(self.lo), float(self.hi), int(self.n))
+        if not (np.all(np.isfinite(h)) and np.all(np.diff(h) > 0)):
+            raise WorkspaceError(f"slider grid from lo={self.lo!r} to hi={self.hi!r} in {self.n} heights does not give "
+                                 "distinct finite heights (the span or the step is beyond a float)")
 
     @property
     def heights(self) -> np.ndarray:
@@ -558,38 +563,19 @@ def pieces(valid: np.ndarray) -> int:
     return int(ndimage.label(mask)[1])
 
 
-def _region_geometry(sweep: Sweep, mask: np.ndarray):
-    """The union of the masked cells' images, by coverage unions where the cells tile."""
-    cells = sweep.cells
-    regular, folded, candidates = _folded_part(sweep, mask)
-    if folded is None:
-        # Regular cells tile the plane edge to edge: their coverage union is exact and fast.
-        return shapely.coverage_union_all(_polygons(cells, regular))
-    # Regular cells that meet the folded union may overlap one another (a sheet that
-    # folds twice): they join the general union; the rest still tile.
-    shapely.prepare(folded)
-    meet = candidates[shapely.intersects(folded, candidates)]
-    far = regular.copy()
-    far[regular] = ~shapely.intersects(folded, shapely.polygons(cells.quads(regular)))
-    return shapely.union_all([shapely.coverage_union_all(_polygons(cells, far)),
-                              shapely.union_all(np.append(meet, folded))], grid_size=1e-9)
-
-
 def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
     """The workspace of the valid points as a shapely geometry with its area, pieces and extents."""
     cells = sweep.cells
     mask = cell_mask(valid)
     if not mask.any():
         return Workspace(shapely.Polygon(), 0.0, 0, 0, (math.nan, math.nan), (math.nan, math.nan))
-    try:
-        geom = _region_geometry(sweep, mask)
-    except shapely.errors.GEOSException:
-        # GEOS can meet a robustness failure ("side location conflict") where a coverage
-        # union of a nearly degenerate fold is not quite valid: the exact union by parts
-        # (psr.area._union, which snaps where it must) then gives the same region.
-        geom = _union(cells, mask)
-        if not geom.is_valid:
-            geom = shapely.make_valid(geom)
+    # The exact union by parts (psr.area._union): each edge-connected group of convex
+    # cells of one orientation by a coverage union, checked against its cells' areas
+    # (a pleat that overlaps itself is split until it is not), the twisted cells' triangles
+    # by a general union, snapped where GEOS finds the parts' shared edges non-noded.
+    geom = _union(cells, mask)
+    if not geom.is_valid:
+        geom = shapely.make_valid(geom)
     parts = list(getattr(geom, "geoms", [geom]))
     x0, y0, x1, y1 = geom.bounds
     return Workspace(geom, float(geom.area), pieces(valid), sum(len(p.interiors) for p in parts),

@@ -34,6 +34,13 @@ def test_repository_config_is_valid():
     ({"scoring_polygon": [[0, 0], [1, 1]]}, "scoring_polygon"),
     ({"ranking": {"top": 0}}, "ranking.top"),
     ({"area": "polygon"}, "area"),
+    # integers no float holds skipped their ranges, or crashed a check (a hostile review)
+    ({"refine": {"polygon_members": 10**309}}, "refine.polygon_members"),
+    ({"refine": {"convergence_heights": [100, 200, 10**400]}}, "refine.convergence_heights.2"),
+    ({"slider_grid": {"heights": 10**400}}, "slider_grid.heights"),
+    ({"rig": {"tick_hz": 10**400}}, "rig.tick_hz"),
+    ({"slider_grid": {"min_height": -1e308, "max_height": 1e308}}, "slider_grid"),  # the span is no float
+    ({"slider_grid": {"min_height": 0.0, "max_height": 5e-324}}, "slider_grid"),  # the step is 0
     ({"area": ["cells"]}, "area"),
     ({"rig_typo": {}}, "top level"),
 ])

@@ -131,6 +131,36 @@ def test_a_table_missing_a_column_is_refused_by_name(tiny, tmp_path):
         explorer.read_study_table(tmp_path / "absent.csv")
 
 
+@pytest.mark.parametrize("value", ["", "nan", "inf", "-inf"])
+def test_a_score_that_is_not_a_number_is_refused(tiny, tmp_path, value):
+    """Found by a hostile review: a one-piece design without a finite Table II score got
+    as far as plotly's colour check (a multi-line ValueError)."""
+    _, table = tiny
+    bad = table.copy()
+    bad["polygon_area_deg2"] = bad["polygon_area_deg2"].astype(object)
+    bad.loc[1, "polygon_area_deg2"] = value
+    path = tmp_path / "study.csv"
+    bad.to_csv(path, index=False)
+    with pytest.raises(explorer.ExplorerError, match=r"row 3: column polygon_area_deg2 must be a finite number"):
+        explorer.read_study_table(path)
+
+
+def test_ragged_rows_and_absurd_lengths_are_refused(tiny, tmp_path):
+    """A row with more fields than the header (pandas took its first fields for an index
+    and shifted the rest) or fewer (padded), and a length no float survives squaring."""
+    _, table = tiny
+    path = tmp_path / "study.csv"
+    header = ",".join(table.columns[:7])
+    for row, fields in (("1,1,True,1,1,1,30,5,5", 9), ("1,1,True", 3)):
+        path.write_text(f"{header}\n{row}\n")
+        with pytest.raises(explorer.ExplorerError, match=rf"study\.csv, line 2: {fields} fields where the header has 7"):
+            explorer.read_study_table(path)
+    bad = table.copy()
+    bad.loc[0, "l"] = 1e300
+    with pytest.raises(explorer.ExplorerError, match=r"row 2: column l must be a positive length \(r\) of at most 1000"):
+        explorer.check_table(bad, "mine")
+
+
 def test_the_page_is_one_offline_file_written_atomically(data, tmp_path):
     path = tmp_path / "explorer.html"
     size = explorer.write_explorer(path, data)

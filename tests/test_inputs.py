@@ -157,6 +157,8 @@ CASES = [
     ("workspace-n-3", ["workspace", "--l", "1", "--d", "1", "--n", "3"], {}, 2,
      "argument --n: must be an integer in [10, "),
     ("workspace-n-huge", ["workspace", "--l", "1", "--d", "1", "--n", "1000000"], {}, 2, "--n"),
+    ("workspace-n-no-float", ["workspace", "--l", "1", "--d", "1", "--n", "9" * 400], {}, 2,
+     "--n: must be an integer in [10, 2930], got an integer of 400 digits"),
     ("workspace-eq16-nan", ["workspace", "--l", "1", "--d", "1", "--eq16", "nan"], {}, 2, "--eq16"),
     ("workspace-polygon-nan", ["workspace", "--l", "1", "--d", "1", "--polygon", "0,0 1,nan 1,0"], {}, 2,
      "--polygon"),
