@@ -400,16 +400,17 @@ properties:
     description: >
       The study beyond its grid (psr/refine.py): the continuous optimum of each table,
       the slider grid's discretisation error (Richardson extrapolation) and Table II's
-      sensitivity to the scoring polygon.
+      sensitivity to the scoring polygon. The maxima keep each job within hours (a
+      design scored at 200 heights costs about 30 ms, at 2930 about 13 s).
     type: object
     additionalProperties: false
     default: {}
     properties:
-      starts: {type: integer, minimum: 1, maximum: 50, default: 5, description: "the optimiser starts from ranks 1..starts of each table"}
+      starts: {type: integer, minimum: 1, maximum: 20, default: 5, description: "the optimiser starts from ranks 1..starts of each table"}
       tolerance_steps: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02, description: "Nelder-Mead stops when its simplex spans at most this fraction of a design-grid step (l, d: designs' step; gamma: the mounting angles' step) ..."}
       tolerance_deg2: {type: number, minimum: 0, default: 0.01, description: "... and its scores agree to this, deg^2"}
-      max_evaluations: {type: integer, minimum: 1, maximum: 100000, default: 200, description: "score evaluations per start"}
-      map_points: {type: integer, minimum: 2, maximum: 201, default: 21, description: "the objective map around each optimum (the figure): map_points x map_points designs"}
+      max_evaluations: {type: integer, minimum: 1, maximum: 5000, default: 200, description: "score evaluations per start"}
+      map_points: {type: integer, minimum: 2, maximum: 61, default: 21, description: "the objective map around each optimum (the figure): map_points x map_points designs"}
       map_half_width_steps: {type: number, exclusiveMinimum: 0, maximum: 100, default: 2, description: "the map spans this many design-grid steps to each side of the optimum"}
       convergence_heights:
         type: array
@@ -418,8 +419,8 @@ properties:
         items: {type: integer, minimum: 2}
         default: [100, 200, 400, 800]
         description: "slider grids of the convergence study, heights per side, strictly increasing (at least three: Richardson needs them), each within the memory budget"
-      convergence_top: {type: integer, minimum: 1, maximum: 1000, default: 10, description: "ranks of each table in the convergence study (with the paper's twelve designs)"}
-      polygon_members: {type: integer, minimum: 1, maximum: 1000, default: 8, description: "scoring polygons in the sensitivity ensemble"}
+      convergence_top: {type: integer, minimum: 1, maximum: 100, default: 10, description: "ranks of each table in the convergence study (with the paper's twelve designs)"}
+      polygon_members: {type: integer, minimum: 1, maximum: 100, default: 8, description: "scoring polygons in the sensitivity ensemble"}
       polygon_shift_deg: {type: number, minimum: 0, maximum: 30, default: 2, description: "each vertex moves by up to this many degrees (uniform in a disc, independently)"}
-      polygon_candidates: {type: integer, minimum: 1, maximum: 100000, default: 40, description: "Table II designs re-scored under each polygon (its first ranks)"}
+      polygon_candidates: {type: integer, minimum: 1, maximum: 2000, default: 40, description: "Table II designs re-scored under each polygon (its first ranks)"}
       seed: {type: integer, minimum: 0, maximum: 4294967295, default: 1, description: "the ensemble's random draws (numpy default_rng)"}

@@ -84,15 +84,18 @@ def observed_order(areas, steps, lo: float = 1e-3, hi: float = 20.0) -> float:
     from scipy.optimize import brentq
 
     a, h = np.asarray(areas, float), np.asarray(steps, float)
+    h = h / h[0]  # the fit does not depend on the steps' scale; h^p of tiny steps would underflow
     d1, d2 = a[1] - a[0], a[2] - a[1]
     if d1 == 0 or d2 == 0 or np.sign(d1) != np.sign(d2):
         return math.nan
     ratio = d1 / d2
 
     def f(p):
-        return (h[0] ** p - h[1] ** p) / (h[1] ** p - h[2] ** p) - ratio
+        with np.errstate(all="ignore"):
+            return (h[0] ** p - h[1] ** p) / (h[1] ** p - h[2] ** p) - ratio
 
-    if f(lo) * f(hi) > 0:
+    f_lo, f_hi = f(lo), f(hi)
+    if not (math.isfinite(f_lo) and math.isfinite(f_hi)) or f_lo * f_hi > 0:
         return math.nan
     return float(brentq(f, lo, hi, xtol=1e-12))
 
@@ -164,6 +167,10 @@ def richardson(areas, steps, assumed_order: float = 1.0, order_range=ORDER_RANGE
         raise ValueError("richardson needs finite areas and positive finite steps")
     if not np.all(np.diff(h) < 0):
         raise ValueError(f"richardson needs strictly decreasing steps (coarse to fine), got {h.tolist()}")
+    if not (math.isfinite(float(assumed_order)) and float(assumed_order) > 0):
+        raise ValueError(f"richardson needs a positive assumed order, got {assumed_order!r}")
+    if not (0 < order_range[0] < order_range[1] < math.inf):
+        raise ValueError(f"richardson needs an order range 0 < lo < hi, got {order_range!r}")
     fine = a[-3:]
     spread = float(fine.max() - fine.min())
     if spread <= 1e-12 * max(1.0, float(np.abs(fine).max())):

@@ -315,3 +315,16 @@ def test_an_ensemble_that_cannot_be_drawn_is_refused_not_drawn_for_ever():
     zigzag = [(xi, 0.5 * (k % 2)) for k, xi in enumerate(x)] + [(40, -1.0), (-40, -1.0)]
     with pytest.raises(ValueError, match="refine.polygon_shift_deg"):
         rf.polygon_ensemble(zigzag, 2, 30.0, seed=1)
+
+
+def test_richardson_survives_steps_of_any_scale_and_refuses_nonsense_orders():
+    """Steps of 1e-300 underflowed h^p (scipy then gave up on a NaN); an assumed order of
+    0 or NaN, or a reversed order range, gave NaN or infinite limits."""
+    h = np.array([4e-300, 2e-300, 1e-300, 0.5e-300])
+    e = rf.richardson(10.0 - h / 1e-300, h)
+    assert e.limit == pytest.approx(10.0, rel=1e-12) and e.order == pytest.approx(1.0, abs=1e-6)
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="positive assumed order"):
+            rf.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], assumed_order=bad)
+    with pytest.raises(ValueError, match="order range"):
+        rf.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], order_range=(3.0, 0.5))
