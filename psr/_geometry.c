@@ -373,17 +373,25 @@ static int union_area(const psr_poly *p, long np, const psr_region *q, double ox
                 while (u < s0) {
                     while (next_on < non && on[next_on] <= u) next_on++;
                     double e = next_on < non && on[next_on] < s0 ? on[next_on] : s0;
-                    double mt = 0.5 * (u + e), mx = ax + mt * dx + eps * nx, my = ay + mt * dy + eps * ny;
-                    int inside = 0;
-                    long b = bin_of(my, g.y0, g.sy, g.nb) * g.nb + bin_of(mx, g.x0, g.sx, g.nb);
-                    for (long it = g.start[b]; it < g.start[b + 1] && !inside; it++) {
-                        const psr_poly *pi = p + g.items[it];
-                        if (mx < pi->x0 || mx > pi->x1 || my < pi->y0 || my > pi->y1) continue;
-                        inside = 1;
-                        for (int v = 0; v < pi->n && inside; v++) {
-                            int w = v + 1 == pi->n ? 0 : v + 1;
-                            inside = cross2(pi->x[w] - pi->x[v], pi->y[w] - pi->y[v], mx - pi->x[v], my - pi->y[v]) > 0.0;
+                    /* inside the union on both sides of q's edge there: an edge of q along
+                     * edges neighbours share. Inside on q's side only, q's edge runs along
+                     * the union's outline, whose own edge counts it already. */
+                    double mt = 0.5 * (u + e);
+                    int inside = 1;
+                    for (int side = 1; side >= -1 && inside; side -= 2) {
+                        double mx = ax + mt * dx + side * eps * nx, my = ay + mt * dy + side * eps * ny;
+                        int here = 0;
+                        long b = bin_of(my, g.y0, g.sy, g.nb) * g.nb + bin_of(mx, g.x0, g.sx, g.nb);
+                        for (long it = g.start[b]; it < g.start[b + 1] && !here; it++) {
+                            const psr_poly *pi = p + g.items[it];
+                            if (mx < pi->x0 || mx > pi->x1 || my < pi->y0 || my > pi->y1) continue;
+                            here = 1;
+                            for (int v = 0; v < pi->n && here; v++) {
+                                int w = v + 1 == pi->n ? 0 : v + 1;
+                                here = cross2(pi->x[w] - pi->x[v], pi->y[w] - pi->y[v], mx - pi->x[v], my - pi->y[v]) > 0.0;
+                            }
                         }
+                        inside = here;
                     }
                     if (inside && e > u) total_q += piece(ax, ay, dx, dy, u, e, ox, oy);
                     u = e;
@@ -445,16 +453,18 @@ static int region_contains(const psr_region *q, double px, double py) {
 static int cell_poly(long n, const double *x, const double *y, long i, long j, int tri, double orientation,
                      psr_poly *p) {
     long c[4] = {i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1};
+    /* + 0.0: -0.0 becomes +0.0, so that equal corners have equal bits (the shared-edge hash) */
     if (tri < 0) {
         p->n = 4;
         for (int k = 0; k < 4; k++) {
             int s = orientation > 0 ? k : 3 - k;
-            p->x[k] = x[c[s]];
-            p->y[k] = y[c[s]];
+            p->x[k] = x[c[s]] + 0.0;
+            p->y[k] = y[c[s]] + 0.0;
         }
     } else {
         int v[3] = {0, tri == 0 ? 1 : 2, tri == 0 ? 2 : 3};
-        double ax = x[c[v[0]]], ay = y[c[v[0]]], bx = x[c[v[1]]], by = y[c[v[1]]], cx = x[c[v[2]]], cy = y[c[v[2]]];
+        double ax = x[c[v[0]]] + 0.0, ay = y[c[v[0]]] + 0.0, bx = x[c[v[1]]] + 0.0, by = y[c[v[1]]] + 0.0,
+               cx = x[c[v[2]]] + 0.0, cy = y[c[v[2]]] + 0.0;
         double twice = cross2(bx - ax, by - ay, cx - ax, cy - ay);
         if (!(twice != 0.0)) return 0;
         p->n = 3;
@@ -584,31 +594,47 @@ static int valid_part(const double *x, const double *y, long K, const double *ma
         twice += cross2(w[v].x - w[0].x, w[v].y - w[0].y, w[u].x - w[0].x, w[u].y - w[0].y);
     }
     if (!(twice != 0.0)) return 0;
+    /* counter-clockwise; -0.0 made +0.0 (the shared-edge hash reads the bits) and a vertex
+     * equal to the one before it dropped (a crossing at a corner) */
+    int m = 0;
     for (int v = 0; v < nv; v++) {
         int s = twice > 0 ? v : nv - 1 - v;
-        px[v] = w[s].x;
-        py[v] = w[s].y;
+        double vx = w[s].x + 0.0, vy = w[s].y + 0.0;
+        if (m > 0 && vx == px[m - 1] && vy == py[m - 1]) continue;
+        px[m] = vx;
+        py[m] = vy;
+        m++;
     }
-    return nv;
+    while (m > 1 && px[m - 1] == px[0] && py[m - 1] == py[0]) m--;
+    return m >= 3 ? m : 0;
 }
 
 /* A convex counter-clockwise polygon of nv vertices as the fan (0 1 2 3), (0 3 4 5), ...
- * of convex quadrilaterals (a triangle last where nv is odd), those with an area, into
- * out; returns their number. The fan's diagonals are shared, in opposite directions, bit
+ * of convex quadrilaterals (a triangle last where nv is odd) into out; returns their number. The fan's diagonals are shared, in opposite directions, bit
  * for bit: inside the union, they cancel. */
 static int fan(int nv, const double *px, const double *py, psr_poly *out) {
+    /* The apex is the start of the shortest edge, so that edge belongs to the first chunk:
+     * two nearly equal vertices (two crossings close together) would otherwise make a
+     * sliver of a chunk whose edges lie along its neighbour's, within rounding, and the
+     * union could take one for the other. */
+    int apex = 0;
+    double shortest = INFINITY;
+    for (int v = 0; v < nv; v++) {
+        int w = v + 1 == nv ? 0 : v + 1;
+        double len = (px[w] - px[v]) * (px[w] - px[v]) + (py[w] - py[v]) * (py[w] - py[v]);
+        if (len < shortest) { shortest = len; apex = v; }
+    }
     int k = 0;
     for (int a = 1; a + 1 < nv; a += 2) {
         int idx[4] = {0, a, a + 1, a + 2}, m = a + 2 < nv ? 4 : 3;
         psr_poly *p = out + k;
-        double twice = 0.0;
         for (int v = 0; v < m; v++) {
-            p->x[v] = px[idx[v]];
-            p->y[v] = py[idx[v]];
+            int src = (apex + idx[v]) % nv;
+            p->x[v] = px[src];
+            p->y[v] = py[src];
         }
-        for (int v = 1; v + 1 < m; v++)
-            twice += cross2(p->x[v] - p->x[0], p->y[v] - p->y[0], p->x[v + 1] - p->x[0], p->y[v + 1] - p->y[0]);
-        if (!(twice > 0.0)) continue;
+        /* every chunk is kept, one of no area too: dropping it would leave its neighbours'
+         * diagonals without their opposite copies, and their integrals would not cancel */
         p->n = m;
         poly_box(p);
         k++;

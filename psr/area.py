@@ -1,7 +1,7 @@
 """The area engine on shapely: the union of the grid cells' images (the path psr takes
 without a C compiler, and the region's geometry; the compiled engine is
 ``psr/_geometry.c``, the method is in :mod:`psr.workspace`'s docstring). The cells'
-images, their exact union by parts, the cells clipped one by one by a polygon, and the
+images, their exact union by parts (and its part inside a polygon), and the
 boundary rule's valid parts: functions of the cells and masks they are given, nothing else.
 """
 
@@ -151,23 +151,6 @@ def _union(cells: _Cells, mask: np.ndarray):
     return _union_parts(parts)
 
 
-def _clipped_sum(cells: _Cells, far: np.ndarray, polygon: shapely.Polygon, inside_point: np.ndarray) -> float:
-    """Sum over ``far`` cells of the area of their images inside ``polygon``."""
-    inside = cell_mask(inside_point)
-    px, py = np.asarray(polygon.exterior.coords)[:-1].T
-    lo, hi = cells.lower[:, far].T, cells.upper[:, far].T
-    holds_vertex = np.zeros(len(lo), bool)
-    for x, y in zip(px, py):
-        holds_vertex |= (lo[:, 0] <= x) & (x <= hi[:, 0]) & (lo[:, 1] <= y) & (y <= hi[:, 1])
-    any_inside = (inside_point[:-1, :-1] | inside_point[1:, :-1] | inside_point[1:, 1:] | inside_point[:-1, 1:])[far]
-    full = inside[far] & ~holds_vertex
-    cut = ~full & (any_inside | holds_vertex)
-    total = cells.area[far][full].sum()
-    if cut.any():
-        total += shapely.area(shapely.intersection(shapely.polygons(cells.quads(far)[cut]), polygon)).sum()
-    return float(total)
-
-
 def _crossing(a, b, k):
     """The crossing of margin k on the edge (a, b) of a clipped polygon; vertices are
     (roll, pitch, margins). From the edge's ends in a fixed order, as psr/_geometry.c does."""
@@ -220,25 +203,38 @@ def _part_polygons(parts: list[np.ndarray]) -> np.ndarray:
     return out
 
 
+def _robust_union(polygons: np.ndarray):
+    """The union of ``polygons``; where GEOS meets a robustness failure, the same snapped to
+    1e-9 degrees, then made valid piece by piece."""
+    try:
+        return shapely.union_all(polygons)
+    except shapely.errors.GEOSException:
+        pass
+    try:
+        return shapely.union_all(polygons, grid_size=1e-9)
+    except shapely.errors.GEOSException:
+        return shapely.union_all(shapely.make_valid(polygons), grid_size=1e-9)
+
+
+def _area_inside(geom, polygon) -> float:
+    """Area of ``geom`` inside ``polygon``, settling GEOS's robustness failures."""
+    try:
+        return float(_intersection(geom, polygon).area)
+    except shapely.errors.GEOSException:
+        return float(shapely.intersection(shapely.make_valid(geom), shapely.make_valid(polygon), grid_size=1e-9).area)
+
+
 def _boundary_area(cells: _Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray,
                    polygon) -> tuple[float, float]:
     """(area, area inside ``polygon``) of the whole cells and the cut cells' valid parts, on
-    shapely: summed where every cell is regular and they form one piece (they tile), else
-    their plain union."""
+    shapely: the whole area summed where every cell is regular and they form one piece
+    (they tile), else their union; the area inside the polygon always from the union (a
+    cell-by-cell clip mishandles cells along the polygon's edges)."""
     from scipy import ndimage
 
     parts = _part_polygons(valid_parts(cells, margin, cut))
     both = whole | cut
-    if (both & ~cells.regular).any() or ndimage.label(both)[1] > 1:
-        geom = shapely.union_all(np.concatenate([_polygons(cells, whole), parts]))
-        return float(geom.area), (float(_intersection(geom, polygon).area) if polygon is not None else 0.0)
-    raw = float(cells.area[whole].sum() + shapely.area(parts).sum())
-    if polygon is None:
-        return raw, 0.0
-    with np.errstate(invalid="ignore"):
-        inside_point = shapely.contains_xy(polygon, np.nan_to_num(cells.roll, nan=1e9),
-                                           np.nan_to_num(cells.pitch, nan=1e9))
-    inside = _clipped_sum(cells, whole, polygon, inside_point)
-    if len(parts):
-        inside += float(shapely.area(_intersection(parts, polygon)).sum())
-    return raw, inside
+    tiles = not (both & ~cells.regular).any() and ndimage.label(both)[1] <= 1
+    geom = None if tiles and polygon is None else _robust_union(np.concatenate([_polygons(cells, whole), parts]))
+    raw = float(cells.area[whole].sum() + shapely.area(parts).sum()) if tiles else float(geom.area)
+    return raw, (_area_inside(geom, polygon) if polygon is not None else 0.0)

@@ -48,7 +48,7 @@ import shapely
 
 from . import _compiled, model
 # the shapely engine, psr.area (re-exported: tests use them)
-from .area import (_boundary_area, _Cells, _clipped_sum, _corner, _intersection, _polygons,  # noqa: F401
+from .area import (_area_inside, _boundary_area, _Cells, _corner, _intersection, _polygons,  # noqa: F401
                    _union, cell_mask)
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
@@ -370,14 +370,12 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
     if method == "fast" and _compiled.library() is not None and (polygon is None or _rings(polygon) is not None):
         raw, inside = areas(sweep, valid, polygon)
         return raw if polygon is None else inside
-    # Without a compiler: one regular sheet in one piece tiles the plane (its cells'
-    # areas add up, clipped to the polygon); anything else takes the exact union by parts.
-    if not (mask & ~cells.regular).any() and pieces(valid) == 1:
-        if polygon is None:
-            return float(cells.area[mask].sum())
-        return _clipped_sum(cells, mask, polygon, _inside(sweep, polygon))
+    # Without a compiler: one regular sheet in one piece tiles the plane (its cells' areas
+    # add up); anything else, and the area inside a polygon, from the exact union by parts.
+    if polygon is None and not (mask & ~cells.regular).any() and pieces(valid) == 1:
+        return float(cells.area[mask].sum())
     geom = _union(cells, mask)
-    return float((geom if polygon is None else _intersection(geom, polygon)).area)
+    return float(geom.area) if polygon is None else _area_inside(geom, polygon)
 
 
 #: How a workspace's area is measured (config key ``area``, docs/workspace.md): ``cells``,

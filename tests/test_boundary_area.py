@@ -181,3 +181,43 @@ def test_issue_16_cell_union_numbers(paper_convergence):
     """The cell union reproduces issue 16's independent measurement for (0.975, 1.15, 30):
     2682.0, 2776.3, 2814.6, 2835.8 deg^2 at 100-800 heights per side."""
     np.testing.assert_allclose(paper_convergence["iii_1"][:, 0], [2682.0, 2776.3, 2814.6, 2835.8], atol=0.05)
+
+
+def unit_grid(n):
+    """The identity map on the integer grid 0..n-1: cell (i, j) is the unit square at (i, j)."""
+    x = np.arange(float(n))
+    roll, pitch = np.meshgrid(x, x, indexing="ij")
+    return ws.cell_images(np.ascontiguousarray(roll), np.ascontiguousarray(pitch), (n // 2 - 1, n // 2 - 1)), roll
+
+
+@pytest.mark.parametrize("polygon, want", [
+    (shapely.box(0, 0, 5, 5), 25.0),   # the polygon is the workspace's outline
+    (shapely.box(0, 1, 5, 2), 5.0),    # a strip along grid lines, its ends on the outline
+    (shapely.box(1, 1, 4, 2), 3.0),    # along edges neighbours share only
+])
+def test_a_polygon_along_the_outline_counts_once(engine, polygon, want):
+    """Found by a second hostile review: a polygon edge lying on the union's own outline
+    was counted by the outline and by the polygon, doubling the area inside."""
+    cells, _ = unit_grid(6)
+    raw, inside = ws.boundary_areas(cells, np.ones((1, 6, 6)), polygon)
+    assert (raw, inside) == pytest.approx((25.0, want), rel=1e-12)
+
+
+def test_the_union_of_regular_parts_is_their_sum():
+    """Found by a second hostile review: two crossings close together made a sliver of a
+    fan chunk lying along its neighbour within rounding; the union lost up to 0.018 deg^2.
+    Where no cell is folded and the workspace is one piece the union is the plain sum of
+    the whole cells and the valid parts (the second implementation's)."""
+    checked = 0
+    for l, d, g in [(0.7999999999999999, 1.0999999999999999, 24.0), (0.6, 1.3, 30.0), (0.975, 1.15, 24.0),
+                    (0.9, 1.2, 28.0), (1.05, 1.05, 33.0), (0.85, 1.3, 26.0)]:
+        s = ws.sweep(Design(l, d, gamma_deg=30), ws.SliderGrid(n=41))
+        bj = ws.Constraints(ball_joint=True)
+        margin = ws.margins(s, bj, gamma_deg=g)
+        whole, cut = ws.boundary_cells(s.cells, margin)
+        if ((whole | cut) & ~s.cells.regular).any() or ws.pieces(s.valid(bj, g)) != 1:
+            continue
+        exact = s.cells.area[whole].sum() + sum(shapely.Polygon(p).area for p in valid_parts(s.cells, margin, cut))
+        assert ws.workspace_areas(s, bj, gamma_deg=g)[0] == pytest.approx(exact, rel=1e-12)
+        checked += 1
+    assert checked >= 3
