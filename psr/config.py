@@ -330,6 +330,16 @@ def _range_values(cfg: dict, key: str, positive: bool = False, lo: float | None 
     if abs(count - round(count)) > 1e-9 * max(1.0, count):
         raise _Bad(f"{key}.step", f"{step:g} does not divide the range {start:g}..{stop:g}")
     values = tuple(float(v) for v in np.round(start + step * np.arange(int(round(count)) + 1), 10))
+    # each value names its files and jobs (format_value: 6 significant digits) and is read
+    # back from that name: two values one name, or a name that is not its value, would
+    # score designs other than those asked for
+    names = [format_value(v) for v in values]
+    for v, name in zip(values, names):
+        if abs(float(name) - v) > 1e-9 * max(1.0, abs(v)):
+            raise _Bad(key, f"{v!r} cannot be named in 6 significant digits ({name}): the study's files name "
+                            "each value so; use fewer digits")
+    if len(set(names)) < len(names):
+        raise _Bad(f"{key}.step", f"{step:g} gives values that share a name in 6 significant digits")
     if positive and values[0] <= 0:
         raise _Bad(f"{key}.start", f"lengths must be positive, got {start:g}")
     if lo is not None and (values[0] < lo or values[-1] > hi):

@@ -166,9 +166,9 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      slider1_height: {type: number, default: 2.5, description: height of slider 1, held fixed}
-      min_height: {type: number, default: 0.0, description: lowest height of sliders 2 and 3}
-      max_height: {type: number, default: 5.0, description: highest height of sliders 2 and 3}
+      slider1_height: {type: number, minimum: -1000, maximum: 1000, default: 2.5, description: "height of slider 1, held fixed (within 1000 r of the origin: further out the heights' rounding reaches the arms' length)"}
+      min_height: {type: number, minimum: -1000, maximum: 1000, default: 0.0, description: lowest height of sliders 2 and 3}
+      max_height: {type: number, minimum: -1000, maximum: 1000, default: 5.0, description: highest height of sliders 2 and 3}
       heights: {type: integer, minimum: 2, default: 200, description: "heights per slider (a grid of heights^2 points: about 1 kB each, within the memory budget)"}
   designs:
     description: the design grid (units of r)

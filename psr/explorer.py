@@ -61,12 +61,14 @@ def read_study_table(path) -> pd.DataFrame:
     """The study's table (``reports/study.csv``), checked by :func:`check_table`."""
     import pandas as pd
 
+    import csv
+
     try:
         _check_fields(path)
         table = pd.read_csv(path, index_col=False)
     except FileNotFoundError:
         raise ExplorerError(f"{path}: no such file (the study's table: snakemake reports/study.csv)") from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, csv.Error, OSError) as err:
         raise ExplorerError(f"{path}: not a study table: {str(err).strip()}") from None
     return check_table(table, str(path))
 
@@ -79,6 +81,9 @@ def _check_fields(path) -> None:
     with open(path, newline="", encoding="utf-8-sig") as f:
         rows = csv.reader(f)
         header = next(rows, None)
+        if header is not None and len(set(header)) < len(header):
+            twice = sorted({h for h in header if header.count(h) > 1})
+            raise ExplorerError(f"{path}, line 1: column(s) {', '.join(twice)} named twice")
         for row in rows:
             if row and header is not None and len(row) != len(header):
                 raise ExplorerError(f"{path}, line {rows.line_num}: {len(row)} fields where the header has "

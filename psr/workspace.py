@@ -467,6 +467,10 @@ def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon |
     images and the cut cells' valid parts (``margin`` (K, n, n), :func:`margins`), exact
     as :func:`areas` is for whole cells (the cut cells' parts are summed where they are
     regular and far from a fold, united with the fold where not)."""
+    margin = np.asarray(margin, dtype=float)
+    if margin.ndim != 3 or margin.shape[1:] != cells.roll.shape or len(margin) > 12:
+        raise WorkspaceError(f"margins must be (K <= 12, {cells.roll.shape[0]}, {cells.roll.shape[1]}) for this grid, "
+                             f"got {margin.shape}")
     lib = _compiled.library()
     rings = _rings(polygon) if polygon is not None else []
     if lib is None or rings is None:

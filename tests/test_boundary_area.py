@@ -221,3 +221,10 @@ def test_the_union_of_regular_parts_is_their_sum():
         assert ws.workspace_areas(s, bj, gamma_deg=g)[0] == pytest.approx(exact, rel=1e-12)
         checked += 1
     assert checked >= 3
+
+
+def test_margins_of_another_grid_are_refused(engine):
+    """The compiled area read a (3, 2, 2) margin array as a 300 x 300 grid's."""
+    cells, _ = unit_grid(6)
+    with pytest.raises(ws.WorkspaceError, match=r"margins must be \(K <= 12, 6, 6\)"):
+        ws.boundary_areas(cells, np.ones((3, 2, 2)))

@@ -41,6 +41,11 @@ def test_repository_config_is_valid():
     ({"rig": {"tick_hz": 10**400}}, "rig.tick_hz"),
     ({"slider_grid": {"min_height": -1e308, "max_height": 1e308}}, "slider_grid"),  # the span is no float
     ({"slider_grid": {"min_height": 0.0, "max_height": 5e-324}}, "slider_grid"),  # the step is 0
+    # a second hostile review: heights far from 0 solve badly; values a file name rounds
+    ({"slider_grid": {"min_height": 1e6, "max_height": 1e6 + 5, "slider1_height": 1e6 + 2.5}},
+     "slider_grid.max_height"),
+    ({"designs": {"arm_length": {"start": 1.0, "stop": 1.0000003, "step": 0.0000001}}}, "designs.arm_length"),
+    ({"designs": {"platform_edge": {"start": 123456.5, "stop": 123457.5, "step": 0.5}}}, "designs.platform_edge"),
     ({"area": ["cells"]}, "area"),
     ({"rig_typo": {}}, "top level"),
 ])

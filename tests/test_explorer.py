@@ -159,6 +159,16 @@ def test_ragged_rows_and_absurd_lengths_are_refused(tiny, tmp_path):
     bad.loc[0, "l"] = 1e300
     with pytest.raises(explorer.ExplorerError, match=r"row 2: column l must be a positive length \(r\) of at most 1000"):
         explorer.check_table(bad, "mine")
+    # a second review: a header naming a column twice (pandas renamed the later one), a
+    # field beyond the csv module's limit, a folder
+    path.write_text("l,d,bj_area_deg2,bj_area_deg2\n1,1,2,3\n")
+    with pytest.raises(explorer.ExplorerError, match=r"line 1: column\(s\) bj_area_deg2 named twice"):
+        explorer.read_study_table(path)
+    path.write_text("l,d\n" + "1" * 200_000 + ",1\n")
+    with pytest.raises(explorer.ExplorerError, match="not a study table"):
+        explorer.read_study_table(path)
+    with pytest.raises(explorer.ExplorerError, match="not a study table"):
+        explorer.read_study_table(tmp_path)
 
 
 def test_the_page_is_one_offline_file_written_atomically(data, tmp_path):
