@@ -33,7 +33,7 @@ Whole cells only (``cells``, the paper's) drop the strip of cells the constraint
 boundary cuts: first order in the grid step. ``boundary`` (:func:`workspace_areas`, the
 study's default) adds their valid parts: each constraint as a smooth margin
 (:func:`margins`), each cut cell's two triangles clipped by the margins taken linear on
-them, the parts summed or united with the folds as whole cells are (second order;
+them, the parts united with the whole cells in the same exact union (second order;
 docs/workspace.md, "Two area rules").
 """
 
@@ -465,8 +465,7 @@ def workspace_areas(sweep: Sweep, constraints: Constraints, polygon: shapely.Pol
 def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
     """(area, area inside ``polygon``) of the boundary rule: the union of the whole cells'
     images and the cut cells' valid parts (``margin`` (K, n, n), :func:`margins`), exact
-    as :func:`areas` is for whole cells (the cut cells' parts are summed where they are
-    regular and far from a fold, united with the fold where not)."""
+    as :func:`areas` is for whole cells (every cell and part in one boundary-formula union)."""
     margin = np.asarray(margin, dtype=float)
     if margin.ndim != 3 or margin.shape[1:] != cells.roll.shape or len(margin) > 12:
         raise WorkspaceError(f"margins must be (K <= 12, {cells.roll.shape[0]}, {cells.roll.shape[1]}) for this grid, "
