@@ -366,8 +366,6 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
                                                  dbl, c_double, c_double, c_long, dbl, dbl, dbl, c_long_p, c_long_p]
     lib.psr_pieces.restype = c_long
     lib.psr_pieces.argtypes = [c_long, c_long, i8]
-    lib.psr_interval_scores.restype = c_int
-    lib.psr_interval_scores.argtypes = [c_long, c_long, dbl, dbl, dbl, i8, c_long, dbl, dbl, c_long_p, c_long_p]
     lib.psr_stats.restype = None
     lib.psr_stats.argtypes = [np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")]
     for name in model.POINTWISE:

@@ -879,63 +879,16 @@ long psr_pieces(long m1, long m2, const signed char *mask) {
     return p;
 }
 
-/* For each angle g[k]: the cells with lo <= g[k] <= hi (lo, hi per cell, NaN never),
- * their total area, their pieces and how many of them are not regular (kind != 1).
- * m1 x m2 cells; work: one m1 x m2 mask. Returns 0, -2 when out of memory. */
-int psr_interval_scores(long m1, long m2, const double *lo, const double *hi, const double *area,
-                        const signed char *kind, long ng, const double *g, double *areas, long long *pieces,
-                        long long *irregular) {
-    long nc = m1 * m2;
-    signed char *mask = (signed char *)malloc((size_t)nc + 1);
-    psr_runs r = {NULL, NULL, NULL, NULL, 0};
-    if (!mask) return -2;
-    /* rows and columns where any cell can be valid at all: the others are skipped */
-    long i0 = m1, i1 = -1, j0 = m2, j1 = -1;
-    for (long c = 0; c < nc; c++) {
-        if (lo[c] <= hi[c]) {
-            long i = c / m2, j = c % m2;
-            if (i < i0) i0 = i;
-            if (i > i1) i1 = i;
-            if (j < j0) j0 = j;
-            if (j > j1) j1 = j;
-        }
-    }
-    int status = 0;
-    for (long k = 0; k < ng; k++) {
-        double v = g[k], total = 0.0;
-        long bad = 0;
-        if (i1 < 0) { areas[k] = 0.0; pieces[k] = 0; irregular[k] = 0; continue; }
-        long w = j1 - j0 + 1;
-        for (long i = i0; i <= i1; i++) {
-            for (long j = j0; j <= j1; j++) {
-                long c = i * m2 + j;
-                int on = lo[c] <= v && v <= hi[c];
-                mask[(i - i0) * w + (j - j0)] = (signed char)on;
-                if (on) {
-                    total += area[c];
-                    bad += kind[c] != 1;
-                }
-            }
-        }
-        areas[k] = total;
-        irregular[k] = bad;
-        pieces[k] = count_pieces(i1 - i0 + 1, w, mask, &r);
-        if (pieces[k] < 0) { status = -2; break; }
-    }
-    free(mask);
-    free(r.parent); free(r.run_start); free(r.run_end);
-    return status;
-}
-
-/* The boundary area for each mounting angle g[k] (degrees), with the cell-union area
- * psr_interval_scores gives: a cell is whole where lo <= g <= hi (lo, hi per cell), cut
- * where one to three of its corners are valid at g (base[point] and gmin <= g <= gmax
- * there) and every margin is finite at its four corners. A cut cell's valid part is
- * clipped by the K0 base margins (n^2 x K0, point-major: Eqs. 14-16) and the three
- * ball-joint margins (u_i sin g + w_i cos g) / l - cos_limit (u, w: n^2 x 3). areas_cells, areas_boundary: the sums
- * over the cells (exact where every whole and cut cell is regular: irregular[k] counts
- * those that are not, whose angle the caller scores with the exact union); pieces: of
- * the whole cells. Returns 0, -2 when out of memory, -3 when K0 + 3 > PSR_MAXK. */
+/* For each mounting angle g[k] (degrees), the cell-union and the boundary areas and the
+ * pieces. A cell is whole where lo <= g <= hi (lo, hi per cell: the largest gamma_min and
+ * the smallest gamma_max of its corners, NaN never), cut where one to three of its
+ * corners are valid at g (base[point] and gmin <= g <= gmax there) and every margin is
+ * finite at its four corners. A cut cell's valid part is clipped by the K0 base margins
+ * (n^2 x K0, point-major: Eqs. 14-16) and the three ball-joint margins
+ * (u_i sin g + w_i cos g) / l - cos_limit (u, w: n^2 x 3). areas_cells, areas_boundary:
+ * the sums over the cells (exact where every whole and cut cell is regular: irregular[k]
+ * counts those that are not, whose angle the caller scores with the exact union);
+ * pieces: of the whole cells. Returns 0, -2 when out of memory, -3 when K0 + 3 > PSR_MAXK. */
 int psr_boundary_interval_scores(long n, const double *x, const double *y, const double *lo, const double *hi,
                                  const double *area, const signed char *kind, const signed char *base,
                                  const double *gmin, const double *gmax, long K0, const double *base_margins,

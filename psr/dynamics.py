@@ -49,7 +49,9 @@ class DynamicsError(ValueError):
     """Invalid masses, motor data or trajectory for the force computation."""
 
 
-def _finite(name: str, value, *, positive: bool = False) -> float:
+def _finite(name: str, value, *, positive: bool = False, signed: bool = False) -> float:
+    """``value`` as a finite float: > 0 where ``positive``, any sign where ``signed``,
+    else >= 0; DynamicsError naming ``name``."""
     if isinstance(value, bool):
         raise DynamicsError(f"{name}: must be a number, got {value!r}")
     try:
@@ -60,7 +62,7 @@ def _finite(name: str, value, *, positive: bool = False) -> float:
         raise DynamicsError(f"{name}: must be finite, got {value!r}")
     if positive and value <= 0:
         raise DynamicsError(f"{name}: must be > 0, got {value!r}")
-    if value < 0:
+    if value < 0 and not signed:
         raise DynamicsError(f"{name}: must be >= 0, got {value!r}")
     return value
 
@@ -72,21 +74,7 @@ def _vector3(name: str, value, *, signed: bool) -> tuple[float, float, float]:
         raise DynamicsError(f"{name}: must be three numbers, got {value!r}") from None
     if len(items) != 3:
         raise DynamicsError(f"{name}: must be three numbers, got {value!r}")
-    out = []
-    for k, v in enumerate(items):
-        if signed:
-            if isinstance(v, bool):
-                raise DynamicsError(f"{name}[{k}]: must be a number, got {v!r}")
-            try:
-                v = float(v)
-            except (TypeError, ValueError):
-                raise DynamicsError(f"{name}[{k}]: must be a number, got {v!r}") from None
-            if not math.isfinite(v):
-                raise DynamicsError(f"{name}[{k}]: must be finite, got {v!r}")
-            out.append(v)
-        else:
-            out.append(_finite(f"{name}[{k}]", v))
-    return tuple(out)
+    return tuple(_finite(f"{name}[{k}]", v, signed=signed) for k, v in enumerate(items))
 
 
 @dataclass(frozen=True)

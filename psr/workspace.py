@@ -138,7 +138,7 @@ class Sweep:
     arm_normal_cos: np.ndarray
     gamma_min_deg: np.ndarray  # mounting angles for which every ball joint is within its limit
     gamma_max_deg: np.ndarray
-    arm_dot_z: np.ndarray | None = None  # (n, n, 3), <s_i - c_i, z>: the ball-joint margins; None: evaluated when asked
+    arm_dot_z: np.ndarray | None = None  # (n, n, 3), <s_i - c_i, z>: the ball-joint margins; None: evaluated here
     _cache: dict = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -499,7 +499,9 @@ def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon |
 def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) -> tuple[np.ndarray, np.ndarray,
                                                                                        np.ndarray]:
     """(cell-rule areas, boundary-rule areas, pieces) with the ball-joint limit at each
-    mounting angle, as :func:`mounting_angle_areas` gives them, both rules in one pass.
+    mounting angle, ``constraints`` giving the others, both rules in one pass (one solve
+    of the grid serves every angle: each point's valid mounting angles are an interval,
+    :func:`psr.model.ball_joint_range`).
     At an angle whose workspace is in several pieces of regular cells the areas are the
     pieces' sums (more than the union where their images overlap; the study ranks only
     one-piece angles)."""
@@ -508,9 +510,13 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
     lib = _compiled.library()
     with_bj = replace(base_constraints, ball_joint=True)
     if lib is None:
-        cells_areas, counts = mounting_angle_areas(sweep, base_constraints, gammas)
-        boundary = [workspace_areas(sweep, with_bj, gamma_deg=g)[0] for g in gammas]
-        return cells_areas, np.array(boundary, dtype=float), counts
+        valids = [sweep.valid(with_bj, g) for g in gammas]
+        return (np.array([area(sweep, v) for v in valids], dtype=float),
+                np.array([workspace_areas(sweep, with_bj, gamma_deg=g)[0] for g in gammas], dtype=float),
+                np.array([pieces(v) for v in valids], dtype=np.int64))
+    # A cell is valid at gamma where each corner is: gamma within [the largest of its
+    # corners' gamma_min, the smallest gamma_max]. One pass scores every angle by both
+    # rules; where a valid cell is not regular the angle takes the exact union.
     base = sweep.valid(base_constraints)
     cells = sweep.cells
     lo = np.maximum.reduce([_corner(sweep.gamma_min_deg, k) for k in range(4)])
@@ -537,9 +543,7 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
         # a fold or a cell of the other orientation among them: the exact union. (Regular
         # cells in several pieces are summed: where two pieces' images overlap, that is
         # more than their union; such an angle is never ranked, Table III needs one piece.)
-        with np.errstate(invalid="ignore"):
-            v = base & (sweep.gamma_min_deg <= gammas[k]) & (gammas[k] <= sweep.gamma_max_deg)
-        cells_areas[k] = area(sweep, v)
+        cells_areas[k] = area(sweep, sweep.valid(with_bj, gammas[k]))
         boundary[k] = workspace_areas(sweep, with_bj, gamma_deg=gammas[k])[0]
     return cells_areas, boundary, counts
 
@@ -584,42 +588,10 @@ def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
 
 
 def mounting_angle_areas(sweep: Sweep, constraints: Constraints, gammas_deg) -> tuple[np.ndarray, np.ndarray]:
-    """Workspace area (deg^2) and pieces with the ball-joint limit at each mounting angle.
-
-    ``constraints`` gives the other constraints in force; the ball joint is added. One
-    solve of the grid serves every angle: each point's valid mounting angles are an
-    interval (:func:`psr.model.ball_joint_range`).
-    """
-    base = sweep.valid(constraints.without_ball_joint())
-    gammas = np.ascontiguousarray(np.asarray(gammas_deg, dtype=float).reshape(-1))
-    lib = _compiled.library()
-    if lib is None:
-        found, counts = [], []
-        for g in gammas:
-            with np.errstate(invalid="ignore"):
-                v = base & (sweep.gamma_min_deg <= g) & (g <= sweep.gamma_max_deg)
-            found.append(area(sweep, v))
-            counts.append(pieces(v))
-        return np.array(found), np.array(counts)
-    # A cell is valid at gamma where each corner is: gamma within [the largest of its
-    # corners' gamma_min, the smallest gamma_max]. One pass scores every angle; where a
-    # valid cell is not regular the angle takes the exact union (area).
-    cells = sweep.cells
-    lo = np.maximum.reduce([_corner(sweep.gamma_min_deg, k) for k in range(4)])
-    hi = np.minimum.reduce([_corner(sweep.gamma_max_deg, k) for k in range(4)])
-    lo[~cell_mask(base)] = np.nan
-    m1, m2 = lo.shape
-    found = np.zeros(len(gammas))
-    counts = np.zeros(len(gammas), np.int64)
-    irregular = np.zeros(len(gammas), np.int64)
-    if lib.psr_interval_scores(m1, m2, lo, np.ascontiguousarray(hi), cells.area, cells.kind, len(gammas), gammas,
-                               found, counts, irregular):
-        raise MemoryError("psr: out of memory scoring the mounting angles")
-    for k in np.nonzero(irregular)[0]:  # as in mounting_angle_scores
-        with np.errstate(invalid="ignore"):
-            v = base & (sweep.gamma_min_deg <= gammas[k]) & (gammas[k] <= sweep.gamma_max_deg)
-        found[k] = area(sweep, v)
-    return found, counts
+    """Workspace area (deg^2, the cell rule) and pieces with the ball-joint limit at each
+    mounting angle: :func:`mounting_angle_scores` without the boundary rule's areas."""
+    cells_areas, _, counts = mounting_angle_scores(sweep, constraints, gammas_deg)
+    return cells_areas, counts
 
 
 def surge_sway(sweep: Sweep) -> tuple[np.ndarray, np.ndarray]:

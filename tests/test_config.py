@@ -36,6 +36,10 @@ def test_repository_config_is_valid():
     ({"area": "polygon"}, "area"),
     # integers no float holds skipped their ranges, or crashed a check (a hostile review)
     ({"refine": {"polygon_members": 10**309}}, "refine.polygon_members"),
+    # the refine maxima that keep a job within hours (a 201 x 201 objective map: 40 minutes)
+    ({"refine": {"map_points": 201}}, "refine.map_points"),
+    ({"refine": {"polygon_members": 1000}}, "refine.polygon_members"),
+    ({"refine": {"convergence_top": 1000}}, "refine.convergence_top"),
     ({"refine": {"convergence_heights": [100, 200, 10**400]}}, "refine.convergence_heights.2"),
     ({"slider_grid": {"heights": 10**400}}, "slider_grid.heights"),
     ({"rig": {"tick_hz": 10**400}}, "rig.tick_hz"),
