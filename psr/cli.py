@@ -553,6 +553,8 @@ def _cmd_size(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise sizing.SizingError(f"--out {args.out}: exists and is not a directory")
+    if not args.force:  # before any work: an earlier sizing's config.yaml is not replaced unasked
+        sizing.refuse_existing(out, "--out")
     cfg = config.load(args.config, check_sources=False)
     name, spec = _size_spec(args, cfg)
     req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name,
@@ -564,7 +566,7 @@ def _cmd_size(args) -> int:
         print(sizing.report_markdown(result, figure=None))
         raise sizing.SizingError(result.failure_line())
     inputs = tuple(p for p in (args.config, args.top6, args.motors, *(args.profile or ())) if p)
-    paths = sizing.write_outputs(result, out, inputs=inputs)
+    paths = sizing.write_outputs(result, out, inputs=inputs, force=args.force)
     if args.json:
         print(json.dumps(_json(result.as_json())))
         return 0
@@ -788,7 +790,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--acceleration-mps2", type=_option(SIZE + "acceleration_mps2"),
                    help="slider acceleration limit (default: the config's)")
     p.add_argument("--name", help="the requirement's name, in the written config's profiles (default requirement)")
-    p.add_argument("--out", required=True, help="directory for config.yaml, sizing.md, sizing.png, sizing.json")
+    p.add_argument("--out", required=True, help="directory for config.yaml, sizing.md, sizing.png, sizing.json "
+                                                "(an existing one is refused: see --force)")
+    p.add_argument("--force", action="store_true",
+                   help="replace the files of an earlier sizing in --out (default: refuse, exit 1, write nothing)")
     p.add_argument("--config", default="config.yaml", help="the base config: margins, limits, masses (default config.yaml)")
     p.add_argument("--top6", default="reports/top6.csv", help="the study's ranking (default reports/top6.csv)")
     p.add_argument("--json", action="store_true", help="print one JSON object")

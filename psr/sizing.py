@@ -108,6 +108,21 @@ def _schema_check(pointer: str, value, where: str) -> None:
         raise SizingError(f"{where}{': ' + key if key else ''}: {problem}")
 
 
+def _not_plain_text(value) -> str | None:
+    """Why a catalogue's text is refused (control, format or separator characters, or
+    blank), or None; numbers and lists pass."""
+    from .quoting import not_plain
+
+    if not isinstance(value, str):
+        return None
+    bad = not_plain(value)
+    if bad:
+        return f"{bad} in {value!r}: give plain text on one line"
+    if not value.strip():
+        return f"blank ({value!r}): give a name"
+    return None
+
+
 def read_catalogue(path) -> Catalogue:
     """A motor catalogue (YAML, ``docs/motors.example.yaml``): ``motors`` (each a
     ``name``, ``torque_curve`` [[rev/s, N m], ...], ``rotor_inertia_kgm2``, optionally
@@ -120,9 +135,18 @@ def read_catalogue(path) -> Catalogue:
     except psr_config.ConfigError as err:
         raise SizingError(str(err).replace("cannot read the config", "cannot read the motor catalogue")) from None
     _schema_check("definitions/motor_catalogue", doc, str(path))
+    for key in ("format", "rank_by"):
+        problem = _not_plain_text(doc.get(key))
+        if problem:
+            raise SizingError(f"{path}: {key}: {problem}")
     rank_by = doc.get("rank_by", "price")
     motors, names = [], set()
     for k, m in enumerate(doc["motors"]):
+        # a name reaches config.yaml, sizing.md and the terminal: plain text, one line
+        for key, value in m.items():
+            problem = _not_plain_text(value)
+            if problem:
+                raise SizingError(f"{path}: motors[{k}].{key}: {problem}")
         where = f"{path}: motors[{k}] ({m['name']})"
         if m["name"] in names:
             raise SizingError(f"{where}: name given twice")
@@ -723,6 +747,23 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
     travel = b.travel_m(r)
     home_off = home_above[1] * r if home_above[0] == "r" else home_above[1]
     home = round(m_m + home_off, 3)
+    # home sits above the low margin as in the base config, and below the high one: a calm
+    # sea's heave needs less rail than that (the rail is set by home then, not by the sea)
+    travel_home = round(math.ceil((home + m_m) / TRAVEL_STEP_M - 1e-9) * TRAVEL_STEP_M, 6)
+    home_sets_travel = travel_home > travel + 1e-9
+    if home_sets_travel:
+        travel = travel_home
+        why_home = (f"home at {home:g} m ({home_off:.3g} m above the low margin {m_m:g} m, as the base config's) "
+                    f"below the high margin needs {travel:.2f} m of rail travel, more than the sea's heave and "
+                    f"tilt ({b.travel_m(r):.2f} m with both margins)")
+        ceilings = [(req.max_rail_m, f"the ceiling max_rail_m is {req.max_rail_m:g} m")] if req.max_rail_m else []
+        if req.max_rail_r:
+            ceilings.append((req.max_rail_r * r, f"max_rail_r {req.max_rail_r:g} r is {req.max_rail_r * r:.2f} m"))
+        for ceiling, what in ceilings:
+            if travel > ceiling + 1e-9:
+                out.failures.append(Failure("home height", f"at r = {r:.3f} m {why_home}; {what}: short by "
+                                                           f"{travel - ceiling:.3f} m"))
+                return out
 
     # 5-6: drive, then verify on the written config's rig
     pulleys = req.pulleys_m or (req.catalogue.pulleys_m if req.catalogue and req.catalogue.pulleys_m else None) \
@@ -830,9 +871,10 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
     E = s.excursion_m(r)
     heave = max(float(np.max(np.abs(h))) for h in s.heave)
     out.decisions.append(Decision(
-        "rail travel", f"0..{travel:.2f} m", "heave",
-        f"the sliders move up to {E:.3f} m from mid-travel (heave up to {heave:.3f} m, the rest tilt at r = {r:.3f} "
-        f"m), plus the rail margin {m_m:g} m at both ends, rounded up to {TRAVEL_STEP_M * 100:g} cm"
+        "rail travel", f"0..{travel:.2f} m", "home height" if home_sets_travel else "heave",
+        (f"{why_home}; " if home_sets_travel else "")
+        + f"the sliders move up to {E:.3f} m from mid-travel (heave up to {heave:.3f} m, the rest tilt at r = "
+        f"{r:.3f} m), plus the rail margin {m_m:g} m at both ends, rounded up to {TRAVEL_STEP_M * 100:g} cm"
         + (f" and lengthened by {travel_grown} cm for the leads from and to home" if travel_grown else "")))
     out.decisions.append(Decision(
         "frame height", f"{out.frame_height_m:.2f} m", "heave",
@@ -872,6 +914,8 @@ def config_text(result: Sizing) -> str:
     """The sized rig's config.yaml: every key written out, lengths of the rig in metres."""
     import yaml
 
+    from .quoting import yaml_comment
+
     req = result.requirement
     d = result.chosen.design
     head = [
@@ -884,75 +928,102 @@ def config_text(result: Sizing) -> str:
         "# Every key is psr's (psr/config.schema.yaml); the rig's lengths are in metres as built. The masses other",
         "# than the payload are the base config's scaled with the rig (platform with its area, arms with their",
         "# length): measure them on the rig you build, then `psr check` every profile again.",
-        "",
     ]
+    # names and paths are the user's text: no line break of theirs may end a comment
+    head = [yaml_comment(line) for line in head] + [""]
     body = yaml.safe_dump({k: v for k, v in result.config.items() if k != "sizing"}, sort_keys=False, default_flow_style=None, width=100)
     return "\n".join(head) + body
 
 
 def report_markdown(result: Sizing, figure: str | None = "sizing.png") -> str:
+    """The report ``sizing.md``; every text from outside psr (names, paths, reasons
+    quoting them) passes :func:`psr.quoting.markdown_cell`, code blocks
+    :func:`psr.quoting.markdown_code_block`."""
+    from .quoting import markdown_cell as q
+    from .quoting import markdown_code_block
+
     req = result.requirement
-    lines = [f"# Sizing: {req.name}", "", "## Requirement", ""]
-    lines += [f"- {label}" for label in req.labels]
+    lines = [f"# Sizing: {q(req.name)}", "", "## Requirement", ""]
+    lines += [f"- {q(label)}" for label in req.labels]
     lines += [f"- payload {req.payload_kg:g} kg, footprint {req.footprint_m[0]:g} x {req.footprint_m[1]:g} m, "
               f"centre of mass {req.com_height_m:g} m above the platform",
               f"- rail ceiling: {req.max_rail_m:g} m" if req.max_rail_m else "- rail ceiling: none",
               f"- rail proportion: at most {req.max_rail_r:g} r" if req.max_rail_r else "- rail proportion: none",
-              f"- motors: {req.catalogue.source}" if req.catalogue else "- motors: the config's", ""]
+              f"- motors: {q(req.catalogue.source)}" if req.catalogue else "- motors: the config's", ""]
     for p, label in zip(req.profiles, req.labels):
-        lines.append(f"  - {label}: roll {p.roll_deg.min():.1f}..{p.roll_deg.max():.1f} deg, pitch "
+        lines.append(f"  - {q(label)}: roll {p.roll_deg.min():.1f}..{p.roll_deg.max():.1f} deg, pitch "
                      f"{p.pitch_deg.min():.1f}..{p.pitch_deg.max():.1f} deg, heave {p.heave_m.min():.2f}.."
                      f"{p.heave_m.max():.2f} m")
     lines += ["", "## Result", ""]
     if result.ok:
         lines += ["| quantity | value | binding constraint | why |", "| --- | --- | --- | --- |"]
-        lines += [f"| {d.what} | {d.value} | {d.binding} | {d.why} |" for d in result.decisions]
+        lines += [f"| {q(d.what)} | {q(d.value)} | {q(d.binding)} | {q(d.why)} |" for d in result.decisions]
     else:
         lines += ["**No rig meets the requirement.**", ""]
-        lines += [f"- **{f.constraint}**: {f.text}" for f in result.failures]
+        lines += [f"- **{q(f.constraint)}**: {q(f.text)}" for f in result.failures]
     lines += ["", "## Designs tried", "", "| design | l/r | d/r | gamma | angles | smallest r (m) |",
               "| --- | --- | --- | --- | --- | --- |"]
     for s in result.screens:
         angles = "fit" if s.angles_ok else f"fail (fit scaled to {s.angle_scale:.3f})"
         r = getattr(s, "r_m", None)
-        lines.append(f"| {s.label} | {s.design.l:g} | {s.design.d:g} | {s.design.gamma_deg:g} | {angles} | "
+        lines.append(f"| {q(s.label)} | {s.design.l:g} | {s.design.d:g} | {s.design.gamma_deg:g} | {angles} | "
                      f"{'-' if r is None else f'{r:.3f}'} |")
     if result.drives:
         lines += ["", "## Drives (screen: least torque margin over the requirement)", "",
                   "| motor | pulley (m/turn) | margin | limited by |", "| --- | --- | --- | --- |"]
         for m, p, margin, reason in result.drives:
-            lines.append(f"| {m.name} | {p:g} | {'-' if margin is None else f'{margin:.2f}'} | {reason} |")
+            lines.append(f"| {q(m.name)} | {p:g} | {'-' if margin is None else f'{margin:.2f}'} | {q(reason)} |")
     if result.reports:
         lines += ["", "## Safety checks of the sized rig (psr.export.plan)", ""]
         for label, rep in zip(req.labels, result.reports):
-            lines += [f"{label}:", "", "```", rep.text(), "```", ""]
+            lines += [f"{q(label)}:", "", markdown_code_block(rep.text()), ""]
     if result.ok and figure:
         lines += ["", f"![the requirement's roll-pitch envelope in the rig's workspace; torque margin]({figure})", ""]
-    lines += ["## Notes", ""] + [f"- {n}" for n in result.notes]
+    lines += ["## Notes", ""] + [f"- {q(n)}" for n in result.notes]
     if result.ok:
         lines.append("- masses other than the payload: the base config's, the platform scaled with its area and the "
                      "arms with their length; carriage and counterweight as configured (measure them)")
     return "\n".join(lines) + "\n"
 
 
-def write_outputs(result: Sizing, out_dir, inputs=()) -> dict[str, Path]:
+#: The files psr size writes into its folder, by role.
+OUTPUT_FILES = (("config", "config.yaml"), ("report", "sizing.md"), ("figure", "sizing.png"),
+                ("json", "sizing.json"))
+
+
+def existing_outputs(out_dir) -> list[Path]:
+    """The files of :data:`OUTPUT_FILES` that already exist (or are links) in ``out_dir``."""
+    out = Path(out_dir)
+    return [out / n for _, n in OUTPUT_FILES if (out / n).exists() or (out / n).is_symlink()]
+
+
+def refuse_existing(out_dir, option: str = "out_dir") -> None:
+    """Raise :class:`SizingError` naming the first output that exists in ``out_dir``:
+    a sizing replaces another's config.yaml only when asked (``--force``)."""
+    there = existing_outputs(out_dir)
+    if there:
+        raise SizingError(f"{there[0]}: exists ({option} {out_dir} holds an earlier sizing); "
+                          "give --force to replace it, or another --out")
+
+
+def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> dict[str, Path]:
     """Write ``config.yaml``, ``sizing.md``, ``sizing.png`` and ``sizing.json`` of a
-    successful sizing into ``out_dir`` (each atomically); returns the paths."""
+    successful sizing into ``out_dir`` (each atomically); returns the paths. An existing
+    one is refused unless ``force``; every text is made before the first file is written."""
     from . import workspace as ws
     from .files import atomic_write, check_target
     from .plotting import plot_sizing
+    from .quoting import plot_text
 
     if not result.ok:
         raise SizingError(result.failure_line())
     out = Path(out_dir)
-    paths = {k: out / n for k, n in (("config", "config.yaml"), ("report", "sizing.md"), ("figure", "sizing.png"),
-                                     ("json", "sizing.json"))}
+    paths = {k: out / n for k, n in OUTPUT_FILES}
+    if not force:
+        refuse_existing(out)
     for p in paths.values():
         if out.exists():
             check_target(p, inputs)
-    out.mkdir(parents=True, exist_ok=True)
-    for p in paths.values():
-        check_target(p, inputs)
     text = config_text(result)
     # the written config must load and give the rig that was sized
     from .rig import rig_from_config
@@ -961,17 +1032,23 @@ def write_outputs(result: Sizing, out_dir, inputs=()) -> dict[str, Path]:
                                                 str(paths["config"])))
     if again != result.rig:
         raise SizingError("the written config does not give the sized rig (a bug in psr)")
+    report = report_markdown(result, paths["figure"].name)
+    as_json = json.dumps(result.as_json(), indent=1) + "\n"
     d = result.chosen.design
     s = ws.sweep(Design(l=d.l, d=d.d, gamma_deg=d.gamma_deg, ball_joint_limit_deg=d.ball_joint_limit_deg))
     region = ws.region(s, s.valid(result.rig.constraints))
+    out.mkdir(parents=True, exist_ok=True)
+    for p in paths.values():
+        check_target(p, inputs)
+    labels = [plot_text(lab) for lab in result.requirement.labels]
+    # the figure first: it is the one that can still fail (matplotlib), before any text is in place
+    plot_sizing(region, [(lab, p.roll_deg, p.pitch_deg) for lab, p in zip(labels, result.requirement.profiles)],
+                list(zip(labels, result.forces)), paths["figure"],
+                title=plot_text(f"{result.requirement.name}: r = {result.r_m:.3f} m, l/r = {d.l:g}, d/r = {d.d:g}, "
+                                f"gamma = {d.gamma_deg:g}; {result.motor.name} on {result.pulley_m:g} m/turn"))
     atomic_write(paths["config"], text, inputs=inputs)
-    plot_sizing(region, [(lab, p.roll_deg, p.pitch_deg) for lab, p in zip(result.requirement.labels,
-                                                                          result.requirement.profiles)],
-                [(lab, f) for lab, f in zip(result.requirement.labels, result.forces)], paths["figure"],
-                title=f"{result.requirement.name}: r = {result.r_m:.3f} m, l/r = {d.l:g}, d/r = {d.d:g}, "
-                      f"gamma = {d.gamma_deg:g}; {result.motor.name} on {result.pulley_m:g} m/turn")
-    atomic_write(paths["report"], report_markdown(result, paths["figure"].name), inputs=inputs)
-    atomic_write(paths["json"], json.dumps(result.as_json(), indent=1) + "\n", inputs=inputs)
+    atomic_write(paths["report"], report, inputs=inputs)
+    atomic_write(paths["json"], as_json, inputs=inputs)
     return paths
 
 

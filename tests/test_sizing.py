@@ -287,7 +287,14 @@ def test_size_on_the_command_line(tmp_path, capsys, monkeypatch):
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "no rig meets the requirement: heave (rail ceiling)" in err[0] and "short by" in err[0]
     assert not (tmp_path / "low").exists()
-    assert main([*argv, "--out", str(tmp_path / "out"), "--json"]) == 0
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "config.yaml").write_text("mine: 1\n")  # an earlier sizing, or the user's own
+    assert main([*argv, "--out", str(tmp_path / "out"), "--json"]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and f"{tmp_path / 'out' / 'config.yaml'}: exists" in err[0] and "--force" in err[0], err
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["config.yaml"]
+    assert (tmp_path / "out" / "config.yaml").read_text() == "mine: 1\n"
+    assert main([*argv, "--out", str(tmp_path / "out"), "--json", "--force"]) == 0
     import json
 
     out = json.loads(capsys.readouterr().out)
@@ -314,3 +321,148 @@ def test_the_workflow_sizes_only_what_the_config_asks(tmp_path):
     shutil.copy(CATALOGUE, tmp_path / "docs" / "motors.example.yaml")
     planned = jobs("size", "--configfile", "sizing.yaml")
     assert "reports/sizing/ss5/config.yaml" in planned and "size_rig" in planned
+
+
+# -- text psr writes (psr/quoting.py) ----------------------------------------------------
+
+HOSTILE = ["EVIL\nsizing: {x: {payload_kg: 1}}\n#", "a \"quoted\" 'name'", "pipe | cell", "back`tick ``` fence",
+           "# heading", "---", "=1+2", "+1", "-1", "@SUM(A1)", "\ttab", "nul\x00", "bell\x07", "cr\rx", "nel\x85x",
+           "ls\u2028x", "ps\u2029x", "rtl\u202eevil", "\ufeffbom", "esc\x1b[31m", "<script>alert(1)</script>",
+           "*bold* _it_ [link](http://x) ![img](x) &amp;", "1. list", "back\\slash\\", "  spaced  ", "comma, here",
+           "ünïcødé 日本 😀", "$x^2$", "~~gone~~"]
+
+
+@pytest.mark.parametrize("text", HOSTILE)
+def test_yaml_text_reads_back_as_data(text):
+    from psr import quoting
+
+    scalar = quoting.yaml_scalar(text)
+    assert "\n" not in scalar and "\r" not in scalar
+    assert yaml.safe_load(f"key: {scalar}\n") == {"key": text}
+    assert yaml.safe_load(f"{scalar}: 1\n") == {text: 1}  # as a key too
+    assert yaml.safe_load(f"a: [{scalar}, 2]\n") == {"a": [text, 2]}  # in flow context
+    assert yaml.safe_load(f"# {quoting.yaml_comment(text)}\nx: 1\n") == {"x": 1}  # a comment stays one
+    assert yaml.safe_load(f"# {quoting.yaml_scalar(text)}\nx: 1\n") == {"x": 1}
+
+
+def _markdown(text: str):
+    from markdown_it import MarkdownIt
+
+    return MarkdownIt("commonmark").enable("table").parse(text)
+
+
+def _inline_types(tokens) -> set:
+    return {t.type for t in tokens} | {c.type for t in tokens for c in (t.children or [])}
+
+
+@pytest.mark.parametrize("text", HOSTILE)
+def test_markdown_text_stays_in_its_cell(text):
+    from psr import quoting
+
+    cell = quoting.markdown_cell(text)
+    tokens = _markdown(f"| a | b |\n| --- | --- |\n| {cell} | z |\n\n- motors: {cell}\n\n{cell}\n")
+    kinds = _inline_types(tokens)
+    assert [t.type for t in tokens].count("td_open") == 2  # one body row of two cells: no | leaked
+    cells = [tokens[k + 1] for k, t in enumerate(tokens) if t.type == "td_open"]
+    assert cells[1].content == "z"
+    assert not kinds & {"html_inline", "html_block", "heading_open", "hr", "code_inline", "fence", "code_block",
+                        "link_open", "image", "em_open", "strong_open", "s_open", "ordered_list_open",
+                        "softbreak", "hardbreak"}, kinds
+    shown = "".join(c.content for c in cells[0].children if c.type == "text")
+    assert shown == quoting.one_line(text).strip(" ")  # what the text held, visible
+    assert [t.type for t in tokens].count("bullet_list_open") == 1
+
+
+@pytest.mark.parametrize("text", HOSTILE)
+def test_csv_text_is_one_field_and_never_a_formula(text):
+    import csv
+    import io
+
+    from psr import quoting
+
+    field = quoting.csv_field(text)
+    rows = list(csv.reader(io.StringIO(f"{field},next\n")))
+    assert len(rows) == 1 and len(rows[0]) == 2 and rows[0][1] == "next"
+    assert not rows[0][0].startswith(("=", "+", "-", "@", "\t", "\r"))
+    lead = "'" if text.startswith(("=", "+", "-", "@", "\t", "\r")) else ""
+    assert rows[0][0] == quoting.one_line(lead + text)
+
+
+def test_plain_text_is_written_as_it_is():
+    from psr import quoting
+
+    for text in ("EXAMPLE-34-8.5Nm", "boat, sea state 4, Hs 1.88 m, 120 s, seed 1", "ünïcødé 日本"):
+        assert quoting.yaml_comment(text) == text
+        assert quoting.csv_field(text) == (f'"{text}"' if "," in text else text)
+    assert quoting.markdown_cell("EXAMPLE-34-8.5Nm") == "EXAMPLE-34-8.5Nm"
+    with pytest.raises(quoting.QuotingError, match="unknown target"):
+        quoting.quote("x", "html")
+
+
+@pytest.mark.parametrize("name, expect", [
+    ('"EVIL\\nsizing: {x: {payload_kg: 1}}\\n#"', "motors[0].name: U+000A (a control character)"),
+    ('"rtl\\u202Eevil"', "motors[0].name: U+202E (a format character)"),
+    ('"   "', "motors[0].name: blank"),
+])
+def test_a_catalogue_name_that_is_not_plain_text_is_refused(tmp_path, name, expect):
+    path = tmp_path / "cat.yaml"
+    path.write_text(f"motors: [{{name: {name}, torque_curve: [[0, 1], [1, 1]], rotor_inertia_kgm2: 0, price: 1}}]\n")
+    with pytest.raises(sizing.SizingError, match=re.escape(f"{path}: {expect}")):
+        sizing.read_catalogue(path)
+    path.write_text("motors: [{name: a, torque_curve: [[0, 1], [1, 1]], rotor_inertia_kgm2: 0, price: 1, "
+                    "supplier: \"x\\ny\"}]\n")
+    with pytest.raises(sizing.SizingError, match=re.escape(f"{path}: motors[0].supplier: U+000A")):
+        sizing.read_catalogue(path)
+
+
+def test_hostile_names_reach_the_written_files_as_data(sized, tmp_path):
+    """A motor named to inject a sizing: section, and a profile path with every kind of
+    markup: the config.yaml reads back with the sized keys only, the report's tables keep
+    their columns, and no heading, HTML or fence comes from the text."""
+    _, _, result, _ = sized
+    evil = "EVIL\nsizing: {x: {payload_kg: 1}}\n#| `x` <b>"
+    hostile = replace(result, motor=replace(result.motor, name=evil),
+                      requirement=replace(result.requirement, labels=[f"profile a|b\n# H\n```\n{evil}"],
+                                          catalogue=replace(result.requirement.catalogue, source="c\n---\n|x|")))
+    hostile.decisions = [replace(d, value=evil) if d.what == "motor" else d for d in result.decisions]
+    text = sizing.config_text(hostile)
+    cfg = yaml.safe_load(text)
+    assert "sizing" not in cfg and set(cfg) == set(yaml.safe_load(sizing.config_text(result)))
+    assert all(line.startswith("#") for line in text.split("\n")[:6])
+    md = sizing.report_markdown(hostile)
+    plain = sizing.report_markdown(result)
+    tokens, clean = _markdown(md), _markdown(plain)
+    count = lambda toks, kind: [t.type for t in toks].count(kind)  # noqa: E731
+    for kind in ("heading_open", "table_open", "tr_open", "td_open", "fence", "hr", "bullet_list_open"):
+        assert count(tokens, kind) == count(clean, kind), kind
+    assert "html_inline" not in _inline_types(tokens) and "html_block" not in _inline_types(tokens)
+
+
+CALM = {"sea_state": 1, "duration_s": 40, "seed": 2, "n": 32, "domain_m": 200}
+
+
+def test_a_calm_sea_gets_a_rail_that_holds_home():
+    """Sea state 1 needs less rail than home and its margins do: the rail is set by home
+    (it used to fail on rig.home_height_m, naming no reason), and a ceiling below that
+    says so."""
+    base = psr_config.load(ROOT / "config.yaml")
+    req = sizing.requirement_from_spec({"sea": CALM, "payload_kg": 10}, 10.0, name="calm")
+    out = sizing.size(base, req, top6=None, increments=300)
+    assert out.ok, out.failure_line()
+    travel = {d.what: d for d in out.decisions}["rail travel"]
+    assert travel.binding == "home height" and "below the high margin" in travel.why
+    assert out.travel_m >= out.home_height_m + out.rail_margin_m - 1e-9
+    assert all(rep.ok for rep in out.reports)
+    low = sizing.size(base, replace(req, max_rail_m=round(out.travel_m - 0.02, 2)), top6=None, increments=300)
+    assert not low.ok and low.failures[0].constraint == "home height" and "short by" in low.failures[0].text
+    assert "rig.home_height" not in low.failure_line()
+
+
+def test_write_outputs_replaces_an_earlier_sizing_only_when_forced(sized, tmp_path):
+    _, _, result, _ = sized
+    (tmp_path / "sizing.md").write_text("notes of mine\n")
+    with pytest.raises(sizing.SizingError, match=re.escape(f"{tmp_path / 'sizing.md'}: exists")):
+        sizing.write_outputs(result, tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == ["sizing.md"]
+    paths = sizing.write_outputs(result, tmp_path, force=True)
+    assert "binding constraint" in paths["report"].read_text()
