@@ -47,10 +47,10 @@ def main() -> None:
         print(f"({args.top6} is missing: run `snakemake -j2 reports/top6.csv` for the first case)")
         cases = cases[1:]
     with tempfile.TemporaryDirectory() as tmp:
-        for label, top6 in cases:
+        for n, (label, top6) in enumerate(cases):
             times = []
-            for k in range(args.repeat):
-                elapsed, out = run(top6, Path(tmp) / f"{label[:4]}{k}")
+            for k in range(args.repeat):  # a folder per run: psr size replaces none without --force
+                elapsed, out = run(top6, Path(tmp) / f"case{n}_{k}")
                 times.append(elapsed)
             print(f"{label:26s} {min(times):6.1f} s best, {max(times):6.1f} s worst of {len(times)}: r = "
                   f"{out['rail_radius_m']:.3f} m, l/r {out['arm_length_r']:g}, d/r {out['platform_edge_r']:g}, "

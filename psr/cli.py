@@ -752,9 +752,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_compare_imu)
     p = _add(sub, "size", "size a rig for a sea and a payload: a config.yaml you can build, and a report",
-             "psr size --sea-state 5 --payload-kg 40 --footprint 0.4 0.4 --motors docs/motors.example.yaml "
-             "--out reports/sizing/mine",
-             "psr size --requirement ss5_40kg --out reports/sizing/ss5_40kg")
+             "psr size --sea-state 4 --payload-kg 15 --motors docs/motors.example.yaml --out reports/sizing/ss4_15kg",
+             "psr size --sea-state 5 --payload-kg 40 --footprint 0.4 0.4 --speed-mps 2 --balance-counterweights "
+             "--motors docs/motors.example.yaml --out reports/sizing/ss5_40kg_fast",
+             "psr size --config docs/examples/sizing.yaml --requirement ss5_40kg --out reports/sizing/ss5_40kg")
     p.add_argument("--sea-state", type=_option(BOAT + "sea_state", integer=True), default=None,
                    help="Douglas / WMO code 0..9 of the sea to replicate")
     p.add_argument("--spectrum", choices=("jonswap", "pierson-moskowitz", "phillips"), default=None,

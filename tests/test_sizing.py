@@ -466,3 +466,66 @@ def test_write_outputs_replaces_an_earlier_sizing_only_when_forced(sized, tmp_pa
     assert [p.name for p in tmp_path.iterdir()] == ["sizing.md"]
     paths = sizing.write_outputs(result, tmp_path, force=True)
     assert "binding constraint" in paths["report"].read_text()
+
+
+# -- the documented examples -------------------------------------------------------------
+
+def _size_examples() -> list[tuple[str, str]]:
+    """Every ``psr size`` command line of --help, the README and docs/sizing.md: (where, line)."""
+    import argparse
+
+    from psr import cli
+
+    parser = cli.build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices["size"]
+    out = [("psr size --help", line.strip()) for line in sub.epilog.splitlines()[1:]]
+    for name in ("README.md", "docs/sizing.md"):
+        text = (ROOT / name).read_text()
+        blocks = re.findall(r"```sh\n(.*?)```", text, re.S)
+        for block in blocks:
+            out += [(name, " ".join(c.split())) for c in block.replace("\\\n", " ").splitlines()
+                    if c.strip().startswith("psr size")]
+        inline = re.sub(r"```.*?```", "", text, flags=re.S)
+        out += [(name, " ".join(c.split())) for c in re.findall(r"`(psr size [^`]*)`", inline)
+                if "..." not in c]
+    return out
+
+
+def test_every_documented_size_example_is_runnable_as_written():
+    """Each example parses (--out included: docs/sizing.md's paper case had none), names
+    files the repository has, and a requirement its config holds (the --help example named
+    a sizing: section config.yaml does not have); no two different ones write the same
+    folder (a second would be refused without --force). With
+    PSR_EXAMPLES=1 each requirement is screened too (some rig must meet it: the README's
+    sea state 5 example failed on the config's 1.5 m/s): 1-2 minutes, a sea of 120 s at
+    128 x 128 modes each. The full runs and their times are in docs/sizing.md."""
+    import os
+    import shlex
+
+    from psr import cli
+
+    examples = _size_examples()
+    assert {w for w, _ in examples} == {"psr size --help", "README.md", "docs/sizing.md"}
+    outs, screened = [], {}
+    for where, line in examples:
+        words = shlex.split(line)
+        args = cli.build_parser().parse_args(words[1:])
+        outs.append((args.out, " ".join(words)))
+        for path in (args.motors, args.config, *(args.profile or ())):
+            if path:
+                assert (ROOT / path).is_file(), (where, line, path)
+        cfg = psr_config.load(ROOT / args.config, check_sources=False)
+        name, spec = cli._size_spec(args, cfg)  # --requirement NAME must be in that config
+        key = repr(sorted(spec.items()))
+        if os.environ.get("PSR_EXAMPLES") == "1" and key not in screened:
+            req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name, base_dir=ROOT)
+            limits = psr_config.limits_in_metres(cfg["rig"])
+            (label, design), = sizing.candidate_designs(cfg, None)[0]  # a fresh clone: no ranking
+            s = sizing.screen(label, design, req, cfg, 200)
+            bounds = sizing._Bounds(s, req, ("r", cfg["rig"]["limits"]["rail_margin_r"]),
+                                    req.speed_mps or limits["speed_mps"],
+                                    req.acceleration_mps2 or limits["acceleration_mps2"])
+            screened[key] = s.angles_ok and bounds.smallest_r()[0] is not None
+            assert screened[key], (where, line, bounds.smallest_r()[2])
+    folders = {out for out, _ in outs}
+    assert len(folders) == len(set(outs)), sorted(set(outs))
