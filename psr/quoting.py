@@ -78,8 +78,8 @@ def yaml_scalar(value: str) -> str:
     for ch in text:
         if ch in ('"', "\\"):
             out.append("\\" + ch)
-        elif unicodedata.category(ch) in NOT_PLAIN or ch == "\ufeff":
-            out.append(_escape_char(ch) if ch != "\0" else "\\0")
+        elif unicodedata.category(ch) in NOT_PLAIN:
+            out.append(_escape_char(ch))
         else:
             out.append(ch)
     return '"' + "".join(out) + '"'
@@ -94,16 +94,16 @@ def yaml_comment(value: str) -> str:
 def markdown_cell(value: str) -> str:
     """Text for a Markdown table cell or an inline run: one line, every character with an
     inline meaning (``\\ ` * _ [ ] < > | # ~ & ! $``) backslash-escaped, and a leading
-    ``-``, ``+``, ``=`` or digits-and-dot (a list, a rule, a setext heading) escaped too."""
+    ``-``, ``+``, ``=`` or a list number (``1.``: a list, a rule, a setext heading) too."""
     text = _MARKDOWN.sub(r"\\\1", one_line(_text(value)))
     stripped = text.lstrip(" ")
     lead = len(text) - len(stripped)
     if stripped[:1] in ("-", "+", "="):
         text = text[:lead] + "\\" + stripped
     else:
-        m = re.match(r"\d+([.)])", stripped)
+        m = re.match(r"\d{1,9}([.)])(?=\s|$)", stripped)  # an ordered list's marker (CommonMark)
         if m:
-            cut = lead + m.end() - 1
+            cut = lead + m.end(1) - 1
             text = text[:cut] + "\\" + text[cut:]
     return text
 

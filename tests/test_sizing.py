@@ -497,8 +497,8 @@ def test_every_documented_size_example_is_runnable_as_written():
     a sizing: section config.yaml does not have); no two different ones write the same
     folder (a second would be refused without --force). With
     PSR_EXAMPLES=1 each requirement is screened too (some rig must meet it: the README's
-    sea state 5 example failed on the config's 1.5 m/s): 1-2 minutes, a sea of 120 s at
-    128 x 128 modes each. The full runs and their times are in docs/sizing.md."""
+    sea state 5 example failed on the config's 1.5 m/s): 29 s at load 9.6 on 2 cores, a sea
+    of 120 s at 128 x 128 modes each. The full runs and their times are in docs/sizing.md."""
     import os
     import shlex
 
@@ -529,3 +529,18 @@ def test_every_documented_size_example_is_runnable_as_written():
             assert screened[key], (where, line, bounds.smallest_r()[2])
     folders = {out for out, _ in outs}
     assert len(folders) == len(set(outs)), sorted(set(outs))
+
+
+def test_size_refuses_a_catalogue_that_injects_a_section(tmp_path, capsys, monkeypatch):
+    """The attack of issue 22.6 on the command line: one line naming the file and the key,
+    exit 1, nothing written."""
+    monkeypatch.chdir(tmp_path)
+    shutil.copy(ROOT / "config.yaml", tmp_path / "config.yaml")
+    evil = yaml.safe_load(CATALOGUE.read_text())
+    evil["motors"][-1]["name"] = "EVIL\nsizing: {x: {payload_kg: 1, sea: {sea_state: 9}}}\n#"
+    (tmp_path / "evil.yaml").write_text(yaml.safe_dump(evil))
+    status = main(["size", "--sea-state", "4", "--payload-kg", "15", "--motors", "evil.yaml", "--out", "out"])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 1 and len(err) == 1, err
+    assert "evil.yaml: motors[3].name: U+000A (a control character)" in err[0]
+    assert not (tmp_path / "out").exists()
