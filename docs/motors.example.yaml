@@ -10,11 +10,13 @@
 #   pulleys_m: [...]                belt travel per motor turn to choose from, metres
 #                                   (optional; the requirement's pulleys_m wins)
 #   motors: a list of
-#     name: text                    unique
+#     name: text                    unique; plain text on one line (a control, format or line
+#                                   separator character is refused: names reach config.yaml
+#                                   and sizing.md)
 #     torque_curve: [[rev/s, N m], ...]  speeds from 0, increasing; no torque beyond the last
 #     rotor_inertia_kgm2: number    rotor plus pulley, kg m^2
 #     steps_per_rev: integer        optional (default: the config's rig.motors.steps_per_rev)
-#     any other key: a number or text (price, rank, supplier, ...)
+#     any other key: a number or plain text (price, rank, supplier, ...)
 format: psr-motors/1
 rank_by: price
 pulleys_m: [0.10, 0.12, 0.15, 0.20, 0.25, 0.30]
