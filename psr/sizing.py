@@ -1053,10 +1053,12 @@ def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> di
 
 
 def summary(result: Sizing) -> str:
-    """A few lines for the terminal."""
+    """A few lines for the terminal (a path's control characters escaped: no terminal escapes)."""
+    from .quoting import one_line
+
     if not result.ok:
         return result.failure_line()
-    lines = [f"{d.what:26s} {d.value:22s} [{d.binding}] {d.why}" for d in result.decisions]
+    lines = [one_line(f"{d.what:26s} {d.value:22s} [{d.binding}] {d.why}") for d in result.decisions]
     lines.append(f"every safety check passes on {len(result.reports)} profile(s), least torque margin "
                  f"{min(float(np.min(f.margin)) for f in result.forces):.2f}")
     return "\n".join(lines)

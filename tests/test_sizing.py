@@ -436,6 +436,7 @@ def test_hostile_names_reach_the_written_files_as_data(sized, tmp_path):
     for kind in ("heading_open", "table_open", "tr_open", "td_open", "fence", "hr", "bullet_list_open"):
         assert count(tokens, kind) == count(clean, kind), kind
     assert "html_inline" not in _inline_types(tokens) and "html_block" not in _inline_types(tokens)
+    assert len(sizing.summary(hostile).splitlines()) == len(sizing.summary(result).splitlines())  # the terminal's
 
 
 CALM = {"sea_state": 1, "duration_s": 40, "seed": 2, "n": 32, "domain_m": 200}
