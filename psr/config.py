@@ -590,7 +590,7 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
     from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
     from .profile import floor_or_inf
-    from .waves import SEA_STATES, sea_state
+    from .waves import SEA_STATES, WaveError, grid_problem, sea_state
 
     duration = spec.get("duration_s", BOAT_DURATION_S)
     samples = floor_or_inf(duration * tick_hz) + 1
@@ -616,6 +616,18 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", BOAT_DEFAULTS["direction_deg"]) % 90 != 0:
         raise _Bad(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
                                              f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
+    # The grid must hold the spectrum (a domain longer than its long waves, modes finer
+    # than its short ones): else the sea's significant height is not the one asked for.
+    try:
+        bad = grid_problem(spectrum, **{key: spec.get(key, preset.get(key)) for key in
+                                        ("significant_height_m", "peak_period_s", "wind_speed_mps")},
+                           **{key: spec.get(key, BOAT_DEFAULTS[key]) for key in ("domain_m", "n", "direction_deg",
+                                                                                  "spread")},
+                           min_domain_m=max(spec.get(key, BOAT_DEFAULTS[key]) for key in ("length_m", "beam_m")))
+    except WaveError as err:
+        raise _Bad(where, str(err)) from None
+    if bad:
+        raise _Bad(f"{where}.{bad[0]}", bad[1])
 
 
 def check_import_sources(cfg: dict, source=None) -> None:

@@ -159,7 +159,8 @@ def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
     tp = spec.peak_period_s if spec.peak_period_s is not None else preset.get("peak_period_s")
     wind = spec.wind_speed_mps if spec.wind_speed_mps is not None else preset.get("wind_speed_mps")
     sea = waves.sea(spec.spectrum, domain_m=spec.domain_m, n=spec.n, seed=spec.seed, direction_deg=spec.direction_deg,
-                    significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind, spread=spec.spread)
+                    significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind, spread=spec.spread,
+                    min_domain_m=max(spec.length_m, spec.beam_m))  # a grid it suggests holds the hull
     # The hull starts in the middle of the (periodic) domain.
     hull = waves.Hull(length_m=spec.length_m, beam_m=spec.beam_m, heading_deg=spec.heading_deg,
                       speed_mps=spec.speed_mps, start_m=(spec.domain_m / 2, spec.domain_m / 2))

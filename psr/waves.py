@@ -77,6 +77,12 @@ class Sea:
     def omega(self) -> np.ndarray:
         return np.sqrt(G * np.hypot(self.kx, self.ky))
 
+    @property
+    def significant_height_m(self) -> float:
+        """4 sqrt(m0): m0 = sum |a|^2 / 2, the surface's variance over the domain (Parseval)
+        and over time at any point the hull passes."""
+        return 4 * math.sqrt(0.5 * float(np.sum(np.abs(self.amplitude) ** 2)))
+
 
 def _grid(domain_m: float, n: int):
     if not (math.isfinite(domain_m) and domain_m > 0):
@@ -99,9 +105,129 @@ def _spreading(theta, direction_rad, spread):
     return norm * np.abs(d) ** (2 * s) * (d > 0)
 
 
+def _omega_spectrum(spectrum, w, significant_height_m, peak_period_s, gamma):
+    """S(omega), m^2 s/rad, of the Pierson-Moskowitz (Bretschneider) or JONSWAP spectrum
+    with Goda's normalisation (1 - 0.287 ln gamma: 4 sqrt(m0) is Hs within 0.2 % at gamma 3.3)."""
+    wp = 2 * np.pi / peak_period_s
+    pm = (5.0 / 16.0) * significant_height_m**2 * wp**4 / w**5 * np.exp(-1.25 * (wp / w) ** 4)
+    if spectrum == "jonswap":
+        sigma = np.where(w <= wp, 0.07, 0.09)
+        pm = pm * gamma ** np.exp(-((w - wp) ** 2) / (2 * sigma**2 * wp**2)) * (1 - 0.287 * math.log(gamma))
+    return pm
+
+
+def frequency_spectrum(spectrum: str, f_hz, significant_height_m: float, peak_period_s: float,
+                       gamma: float = 3.3) -> np.ndarray:
+    """The variance density S(f), m^2/Hz, at frequencies ``f_hz`` (Hz, any shape) of the
+    "jonswap" or "pierson-moskowitz" spectrum that :func:`sea` spreads over its modes."""
+    if spectrum not in ("jonswap", "pierson-moskowitz"):
+        raise WaveError(f"no frequency spectrum for {spectrum!r}: jonswap or pierson-moskowitz")
+    w = 2 * np.pi * np.asarray(f_hz, float)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+        s = 2 * np.pi * _omega_spectrum(spectrum, w, significant_height_m, peak_period_s, gamma)
+    return np.where(w > 0, np.nan_to_num(s), 0.0)
+
+
+#: A sea's significant height, 4 sqrt(m0) of its modes, must be within this fraction of the
+#: one asked for: a grid that cannot hold the spectrum (a domain shorter than its long
+#: waves, a grid coarser than its short ones or than its peak) is refused, naming one that can.
+HS_TOLERANCE = 0.05
+#: The largest domain a sea may have, m (the config schema's).
+MAX_DOMAIN_M = 100000.0
+
+
+def _ceil2(x: float) -> float:
+    """``x`` rounded up to two significant digits (a domain anyone can type)."""
+    step = 10.0 ** (math.floor(math.log10(x)) - 1)
+    return float(f"{math.ceil(x / step - 1e-9) * step:.2g}")
+
+
+def _metres(x: float) -> str:
+    return f"{x:.3g}" if x < 1000 else f"{x:,.0f}"
+
+
+def _height_of(variance) -> float:
+    return 4 * math.sqrt(float(np.sum(variance)))
+
+
+def sea_grid(spectrum: str, significant_height_m: float, peak_period_s: float, *, n: int = 128,
+             spread: float | None = 2.0, direction_deg: float = 0.0, gamma: float = 3.3,
+             min_domain_m: float = 1.0) -> tuple[float, int] | None:
+    """A domain (m) and modes per side whose JONSWAP or Pierson-Moskowitz sea has the asked
+    significant height within half of :data:`HS_TOLERANCE`: ``n`` or more modes (up to
+    :data:`MAX_MODES`), the smallest domain of 4 to 48 peak wavelengths at least
+    ``min_domain_m`` (the hull's). None where there is none.
+
+    Deep-water waves scale with the peak wavelength g Tp^2 / (2 pi), so a grid spanning the
+    same number of peak wavelengths holds the same fraction of any Tp's spectrum."""
+    wavelength = G * peak_period_s**2 / (2 * np.pi)
+    for modes in sorted({m for m in (n, 128, 256, MAX_MODES) if n <= m <= MAX_MODES}):
+        tried = set()
+        for waves_per_domain in (4, 6, 8, 12, 16, 24, 32, 48):
+            domain = _ceil2(max(waves_per_domain * wavelength, min_domain_m, 1.0))
+            if domain > MAX_DOMAIN_M or domain / wavelength > 50:  # (the hull's domain: too many waves)
+                break
+            if domain in tried:
+                continue
+            tried.add(domain)
+            _, _, variance = _mode_variance(spectrum, domain, modes, direction_deg, 1.0, peak_period_s, None,
+                                            spread, gamma)
+            if abs(_height_of(variance) - 1.0) <= HS_TOLERANCE / 2:
+                return domain, modes
+    return None
+
+
+def grid_problem(spectrum: str, *, significant_height_m: float | None, peak_period_s: float | None,
+                 wind_speed_mps: float | None = None, domain_m: float = 200.0, n: int = 64,
+                 direction_deg: float = 0.0, spread: float | None = 2.0, gamma: float = 3.3,
+                 min_domain_m: float = 1.0) -> tuple[str, str] | None:
+    """Why :func:`sea` would refuse to make this sea on this grid, as (the parameter to
+    change, the reason), or None: the check a config makes before any sea is built.
+    Raises :class:`WaveError` for a parameter :func:`sea` refuses on its own."""
+    _, _, variance = _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
+                                    wind_speed_mps, spread, gamma)
+    problem = _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
+                              direction_deg, spread, gamma, min_domain_m)
+    if problem is None:
+        return None
+    if spectrum == "phillips":
+        return "wind_speed_mps", problem
+    return ("domain_m" if "simulate a" in problem else "peak_period_s"), problem
+
+
+def _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
+                    direction_deg, spread, gamma, min_domain_m) -> str | None:
+    """Why the grid's modes cannot make the sea asked for (None if they can): its
+    significant height off by more than :data:`HS_TOLERANCE`, or no energy on the grid."""
+    if significant_height_m is None or not significant_height_m > 0:
+        return None
+    got = _height_of(variance)
+    holds = (f"a {domain_m:g} m domain with {n} modes per side (waves {_metres(2 * domain_m / n)} to "
+             f"{_metres(domain_m)} m long)")
+    if spectrum == "phillips":  # scaled to the height asked for, if the grid holds any of it
+        return None if got > 0 else (f"{holds} holds none of the Phillips spectrum of a {wind_speed_mps:g} m/s "
+                                     f"wind (its waves are about {wind_speed_mps**2 / G:.3g} m long): "
+                                     f"raise the wind speed")
+    if not math.isfinite(peak_period_s):
+        return f"a sea of significant height {significant_height_m:g} m needs a finite peak period"
+    if abs(got / significant_height_m - 1.0) <= HS_TOLERANCE:
+        return None
+    wavelength = G * peak_period_s**2 / (2 * np.pi)
+    problem = (f"the {spectrum} sea of Hs {significant_height_m:g} m, Tp {peak_period_s:g} s (peak wavelength "
+               f"{_metres(wavelength)} m) on {holds} has Hs {got:.3g} m, {abs(got / significant_height_m - 1):.0%} "
+               f"off (at most {HS_TOLERANCE:.0%})")
+    fit = sea_grid(spectrum, 1.0, peak_period_s, n=n, spread=spread, direction_deg=direction_deg, gamma=gamma,
+                   min_domain_m=min_domain_m)
+    if fit is not None:
+        return problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
+    return problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most {MAX_MODES} modes per "
+                      f"side holds waves {'this short' if wavelength < min_domain_m else 'this long'}")
+
+
 def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, direction_deg: float = 0.0,
         significant_height_m: float | None = None, peak_period_s: float | None = None,
-        wind_speed_mps: float | None = None, spread: float | None = 2.0, gamma: float = 3.3) -> Sea:
+        wind_speed_mps: float | None = None, spread: float | None = 2.0, gamma: float = 3.3,
+        min_domain_m: float = 1.0) -> Sea:
     """The modes of a random sea on an n x n grid over a square of ``domain_m``.
 
     Parameters
@@ -125,11 +251,30 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     wind_speed_mps = _finite("wind speed (m/s)", wind_speed_mps, 0.0, optional=True)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise WaveError(f"seed must be an integer >= 0, got {seed!r}")
+    rng = np.random.default_rng(seed)
+    kx, ky, variance = _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
+                                      wind_speed_mps, spread, gamma)
+    problem = _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
+                              direction_deg, spread, gamma, min_domain_m)
+    if problem:
+        raise WaveError(problem)
+    phase = rng.uniform(0, 2 * np.pi, variance.shape)
+    amplitude = np.sqrt(2 * variance) * np.exp(1j * phase)  # eta = Re sum a e^{i(k.x - omega t)}
+    if spectrum == "phillips":
+        hs = 4 * math.sqrt(0.5 * np.sum(np.abs(amplitude) ** 2))
+        amplitude *= significant_height_m / hs if hs > 0 else 0.0
+    keep = np.abs(amplitude) > 0
+    return Sea(kx[keep], ky[keep], amplitude[keep], float(domain_m), int(n))
+
+
+def _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s, wind_speed_mps,
+                   spread, gamma):
+    """The grid's wavenumbers and each mode's variance (m^2, the spectrum's density at the
+    mode times the cell dk^2; the Phillips spectrum's unscaled): (n, n) arrays."""
     kx, ky, dk2 = _grid(domain_m, n)
     k = np.hypot(kx, ky)
     theta = np.arctan2(ky, kx)
     direction = math.radians(direction_deg)
-    rng = np.random.default_rng(seed)
     with np.errstate(divide="ignore", invalid="ignore"):
         if spectrum == "phillips":
             if wind_speed_mps is None or not wind_speed_mps > 0:
@@ -153,12 +298,8 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
                 raise WaveError(f"the {spectrum} spectrum needs a significant wave height and a peak period")
             if not (significant_height_m >= 0 and peak_period_s > 0):
                 raise WaveError("significant wave height must be >= 0 m and the peak period > 0 s")
-            wp = 2 * np.pi / peak_period_s
             w = np.sqrt(G * k)
-            pm = (5.0 / 16.0) * significant_height_m**2 * wp**4 / w**5 * np.exp(-1.25 * (wp / w) ** 4)
-            if spectrum == "jonswap":
-                sigma = np.where(w <= wp, 0.07, 0.09)
-                pm = pm * gamma ** np.exp(-((w - wp) ** 2) / (2 * sigma**2 * wp**2)) * (1 - 0.287 * math.log(gamma))
+            pm = _omega_spectrum(spectrum, w, significant_height_m, peak_period_s, gamma)
             # S(omega) D(theta) d omega d theta = F(k) dkx dky with d omega / dk = g / (2 omega)
             if spread is None:
                 density = _long_crested(pm * G / (2 * w), kx, ky, direction, dk2)  # per unit k
@@ -169,13 +310,7 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
             raise WaveError(f"unknown spectrum {spectrum!r}: phillips, jonswap or pierson-moskowitz")
     density = np.nan_to_num(density)
     variance = density * dk2  # per mode, of the one-sided (travelling) field
-    phase = rng.uniform(0, 2 * np.pi, variance.shape)
-    amplitude = np.sqrt(2 * variance) * np.exp(1j * phase)  # eta = Re sum a e^{i(k.x - omega t)}
-    if spectrum == "phillips":
-        hs = 4 * math.sqrt(0.5 * np.sum(np.abs(amplitude) ** 2))
-        amplitude *= significant_height_m / hs if hs > 0 else 0.0
-    keep = np.abs(amplitude) > 0
-    return Sea(kx[keep], ky[keep], amplitude[keep], float(domain_m), int(n))
+    return kx, ky, variance
 
 
 def _long_crested(per_k, kx, ky, direction, dk2):

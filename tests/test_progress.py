@@ -130,7 +130,7 @@ def test_no_sea_bar_under_snakemake_or_captured(monkeypatch, capsys):
 def test_surface_blocks_are_reported_in_order():
     from psr import waves
 
-    sea = waves.sea("jonswap", n=16, domain_m=100, significant_height_m=1.0, peak_period_s=6.0)
+    sea = waves.sea("jonswap", n=32, domain_m=100, significant_height_m=1.0, peak_period_s=6.0)  # a grid that holds it
     seen = []
     t = [0.1 * k for k in range(2 * waves.SURFACE_BLOCK + 1)]
     waves.surface_at(sea, [[0.0]] * len(t), [[0.0]] * len(t), t, on_block=lambda k, n: seen.append((k, n)))

@@ -93,7 +93,7 @@ def test_sea_state_presets():
 
 
 def test_hull_larger_than_the_domain():
-    sea = waves.sea("jonswap", significant_height_m=1.0, peak_period_s=6.0, domain_m=50, n=16)
+    sea = waves.sea("jonswap", significant_height_m=1.0, peak_period_s=3.0, domain_m=50, n=32)
     with pytest.raises(waves.WaveError, match="larger than the simulated domain"):
         waves.boat_motion(sea, waves.Hull(length_m=80.0), [0.0])
 
@@ -107,3 +107,126 @@ def test_hull_larger_than_the_domain():
 def test_bad_sea(kwargs, match):
     with pytest.raises(waves.WaveError, match=match):
         waves.sea(**kwargs)
+
+
+# The schema's range of the sea (psr/config.schema.yaml, definitions/boat_profile): Tp in
+# (0, 60] s, Hs in [0, 30] m, domain_m in [1, 100000], n even in [4, 512]; the default hull.
+SCHEMA_TP = [0.001, 0.3, 1.0, 4.0, 7.93, 15.0, 20.0, 30.0, 60.0]
+SCHEMA_GRIDS = [(1.0, 128), (400.0, 128), (400.0, 4), (100000.0, 512)]
+HULL_M = 5.0
+
+
+def _made_or_refused(spectrum, hs, tp, domain, n, spread):
+    """The sea on this grid, else the grid its refusal names (None: it names none)."""
+    kw = dict(significant_height_m=hs, peak_period_s=tp, spread=spread, seed=1, min_domain_m=HULL_M)
+    try:
+        return waves.sea(spectrum, domain_m=domain, n=n, **kw), None
+    except waves.WaveError as err:
+        message = str(err)
+    assert f"Tp {tp:g} s" in message and "off (at most 5%)" in message, message
+    fit = waves.sea_grid(spectrum, hs, tp, n=n, spread=spread, min_domain_m=HULL_M)
+    if fit is None:
+        assert "no domain of 5 to 100000 m" in message, message
+        return None, message
+    assert f"simulate a {fit[0]:g} m domain with {fit[1]} modes per side" in message, message
+    return waves.sea(spectrum, domain_m=fit[0], n=fit[1], **kw), message
+
+
+@pytest.mark.parametrize("spread", [2.0, None])
+@pytest.mark.parametrize("spectrum", ["jonswap", "pierson-moskowitz"])
+@pytest.mark.parametrize("tp", SCHEMA_TP)
+def test_significant_height_across_the_schema(spectrum, tp, spread):
+    """The sea psr makes has the Hs asked for within 5 % (4 sqrt(m0) of its modes: the
+    surface's variance over the domain and, over time, under the hull) on every grid of
+    the schema's range, or is refused naming a grid that has; only waves too short for any
+    grid holding the hull have none. Hs 30 m at Tp 60 s gave 2.90 m, Tp 0.001 s a flat
+    sea, Pierson-Moskowitz Tp 30 s 4.58 m of 10 on the default 400 m grid."""
+    hs = 30.0 if tp >= 15 else 2.5
+    for domain, n in SCHEMA_GRIDS:
+        sea, refused = _made_or_refused(spectrum, hs, tp, domain, n, spread)
+        if sea is None:
+            # 48 peak wavelengths on 5 m with 512 modes is the finest grid sea_grid tries
+            assert 48 * 9.81 * tp**2 / (2 * np.pi) < HULL_M, refused
+            continue
+        assert sea.significant_height_m == pytest.approx(hs, rel=waves.HS_TOLERANCE)
+
+
+def test_significant_height_is_linear_in_hs():
+    """The schema's ends of Hs: the same grid holds any height (the spectrum scales as Hs^2)."""
+    seas = [waves.sea("jonswap", significant_height_m=hs, peak_period_s=7.93, domain_m=400, n=128, seed=1)
+            for hs in (0.01, 30.0)]
+    assert seas[1].significant_height_m / seas[0].significant_height_m == pytest.approx(3000, rel=1e-12)
+    assert seas[0].significant_height_m == pytest.approx(0.01, rel=waves.HS_TOLERANCE)
+
+
+@pytest.mark.parametrize("spectrum, hs, tp, grid", [
+    ("jonswap", 2.5, 7.93, (400, 128)),  # sea state 4 on the default grid
+    ("jonswap", 2.0, 20.0, None),  # swell: the grid its refusal on 400 m names
+    ("pierson-moskowitz", 30.0, 60.0, None),
+])
+def test_surface_under_the_hull_has_the_significant_height(spectrum, hs, tp, grid):
+    """4 sigma of the surface under the moving hull over a long record is the requested Hs
+    within 5 %. Long-crested waves along the heading: every mode has its own encounter
+    frequency, so the record's variance converges to m0 (5000 samples 1.3 Tp apart, nearly
+    independent: sampling error about 1 % in Hs)."""
+    if grid is None:
+        with pytest.raises(waves.WaveError, match="simulate a"):
+            waves.sea(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=400, n=128, spread=None)
+        grid = waves.sea_grid(spectrum, hs, tp, n=128, spread=None, min_domain_m=HULL_M)
+    sea = waves.sea(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=grid[0], n=grid[1], spread=None,
+                    seed=7)
+    hull = waves.Hull(speed_mps=1.0, start_m=(grid[0] / 2, grid[0] / 2))
+    m = waves.boat_motion(sea, hull, np.arange(5000) * 1.3 * tp)
+    assert 4 * m["surface_m"].std() == pytest.approx(hs, rel=waves.HS_TOLERANCE)
+
+
+def test_refusal_names_the_reason_and_a_grid():
+    with pytest.raises(waves.WaveError) as err:
+        waves.sea("jonswap", significant_height_m=30, peak_period_s=60, domain_m=400, n=128)
+    assert "(peak wavelength 5,621 m) on a 400 m domain" in str(err.value)
+    assert "has Hs 2.9 m, 90% off" in str(err.value)
+    assert "simulate a 23000 m domain with 128 modes per side" in str(err.value)
+
+
+def test_phillips_on_a_grid_that_holds_none_of_it():
+    """A Phillips sea is scaled to the height asked for; a grid with no energy on it was
+    scaled to a flat sea."""
+    with pytest.raises(waves.WaveError, match="holds none of the Phillips spectrum .* raise the wind speed"):
+        waves.sea("phillips", significant_height_m=2.5, wind_speed_mps=0.01, domain_m=400, n=128)
+
+
+@pytest.mark.parametrize("spec, key", [
+    ({"significant_height_m": 30, "peak_period_s": 60, "sea_state": None}, "domain_m"),
+    ({"significant_height_m": 1, "peak_period_s": 0.001, "sea_state": None}, "peak_period_s"),
+    ({"spectrum": "phillips", "wind_speed_mps": 0.01}, "wind_speed_mps"),
+    ({"domain_m": 1}, "domain_m"),
+])
+def test_config_refuses_a_sea_its_grid_cannot_hold(spec, key):
+    """A config (and psr profile boat / psr size, through the same check) is refused at load,
+    naming the parameter to change, before any sea is made."""
+    from psr import config
+
+    with pytest.raises(config._Bad) as bad:
+        config.check_boat({"length_m": 0.5, "beam_m": 0.5, **spec}, 10.0, "profiles.b")
+    assert bad.value.key == f"profiles.b.{key}"
+
+
+@pytest.mark.parametrize("hs, tp", [(2.5, 7.93), (0.5, 3.0), (10.0, 30.0), (30.0, 60.0)])
+@pytest.mark.parametrize("spectrum", ["jonswap", "pierson-moskowitz"])
+def test_frequency_spectrum_matches_wavespectra(spectrum, hs, tp):
+    """S(f) against wavespectra's (its spectra scaled to 4 sqrt(m0) = Hs by integration;
+    wavespectra has no Phillips spectrum). Pierson-Moskowitz: the same closed form, within
+    1e-3 (wavespectra integrates m0 over the finite frequency grid). JONSWAP: psr uses
+    Goda's normalisation 1 - 0.287 ln gamma, whose m0 is 0.24 % above Hs^2 / 16 at
+    gamma 3.3, so within 3e-3."""
+    wf = pytest.importorskip("wavespectra.construct.frequency",
+                             reason="wavespectra (pip install wavespectra, in the test extra) is not installed")
+    f = np.linspace(0.0005, 10 / tp, 40000)
+    if spectrum == "jonswap":
+        ref = np.asarray(wf.jonswap(f, 1 / tp, gamma=3.3, hs=hs))
+    else:
+        ref = np.asarray(wf.pierson_moskowitz(f, 1 / tp, hs=hs))
+    mine = waves.frequency_spectrum(spectrum, f, hs, tp)
+    carried = ref > 1e-6 * ref.max()
+    np.testing.assert_allclose(mine[carried], ref[carried], rtol=3e-3 if spectrum == "jonswap" else 1e-3)
+    assert np.all(mine[~carried] <= 1e-5 * ref.max())
