@@ -150,11 +150,12 @@ def _height_of(variance) -> float:
     return 4 * math.sqrt(float(np.sum(variance)))
 
 
-def sea_grid(spectrum: str, significant_height_m: float, peak_period_s: float, *, n: int = 128,
+def sea_grid(spectrum: str, peak_period_s: float, *, n: int = 128,
              spread: float | None = 2.0, direction_deg: float = 0.0, gamma: float = 3.3,
              min_domain_m: float = 1.0) -> tuple[float, int] | None:
-    """A domain (m) and modes per side whose JONSWAP or Pierson-Moskowitz sea has the asked
-    significant height within half of :data:`HS_TOLERANCE`: ``n`` or more modes (up to
+    """A domain (m) and modes per side whose JONSWAP or Pierson-Moskowitz sea of peak period
+    ``peak_period_s`` has the asked significant height (any: the spectrum scales as Hs^2)
+    within half of :data:`HS_TOLERANCE`: ``n`` or more modes (up to
     :data:`MAX_MODES`), the smallest domain of 4 to 48 peak wavelengths at least
     ``min_domain_m`` (the hull's). None where there is none.
 
@@ -165,7 +166,7 @@ def sea_grid(spectrum: str, significant_height_m: float, peak_period_s: float, *
         tried = set()
         for waves_per_domain in (4, 6, 8, 12, 16, 24, 32, 48):
             domain = _ceil2(max(waves_per_domain * wavelength, min_domain_m, 1.0))
-            if domain > MAX_DOMAIN_M or domain / wavelength > 50:  # (the hull's domain: too many waves)
+            if domain > MAX_DOMAIN_M or domain / wavelength > 50:  # (or more waves than 48, held to the hull)
                 break
             if domain in tried:
                 continue
@@ -186,42 +187,40 @@ def grid_problem(spectrum: str, *, significant_height_m: float | None, peak_peri
     Raises :class:`WaveError` for a parameter :func:`sea` refuses on its own."""
     _, _, variance = _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
                                     wind_speed_mps, spread, gamma)
-    problem = _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
-                              direction_deg, spread, gamma, min_domain_m)
-    if problem is None:
-        return None
-    if spectrum == "phillips":
-        return "wind_speed_mps", problem
-    return ("domain_m" if "simulate a" in problem else "peak_period_s"), problem
+    return _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
+                           direction_deg, spread, gamma, min_domain_m)
 
 
 def _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
-                    direction_deg, spread, gamma, min_domain_m) -> str | None:
-    """Why the grid's modes cannot make the sea asked for (None if they can): its
-    significant height off by more than :data:`HS_TOLERANCE`, or no energy on the grid."""
+                    direction_deg, spread, gamma, min_domain_m) -> tuple[str, str] | None:
+    """Why the grid's modes cannot make the sea asked for, as (the parameter to change,
+    the reason), or None if they can: its significant height off by more than
+    :data:`HS_TOLERANCE`, or no energy on the grid."""
     if significant_height_m is None or not significant_height_m > 0:
         return None
     got = _height_of(variance)
     holds = (f"a {domain_m:g} m domain with {n} modes per side (waves {_metres(2 * domain_m / n)} to "
              f"{_metres(domain_m)} m long)")
     if spectrum == "phillips":  # scaled to the height asked for, if the grid holds any of it
-        return None if got > 0 else (f"{holds} holds none of the Phillips spectrum of a {wind_speed_mps:g} m/s "
-                                     f"wind (its waves are about {wind_speed_mps**2 / G:.3g} m long): "
-                                     f"raise the wind speed")
+        if got > 0:
+            return None
+        return "wind_speed_mps", (f"{holds} holds none of the Phillips spectrum of a {wind_speed_mps:g} m/s wind "
+                                  f"(its waves are about {wind_speed_mps**2 / G:.3g} m long): raise the wind speed")
     if not math.isfinite(peak_period_s):
-        return f"a sea of significant height {significant_height_m:g} m needs a finite peak period"
+        return "peak_period_s", f"a sea of significant height {significant_height_m:g} m needs a finite peak period"
     if abs(got / significant_height_m - 1.0) <= HS_TOLERANCE:
         return None
     wavelength = G * peak_period_s**2 / (2 * np.pi)
     problem = (f"the {spectrum} sea of Hs {significant_height_m:g} m, Tp {peak_period_s:g} s (peak wavelength "
                f"{_metres(wavelength)} m) on {holds} has Hs {got:.3g} m, {abs(got / significant_height_m - 1):.0%} "
                f"off (at most {HS_TOLERANCE:.0%})")
-    fit = sea_grid(spectrum, 1.0, peak_period_s, n=n, spread=spread, direction_deg=direction_deg, gamma=gamma,
+    fit = sea_grid(spectrum, peak_period_s, n=n, spread=spread, direction_deg=direction_deg, gamma=gamma,
                    min_domain_m=min_domain_m)
     if fit is not None:
-        return problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
-    return problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most {MAX_MODES} modes per "
-                      f"side holds waves {'this short' if wavelength < min_domain_m else 'this long'}")
+        return "domain_m", problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
+    return "peak_period_s", problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most "
+                                       f"{MAX_MODES} modes per side holds waves "
+                                       f"{'this short' if wavelength < min_domain_m else 'this long'}")
 
 
 def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, direction_deg: float = 0.0,
@@ -239,6 +238,12 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     wind_speed_mps : the Phillips spectrum's wind (L = U^2 / g).
     spread : s of the cos^(2s) spreading (JONSWAP, PM); None for long-crested waves, all
         travelling along ``direction_deg``.
+    min_domain_m : the smallest domain a grid named in a refusal may have (the hull's length).
+
+    Raises :class:`WaveError` where the grid cannot hold the spectrum: the modes' significant
+    height more than :data:`HS_TOLERANCE` from ``significant_height_m`` (a domain shorter than
+    the long waves, a grid coarser than the short ones or than the peak), naming a grid that
+    holds it (:func:`sea_grid`) if there is one; or, for Phillips, no energy on the grid.
     """
     direction_deg = _finite("wave direction (deg)", direction_deg)
     spread = _finite("directional spread s", spread, 0.0, lo_open=True, optional=True)
@@ -257,7 +262,7 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     problem = _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
                               direction_deg, spread, gamma, min_domain_m)
     if problem:
-        raise WaveError(problem)
+        raise WaveError(problem[1])
     phase = rng.uniform(0, 2 * np.pi, variance.shape)
     amplitude = np.sqrt(2 * variance) * np.exp(1j * phase)  # eta = Re sum a e^{i(k.x - omega t)}
     if spectrum == "phillips":

@@ -124,7 +124,7 @@ def _made_or_refused(spectrum, hs, tp, domain, n, spread):
     except waves.WaveError as err:
         message = str(err)
     assert f"Tp {tp:g} s" in message and "off (at most 5%)" in message, message
-    fit = waves.sea_grid(spectrum, hs, tp, n=n, spread=spread, min_domain_m=HULL_M)
+    fit = waves.sea_grid(spectrum, tp, n=n, spread=spread, min_domain_m=HULL_M)
     if fit is None:
         assert "no domain of 5 to 100000 m" in message, message
         return None, message
@@ -172,7 +172,7 @@ def test_surface_under_the_hull_has_the_significant_height(spectrum, hs, tp, gri
     if grid is None:
         with pytest.raises(waves.WaveError, match="simulate a"):
             waves.sea(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=400, n=128, spread=None)
-        grid = waves.sea_grid(spectrum, hs, tp, n=128, spread=None, min_domain_m=HULL_M)
+        grid = waves.sea_grid(spectrum, tp, n=128, spread=None, min_domain_m=HULL_M)
     sea = waves.sea(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=grid[0], n=grid[1], spread=None,
                     seed=7)
     hull = waves.Hull(speed_mps=1.0, start_m=(grid[0] / 2, grid[0] / 2))
