@@ -230,3 +230,19 @@ def test_frequency_spectrum_matches_wavespectra(spectrum, hs, tp):
     carried = ref > 1e-6 * ref.max()
     np.testing.assert_allclose(mine[carried], ref[carried], rtol=3e-3 if spectrum == "jonswap" else 1e-3)
     assert np.all(mine[~carried] <= 1e-5 * ref.max())
+
+
+@pytest.mark.parametrize("argv", [
+    ["profile", "boat", "--hs", "30", "--tp", "60", "--out", "{d}/boat.csv"],
+    ["size", "--hs", "30", "--tp", "60", "--payload-kg", "10", "--out", "{d}/rig"],
+])
+def test_cli_refuses_a_sea_its_grid_cannot_hold(argv, tmp_path, capsys):
+    """psr size sized a rig for +-1.2 m from the 2.90 m sea it made of Hs 30 m at Tp 60 s and
+    labelled it Hs 30 m: now a usage error naming --domain and the grid to give, one line,
+    nothing written."""
+    from psr.cli import main
+
+    assert main([a.replace("{d}", str(tmp_path)) for a in argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "argument --domain:" in err and "simulate a 23000 m domain" in err, err
+    assert list(tmp_path.iterdir()) == []
