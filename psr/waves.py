@@ -79,8 +79,9 @@ class Sea:
 
     @property
     def significant_height_m(self) -> float:
-        """4 sqrt(m0): m0 = sum |a|^2 / 2, the surface's variance over the domain (Parseval)
-        and over time at any point the hull passes."""
+        """4 sqrt(m0), m: m0 = sum |a|^2 / 2 is the surface's variance over the domain
+        (Parseval) and, over a long record, at a point (on average over the phases: modes
+        of one frequency interfere there)."""
         return 4 * math.sqrt(0.5 * float(np.sum(np.abs(self.amplitude) ** 2)))
 
 
@@ -122,6 +123,9 @@ def frequency_spectrum(spectrum: str, f_hz, significant_height_m: float, peak_pe
     "jonswap" or "pierson-moskowitz" spectrum that :func:`sea` spreads over its modes."""
     if spectrum not in ("jonswap", "pierson-moskowitz"):
         raise WaveError(f"no frequency spectrum for {spectrum!r}: jonswap or pierson-moskowitz")
+    significant_height_m = _finite("significant wave height (m)", significant_height_m, 0.0)
+    peak_period_s = _finite("peak period (s)", peak_period_s, 0.0, lo_open=True)
+    gamma = _finite("JONSWAP peak enhancement gamma", gamma, 1.0)
     w = 2 * np.pi * np.asarray(f_hz, float)
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
         s = 2 * np.pi * _omega_spectrum(spectrum, w, significant_height_m, peak_period_s, gamma)
