@@ -246,3 +246,18 @@ def test_cli_refuses_a_sea_its_grid_cannot_hold(argv, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "argument --domain:" in err and "simulate a 23000 m domain" in err, err
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("wind", [0.01, 1.0, 10.8, 100.0])
+@pytest.mark.parametrize("domain, n", [(5.0, 128), (400.0, 128), (100000.0, 64)])
+def test_phillips_height_across_the_schema(wind, domain, n):
+    """The Phillips sea (the schema's winds, above 0 to 100 m/s) is scaled to its Hs on the
+    modes the grid holds: exact, or refused where the grid holds none of it."""
+    try:
+        sea = waves.sea("phillips", significant_height_m=2.5, wind_speed_mps=wind, domain_m=domain, n=n, seed=1)
+    except waves.WaveError as err:
+        assert "raise the wind speed" in str(err)
+        # the wind's waves (U^2 / g: 10 um at 0.01 m/s) far shorter than the grid's shortest
+        assert wind**2 / waves.G < 0.1 * 2 * domain / n
+        return
+    assert sea.significant_height_m == pytest.approx(2.5, rel=1e-9)
