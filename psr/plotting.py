@@ -525,27 +525,40 @@ def plot_forces(forces, motor, path) -> None:
 
 def plot_force_maps(sweep: Sweep, fmap, path, workspace=None) -> None:
     """Static belt force of each slider and the condition number of the input-output
-    Jacobian over every pose on the physical branch, with the rig's workspace (where its
-    constraints hold) outlined: where the kinematic-lock corners cost force."""
+    Jacobian over the rig's workspace (``fmap.valid``), outlined, on the physical branch
+    drawn in grey around it: where the kinematic-lock corners cost force.
+
+    Colour is spent on the workspace alone: the three force panels share one linear scale,
+    the workspace's least to largest force of any slider (outside it the forces grow
+    without bound towards kinematic lock); the condition number's scale is linear too,
+    its least to largest in the workspace, the largest the title's figure.
+    """
     plt, fig, _ = _figure(figsize=(11.0, 8.8))
     fig.clf()
     axes = fig.subplots(2, 2).ravel()
-    v = fmap.solved & np.isfinite(fmap.condition)
-    roll, pitch = sweep.roll_deg[v], sweep.pitch_deg[v]
-    force = fmap.force_n[v]
-    # the colour scale of the bulk: near kinematic lock the forces grow without bound
-    lo, hi = (float(x) for x in np.nanpercentile(force, [2, 98]))
+    on_branch = fmap.solved & np.isfinite(fmap.condition)
+    inside, outside = on_branch & fmap.valid, on_branch & ~fmap.valid
+    roll, pitch = sweep.roll_deg[inside], sweep.pitch_deg[inside]
+    force = fmap.force_n[inside]
+    lo, hi = (float(force.min()), float(force.max())) if force.size else (0.0, 1.0)
+
+    def branch(ax):
+        ax.scatter(sweep.roll_deg[outside], sweep.pitch_deg[outside], s=5, color="0.85", rasterized=True,
+                   label="outside the workspace", gid="outside")
+
     for i in range(3):
+        branch(axes[i])
         order = np.argsort(np.abs(force[:, i]))  # largest on top where the sheets overlap
-        sc = axes[i].scatter(roll[order], pitch[order], c=force[order, i], s=2, cmap="magma", vmin=lo, vmax=hi,
+        sc = axes[i].scatter(roll[order], pitch[order], c=force[order, i], s=5, cmap="magma", vmin=lo, vmax=hi,
                              rasterized=True)
-        inside = np.nanmax(np.abs(fmap.force_n[fmap.valid][:, i]))
-        _axes(axes[i], f"slider {i + 1}: static belt force, max {inside:.0f} N in the workspace")
-        fig.colorbar(sc, ax=axes[i], label="force (N)", shrink=0.8, extend="both")
-    cond = np.log10(fmap.condition[v])
+        span = f"{force[:, i].min():.0f} .. {force[:, i].max():.0f} N" if force.size else "none"
+        _axes(axes[i], f"slider {i + 1}: static belt force, {span} in the workspace")
+        fig.colorbar(sc, ax=axes[i], label="force (N)", shrink=0.8)
+    cond = fmap.condition[inside]
     order = np.argsort(cond)
-    sc = axes[3].scatter(roll[order], pitch[order], c=cond[order], s=2, cmap="viridis", rasterized=True)
-    fig.colorbar(sc, ax=axes[3], label="log10 condition number of dx/dh", shrink=0.8)
+    branch(axes[3])
+    sc = axes[3].scatter(roll[order], pitch[order], c=cond[order], s=5, cmap="viridis", rasterized=True)
+    fig.colorbar(sc, ax=axes[3], label="condition number of dx/dh", shrink=0.8)
     _axes(axes[3], f"input-output Jacobian: condition up to {fmap.max_condition:.3g} in the workspace")
     if workspace is not None:
         for a in axes:
@@ -553,7 +566,13 @@ def plot_force_maps(sweep: Sweep, fmap, path, workspace=None) -> None:
                 x, y = part.exterior.xy
                 a.plot(x, y, "c-", lw=1.2)
         axes[0].plot([], [], "c-", lw=1.2, label="the rig's workspace")
-        axes[0].legend(fontsize=8, loc="lower right")
+    if roll.size:  # the view is the workspace's, with a margin of the branch around it
+        pad = 0.15 * max(np.ptp(roll), np.ptp(pitch), 1.0)
+        for a in axes:
+            a.set_xlim(roll.min() - pad, roll.max() + pad)
+            a.set_ylim(pitch.min() - pad, pitch.max() + pad)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=8, markerscale=2.5)
     d = sweep.design
     fig.suptitle(f"static forces over the workspace, l = {d.l:g} r, d = {d.d:g} r, gamma = {d.gamma_deg:g} deg",
                  fontsize=11)

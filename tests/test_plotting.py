@@ -254,3 +254,145 @@ def test_rig_ticks_are_few_and_apart(tmp_path, solver, drawn):
     for i, b in enumerate(boxes):
         for other in boxes[i + 1:]:
             assert not _overlaps(b, other)
+
+
+# --- figures that show what they say (issue 23, item 11) ---
+
+
+def test_force_map_colours_the_workspace_alone_on_linear_scales(tmp_path, drawn):
+    from matplotlib.colors import LogNorm
+
+    from psr import dynamics
+    from psr.rig import rig_from_config
+
+    rig = rig_from_config({})
+    sweep = ws.sweep(rig.design, ws.SliderGrid(n=60))
+    fmap = dynamics.force_map(rig.design, rig.r_m, rig.masses, constraints=rig.constraints, sweep=sweep)
+    inside = fmap.valid & np.isfinite(fmap.condition)
+    outside = fmap.solved & np.isfinite(fmap.condition) & ~fmap.valid
+    assert inside.sum() > 100 and outside.sum() > 100  # a map with both, as the rig's has
+    region = ws.region(sweep, fmap.valid)
+    plotting.plot_force_maps(sweep, fmap, tmp_path / "f.png", region.geometry)
+    fig = drawn[0]
+    panels = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+    assert len(panels) == 4
+    force = fmap.force_n[inside]
+    for i, ax in enumerate(panels[:3]):
+        (coloured,) = [c for c in ax.collections if c.get_array() is not None]
+        # only the workspace's poses carry colour, and the scale is theirs: all three sliders'
+        # least and largest force (one scale, so that the panels compare)
+        assert len(coloured.get_array()) == inside.sum()
+        np.testing.assert_allclose(sorted(coloured.get_array()), np.sort(force[:, i]))
+        assert coloured.get_clim() == pytest.approx((force.min(), force.max()))
+        assert not isinstance(coloured.norm, LogNorm)
+        # the title's figures are the scale's ends and this slider's own extremes
+        assert f"{force[:, i].min():.0f} .. {force[:, i].max():.0f} N" in ax.get_title()
+    (coloured,) = [c for c in panels[3].collections if c.get_array() is not None]
+    cond = fmap.condition[inside]
+    assert len(coloured.get_array()) == inside.sum()
+    assert coloured.get_clim() == pytest.approx((cond.min(), cond.max()))
+    assert not isinstance(coloured.norm, LogNorm) and fmap.max_condition == pytest.approx(cond.max())
+    assert f"up to {fmap.max_condition:.3g}" in panels[3].get_title()
+    labels = [a.get_ylabel() for a in fig.axes if a.get_label() == "<colorbar>"]
+    assert len(labels) == 4 and not any("log" in t for t in labels)
+    # outside the workspace the branch is drawn in one neutral colour, no scale
+    for ax in panels:
+        grey = [c for c in ax.collections if c.get_array() is None and len(c.get_offsets()) == outside.sum()]
+        assert len(grey) == 1 and len({tuple(np.round(f, 6)) for f in grey[0].get_facecolors()}) == 1
+
+
+def _gif_durations(path):
+    from PIL import Image
+
+    with Image.open(path) as im:
+        out = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            out.append(im.info["duration"])
+    return out
+
+
+@pytest.mark.parametrize("hz, fps, frame_ms", [(10, 10, 100), (20, 10, 100), (50, 25, 40), (5, 10, 200)])
+def test_frame_plan_follows_the_profile_time(hz, fps, frame_ms):
+    t = 3.0 + np.arange(int(12.3 * hz) + 1) / hz  # 12.3 s (12.2 at 5 Hz), not starting at 0
+    frames, ms = plotting._frame_plan(t, fps)
+    total = round((t[-1] - t[0]) * 1000)
+    assert ms.sum() == total
+    # frame j shows the sample at the frame's own time in the GIF, to the GIF's 10 ms
+    starts = np.concatenate([[0], np.cumsum(ms)[:-1]])
+    np.testing.assert_allclose((t[frames] - t[0]) * 1000, starts, atol=5)
+    assert np.all(ms[:-1] == frame_ms) and 0 < ms[-1] <= frame_ms
+    assert len(frames) == int(np.ceil(total / frame_ms))
+
+
+def test_frame_plan_caps_the_frames_and_keeps_the_duration():
+    t = np.arange(6001) / 10  # ten minutes at 10 Hz
+    frames, ms = plotting._frame_plan(t, 10, max_frames=1500)
+    assert len(frames) <= 1500 and ms.sum() == 600_000 and np.all(ms == 400)
+    frames, ms = plotting._frame_plan(np.arange(101) / 100, 100)  # no frame under 20 ms (viewers slow those)
+    assert len(frames) == 50 and np.all(ms == 20) and ms.sum() == 1000
+
+
+def test_animation_plays_in_real_time_at_its_frame_rate(tmp_path, solver):
+    poses = solver.series(np.linspace(0, 10, 4), np.zeros(4), np.linspace(0, 0.3, 4))
+    corners = np.array([p.corners_r.ravel() for p in poses])
+    heights = np.array([p.heights_r for p in poses])
+    n = 24  # 2.3 s at 10 Hz
+    pick = np.arange(n) % 4
+    plotting.animate_rig(solver.rig, corners[pick], heights[pick], np.arange(n) / 10, tmp_path / "rig.gif", fps=10)
+    durations = _gif_durations(tmp_path / "rig.gif")
+    assert len(durations) == 23 and set(durations) == {100} and sum(durations) == 2300
+
+
+def test_force_legends_clear_of_the_data(tmp_path, drawn):
+    n = 400
+    t = np.arange(n) / 10
+    wave = np.sin(np.c_[t, t + 2, t + 4] / 3)
+    forces = types.SimpleNamespace(t_s=t, force_n=60 * wave, torque_nm=2 * wave, available_nm=4.7 + 0 * wave,
+                                   speed_rev_s=0.1 * np.cos(np.c_[t, t + 2, t + 4] / 3), min_margin=np.array([2.0]))
+    motor = types.SimpleNamespace(pullout_curve=[[0, 7.0], [5, 4.3], [25, 0.4]], safety_factor=1.5)
+    plotting.plot_forces(forces, motor, tmp_path / "forces.png")
+    legends = _legend_clear_of_axes(drawn[0])
+    names = {t.get_text() for legend in legends for t in legend.get_texts()}
+    assert {"slider 1", "slider 3 needs", "slider 3 has", "pull-out curve", "/ 1.5"} <= names
+
+
+def test_cli_workspace_title_gives_the_ranked_area(tmp_path, capsys, drawn):
+    import json
+
+    from psr.cli import main
+
+    assert main(["workspace", "--l", "0.975", "--d", "1.15", "--gamma", "30", "--n", "60", "--json",
+                 "--plot", str(tmp_path / "w.png")]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert abs(out["boundary_area_deg2"] - out["area_deg2"]) > 10  # the two rules differ here
+    title = drawn[0].axes[0].get_title()
+    assert f"{out['boundary_area_deg2']:.0f} deg$^2$ (boundary rule" in title
+    assert f"whole cells {out['area_deg2']:.0f} deg$^2$" in title
+
+
+def _explorer_data():
+    outline = {"roll": [-10.0, 10.0, 0.0, -10.0], "pitch": [-10.0, -10.0, 10.0, -10.0]}
+    designs = []
+    for k, (l, d) in enumerate([(l, d) for l in (0.9, 0.95, 1.0) for d in (1.1, 1.15, 1.2)]):
+        designs.append({"l": l, "d": d, "status": "one_piece", "pieces": 1, "polygon_area_deg2": 3000.0 + k,
+                        "bj_area_deg2": 2000.0 + k, "bj_gamma_deg": 30.0, "rank_ii": 9 - k if k >= 6 else None,
+                        "rank_iii": 9 - k if k >= 6 else None, "payload_force_ratio": 0.5, "outline_heights": 24,
+                        "ii": outline, "bj": outline})
+    paper = [{"table": t, "rank": 1, "l": 1.0, "d": 1.2, "area_deg2": 2816.5, "index": 8} for t in ("II", "III")]
+    return {"designs": designs, "paper": paper, "polygon": [[-40, -38], [40, -38], [0, 54], [-40, -38]],
+            "study_heights": 24, "outline_heights": 24, "simplify_deg": 0.25, "force_column": True,
+            "ball_joint_limit_deg": 25.0}
+
+
+def test_explorer_ranks_are_drawn_above_the_paper_marks_off_them_with_a_halo():
+    fig, traces, _ = plotting._explorer_figure(_explorer_data())
+    for table in ("II", "III"):
+        paper, ranks = fig.data[traces[f"paper_{table}"]], fig.data[traces[f"ranks_{table}"]]
+        assert traces[f"ranks_{table}"] > traces[f"paper_{table}"]  # later traces draw on top
+        # the label sits beyond a marker as large as the paper's (plotly offsets text by its
+        # trace's marker), the marker itself invisible; and a white halo keeps it legible
+        assert "markers" in ranks.mode and "text" in ranks.mode
+        assert ranks.marker.size >= paper.marker.size and ranks.marker.opacity == 0
+        assert ranks.hoverinfo == "skip"
+        assert "white" in ranks.textfont.shadow
