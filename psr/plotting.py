@@ -493,7 +493,7 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames:
 def plot_forces(forces, motor, path) -> None:
     """Belt force and motor torque of each slider over time, the torque against what the
     motor has at that moment (its pull-out curve over the safety factor), and every tick's
-    torque against speed on the curve."""
+    torque against speed on the curve. Each panel's legend sits beside it, off the data."""
     plt, fig, _ = _figure(figsize=(8.0, 7.5))
     fig.clf()
     axes = fig.subplots(3, 1)
@@ -518,7 +518,8 @@ def plot_forces(forces, motor, path) -> None:
     axes[0].set_title(f"forces and torques: least margin {least:.2f} (available / required)", fontsize=10)
     for a in axes:
         a.grid(alpha=0.3)
-        a.legend(fontsize=7, loc="best", ncol=3)
+        # beside the axes: inside, "best" still covered the force curves
+        a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, markerscale=3)
     fig.set_layout_engine("constrained")
     _save(plt, fig, path)
 
