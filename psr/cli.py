@@ -214,7 +214,7 @@ def _cmd_workspace(args) -> int:
     if args.plot:
         from .plotting import plot_workspace_with_slider_curves
 
-        plot_workspace_with_slider_curves(sweep, valid, region, args.plot)
+        plot_workspace_with_slider_curves(sweep, valid, region, args.plot, boundary_area_deg2=boundary[0])
     if args.json:
         print(json.dumps(_json(out)))  # an empty workspace's ranges are null
         return 0

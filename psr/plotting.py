@@ -74,8 +74,13 @@ def slider_curves(sweep: Sweep, valid: np.ndarray, count: int = 3) -> dict[str, 
     return lines
 
 
-def plot_workspace_with_slider_curves(sweep: Sweep, valid: np.ndarray, workspace: Workspace, path) -> None:
-    """Paper Fig. 3a analogue: the workspace with the slider curves S1, S2, S3."""
+def plot_workspace_with_slider_curves(sweep: Sweep, valid: np.ndarray, workspace: Workspace, path,
+                                      boundary_area_deg2: float | None = None) -> None:
+    """Paper Fig. 3a analogue: the workspace with the slider curves S1, S2, S3.
+
+    The title gives ``boundary_area_deg2`` (deg^2), the boundary rule's area the study
+    ranks by (:func:`psr.workspace.workspace_areas`), with the whole cells' area
+    (``workspace.area_deg2``, the paper's rule) beside it; without it, the whole cells'."""
     plt, fig, ax = _figure()
     _draw_region(ax, workspace.geometry, color="0.85", label="workspace")
     colors = {"S1": "tab:blue", "S2": "tab:red", "S3": "tab:green"}
@@ -83,8 +88,11 @@ def plot_workspace_with_slider_curves(sweep: Sweep, valid: np.ndarray, workspace
         for k, c in enumerate(curves):
             ax.plot(c[:, 0], c[:, 1], color=colors[name], lw=1.2, label=name if k == 0 else None)
     d = sweep.design
-    _axes(ax, f"workspace, r = {d.r:g}, l = {d.l:g}, d = {d.d:g}: {workspace.area_deg2:.0f} deg$^2$, "
-              f"{workspace.pieces} piece(s)")
+    if boundary_area_deg2 is None:
+        area = f"{workspace.area_deg2:.0f} deg$^2$ (whole cells)"
+    else:
+        area = f"{boundary_area_deg2:.0f} deg$^2$ (boundary rule, as ranked; whole cells {workspace.area_deg2:.0f} deg$^2$)"
+    _axes(ax, f"workspace, r = {d.r:g}, l = {d.l:g}, d = {d.d:g}, {workspace.pieces} piece(s)\n{area}")
     ax.legend(loc="upper right", fontsize=8)
     _save(plt, fig, path)
 

@@ -15,7 +15,8 @@ polygon = ws.scoring_polygon(study.polygon)
 
 nominal = ws.sweep(Design(1.0, 1.0), study.grid)
 valid = nominal.valid(section_iv)
-psr.plotting.plot_workspace_with_slider_curves(nominal, valid, ws.region(nominal, valid), snakemake.output.nominal)
+psr.plotting.plot_workspace_with_slider_curves(nominal, valid, ws.region(nominal, valid), snakemake.output.nominal,
+                                               boundary_area_deg2=ws.workspace_areas(nominal, section_iv)[0])
 
 sub = ws.sweep(Design(1.1, 1.15), study.grid)
 valid = sub.valid(section_iv)
