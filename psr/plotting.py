@@ -389,21 +389,38 @@ def plot_imu_comparison(result: dict, path) -> None:
 
 
 def _draw_rig(ax, rig, corners_r, heights_r):
-    """Rails, carriages, arms and platform of the rig at one pose, in metres."""
+    """Rails, carriages, arms and platform of the rig at one pose, in metres. Returns a
+    function ``move(corners_r, heights_r)`` that puts the same artists at another pose
+    (an animation's frames then cost a draw, not a new picture)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
     from .design import rail_directions
 
     r = rig.r_m
     t = rail_directions() * r
-    c = np.asarray(corners_r).reshape(3, 3) * r
-    h = np.asarray(heights_r) * r
     lo, hi = rig.travel_m
     for i in range(3):
         ax.plot([t[i, 0]] * 2, [t[i, 1]] * 2, [lo, hi], color="0.5", lw=3)  # rail
-        ax.scatter([t[i, 0]], [t[i, 1]], [h[i]], color="k", s=30)  # carriage
-        ax.plot([t[i, 0], c[i, 0]], [t[i, 1], c[i, 1]], [h[i], c[i, 2]], color="tab:blue", lw=2)  # arm
-    tri = np.vstack([c, c[:1]])
-    ax.plot(tri[:, 0], tri[:, 1], tri[:, 2], color="tab:orange", lw=2)
-    ax.plot_trisurf(c[:, 0], c[:, 1], c[:, 2], color="tab:orange", alpha=0.5)
+    carriages = ax.scatter(t[:, 0], t[:, 1], np.zeros(3), color="k", s=30, depthshade=False)  # shading took half a frame's drawing
+    arms = [ax.plot([], [], [], color="tab:blue", lw=2)[0] for _ in range(3)]
+    edge = ax.plot([], [], [], color="tab:orange", lw=2)[0]
+    face = Poly3DCollection([np.zeros((3, 3))], facecolor="tab:orange", edgecolor="none", alpha=0.5)
+    ax.add_collection3d(face)
+
+    def move(corners_r, heights_r):
+        """Put the pose's artists at (corners_r, heights_r); returns them, lines first,
+        then the collections as Axes3D orders them (farthest first)."""
+        c = np.asarray(corners_r, float).reshape(3, 3) * r
+        h = np.asarray(heights_r, float) * r
+        carriages._offsets3d = (t[:, 0], t[:, 1], h)
+        for i, arm in enumerate(arms):
+            arm.set_data_3d([t[i, 0], c[i, 0]], [t[i, 1], c[i, 1]], [h[i], c[i, 2]])
+        tri = np.vstack([c, c[:1]])
+        edge.set_data_3d(tri[:, 0], tri[:, 1], tri[:, 2])
+        face.set_verts([c])
+        return [*arms, edge, carriages, face]
+
+    move(corners_r, heights_r)
     ax.set_xlim(-1.2 * r, 1.2 * r)
     ax.set_ylim(-1.2 * r, 1.2 * r)
     ax.set_zlim(lo, hi)
@@ -420,6 +437,7 @@ def _draw_rig(ax, rig, corners_r, heights_r):
     ax.set_xlabel("x (m)", fontsize=8, labelpad=2)
     ax.set_ylabel("y (m)", fontsize=8, labelpad=2)
     ax.set_zlabel("z (m)", fontsize=8, labelpad=2)
+    return move
 
 
 def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
@@ -436,36 +454,52 @@ def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
     _save(plt, fig, path)
 
 
-def _frame_plan(t_s, max_frames: int, min_frame_s: float = 0.02):
+#: The longest GIF, in frames, before its frame rate drops (Pillow holds every frame,
+#: about 0.2 MB each at the animation's 400 x 550 pixels, until it writes the file).
+MAX_GIF_FRAMES = 1500
+
+
+def _frame_plan(t_s, fps: float = 10.0, max_frames: int | None = MAX_GIF_FRAMES, min_frame_s: float = 0.02):
     """The samples a real-time GIF shows and each frame's duration in milliseconds.
 
-    Frame j shows sample ``k[j]`` for the profile time up to the next frame's sample, the
-    last one up to the final sample, so the durations add up to the profile's duration
-    ``t_s[-1] - t_s[0]`` (to the GIF's 10 ms). About ``max_frames`` frames, fewer where
-    a frame would be shorter than ``min_frame_s`` (viewers slow those down).
+    Frames come at ``fps`` of profile time; frame j shows the first sample at or after
+    its time, for the profile time up to the next frame's sample (the last one up to the
+    final sample), so each frame appears when its sample's time has passed since the
+    start and the durations add up to the profile's duration ``t_s[-1] - t_s[0]`` (to the
+    GIF's 10 ms). A profile sampled more slowly than ``fps`` gets a frame per sample. The
+    rate drops to keep at most ``max_frames`` frames (None: no limit), and to keep frames
+    at least ``min_frame_s`` long (viewers slow shorter ones down).
     """
     t = np.asarray(t_s, float)
     total = float(t[-1] - t[0]) if len(t) > 1 else 0.0
-    if len(t) < 2 or total <= 0:
+    if len(t) < 2 or not total > 0:
         return np.array([0]), np.array([100])
-    count = int(max(1, min(max_frames, len(t) - 1, np.floor(total / min_frame_s + 1e-9))))
-    bounds = np.unique(np.round(np.linspace(0, len(t) - 1, count + 1)).astype(int))
-    cs = np.round((t[bounds] - t[0]) * 100).astype(int)  # centiseconds, the GIF's unit
-    keep = np.concatenate([[True], np.diff(cs) > 0])  # a repeated time starts no frame
+    rate = min(float(fps), 1.0 / min_frame_s)
+    if max_frames is not None and total * rate > max_frames:
+        rate = max_frames / total
+    count = max(1, int(np.ceil(total * rate - 1e-9)))
+    elapsed = t - t[0]
+    # a sample within rounding of a frame's time is that frame's (t = k / 10 is not exact)
+    first = np.searchsorted(elapsed, np.arange(count) / rate - 1e-9 * max(total, 1.0))
+    bounds = np.unique(np.append(first, len(t) - 1))
+    cs = np.round(elapsed[bounds] * 100).astype(int)  # centiseconds, the GIF's unit
+    keep = np.append(np.diff(cs) > 0, True)  # a frame that would last 0 cs is none
     bounds, cs = bounds[keep], cs[keep]
     if len(bounds) < 2:
         return np.array([0]), np.array([max(10, int(round(total * 100)) * 10)])
     return bounds[:-1], np.diff(cs) * 10
 
 
-def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames: int = 150) -> None:
-    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit of r).
+def animate_rig(rig, corners_r, heights_r, t_s, path, fps: float = 10, max_frames: int | None = MAX_GIF_FRAMES) -> None:
+    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit
+    of r) at times ``t_s`` (N, seconds).
 
-    The GIF plays in real time: about ``max_frames`` frames, each shown for the profile
-    time it covers, so that it lasts as long as the profile (``t_s[-1] - t_s[0]``, to the
-    GIF's 10 ms). ``fps`` is kept for callers; the frame times come from ``t_s``.
+    The GIF plays in real time at ``fps`` frames per second of profile time: each frame
+    shows the pose at its own time and the GIF lasts as long as the profile
+    (``t_s[-1] - t_s[0]``, to the GIF's 10 ms); past ``max_frames`` frames the rate drops
+    (:func:`_frame_plan`).
     """
-    import io
+    import itertools
     import tempfile
 
     import matplotlib
@@ -477,25 +511,43 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames:
     from .files import atomic_write, check_target
 
     check_target(path)
-    frames, durations_ms = _frame_plan(t_s, max_frames)
-    fig = plt.figure(figsize=(4, 5.5))
+    frames, durations_ms = _frame_plan(t_s, fps, max_frames)
+    fig = plt.figure(figsize=(4, 5.5), dpi=100)
     ax = fig.add_subplot(projection="3d")
-    images = []
+    k0 = frames[0]
+    move = _draw_rig(ax, rig, corners_r[k0], heights_r[k0])
+    title = ax.set_title(f"t = {t_s[k0]:.1f} s", fontsize=9)  # placed by the full draw below
+    # the axes, panes, ticks and rails are drawn once; each frame restores them and draws
+    # only what moves (a full 3-D draw per frame took 4-5 times as long)
+    moving = [*move(corners_r[k0], heights_r[k0]), title]
+    for a in moving:
+        a.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    renderer = canvas.get_renderer()
+
+    def render(k):
+        *lines, carriages, face = move(corners_r[k], heights_r[k])
+        title.set_text(f"t = {t_s[k]:.1f} s")
+        canvas.restore_region(background)
+        for a in lines:
+            a.draw(renderer)
+        # the collections farthest first, as Axes3D.draw sorts them
+        for a in sorted((carriages, face), key=lambda a: a.do_3d_projection(), reverse=True):
+            a.draw(renderer)
+        title.draw(renderer)
+        return Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).copy()
+
     try:
-        for k in frames:
-            ax.clear()
-            _draw_rig(ax, rig, corners_r[k], heights_r[k])
-            ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
-            buf = io.BytesIO()
-            fig.savefig(buf, format="png", dpi=100)
-            images.append(Image.open(buf).convert("RGBA"))  # as matplotlib's PillowWriter: smaller GIFs
+        with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
+            frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
+            # the frames are drawn as Pillow takes them: never all of them in RGBA at once
+            render(k0).save(frames_file, save_all=True, append_images=map(render, itertools.islice(frames, 1, None)),
+                            duration=[int(d) for d in durations_ms], loop=0)
+            atomic_write(path, frames_file.read_bytes())
     finally:
         plt.close(fig)
-    with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
-        frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
-        images[0].save(frames_file, save_all=True, append_images=images[1:], duration=[int(d) for d in durations_ms],
-                       loop=0)
-        atomic_write(path, frames_file.read_bytes())
 
 
 def plot_forces(forces, motor, path) -> None:

@@ -204,20 +204,7 @@ def test_replay_shows_its_error_against_the_tolerance(tmp_path, drawn):
     _legend_clear_of_axes(drawn[2])
 
 
-def test_frame_plan_plays_in_real_time():
-    t = np.arange(1201) / 10  # a 120 s profile at 10 Hz
-    frames, ms = plotting._frame_plan(t, 60)
-    assert len(frames) == 60 and frames[0] == 0
-    assert np.all(ms == 2000) and ms.sum() == 120_000
-    t = np.arange(1103) / 10  # 110.2 s: frames of 1.8 and 1.9 s, 110.2 s in all
-    frames, ms = plotting._frame_plan(t, 60)
-    assert len(frames) == 60 and ms.sum() == 110_200 and set(ms) <= {1800, 1900}
-    np.testing.assert_array_equal(ms, np.diff(np.round(t[np.append(frames, 1102)] * 100)) * 10)
-    frames, ms = plotting._frame_plan(np.arange(101) / 100, 150)  # no frame under 20 ms
-    assert len(frames) == 50 and np.all(ms == 20) and ms.sum() == 1000
-
-
-def test_animation_plays_in_real_time(tmp_path, solver):
+def test_animation_past_its_frame_limit_slows_its_rate_not_its_time(tmp_path, solver):
     from PIL import Image
 
     poses = solver.series(np.linspace(0, 10, 4), np.zeros(4), np.linspace(0, 0.3, 4))

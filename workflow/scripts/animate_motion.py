@@ -15,4 +15,5 @@ profile = motion.read_profile(snakemake.input.profile)
 poses = solver.series(profile.roll_deg, profile.pitch_deg, profile.heave_m)
 corners = np.array([p.corners_r.ravel() for p in poses])
 heights = np.array([p.heights_r for p in poses])
-psr.plotting.animate_rig(rig, corners, heights, profile.t_s, snakemake.output.gif, fps=int(rig.tick_hz), max_frames=60)
+# 10 frames per second of profile time, each frame at its sample's time: real time, whatever the tick rate
+psr.plotting.animate_rig(rig, corners, heights, profile.t_s, snakemake.output.gif, fps=10)
