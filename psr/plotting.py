@@ -979,6 +979,25 @@ def explorer_html(data: dict) -> str:
     """
     import json
 
+    fig, traces, initial = _explorer_figure(data)
+    page_data = dict(data, traces=traces, initial=initial, div=EXPLORER_DIV, status=_EXPLORER_STATUS)
+    payload = json.dumps(page_data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    plot = fig.to_html(full_html=False, include_plotlyjs=True, div_id=EXPLORER_DIV, post_script=_EXPLORER_SCRIPT,
+                       config={"displaylogo": False, "responsive": True})
+    study_n, outline_n = data["study_heights"], data["outline_heights"]
+    if outline_n < study_n:
+        grids = (f"Outlines come from a {outline_n} × {outline_n} slider grid (the study's is {study_n} × {study_n}), "
+                 f"those of the ranked designs and the paper's from the study's grid; all are simplified to "
+                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
+    else:
+        grids = (f"Outlines come from the study's {study_n} × {study_n} slider grid, simplified to "
+                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
+    return _EXPLORER_PAGE.format(data=payload, plot=plot, grids=grids)
+
+
+def _explorer_figure(data: dict):
+    """The explorer's plotly figure, the index of each named trace, and the design shown
+    first (:func:`explorer_html`)."""
     import plotly.graph_objects as go
     from plotly.subplots import make_subplots
 
@@ -1034,6 +1053,7 @@ def explorer_html(data: dict) -> str:
                                       "no home pose / no workspace", symbol="circle", size=4, color="#bbb"),
         "both", 1)
     fig.data[-1].hovertemplate = hover("no home pose or no workspace", False)
+    paper_size = 13
     for table, symbol in (("II", "circle-open"), ("III", "diamond-open")):
         marks = [p for p in data["paper"] if p["table"] == table]
         add(f"paper_{table}", go.Scatter(
@@ -1041,14 +1061,23 @@ def explorer_html(data: dict) -> str:
             customdata=[-1 if p["index"] is None else p["index"] for p in marks],
             text=[f"paper's Table {table} rank {p['rank']}: {p['area_deg2']} deg²" for p in marks],
             hovertemplate="l = %{x} r, d = %{y} r<br>%{text}<extra></extra>",
-            marker={"symbol": symbol, "size": 13, "color": "black", "line": {"width": 2}}), "both", 1)
+            marker={"symbol": symbol, "size": paper_size, "color": "black", "line": {"width": 2}}), "both", 1)
     for table, column in (("II", "rank_ii"), ("III", "rank_iii")):
         ranked = where(lambda o: o[column] is not None)
+        # above the paper's marks (a later trace), and off them: plotly sets text beside its
+        # trace's marker, here an invisible one as large as the paper's; a white halo keeps
+        # a label legible where it crosses a neighbour's square or mark
         add(f"ranks_{table}", go.Scatter(
-            x=[designs[k]["l"] for k in ranked], y=[designs[k]["d"] for k in ranked], mode="text",
+            x=[designs[k]["l"] for k in ranked], y=[designs[k]["d"] for k in ranked], mode="markers+text",
             text=[str(designs[k][column]) for k in ranked], textposition="top right",
-            textfont={"color": "red", "size": 13}, name=f"this study's Table {table} ranks", hoverinfo="skip"),
-            table, 1)
+            marker={"size": paper_size + 2, "opacity": 0, "color": "red"},
+            textfont={"color": "red", "size": 13, "weight": "bold",
+                      "shadow": "0 0 2px white, 0 0 2px white, 0 0 3px white"},
+            name=f"this study's Table {table} ranks", hoverinfo="skip", showlegend=False), table, 1)
+        # its legend entry, a red "Aa" as a text trace's (the invisible marker's would be a blot)
+        add(f"ranks_{table}_legend", go.Scatter(
+            x=[None], y=[None], mode="text", text=[""], textfont={"color": "red", "size": 13, "weight": "bold"},
+            name=f"this study's Table {table} ranks", hoverinfo="skip"), table, 1)
     add("selected", go.Scatter(x=[first["l"]], y=[first["d"]], mode="markers", name="shown on the right",
                                hoverinfo="skip", marker={"symbol": "circle-open", "size": 17, "color": "red",
                                                          "line": {"width": 3}}), "both", 1)
@@ -1088,16 +1117,4 @@ def explorer_html(data: dict) -> str:
     fig.update_yaxes(title_text="platform edge d (r)", row=1, col=1, **grid_style)
     fig.update_xaxes(title_text="roll (deg)", row=1, col=2, **grid_style)
     fig.update_yaxes(title_text="pitch (deg)", row=1, col=2, scaleanchor="x2", scaleratio=1, **grid_style)
-    page_data = dict(data, traces=traces, initial=initial, div=EXPLORER_DIV, status=_EXPLORER_STATUS)
-    payload = json.dumps(page_data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
-    plot = fig.to_html(full_html=False, include_plotlyjs=True, div_id=EXPLORER_DIV, post_script=_EXPLORER_SCRIPT,
-                       config={"displaylogo": False, "responsive": True})
-    study_n, outline_n = data["study_heights"], data["outline_heights"]
-    if outline_n < study_n:
-        grids = (f"Outlines come from a {outline_n} × {outline_n} slider grid (the study's is {study_n} × {study_n}), "
-                 f"those of the ranked designs and the paper's from the study's grid; all are simplified to "
-                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
-    else:
-        grids = (f"Outlines come from the study's {study_n} × {study_n} slider grid, simplified to "
-                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
-    return _EXPLORER_PAGE.format(data=payload, plot=plot, grids=grids)
+    return fig, traces, initial

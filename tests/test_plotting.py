@@ -383,3 +383,6 @@ def test_explorer_ranks_are_drawn_above_the_paper_marks_off_them_with_a_halo():
         assert ranks.marker.size >= paper.marker.size and ranks.marker.opacity == 0
         assert ranks.hoverinfo == "skip"
         assert "white" in ranks.textfont.shadow
+        # the legend keeps a text trace's "Aa" for them, not the invisible marker
+        entry = fig.data[traces[f"ranks_{table}_legend"]]
+        assert ranks.showlegend is False and entry.mode == "text" and entry.name == ranks.name
