@@ -91,7 +91,8 @@ def plot_workspace_with_slider_curves(sweep: Sweep, valid: np.ndarray, workspace
     if boundary_area_deg2 is None:
         area = f"{workspace.area_deg2:.0f} deg$^2$ (whole cells)"
     else:
-        area = f"{boundary_area_deg2:.0f} deg$^2$ (boundary rule, as ranked; whole cells {workspace.area_deg2:.0f} deg$^2$)"
+        area = (f"{boundary_area_deg2:.0f} deg$^2$ (boundary rule, as ranked; "
+                f"whole cells {workspace.area_deg2:.0f} deg$^2$)")
     _axes(ax, f"workspace, r = {d.r:g}, l = {d.l:g}, d = {d.d:g}, {workspace.pieces} piece(s)\n{area}")
     ax.legend(loc="upper right", fontsize=8)
     _save(plt, fig, path)
@@ -401,7 +402,8 @@ def _draw_rig(ax, rig, corners_r, heights_r):
     lo, hi = rig.travel_m
     for i in range(3):
         ax.plot([t[i, 0]] * 2, [t[i, 1]] * 2, [lo, hi], color="0.5", lw=3)  # rail
-    carriages = ax.scatter(t[:, 0], t[:, 1], np.zeros(3), color="k", s=30, depthshade=False)  # shading took half a frame's drawing
+    # no depth shading: it took half of an animation frame's drawing
+    carriages = ax.scatter(t[:, 0], t[:, 1], np.zeros(3), color="k", s=30, depthshade=False)
     arms = [ax.plot([], [], [], color="tab:blue", lw=2)[0] for _ in range(3)]
     edge = ax.plot([], [], [], color="tab:orange", lw=2)[0]
     face = Poly3DCollection([np.zeros((3, 3))], facecolor="tab:orange", edgecolor="none", alpha=0.5)
