@@ -472,6 +472,8 @@ def _frame_plan(t_s, fps: float = 10.0, max_frames: int | None = MAX_GIF_FRAMES,
     rate drops to keep at most ``max_frames`` frames (None: no limit), and to keep frames
     at least ``min_frame_s`` long (viewers slow shorter ones down).
     """
+    if not float(fps) > 0 or (max_frames is not None and not max_frames >= 1):
+        raise ValueError(f"an animation needs fps > 0 and max_frames >= 1, got fps={fps!r}, max_frames={max_frames!r}")
     t = np.asarray(t_s, float)
     total = float(t[-1] - t[0]) if len(t) > 1 else 0.0
     if len(t) < 2 or not total > 0:

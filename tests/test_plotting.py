@@ -318,6 +318,9 @@ def test_frame_plan_caps_the_frames_and_keeps_the_duration():
     assert len(frames) <= 1500 and ms.sum() == 600_000 and np.all(ms == 400)
     frames, ms = plotting._frame_plan(np.arange(101) / 100, 100)  # no frame under 20 ms (viewers slow those)
     assert len(frames) == 50 and np.all(ms == 20) and ms.sum() == 1000
+    for fps, cap in ((0, 10), (float("nan"), 10), (10, 0)):
+        with pytest.raises(ValueError, match="fps > 0 and max_frames >= 1"):
+            plotting._frame_plan(t, fps, max_frames=cap)
 
 
 def test_animation_plays_in_real_time_at_its_frame_rate(tmp_path, solver):
