@@ -74,8 +74,13 @@ def slider_curves(sweep: Sweep, valid: np.ndarray, count: int = 3) -> dict[str, 
     return lines
 
 
-def plot_workspace_with_slider_curves(sweep: Sweep, valid: np.ndarray, workspace: Workspace, path) -> None:
-    """Paper Fig. 3a analogue: the workspace with the slider curves S1, S2, S3."""
+def plot_workspace_with_slider_curves(sweep: Sweep, valid: np.ndarray, workspace: Workspace, path,
+                                      boundary_area_deg2: float | None = None) -> None:
+    """Paper Fig. 3a analogue: the workspace with the slider curves S1, S2, S3.
+
+    The title gives ``boundary_area_deg2`` (deg^2), the boundary rule's area the study
+    ranks by (:func:`psr.workspace.workspace_areas`), with the whole cells' area
+    (``workspace.area_deg2``, the paper's rule) beside it; without it, the whole cells'."""
     plt, fig, ax = _figure()
     _draw_region(ax, workspace.geometry, color="0.85", label="workspace")
     colors = {"S1": "tab:blue", "S2": "tab:red", "S3": "tab:green"}
@@ -83,8 +88,12 @@ def plot_workspace_with_slider_curves(sweep: Sweep, valid: np.ndarray, workspace
         for k, c in enumerate(curves):
             ax.plot(c[:, 0], c[:, 1], color=colors[name], lw=1.2, label=name if k == 0 else None)
     d = sweep.design
-    _axes(ax, f"workspace, r = {d.r:g}, l = {d.l:g}, d = {d.d:g}: {workspace.area_deg2:.0f} deg$^2$, "
-              f"{workspace.pieces} piece(s)")
+    if boundary_area_deg2 is None:
+        area = f"{workspace.area_deg2:.0f} deg$^2$ (whole cells)"
+    else:
+        area = (f"{boundary_area_deg2:.0f} deg$^2$ (boundary rule, as ranked; "
+                f"whole cells {workspace.area_deg2:.0f} deg$^2$)")
+    _axes(ax, f"workspace, r = {d.r:g}, l = {d.l:g}, d = {d.d:g}, {workspace.pieces} piece(s)\n{area}")
     ax.legend(loc="upper right", fontsize=8)
     _save(plt, fig, path)
 
@@ -381,21 +390,39 @@ def plot_imu_comparison(result: dict, path) -> None:
 
 
 def _draw_rig(ax, rig, corners_r, heights_r):
-    """Rails, carriages, arms and platform of the rig at one pose, in metres."""
+    """Rails, carriages, arms and platform of the rig at one pose, in metres. Returns a
+    function ``move(corners_r, heights_r)`` that puts the same artists at another pose
+    (an animation's frames then cost a draw, not a new picture)."""
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
     from .design import rail_directions
 
     r = rig.r_m
     t = rail_directions() * r
-    c = np.asarray(corners_r).reshape(3, 3) * r
-    h = np.asarray(heights_r) * r
     lo, hi = rig.travel_m
     for i in range(3):
         ax.plot([t[i, 0]] * 2, [t[i, 1]] * 2, [lo, hi], color="0.5", lw=3)  # rail
-        ax.scatter([t[i, 0]], [t[i, 1]], [h[i]], color="k", s=30)  # carriage
-        ax.plot([t[i, 0], c[i, 0]], [t[i, 1], c[i, 1]], [h[i], c[i, 2]], color="tab:blue", lw=2)  # arm
-    tri = np.vstack([c, c[:1]])
-    ax.plot(tri[:, 0], tri[:, 1], tri[:, 2], color="tab:orange", lw=2)
-    ax.plot_trisurf(c[:, 0], c[:, 1], c[:, 2], color="tab:orange", alpha=0.5)
+    # no depth shading: it took half of an animation frame's drawing
+    carriages = ax.scatter(t[:, 0], t[:, 1], np.zeros(3), color="k", s=30, depthshade=False)
+    arms = [ax.plot([], [], [], color="tab:blue", lw=2)[0] for _ in range(3)]
+    edge = ax.plot([], [], [], color="tab:orange", lw=2)[0]
+    face = Poly3DCollection([np.zeros((3, 3))], facecolor="tab:orange", edgecolor="none", alpha=0.5)
+    ax.add_collection3d(face)
+
+    def move(corners_r, heights_r):
+        """Put the pose's artists at (corners_r, heights_r); returns them, lines first,
+        then the collections as Axes3D orders them (farthest first)."""
+        c = np.asarray(corners_r, float).reshape(3, 3) * r
+        h = np.asarray(heights_r, float) * r
+        carriages._offsets3d = (t[:, 0], t[:, 1], h)
+        for i, arm in enumerate(arms):
+            arm.set_data_3d([t[i, 0], c[i, 0]], [t[i, 1], c[i, 1]], [h[i], c[i, 2]])
+        tri = np.vstack([c, c[:1]])
+        edge.set_data_3d(tri[:, 0], tri[:, 1], tri[:, 2])
+        face.set_verts([c])
+        return [*arms, edge, carriages, face]
+
+    move(corners_r, heights_r)
     ax.set_xlim(-1.2 * r, 1.2 * r)
     ax.set_ylim(-1.2 * r, 1.2 * r)
     ax.set_zlim(lo, hi)
@@ -412,6 +439,7 @@ def _draw_rig(ax, rig, corners_r, heights_r):
     ax.set_xlabel("x (m)", fontsize=8, labelpad=2)
     ax.set_ylabel("y (m)", fontsize=8, labelpad=2)
     ax.set_zlabel("z (m)", fontsize=8, labelpad=2)
+    return move
 
 
 def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
@@ -428,36 +456,54 @@ def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
     _save(plt, fig, path)
 
 
-def _frame_plan(t_s, max_frames: int, min_frame_s: float = 0.02):
+#: The longest GIF, in frames, before its frame rate drops (Pillow holds every frame,
+#: about 0.2 MB each at the animation's 400 x 550 pixels, until it writes the file).
+MAX_GIF_FRAMES = 1500
+
+
+def _frame_plan(t_s, fps: float = 10.0, max_frames: int | None = MAX_GIF_FRAMES, min_frame_s: float = 0.02):
     """The samples a real-time GIF shows and each frame's duration in milliseconds.
 
-    Frame j shows sample ``k[j]`` for the profile time up to the next frame's sample, the
-    last one up to the final sample, so the durations add up to the profile's duration
-    ``t_s[-1] - t_s[0]`` (to the GIF's 10 ms). About ``max_frames`` frames, fewer where
-    a frame would be shorter than ``min_frame_s`` (viewers slow those down).
+    Frames come at ``fps`` of profile time; frame j shows the first sample at or after
+    its time, for the profile time up to the next frame's sample (the last one up to the
+    final sample), so each frame appears when its sample's time has passed since the
+    start and the durations add up to the profile's duration ``t_s[-1] - t_s[0]`` (to the
+    GIF's 10 ms). A profile sampled more slowly than ``fps`` gets a frame per sample. The
+    rate drops to keep at most ``max_frames`` frames (None: no limit), and to keep frames
+    at least ``min_frame_s`` long (viewers slow shorter ones down).
     """
+    if not float(fps) > 0 or (max_frames is not None and not max_frames >= 1):
+        raise ValueError(f"an animation needs fps > 0 and max_frames >= 1, got fps={fps!r}, max_frames={max_frames!r}")
     t = np.asarray(t_s, float)
     total = float(t[-1] - t[0]) if len(t) > 1 else 0.0
-    if len(t) < 2 or total <= 0:
+    if len(t) < 2 or not total > 0:
         return np.array([0]), np.array([100])
-    count = int(max(1, min(max_frames, len(t) - 1, np.floor(total / min_frame_s + 1e-9))))
-    bounds = np.unique(np.round(np.linspace(0, len(t) - 1, count + 1)).astype(int))
-    cs = np.round((t[bounds] - t[0]) * 100).astype(int)  # centiseconds, the GIF's unit
-    keep = np.concatenate([[True], np.diff(cs) > 0])  # a repeated time starts no frame
+    rate = min(float(fps), 1.0 / min_frame_s)
+    if max_frames is not None and total * rate > max_frames:
+        rate = max_frames / total
+    count = max(1, int(np.ceil(total * rate - 1e-9)))
+    elapsed = t - t[0]
+    # a sample within rounding of a frame's time is that frame's (t = k / 10 is not exact)
+    first = np.searchsorted(elapsed, np.arange(count) / rate - 1e-9 * max(total, 1.0))
+    bounds = np.unique(np.append(first, len(t) - 1))
+    cs = np.round(elapsed[bounds] * 100).astype(int)  # centiseconds, the GIF's unit
+    keep = np.append(np.diff(cs) > 0, True)  # a frame that would last 0 cs is none
     bounds, cs = bounds[keep], cs[keep]
     if len(bounds) < 2:
         return np.array([0]), np.array([max(10, int(round(total * 100)) * 10)])
     return bounds[:-1], np.diff(cs) * 10
 
 
-def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames: int = 150) -> None:
-    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit of r).
+def animate_rig(rig, corners_r, heights_r, t_s, path, fps: float = 10, max_frames: int | None = MAX_GIF_FRAMES) -> None:
+    """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit
+    of r) at times ``t_s`` (N, seconds).
 
-    The GIF plays in real time: about ``max_frames`` frames, each shown for the profile
-    time it covers, so that it lasts as long as the profile (``t_s[-1] - t_s[0]``, to the
-    GIF's 10 ms). ``fps`` is kept for callers; the frame times come from ``t_s``.
+    The GIF plays in real time at ``fps`` frames per second of profile time: each frame
+    shows the pose at its own time and the GIF lasts as long as the profile
+    (``t_s[-1] - t_s[0]``, to the GIF's 10 ms); past ``max_frames`` frames the rate drops
+    (:func:`_frame_plan`).
     """
-    import io
+    import itertools
     import tempfile
 
     import matplotlib
@@ -469,31 +515,49 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: int = 10, max_frames:
     from .files import atomic_write, check_target
 
     check_target(path)
-    frames, durations_ms = _frame_plan(t_s, max_frames)
-    fig = plt.figure(figsize=(4, 5.5))
+    frames, durations_ms = _frame_plan(t_s, fps, max_frames)
+    fig = plt.figure(figsize=(4, 5.5), dpi=100)
     ax = fig.add_subplot(projection="3d")
-    images = []
+    k0 = frames[0]
+    move = _draw_rig(ax, rig, corners_r[k0], heights_r[k0])
+    title = ax.set_title(f"t = {t_s[k0]:.1f} s", fontsize=9)  # placed by the full draw below
+    # the axes, panes, ticks and rails are drawn once; each frame restores them and draws
+    # only what moves (a full 3-D draw per frame took 4-5 times as long)
+    moving = [*move(corners_r[k0], heights_r[k0]), title]
+    for a in moving:
+        a.set_animated(True)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    renderer = canvas.get_renderer()
+
+    def render(k):
+        *lines, carriages, face = move(corners_r[k], heights_r[k])
+        title.set_text(f"t = {t_s[k]:.1f} s")
+        canvas.restore_region(background)
+        for a in lines:
+            a.draw(renderer)
+        # the collections farthest first, as Axes3D.draw sorts them
+        for a in sorted((carriages, face), key=lambda a: a.do_3d_projection(), reverse=True):
+            a.draw(renderer)
+        title.draw(renderer)
+        return Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).copy()
+
     try:
-        for k in frames:
-            ax.clear()
-            _draw_rig(ax, rig, corners_r[k], heights_r[k])
-            ax.set_title(f"t = {t_s[k]:.1f} s", fontsize=9)
-            buf = io.BytesIO()
-            fig.savefig(buf, format="png", dpi=100)
-            images.append(Image.open(buf).convert("RGBA"))  # as matplotlib's PillowWriter: smaller GIFs
+        with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
+            frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
+            # the frames are drawn as Pillow takes them: never all of them in RGBA at once
+            render(k0).save(frames_file, save_all=True, append_images=map(render, itertools.islice(frames, 1, None)),
+                            duration=[int(d) for d in durations_ms], loop=0)
+            atomic_write(path, frames_file.read_bytes())
     finally:
         plt.close(fig)
-    with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
-        frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
-        images[0].save(frames_file, save_all=True, append_images=images[1:], duration=[int(d) for d in durations_ms],
-                       loop=0)
-        atomic_write(path, frames_file.read_bytes())
 
 
 def plot_forces(forces, motor, path) -> None:
     """Belt force and motor torque of each slider over time, the torque against what the
     motor has at that moment (its pull-out curve over the safety factor), and every tick's
-    torque against speed on the curve."""
+    torque against speed on the curve. Each panel's legend sits beside it, off the data."""
     plt, fig, _ = _figure(figsize=(8.0, 7.5))
     fig.clf()
     axes = fig.subplots(3, 1)
@@ -518,34 +582,48 @@ def plot_forces(forces, motor, path) -> None:
     axes[0].set_title(f"forces and torques: least margin {least:.2f} (available / required)", fontsize=10)
     for a in axes:
         a.grid(alpha=0.3)
-        a.legend(fontsize=7, loc="best", ncol=3)
+        # beside the axes: inside, "best" still covered the force curves
+        a.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False, markerscale=3)
     fig.set_layout_engine("constrained")
     _save(plt, fig, path)
 
 
 def plot_force_maps(sweep: Sweep, fmap, path, workspace=None) -> None:
     """Static belt force of each slider and the condition number of the input-output
-    Jacobian over every pose on the physical branch, with the rig's workspace (where its
-    constraints hold) outlined: where the kinematic-lock corners cost force."""
+    Jacobian over the rig's workspace (``fmap.valid``), outlined, on the physical branch
+    drawn in grey around it: where the kinematic-lock corners cost force.
+
+    Colour is spent on the workspace alone: the three force panels share one linear scale,
+    the workspace's least to largest force of any slider (outside it the forces grow
+    without bound towards kinematic lock); the condition number's scale is linear too,
+    its least to largest in the workspace, the largest the title's figure.
+    """
     plt, fig, _ = _figure(figsize=(11.0, 8.8))
     fig.clf()
     axes = fig.subplots(2, 2).ravel()
-    v = fmap.solved & np.isfinite(fmap.condition)
-    roll, pitch = sweep.roll_deg[v], sweep.pitch_deg[v]
-    force = fmap.force_n[v]
-    # the colour scale of the bulk: near kinematic lock the forces grow without bound
-    lo, hi = (float(x) for x in np.nanpercentile(force, [2, 98]))
+    on_branch = fmap.solved & np.isfinite(fmap.condition)
+    inside, outside = on_branch & fmap.valid, on_branch & ~fmap.valid
+    roll, pitch = sweep.roll_deg[inside], sweep.pitch_deg[inside]
+    force = fmap.force_n[inside]
+    lo, hi = (float(force.min()), float(force.max())) if force.size else (0.0, 1.0)
+
+    def branch(ax):
+        ax.scatter(sweep.roll_deg[outside], sweep.pitch_deg[outside], s=5, color="0.85", rasterized=True,
+                   label="outside the workspace", gid="outside")
+
     for i in range(3):
+        branch(axes[i])
         order = np.argsort(np.abs(force[:, i]))  # largest on top where the sheets overlap
-        sc = axes[i].scatter(roll[order], pitch[order], c=force[order, i], s=2, cmap="magma", vmin=lo, vmax=hi,
+        sc = axes[i].scatter(roll[order], pitch[order], c=force[order, i], s=5, cmap="magma", vmin=lo, vmax=hi,
                              rasterized=True)
-        inside = np.nanmax(np.abs(fmap.force_n[fmap.valid][:, i]))
-        _axes(axes[i], f"slider {i + 1}: static belt force, max {inside:.0f} N in the workspace")
-        fig.colorbar(sc, ax=axes[i], label="force (N)", shrink=0.8, extend="both")
-    cond = np.log10(fmap.condition[v])
+        span = f"{force[:, i].min():.0f} .. {force[:, i].max():.0f} N" if force.size else "none"
+        _axes(axes[i], f"slider {i + 1}: static belt force, {span} in the workspace")
+        fig.colorbar(sc, ax=axes[i], label="force (N)", shrink=0.8)
+    cond = fmap.condition[inside]
     order = np.argsort(cond)
-    sc = axes[3].scatter(roll[order], pitch[order], c=cond[order], s=2, cmap="viridis", rasterized=True)
-    fig.colorbar(sc, ax=axes[3], label="log10 condition number of dx/dh", shrink=0.8)
+    branch(axes[3])
+    sc = axes[3].scatter(roll[order], pitch[order], c=cond[order], s=5, cmap="viridis", rasterized=True)
+    fig.colorbar(sc, ax=axes[3], label="condition number of dx/dh", shrink=0.8)
     _axes(axes[3], f"input-output Jacobian: condition up to {fmap.max_condition:.3g} in the workspace")
     if workspace is not None:
         for a in axes:
@@ -553,7 +631,13 @@ def plot_force_maps(sweep: Sweep, fmap, path, workspace=None) -> None:
                 x, y = part.exterior.xy
                 a.plot(x, y, "c-", lw=1.2)
         axes[0].plot([], [], "c-", lw=1.2, label="the rig's workspace")
-        axes[0].legend(fontsize=8, loc="lower right")
+    if roll.size:  # the view is the workspace's, with a margin of the branch around it
+        pad = 0.15 * max(np.ptp(roll), np.ptp(pitch), 1.0)
+        for a in axes:
+            a.set_xlim(roll.min() - pad, roll.max() + pad)
+            a.set_ylim(pitch.min() - pad, pitch.max() + pad)
+    handles, names = axes[0].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=len(names), fontsize=8, markerscale=2.5)
     d = sweep.design
     fig.suptitle(f"static forces over the workspace, l = {d.l:g} r, d = {d.d:g} r, gamma = {d.gamma_deg:g} deg",
                  fontsize=11)
@@ -899,6 +983,25 @@ def explorer_html(data: dict) -> str:
     """
     import json
 
+    fig, traces, initial = _explorer_figure(data)
+    page_data = dict(data, traces=traces, initial=initial, div=EXPLORER_DIV, status=_EXPLORER_STATUS)
+    payload = json.dumps(page_data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    plot = fig.to_html(full_html=False, include_plotlyjs=True, div_id=EXPLORER_DIV, post_script=_EXPLORER_SCRIPT,
+                       config={"displaylogo": False, "responsive": True})
+    study_n, outline_n = data["study_heights"], data["outline_heights"]
+    if outline_n < study_n:
+        grids = (f"Outlines come from a {outline_n} × {outline_n} slider grid (the study's is {study_n} × {study_n}), "
+                 f"those of the ranked designs and the paper's from the study's grid; all are simplified to "
+                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
+    else:
+        grids = (f"Outlines come from the study's {study_n} × {study_n} slider grid, simplified to "
+                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
+    return _EXPLORER_PAGE.format(data=payload, plot=plot, grids=grids)
+
+
+def _explorer_figure(data: dict):
+    """The explorer's plotly figure, the index of each named trace, and the design shown
+    first (:func:`explorer_html`)."""
     import plotly.graph_objects as go
     from plotly.subplots import make_subplots
 
@@ -954,6 +1057,7 @@ def explorer_html(data: dict) -> str:
                                       "no home pose / no workspace", symbol="circle", size=4, color="#bbb"),
         "both", 1)
     fig.data[-1].hovertemplate = hover("no home pose or no workspace", False)
+    paper_size = 13
     for table, symbol in (("II", "circle-open"), ("III", "diamond-open")):
         marks = [p for p in data["paper"] if p["table"] == table]
         add(f"paper_{table}", go.Scatter(
@@ -961,14 +1065,23 @@ def explorer_html(data: dict) -> str:
             customdata=[-1 if p["index"] is None else p["index"] for p in marks],
             text=[f"paper's Table {table} rank {p['rank']}: {p['area_deg2']} deg²" for p in marks],
             hovertemplate="l = %{x} r, d = %{y} r<br>%{text}<extra></extra>",
-            marker={"symbol": symbol, "size": 13, "color": "black", "line": {"width": 2}}), "both", 1)
+            marker={"symbol": symbol, "size": paper_size, "color": "black", "line": {"width": 2}}), "both", 1)
     for table, column in (("II", "rank_ii"), ("III", "rank_iii")):
         ranked = where(lambda o: o[column] is not None)
+        # above the paper's marks (a later trace), and off them: plotly sets text beside its
+        # trace's marker, here an invisible one as large as the paper's; a white halo keeps
+        # a label legible where it crosses a neighbour's square or mark
         add(f"ranks_{table}", go.Scatter(
-            x=[designs[k]["l"] for k in ranked], y=[designs[k]["d"] for k in ranked], mode="text",
+            x=[designs[k]["l"] for k in ranked], y=[designs[k]["d"] for k in ranked], mode="markers+text",
             text=[str(designs[k][column]) for k in ranked], textposition="top right",
-            textfont={"color": "red", "size": 13}, name=f"this study's Table {table} ranks", hoverinfo="skip"),
-            table, 1)
+            marker={"size": paper_size + 2, "opacity": 0, "color": "red"},
+            textfont={"color": "red", "size": 13, "weight": "bold",
+                      "shadow": "0 0 2px white, 0 0 2px white, 0 0 3px white"},
+            name=f"this study's Table {table} ranks", hoverinfo="skip", showlegend=False), table, 1)
+        # its legend entry, a red "Aa" as a text trace's (the invisible marker's would be a blot)
+        add(f"ranks_{table}_legend", go.Scatter(
+            x=[None], y=[None], mode="text", text=[""], textfont={"color": "red", "size": 13, "weight": "bold"},
+            name=f"this study's Table {table} ranks", hoverinfo="skip"), table, 1)
     add("selected", go.Scatter(x=[first["l"]], y=[first["d"]], mode="markers", name="shown on the right",
                                hoverinfo="skip", marker={"symbol": "circle-open", "size": 17, "color": "red",
                                                          "line": {"width": 3}}), "both", 1)
@@ -1008,16 +1121,4 @@ def explorer_html(data: dict) -> str:
     fig.update_yaxes(title_text="platform edge d (r)", row=1, col=1, **grid_style)
     fig.update_xaxes(title_text="roll (deg)", row=1, col=2, **grid_style)
     fig.update_yaxes(title_text="pitch (deg)", row=1, col=2, scaleanchor="x2", scaleratio=1, **grid_style)
-    page_data = dict(data, traces=traces, initial=initial, div=EXPLORER_DIV, status=_EXPLORER_STATUS)
-    payload = json.dumps(page_data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
-    plot = fig.to_html(full_html=False, include_plotlyjs=True, div_id=EXPLORER_DIV, post_script=_EXPLORER_SCRIPT,
-                       config={"displaylogo": False, "responsive": True})
-    study_n, outline_n = data["study_heights"], data["outline_heights"]
-    if outline_n < study_n:
-        grids = (f"Outlines come from a {outline_n} × {outline_n} slider grid (the study's is {study_n} × {study_n}), "
-                 f"those of the ranked designs and the paper's from the study's grid; all are simplified to "
-                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
-    else:
-        grids = (f"Outlines come from the study's {study_n} × {study_n} slider grid, simplified to "
-                 f"{data['simplify_deg']:g}°. Areas and ranks are the study's (reports/study.csv).")
-    return _EXPLORER_PAGE.format(data=payload, plot=plot, grids=grids)
+    return fig, traces, initial
