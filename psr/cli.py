@@ -591,7 +591,7 @@ def _add(sub, name: str, summary: str, *examples: str, **kwargs) -> argparse.Arg
 #: The one example of the top-level help (the subcommands have theirs).
 _EXAMPLES = """examples:
   psr forward --l 1 --d 1 --heights 2.5 2 2.5
-  psr profile boat --sea-state 4 --spectrum phillips --out boat.csv
+  psr profile boat --sea-state 4 --spectrum phillips --fit scale --out boat.csv
   psr export boat.csv --out boat.steps.csv
   psr replay boat.steps.csv --profile boat.csv
 
@@ -648,8 +648,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _add(sub, "profile", "make a motion profile (a CSV of time, roll, pitch, heave) for the configured rig",
              "psr profile validation --out validation.csv",
-             "psr profile boat --sea-state 4 --spectrum phillips --out boat.csv",
-             "psr profile import log.csv --resample --out imported.csv")
+             "psr profile boat --sea-state 4 --spectrum phillips --fit scale --out boat.csv",
+             "psr profile import docs/examples/log.csv --resample --out imported.csv")
     gen = p.add_subparsers(dest="generator", required=True, title="generators",
                            help="'psr profile GENERATOR --help' for its options")
     common = argparse.ArgumentParser(add_help=False)
@@ -664,7 +664,7 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--speed-deg-s", type=_option("definitions/validation_profile/properties/speed_deg_s"),
                    default=5.0, help="speed along the path, deg/s (default 5)")
     b = _add(gen, "boat", "boat motion on a simulated sea (paper Fig. 8)",
-             "psr profile boat --sea-state 4 --spectrum phillips --duration 120 --out boat.csv",
+             "psr profile boat --sea-state 4 --spectrum phillips --duration 120 --fit scale --out boat.csv",
              "psr profile boat --hs 1.5 --tp 6 --long-crested --fit scale --out boat.csv", parents=[common])
     from .motion import BOAT_DEFAULTS as D, BOAT_DURATION_S  # the boat's defaults live in BoatSpec
 
@@ -699,8 +699,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--speed", type=_option(BOAT + "speed_mps"), default=D["speed_mps"],
                    help=f"boat speed, m/s (default {D['speed_mps']:g})")
     i = _add(gen, "import", "import a CSV of time, roll, pitch, heave",
-             "psr profile import log.csv --out imported.csv",
-             "psr profile import log.csv --resample --tick-hz 50 --out imported.csv", parents=[common])
+             "psr profile import docs/examples/log.csv --out imported.csv",
+             "psr profile import docs/examples/log.csv --resample --fit scale --out imported.csv", parents=[common])
     i.add_argument("source", help="CSV with named columns and units (t_s, roll_deg, pitch_deg, heave_m, ...)")
     i.add_argument("--resample", action="store_true",
                    help="resample to the tick rate (default: the source's times must be on the tick grid)")
@@ -740,8 +740,8 @@ def build_parser() -> argparse.ArgumentParser:
     _rig_arguments(p)
     p.set_defaults(run=_cmd_forces)
     p = _add(sub, "compare-imu", "align an IMU log with the commanded profile and measure the error",
-             "psr compare-imu --profile boat.csv --imu imu_log.csv",
-             "psr compare-imu --profile boat.csv --imu imu_log.csv --max-lag 5 --plot imu.png")
+             "psr compare-imu --profile validation.csv --imu docs/examples/imu_log.csv",
+             "psr compare-imu --profile validation.csv --imu docs/examples/imu_log.csv --max-lag 5 --plot imu.png")
     p.add_argument("--profile", required=True, help="the commanded profile")
     p.add_argument("--imu", required=True, help="IMU log CSV: time, roll, pitch with units in the column names")
     p.add_argument("--max-lag", type=_option(LAG_S), default=20.0,
