@@ -19,9 +19,16 @@ $(VENV)/.installed: pyproject.toml
 	@echo "installed psr and its dependencies (log: $(VENV)/install.log)"
 	@touch $@
 
+# The answer comes last: the workflow's own summary (its onsuccess) waits, the report is
+# built, then psr.summary prints the summary, saying whether the report postdates every
+# output. The workflow profile (profiles/default -> workflow/profiles/default) applies by
+# itself and keeps Snakemake's output to the jobs' progress.
 report: $(VENV)/.installed
-	$(BIN)/snakemake    # the workflow profile (profiles/default -> workflow/profiles/default) applies by itself
-	$(BIN)/snakemake --report reports/report.html
+	@PSR_SUMMARY_AFTER_REPORT=1 $(BIN)/snakemake
+	@mkdir -p logs
+	@echo "building reports/report.html (log: logs/report.log)"
+	@$(BIN)/snakemake --report reports/report.html > logs/report.log 2>&1 || (cat logs/report.log; exit 1)
+	@$(BIN)/python -m psr.summary
 
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest -q

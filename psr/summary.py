@@ -1,11 +1,15 @@
 """The answer at the end of a workflow run: each table's rank 1 against the paper's, the
-motion files written and their safety status, where the report is. The Snakefile's
-``onsuccess:`` handler prints :func:`text` and writes it to ``reports/summary.md``."""
+motion files written and their safety status, where the report is and whether it is
+built from the outputs there now. The Snakefile's ``onsuccess:`` handler prints
+:func:`text` and writes it to ``reports/summary.md``; ``make report`` prints it last,
+after the report is built (``python -m psr.summary``)."""
 
 from __future__ import annotations
 
 import csv
+import os
 from pathlib import Path
+import sys
 
 from .files import atomic_write
 
@@ -54,14 +58,35 @@ def _motion(motion_dir: Path) -> list[str]:
     return lines
 
 
-def text(top6="reports/top6.csv", motion_dir="reports/motion", report="reports/report.html") -> str:
-    """The summary as Markdown: a few lines a person reads at the end of a run."""
+#: Files beside the outputs that are not outputs of the study (the report's own page, this
+#: summary, the folder's tracked README).
+NOT_OUTPUTS = ("report.html", "summary.md", "README.md")
+
+
+def report_status(report, outputs) -> str:
+    """The report line: where the report is and whether it was built after every output
+    under ``outputs`` (a folder) last changed. A report older than one of them shows an
+    earlier run, whatever its name says."""
+    report, outputs = Path(report), Path(outputs)
+    rebuild = f"make report, or snakemake --report {report}"
+    if not report.is_file():
+        return f"Report: not built yet ({rebuild})"
+    files = [p for p in outputs.rglob("*") if p.is_file() and p.name not in NOT_OUTPUTS and p != report]
+    newer = max(files, key=lambda p: p.stat().st_mtime, default=None)
+    if newer is not None and newer.stat().st_mtime > report.stat().st_mtime:
+        return f"Report: {report} is STALE: {newer} changed after it was built ({rebuild})"
+    return f"Report: {report} (built from the outputs in {outputs}/ as they are now)"
+
+
+def text(top6="reports/top6.csv", motion_dir="reports/motion", report="reports/report.html",
+         outputs=None) -> str:
+    """The summary as Markdown: a few lines a person reads at the end of a run.
+    ``outputs`` is the folder of outputs the report must postdate (default: top6's)."""
     top6, motion_dir, report = Path(top6), Path(motion_dir), Path(report)
     out = ["# psr study summary", "", f"Tables II and III ({top6}):", *_tables(top6), ""]
     motion = _motion(motion_dir) if motion_dir.is_dir() else []
     out += [f"Motion files ({motion_dir}/):", *motion] if motion else [f"Motion files: none in {motion_dir}/"]
-    out += ["", f"Report: {report}" if report.exists() else
-            f"Report: not built yet (snakemake --report {report})"]
+    out += ["", report_status(report, top6.parent if outputs is None else outputs)]
     return "\n".join(out) + "\n"
 
 
@@ -72,10 +97,41 @@ def write(path="reports/summary.md", **kwargs) -> str:
     return body
 
 
+#: Set by ``make report``, which prints the summary itself once the report is built, last.
+AFTER_REPORT = "PSR_SUMMARY_AFTER_REPORT"
+
+
 def in_run(workflow, target="reports/top6.csv") -> bool:
     """Whether the Snakemake run ``workflow`` had ``target`` in its DAG (made it, or found
-    it up to date); with no DAG to ask, whether the file is there."""
+    it up to date); with no DAG to ask, whether the file is there. False under
+    ``make report`` (:data:`AFTER_REPORT`): its summary comes after the report."""
+    if os.environ.get(AFTER_REPORT, "") not in ("", "0"):
+        return False
     try:
         return any(str(f) == target for job in workflow.dag.jobs for f in job.output)
     except Exception:  # noqa: BLE001 - Snakemake's internals differ between versions
         return Path(target).exists()
+
+
+def main(argv=None) -> int:
+    """``python -m psr.summary [REPORTS_DIR]``: print the summary and write summary.md."""
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) > 1 or argv[:1] in (["-h"], ["--help"]):
+        print("usage: python -m psr.summary [REPORTS_DIR]  (default reports)", file=sys.stderr)
+        return 2
+    folder = Path(argv[0] if argv else "reports")
+    top6 = folder / "top6.csv"
+    if not top6.is_file():
+        print(f"psr.summary: {top6}: not there: the study has not run (make report)", file=sys.stderr)
+        return 1
+    try:
+        print(write(folder / "summary.md", top6=top6, motion_dir=folder / "motion", report=folder / "report.html"),
+              end="")
+    except (OSError, KeyError, ValueError) as e:
+        print(f"psr.summary: {top6}: cannot summarise: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -53,14 +53,20 @@ def help_examples() -> list[str]:
     return found
 
 
+def commands() -> set[str]:
+    parser = cli.build_parser()
+    return set(next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices)
+
+
 def readme_examples(text: str | None = None) -> list[str]:
-    """The ``psr ...`` lines of README.md's fenced code blocks (a trailing ``# comment``
-    is the shell's: not part of the command)."""
+    """The ``psr COMMAND ...`` lines of README.md's fenced code blocks (not the error
+    messages it quotes, ``psr inverse: ...``; a trailing ``# comment`` is the shell's)."""
     text = (ROOT / "README.md").read_text() if text is None else text
-    found = []
+    names, found = commands(), []
     for block in re.findall(r"^```[a-z]*\n(.*?)^```", text, flags=re.S | re.M):
         for line in block.splitlines():
-            if line.startswith("psr "):
+            words = line.split()
+            if words[:1] == ["psr"] and len(words) > 1 and words[1] in names:
                 found.append(line.split(" #")[0].strip())
     return found
 
@@ -99,7 +105,8 @@ def test_the_examples_are_found():
     assert files_of("psr replay boat.gcode --profile boat.csv --plot replay.png") == (
         ["boat.gcode", "boat.csv"], ["replay.png"])
     assert files_of("psr profile import docs/examples/log.csv --out x.csv") == (["docs/examples/log.csv"], ["x.csv"])
-    assert readme_examples("```sh\npsr check a.csv   # the file\nmake test\n```\n") == ["psr check a.csv"]
+    assert readme_examples("```sh\npsr check a.csv   # the file\nmake test\n```\n```\npsr check: a.csv: bad\n```\n") == [
+        "psr check a.csv"]
 
 
 def test_every_file_an_example_reads_is_shipped_or_written_before():
@@ -120,7 +127,7 @@ def project(tmp_path_factory):
     work = copy_workflow(tmp_path_factory.mktemp("examples"))
     shutil.copytree(ROOT / "docs", work / "docs")
     (work / "tiny.yaml").write_text(yaml.safe_dump(TINY))
-    snakemake(work, "-j2", "--configfile", "tiny.yaml", "reports/top6.csv")
+    snakemake(work, "-j2", "reports/top6.csv", "--configfile", "tiny.yaml")
     return work
 
 

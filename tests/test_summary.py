@@ -91,3 +91,98 @@ def test_the_workflow_profile_applies_by_itself():
     assert link.is_symlink() and link.resolve() == (ROOT / "workflow" / "profiles" / "default").resolve()
     text = (link / "config.yaml").read_text()
     assert "printshellcmds" not in text.replace("# No printshellcmds", "")
+
+
+def test_a_report_older_than_an_output_is_stale(tmp_path):
+    """The summary once called any report.html current: after a config change reran the
+    ranking, it still named the earlier run's report."""
+    import os
+
+    paths = _reports(tmp_path)
+    paths["report"].write_text("<html/>")
+    t = paths["report"].stat().st_mtime
+    os.utime(paths["top6"], (t - 10, t - 10))
+    for p in paths["motion_dir"].iterdir():
+        os.utime(p, (t - 10, t - 10))
+    assert "(built from the outputs in" in summary.text(**paths)
+    os.utime(paths["top6"], (t + 10, t + 10))  # the ranking ran again after the report
+    out = summary.text(**paths)
+    assert f"Report: {paths['report']} is STALE: {paths['top6']} changed after it was built" in out
+    assert "built from the outputs" not in out
+
+
+def test_make_report_prints_the_summary_last():
+    """make report: the workflow's summary waits (PSR_SUMMARY_AFTER_REPORT), the report
+    is built, and psr.summary's line is the recipe's last."""
+    recipe = (ROOT / "Makefile").read_text().split("\nreport:", 1)[1].split("\n\n", 1)[0]
+    commands = [line.strip().lstrip("@") for line in recipe.splitlines()[1:] if line.startswith("\t")]
+    assert commands[0].startswith(f"{summary.AFTER_REPORT}=1 ") and commands[0].endswith("snakemake")
+    assert any("snakemake --report reports/report.html" in c for c in commands)
+    assert commands[-1] == "$(BIN)/python -m psr.summary"
+
+
+def test_in_run_waits_under_make_report(monkeypatch):
+    class Job:
+        output = ["reports/top6.csv"]
+
+    class Workflow:
+        class dag:
+            jobs = [Job()]
+
+    monkeypatch.setenv(summary.AFTER_REPORT, "1")
+    assert not summary.in_run(Workflow())
+
+
+def test_module_refuses_a_missing_study_in_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-m", "psr.summary", str(tmp_path)], capture_output=True, text=True,
+                         cwd=ROOT)
+    assert run.returncode == 1 and run.stdout == ""
+    assert run.stderr.strip().splitlines() == [f"psr.summary: {tmp_path / 'top6.csv'}: not there: the study has "
+                                               "not run (make report)"]
+
+
+def test_a_small_study_prints_little_and_ends_with_its_answer(tmp_path):
+    """Through the workflow profile, a 4-job study prints its jobs' progress and the
+    summary (once ~100 lines); a config change that reranks makes a report built before
+    it stale, and the summary says so."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    import yaml
+    from test_workflow import TINY, copy_workflow
+
+    work = copy_workflow(tmp_path)
+    (work / "profiles").mkdir()
+    (work / "profiles" / "default").symlink_to(ROOT / "workflow" / "profiles" / "default")
+    (work / "tiny.yaml").write_text(yaml.safe_dump(TINY))
+    (work / "top3.yaml").write_text(yaml.safe_dump(dict(TINY, ranking={"top": 3})))
+    snakemake = str(Path(sys.executable).with_name("snakemake"))
+    env = {k: v for k, v in os.environ.items() if k != summary.AFTER_REPORT}
+    env["PYTHONUNBUFFERED"] = "1"
+
+    def run(*args):
+        # one stream, unbuffered: the lines in the order a terminal shows them
+        out = subprocess.run([snakemake, "reports/top6.csv", *args], cwd=work, env=env, text=True,
+                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+        assert out.returncode == 0, out.stdout[-3000:]
+        return out.stdout.splitlines()
+
+    lines = run("--configfile", "tiny.yaml")
+    assert len(lines) <= 50, "\n".join(lines)
+    assert not any(line.strip().startswith(("input:", "output:", "reason:", "host:")) for line in lines)
+    assert sum("steps (" in line and "done" in line for line in lines) == 4
+    report = [n for n, line in enumerate(lines) if line.startswith("Report: ")]
+    assert report and lines[report[-1]].startswith("Report: not built yet")
+    assert len(lines) - report[-1] <= 3  # then only Snakemake's log path and elapsed time
+    (work / "reports" / "report.html").write_text("<html/>")  # a report of this run
+    assert "(built from the outputs in reports/ as they are now)" in subprocess.run(
+        [sys.executable, "-m", "psr.summary"], cwd=work, capture_output=True, text=True, check=True,
+        env=dict(env, PYTHONPATH=str(ROOT))).stdout
+    lines = run("--configfile", "top3.yaml")  # reranks: top6.csv is newer than the report
+    assert any(line.startswith("Report: reports/report.html is STALE: reports/") for line in lines), "\n".join(lines)
+    shutil.rmtree(work / ".snakemake", ignore_errors=True)

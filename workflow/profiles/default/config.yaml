@@ -4,6 +4,10 @@
 # root, the profile lives under workflow/). `--workflow-profile none` runs without it.
 cores: 2              # the reference machine has 2 cores; the 41 sweep jobs run two at a time
 show-failed-logs: true  # a failed job's log on the terminal, not only its path
+# Each job as one "Finished ... / N of M steps" entry: no rule details (inputs, outputs,
+# wildcards: 41 input paths per ranking job), no reasons, no host line. A 4-job study
+# prints 43 lines (tests/test_summary.py), 3 more per job; `--workflow-profile none` shows all.
+quiet: [rules, reason, host]
 # No printshellcmds: every rule runs a script, and "Shell command: None" is noise.
 # No default-resources: the rules that declare none (ranking, figures) need little, and an
 # entry here would replace the SLURM profile's default-resources (account, partition,
