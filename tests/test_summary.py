@@ -186,3 +186,49 @@ def test_a_small_study_prints_little_and_ends_with_its_answer(tmp_path):
     lines = run("--configfile", "top3.yaml")  # reranks: top6.csv is newer than the report
     assert any(line.startswith("Report: reports/report.html is STALE: reports/") for line in lines), "\n".join(lines)
     shutil.rmtree(work / ".snakemake", ignore_errors=True)
+
+
+def _results_tables():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("results_tables", ROOT / "tools" / "results_tables.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_results_tables_come_from_the_run(tmp_path, capsys):
+    """docs/results.md's tables are generated; --check fails on a figure typed by hand."""
+    rt = _results_tables()
+    (tmp_path / "top6.csv").write_text(
+        "table,rank,area_deg2,l,d,gamma_deg,paper_area_deg2,paper_l,paper_d,paper_gamma_deg,area_rule,"
+        "cells_area_deg2,boundary_area_deg2\n"
+        "II,1,4320.057483,0.8,1.35,,4551.9,0.825,1.325,,boundary,4315.729966,4320.057483\n")
+    (tmp_path / "conv.csv").write_text(
+        "table,l,d,gamma_deg,heights,area_deg2,extrapolated_area_deg2,error_deg2\n"
+        "II,0.8,1.35,,200,4320.057483,4320.122171,0.005488505852\n"
+        "II,0.825,1.325,,200,4319.154301,4319.202992,0.01562929874\n")
+    table = rt.tables(tmp_path / "top6.csv", tmp_path / "conv.csv")
+    assert "| 1 | 0.8, 1.35 | 4320.1 | 4315.7 | 4320.12 +/- 0.01 | 0.825, 1.325 | 4551.9 | 4319.20 +/- 0.02 |" in table
+    doc = tmp_path / "results.md"
+    doc.write_text(f"text\n{rt.BEGIN}\n{table}{rt.END}\nmore\n")
+    args = ["--top6", str(tmp_path / "top6.csv"), "--convergence", str(tmp_path / "conv.csv"), "--doc", str(doc)]
+    assert rt.main([*args, "--check"]) == 0
+    doc.write_text(doc.read_text().replace("4320.12 +/- 0.01", "4320.13 +/- 0.01"))
+    assert rt.main([*args, "--check"]) == 1
+    assert "table line 3 differs" in capsys.readouterr().err
+    assert rt.main([*args, "--write"]) == 0 and rt.main([*args, "--check"]) == 0
+    assert doc.read_text().startswith("text\n") and doc.read_text().endswith(f"{rt.END}\nmore\n")
+
+
+def test_docs_results_match_this_checkouts_study():
+    """After a study in this checkout (make report), docs/results.md must match it."""
+    import pytest
+
+    if not all((ROOT / "reports" / f).is_file() for f in ("top6.csv", "convergence.csv", "study.csv")):
+        pytest.skip("no study in this checkout (make report)")
+    if len((ROOT / "reports" / "study.csv").read_text().splitlines()) != 1 + 1681:
+        pytest.skip("reports/ holds another config's study, not the default's 1,681 designs")
+    rt = _results_tables()
+    assert rt.in_doc(ROOT / "docs" / "results.md") == rt.tables(ROOT / "reports" / "top6.csv",
+                                                                 ROOT / "reports" / "convergence.csv")

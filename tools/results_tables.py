@@ -5,6 +5,8 @@
     python tools/results_tables.py --check    exit 1 (saying which line) if docs/results.md's
                                               tables differ from them (run after make report)
     python tools/results_tables.py --write    rewrite the tables in docs/results.md
+    python tools/results_tables.py --starts   where each start of the refinement ends
+                                              (results/refine/optimum_path.csv)
 
 The tables sit in docs/results.md between the two marker lines below, so no figure in
 them is typed by hand.
@@ -60,6 +62,24 @@ def tables(top6="reports/top6.csv", convergence="reports/convergence.csv") -> st
     return "\n".join(out).rstrip("\n") + "\n"
 
 
+def starts(path="results/refine/optimum_path.csv") -> str:
+    """Each refinement start's design and the best feasible point its search reached."""
+    best = {}
+    for row in _rows(path):
+        key = (row["table"], int(row["start"]))
+        if key not in best:
+            best[key] = {"start": row, "best": None}
+        if row["feasible"] == "True" and (best[key]["best"] is None
+                                          or float(row["area_deg2"]) > float(best[key]["best"]["area_deg2"])):
+            best[key]["best"] = row
+    lines = []
+    for (table, k), b in sorted(best.items()):
+        end = b["best"]
+        lines.append(f"Table {table} start {k} ({_design(_key(b['start']))}): "
+                     + (f"best {float(end['area_deg2']):.2f} deg^2 at ({_design(_key(end))})" if end else "none feasible"))
+    return "\n".join(lines) + "\n"
+
+
 def in_doc(doc) -> str:
     text = Path(doc).read_text()
     if BEGIN not in text or END not in text:
@@ -75,7 +95,11 @@ def main(argv=None) -> int:
     mode = p.add_mutually_exclusive_group()
     mode.add_argument("--check", action="store_true", help="exit 1 if the doc's tables differ")
     mode.add_argument("--write", action="store_true", help="rewrite the doc's tables")
+    mode.add_argument("--starts", action="store_true", help="where each refinement start ends")
     args = p.parse_args(argv)
+    if args.starts:
+        print(starts(), end="")
+        return 0
     for path in (args.top6, args.convergence):
         if not Path(path).is_file():
             print(f"results_tables: {path}: not there (snakemake -j2 reports/top6.csv reports/convergence.csv)",
