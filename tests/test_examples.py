@@ -143,3 +143,20 @@ def test_example_runs_as_written(project, example):
                PYTHONPATH=str(ROOT), PSR_QUIET="1")
     run = subprocess.run(shlex.split(example), cwd=project, env=env, capture_output=True, text=True)
     assert run.returncode == 0, f"{example}\nexit {run.returncode}\n{run.stdout[-2000:]}\n{run.stderr[-2000:]}"
+
+
+def test_the_shipped_logs_are_what_their_readme_says():
+    """docs/examples/README.md: log.csv on the 10 Hz tick grid, imu_log.csv at 25 Hz with
+    the rig's motion arriving 3 s late (make_examples.py writes both)."""
+    import numpy as np
+
+    from psr import imu
+    from psr.profile import read_profile
+
+    log = read_profile(ROOT / "docs" / "examples" / "log.csv", tick_hz=10.0)
+    assert len(log.t_s) == 601 and log.t_s[-1] == pytest.approx(60.0)
+    t, roll, pitch = imu.read_imu(ROOT / "docs" / "examples" / "imu_log.csv")
+    assert np.diff(t) == pytest.approx(0.04)
+    still = t < 3.0  # before the rig moves: the mounting offset plus 0.1 deg of noise
+    assert np.mean(roll[still]) == pytest.approx(0.4, abs=0.05) and np.std(roll[still]) < 0.15
+    assert np.ptp(roll[t > 10.0]) > 20  # then the validation path's +-28.7 deg of roll
