@@ -99,7 +99,9 @@ _UNITS = {
     "pitch": {"deg": 1.0, "rad": 180.0 / math.pi},
     "heave": {"m": 1.0, "cm": 1e-2, "mm": 1e-3},
 }
-_ALIASES = {"t": ("t", "time"), "roll": ("roll",), "pitch": ("pitch",), "heave": ("heave", "z")}
+# Only the names docs/motion.md gives: ``z`` is no alias of heave (a tool's ``z_m`` is
+# usually an absolute height, which read as heave would lift the platform by it).
+_ALIASES = {"t": ("t", "time"), "roll": ("roll",), "pitch": ("pitch",), "heave": ("heave",)}
 
 #: A plain decimal number: no underscores, no hex, no words (``nan``, ``inf``).
 _PLAIN = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
@@ -109,6 +111,9 @@ TIME_TOLERANCE = 1e-3
 MAX_TIME_S = 1e7
 MAX_ANGLE_DEG = 360.0
 MAX_HEAVE_M = 1000.0
+#: An imported heave is relative to the home height: one whose mean lies further from 0
+#: than both this and its own peak-to-peak swing is an absolute height (refused).
+HEAVE_OFFSET_M = 0.25
 #: A profile-like file larger than this is refused unread.
 MAX_FILE_BYTES = 512 * 2**20
 
@@ -205,10 +210,14 @@ def read_table(path: Path):
     lines = [line[:-1] if line.endswith("\r") else line for line in text.split("\n")]
     if lines and lines[-1] == "":
         lines.pop()
+    for number, line in enumerate(lines, start=1):
+        if "\r" in line:  # CR-only line ends (old Mac): the whole file would be one line
+            raise ProfileError(f"{path}, line {number}: a carriage return inside the line (CR-only line ends?): "
+                               "save the file with LF or CRLF line ends")
     meta, k = _header(path, lines)
     if k == len(lines):
         raise ProfileError(f"{path}: no header row of column names")
-    header = [c.strip() for c in next(csv.reader([lines[k]]))]
+    header = [c.strip() for c in _cells(path, k + 1, lines[k])]
     seen = {}
     for col, name in enumerate(header, start=1):
         if not name:
@@ -221,7 +230,7 @@ def read_table(path: Path):
     for number, line in enumerate(lines[k + 1:], start=k + 2):
         if not line.strip():
             continue
-        cells = next(csv.reader([line]))
+        cells = _cells(path, number, line)
         if len(cells) != len(header):
             raise ProfileError(f"{path}, line {number}: {len(cells)} cells for {len(header)} columns")
         rows.append((number, [_number(cell, f"{path}, line {number}, column {name!r}")
@@ -233,16 +242,27 @@ def read_table(path: Path):
     return meta, header, rows
 
 
+def _cells(path, number: int, line: str) -> list[str]:
+    try:
+        return next(csv.reader([line]))
+    except csv.Error as err:
+        raise ProfileError(f"{path}, line {number}: not a CSV line ({err})") from None
+
+
 def column(header, quantity, meta_units, path):
     """Index and unit factor of ``quantity``'s column, from its name (``roll_rad``) or a
     ``# units:`` header line (``# units: {"roll": "rad"}``). Two columns for one
     quantity are refused."""
-    found = []
+    found, unknown = [], []
     for idx, name in enumerate(header):
         low = name.lower()
         for alias in _ALIASES[quantity]:
             if low == alias or low.startswith(alias + "_"):
                 unit = low[len(alias) + 1:] if low != alias else meta_units.get(quantity)
+                if low != alias and unit not in _UNITS[quantity]:
+                    # roll_rate_deg_s is another column (kept as extra), not roll in unit 'rate_deg_s'
+                    unknown.append((name, unit))
+                    continue
                 if low != alias and quantity in meta_units and meta_units[quantity] != unit:
                     raise ProfileError(f"{path}: column {name!r} says {unit!r}, the '# units:' header says "
                                        f"{meta_units[quantity]!r} for {quantity}: keep one")
@@ -261,14 +281,16 @@ def column(header, quantity, meta_units, path):
                            f"(column {found[1][0] + 1}) both give {quantity}: keep one")
     if found:
         return found[0][:2]
+    near = (f"; column {unknown[0][0]!r} has an unknown unit {unknown[0][1]!r} (kept as another column)"
+            if unknown else "")
     raise ProfileError(f"{path}: missing column for {quantity} (one of "
-                       f"{', '.join(a + '_' + u for a in _ALIASES[quantity][:1] for u in _UNITS[quantity])})")
+                       f"{', '.join(a + '_' + u for a in _ALIASES[quantity][:1] for u in _UNITS[quantity])}){near}")
 
 
-def _read(path) -> tuple[Profile, list[int], str]:
+def _read(path) -> tuple[Profile, list[int], str, str]:
     """A profile-like CSV as it is: times strictly increasing, nothing else about them
     checked. Returns the profile, the file's line number of each sample and the time
-    column's name."""
+    and heave columns' names."""
     path = Path(path)
     meta, header, rows = read_table(path)
     units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
@@ -297,7 +319,7 @@ def _read(path) -> tuple[Profile, list[int], str]:
             k = int(out[0])
             raise ProfileError(f"{path}, line {numbers[k]}: {name} {values[k]:g} {unit} is beyond any motion "
                                f"(|{name}| at most {bound:g} {unit})")
-    return profile, numbers, tname
+    return profile, numbers, tname, header[idx["heave"][0]]
 
 
 def _rate_found(t: np.ndarray) -> str:
@@ -333,7 +355,7 @@ def read_profile(path, tick_hz: float | None = None) -> Profile:
 
     The samples must be evenly spaced at the file's ``# tick_hz`` (or, without one, at
     the rate their times show) and, where ``tick_hz`` is given, at that rate."""
-    profile, numbers, tname = _read(path)
+    profile, numbers, tname, _ = _read(path)
     header = profile.meta.get("tick_hz")
     if tick_hz is not None:
         tick_hz = check_tick_hz(tick_hz)
@@ -374,7 +396,8 @@ def import_profile(path, tick_hz: float = 10.0, resample: bool = False) -> Profi
     the rate found; ``resample`` opts in to linear resampling to the tick rate. Times
     start at 0."""
     tick_hz = check_tick_hz(tick_hz)
-    raw, numbers, tname = _read(path)
+    raw, numbers, tname, hname = _read(path)
+    _check_relative_heave(raw, path, hname)
     declared = raw.meta.get("tick_hz")
     if declared is not None and not resample and abs(declared - tick_hz) > 1e-9 * tick_hz:
         raise ProfileError(f"{path}: its '# tick_hz' header says {declared:g} Hz, the rig ticks at {tick_hz:g} Hz; "
@@ -384,7 +407,21 @@ def import_profile(path, tick_hz: float = 10.0, resample: bool = False) -> Profi
     else:
         check_timing(raw.t_s, tick_hz, str(path), numbers, tname)
         out = Profile(raw.t_s - raw.t_s[0], raw.roll_deg, raw.pitch_deg, raw.heave_m, dict(raw.meta), raw.extra)
+    # the source's '# units:' described its columns; the written ones are t_s, roll_deg,
+    # ... and a units line beside them would contradict them (psr refused its own file)
+    kept = {("source_units" if k == "units" else k): v for k, v in raw.meta.items()
+            if k not in ("format", "tick_hz", "generator", "source")}
     out.meta = {"generator": "import", "source": str(path), "tick_hz": tick_hz, "resampled": bool(resample),
-                "source_samples": len(raw),
-                **{k: v for k, v in raw.meta.items() if k not in ("format", "tick_hz", "generator", "source")}}
+                "source_samples": len(raw), **kept}
     return out
+
+
+def _check_relative_heave(profile: Profile, path, name: str) -> None:
+    """Refuse a heave column that is an absolute height (its mean further from 0 than
+    HEAVE_OFFSET_M and than its own swing): heave is relative to the home height."""
+    h = profile.heave_m
+    mean, swing = float(np.mean(h)), float(np.ptp(h))
+    if abs(mean) > max(HEAVE_OFFSET_M, swing):
+        raise ProfileError(f"{path}: column {name!r} has mean {mean:.3g} m with a swing of only {swing:.3g} m: "
+                           "an absolute height, not heave; heave is relative to the rig's home height: "
+                           "subtract that height (or the column's mean) first")

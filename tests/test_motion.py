@@ -70,7 +70,7 @@ def test_import_converts_units_and_resamples(tmp_path):
 
 def test_import_units_in_the_header(tmp_path):
     path = write(tmp_path, '# units: {"t": "s", "roll": "deg", "pitch": "deg", "heave": "m"}\n'
-                           "time,roll,pitch,heave\n0,1,2,0.5\n1,2,3,0.5\n")
+                           "time,roll,pitch,heave\n0,1,2,0.05\n1,2,3,0.05\n")
     p = motion.import_profile(path, tick_hz=2, resample=True)
     np.testing.assert_allclose(p.roll_deg, [1, 1.5, 2])
 
