@@ -25,6 +25,7 @@ from .forward import forward
 #: Numbers on the command line: plain decimals (``1_0``, ``0x10`` are refused).
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 _INTEGER = re.compile(r"[+-]?[0-9]+\Z")
+_NEGATIVE = re.compile(r"-(?:(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)\Z", re.I)
 _WORDS = {"nan": math.nan, "+nan": math.nan, "-nan": math.nan, "inf": math.inf, "+inf": math.inf,
           "-inf": -math.inf, "infinity": math.inf, "+infinity": math.inf, "-infinity": -math.inf}
 
@@ -35,6 +36,13 @@ class UsageError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (``psr <command>: ...``), not usage text and an exit."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse takes '-inf', '-nan' and '-1e-3' for options (its pattern knows only
+        # -1 and -1.5): '--heights -inf 2 2.5' said "expected 3 arguments" instead of
+        # "not finite". No psr option looks like a number, so every such word is a value.
+        self._negative_number_matcher = _NEGATIVE
 
     def error(self, message):
         raise UsageError(message)
@@ -861,6 +869,8 @@ def main(argv: list[str] | None = None) -> int:
 
         progress.set_quiet(getattr(args, "quiet", False))
         for name in ("out", "plot"):  # before any work: no output may replace an input
+            if getattr(args, name, None) == "":  # '--plot ""' wrote nothing and exited 0
+                raise UsageError(f"argument --{name}: an empty file name")
             if name == "out" and command == "size":
                 continue  # a folder of outputs: psr size vets each file it writes there
             if getattr(args, name, None):

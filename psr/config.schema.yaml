@@ -264,9 +264,9 @@ properties:
         description: >
           built: the design below (default: the paper's prototype); table_iii: the rank-1
           design and mounting angle of Table III from reports/top6.csv
-      rail_radius_m: {type: number, exclusiveMinimum: 0, maximum: 100, default: 0.40, description: rail radius r in metres}
-      arm_length_r: {type: number, exclusiveMinimum: 0, default: 0.975, description: arm length l / r (0.39 m on the prototype)}
-      platform_edge_r: {type: number, exclusiveMinimum: 0, default: 1.15, description: platform edge d / r (0.46 m)}
+      rail_radius_m: {type: number, minimum: 0.001, maximum: 100, default: 0.40, description: "rail radius r in metres (at least 1 mm: every length psr prints is a multiple of it)"}
+      arm_length_r: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 0.975, description: arm length l / r (0.39 m on the prototype)}
+      platform_edge_r: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 1.15, description: platform edge d / r (0.46 m)}
       mounting_angle_deg: {type: number, minimum: 0, maximum: 90, default: 30, description: ball-joint mounting angle gamma}
       ball_joint_limit_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90, default: 30, description: largest ball-joint angle}
       tick_hz: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 10, description: the controller's clock, ticks per second}
@@ -283,13 +283,13 @@ properties:
         type: array
         minItems: 2
         maxItems: 2
-        items: {type: number}
+        items: {type: number, minimum: -1000, maximum: 1000}
         description: >
           the rail travel in UNITS OF r (metres = this x rail_radius_m): it scales with
           the rig. Give this or rail_travel_m, not both. Default [0.0, 7.5] (0..3.0 m at
           r = 0.40 m)
-      home_height_m: {type: number, description: "slider height at step 0 (where homing leaves each carriage), METRES; this or home_height_r, not both. Default 0.10 m where the rig's lengths are in metres"}
-      home_height_r: {type: number, description: "the home height in UNITS OF r; this or home_height_m, not both. Default 0.25 (0.10 m at r = 0.40 m)"}
+      home_height_m: {type: number, minimum: -1000, maximum: 1000, description: "slider height at step 0 (where homing leaves each carriage), METRES; this or home_height_r, not both. Default 0.10 m where the rig's lengths are in metres"}
+      home_height_r: {type: number, minimum: -1000, maximum: 1000, description: "the home height in UNITS OF r; this or home_height_m, not both. Default 0.25 (0.10 m at r = 0.40 m)"}
       motors:
         type: object
         additionalProperties: false
@@ -350,8 +350,8 @@ properties:
           speed_mps: {type: number, exclusiveMinimum: 0, default: 1.5, description: largest slider speed}
           acceleration_mps2: {type: number, exclusiveMinimum: 0, default: 6.0, description: largest slider acceleration}
           steps_per_tick: {type: integer, minimum: 1, default: 2000, description: largest step count in one tick}
-          rail_margin_m: {type: number, minimum: 0, description: "distance kept from either end of the rail travel, METRES; this or rail_margin_r, not both. Default 0.05 m where the rig's lengths are in metres"}
-          rail_margin_r: {type: number, minimum: 0, description: "the rail margin in UNITS OF r; this or rail_margin_m, not both. Default 0.125 (0.05 m at r = 0.40 m)"}
+          rail_margin_m: {type: number, minimum: 0, maximum: 1000, description: "distance kept from either end of the rail travel, METRES; this or rail_margin_r, not both. Default 0.05 m where the rig's lengths are in metres"}
+          rail_margin_r: {type: number, minimum: 0, maximum: 1000, description: "the rail margin in UNITS OF r; this or rail_margin_m, not both. Default 0.125 (0.05 m at r = 0.40 m)"}
           ball_joint_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept below the ball-joint limit}
           eq16_margin_deg: {type: number, minimum: 0, default: 1.0, description: kept above the Eq. 16 boundary, as an angle between arm and platform}
           spike_factor: {type: number, exclusiveMinimum: 1, default: 4.0, description: a tick's step count may differ from its neighbours' mean by at most this times their local level}
@@ -416,9 +416,9 @@ properties:
         type: array
         minItems: 3
         maxItems: 10
-        items: {type: integer, minimum: 2}
+        items: {type: integer, minimum: 20}
         default: [100, 200, 400, 800]
-        description: "slider grids of the convergence study, heights per side, strictly increasing (at least three: Richardson needs them), each within the memory budget"
+        description: "slider grids of the convergence study, heights per side, strictly increasing (at least three: Richardson needs them), each of at least 20 heights (on 2-4 a workspace has no whole cell: a converged area of 0 +- 0) and within the memory budget"
       convergence_top: {type: integer, minimum: 1, maximum: 100, default: 10, description: "ranks of each table in the convergence study (with the paper's twelve designs)"}
       polygon_members: {type: integer, minimum: 1, maximum: 100, default: 8, description: "scoring polygons in the sensitivity ensemble"}
       polygon_shift_deg: {type: number, minimum: 0, maximum: 30, default: 2, description: "each vertex moves by up to this many degrees (uniform in a disc, independently)"}

@@ -53,6 +53,17 @@ REQUIRED_COLUMNS = ("l", "d", "has_home_pose", "pieces", "polygon_area_deg2", "b
 OPTIONAL_COLUMNS = ("rank_ii", "rank_iii", "payload_force_ratio")
 
 
+#: The range of each numeric column (where given): its description and test.
+_RANGES = {
+    "pieces": ("a count of at most 1000000", lambda v: v <= 1e6),
+    "bj_gamma_deg": ("a mounting angle in [0, 90] degrees", lambda v: (v >= 0) & (v <= 90)),
+    "polygon_area_deg2": ("an area >= 0 (deg^2)", lambda v: v >= 0),
+    "bj_area_deg2": ("an area >= 0 (deg^2)", lambda v: v >= 0),
+    **{rank: ("a rank 1, 2, 3, ...", lambda v: (v >= 1) & (v == np.round(v)) & (v <= 1e6))
+       for rank in ("rank_ii", "rank_iii")},
+}
+
+
 class ExplorerError(ValueError):
     """A study table the explorer cannot show; the message names the file and column."""
 
@@ -135,6 +146,15 @@ def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFram
             row = int(np.flatnonzero(wrong)[0])
             raise ExplorerError(f"{source}, row {row + 2}: column {column} must be a finite number, "
                                 f"got {table[column].iloc[row]!r}")
+        # and within what the study can write: the page would draw a mounting angle of
+        # 1000 deg, and show rank 2.7 as 2
+        rule, ok = _RANGES.get(column, (None, None))
+        if rule is not None:
+            bad = values.notna() & ~ok(values)
+            if bad.any():
+                row = int(np.flatnonzero(bad)[0])
+                raise ExplorerError(f"{source}, row {row + 2}: column {column} must be {rule}, "
+                                    f"got {table[column].iloc[row]!r}")
         out[column] = values.astype(float)
     if out.duplicated(["l", "d"]).any():
         row = int(np.flatnonzero(out.duplicated(["l", "d"]))[0])

@@ -208,6 +208,20 @@ def read_regular(path, max_bytes: int, what: str = "file", head: int | None = No
         os.close(fd)
 
 
+#: A CSV table psr reads whole (the study's top6, study.csv) is at most this large.
+MAX_TABLE_BYTES = 256 * 2**20
+
+
+def read_csv_table(path, what: str = "table"):
+    """A pandas DataFrame of the CSV at ``path``, read through :func:`read_regular` (a
+    FIFO, a directory or a device is refused, never opened for pandas to block on)."""
+    import io
+
+    import pandas as pd
+
+    return pd.read_csv(io.BytesIO(read_regular(path, MAX_TABLE_BYTES, what)))
+
+
 def header_lines(meta: dict, prefix: str = "#") -> list[str]:
     """``prefix key: json`` lines (no newline) for a mapping; refuses keys that are not
     plain names."""

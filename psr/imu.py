@@ -69,6 +69,9 @@ def compare(profile: Profile, t_s, roll_deg, pitch_deg, max_lag_s: float = 20.0,
                            f"{profile.tick_hz:g} Hz)")
     imu = np.stack([np.interp(grid, t, roll_deg), np.interp(grid, t, pitch_deg)], axis=1)
     cmd = np.stack([profile.roll_deg, profile.pitch_deg], axis=1)
+    if np.ptp(cmd[:, 0]) == 0 and np.ptp(cmd[:, 1]) == 0:  # no correlation to find (it would read 0.000)
+        raise ProfileError("the commanded profile (--profile) does not move (roll and pitch constant): "
+                           "nothing to align the IMU log with")
     # lags beyond the records' lengths leave fewer than MIN_SAMPLES in common: never searched
     max_lag = min(int(round(max_lag_s / dt)), len(cmd) + len(imu))
     best, best_score = 0, -np.inf

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -138,9 +139,10 @@ class LookupTable:
 
 
 def is_table(path) -> bool:
-    """Whether ``path`` is a regular file holding a psr lookup table (of any design)."""
+    """Whether ``path`` is (or is a symbolic link to) a regular file holding a psr lookup
+    table (of any design)."""
     try:
-        if not Path(path).is_file() or Path(path).is_symlink():
+        if not Path(path).is_file():  # follows a link: one to a table is a table
             return False
         with np.load(path, allow_pickle=False) as z:
             return json.loads(str(z["meta"])).get("format") == FORMAT
@@ -230,8 +232,15 @@ def _check_arrays(path, grid: SliderGrid, a: dict) -> None:
 
 def load_or_build(path, rig: Rig, inputs=()) -> LookupTable:
     """The table at ``path`` if it was made for ``rig``; else build and save it there. A
-    path that holds anything but a psr lookup table is refused before any work."""
+    path that holds anything but a psr lookup table, or names a directory, is refused
+    before any work."""
+    text = os.fspath(path)
+    if text.endswith(("/", os.sep)):  # Path() would drop the slash, and the table be written as a file of that name
+        raise FileError(f"{text}: names a directory (it ends in '/'); name the lookup table file (e.g. "
+                        f"{text}lookup_table.npz)")
     path = Path(path)
+    if path.is_dir():
+        raise FileError(f"{path}: is a directory; name the lookup table file (e.g. {path / 'lookup_table.npz'})")
     if path.exists() and not is_table(path):
         raise FileError(f"{path}: exists and is not a psr lookup table: refusing to replace it "
                         "(name a new --table file)")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 from dataclasses import asdict, dataclass, fields, replace
 from pathlib import Path
 
@@ -217,9 +218,13 @@ def _table_iii(top6, source) -> tuple[float, float, float]:
 
     if top6 is None:
         raise ConfigError(f"{source}: rig.design is table_iii, but no top6 table was given", key="rig.design")
+    from .files import FileError, read_csv_table
+
     try:
-        top = pd.read_csv(top6)
-    except OSError:
+        top = read_csv_table(top6, "top6 table")
+    except FileError as err:
+        if os.path.lexists(top6):  # there, but a directory, a FIFO, unreadable: say which
+            raise ConfigError(f"{err}; config key rig.design is table_iii", key="rig.design") from None
         raise ConfigError(f"{source}: rig.design is table_iii, but {top6} is missing: "
                           "run `snakemake -j2 reports/top6.csv` first", key="rig.design") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
@@ -232,6 +237,10 @@ def _table_iii(top6, source) -> tuple[float, float, float]:
     first = top[(top["table"] == "III") & (top["rank"] == 1)]
     if first.empty:
         raise ConfigError(f"{top6}: no Table III rank 1 (config key rig.design is table_iii)", key="rig.design")
+    if len(first) > 1:  # which one the rig is built to would be a guess
+        raise ConfigError(f"{top6}: {len(first)} rows are Table III rank 1 (lines "
+                          f"{', '.join(str(int(i) + 2) for i in first.index)}): not the study's top6 table; "
+                          "config key rig.design is table_iii", key="rig.design")
     try:
         values = tuple(float(first.iloc[0][k]) for k in ("l", "d", "gamma_deg"))
     except (TypeError, ValueError):

@@ -37,6 +37,7 @@ from __future__ import annotations
 import copy
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -430,9 +431,16 @@ def candidate_designs(cfg: dict, top6) -> tuple[list[tuple[str, Design]], str]:
 
     limit = cfg["rig"]["ball_joint_limit_deg"]
     path = Path(top6) if top6 is not None else None
-    if path is not None and path.exists():
+    if path is not None and os.path.lexists(path):
+        from .files import FileError, read_csv_table
+
         try:
-            top = pd.read_csv(path)
+            top = read_csv_table(path, "top6 table")
+        except FileError as err:
+            raise SizingError(str(err)) from None
+        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+            raise SizingError(f"{path}: not the study's top6 table ({err})") from None
+        try:
             rows = top[top["table"] == "III"].sort_values("rank")
             out = [(f"Table III rank {int(r['rank'])}", Design(l=float(r["l"]), d=float(r["d"]),
                                                                gamma_deg=float(r["gamma_deg"]),

@@ -126,3 +126,137 @@ def test_cr_only_line_ends_name_the_file_and_line(shared, tmp_path, capsys):
     line = one_line(imported(src, tmp_path / "o.csv", shared), capsys)
     assert "mac.csv, line 1" in line and "carriage return" in line, line
     assert not (tmp_path / "o.csv").exists()
+
+
+# -- item 8 ---------------------------------------------------------------------------
+
+def inverse(shared, *extra) -> list:
+    return ["inverse", "--roll", "0", "--pitch", "0", "--config", shared / "small.yaml", *extra]
+
+
+@pytest.mark.parametrize("name", ["newdir/", "adir"])
+def test_a_table_path_naming_a_directory_is_refused_before_any_work(name, shared, tmp_path, capsys, monkeypatch):
+    """``--table newdir/`` built the table and wrote it as a file named newdir."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "adir").mkdir()
+    before = listing(tmp_path)
+    start = time.perf_counter()
+    line = one_line(inverse(shared, "--table", name), capsys)
+    assert time.perf_counter() - start < 10  # refused, not built first
+    assert name.rstrip("/") in line and "directory" in line, line
+    assert listing(tmp_path) == before
+
+
+def test_a_symlink_to_a_table_is_followed(shared, tmp_path, capsys):
+    link = tmp_path / "link.npz"
+    link.symlink_to(shared / "table.npz")
+    assert main([str(a) for a in inverse(shared, "--table", link, "--json")]) == 0, capsys.readouterr().err
+    assert link.is_symlink()
+
+
+def table_iii_config(d: Path) -> Path:
+    cfg = dict(SMALL_RIG_CONFIG, rig={**SMALL_RIG_CONFIG["rig"], "design": "table_iii"})
+    (d / "t3.yaml").write_text(yaml.safe_dump(cfg))
+    return d / "t3.yaml"
+
+
+TOP6 = "table,rank,l,d,gamma_deg\nII,1,1.0,1.1,\nIII,1,0.975,1.15,30\n"
+
+
+def test_two_table_iii_rank_1_rows_are_refused(shared, tmp_path, capsys):
+    (tmp_path / "top6.csv").write_text(TOP6 + "III,1,1.0,1.2,25\n")
+    line = one_line(["inverse", "--roll", "0", "--pitch", "0", "--config", table_iii_config(tmp_path),
+                     "--table", shared / "table.npz", "--top6", tmp_path / "top6.csv"], capsys)
+    assert "top6.csv" in line and "rank 1" in line and "2 rows" in line, line
+
+
+@pytest.mark.parametrize("kind", ["fifo", "directory"])
+@pytest.mark.parametrize("command", ["inverse", "size"])
+def test_top6_naming_a_fifo_or_directory(kind, command, shared, tmp_path, capsys):
+    """``--top6 FIFO`` blocked forever (inverse, size); a directory was called missing."""
+    top6 = tmp_path / "top6"
+    os.mkfifo(top6) if kind == "fifo" else top6.mkdir()
+    cfg = table_iii_config(tmp_path)
+    argv = (["inverse", "--roll", "0", "--pitch", "0", "--config", cfg, "--table", shared / "table.npz"]
+            if command == "inverse" else
+            ["size", "--sea-state", "2", "--payload-kg", "5", "--out", tmp_path / "sized", "--config", cfg])
+    # a process with a timeout: the attack is that the read blocks forever
+    run = subprocess.run([PYTHON, "-m", "psr", *map(str, argv), "--top6", str(top6)], capture_output=True,
+                         text=True, timeout=120, cwd=tmp_path, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert run.returncode == 1, run.stderr
+    assert len(run.stderr.splitlines()) == 1 and "Traceback" not in run.stderr, run.stderr
+    line = run.stderr.strip()
+    assert str(top6) in line, line
+    assert ("is a directory" if kind == "directory" else "not a regular file") in line, line
+    assert "missing" not in line
+
+
+def test_a_motionless_profile_is_not_compared(shared, tmp_path, capsys):
+    """Its mirror (a motionless IMU log) is refused; this gave correlation 0.000, exit 0."""
+    still = tmp_path / "still.csv"
+    still.write_text("t_s,roll_deg,pitch_deg,heave_m\n" + "".join(f"{k / 10:g},1,2,0\n" for k in range(30)))
+    imu = tmp_path / "imu.csv"
+    imu.write_text("t_s,roll_deg,pitch_deg\n" + "".join(f"{k / 10:g},{np.sin(k):.3f},0\n" for k in range(30)))
+    line = one_line(["compare-imu", "--profile", still, "--imu", imu], capsys)
+    assert "--profile" in line and "does not move" in line, line
+
+
+def test_an_empty_plot_name_is_a_usage_error(shared, capsys):
+    line = one_line(["compare-imu", "--profile", shared / "good.profile.csv", "--imu", shared / "good.profile.csv",
+                     "--plot", ""], capsys, status=2)
+    assert "--plot" in line, line
+
+
+@pytest.mark.parametrize("rig_keys, key", [
+    ({"rail_radius_m": 1e-300}, "rig.rail_radius_m"),
+    ({"arm_length_r": 1e308}, "rig.arm_length_r"),
+    ({"platform_edge_r": 1e308}, "rig.platform_edge_r"),
+    ({"rail_travel_r": [0, 1e308]}, "rig.rail_travel_r"),
+])
+def test_absurd_rig_lengths_are_refused_by_the_schema(rig_keys, key, shared, tmp_path, capsys):
+    """1e-300 m was accepted (inverse printed 0.000000 m); 1e308 an internal error."""
+    cfg = {"rig": {**SMALL_RIG_CONFIG["rig"], **rig_keys}}
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    line = one_line(["inverse", "--roll", "0", "--pitch", "0", "--config", tmp_path / "bad.yaml"], capsys)
+    assert key in line and "must be" in line, line
+
+
+def test_too_coarse_convergence_grids_are_refused():
+    from psr import config
+
+    with pytest.raises(config.ConfigError, match=r"refine.convergence_heights"):
+        config.validate({"refine": {"convergence_heights": [2, 3, 4]}}, "mine")
+
+
+def explorer_table(**changes):
+    import pandas as pd
+
+    row = {"l": 1.0, "d": 1.1, "has_home_pose": True, "pieces": 1, "polygon_area_deg2": 100.0,
+           "bj_area_deg2": 80.0, "bj_gamma_deg": 30.0, "rank_ii": 1, "rank_iii": 2}
+    return pd.DataFrame([row, {**row, "d": 1.2, **changes}])
+
+
+@pytest.mark.parametrize("changes, column", [
+    ({"bj_gamma_deg": 1000.0}, "bj_gamma_deg"), ({"bj_gamma_deg": -5.0}, "bj_gamma_deg"),
+    ({"rank_ii": 2.7}, "rank_ii"), ({"rank_iii": 0}, "rank_iii"), ({"pieces": 1e30}, "pieces"),
+    ({"polygon_area_deg2": -1.0}, "polygon_area_deg2"),
+])
+def test_the_explorer_checks_its_columns_ranges(changes, column):
+    from psr import explorer
+
+    explorer.check_table(explorer_table(), "study.csv")  # the good one passes
+    with pytest.raises(explorer.ExplorerError, match=rf"study.csv, row 3: column {column} must be"):
+        explorer.check_table(explorer_table(**changes), "study.csv")
+
+
+# -- messages -----------------------------------------------------------------------
+
+@pytest.mark.parametrize("value", ["-inf", "-nan", "-Infinity"])
+def test_a_negative_word_is_a_value_not_an_option(value, capsys):
+    line = one_line(["forward", "--l", "1", "--d", "1", "--heights", value, "2", "2.5"], capsys, status=2)
+    assert "argument --heights: must be a finite number" in line and "expected 3" not in line, line
+
+
+def test_a_negative_exponent_number_is_a_value(capsys):
+    assert main(["forward", "--l", "1", "--d", "1", "--heights", "-1e-3", "2", "2.5", "--json"]) in (0, 1)
+    assert "expected 3 arguments" not in capsys.readouterr().err
