@@ -10,8 +10,13 @@ files and its measurements), :mod:`psr.plotting` (figures), :mod:`psr.explorer` 
 design explorer's page).
 """
 
-from .design import Design, DesignError, NoHomePose, rail_directions
-from .forward import (GridSolution, NoSolution, PointSolution, Pose, evaluate_pose, forward,
+from . import _entry
+
+if _entry.started_as_command():  # before numpy and CasADi load: a Ctrl-C now exits in one line
+    _entry.install()
+
+from .design import Design, DesignError, NoHomePose, rail_directions  # noqa: E402
+from .forward import (GridSolution, NoSolution, PointSolution, Pose, evaluate_pose, forward,  # noqa: E402
                       solve_grid, solve_points)
 
 __all__ = [

@@ -492,8 +492,11 @@ PLOT_FORMATS = ("png", "pdf", "svg", "jpg", "jpeg")
 
 
 def console() -> None:
-    """The ``psr`` command (``python -m psr`` is the same)."""
-    sys.exit(main())
+    """The ``psr`` command (``python -m psr`` is the same): :func:`psr._entry.console`
+    (scripts installed before the entry point moved there still call this)."""
+    from ._entry import console
+
+    console()
 
 
 SIZE = "definitions/sizing_requirement/properties/"

@@ -260,3 +260,39 @@ def test_a_negative_word_is_a_value_not_an_option(value, capsys):
 def test_a_negative_exponent_number_is_a_value(capsys):
     assert main(["forward", "--l", "1", "--d", "1", "--heights", "-1e-3", "2", "2.5", "--json"]) in (0, 1)
     assert "expected 3 arguments" not in capsys.readouterr().err
+
+
+# -- item 9: signals, the cached library, names, readers ---------------------------
+
+def entry_script(d: Path) -> Path:
+    """The ``psr`` script pip writes for pyproject.toml's entry point."""
+    import tomllib
+
+    target = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]["psr"]
+    module, func = target.split(":")
+    script = d / "psr"
+    script.write_text(f"import sys\nfrom {module} import {func}\nif __name__ == '__main__':\n    sys.exit({func}())\n")
+    return script
+
+
+@pytest.mark.parametrize("how", ["-m", "script"])
+@pytest.mark.parametrize("delay_s", [0.15, 0.3])
+def test_ctrl_c_while_the_libraries_load_is_one_line(how, delay_s, tmp_path):
+    """SIGINT in the first 0.3 s printed an 8-line KeyboardInterrupt traceback (exit -2)."""
+    start = ["-m", "psr"] if how == "-m" else [str(entry_script(tmp_path))]
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    # a workspace of 2000 heights takes seconds: the signal always comes before it ends
+    proc = subprocess.Popen([PYTHON, *start, "workspace", "--l", "1", "--d", "1", "--n", "2000"], env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    time.sleep(delay_s)
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert len(err.splitlines()) == 1 and "interrupted" in err and "Traceback" not in err, err
+
+
+def test_importing_psr_leaves_ctrl_c_alone():
+    """Only the command takes over SIGINT early: a program importing psr keeps its own."""
+    run = subprocess.run([PYTHON, "-c", "import signal, psr; print(signal.getsignal(signal.SIGINT).__name__)"],
+                         capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=60)
+    assert run.stdout.strip() == "default_int_handler", run.stderr
