@@ -25,6 +25,7 @@ import re
 import secrets
 import shutil
 import stat
+import struct
 import subprocess
 import sys
 import tempfile
@@ -295,6 +296,42 @@ def _load_fd(fd: int, path: Path) -> ctypes.CDLL:
 _DIGEST = re.compile(rb"\s*([0-9a-f]{64})\b")
 
 
+def _elf_problem(data: bytes) -> str | None:
+    """Why ``data`` is not a whole ELF shared library, or None (None too off ELF
+    platforms). A truncated library whose record was rewritten to match it passes the
+    checksum; dlopen maps it, and touching a page beyond its end is SIGBUS, with no
+    message. So every segment and section the headers name must lie inside the file."""
+    if sys.platform == "darwin" or os.name == "nt":
+        return None
+    if len(data) < 64 or data[:4] != b"\x7fELF" or data[4] not in (1, 2) or data[5] not in (1, 2):
+        return "is not an ELF shared library"
+    wide, order = data[4] == 2, "<" if data[5] == 1 else ">"
+    try:
+        if wide:
+            phoff, shoff = struct.unpack_from(order + "QQ", data, 0x20)
+            phentsize, phnum, shentsize, shnum = struct.unpack_from(order + "HHHH", data, 0x36)
+            ph, sh = order + "IIQQQQQQ", order + "IIQQQQIIQQ"
+        else:
+            phoff, shoff = struct.unpack_from(order + "II", data, 0x1C)
+            phentsize, phnum, shentsize, shnum = struct.unpack_from(order + "HHHH", data, 0x2A)
+            ph, sh = order + "IIIIIIII", order + "IIIIIIIIII"
+        if phnum == 0 or phoff + phnum * phentsize > len(data) or shoff + shnum * shentsize > len(data):
+            return f"is truncated ({len(data)} bytes: its headers reach beyond the end)"
+        for k in range(phnum):
+            f = struct.unpack_from(ph, data, phoff + k * phentsize)
+            offset, filesz = (f[2], f[5]) if wide else (f[1], f[4])
+            if f[0] == 1 and offset + filesz > len(data):  # PT_LOAD: mapped from the file
+                return f"is truncated ({len(data)} bytes; a loaded segment ends at byte {offset + filesz})"
+        for k in range(shnum):
+            f = struct.unpack_from(sh, data, shoff + k * shentsize)
+            kind, offset, size = (f[1], f[4], f[5])
+            if kind != 8 and offset + size > len(data):  # not SHT_NOBITS (.bss): in the file
+                return f"is truncated ({len(data)} bytes; a section ends at byte {offset + size})"
+    except struct.error:
+        return f"is truncated ({len(data)} bytes: its headers reach beyond the end)"
+    return None
+
+
 def _load_cached(dfd: int, name: str, path: Path) -> tuple[ctypes.CDLL | None, str | None, bool]:
     """(library, None, False) when the cached one is whole and loads, else (None, why, damaged).
 
@@ -320,6 +357,8 @@ def _load_cached(dfd: int, name: str, path: Path) -> tuple[ctypes.CDLL | None, s
         found = _DIGEST.match(record)
         if found is None or found.group(1).decode() != hashlib.sha256(data).hexdigest():
             why, damaged = f"does not match its checksum record (truncated or corrupted; {len(data)} bytes)", True
+        elif _elf_problem(data):
+            why, damaged = _elf_problem(data), True
         else:
             try:
                 return _load_fd(fd, path), None, False

@@ -836,6 +836,13 @@ def _command(argv) -> str:
     return ""
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning (the compiled cache's, a library's) as one line of psr's, not Python's
+    two with a file name and a source line."""
+    text = _one_line(message)
+    print(f"psr: warning: {text[5:] if text.startswith('psr: ') else text}", file=sys.stderr)
+
+
 def _interrupted(start: int) -> str:
     from . import files
 
@@ -887,6 +894,7 @@ def main(argv: list[str] | None = None) -> int:
             # the commands print these themselves; and numpy's floating-point warnings are
             # noise on stderr: every input is range-checked, every result checked for NaN
             warnings.simplefilter("ignore", MotionFileWarning)
+            warnings.showwarning = _show_warning
             return args.run(args)
     except SystemExit as err:  # --help
         return err.code if isinstance(err.code, int) else 0

@@ -296,3 +296,51 @@ def test_importing_psr_leaves_ctrl_c_alone():
     run = subprocess.run([PYTHON, "-c", "import signal, psr; print(signal.getsignal(signal.SIGINT).__name__)"],
                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(ROOT)}, timeout=60)
     assert run.stdout.strip() == "default_int_handler", run.stderr
+
+
+@pytest.fixture(scope="module")
+def built():
+    """One real build of the compiled solver: (file name, bytes)."""
+    from psr import _compiled
+
+    cc = _compiled._compiler()
+    if cc is None:
+        pytest.skip("no C compiler")
+    src = _compiled._source()
+    return f"psr_forward_{_compiled._key(src, cc)}.so", _compiled._compile(cc, src)
+
+
+FORWARD = ["-m", "psr", "forward", "--l", "1", "--d", "1", "--heights", "2.5", "2", "2.5", "--json"]
+
+
+def run_forward(cache: Path, **env) -> subprocess.CompletedProcess:
+    return subprocess.run([PYTHON, *FORWARD], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": str(ROOT), "PSR_CACHE_DIR": str(cache), **env})
+
+
+@pytest.mark.parametrize("keep", [0.5, -200], ids=["half", "tail-cut"])
+def test_a_truncated_library_with_a_matching_record_is_rebuilt(keep, built, tmp_path):
+    """Its record rewritten to match: psr forward died of SIGBUS with no message."""
+    import hashlib
+    import json
+
+    name, data = built
+    cut = data[: int(len(data) * keep)] if keep > 0 else data[:keep]
+    cache = tmp_path / "cache"
+    cache.mkdir(mode=0o700)
+    (cache / name).write_bytes(cut)
+    (cache / f"{name}.sha256").write_text(f"{hashlib.sha256(cut).hexdigest()}  {name}\n")
+    run = run_forward(cache)
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["roll_deg"] == pytest.approx(14.588, abs=1e-3)
+    assert (cache / name).read_bytes() == data or len((cache / name).read_bytes()) > len(cut)
+    # the cache's note is one line of psr's, not a Python warning with its source line
+    assert run.stderr.startswith("psr: warning: ") and len(run.stderr.splitlines()) == 1, run.stderr
+    assert "is truncated" in run.stderr and "rebuilt" in run.stderr, run.stderr
+
+
+def test_elf_check_passes_a_whole_library(built):
+    from psr import _compiled
+
+    assert _compiled._elf_problem(built[1]) is None
+    assert "not an ELF" in _compiled._elf_problem(b"#!/bin/sh\n" * 10)
