@@ -5,8 +5,10 @@ hand-written loop around it is ``_continuation.c``. The shared library is cached
 ``$PSR_CACHE_DIR`` (default ``~/.cache/psr``, created with mode 0700) as
 ``psr_forward_<key>.so``, keyed by a hash of the source, compiler and platform, so it is
 built once per model and compiler. Beside it ``psr_forward_<key>.so.sha256`` records its
-SHA-256 (``sha256sum`` format); a library is loaded only when its bytes match the record,
-and one that does not (truncated, corrupted, no record, fails to load) is rebuilt once.
+SHA-256 (``sha256sum`` format); a library is loaded only when its bytes match the record
+and its ELF headers lie inside the file (a truncated library with a rewritten record would
+die of SIGBUS), and one that does not (truncated, corrupted, no record, fails to load) is
+rebuilt once.
 
 A cache directory that is not owned by the current user, or that (or one of its
 ``psr_forward_*`` files) is writable by group or others, is refused with a warning: a

@@ -168,7 +168,7 @@ def test_bad_record_or_unloadable_library_is_rebuilt(good, tmp_path, monkeypatch
     elif case == "garbage-with-its-record":
         garbage = b"not a shared library\n" * 100
         _seed(cache, name, garbage, _record(garbage, name))
-        why = "does not load"
+        why = "is not an ELF shared library"  # checked before dlopen sees it
     else:
         _seed(cache, name, data, b"\x00" * 200)
         why = "does not match its checksum record"
