@@ -22,10 +22,12 @@ from __future__ import annotations
 import atexit
 import ctypes
 import hashlib
+import math
 import os
 import re
 import secrets
 import shutil
+import signal
 import stat
 import struct
 import subprocess
@@ -371,14 +373,54 @@ def _load_cached(dfd: int, name: str, path: Path) -> tuple[ctypes.CDLL | None, s
     return None, why, damaged
 
 
-def _compile(cc: str, src: str) -> bytes:
-    """The built library's bytes. Built in a private temporary directory, not the cache."""
+#: How long a build may take unless ``PSR_CC_TIMEOUT_S`` says otherwise, seconds (one
+#: takes a few seconds; a compiler that hangs must not hang psr).
+CC_TIMEOUT_S = 120.0
+
+
+def _cc_timeout(notes: list[str] | None = None) -> float:
+    text = os.environ.get("PSR_CC_TIMEOUT_S", "").strip()
+    if not text:
+        return CC_TIMEOUT_S
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if math.isfinite(value) and value > 0:
+        return value
+    if notes is not None:
+        notes.append(f"psr: PSR_CC_TIMEOUT_S={text!r} is not a number of seconds > 0; using {CC_TIMEOUT_S:g} s")
+    return CC_TIMEOUT_S
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    """Kill the build's process group (the compiler's own children: cc1, as, ld) and reap it."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    proc.wait()
+
+
+def _compile(cc: str, src: str, timeout_s: float | None = None) -> bytes:
+    """The built library's bytes. Built in a private temporary directory, not the cache,
+    by ``cc`` in a process group of its own, killed whole after ``timeout_s`` (default
+    :func:`_cc_timeout`) or when psr is interrupted: raises subprocess.TimeoutExpired."""
+    timeout_s = _cc_timeout() if timeout_s is None else timeout_s
     with tempfile.TemporaryDirectory(prefix="psr-build-") as tmp:
         c_file = Path(tmp) / "psr_forward.c"
         c_file.write_text(src)
         built = Path(tmp) / "psr_forward.so"
-        subprocess.run([cc, "-O3", "-fPIC", "-shared", "-o", str(built), str(c_file), "-lm"],
-                       check=True, capture_output=True, text=True)
+        args = [cc, "-O3", "-fPIC", "-shared", "-o", str(built), str(c_file), "-lm"]
+        proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True, start_new_session=True)
+        try:
+            out, err = proc.communicate(timeout=timeout_s)
+        except BaseException:  # the timeout, or an interrupt: no compiler left behind
+            _kill_group(proc)
+            raise
+        if proc.returncode:
+            raise subprocess.CalledProcessError(proc.returncode, args, out, err)
         return built.read_bytes()
 
 
@@ -475,8 +517,13 @@ def _library(cc: str, src: str, cache: Path, dfd: int, name: str, notes: list[st
         if lib is not None:
             return lib
         old = f"; the cached {path} {why}" if why else ""
+        timeout_s = _cc_timeout(notes)
         try:
-            data = _compile(cc, src)
+            data = _compile(cc, src, timeout_s)
+        except subprocess.TimeoutExpired:
+            notes.append(f"psr: could not compile the forward solver: {cc} did not finish within {timeout_s:g} s "
+                         f"(PSR_CC_TIMEOUT_S) and was stopped{old}; using the slower numpy path")
+            return None
         except (OSError, subprocess.CalledProcessError) as err:
             detail = getattr(err, "stderr", "") or str(err)
             notes.append(f"psr: could not compile the forward solver ({detail.strip()[:300]}){old}; "

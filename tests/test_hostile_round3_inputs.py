@@ -344,3 +344,43 @@ def test_elf_check_passes_a_whole_library(built):
 
     assert _compiled._elf_problem(built[1]) is None
     assert "not an ELF" in _compiled._elf_problem(b"#!/bin/sh\n" * 10)
+
+
+# -- item 11: a compiler that never returns --------------------------------------------
+
+def test_a_hanging_compiler_is_stopped_and_psr_falls_back(tmp_path):
+    """A CC that never returned blocked psr forward forever and was left orphaned."""
+    import json
+
+    pidfile = tmp_path / "child.pid"
+    cc = tmp_path / "hangcc"
+    cc.write_text(f"#!/bin/sh\nsleep 1000 &\necho $! > {pidfile}\nsleep 1000\n")
+    cc.chmod(0o755)
+    cache = tmp_path / "cache"
+    cache.mkdir(mode=0o700)
+    start = time.perf_counter()
+    run = run_forward(cache, CC=str(cc), PSR_CC_TIMEOUT_S="2")
+    elapsed = time.perf_counter() - start
+    assert run.returncode == 0, run.stderr
+    assert json.loads(run.stdout)["roll_deg"] == pytest.approx(14.588, abs=1e-3)  # the numpy path
+    assert elapsed < 60
+    assert len(run.stderr.splitlines()) == 1 and "did not finish within 2 s" in run.stderr, run.stderr
+    assert run.stderr.startswith("psr: warning: ") and "numpy" in run.stderr
+    child = int(pidfile.read_text())
+    for _ in range(50):  # the compiler's own child went with its group
+        try:
+            os.kill(child, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(child, signal.SIGKILL)
+        pytest.fail("the compiler's child process was left running")
+
+
+def test_the_cache_key_is_unchanged():
+    """The timeout is no part of the key: caches built before it are still used."""
+    from psr import _compiled
+
+    assert _compiled._key("src", "/usr/bin/cc") == __import__("hashlib").sha256(
+        ("src" + "/usr/bin/cc" + sys.platform).encode()).hexdigest()[:16]
