@@ -513,7 +513,7 @@ SIZE_SEA_OPTIONS = {"sea_state": "sea_state", "spectrum": "spectrum", "hs": "sig
 def _size_spec(args, cfg: dict) -> tuple[str, dict]:
     """The requirement of ``psr size``: the config's ``sizing.NAME`` (``--requirement``),
     with any option given on top, or the options alone."""
-    from .config import PROFILE_NAME
+    from .config import PROFILE_NAME, SAFE_NAME
 
     spec, name = {}, args.name
     if args.requirement is not None:
@@ -524,7 +524,7 @@ def _size_spec(args, cfg: dict) -> tuple[str, dict]:
         spec, name = dict(known[args.requirement]), args.name or args.requirement
     name = name or "requirement"
     if not PROFILE_NAME.fullmatch(name):
-        raise UsageError(f"argument --name: {name!r} is not a safe file name (letters, digits, _ and - only)")
+        raise UsageError(f"argument --name: {name!r} is not a safe file name ({SAFE_NAME})")
     sea = {key: getattr(args, opt) for opt, key in SIZE_SEA_OPTIONS.items() if getattr(args, opt) is not None}
     if sea:
         spec["sea"] = {**spec.get("sea", {}), **sea}

@@ -43,7 +43,12 @@ MAX_PROFILE_SAMPLES = 1_000_000
 #: A config file larger than this is refused unread.
 MAX_CONFIG_BYTES = 1 << 20
 
-PROFILE_NAME = re.compile(r"[A-Za-z0-9_-]+")
+#: A name that becomes part of file names (profiles, sizing requirements): safe
+#: characters, and short enough that ``<name>.profile.csv`` and its siblings stay within
+#: the 255 bytes a file name may have (250 letters passed, then Snakemake failed).
+NAME_MAX_CHARS = 100
+PROFILE_NAME = re.compile(rf"[A-Za-z0-9_-]{{1,{NAME_MAX_CHARS}}}")
+SAFE_NAME = f"letters, digits, _ and - only, at most {NAME_MAX_CHARS} of them"
 
 
 class ConfigError(ValueError):
@@ -306,7 +311,7 @@ def _schema_error(e) -> tuple[str, str] | tuple[str, str, str]:
         return _key(path) or "(top level)", f"missing key {e.message.split(' is a required')[0]}"
     if kind == "propertyNames" or (kind == "pattern" and "propertyNames" in list(e.schema_path)):
         return _key(path) or "(top level)", (f"name {_got(e.instance)} is not a safe file name "
-                                             "(letters, digits, _ and - only)"), tuple(map(str, [*path, e.instance]))
+                                             f"({SAFE_NAME})"), tuple(map(str, [*path, e.instance]))
     if kind in ("type", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "enum", "const",
                 "multipleOf", "minItems", "maxItems", "minLength"):
         return _key(path) or "(top level)", f"must be {describe(e.schema)}, got {_got(e.instance)}"
@@ -573,7 +578,7 @@ def _check_profiles(cfg: dict) -> None:
     for name, spec in cfg["profiles"].items():
         where = f"profiles.{name}"
         if not isinstance(name, str) or not PROFILE_NAME.fullmatch(name):
-            raise _Bad("profiles", f"name {name!r} is not a safe file name (letters, digits, _ and - only)",
+            raise _Bad("profiles", f"name {name!r} is not a safe file name ({SAFE_NAME})",
                        ("profiles", str(name)))
         if name.lower() in folded:  # their files would collide where case does not count (macOS, Windows)
             raise _Bad("profiles", f"names {folded[name.lower()]!r} and {name!r} differ only in case",

@@ -370,7 +370,7 @@ properties:
       reports/sizing/<name>/config.yaml and its report). None by default.
     type: object
     default: {}
-    propertyNames: {pattern: "^[A-Za-z0-9_-]+$", description: "a requirement's name is part of its file names"}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]{1,100}$", description: "a requirement's name is part of its file names (at most 100 characters)"}
     additionalProperties: {$ref: "#/definitions/sizing_requirement"}
   profiles:
     description: >
@@ -382,7 +382,7 @@ properties:
     default:
       validation: {generator: validation, speed_deg_s: 5}
       boat_state4: {generator: boat, sea_state: 4, duration_s: 120, seed: 1}
-    propertyNames: {pattern: "^[A-Za-z0-9_-]+$", description: "a profile's name is part of its file names"}
+    propertyNames: {pattern: "^[A-Za-z0-9_-]{1,100}$", description: "a profile's name is part of its file names (at most 100 characters: a file name has at most 255 bytes)"}
     additionalProperties:
       type: object
       required: [generator]

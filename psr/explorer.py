@@ -74,22 +74,33 @@ def read_study_table(path) -> pd.DataFrame:
 
     import csv
 
+    import io
+    import os
+
+    from .files import MAX_TABLE_BYTES, FileError, read_regular
+
     try:
-        _check_fields(path)
-        table = pd.read_csv(path, index_col=False)
-    except FileNotFoundError:
-        raise ExplorerError(f"{path}: no such file (the study's table: snakemake reports/study.csv)") from None
+        # one read, of a regular file (a FIFO would block, a directory is no table)
+        text = read_regular(path, MAX_TABLE_BYTES, "study table").decode("utf-8-sig")
+        _check_fields(path, text)
+        table = pd.read_csv(io.StringIO(text), index_col=False)
+    except FileError as err:
+        if not os.path.lexists(path):
+            raise ExplorerError(f"{path}: no such file (the study's table: snakemake reports/study.csv)") from None
+        raise ExplorerError(f"{path}: not a study table: {err}") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, csv.Error, OSError) as err:
         raise ExplorerError(f"{path}: not a study table: {str(err).strip()}") from None
     return check_table(table, str(path))
 
 
-def _check_fields(path) -> None:
-    """Every line of a CSV file with as many fields as its header: pandas would take a
-    longer row's first fields for an index and shift the rest, and pad a shorter one."""
+def _check_fields(path, text: str) -> None:
+    """Every line of a CSV file (``text``, read from ``path``) with as many fields as its
+    header: pandas would take a longer row's first fields for an index and shift the
+    rest, and pad a shorter one."""
     import csv
+    import io
 
-    with open(path, newline="", encoding="utf-8-sig") as f:
+    with io.StringIO(text, newline="") as f:
         rows = csv.reader(f)
         header = next(rows, None)
         if header is not None and len(set(header)) < len(header):

@@ -245,7 +245,9 @@ def read_sweep_tables(paths) -> pd.DataFrame:
     """Concatenate sweep tables, refusing a table whose columns differ from the first."""
     import pandas as pd
 
-    tables = [pd.read_csv(p) for p in paths]
+    from .files import read_csv_table
+
+    tables = [read_csv_table(p, "sweep table") for p in paths]
     if not tables:
         raise ValueError("no sweep tables to rank")
     columns = list(tables[0].columns)

@@ -5,9 +5,10 @@ motion files written and their safety status, where the report is. The Snakefile
 from __future__ import annotations
 
 import csv
+import io
 from pathlib import Path
 
-from .files import atomic_write
+from .files import MAX_TABLE_BYTES, atomic_write, read_regular
 
 
 def _design(row: dict, prefix: str = "") -> str:
@@ -16,8 +17,8 @@ def _design(row: dict, prefix: str = "") -> str:
 
 
 def _tables(top6: Path) -> list[str]:
-    with open(top6, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r.get("rank") == "1"]
+    text = read_regular(top6, MAX_TABLE_BYTES, "top6 table").decode("utf-8-sig")
+    rows = [r for r in csv.DictReader(io.StringIO(text, newline="")) if r.get("rank") == "1"]
     lines = []
     for row in rows:
         ours, paper = float(row["area_deg2"]), float(row["paper_area_deg2"])
@@ -36,7 +37,8 @@ def _tables(top6: Path) -> list[str]:
 def _status(path: Path) -> str:
     """The verdict line of a safety report (``safe: ...`` / ``UNSAFE: ...``), or the
     first failing check."""
-    lines = [line.strip() for line in path.read_text().splitlines() if line.strip()]
+    text = read_regular(path, MAX_TABLE_BYTES, "safety report").decode("utf-8", "replace")
+    lines = [line.strip() for line in text.splitlines() if line.strip()]
     verdict = next((line for line in lines if line.lower().startswith(("safe", "unsafe"))), None)
     if verdict:
         return verdict

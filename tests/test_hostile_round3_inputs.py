@@ -384,3 +384,46 @@ def test_the_cache_key_is_unchanged():
 
     assert _compiled._key("src", "/usr/bin/cc") == __import__("hashlib").sha256(
         ("src" + "/usr/bin/cc" + sys.platform).encode()).hexdigest()[:16]
+
+
+def test_a_profile_name_too_long_for_a_file_name_is_refused():
+    """250 letters passed validation; Snakemake then failed with "File name too long"."""
+    from psr import config
+
+    config.validate({"profiles": {"a" * 100: {"generator": "validation"}}}, "mine")  # the longest allowed
+    with pytest.raises(config.ConfigError, match=r"is not a safe file name \(.*at most 100"):
+        config.validate({"profiles": {"a" * 250: {"generator": "validation"}}}, "mine")
+
+
+def test_psr_size_refuses_a_name_too_long(shared, tmp_path, capsys):
+    line = one_line(["size", "--sea-state", "2", "--payload-kg", "5", "--name", "n" * 250, "--out", tmp_path / "o",
+                     "--config", shared / "small.yaml"], capsys, status=2)
+    assert "--name" in line and "at most 100" in line, line
+
+
+@pytest.mark.parametrize("kind", ["fifo", "directory"])
+def test_the_explorer_and_summary_readers_refuse_fifos_and_directories(kind, tmp_path):
+    from psr import explorer, files, study, summary
+
+    path = tmp_path / "table.csv"
+    os.mkfifo(path) if kind == "fifo" else path.mkdir()
+    # each would block on the FIFO: a thread keeps the test from hanging if one does
+    import concurrent.futures
+
+    def attempts():
+        with pytest.raises(explorer.ExplorerError, match="not a study table"):
+            explorer.read_study_table(path)
+        with pytest.raises(files.FileError, match="table.csv: cannot read"):
+            study.read_sweep_tables([path])
+        with pytest.raises(files.FileError, match="table.csv: cannot read"):
+            summary._tables(path)
+
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        future = pool.submit(attempts)
+        try:
+            future.result(timeout=30)
+        except concurrent.futures.TimeoutError:
+            if kind == "fifo":  # unblock the reader so the pool can end
+                fd = os.open(path, os.O_WRONLY | os.O_NONBLOCK)
+                os.close(fd)
+            pytest.fail("a reader blocked on the FIFO")
