@@ -461,6 +461,14 @@ def convergence(study: Study, designs, heights, scores: dict | None = None):
     import pandas as pd
 
     heights = sorted(int(n) for n in heights)
+    from .config import check_value
+
+    # the config's rule for code callers too: on 2-4 heights no cell is whole, and the
+    # "converged" area was 0 +- 0
+    for n in heights:
+        problem = check_value("properties/refine/properties/convergence_heights/items", n)
+        if problem:
+            raise ValueError(f"convergence heights: each {problem}")
     scores = score_grids(study, designs, heights) if scores is None else scores
     steps = [with_grid(study, n).grid.step for n in heights]
     q = ASSUMED_ORDER[study.area_rule]

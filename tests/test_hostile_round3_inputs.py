@@ -226,6 +226,12 @@ def test_too_coarse_convergence_grids_are_refused():
 
     with pytest.raises(config.ConfigError, match=r"refine.convergence_heights"):
         config.validate({"refine": {"convergence_heights": [2, 3, 4]}}, "mine")
+    from psr import refine
+
+    study = config.study_from_dict({}, "defaults")
+    with pytest.raises(ValueError, match=r"convergence heights: each must be an integer >= 20, got 2"):
+        refine.convergence(study, refine.convergence_designs(__import__("pandas").DataFrame(
+            columns=["table", "rank", "l", "d", "gamma_deg"])), [2, 3, 4])
 
 
 def explorer_table(**changes):
