@@ -16,6 +16,10 @@ def _before_main(signum, frame):
     sys.exit: its SystemExit, raised inside numpy's C import, came out as an ImportError
     and its traceback."""
     try:
+        sys.stdout.flush()  # (after a command, in the moment before console() ignores signals)
+    except Exception:  # noqa: BLE001 - a closed pipe: nothing to keep
+        pass
+    try:
         sys.stderr.write("psr: interrupted: nothing written\n")
         sys.stderr.flush()
     finally:
