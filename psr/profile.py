@@ -294,6 +294,10 @@ def _read(path) -> tuple[Profile, list[int], str, str]:
     path = Path(path)
     meta, header, rows = read_table(path)
     units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
+    if meta.get("format") == FORMAT:
+        # psr's own columns carry their units; a '# units:' line in one is an import's
+        # source's, copied by psr before it kept it as source_units: not these columns'
+        units = {}
     idx = {q: column(header, q, units, path) for q in ("t", "roll", "pitch", "heave")}
     data = np.array([v for _, v in rows])
     numbers = [n for n, _ in rows]

@@ -80,6 +80,14 @@ def test_an_imported_profile_is_read_back(units, header, scale, shared, tmp_path
                  str(shared / "table.npz")]) == 0, capsys.readouterr().err
 
 
+def test_an_import_written_before_the_fix_is_read(tmp_path):
+    """psr wrote the source's '# units:' beside its own roll_deg: its files stay readable."""
+    old = tmp_path / "old.csv"
+    old.write_text('# format: "psr-profile/1"\n# generator: "import"\n# tick_hz: 10.0\n# units: {"roll": "rad"}\n'
+                   "t_s,roll_deg,pitch_deg,heave_m\n0,0.57,0,0\n0.1,1.15,0,0\n")
+    assert np.allclose(motion.read_profile(old).roll_deg, [0.57, 1.15])
+
+
 def test_z_is_not_heave(tmp_path):
     """docs/motion.md names heave_m, heave_mm, heave_cm: a column z_m (an absolute height
     exported by some tool) is no alias, so heave is missing."""
