@@ -59,7 +59,7 @@ ranking:
 # paper's prototype: the Table III design scaled to r = 0.40 m (l = 0.39 m, d = 0.46 m).
 rig:
   design: built           # built: the design below; table_iii: rank 1 of Table III from reports/top6.csv
-  rail_radius_m: 0.40     # r, metres
+  rail_radius_m: 0.40     # r, metres (at least 0.001)
   arm_length_r: 0.975     # l / r
   platform_edge_r: 1.15   # d / r
   mounting_angle_deg: 30  # gamma, the ball-joint mounting angle
@@ -149,7 +149,7 @@ refine:
   max_evaluations: 200      # per start
   map_points: 21            # the objective map around each optimum: 21 x 21 designs ...
   map_half_width_steps: 2   # ... spanning 2 design-grid steps to each side
-  convergence_heights: [100, 200, 400, 800]  # slider grids (heights per side) of the convergence study
+  convergence_heights: [100, 200, 400, 800]  # slider grids (heights per side, each >= 20) of the convergence study
   convergence_top: 10       # ranks of each table in it (the paper's twelve designs join them)
   polygon_members: 8        # scoring polygons in the sensitivity ensemble ...
   polygon_shift_deg: 2      # ... each vertex moved by up to this (uniform in a disc) ...
