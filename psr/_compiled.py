@@ -5,8 +5,10 @@ hand-written loop around it is ``_continuation.c``. The shared library is cached
 ``$PSR_CACHE_DIR`` (default ``~/.cache/psr``, created with mode 0700) as
 ``psr_forward_<key>.so``, keyed by a hash of the source, compiler and platform, so it is
 built once per model and compiler. Beside it ``psr_forward_<key>.so.sha256`` records its
-SHA-256 (``sha256sum`` format); a library is loaded only when its bytes match the record,
-and one that does not (truncated, corrupted, no record, fails to load) is rebuilt once.
+SHA-256 (``sha256sum`` format); a library is loaded only when its bytes match the record
+and its ELF headers lie inside the file (a truncated library with a rewritten record would
+die of SIGBUS), and one that does not (truncated, corrupted, no record, fails to load) is
+rebuilt once.
 
 A cache directory that is not owned by the current user, or that (or one of its
 ``psr_forward_*`` files) is writable by group or others, is refused with a warning: a
@@ -20,11 +22,14 @@ from __future__ import annotations
 import atexit
 import ctypes
 import hashlib
+import math
 import os
 import re
 import secrets
 import shutil
+import signal
 import stat
+import struct
 import subprocess
 import sys
 import tempfile
@@ -295,6 +300,42 @@ def _load_fd(fd: int, path: Path) -> ctypes.CDLL:
 _DIGEST = re.compile(rb"\s*([0-9a-f]{64})\b")
 
 
+def _elf_problem(data: bytes) -> str | None:
+    """Why ``data`` is not a whole ELF shared library, or None (None too off ELF
+    platforms). A truncated library whose record was rewritten to match it passes the
+    checksum; dlopen maps it, and touching a page beyond its end is SIGBUS, with no
+    message. So every segment and section the headers name must lie inside the file."""
+    if sys.platform == "darwin" or os.name == "nt":
+        return None
+    if len(data) < 64 or data[:4] != b"\x7fELF" or data[4] not in (1, 2) or data[5] not in (1, 2):
+        return "is not an ELF shared library"
+    wide, order = data[4] == 2, "<" if data[5] == 1 else ">"
+    try:
+        if wide:
+            phoff, shoff = struct.unpack_from(order + "QQ", data, 0x20)
+            phentsize, phnum, shentsize, shnum = struct.unpack_from(order + "HHHH", data, 0x36)
+            ph, sh = order + "IIQQQQQQ", order + "IIQQQQIIQQ"
+        else:
+            phoff, shoff = struct.unpack_from(order + "II", data, 0x1C)
+            phentsize, phnum, shentsize, shnum = struct.unpack_from(order + "HHHH", data, 0x2A)
+            ph, sh = order + "IIIIIIII", order + "IIIIIIIIII"
+        if phnum == 0 or phoff + phnum * phentsize > len(data) or shoff + shnum * shentsize > len(data):
+            return f"is truncated ({len(data)} bytes: its headers reach beyond the end)"
+        for k in range(phnum):
+            f = struct.unpack_from(ph, data, phoff + k * phentsize)
+            offset, filesz = (f[2], f[5]) if wide else (f[1], f[4])
+            if f[0] == 1 and offset + filesz > len(data):  # PT_LOAD: mapped from the file
+                return f"is truncated ({len(data)} bytes; a loaded segment ends at byte {offset + filesz})"
+        for k in range(shnum):
+            f = struct.unpack_from(sh, data, shoff + k * shentsize)
+            kind, offset, size = (f[1], f[4], f[5])
+            if kind != 8 and offset + size > len(data):  # not SHT_NOBITS (.bss): in the file
+                return f"is truncated ({len(data)} bytes; a section ends at byte {offset + size})"
+    except struct.error:
+        return f"is truncated ({len(data)} bytes: its headers reach beyond the end)"
+    return None
+
+
 def _load_cached(dfd: int, name: str, path: Path) -> tuple[ctypes.CDLL | None, str | None, bool]:
     """(library, None, False) when the cached one is whole and loads, else (None, why, damaged).
 
@@ -320,6 +361,8 @@ def _load_cached(dfd: int, name: str, path: Path) -> tuple[ctypes.CDLL | None, s
         found = _DIGEST.match(record)
         if found is None or found.group(1).decode() != hashlib.sha256(data).hexdigest():
             why, damaged = f"does not match its checksum record (truncated or corrupted; {len(data)} bytes)", True
+        elif _elf_problem(data):
+            why, damaged = _elf_problem(data), True
         else:
             try:
                 return _load_fd(fd, path), None, False
@@ -330,14 +373,54 @@ def _load_cached(dfd: int, name: str, path: Path) -> tuple[ctypes.CDLL | None, s
     return None, why, damaged
 
 
-def _compile(cc: str, src: str) -> bytes:
-    """The built library's bytes. Built in a private temporary directory, not the cache."""
+#: How long a build may take unless ``PSR_CC_TIMEOUT_S`` says otherwise, seconds (one
+#: takes a few seconds; a compiler that hangs must not hang psr).
+CC_TIMEOUT_S = 120.0
+
+
+def _cc_timeout(notes: list[str] | None = None) -> float:
+    text = os.environ.get("PSR_CC_TIMEOUT_S", "").strip()
+    if not text:
+        return CC_TIMEOUT_S
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if math.isfinite(value) and value > 0:
+        return value
+    if notes is not None:
+        notes.append(f"psr: PSR_CC_TIMEOUT_S={text!r} is not a number of seconds > 0; using {CC_TIMEOUT_S:g} s")
+    return CC_TIMEOUT_S
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    """Kill the build's process group (the compiler's own children: cc1, as, ld) and reap it."""
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    proc.wait()
+
+
+def _compile(cc: str, src: str, timeout_s: float | None = None) -> bytes:
+    """The built library's bytes. Built in a private temporary directory, not the cache,
+    by ``cc`` in a process group of its own, killed whole after ``timeout_s`` (default
+    :func:`_cc_timeout`) or when psr is interrupted: raises subprocess.TimeoutExpired."""
+    timeout_s = _cc_timeout() if timeout_s is None else timeout_s
     with tempfile.TemporaryDirectory(prefix="psr-build-") as tmp:
         c_file = Path(tmp) / "psr_forward.c"
         c_file.write_text(src)
         built = Path(tmp) / "psr_forward.so"
-        subprocess.run([cc, "-O3", "-fPIC", "-shared", "-o", str(built), str(c_file), "-lm"],
-                       check=True, capture_output=True, text=True)
+        args = [cc, "-O3", "-fPIC", "-shared", "-o", str(built), str(c_file), "-lm"]
+        proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True, start_new_session=True)
+        try:
+            out, err = proc.communicate(timeout=timeout_s)
+        except BaseException:  # the timeout, or an interrupt: no compiler left behind
+            _kill_group(proc)
+            raise
+        if proc.returncode:
+            raise subprocess.CalledProcessError(proc.returncode, args, out, err)
         return built.read_bytes()
 
 
@@ -434,8 +517,13 @@ def _library(cc: str, src: str, cache: Path, dfd: int, name: str, notes: list[st
         if lib is not None:
             return lib
         old = f"; the cached {path} {why}" if why else ""
+        timeout_s = _cc_timeout(notes)
         try:
-            data = _compile(cc, src)
+            data = _compile(cc, src, timeout_s)
+        except subprocess.TimeoutExpired:
+            notes.append(f"psr: could not compile the forward solver: {cc} did not finish within {timeout_s:g} s "
+                         f"(PSR_CC_TIMEOUT_S) and was stopped{old}; using the slower numpy path")
+            return None
         except (OSError, subprocess.CalledProcessError) as err:
             detail = getattr(err, "stderr", "") or str(err)
             notes.append(f"psr: could not compile the forward solver ({detail.strip()[:300]}){old}; "

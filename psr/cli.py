@@ -25,6 +25,7 @@ from .forward import forward
 #: Numbers on the command line: plain decimals (``1_0``, ``0x10`` are refused).
 _NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
 _INTEGER = re.compile(r"[+-]?[0-9]+\Z")
+_NEGATIVE = re.compile(r"-(?:(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?|inf|infinity|nan)\Z", re.I)
 _WORDS = {"nan": math.nan, "+nan": math.nan, "-nan": math.nan, "inf": math.inf, "+inf": math.inf,
           "-inf": -math.inf, "infinity": math.inf, "+infinity": math.inf, "-infinity": -math.inf}
 
@@ -35,6 +36,13 @@ class UsageError(Exception):
 
 class _Parser(argparse.ArgumentParser):
     """argparse, but a usage error is one line (``psr <command>: ...``), not usage text and an exit."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # argparse takes '-inf', '-nan' and '-1e-3' for options (its pattern knows only
+        # -1 and -1.5): '--heights -inf 2 2.5' said "expected 3 arguments" instead of
+        # "not finite". No psr option looks like a number, so every such word is a value.
+        self._negative_number_matcher = _NEGATIVE
 
     def error(self, message):
         raise UsageError(message)
@@ -484,8 +492,11 @@ PLOT_FORMATS = ("png", "pdf", "svg", "jpg", "jpeg")
 
 
 def console() -> None:
-    """The ``psr`` command (``python -m psr`` is the same)."""
-    sys.exit(main())
+    """The ``psr`` command (``python -m psr`` is the same): :func:`psr._entry.console`
+    (scripts installed before the entry point moved there still call this)."""
+    from ._entry import console
+
+    console()
 
 
 SIZE = "definitions/sizing_requirement/properties/"
@@ -502,7 +513,7 @@ SIZE_SEA_OPTIONS = {"sea_state": "sea_state", "spectrum": "spectrum", "hs": "sig
 def _size_spec(args, cfg: dict) -> tuple[str, dict]:
     """The requirement of ``psr size``: the config's ``sizing.NAME`` (``--requirement``),
     with any option given on top, or the options alone."""
-    from .config import PROFILE_NAME
+    from .config import PROFILE_NAME, SAFE_NAME
 
     spec, name = {}, args.name
     if args.requirement is not None:
@@ -513,7 +524,7 @@ def _size_spec(args, cfg: dict) -> tuple[str, dict]:
         spec, name = dict(known[args.requirement]), args.name or args.requirement
     name = name or "requirement"
     if not PROFILE_NAME.fullmatch(name):
-        raise UsageError(f"argument --name: {name!r} is not a safe file name (letters, digits, _ and - only)")
+        raise UsageError(f"argument --name: {name!r} is not a safe file name ({SAFE_NAME})")
     sea = {key: getattr(args, opt) for opt, key in SIZE_SEA_OPTIONS.items() if getattr(args, opt) is not None}
     if sea:
         spec["sea"] = {**spec.get("sea", {}), **sea}
@@ -831,6 +842,13 @@ def _command(argv) -> str:
     return ""
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """A warning (the compiled cache's, a library's) as one line of psr's, not Python's
+    two with a file name and a source line."""
+    text = _one_line(message)
+    print(f"psr: warning: {text[5:] if text.startswith('psr: ') else text}", file=sys.stderr)
+
+
 def _interrupted(start: int) -> str:
     from . import files
 
@@ -867,6 +885,8 @@ def main(argv: list[str] | None = None) -> int:
 
         progress.set_quiet(getattr(args, "quiet", False))
         for name in ("out", "plot"):  # before any work: no output may replace an input
+            if getattr(args, name, None) == "":  # '--plot ""' wrote nothing and exited 0
+                raise UsageError(f"argument --{name}: an empty file name")
             if name == "out" and command == "size":
                 continue  # a folder of outputs: psr size vets each file it writes there
             if getattr(args, name, None):
@@ -880,6 +900,7 @@ def main(argv: list[str] | None = None) -> int:
             # the commands print these themselves; and numpy's floating-point warnings are
             # noise on stderr: every input is range-checked, every result checked for NaN
             warnings.simplefilter("ignore", MotionFileWarning)
+            warnings.showwarning = _show_warning
             return args.run(args)
     except SystemExit as err:  # --help
         return err.code if isinstance(err.code, int) else 0

@@ -53,6 +53,17 @@ REQUIRED_COLUMNS = ("l", "d", "has_home_pose", "pieces", "polygon_area_deg2", "b
 OPTIONAL_COLUMNS = ("rank_ii", "rank_iii", "payload_force_ratio")
 
 
+#: The range of each numeric column (where given): its description and test.
+_RANGES = {
+    "pieces": ("a count of at most 1000000", lambda v: v <= 1e6),
+    "bj_gamma_deg": ("a mounting angle in [0, 90] degrees", lambda v: (v >= 0) & (v <= 90)),
+    "polygon_area_deg2": ("an area >= 0 (deg^2)", lambda v: v >= 0),
+    "bj_area_deg2": ("an area >= 0 (deg^2)", lambda v: v >= 0),
+    **{rank: ("a rank 1, 2, 3, ...", lambda v: (v >= 1) & (v == np.round(v)) & (v <= 1e6))
+       for rank in ("rank_ii", "rank_iii")},
+}
+
+
 class ExplorerError(ValueError):
     """A study table the explorer cannot show; the message names the file and column."""
 
@@ -63,22 +74,33 @@ def read_study_table(path) -> pd.DataFrame:
 
     import csv
 
+    import io
+    import os
+
+    from .files import MAX_TABLE_BYTES, FileError, read_regular
+
     try:
-        _check_fields(path)
-        table = pd.read_csv(path, index_col=False)
-    except FileNotFoundError:
-        raise ExplorerError(f"{path}: no such file (the study's table: snakemake reports/study.csv)") from None
+        # one read, of a regular file (a FIFO would block, a directory is no table)
+        text = read_regular(path, MAX_TABLE_BYTES, "study table").decode("utf-8-sig")
+        _check_fields(path, text)
+        table = pd.read_csv(io.StringIO(text), index_col=False)
+    except FileError as err:
+        if not os.path.lexists(path):
+            raise ExplorerError(f"{path}: no such file (the study's table: snakemake reports/study.csv)") from None
+        raise ExplorerError(f"{path}: not a study table: {err}") from None
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError, csv.Error, OSError) as err:
         raise ExplorerError(f"{path}: not a study table: {str(err).strip()}") from None
     return check_table(table, str(path))
 
 
-def _check_fields(path) -> None:
-    """Every line of a CSV file with as many fields as its header: pandas would take a
-    longer row's first fields for an index and shift the rest, and pad a shorter one."""
+def _check_fields(path, text: str) -> None:
+    """Every line of a CSV file (``text``, read from ``path``) with as many fields as its
+    header: pandas would take a longer row's first fields for an index and shift the
+    rest, and pad a shorter one."""
     import csv
+    import io
 
-    with open(path, newline="", encoding="utf-8-sig") as f:
+    with io.StringIO(text, newline="") as f:
         rows = csv.reader(f)
         header = next(rows, None)
         if header is not None and len(set(header)) < len(header):
@@ -135,6 +157,15 @@ def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFram
             row = int(np.flatnonzero(wrong)[0])
             raise ExplorerError(f"{source}, row {row + 2}: column {column} must be a finite number, "
                                 f"got {table[column].iloc[row]!r}")
+        # and within what the study can write: the page would draw a mounting angle of
+        # 1000 deg, and show rank 2.7 as 2
+        rule, ok = _RANGES.get(column, (None, None))
+        if rule is not None:
+            bad = values.notna() & ~ok(values)
+            if bad.any():
+                row = int(np.flatnonzero(bad)[0])
+                raise ExplorerError(f"{source}, row {row + 2}: column {column} must be {rule}, "
+                                    f"got {table[column].iloc[row]!r}")
         out[column] = values.astype(float)
     if out.duplicated(["l", "d"]).any():
         row = int(np.flatnonzero(out.duplicated(["l", "d"]))[0])
