@@ -379,11 +379,30 @@ def _consistent(path, header: dict, pos: np.ndarray, verified: bool) -> None:
         raise MotionFileError(f"{path}: header key 'checks': {failed[0]!r}: psr never writes a file that fails a check")
 
 
-_GCODE_WORD = re.compile(r"([A-Z])(-?[0-9]+(?:\.[0-9]+)?)\Z")
+#: The characters of a line a Marlin-class firmware reads: MAX_CMD_SIZE 96 less the
+#: terminating NUL. It drops the rest of a longer line, so the checker refuses one
+#: (a move padded past it would run without its later axes and feed).
+FIRMWARE_LINE_CHARS = 95
+
+# A number as psr writes it and as strtod/strtol (base 10) read it alike: no exponent,
+# sign other than '-', hex, inf/nan, inner space or leading zero (a base-0 reader would
+# take 0100 as octal).
+_NUMBER = r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?"
+_GCODE_WORD = re.compile(rf"([A-Z])({_NUMBER})\Z")
+_GCODE_LINE = re.compile(rf"[A-Z0-9]+( [A-Z]{_NUMBER})*")  # single spaces, as psr writes
+
+
+def _float32_step(mm: float, per_mm: float) -> int:
+    """The step Marlin makes of a coordinate: it reads words with strtof and multiplies
+    by steps per mm in 32-bit floats (about 7 significant digits)."""
+    return int(np.rint(np.float32(mm) * np.float32(per_mm)))
 
 
 def _words(path, number, text) -> tuple[str, dict]:
-    if not re.fullmatch(r"[A-Z0-9]+( [A-Z]-?[0-9]+(\.[0-9]+)?)*", text):  # single spaces, as psr writes
+    if re.search(r"(?<![0-9.])-?0[0-9]", text):
+        raise MotionFileError(f"{path}, line {number}: {text[:40]!r}: a number with a leading zero "
+                              "(psr writes none; firmwares differ on what it means)")
+    if not _GCODE_LINE.fullmatch(text):
         raise MotionFileError(f"{path}, line {number}: {text[:40]!r} is not a command psr writes "
                               "(only capital letters, digits, '.', '-' and single spaces)")
     parts = text.split(" ")
@@ -425,6 +444,10 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
         text = raw.split(";", 1)[0].strip()
         if not text:
             continue
+        if len(raw) > FIRMWARE_LINE_CHARS:
+            raise MotionFileError(f"{path}, line {number}: {len(raw)} characters, more than the "
+                                  f"{FIRMWARE_LINE_CHARS} characters a Marlin-class firmware reads of a line "
+                                  "(MAX_CMD_SIZE 96): it would drop the rest")
         command, words = _words(path, number, text)
         if command in _PREAMBLE:
             expected = _PREAMBLE[len(settings)] if len(settings) < len(_PREAMBLE) else None
@@ -449,6 +472,11 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
             steps = np.rint(target).astype(np.int64)
             if np.any(np.abs(target - steps) > 0.01):
                 raise MotionFileError(f"{path}, line {number}: a position between whole steps ({text[:60]!r})")
+            for i, a in enumerate("XYZ"):
+                firmware = _float32_step(words[a], per_mm)
+                if firmware != steps[i]:
+                    raise MotionFileError(f"{path}, line {number}: {a}{words[a]:g} is step {steps[i]}, but the "
+                                          f"firmware reads it in 32-bit floats as step {firmware}")
             dist = float(np.linalg.norm((steps - positions[-1]) / per_mm))
             if dist == 0 or not words["F"] > 0:
                 raise MotionFileError(f"{path}, line {number}: a G1 without motion or feed ({text[:60]!r})")
