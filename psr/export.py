@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from . import motionfile
-from .files import atomic_write, check_target
+from .files import atomic_write, check_target, forget
 from .inverse import OutOfReach
 from .profile import Profile, ProfileError
 from .rig import Limits
@@ -222,17 +222,21 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
         motionfile.gcode_tick_ms(solver.rig.tick_hz)
     from . import progress
 
-    with progress.phases(f"export {len(profile)} samples", 4) as bar:
-        traj, report = plan(solver, profile, phase=bar.phase)
-        if not report.ok:
-            raise UnsafeProfile(report)
-        written = texts(solver, traj, report, tuple(targets), source)
-        bar.phase("verify")
-        for f, text in written.items():
-            _verified(text, solver.rig, targets[f])
-        bar.phase("write")
-        for f, text in written.items():
-            atomic_write(targets[f], text, inputs=inputs)
+    try:
+        with progress.phases(f"export {len(profile)} samples", 4) as bar:
+            traj, report = plan(solver, profile, phase=bar.phase)
+            if not report.ok:
+                raise UnsafeProfile(report)
+            written = texts(solver, traj, report, tuple(targets), source)
+            bar.phase("verify")
+            for f, text in written.items():
+                _verified(text, solver.rig, targets[f])
+            bar.phase("write")
+            for f, text in written.items():
+                atomic_write(targets[f], text, inputs=inputs)
+    except BaseException:
+        forget(targets.values())
+        raise
     return traj, report
 
 

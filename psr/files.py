@@ -1,8 +1,9 @@
 """Files psr reads and writes: one atomic write and one ``# key: value`` header format.
 
-Every file psr writes goes through :func:`atomic_write`: a temporary file created
-exclusively (never through a symlink) in the target's directory, flushed and fsynced,
-then renamed over the target, so a reader sees the old file or the whole new one and an
+Every file psr writes goes through :func:`atomic_write`: the target's directory opened
+once (the one vetted when the command started; a directory swapped for a symlink since
+is refused), a temporary file created exclusively (never through a symlink) inside that
+descriptor, flushed and fsynced, then renamed over the target within it, so a reader sees the old file or the whole new one and an
 interrupted write leaves nothing behind. It refuses a target that exists and is not a
 regular file (a device, a directory, a symlink) and a target that is one of the
 command's inputs.
@@ -18,9 +19,9 @@ from __future__ import annotations
 import json
 import os
 import re
+import secrets
 import signal
 import stat
-import tempfile
 from pathlib import Path
 
 KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -94,7 +95,50 @@ def _same_file(a: Path, b: Path) -> bool:
 
 def check_target(path, inputs=()) -> Path:
     """``path`` as a target psr may replace: absent, or a regular file that is none of
-    ``inputs``; its directory must exist or be creatable. Raises :class:`FileError`."""
+    ``inputs``; its directory must exist or be creatable. Raises :class:`FileError`.
+
+    Remembers the directory it vetted (the nearest one that exists, by device and inode):
+    :func:`atomic_write` writes only into that same directory, so one swapped for a
+    symbolic link or another directory while the command ran is refused, not written
+    through."""
+    path = _vet(path, inputs)
+    # the first vetting stands until the write: a second one (the command's, then the
+    # library's) must not accept a directory swapped in between
+    _vetted.setdefault(os.path.abspath(path), _directory_of(path))
+    return path
+
+
+def forget(paths) -> None:
+    """Drop what :func:`check_target` remembered of targets that will not be written (a
+    refused export), so a later command vets their directories afresh."""
+    for path in paths:
+        _vetted.pop(os.path.abspath(path), None)
+
+
+#: The directory each target was vetted in: (the nearest existing directory, the
+#: components below it still to create, its (device, inode)).
+_vetted: dict[str, tuple[Path, tuple[str, ...], tuple[int, int]]] = {}
+
+
+def _directory_of(path: Path) -> tuple[Path, tuple[str, ...], tuple[int, int]]:
+    below, folder = [], path.parent
+    while True:
+        try:
+            st = os.stat(folder)  # followed: a symbolic link the user made is theirs
+        except FileNotFoundError:
+            if folder.parent == folder:
+                raise FileError(f"{path.parent}: cannot create the directory: no existing folder above it") from None
+            below.append(folder.name)
+            folder = folder.parent
+            continue
+        except OSError as err:
+            raise FileError(f"{folder}: cannot write here: {err.strerror}") from None
+        if not stat.S_ISDIR(st.st_mode):
+            raise FileError(f"{folder}: cannot create the directory: it is a file")
+        return folder, tuple(reversed(below)), (st.st_dev, st.st_ino)
+
+
+def _vet(path, inputs=()) -> Path:
     text = os.fspath(path)
     if text.endswith(("/", os.sep)):  # Path() would drop the slash and write a file of that name
         raise FileError(f"{text}: names a directory (it ends in '/'); name the file to write")
@@ -107,10 +151,7 @@ def check_target(path, inputs=()) -> Path:
         st = None
     except OSError as err:
         raise FileError(f"{path}: cannot write here: {err.strerror}") from None
-    if st is not None and not stat.S_ISREG(st.st_mode):
-        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a symbolic link" if stat.S_ISLNK(st.st_mode)
-                else "a device or special file")
-        raise FileError(f"{path}: exists and is {kind}, not a regular file: psr replaces only regular files")
+    _refuse_kind(path, st)
     for source in inputs:
         if source is None:
             continue
@@ -121,52 +162,129 @@ def check_target(path, inputs=()) -> Path:
     return path
 
 
+def _refuse_kind(path, st) -> None:
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        kind = ("a directory" if stat.S_ISDIR(st.st_mode) else "a symbolic link" if stat.S_ISLNK(st.st_mode)
+                else "a device or special file")
+        raise FileError(f"{path}: exists and is {kind}, not a regular file: psr replaces only regular files")
+
+
+_DIR_FLAGS = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) | getattr(os, "O_CLOEXEC", 0)
+
+
+def _open_directory(path: Path, vetted) -> int:
+    """A descriptor of the directory ``path`` was vetted in, creating what is missing
+    below it; every later step happens inside this descriptor, so a name swapped after
+    it is opened changes nothing. Raises :class:`FileError` for a directory that is no
+    longer the one vetted, or a created component that became a symbolic link."""
+    folder, below, identity = vetted
+    try:
+        fd = os.open(folder, _DIR_FLAGS)
+    except OSError as err:
+        raise FileError(f"{folder}: cannot write here: {err.strerror}") from None
+    try:
+        st = os.fstat(fd)
+        if (st.st_dev, st.st_ino) != identity:
+            raise FileError(f"{folder}: the directory was replaced while psr ran (by a symbolic link or another "
+                            f"directory): nothing written to {path}")
+        for name in below:
+            try:
+                os.mkdir(name, 0o777, dir_fd=fd)
+            except FileExistsError:
+                pass
+            except OSError as err:
+                raise FileError(f"{path.parent}: cannot create the directory: {err.strerror}") from None
+            try:  # a component created here is never followed as a link planted since
+                inner = os.open(name, _DIR_FLAGS | getattr(os, "O_NOFOLLOW", 0), dir_fd=fd)
+            except OSError as err:
+                raise FileError(f"{path.parent}: cannot create the directory: {name!r} is not a directory "
+                                f"psr made ({err.strerror})") from None
+            os.close(fd)
+            fd = inner
+        return fd
+    except BaseException:
+        os.close(fd)
+        raise
+
+
 def atomic_write(path, data: str | bytes, inputs=()) -> Path:
     """Write ``data`` to ``path`` atomically (see the module docstring); returns the path.
 
+    The directory is opened once (the one :func:`check_target` vetted, if it did): the
+    temporary file is created, checked and renamed inside that descriptor.
     Raises :class:`FileError` for a target psr may not replace or cannot write; on any
     exception (an interrupt included) no temporary file is left and the target is as it was.
     """
-    path = check_target(path, inputs)
+    path = _vet(path, inputs)
+    key = os.path.abspath(path)
+    vetted = _vetted.get(key) or _directory_of(path)
     payload = data.encode() if isinstance(data, str) else bytes(data)
+    dir_fd = _open_directory(path, vetted)
+    tmp = None
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise FileError(f"{path.parent}: cannot create the directory: {err.strerror}") from None
-    try:
-        # mkstemp opens with O_CREAT | O_EXCL (and O_NOFOLLOW where there is one): a name
-        # planted in advance, a symlink above all, is never opened.
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    except OSError as err:
-        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
-    try:
+        flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0)
+        for _ in range(100):
+            # O_CREAT | O_EXCL | O_NOFOLLOW: a name planted in advance, a symlink above
+            # all, is never opened
+            name = f".{path.name}.{secrets.token_hex(4)}.tmp"
+            try:
+                fd = os.open(name, flags, 0o600, dir_fd=dir_fd)
+                tmp = name
+                break
+            except FileExistsError:
+                continue
+            except OSError as err:
+                raise FileError(f"{path}: cannot write here: {err.strerror}") from None
+        else:
+            raise FileError(f"{path}: cannot write here: no free temporary name")
         with os.fdopen(fd, "wb") as f:
             f.write(payload)
             f.flush()
             os.fsync(f.fileno())
-        os.chmod(tmp, 0o644 & ~_umask())
-        check_target(path, inputs)  # nothing has taken the name's place meanwhile
+            os.fchmod(f.fileno(), 0o644 & ~_umask())
+        _still_replaceable(path, dir_fd, inputs)  # nothing has taken the name's place meanwhile
         if _signal_seen is not None:
             raise Interrupted(_signal_seen)
-        os.replace(tmp, path)
+        os.replace(tmp, path.name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
+        tmp = None
         written.append(path)
-    except BaseException:
+        if _vetted.get(key) is vetted:
+            _vetted.pop(key, None)
         try:
-            os.unlink(tmp)
+            os.fsync(dir_fd)  # the rename itself survives a power cut
         except OSError:
             pass
+    except BaseException:
+        if tmp is not None:
+            try:
+                os.unlink(tmp, dir_fd=dir_fd)
+            except OSError:
+                pass
         raise
-    try:
-        dir_fd = os.open(path.parent, os.O_RDONLY)
-    except OSError:
-        return path
-    try:
-        os.fsync(dir_fd)  # the rename itself survives a power cut
-    except OSError:
-        pass
     finally:
         os.close(dir_fd)
     return path
+
+
+def _still_replaceable(path: Path, dir_fd: int, inputs) -> None:
+    """The target's name, in the opened directory, is still absent or a regular file that
+    is none of the inputs."""
+    try:
+        st = os.stat(path.name, dir_fd=dir_fd, follow_symlinks=False)
+    except FileNotFoundError:
+        return
+    except OSError as err:
+        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
+    _refuse_kind(path, st)
+    for source in inputs:
+        if source is None:
+            continue
+        try:
+            other = os.stat(source)
+        except OSError:
+            continue
+        if (other.st_dev, other.st_ino) == (st.st_dev, st.st_ino):
+            raise FileError(f"{path}: is an input of this command ({source}); write the output elsewhere")
 
 
 def _umask() -> int:

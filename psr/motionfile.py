@@ -12,6 +12,7 @@ a path named inside a file, builds a lookup table or sets up IPOPT.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import re
 import warnings
@@ -22,7 +23,7 @@ import numpy as np
 
 from .design import Design
 from .dynamics import DynamicsError, Masses, Motor
-from .files import FileError, header_lines, parse_header, read_regular
+from .files import FileError, header_lines, parse_header, parse_header_line, read_regular
 from .rig import Limits, Rig
 from .safety import Check, Commanded, SafetyReport, check_commanded
 from .workspace import Constraints
@@ -162,11 +163,21 @@ def kind_of(path) -> str | None:
         head = read_regular(path, MAX_FILE_BYTES, "file", head=4096).decode("ascii", "replace")
     except FileError:
         return None
-    if head.startswith(GCODE_TITLE):
+    return _kind_of_text(head)
+
+
+_FORMAT_LINE = {"gcode": re.compile(r'^; *format: *"?psr-gcode/', re.M), "steps": re.compile(r'^# *format: *"?psr-steps/', re.M)}
+
+
+def _kind_of_text(text: str) -> str | None:
+    """The kind by the header's format line wherever it is among the first lines, or by
+    the G-code's title: a file whose first line was edited is still told apart from a
+    profile (and then refused for what it is)."""
+    if text.startswith(GCODE_TITLE) or (text.startswith(";") and "psr motion file" in text.split("\n", 1)[0]):
         return "gcode"
-    first = head.split("\n", 1)[0].replace(" ", "")
-    if first.startswith('#format:"psr-steps/') or first.startswith("#format:psr-steps/"):
-        return "steps"
+    for kind, line in _FORMAT_LINE.items():
+        if line.search(text):
+            return kind
     return None
 
 
@@ -196,16 +207,42 @@ def read(path) -> MotionFile:
     lines = text[:-1].split("\n")
     if any("\r" in line for line in lines):
         raise MotionFileError(f"{path}: carriage return inside the file (psr writes plain newlines)")
-    if lines[0] == GCODE_TITLE or (lines[0].startswith(";") and "psr motion file" in lines[0]):
+    bad = _CONTROL.search(text)
+    if bad:  # raw ESC or NUL in a header reaches a terminal or a C string as it is
+        raise MotionFileError(f"{path}, line {text.count(chr(10), 0, bad.start()) + 1}: a control character "
+                              f"(byte 0x{ord(bad.group()):02x}): psr writes none (header values are JSON-escaped)")
+    kind = _kind_of_text("\n".join(lines[:64]))
+    if kind == "gcode":
         return _read_gcode(path, lines)
+    if kind is None and not lines[0].startswith("#"):
+        raise MotionFileError(f"{path}: not a psr motion file: no '# format: \"{STEPS_FORMAT}\"' or "
+                              f"'; format: \"{GCODE_FORMAT}\"' header line")
     return _read_steps(path, lines)
+
+
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")  # a tab is left to the readers (a G-code word's space)
 
 
 def _header(path, lines, prefix) -> tuple[dict, int]:
     try:
-        return parse_header(lines, prefix, str(path))
+        header, k = parse_header(lines, prefix, str(path))
     except FileError as err:
         raise MotionFileError(str(err)) from None
+    # psr-*/2 writes every value as JSON: text that is not is no value of ours (a /1
+    # file wrote its strings bare)
+    for n in range(k if header.get("format") in (STEPS_FORMAT, GCODE_FORMAT) else 0):
+        item = parse_header_line(lines[n], prefix)
+        if item is not None and item[0] in _KEYS_V2:  # another key is refused as not ours
+            try:
+                json.loads(lines[n].split(":", 1)[1], parse_constant=_no_constant)
+            except (ValueError, RecursionError):
+                raise MotionFileError(f"{path}, line {n + 1}: header key {item[0]!r}: its value is not "
+                                      "JSON (psr writes one line of JSON per key)") from None
+    return header, k
+
+
+def _no_constant(name):
+    raise ValueError(f"{name} is not JSON")
 
 
 def _read_steps(path: Path, lines: list[str]) -> MotionFile:
@@ -431,6 +468,9 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
         raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
     _require_v2(path, header)
+    if lines[0] != GCODE_TITLE:
+        raise MotionFileError(f"{path}, line 1: {lines[0][:60]!r} is not the first line psr writes in G-code "
+                              f"({GCODE_TITLE!r}): a psr-gcode/2 file whose first line was edited")
     rig = rig_from_header(header, path)
     per_mm = rig.steps_per_m / 1000
     try:
