@@ -137,7 +137,35 @@ def plan(solver, profile: Profile, phase=None) -> tuple[Trajectory | None, Safet
     phase("check")
     report = check(solver.rig, traj)
     report.checks.insert(0, Check("reachable", True, f"all {len(profile)} samples, exact inverse within the constraints"))
+    report.checks.append(profile_error(solver.rig, traj, profile))
     return traj, report
+
+
+def profile_error(rig, traj: Trajectory, profile: Profile) -> Check:
+    """The commanded motion (whole steps, solved forward) against the profile at every
+    sample: the roll-pitch error within ``limits.pose_tolerance_deg`` and the heave
+    error within ``limits.heave_tolerance_m``. Coarse steps (a small rig at full steps)
+    miss the profile while every other check passes; only this one sees it."""
+    lim = rig.limits
+    a, b = traj.lead_in, len(traj.t_s) - traj.lead_out
+    pose = traj.poses
+    if pose is None or traj.branch_ok is None or not traj.branch_ok[a:b].all():
+        return Check("profile error", False, "not measured off the physical branch", "the physical branch check")
+    err = np.hypot(pose["roll_deg"][a:b] - profile.roll_deg, pose["pitch_deg"][a:b] - profile.pitch_deg)
+    heave = np.abs(rig.z_r_to_heave(pose["center"][a:b, 2]) - profile.heave_m)
+    limit = (f"{lim.pose_tolerance_deg:g} deg roll-pitch, {lim.heave_tolerance_m * 1e3:g} mm heave "
+             "(limits.pose_tolerance_deg, heave_tolerance_m)")
+    k, j = int(np.argmax(err)), int(np.argmax(heave))
+    worst = (f"{err[k]:.4f} deg roll-pitch (sample {k}, t = {profile.t_s[k]:.2f} s), {heave[j] * 1e3:.3f} mm heave "
+             f"(sample {j}); limit {limit}")
+    bad = ~((err <= lim.pose_tolerance_deg) & (heave <= lim.heave_tolerance_m))
+    if not bad.any():
+        return Check("profile error", True, f"largest {worst}")
+    n = int(np.argmax(bad))
+    first = (f"sample {n} (t = {profile.t_s[n]:.2f} s, tick {a + n}): {err[n]:.4f} deg roll-pitch, "
+             f"{heave[n] * 1e3:.3f} mm heave off the profile; limit {limit}; the steps are too coarse for the "
+             f"profile at {rig.steps_per_m:g} steps/m")
+    return Check("profile error", False, f"{worst} ({int(bad.sum())} samples fail)", first)
 
 
 def forces(solver, profile: Profile):
@@ -218,8 +246,9 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
         if f not in FORMATS:
             raise ValueError(f"unknown motion file format {f!r} (one of {', '.join(FORMATS)})")
         check_target(path, inputs)
-    if "gcode" in targets:
+    if "gcode" in targets:  # before any work: what G-code cannot carry is refused first
         motionfile.gcode_tick_ms(solver.rig.tick_hz)
+        motionfile.gcode_addressable(solver.rig)
     from . import progress
 
     try:
@@ -247,6 +276,11 @@ def _verified(text: str, rig, target) -> None:
     with tempfile.TemporaryDirectory(prefix="psr-verify-") as tmp:
         path = Path(tmp) / Path(target).name
         path.write_text(text)
-        v = motionfile.verify(path, rig)
+        try:
+            v = motionfile.verify(path, rig)
+        except motionfile.MotionFileError as err:  # named as the output it is, not the scratch copy
+            raise motionfile.MotionFileError(
+                f"{target}: the file psr was about to write fails its own read-back, nothing written (a bug in "
+                f"psr: please report it): {str(err).replace(str(path), str(target))}") from None
     if not v.ok:  # the export's own checks passed: a difference here is a bug in psr
         raise UnsafeProfile(v.report)

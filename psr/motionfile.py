@@ -119,8 +119,31 @@ def gcode_tick_ms(tick_hz: float) -> int:
     return int(round(ms))
 
 
+#: The most steps from home a G-code coordinate may be: Marlin reads it with strtof and
+#: multiplies by steps per mm in 32-bit floats (24-bit significand), within a quarter
+#: step up to here.
+GCODE_MAX_STEPS = 2**21
+
+
+def gcode_addressable(rig: Rig) -> None:
+    """Refuses a rig whose every step G-code cannot name: positions are written with six
+    decimals of a millimetre (within 0.01 step up to 20,000 steps per mm) and the
+    firmware reads them as 32-bit floats (within the step up to :data:`GCODE_MAX_STEPS`
+    from home)."""
+    per_mm = rig.steps_per_m / 1000
+    span = max(abs(end - rig.home_height_m) for end in rig.travel_m) * rig.steps_per_m
+    if 0.5e-6 * per_mm > 0.01 or span > GCODE_MAX_STEPS:
+        raise MotionFileError(
+            f"G-code cannot name every step of this rig: at {rig.steps_per_m:,.0f} steps/m a step is "
+            f"{1000 / rig.steps_per_m:.3g} mm and the rail travel reaches {span:,.0f} steps from home; G-code "
+            f"positions have six decimals of a millimetre and the firmware reads them as 32-bit floats (to the "
+            f"step within {GCODE_MAX_STEPS:,} steps, at most 20,000 steps per mm): export steps, or configure "
+            "fewer steps per metre")
+
+
 def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     """Marlin G-code (``psr-gcode/2``): one ``G1`` per tick that lasts exactly one tick."""
+    gcode_addressable(rig)
     lim = rig.limits
     per_mm = rig.steps_per_m / 1000
     dt_ms = gcode_tick_ms(rig.tick_hz)

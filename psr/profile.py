@@ -174,9 +174,11 @@ def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
     for key, value in meta.items():
         where = f"{path}, line {lines_of[key]}: header key {key!r}"
         if key == "tick_hz":
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
-                    or not 0 < value <= 1000:
-                raise ProfileError(f"{where} must be a finite number in (0, 1000] Hz, got {value!r}")
+            # a finite float first: math.isfinite of a 400-digit integer overflows
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not -1e308 < value < 1e308 \
+                    or not math.isfinite(value) or not 0 < value <= 1000:
+                shown = repr(value) if len(repr(value)) < 40 else repr(value)[:37] + "..."
+                raise ProfileError(f"{where} must be a finite number in (0, 1000] Hz, got {shown}")
         elif key == "units":
             if not isinstance(value, dict) or not all(isinstance(u, str) for u in value.values()):
                 raise ProfileError(f"{where} must be a JSON mapping of quantity to unit "

@@ -51,6 +51,9 @@ class Limits:
     spike_factor: float = 4.0
     spike_floor_steps: int = 50
     torque_safety_factor: float = 1.5  # the motors' pull-out curve is divided by this
+    # the commanded (whole-step) motion against the profile it came from (export only)
+    pose_tolerance_deg: float = 0.05
+    heave_tolerance_m: float = 0.001
 
     def __post_init__(self) -> None:
         for f in fields(self):

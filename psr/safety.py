@@ -159,8 +159,14 @@ def check_commanded(rig: Rig, cmd: Commanded) -> tuple[SafetyReport, dict, np.nd
     report.checks.append(_first_and_worst("speed", np.abs(speed) - lim.speed_mps, speed,
                                           f"{lim.speed_mps:g} m/s (per tick and smoothed)", t, "m/s"))
     accel = _worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
-    report.checks.append(_first_and_worst("acceleration", np.abs(accel) - lim.acceleration_mps2, accel,
-                                          f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2"))
+    check = _first_and_worst("acceleration", np.abs(accel) - lim.acceleration_mps2, accel,
+                             f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2")
+    one_step = rig.tick_hz**2 / rig.steps_per_m  # a tick of one step more or less than the last
+    if not check.ok and one_step > lim.acceleration_mps2:
+        check.first += (f"; one step per tick more or less is already {one_step:.4g} m/s^2 at {rig.tick_hz:g} Hz "
+                        f"and {rig.steps_per_m:g} steps/m: the quantisation alone exceeds the limit (a lower "
+                        "tick rate or more steps per metre)")
+    report.checks.append(check)
     report.checks.append(_first_and_worst("steps per tick", np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps,
                                           f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}"))
     report.checks.append(_spikes(cmd, lim))
