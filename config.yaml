@@ -105,6 +105,8 @@ rig:
     torque_safety_factor: 1.5  # a motor may be asked for its pull-out torque divided by this
     spike_factor: 4.0     # a tick may not jump beyond 4x its neighbours' step level ...
     spike_floor_steps: 50 # ... unless the jump is below this many steps
+    pose_tolerance_deg: 0.05  # the whole steps, solved forward, within this of the profile ...
+    heave_tolerance_m: 0.001  # ... and this in heave (the default profiles: 0.012 deg, 0.06 mm)
   lookup_table:
     increments: 1000      # height increments per slider over 0..5 r: 0.005 r, about 0.1 deg (at most 4143: memory)
 

@@ -22,7 +22,8 @@ from .files import atomic_write, check_target, forget
 from .inverse import OutOfReach
 from .profile import Profile, ProfileError
 from .rig import Limits
-from .safety import Check, Commanded, SafetyReport, UnsafeProfile, central_differences, check_commanded, follow
+from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, central_differences, check_commanded,
+                     explain_quantisation, follow)
 
 __all__ = ["Check", "SafetyReport", "Trajectory", "UnsafeProfile", "central_differences", "check", "export",
            "fit_to_rig", "follow", "plan", "quantise", "trajectory"]
@@ -117,7 +118,7 @@ def check(rig, traj: Trajectory) -> SafetyReport:
     accepted too). Nothing is written here."""
     rig = getattr(rig, "rig", rig)
     report, traj.poses, traj.branch_ok = check_commanded(rig, traj.commanded or Commanded.from_positions(rig, traj.pos))
-    return report
+    return explain_quantisation(rig, report)
 
 
 def plan(solver, profile: Profile, phase=None) -> tuple[Trajectory | None, SafetyReport]:

@@ -25,7 +25,7 @@ from .design import Design
 from .dynamics import DynamicsError, Masses, Motor
 from .files import FileError, header_lines, parse_header, parse_header_line, read_regular
 from .rig import Limits, Rig
-from .safety import Check, Commanded, SafetyReport, check_commanded
+from .safety import Check, Commanded, SafetyReport, check_commanded, explain_quantisation
 from .workspace import Constraints
 
 STEPS_FORMAT = "psr-steps/2"
@@ -504,9 +504,12 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     settings: dict[str, dict] = {}
     positions = [np.zeros(3, np.int64)]
     for number, raw in enumerate(rest[k:], start=k + 2):
-        text = raw.split(";", 1)[0].strip()
-        if not text:
+        text = raw.split(";", 1)[0]
+        if not text.strip():
             continue
+        if text[0] in " \t":  # a firmware may take a tab for the command's letter and drop the move
+            raise MotionFileError(f"{path}, line {number}: whitespace before the command (psr writes none)")
+        text = text.rstrip(" ")  # psr writes one space before a comment
         if len(raw) > FIRMWARE_LINE_CHARS:
             raise MotionFileError(f"{path}, line {number}: {len(raw)} characters, more than the "
                                   f"{FIRMWARE_LINE_CHARS} characters a Marlin-class firmware reads of a line "
@@ -665,7 +668,7 @@ def verify(path, rig: Rig | None = None) -> Verification:
     report.checks = [Check("file", True, ("sha256 over the whole file; header consistent with the body"
                                           if mf.verified else "UNVERIFIED header (older format); body hash ok"))] \
         + report.checks + (_gcode_checks(mf, against) if mf.kind == "gcode" else [])
-    return Verification(mf, against, report, pose, branch)
+    return Verification(mf, against, explain_quantisation(against, report), pose, branch)
 
 
 def replay(path, rig: Rig | None = None, profile=None, tolerance_deg: float = 0.05) -> dict:

@@ -159,14 +159,8 @@ def check_commanded(rig: Rig, cmd: Commanded) -> tuple[SafetyReport, dict, np.nd
     report.checks.append(_first_and_worst("speed", np.abs(speed) - lim.speed_mps, speed,
                                           f"{lim.speed_mps:g} m/s (per tick and smoothed)", t, "m/s"))
     accel = _worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
-    check = _first_and_worst("acceleration", np.abs(accel) - lim.acceleration_mps2, accel,
-                             f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2")
-    one_step = rig.tick_hz**2 / rig.steps_per_m  # a tick of one step more or less than the last
-    if not check.ok and one_step > lim.acceleration_mps2:
-        check.first += (f"; one step per tick more or less is already {one_step:.4g} m/s^2 at {rig.tick_hz:g} Hz "
-                        f"and {rig.steps_per_m:g} steps/m: the quantisation alone exceeds the limit (a lower "
-                        "tick rate or more steps per metre)")
-    report.checks.append(check)
+    report.checks.append(_first_and_worst("acceleration", np.abs(accel) - lim.acceleration_mps2, accel,
+                                          f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2"))
     report.checks.append(_first_and_worst("steps per tick", np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps,
                                           f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}"))
     report.checks.append(_spikes(cmd, lim))
@@ -226,3 +220,16 @@ def _spikes(cmd: Commanded, lim: Limits) -> Check:
     allowed = np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
     return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
                             f"at least {lim.spike_floor_steps:g} steps", cmd.t_s, "steps jump", "{:.0f}")
+
+
+def explain_quantisation(rig: Rig, report: SafetyReport) -> SafetyReport:
+    """Name the step size as the cause of a failed acceleration check where it is one: a
+    tick of one step more or less than the last is tick rate^2 / steps per metre, and
+    above the limit no motion that moves can pass (the report's numbers stay as they are)."""
+    one_step = rig.tick_hz**2 / rig.steps_per_m
+    for check in report.checks:
+        if check.name == "acceleration" and not check.ok and one_step > rig.limits.acceleration_mps2:
+            check.first += (f"; one step per tick more or less is already {one_step:.4g} m/s^2 at {rig.tick_hz:g} "
+                            f"Hz and {rig.steps_per_m:g} steps/m: the quantisation alone exceeds the limit (a lower "
+                            "tick rate or more steps per metre)")
+    return report

@@ -133,7 +133,7 @@ def test_cli_export_check_replay(tmp_path, capsys, validation):
     prof = tmp_path / "v.profile.csv"
     motion.write_profile(validation, prof)
     assert main(["check", str(prof), *common]) == 0
-    assert "safe: 11 of 11" in capsys.readouterr().out  # the eleventh: torque
+    assert "safe: 12 of 12" in capsys.readouterr().out  # the eleventh: torque; the twelfth: profile error
     assert main(["export", str(prof), "--out", str(tmp_path / "v.steps.csv"), *common]) == 0
     assert main(["replay", str(tmp_path / "v.steps.csv"), "--profile", str(prof), "--plot", str(tmp_path / "r.png"),
                  *common]) == 0

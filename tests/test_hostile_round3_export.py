@@ -88,6 +88,16 @@ def test_a_number_the_firmware_would_read_otherwise_is_refused(world, capsys, tm
     assert code == 1 and "line" in one_line(err)
 
 
+@pytest.mark.parametrize("lead", ["\t", " ", "\v"])
+def test_a_command_after_leading_whitespace_is_refused(world, capsys, tmp_path, lead):
+    """Marlin takes a tab before a command for its letter (an unknown command: the move
+    is dropped and the next one runs two ticks' distance in one); psr writes none."""
+    text = _gcode(world)
+    g1 = _first_g1(text)
+    code, _, err = _check(world, capsys, tmp_path, rehash(text.replace(g1, lead + g1, 1), ";"))
+    assert code == 1 and re.search(r"line \d+", one_line(err))
+
+
 def test_a_dwell_with_a_leading_zero_is_refused(world, capsys, tmp_path):
     code, _, err = _check(world, capsys, tmp_path, _with_dwell(world, "P0100"))
     assert code == 1 and "leading zero" in one_line(err)
