@@ -3,10 +3,10 @@
 Every file psr writes goes through :func:`atomic_write`: the target's directory opened
 once (the one vetted when the command started; a directory swapped for a symlink since
 is refused), a temporary file created exclusively (never through a symlink) inside that
-descriptor, flushed and fsynced, then renamed over the target within it, so a reader sees the old file or the whole new one and an
-interrupted write leaves nothing behind. It refuses a target that exists and is not a
-regular file (a device, a directory, a symlink) and a target that is one of the
-command's inputs.
+descriptor, flushed and fsynced, then renamed over the target within it, so a reader
+sees the old file or the whole new one and an interrupted write leaves nothing behind.
+It refuses a target that exists and is not a regular file (a device, a directory, a
+symlink) and a target that is one of the command's inputs.
 
 Header lines are ``# key: <one line of JSON>`` (``; key: ...`` in G-code): a key is a
 plain name and the value's JSON escapes newlines, carriage returns and every control or

@@ -189,7 +189,8 @@ def kind_of(path) -> str | None:
     return _kind_of_text(head)
 
 
-_FORMAT_LINE = {"gcode": re.compile(r'^; *format: *"?psr-gcode/', re.M), "steps": re.compile(r'^# *format: *"?psr-steps/', re.M)}
+_FORMAT_LINE = {"gcode": re.compile(r'^; *format: *"?psr-gcode/', re.M),
+                "steps": re.compile(r'^# *format: *"?psr-steps/', re.M)}
 
 
 def _kind_of_text(text: str) -> str | None:

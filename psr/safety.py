@@ -4,7 +4,8 @@ Every check here reads only the rig and the commanded positions, in whole steps 
 home at every tick, exactly as the controller executes them. The export runs them on
 the motion it is about to write, and the independent checker (:mod:`psr.motionfile`)
 runs the same measurements again on the positions it reads back from a written file, so
-a file that export writes passes the checker and a file export refuses fails it.
+a file that export writes passes the checker and a file export refuses fails it (but
+for the export's profile error check, which needs the profile).
 """
 
 from __future__ import annotations

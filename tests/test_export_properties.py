@@ -58,8 +58,10 @@ def test_export_and_the_independent_checker_agree(solver, tmp_path_factory, tick
         forged = out.with_name("forged.steps.csv")
         forged.write_text(motionfile.steps_text(rig, traj.pos, header))
         v = motionfile.verify(forged, rig)
-        assert not v.ok
-        assert {c.name for c in v.report.checks if not c.ok} == {c.name for c in err.report.checks if not c.ok}
+        # the profile error needs the profile: the checker reads the file alone
+        failed = {c.name for c in err.report.checks if not c.ok} - {"profile error"}
+        assert {c.name for c in v.report.checks if not c.ok} == failed
+        assert v.ok == (not failed)
         return
     for path in formats.values():
         v = motionfile.verify(path, rig)
