@@ -183,7 +183,7 @@ def kind_of(path) -> str | None:
     """``"steps"`` or ``"gcode"`` for a psr motion file (by its content), else None
     (a file that cannot be read, a FIFO or a device included)."""
     try:
-        head = read_regular(path, MAX_FILE_BYTES, "file", head=4096).decode("ascii", "replace")
+        head = read_regular(path, MAX_FILE_BYTES, "file", head=16384).decode("ascii", "replace")
     except FileError:
         return None
     return _kind_of_text(head)
@@ -202,7 +202,13 @@ def _kind_of_text(text: str) -> str | None:
     for kind, line in _FORMAT_LINE.items():
         if line.search(text):
             return kind
+    for kind, body in _BODY_LINE.items():  # no format line at all: what the body looks like
+        if body.search(text):
+            return kind
     return None
+
+
+_BODY_LINE = {"steps": re.compile(r"^tick,t_s,steps_1,", re.M), "gcode": re.compile(r"^(G1 X|G4 P|G21|G90|M92 )", re.M)}
 
 
 def _split_hash(lines: list[str], prefix: str, path: Path) -> tuple[str | None, list[str]]:

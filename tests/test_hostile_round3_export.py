@@ -224,6 +224,15 @@ def test_gcode_with_its_first_line_edited_is_still_read_as_gcode(world, capsys, 
     assert code == 1 and "line 1" in line and "G-code" in line and "profile" not in line, line
 
 
+@pytest.mark.parametrize("which", ["gcode", "steps"])
+def test_a_motion_file_without_its_format_line_says_what_it_is_not(world, capsys, tmp_path, which):
+    text = "".join(line for line in world[which].read_text().splitlines(True)
+                   if not line.startswith(("; format", "# format", "; psr motion file")))
+    code, _, err = _check(world, capsys, tmp_path, text, f"attack.{which}")
+    line = one_line(err)
+    assert code == 1 and re.search(r"not a psr (G-code|steps) file", line), line
+
+
 def test_a_steps_file_whose_format_line_moved_is_still_a_steps_file(world, tmp_path):
     text = world["steps"].read_text()
     lines = text.split("\n")
