@@ -72,12 +72,21 @@ def header_of(rig: Rig, lead_in: int, lead_out: int, ticks: int, report: SafetyR
         "l_r": d.l, "d_r": d.d, "gamma_deg": d.gamma_deg, "ball_joint_limit_deg": d.ball_joint_limit_deg,
         "eq14": rig.constraints.eq14, "eq16_threshold": rig.constraints.eq16,
         "rail_travel_m": list(rig.travel_m), "motor_direction": list(rig.direction),
-        "limits": rig.limits.as_dict(), "source_profile": str(source or ""), "lead_in_ticks": int(lead_in),
+        "limits": _file_limits(rig.limits), "source_profile": str(source or ""), "lead_in_ticks": int(lead_in),
         "lead_out_ticks": int(lead_out), "ticks": int(ticks),
         "checks": [f"{'PASS' if c.ok else 'FAIL'} {c.name}" for c in report.checks],
         **({"masses": _plain(asdict(rig.masses)), "motor": _plain(asdict(rig.motor))}
            if rig.masses is not None and rig.motor is not None else {}),
     }
+
+
+#: Limits of the export's profile error check: the file cannot be checked against them
+#: (no profile), and a psr-*/2 reader before them refuses a limits key it does not know.
+PROFILE_LIMITS = ("pose_tolerance_deg", "heave_tolerance_m")
+
+
+def _file_limits(limits: Limits) -> dict:
+    return {k: v for k, v in limits.as_dict().items() if k not in PROFILE_LIMITS}
 
 
 def _plain(value):
@@ -138,7 +147,7 @@ def gcode_addressable(rig: Rig) -> None:
             f"{1000 / rig.steps_per_m:.3g} mm and the rail travel reaches {span:,.0f} steps from home; G-code "
             f"positions have six decimals of a millimetre and the firmware reads them as 32-bit floats (to the "
             f"step within {GCODE_MAX_STEPS:,} steps, at most 20,000 steps per mm): export steps, or configure "
-            "fewer steps per metre")
+            "fewer steps per metre (rig.motors)")
 
 
 def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:

@@ -194,7 +194,9 @@ def test_the_profile_tolerance_is_the_configs(tmp_path):
 def test_the_default_rig_passes_the_profile_check_and_records_it(world):
     header = motionfile.read(world["steps"]).header
     assert "PASS profile error" in header["checks"]
-    assert header["limits"]["pose_tolerance_deg"] == 0.05 and header["limits"]["heave_tolerance_m"] == 0.001
+    # not recorded: no file can be checked against them, and an older psr-*/2 reader
+    # refuses a limits key it does not know
+    assert not set(motionfile.PROFILE_LIMITS) & set(header["limits"])
 
 
 # -- 4. control characters and a file that is not what it seems --------------------------
