@@ -25,6 +25,15 @@ def _profile(tick_hz, seconds, heave_m, roll_deg, period_s):
                           heave_m * ramp * np.sin(w * t + 0.3), {"tick_hz": tick_hz})
 
 
+def _gcode_can_name_the_steps(rig) -> bool:
+    """Whether G-code can carry this rig's steps (export refuses it first otherwise)."""
+    try:
+        motionfile.gcode_addressable(rig)
+    except motionfile.MotionFileError:
+        return False
+    return True
+
+
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(tick_hz=st.one_of(st.sampled_from([2.0, 4.0, 5.0, 10.0, 20.0, 25.0, 50.0, 100.0]), st.floats(2.0, 100.0)),
        log_steps_per_m=st.floats(math.log10(800), math.log10(800_000)),
@@ -43,7 +52,7 @@ def test_export_and_the_independent_checker_agree(solver, tmp_path_factory, tick
     profile = _profile(tick_hz, 6.0, heave_m, roll_deg, period_s)
     out = tmp_path_factory.mktemp("prop") / "p.steps.csv"
     formats = {"steps": out}
-    if abs(1000 / tick_hz - round(1000 / tick_hz)) < 1e-9:
+    if abs(1000 / tick_hz - round(1000 / tick_hz)) < 1e-9 and _gcode_can_name_the_steps(rig):
         formats["gcode"] = out.with_suffix(".gcode")
     try:
         traj, report = export.export(rig_solver, profile, formats)
