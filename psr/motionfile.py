@@ -12,6 +12,7 @@ a path named inside a file, builds a lookup table or sets up IPOPT.
 from __future__ import annotations
 
 import hashlib
+import json
 import math
 import re
 import warnings
@@ -22,9 +23,9 @@ import numpy as np
 
 from .design import Design
 from .dynamics import DynamicsError, Masses, Motor
-from .files import FileError, header_lines, parse_header, read_regular
+from .files import FileError, header_lines, parse_header, parse_header_line, read_regular
 from .rig import Limits, Rig
-from .safety import Check, Commanded, SafetyReport, check_commanded
+from .safety import Check, Commanded, SafetyReport, check_commanded, explain_quantisation
 from .workspace import Constraints
 
 STEPS_FORMAT = "psr-steps/2"
@@ -71,12 +72,21 @@ def header_of(rig: Rig, lead_in: int, lead_out: int, ticks: int, report: SafetyR
         "l_r": d.l, "d_r": d.d, "gamma_deg": d.gamma_deg, "ball_joint_limit_deg": d.ball_joint_limit_deg,
         "eq14": rig.constraints.eq14, "eq16_threshold": rig.constraints.eq16,
         "rail_travel_m": list(rig.travel_m), "motor_direction": list(rig.direction),
-        "limits": rig.limits.as_dict(), "source_profile": str(source or ""), "lead_in_ticks": int(lead_in),
+        "limits": _file_limits(rig.limits), "source_profile": str(source or ""), "lead_in_ticks": int(lead_in),
         "lead_out_ticks": int(lead_out), "ticks": int(ticks),
         "checks": [f"{'PASS' if c.ok else 'FAIL'} {c.name}" for c in report.checks],
         **({"masses": _plain(asdict(rig.masses)), "motor": _plain(asdict(rig.motor))}
            if rig.masses is not None and rig.motor is not None else {}),
     }
+
+
+#: Limits of the export's profile error check: the file cannot be checked against them
+#: (no profile), and a psr-*/2 reader before them refuses a limits key it does not know.
+PROFILE_LIMITS = ("pose_tolerance_deg", "heave_tolerance_m")
+
+
+def _file_limits(limits: Limits) -> dict:
+    return {k: v for k, v in limits.as_dict().items() if k not in PROFILE_LIMITS}
 
 
 def _plain(value):
@@ -118,8 +128,31 @@ def gcode_tick_ms(tick_hz: float) -> int:
     return int(round(ms))
 
 
+#: The most steps from home a G-code coordinate may be: Marlin reads it with strtof and
+#: multiplies by steps per mm in 32-bit floats (24-bit significand), within a quarter
+#: step up to here.
+GCODE_MAX_STEPS = 2**21
+
+
+def gcode_addressable(rig: Rig) -> None:
+    """Refuses a rig whose every step G-code cannot name: positions are written with six
+    decimals of a millimetre (within 0.01 step up to 20,000 steps per mm) and the
+    firmware reads them as 32-bit floats (within the step up to :data:`GCODE_MAX_STEPS`
+    from home)."""
+    per_mm = rig.steps_per_m / 1000
+    span = max(abs(end - rig.home_height_m) for end in rig.travel_m) * rig.steps_per_m
+    if 0.5e-6 * per_mm > 0.01 or span > GCODE_MAX_STEPS:
+        raise MotionFileError(
+            f"G-code cannot name every step of this rig: at {rig.steps_per_m:,.0f} steps/m a step is "
+            f"{1000 / rig.steps_per_m:.3g} mm and the rail travel reaches {span:,.0f} steps from home; G-code "
+            f"positions have six decimals of a millimetre and the firmware reads them as 32-bit floats (to the "
+            f"step within {GCODE_MAX_STEPS:,} steps, at most 20,000 steps per mm): export steps, or configure "
+            "fewer steps per metre (rig.motors)")
+
+
 def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     """Marlin G-code (``psr-gcode/2``): one ``G1`` per tick that lasts exactly one tick."""
+    gcode_addressable(rig)
     lim = rig.limits
     per_mm = rig.steps_per_m / 1000
     dt_ms = gcode_tick_ms(rig.tick_hz)
@@ -159,15 +192,32 @@ def kind_of(path) -> str | None:
     """``"steps"`` or ``"gcode"`` for a psr motion file (by its content), else None
     (a file that cannot be read, a FIFO or a device included)."""
     try:
-        head = read_regular(path, MAX_FILE_BYTES, "file", head=4096).decode("ascii", "replace")
+        head = read_regular(path, MAX_FILE_BYTES, "file", head=16384).decode("ascii", "replace")
     except FileError:
         return None
-    if head.startswith(GCODE_TITLE):
+    return _kind_of_text(head)
+
+
+_FORMAT_LINE = {"gcode": re.compile(r'^; *format: *"?psr-gcode/', re.M),
+                "steps": re.compile(r'^# *format: *"?psr-steps/', re.M)}
+
+
+def _kind_of_text(text: str) -> str | None:
+    """The kind by the header's format line wherever it is among the first lines, or by
+    the G-code's title: a file whose first line was edited is still told apart from a
+    profile (and then refused for what it is)."""
+    if text.startswith(GCODE_TITLE) or (text.startswith(";") and "psr motion file" in text.split("\n", 1)[0]):
         return "gcode"
-    first = head.split("\n", 1)[0].replace(" ", "")
-    if first.startswith('#format:"psr-steps/') or first.startswith("#format:psr-steps/"):
-        return "steps"
+    for kind, line in _FORMAT_LINE.items():
+        if line.search(text):
+            return kind
+    for kind, body in _BODY_LINE.items():  # no format line at all: what the body looks like
+        if body.search(text):
+            return kind
     return None
+
+
+_BODY_LINE = {"steps": re.compile(r"^tick,t_s,steps_1,", re.M), "gcode": re.compile(r"^(G1 X|G4 P|G21|G90|M92 )", re.M)}
 
 
 def _split_hash(lines: list[str], prefix: str, path: Path) -> tuple[str | None, list[str]]:
@@ -196,16 +246,42 @@ def read(path) -> MotionFile:
     lines = text[:-1].split("\n")
     if any("\r" in line for line in lines):
         raise MotionFileError(f"{path}: carriage return inside the file (psr writes plain newlines)")
-    if lines[0] == GCODE_TITLE or (lines[0].startswith(";") and "psr motion file" in lines[0]):
+    bad = _CONTROL.search(text)
+    if bad:  # raw ESC or NUL in a header reaches a terminal or a C string as it is
+        raise MotionFileError(f"{path}, line {text.count(chr(10), 0, bad.start()) + 1}: a control character "
+                              f"(byte 0x{ord(bad.group()):02x}): psr writes none (header values are JSON-escaped)")
+    kind = _kind_of_text("\n".join(lines[:64]))
+    if kind == "gcode":
         return _read_gcode(path, lines)
+    if kind is None and not lines[0].startswith("#"):
+        raise MotionFileError(f"{path}: not a psr motion file: no '# format: \"{STEPS_FORMAT}\"' or "
+                              f"'; format: \"{GCODE_FORMAT}\"' header line")
     return _read_steps(path, lines)
+
+
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f]")  # a tab is left to the readers (a G-code word's space)
 
 
 def _header(path, lines, prefix) -> tuple[dict, int]:
     try:
-        return parse_header(lines, prefix, str(path))
+        header, k = parse_header(lines, prefix, str(path))
     except FileError as err:
         raise MotionFileError(str(err)) from None
+    # psr-*/2 writes every value as JSON: text that is not is no value of ours (a /1
+    # file wrote its strings bare)
+    for n in range(k if header.get("format") in (STEPS_FORMAT, GCODE_FORMAT) else 0):
+        item = parse_header_line(lines[n], prefix)
+        if item is not None and item[0] in _KEYS_V2:  # another key is refused as not ours
+            try:
+                json.loads(lines[n].split(":", 1)[1], parse_constant=_no_constant)
+            except (ValueError, RecursionError):
+                raise MotionFileError(f"{path}, line {n + 1}: header key {item[0]!r}: its value is not "
+                                      "JSON (psr writes one line of JSON per key)") from None
+    return header, k
+
+
+def _no_constant(name):
+    raise ValueError(f"{name} is not JSON")
 
 
 def _read_steps(path: Path, lines: list[str]) -> MotionFile:
@@ -379,11 +455,30 @@ def _consistent(path, header: dict, pos: np.ndarray, verified: bool) -> None:
         raise MotionFileError(f"{path}: header key 'checks': {failed[0]!r}: psr never writes a file that fails a check")
 
 
-_GCODE_WORD = re.compile(r"([A-Z])(-?[0-9]+(?:\.[0-9]+)?)\Z")
+#: The characters of a line a Marlin-class firmware reads: MAX_CMD_SIZE 96 less the
+#: terminating NUL. It drops the rest of a longer line, so the checker refuses one
+#: (a move padded past it would run without its later axes and feed).
+FIRMWARE_LINE_CHARS = 95
+
+# A number as psr writes it and as strtod/strtol (base 10) read it alike: no exponent,
+# sign other than '-', hex, inf/nan, inner space or leading zero (a base-0 reader would
+# take 0100 as octal).
+_NUMBER = r"-?(?:0|[1-9][0-9]*)(?:\.[0-9]+)?"
+_GCODE_WORD = re.compile(rf"([A-Z])({_NUMBER})\Z")
+_GCODE_LINE = re.compile(rf"[A-Z0-9]+( [A-Z]{_NUMBER})*")  # single spaces, as psr writes
+
+
+def _float32_step(mm: float, per_mm: float) -> int:
+    """The step Marlin makes of a coordinate: it reads words with strtof and multiplies
+    by steps per mm in 32-bit floats (about 7 significant digits)."""
+    return int(np.rint(np.float32(mm) * np.float32(per_mm)))
 
 
 def _words(path, number, text) -> tuple[str, dict]:
-    if not re.fullmatch(r"[A-Z0-9]+( [A-Z]-?[0-9]+(\.[0-9]+)?)*", text):  # single spaces, as psr writes
+    if re.search(r"(?<![0-9.])-?0[0-9]", text):
+        raise MotionFileError(f"{path}, line {number}: {text[:40]!r}: a number with a leading zero "
+                              "(psr writes none; firmwares differ on what it means)")
+    if not _GCODE_LINE.fullmatch(text):
         raise MotionFileError(f"{path}, line {number}: {text[:40]!r} is not a command psr writes "
                               "(only capital letters, digits, '.', '-' and single spaces)")
     parts = text.split(" ")
@@ -412,6 +507,9 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
         raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
     _require_v2(path, header)
+    if lines[0] != GCODE_TITLE:
+        raise MotionFileError(f"{path}, line 1: {lines[0][:60]!r} is not the first line psr writes in G-code "
+                              f"({GCODE_TITLE!r}): a psr-gcode/2 file whose first line was edited")
     rig = rig_from_header(header, path)
     per_mm = rig.steps_per_m / 1000
     try:
@@ -422,9 +520,16 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     settings: dict[str, dict] = {}
     positions = [np.zeros(3, np.int64)]
     for number, raw in enumerate(rest[k:], start=k + 2):
-        text = raw.split(";", 1)[0].strip()
-        if not text:
+        text = raw.split(";", 1)[0]
+        if not text.strip():
             continue
+        if text[0] in " \t":  # a firmware may take a tab for the command's letter and drop the move
+            raise MotionFileError(f"{path}, line {number}: whitespace before the command (psr writes none)")
+        text = text.rstrip(" ")  # psr writes one space before a comment
+        if len(raw) > FIRMWARE_LINE_CHARS:
+            raise MotionFileError(f"{path}, line {number}: {len(raw)} characters, more than the "
+                                  f"{FIRMWARE_LINE_CHARS} characters a Marlin-class firmware reads of a line "
+                                  "(MAX_CMD_SIZE 96): it would drop the rest")
         command, words = _words(path, number, text)
         if command in _PREAMBLE:
             expected = _PREAMBLE[len(settings)] if len(settings) < len(_PREAMBLE) else None
@@ -449,6 +554,11 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
             steps = np.rint(target).astype(np.int64)
             if np.any(np.abs(target - steps) > 0.01):
                 raise MotionFileError(f"{path}, line {number}: a position between whole steps ({text[:60]!r})")
+            for i, a in enumerate("XYZ"):
+                firmware = _float32_step(words[a], per_mm)
+                if firmware != steps[i]:
+                    raise MotionFileError(f"{path}, line {number}: {a}{words[a]:g} is step {steps[i]}, but the "
+                                          f"firmware reads it in 32-bit floats as step {firmware}")
             dist = float(np.linalg.norm((steps - positions[-1]) / per_mm))
             if dist == 0 or not words["F"] > 0:
                 raise MotionFileError(f"{path}, line {number}: a G1 without motion or feed ({text[:60]!r})")
@@ -574,7 +684,7 @@ def verify(path, rig: Rig | None = None) -> Verification:
     report.checks = [Check("file", True, ("sha256 over the whole file; header consistent with the body"
                                           if mf.verified else "UNVERIFIED header (older format); body hash ok"))] \
         + report.checks + (_gcode_checks(mf, against) if mf.kind == "gcode" else [])
-    return Verification(mf, against, report, pose, branch)
+    return Verification(mf, against, explain_quantisation(against, report), pose, branch)
 
 
 def replay(path, rig: Rig | None = None, profile=None, tolerance_deg: float = 0.05) -> dict:

@@ -4,7 +4,8 @@ Every check here reads only the rig and the commanded positions, in whole steps 
 home at every tick, exactly as the controller executes them. The export runs them on
 the motion it is about to write, and the independent checker (:mod:`psr.motionfile`)
 runs the same measurements again on the positions it reads back from a written file, so
-a file that export writes passes the checker and a file export refuses fails it.
+a file that export writes passes the checker and a file export refuses fails it (but
+for the export's profile error check, which needs the profile).
 """
 
 from __future__ import annotations
@@ -220,3 +221,16 @@ def _spikes(cmd: Commanded, lim: Limits) -> Check:
     allowed = np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
     return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
                             f"at least {lim.spike_floor_steps:g} steps", cmd.t_s, "steps jump", "{:.0f}")
+
+
+def explain_quantisation(rig: Rig, report: SafetyReport) -> SafetyReport:
+    """Name the step size as the cause of a failed acceleration check where it is one: a
+    tick of one step more or less than the last is tick rate^2 / steps per metre, and
+    above the limit no motion that moves can pass (the report's numbers stay as they are)."""
+    one_step = rig.tick_hz**2 / rig.steps_per_m
+    for check in report.checks:
+        if check.name == "acceleration" and not check.ok and one_step > rig.limits.acceleration_mps2:
+            check.first += (f"; one step per tick more or less is already {one_step:.4g} m/s^2 at {rig.tick_hz:g} "
+                            f"Hz and {rig.steps_per_m:g} steps/m: the quantisation alone exceeds the limit (a lower "
+                            "tick rate or more steps per metre)")
+    return report
