@@ -283,7 +283,9 @@ def explorer_data(study: Study, table: pd.DataFrame, outline_heights: int = OUTL
     at_study_grid = {p["index"] for p in paper if p["index"] is not None}
     for column in ("rank_ii", "rank_iii"):
         if column in table.columns:
-            at_study_grid |= set(np.flatnonzero(table[column].notna()).tolist())
+            # study.csv ranks every eligible design; the fine outlines are the top ranks'
+            ranks = np.array([_rank(row, column) or 0 for _, row in table.iterrows()])
+            at_study_grid |= set(np.flatnonzero((ranks >= 1) & (ranks <= study.top)).tolist())
     has_force = "payload_force_ratio" in table.columns
     jobs = [(k, float(row["l"]), float(row["d"]), _number(row["bj_gamma_deg"]),
              fine if k in at_study_grid else coarse) for k, row in table.iterrows()]
@@ -309,7 +311,7 @@ def explorer_data(study: Study, table: pd.DataFrame, outline_heights: int = OUTL
             f"({len(at_study_grid)} on the study's {fine.n} x {fine.n} grid, the rest on {coarse.n} x {coarse.n})")
     polygon = [list(v) for v in study.polygon]
     return {"designs": designs, "paper": paper, "polygon": [*polygon, polygon[0]],
-            "study_heights": fine.n, "outline_heights": coarse.n, "simplify_deg": SIMPLIFY_DEG,
+            "study_heights": fine.n, "top": study.top, "outline_heights": coarse.n, "simplify_deg": SIMPLIFY_DEG,
             "force_column": has_force, "ball_joint_limit_deg": study.ball_joint_limit_deg,
             "build_s": round(elapsed, 1)}
 

@@ -963,7 +963,8 @@ def explorer_html(data: dict) -> str:
             hovertemplate="l = %{x} r, d = %{y} r<br>%{text}<extra></extra>",
             marker={"symbol": symbol, "size": 13, "color": "black", "line": {"width": 2}}), "both", 1)
     for table, column in (("II", "rank_ii"), ("III", "rank_iii")):
-        ranked = where(lambda o: o[column] is not None)
+        # every eligible design has its ranks; the map labels the first ranking.top
+        ranked = where(lambda o: o[column] is not None and o[column] <= data.get("top", o[column]))
         add(f"ranks_{table}", go.Scatter(
             x=[designs[k]["l"] for k in ranked], y=[designs[k]["d"] for k in ranked], mode="text",
             text=[str(designs[k][column]) for k in ranked], textposition="top right",

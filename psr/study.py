@@ -209,21 +209,24 @@ def rank(table: pd.DataFrame, study: Study) -> tuple[pd.DataFrame, pd.DataFrame]
     one-piece workspace (Eqs. 14 and 16): disjoint designs are discarded, as in the
     paper. Table II ranks by the area inside the scoring polygon; Table III by the
     largest one-piece ball-joint area over the mounting angles, both by the study's area
-    rule; ``top`` gives each ranked design's area by both rules. Ties go to the smaller
-    l, then the smaller d.
+    rule; ``study_table`` has every eligible design's ranks (``rank_ii``, ``rank_iii``;
+    empty for the others), ``top`` the first ``study.top`` of each table with their areas
+    by both rules. Ties go to the smaller l, then the smaller d.
     """
     import pandas as pd
 
     full = best_mounting_angles(table, study).sort_values(["l", "d"]).reset_index(drop=True)
     eligible = full["has_home_pose"] & (full["pieces"] == 1)
     key = ["l", "d"]
-    t2 = full[eligible].sort_values(["polygon_area_deg2", *key], ascending=[False, True, True]).head(study.top)
+    # every eligible design has its ranks in study.csv; top6.csv is the first ranking.top
+    t2 = full[eligible].sort_values(["polygon_area_deg2", *key], ascending=[False, True, True])
     t3 = full[eligible & full["bj_area_deg2"].notna()]
-    t3 = t3.sort_values(["bj_area_deg2", *key], ascending=[False, True, True]).head(study.top)
+    t3 = t3.sort_values(["bj_area_deg2", *key], ascending=[False, True, True])
     full["rank_ii"] = pd.Series(dtype="Int64")
     full["rank_iii"] = pd.Series(dtype="Int64")
     full.loc[t2.index, "rank_ii"] = np.arange(1, len(t2) + 1)
     full.loc[t3.index, "rank_iii"] = np.arange(1, len(t3) + 1)
+    t2, t3 = t2.head(study.top), t3.head(study.top)
 
     def both(r, column):
         return [float(r.get(rule_column(column, rule), np.nan)) for rule in ws.AREA_RULES]

@@ -56,7 +56,10 @@ def test_every_design_has_its_record(tiny, data):
                                                  else pytest.approx(row["payload_force_ratio"]))
         assert record["rank_ii"] == (None if pd.isna(row["rank_ii"]) else int(row["rank_ii"]))
     assert data["force_column"]
-    assert sorted(r["rank_ii"] for r in data["designs"] if r["rank_ii"]) == [1, 2, 3]
+    # every eligible design is ranked (issue 23), not only the first ranking.top
+    eligible = [r for r in data["designs"] if r["status"] == "one_piece"]
+    assert sorted(r["rank_ii"] for r in data["designs"] if r["rank_ii"]) == list(range(1, len(eligible) + 1))
+    assert len(eligible) > study.top
     none = data["designs"][_index(table, 0.5, 0.5)]
     assert none["status"] == "no_home_pose" and none["ii"]["roll"] == [] and none["outline_heights"] is None
 
@@ -90,7 +93,8 @@ def test_a_coarser_outline_grid_keeps_the_ranked_and_paper_designs_at_the_study_
     for k, record in enumerate(data["designs"]):
         if record["status"] == "no_home_pose":
             continue
-        fine = record["rank_ii"] or record["rank_iii"] or any(p["index"] == k for p in data["paper"])
+        fine = (any(1 <= (record[c] or 0) <= study.top for c in ("rank_ii", "rank_iii"))
+                or any(p["index"] == k for p in data["paper"]))
         assert record["outline_heights"] == (study.grid.n if fine else 12)
     # the paper's designs that are in the table are found there (0.975, 1.15 at least)
     marked = {(p["table"], p["rank"]): p["index"] for p in data["paper"] if p["index"] is not None}
@@ -292,8 +296,9 @@ def test_the_page_renders_and_follows_the_pointer(browser, tiny, data, tmp_path)
     assert page.evaluate(visible) == [False, True]
     ranks = page.evaluate("() => { const gd = document.getElementById(PSR.div), T = PSR.traces; "
                           "return [gd.data[T.ranks_II].visible, gd.data[T.ranks_III].text]; }")
+    # the map labels the first ranking.top of the table (every eligible design has a rank)
     assert ranks[0] is False and sorted(ranks[1]) == sorted(str(o["rank_iii"]) for o in data["designs"]
-                                                            if o["rank_iii"] is not None)
+                                                            if o["rank_iii"] is not None and o["rank_iii"] <= data["top"])
     assert errors == []
     page.close()
 

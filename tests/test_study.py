@@ -182,3 +182,25 @@ def test_the_optional_force_column():
     assert row["payload_force_ratio"] > 1 / 3
     coarse = score_design(study_from_dict({**base, "study_forces": {"payload_force_stride": 3}}), 0.975, 1.15)
     assert row["payload_force_ratio"] * 0.95 < coarse["payload_force_ratio"] <= row["payload_force_ratio"]
+
+
+def test_every_eligible_design_is_ranked_top_keeps_ranking_top():
+    """study.csv ranks every eligible design (issue 23: only ranking.top had ranks);
+    top6.csv is still the first ranking.top of each table, in the same order."""
+    t = table([
+        (0.9, 1.0, True, 1, 100.0, [(10, 1), (20, 1), (15, 1)]),
+        (0.9, 1.1, True, 3, 900.0, [(90, 1), (90, 1), (90, 1)]),   # disjoint: no rank
+        (0.9, 1.2, False, 0, 0.0, [(0, 0), (0, 0), (0, 0)]),       # no home pose: no rank
+        (1.0, 1.0, True, 1, 300.0, [(50, 2), (40, 1), (5, 1)]),
+        (1.0, 1.1, True, 1, 200.0, [(30, 1), (35, 1), (35, 1)]),
+        (1.0, 1.2, True, 1, 250.0, [(1, 2), (1, 3), (1, 0)]),      # no one-piece ball-joint area
+    ])
+    top, full = st.rank(t, SMALL)
+    at = lambda l, d, c: full.loc[(full.l == l) & (full.d == d), c].iloc[0]  # noqa: E731
+    assert [at(l, d, "rank_ii") for l, d in ((1.0, 1.0), (1.0, 1.2), (1.0, 1.1), (0.9, 1.0))] == [1, 2, 3, 4]
+    assert [at(l, d, "rank_iii") for l, d in ((1.0, 1.0), (1.0, 1.1), (0.9, 1.0))] == [1, 2, 3]
+    assert pd.isna(at(1.0, 1.2, "rank_iii")) and pd.isna(at(0.9, 1.1, "rank_ii")) and pd.isna(at(0.9, 1.2, "rank_ii"))
+    assert full["rank_ii"].notna().sum() == 4 and full["rank_iii"].notna().sum() == 3
+    assert len(top[top.table == "II"]) == SMALL.top and len(top[top.table == "III"]) == SMALL.top
+    assert top[top.table == "II"][["l", "d"]].values.tolist() == [[1.0, 1.0], [1.0, 1.2]]
+    assert top[top.table == "III"][["l", "d"]].values.tolist() == [[1.0, 1.0], [1.0, 1.1]]
