@@ -146,7 +146,7 @@ def _cmd_forward(args) -> int:
     print(f"roll        {pose.roll_deg:9.4f} deg")
     print(f"pitch       {pose.pitch_deg:9.4f} deg")
     print(f"yaw         {pose.yaw_deg:9.4f} deg")
-    print(f"centre      {fmt(pose.center)}   (surge, sway, heave)")
+    print(f"centre      {fmt(pose.center)}   (x, y, z: sway, surge, heave)")
     print(f"hinge       {fmt(pose.hinge_deg)} deg")
     print(f"ball joint  {fmt(pose.ball_joint_deg)} deg   (limit {design.ball_joint_limit_deg:g})")
     for name, label in (("eq14", "Eq. 14 (arms outside the platform)"), ("eq15", "Eq. 15 (arm not through platform)"),

@@ -117,7 +117,8 @@ def pose() -> ca.Function:
 
     Outputs (docs/model.md, "Pose"):
 
-    - ``center`` (3,): platform centre p; surge, sway, heave are its x, y, z.
+    - ``center`` (3,): platform centre p; sway, surge, heave are its x, y, z (surge is
+      along y, the fore-aft axis: docs/model.md, :func:`psr.workspace.surge_sway`).
     - ``roll_deg``, ``pitch_deg``, ``yaw_deg``: Eqs. 7-9, degrees.
     - ``hinge_deg`` (3,): Eq. 10.  ``ball_joint_deg`` (3,): Eq. 11 at the design's gamma.
     - ``arm_dot_rail`` (3,): <s_i - c_i, t_i>, Eq. 14 holds where >= 0.

@@ -67,3 +67,24 @@ def test_version(capsys):
 
     assert main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"psr {__version__}"
+
+
+def test_forward_names_the_centre_axes_as_the_workspace_does(capsys):
+    """Surge is the centre's y and sway its x (docs/model.md, workspace.surge_sway); the
+    forward command's centre line and the model's docstring said (surge, sway) for (x, y)."""
+    import re
+
+    from psr import model
+    from psr.forward import forward
+    from psr.design import Design
+
+    assert main(["forward", "--l", "1", "--d", "1", "--heights", "2.2", "2.6", "2.4"]) == 0
+    line = next(s for s in capsys.readouterr().out.splitlines() if s.startswith("centre"))
+    names = re.search(r"\((.*)\)", line).group(1)
+    labelled = dict(zip((n.strip() for n in names.split(":")[-1].split(",")), map(float, line.split()[1:4])))
+    center = forward(Design(1.0, 1.0), [2.2, 2.6, 2.4]).center
+    assert labelled["surge"] == pytest.approx(center[1], abs=1e-4) and abs(center[1]) > 1e-3
+    assert labelled["sway"] == pytest.approx(center[0], abs=1e-4) and abs(center[0] - center[1]) > 1e-3
+    assert labelled["heave"] == pytest.approx(center[2], abs=1e-4)
+    assert "surge, sway, heave are its x, y, z" not in model.pose.__doc__
+    assert "sway, surge, heave are its x, y, z" in model.pose.__doc__
