@@ -714,23 +714,30 @@ def load(path, check_sources: bool = True) -> dict:
     return cfg
 
 
-def _merge(into: dict, new: dict, source: str, origin: dict, prefix=()) -> dict:
+def _merge(into: dict, new: dict, source: str, origin: dict, prefix=(), own: set | None = None) -> dict:
     """Snakemake's ``update_config``: mappings merged key by key, anything else replaced;
-    ``origin`` records which source set each key path."""
+    ``origin`` records which source set each key path.
+
+    A length given in the other unit by an earlier source (``rail_travel_r`` where this
+    one sets ``rail_travel_m``) is replaced. Both keys of a pair in one source are kept,
+    so that validation refuses them ("not both") as :func:`load` does for a single file:
+    one rule for the CLI and the workflow."""
+    own = set() if own is None else own  # the key paths this source set
     for key, value in new.items():
         path = (*prefix, str(key))
         if isinstance(value, dict):
             sub = into.get(key)
-            into[key] = _merge(sub if isinstance(sub, dict) else {}, value, source, origin, path)
+            into[key] = _merge(sub if isinstance(sub, dict) else {}, value, source, origin, path, own)
             origin.setdefault(path, (source, len(origin)))
         else:
             into[key] = value
+            own.add(path)
             for k in [k for k in origin if k[:len(path)] == path]:
                 del origin[k]
             origin[path] = (source, len(origin) + 1)
             partner = _PARTNERS.get(path)
-            if partner is not None and partner in into:  # a length in the other unit: replaced
-                del into[partner]
+            if partner is not None and partner in into and (*prefix, partner) not in own:
+                del into[partner]  # a length in the other unit, from an earlier source: replaced
                 origin.pop((*prefix, partner), None)
     return into
 

@@ -68,3 +68,44 @@ def test_bad_yaml_names_file_and_line(tmp_path):
 def test_missing_file(tmp_path):
     with pytest.raises(ConfigError, match="cannot read"):
         load_study(tmp_path / "nope.yaml")
+
+
+BOTH_TRAVEL = "rig:\n  rail_travel_m: [0.0, 3.0]\n  rail_travel_r: [0.0, 7.5]\n"
+BOTH_HOME = "rig:\n  home_height_r: 0.25\n  home_height_m: 0.10\n"
+BOTH_MARGIN = "rig:\n  limits:\n    rail_margin_r: 0.125\n    rail_margin_m: 0.05\n"
+METRES = "rig:\n  rail_travel_m: [0.0, 2.8]\n  home_height_m: 0.12\n"
+
+
+@pytest.mark.parametrize("text", [BOTH_TRAVEL, BOTH_HOME, BOTH_MARGIN])
+def test_both_units_in_one_file_refused_by_every_loader(tmp_path, text):
+    """Within one file a length in both units is an error for the CLI's loader (load) and
+    the workflow's (load_merged, after config.yaml); the workflow dropped the first key."""
+    from pathlib import Path
+
+    from psr.config import load, load_merged
+
+    path = tmp_path / "both.yaml"
+    path.write_text(text)
+    for read in (lambda: load(path), lambda: load_merged([path]),
+                 lambda: load_merged([Path(__file__).parents[1] / "config.yaml", path])):
+        with pytest.raises(ConfigError, match=r"both\.yaml: rig\.\S+: give .* not both"):
+            read()
+
+
+def test_a_later_file_replaces_the_partner_unit(tmp_path):
+    """Across files, a later file's length replaces its partner in the other unit."""
+    from pathlib import Path
+
+    from psr.config import load, load_merged
+
+    path = tmp_path / "metres.yaml"
+    path.write_text(METRES)
+    cfg = load_merged([Path(__file__).parents[1] / "config.yaml", path])
+    assert cfg["rig"]["rail_travel_m"] == [0.0, 2.8] and "rail_travel_r" not in cfg["rig"]
+    assert cfg["rig"]["home_height_m"] == 0.12 and "home_height_r" not in cfg["rig"]
+    assert load(path)["rig"]["rail_travel_m"] == [0.0, 2.8]
+    # the other way round: units of r in the later file replace the earlier metres
+    back = tmp_path / "r.yaml"
+    back.write_text("rig:\n  rail_travel_r: [0.0, 7.0]\n")
+    cfg = load_merged([path, back])
+    assert cfg["rig"]["rail_travel_r"] == [0.0, 7.0] and "rail_travel_m" not in cfg["rig"]

@@ -211,3 +211,29 @@ def test_refinement_reruns_only_when_its_designs_or_grids_change(tiny):
     (tiny / "grid.yaml").write_text(yaml.safe_dump(changed))
     jobs = planned_jobs(tiny, "--configfile", "grid.yaml")
     assert jobs["sweep_designs"] == 3 and refine_rules <= set(jobs)
+
+
+@pytest.mark.parametrize("rig, refused", [
+    ({"rail_travel_m": [0.0, 3.0], "rail_travel_r": [0.0, 7.5]}, True),
+    ({"home_height_r": 0.25, "home_height_m": 0.10}, True),
+    ({"rail_travel_m": [0.0, 2.8], "home_height_m": 0.12}, False),  # replaces config.yaml's units of r
+])
+def test_the_cli_and_the_workflow_refuse_the_same_configs(tmp_path, rig, refused, capsys):
+    """One rule for a length in both units within one file: refused by the CLI and by
+    the workflow alike (the workflow dropped whichever key came first)."""
+    import argparse
+
+    from psr import cli
+
+    work = copy_workflow(tmp_path)
+    (work / "units.yaml").write_text(yaml.safe_dump({"rig": rig}))
+    run = snakemake(work, "results/lookup_table.npz", "-n", "--configfile", "units.yaml", check=False)
+    status = cli.main(["inverse", "--roll", "0", "--pitch", "0", "--config", str(work / "units.yaml"),
+                       "--table", str(tmp_path / "t.npz")]) if refused else None
+    if refused:
+        assert run.returncode != 0 and "not both" in run.stdout + run.stderr
+        assert status == 1 and "not both" in capsys.readouterr().err
+        assert not (tmp_path / "t.npz").exists()
+    else:
+        assert run.returncode == 0, run.stdout + run.stderr
+        cli._load_rig(argparse.Namespace(config=str(work / "units.yaml"), top6="reports/top6.csv"))
