@@ -245,13 +245,75 @@ def _load_rig(args):
     return rig_from_config(cfg, args.config, top6=args.top6)
 
 
-def _solver(args, rig=None):
+#: The workflow's lookup table (workflow/rules/path.smk): read when it was made for the
+#: command's rig, never written by a command without ``--table``.
+WORKFLOW_TABLE = "results/lookup_table.npz"
+
+
+def _table_cache():
+    """The directory of the commands' own lookup tables, one per design and grid
+    (``$PSR_CACHE_DIR/lookup``, default ``~/.cache/psr/lookup``), or None where it is not
+    private to this user: a table planted there would steer the inverse queries."""
+    import os
+    import stat
+
+    from ._compiled import _cache_dir, _unsafe
+
+    try:
+        root = _cache_dir()
+        path = root / "lookup"
+        path.mkdir(mode=0o700, parents=True, exist_ok=True)
+        for where in (root, path):
+            st = os.stat(where, follow_symlinks=False)
+            if not stat.S_ISDIR(st.st_mode) or _unsafe(st, str(where)):
+                return None
+    except (OSError, RuntimeError, KeyError):  # no home directory, or no way to create it
+        return None
+    return path
+
+
+def cached_table_path(rig):
+    """Where the commands keep the lookup table of ``rig``'s design and grid (None: no
+    private cache directory). The name is a digest of what the table depends on."""
+    import hashlib
+
     from . import lookup
+
+    folder = _table_cache()
+    if folder is None:
+        return None
+    key = hashlib.sha256(json.dumps(lookup._meta(rig), sort_keys=True).encode()).hexdigest()[:16]
+    return folder / f"table_{key}.npz"
+
+
+def _table(args, rig):
+    """The lookup table of ``rig``. With ``--table``: that file, built there if missing or
+    made for another design. Without: the workflow's table if it was made for this rig
+    (read, never written: another design's stays for the workflow), else the commands'
+    own table of this design in the cache directory, built there the first time."""
+    from . import lookup
+
+    if args.table is not None:
+        others = tuple(p for p in _inputs(args) if p is not args.table)  # the table may be rebuilt in its place
+        return lookup.load_or_build(args.table, rig, inputs=others)
+    if lookup.is_table(WORKFLOW_TABLE):
+        try:
+            return lookup.load(WORKFLOW_TABLE, rig)
+        except ValueError:  # another design's (or unreadable): the workflow's to rebuild
+            pass
+    path = cached_table_path(rig)
+    if path is None:
+        print(f"psr {args.command}: the cache directory is not private to you (PSR_CACHE_DIR): the lookup "
+              "table is built for this command only; name a file with --table to keep it", file=sys.stderr)
+        return lookup.build(rig)
+    return lookup.load_or_build(path, rig, inputs=_inputs(args))
+
+
+def _solver(args, rig=None):
     from .inverse import InverseSolver
 
     rig = rig or _load_rig(args)
-    others = tuple(p for p in _inputs(args) if p is not args.table)  # the table may be rebuilt in its place
-    return InverseSolver(rig, lookup.load_or_build(args.table, rig, inputs=others))
+    return InverseSolver(rig, _table(args, rig))
 
 
 def _cmd_inverse(args) -> int:
@@ -276,8 +338,10 @@ def _cmd_inverse(args) -> int:
 
 def _rig_arguments(p) -> None:
     p.add_argument("--config", default="config.yaml", help="config with the rig: section (default config.yaml)")
-    p.add_argument("--table", default="results/lookup_table.npz",
-                   help="lookup table file, built if missing or made for another design (default results/lookup_table.npz)")
+    p.add_argument("--table", default=None,
+                   help="lookup table file, built there if missing or made for another design (default: the "
+                        "workflow's results/lookup_table.npz when made for this rig, which is never written, else "
+                        "this design's table in $PSR_CACHE_DIR/lookup, default ~/.cache/psr/lookup)")
     p.add_argument("--top6", default="reports/top6.csv",
                    help="the study's tables, for rig.design: table_iii (default reports/top6.csv)")
 
@@ -342,7 +406,10 @@ def _cmd_profile(args) -> int:
 def _inputs(args) -> tuple:
     """The files a command reads: none of them may be one of its outputs."""
     names = ("profile", "file", "config", "table", "top6", "source", "imu")
-    return tuple(getattr(args, n) for n in names if getattr(args, n, None))
+    found = tuple(getattr(args, n) for n in names if getattr(args, n, None))
+    if hasattr(args, "table") and args.table is None:
+        found += (WORKFLOW_TABLE,)  # read when it fits the rig: never an output either
+    return found
 
 
 def _cmd_export(args) -> int:

@@ -1,5 +1,6 @@
 """The Snakemake workflow: lint, a dry run of the default study, and one small real run."""
 
+import json
 import shutil
 import subprocess
 import sys
@@ -237,3 +238,95 @@ def test_the_cli_and_the_workflow_refuse_the_same_configs(tmp_path, rig, refused
     else:
         assert run.returncode == 0, run.stdout + run.stderr
         cli._load_rig(argparse.Namespace(config=str(work / "units.yaml"), top6="reports/top6.csv"))
+
+
+SMALL_TABLE = {"rig": {"lookup_table": {"increments": 200}}}
+
+
+def test_the_cli_leaves_the_workflow_table_alone(tmp_path, monkeypatch, capsys):
+    """Issue 23: psr inverse --config other.yaml (another arm length) rebuilt the
+    workflow's results/lookup_table.npz for its design; the next snakemake run failed in
+    make_profile. Now the command keeps that design's table in the cache directory, reads
+    the workflow's where it fits, and never writes it."""
+    from psr import cli, lookup
+
+    work = tmp_path / "work"
+    work.mkdir()
+    copy_workflow(work)
+    (work / "small.yaml").write_text(yaml.safe_dump(SMALL_TABLE))
+    (work / "other.yaml").write_text(yaml.safe_dump({"rig": {**SMALL_TABLE["rig"], "arm_length_r": 1.0}}))
+    snakemake(work, "results/lookup_table.npz", "-j2", "--configfile", "small.yaml")
+    table = work / "results" / "lookup_table.npz"
+    before = (table.read_bytes(), table.stat().st_mtime_ns)
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("PSR_CACHE_DIR", str(cache))
+    monkeypatch.chdir(work)
+    argv = ["inverse", "--roll", "5", "--pitch", "3", "--json"]
+    assert cli.main([*argv, "--config", "other.yaml"]) == 0
+    other = json.loads(capsys.readouterr().out)
+    assert len(list((cache / "lookup").glob("*.npz"))) == 1  # the other design's own table
+    # the workflow's design: its table is read, no second table built
+    assert cli.main([*argv, "--config", "small.yaml"]) == 0
+    mine = json.loads(capsys.readouterr().out)
+    assert len(list((cache / "lookup").glob("*.npz"))) == 1
+    assert other.keys() == mine.keys()
+    # the other design again: its cached table, not rebuilt
+    cached = next((cache / "lookup").glob("*.npz"))
+    assert lookup.load(cached).meta["l_r"] == 1.0 and lookup.load(table).meta["l_r"] == 0.975
+    stamp = cached.stat().st_mtime_ns
+    assert cli.main([*argv, "--config", "other.yaml"]) == 0 and cached.stat().st_mtime_ns == stamp
+    assert (table.read_bytes(), table.stat().st_mtime_ns) == before
+    assert planned_jobs(work, "results/lookup_table.npz", "--configfile", "small.yaml") == {}
+    snakemake(work, "-n", "--configfile", "small.yaml")  # green
+
+
+def test_a_stale_table_fails_its_job_saying_how_to_rebuild(tmp_path, monkeypatch):
+    """A table of another design in the workflow's place (an older psr's CLI wrote one
+    there): the job fails with one line, in its log file as on the terminal, that says
+    how to rebuild the table; following it makes the job."""
+    from psr import lookup
+    from psr.rig import rig_from_config
+
+    work = tmp_path / "work"
+    work.mkdir()
+    copy_workflow(work)
+    short = {"generator": "boat", "sea_state": 3, "duration_s": 5, "n": 16, "domain_m": 100}
+    (work / "small.yaml").write_text(yaml.safe_dump({**SMALL_TABLE, "profiles": {"short": short}}))
+    other = rig_from_config({"rig": {**SMALL_TABLE["rig"], "arm_length_r": 1.0}})
+    table = work / "results" / "lookup_table.npz"
+    table.parent.mkdir()
+    lookup.build(other).save(table)
+    target = "reports/motion/short.profile.csv"
+    run = snakemake(work, target, "-j1", "--configfile", "small.yaml", check=False)
+    log = (work / "logs" / "make_profile" / "short.log").read_text()
+    hint = "rebuild it with 'snakemake -j2 --forcerun build_lookup_table'"
+    assert run.returncode != 0 and hint in log and "made for another design" in log
+    assert hint in run.stderr and "Traceback (most recent call last)" not in run.stdout + run.stderr
+    assert not (work / target).exists()
+    snakemake(work, target, "-j2", "--configfile", "small.yaml", "--forcerun", "build_lookup_table")
+    assert (work / target).exists()
+
+
+@pytest.mark.parametrize("error, traceback", [
+    ("ValueError('profile.csv: line 3: roll_deg is not a number')", False),   # a psr error: one line
+    ("KeyError('speed_mps')", True),                                          # unexpected: and its traceback
+])
+def test_a_failing_script_writes_its_error_to_its_log(tmp_path, error, traceback):
+    """The scripts' common entry (psr.joblog.start): the error that ends a job is in the
+    rule's log file (it stayed empty; the traceback went to the terminal only)."""
+    log = tmp_path / "logs" / "rule.log"
+    script = (f"import types, logging, psr.joblog\n"
+              f"psr.joblog.start(types.SimpleNamespace(log=[{str(log)!r}], rule='make_profile'))\n"
+              f"logging.info('started')\n"
+              f"raise {error}\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path)
+    text = log.read_text()
+    assert run.returncode == 1 and "started" in text
+    line = run.stderr.strip().splitlines()
+    assert len(line) == 1 and line[0].startswith("psr: make_profile: ")
+    if traceback:
+        assert "internal error: KeyError: 'speed_mps'" in text and "Traceback (most recent call last)" in text
+        assert 'line 4, in <module>' in text and f"traceback in {log}" in line[0]
+    else:
+        assert "psr: make_profile: profile.csv: line 3: roll_deg is not a number" in text
+        assert "Traceback" not in text + run.stderr

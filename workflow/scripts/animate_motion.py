@@ -1,16 +1,15 @@
 # The rig following a profile, as a GIF (paper Fig. 6b's simulator).
-import logging
-
 import numpy as np
 
+import psr.joblog
 import psr.plotting
-from psr import lookup, motion
+from psr import motion
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
-solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
+solver = InverseSolver(rig, psr.joblog.lookup_table(snakemake.input.table, rig))
 profile = motion.read_profile(snakemake.input.profile)
 poses = solver.series(profile.roll_deg, profile.pitch_deg, profile.heave_m)
 corners = np.array([p.corners_r.ravel() for p in poses])

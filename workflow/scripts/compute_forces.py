@@ -1,14 +1,15 @@
 # Belt forces, motor torques and margins of one profile on the configured rig.
 import logging
 
+import psr.joblog
 import psr.plotting
-from psr import export, files, lookup, motion
+from psr import export, files, motion
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
-solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
+solver = InverseSolver(rig, psr.joblog.lookup_table(snakemake.input.table, rig))
 forces = export.forces(solver, motion.read_profile(snakemake.input.profile))
 logging.info("\n%s", forces.summary())
 files.atomic_write(snakemake.output.table, forces.table().to_csv(index=False, float_format="%.6g"))

@@ -3,8 +3,9 @@ import logging
 
 import psr.config
 import psr.explorer
+import psr.joblog
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 table = psr.explorer.read_study_table(snakemake.input.study)
 data = psr.explorer.explorer_data(study, table, source=snakemake.input.study, log=logging.info,

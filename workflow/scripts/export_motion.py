@@ -2,14 +2,15 @@
 # and writes nothing. Every file is verified by the independent checker before it lands.
 import logging
 
+import psr.joblog
 import psr.plotting
-from psr import export, files, lookup, motion, motionfile
+from psr import export, files, motion, motionfile
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
-solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
+solver = InverseSolver(rig, psr.joblog.lookup_table(snakemake.input.table, rig))
 profile = motion.read_profile(snakemake.input.profile)
 out = {"steps": snakemake.output.steps, "gcode": snakemake.output.gcode}
 traj, report = export.export(solver, profile, out, source=snakemake.input.profile, inputs=list(snakemake.input))

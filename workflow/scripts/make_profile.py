@@ -3,16 +3,17 @@ import logging
 
 import numpy as np
 
+import psr.joblog
 import psr.plotting
-from psr import export, lookup, motion
+from psr import export, motion
 from psr import workspace as ws
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 name, spec = snakemake.wildcards.name, dict(snakemake.params.spec)
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
-solver = InverseSolver(rig, lookup.load(snakemake.input.table, rig))
+solver = InverseSolver(rig, psr.joblog.lookup_table(snakemake.input.table, rig))
 profile = motion.profile_from_spec(name, spec, rig)
 profile, factor = export.fit_to_rig(solver, profile, scale=spec.get("fit") == "scale")
 profile.meta["name"] = name

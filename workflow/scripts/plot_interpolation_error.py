@@ -3,14 +3,15 @@ import logging
 
 import pandas as pd
 
+import psr.joblog
 import psr.plotting
 import psr.study
 from psr import lookup
 from psr.rig import rig_from_config
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
-table = lookup.load(snakemake.input.table, rig)
+table = psr.joblog.lookup_table(snakemake.input.table, rig)
 errors = lookup.interpolation_error(table, rig)
 psr.plotting.plot_interpolation_error(errors, snakemake.output.figure)
 e, near = errors["error_deg"], errors["nearest_deg"]

@@ -1,12 +1,11 @@
 # Figures of the study beyond its grid: the optimum, the convergence, the polygon ensemble.
-import logging
-
 import pandas as pd
 
 import psr.config
+import psr.joblog
 import psr.plotting
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 maps = pd.read_csv(snakemake.input.maps)
 psr.plotting.plot_optimum({t: m for t, m in maps.groupby("table")}, pd.read_csv(snakemake.input.path),

@@ -1,13 +1,12 @@
 # Figures of the study: the area over the design grid, and the optimal workspaces (Fig. 4).
-import logging
-
 import pandas as pd
 
 import psr.config
+import psr.joblog
 import psr.plotting
 import psr.study
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 table = pd.read_csv(snakemake.input.study)
 top = pd.read_csv(snakemake.input.top)

@@ -1,14 +1,13 @@
 # Fig. 3 analogues: the nominal design with its slider curves, and the sub-optimal
 # design l = 1.1, d = 1.15 coloured by yaw, surge and sway, under Eqs. 14 and 15 (the
 # constraints of the paper's Section IV).
-import logging
-
 import psr.config
+import psr.joblog
 import psr.plotting
 from psr import Design
 from psr import workspace as ws
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 section_iv = ws.Constraints(eq14=True, eq15=True, eq16=None)
 polygon = ws.scoring_polygon(study.polygon)

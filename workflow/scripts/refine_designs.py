@@ -2,10 +2,11 @@
 import logging
 
 import psr.config
+import psr.joblog
 import psr.refine
 import psr.study
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 settings = psr.config.refine_from_dict(snakemake.params.study, "the workflow's config")
 table = psr.study.read_sweep_tables(list(snakemake.input.tables))

@@ -4,9 +4,10 @@
 import logging
 from pathlib import Path
 
+import psr.joblog
 from psr import sizing
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO, format="%(asctime)s %(message)s")
+psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 name = snakemake.wildcards.name
 cfg = dict(snakemake.params.config)
 req = sizing.requirement_from_spec(dict(snakemake.params.spec), cfg["rig"]["tick_hz"], name=name,
@@ -14,5 +15,5 @@ req = sizing.requirement_from_spec(dict(snakemake.params.spec), cfg["rig"]["tick
 result = sizing.size(cfg, req, top6=snakemake.input.top6, source="config.yaml")
 logging.info("\n%s", sizing.summary(result))
 if not result.ok:
-    raise SystemExit(f"psr: sizing.{name}: {result.failure_line()}")
+    raise sizing.SizingError(f"sizing.{name}: {result.failure_line()}")  # psr.joblog: one line, log and terminal
 sizing.write_outputs(result, Path(snakemake.output.config).parent, inputs=list(snakemake.input))

@@ -1,0 +1,74 @@
+"""The workflow scripts' common entry: each job's ``log:`` file, with its error.
+
+Every script in ``workflow/scripts/`` starts with ``psr.joblog.start(snakemake)``: the
+script's :mod:`logging` goes to the rule's log file, and an error that ends the job is
+written there too, as it is on the terminal. A psr error (a bad input: every psr error
+is a ValueError, or an OSError from a file) is one line, ``psr: <rule>: <message>``,
+in both; anything unexpected is that line and, in the log only, its traceback (the
+terminal says where it is). Snakemake takes ``snakemake`` as any object with ``log``
+(a list of paths) and ``rule``: nothing here imports Snakemake.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+import traceback
+from pathlib import Path
+
+FORMAT = "%(asctime)s %(message)s"
+
+
+def _one_line(text) -> str:
+    return "; ".join(part.strip() for part in str(text).splitlines() if part.strip()) or "(no message)"
+
+
+def start(snakemake, level: int = logging.INFO) -> Path | None:
+    """Log to the job's first ``log:`` file and record there the error that ends the
+    job (see the module docstring). Returns the log's path (None for a rule without a
+    log, where errors go to the terminal only)."""
+    logs = list(getattr(snakemake, "log", None) or ())
+    rule = str(getattr(snakemake, "rule", "") or "job")
+    path = Path(logs[0]) if logs else None
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        logging.basicConfig(filename=path, level=level, format=FORMAT, force=True)
+    sys.excepthook = lambda kind, err, tb: _record(rule, path, kind, err, tb)
+    return path
+
+
+def _record(rule: str, path: Path | None, kind, err, tb) -> None:
+    """sys.excepthook: the error in the job's log and one line on the terminal."""
+    if issubclass(kind, KeyboardInterrupt):
+        line, trace = f"psr: {rule}: interrupted", None
+    elif isinstance(err, (ValueError, OSError)):
+        line, trace = f"psr: {rule}: {_one_line(err)}", None
+    else:
+        line = f"psr: {rule}: internal error: {kind.__name__}: {_one_line(err)}"
+        trace = "".join(traceback.format_exception(kind, err, tb))
+    if path is not None:
+        try:
+            logging.getLogger().error("%s%s", line, f"\n{trace}" if trace else "")
+            for handler in logging.getLogger().handlers:
+                handler.flush()
+        except Exception:  # noqa: BLE001 - a log that cannot be written must not hide the error
+            pass
+    where = f" (traceback in {path})" if trace and path is not None else ""
+    print(line + where, file=sys.stderr)
+    if trace and path is None:
+        print(trace, file=sys.stderr, end="")
+
+
+def lookup_table(path, rig):
+    """The workflow's lookup table at ``path``, refused (saying how to rebuild it) if it
+    was made for another design or grid than ``rig`` (the workflow's config)."""
+    from . import lookup
+
+    table = lookup.load(path)
+    if table.meta != lookup._meta(rig):
+        m = table.meta
+        raise ValueError(f"{path}: made for another design or grid (l = {m.get('l_r')}, d = {m.get('d_r')}, "
+                         f"gamma = {m.get('gamma_deg')} deg, {m.get('grid', {}).get('n')} heights) than the "
+                         "workflow's config: rebuild it with 'snakemake -j2 --forcerun build_lookup_table' "
+                         "(the psr commands keep their own tables for other designs)")
+    return table
