@@ -34,7 +34,12 @@ class UsageError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
-    """argparse, but a usage error is one line (``psr <command>: ...``), not usage text and an exit."""
+    """argparse, but a usage error is one line (``psr <command>: ...``), not usage text and
+    an exit; and an option is spelled out (``--sea 4`` is no ``--sea-state 4``)."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
         raise UsageError(message)
@@ -419,16 +424,37 @@ def _cmd_export(args) -> int:
     check_target(args.out, _inputs(args))  # before any work: a bad target fails at once
     profile = motion.read_profile(args.profile)
     solver = _solver(args)
+    tick = solver.rig.tick_hz
     try:
         traj, report = export.export(solver, profile, args.out, args.format, source=args.profile,
                                      inputs=_inputs(args))
     except export.UnsafeProfile as err:
-        print(err.report.text())  # the whole report on stdout; the handler's one line on stderr
+        # the whole report on stdout; the handler's one line on stderr
+        if args.json:
+            print(json.dumps(_json({"profile": args.profile, "out": None, "written": False, "format": args.format,
+                                    **err.report.as_json(tick, _lead_in(solver, profile))})))
+        else:
+            print(err.report.text())
         raise
+    if args.json:
+        print(json.dumps(_json({"profile": args.profile, "out": args.out, "written": True, "format": args.format,
+                                "ticks": len(traj.t_s), "lead_out_ticks": traj.lead_out,
+                                **report.as_json(tick, traj.lead_in)})))
+        return 0
     print(report.text())
     print(f"{args.out}: {len(traj.t_s)} ticks ({traj.lead_in} lead-in, {traj.lead_out} lead-out) at "
-          f"{solver.rig.tick_hz:g} Hz, {args.format}")
+          f"{tick:g} Hz, {args.format}")
     return 0
+
+
+def _lead_in(solver, profile) -> int | None:
+    """The lead-in ticks of the profile's trajectory (file time to profile time), or None."""
+    from . import export
+
+    try:
+        return export.trajectory(solver, profile).lead_in
+    except ValueError:  # a sample out of reach: the report's times are the profile's own
+        return None
 
 
 def _file_rig(args):
@@ -450,17 +476,26 @@ def _cmd_check(args) -> int:
 
     if motionfile.kind_of(args.profile):
         v = motionfile.verify(args.profile, _file_rig(args))
-        for note in v.file.warnings:
-            print(f"warning: {note}")
-        print(v.report.text())
+        if args.json:
+            print(json.dumps(_json({"file": args.profile, "kind": v.file.kind, "warnings": list(v.file.warnings),
+                                    **v.report.as_json(v.rig.tick_hz, int(v.file.header["lead_in_ticks"]))})))
+        else:
+            for note in v.file.warnings:
+                print(f"warning: {note}")
+            print(v.report.text())
         return 0 if v.ok else _unsafe("check", args.profile, v.report)
     from . import export, motion
 
     profile = motion.read_profile(args.profile)
     if args.config is None:
         args.config = "config.yaml"
-    _, report = export.plan(_solver(args), profile)
-    print(report.text())
+    solver = _solver(args)
+    traj, report = export.plan(solver, profile)
+    if args.json:
+        print(json.dumps(_json({"file": args.profile, "kind": "profile", "warnings": [],
+                                **report.as_json(solver.rig.tick_hz, traj.lead_in if traj is not None else None)})))
+    else:
+        print(report.text())
     return 0 if report.ok else _unsafe("check", args.profile, report)
 
 
@@ -475,16 +510,25 @@ def _cmd_replay(args) -> int:
     profile = motion.read_profile(args.profile) if args.profile else None
     out = motionfile.replay(args.file, _file_rig(args), profile, tolerance_deg=args.tolerance_deg)
     v = out["verification"]
-    for note in v.file.warnings:
-        print(f"warning: {note}")
-    print(v.report.text())
+    if not args.json:
+        for note in v.file.warnings:
+            print(f"warning: {note}")
+        print(v.report.text())
     if args.plot:
         from .plotting import plot_replay
 
         plot_replay(profile, out, args.plot, tolerance_deg=args.tolerance_deg)
     failure = (v.report.first_failure() or ("left the physical branch" if not out["branch_ok"] else "")
                or out["first_error"])
-    if profile is None:
+    if args.json:
+        replayed = {k: out.get(k) for k in ("branch_ok", "max_error_deg", "rms_error_deg", "max_heave_error_m",
+                                            "first_error")}
+        print(json.dumps(_json({"file": args.file, "kind": v.file.kind, "profile": args.profile,
+                                "warnings": list(v.file.warnings), "replayed_ticks": len(out["t_s"]),
+                                "tolerance_deg": args.tolerance_deg, **replayed,
+                                **v.report.as_json(v.rig.tick_hz, int(v.file.header["lead_in_ticks"])),
+                                "ok": not failure, "failure": failure or None})))
+    elif profile is None:
         print(f"{args.file}: replayed {len(out['t_s'])} profile ticks ({v.file.kind}); no --profile to compare with")
     else:
         print(f"{args.file} against {args.profile}: roll-pitch error max {out['max_error_deg']:.4f} deg, "
@@ -515,14 +559,20 @@ def _cmd_forces(args) -> int:
         print(json.dumps({"t_s": f.t_s.tolist(), "force_N": f.force_n.tolist(), "torque_Nm": f.torque_nm.tolist(),
                           "peak_force_N": f.peak_force_n.tolist(), "peak_torque_Nm": f.peak_torque_nm.tolist(),
                           "min_torque_margin": [float(m) if np.isfinite(m) else None for m in f.min_margin],
-                          "peak_power_W": f.peak_power_w.tolist()}))
-        return 0
-    m = solver.rig.masses
-    print(f"{args.profile}: {len(f.t_s)} samples; payload {m.payload_kg:g} kg, counterweights "
-          f"{m.counterweight_kg:g} kg; motor safety factor {solver.rig.motor.safety_factor:g}")
-    print(f.summary())
-    print(("motors hold it: " if f.ok else "MOTORS TOO WEAK: ")
-          + f"least margin {float(np.min(f.min_margin)):.2f} (available / required torque)")
+                          "peak_power_W": f.peak_power_w.tolist(), "ok": bool(f.ok), "time_base": f.time_base}))
+    else:
+        m = solver.rig.masses
+        print(f"{args.profile}: {len(f.t_s)} samples; payload {m.payload_kg:g} kg, counterweights "
+              f"{m.counterweight_kg:g} kg; motor safety factor {solver.rig.motor.safety_factor:g}")
+        print(f.summary())
+        print(("motors hold it: " if f.ok else "MOTORS TOO WEAK: ")
+              + f"least margin {float(np.min(f.min_margin)):.2f} (available / required torque)")
+    if not f.ok:  # as psr check: a script must not take too weak motors for a pass
+        k = int(np.argmin(np.min(f.margin, axis=1)))
+        i = int(np.argmin(f.margin[k]))
+        print(f"psr forces: {args.profile}: motors too weak: least margin {float(f.margin[k, i]):.2f} at "
+              f"t = {f.t_s[k]:.1f} s {f.time_base}, slider {i + 1}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -719,7 +769,7 @@ def build_parser() -> argparse.ArgumentParser:
              "psr profile import log.csv --resample --out imported.csv")
     gen = p.add_subparsers(dest="generator", required=True, title="generators",
                            help="'psr profile GENERATOR --help' for its options")
-    common = argparse.ArgumentParser(add_help=False)
+    common = argparse.ArgumentParser(add_help=False, allow_abbrev=False)
     common.add_argument("--out", required=True, help="the profile CSV to write (nothing is written on an error)")
     common.add_argument("--tick-hz", type=_option("properties/rig/properties/tick_hz"), default=None,
                         help="sample rate, Hz in (0, 1000] (default: the rig's tick rate)")
@@ -779,12 +829,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="motion file to write (nothing is written when unsafe)")
     p.add_argument("--format", choices=("steps", "gcode"), default="steps",
                    help="steps: motor steps per tick; gcode: G-code (default steps)")
+    p.add_argument("--json", action="store_true", help="print the safety report as one JSON object (docs/export.md)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_export)
     p = _add(sub, "check", "the safety report of a profile, or of a written motion file (exit 1 when unsafe)",
              "psr check boat.csv", "psr check boat.steps.csv --config config.yaml")
     p.add_argument("profile", help="a profile CSV, or a steps or G-code file psr wrote (checked from its bytes "
                                      "against the config's rig)")
+    p.add_argument("--json", action="store_true", help="print the safety report as one JSON object (docs/export.md)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_check, config=None)
     p = _add(sub, "replay", "verify a steps or G-code file, re-run every check, solve its poses forward",
@@ -795,6 +847,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--tolerance-deg", type=_option(TOLERANCE_DEG), default=0.05,
                    help="largest roll-pitch error against --profile, degrees (default 0.05)")
     p.add_argument("--plot", help="write commanded against replayed to this PNG (or .pdf, .svg, .jpg)")
+    p.add_argument("--json", action="store_true",
+                   help="print the safety report and the replay's errors as one JSON object (docs/export.md)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_replay, config=None)
     p = _add(sub, "forces", "belt forces and motor torques of a profile on the configured rig",
@@ -922,6 +976,10 @@ def main(argv: list[str] | None = None) -> int:
         return status
 
     try:
+        if not [a for a in argv if a not in ("--debug", "--quiet")]:
+            # bare psr: the commands, on stderr, and the usage error's status
+            print(build_parser().format_help(), file=sys.stderr, end="")
+            return 2
         args = build_parser().parse_args(argv)
         command = args.command
         from . import progress

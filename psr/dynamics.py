@@ -550,6 +550,9 @@ class ProfileForces:
     available_nm: np.ndarray
     margin: np.ndarray
     power_w: np.ndarray  # mechanical power at the belt, F v (negative: the load drives the motor)
+    # what t_s counts from: "file time" (the motion's first tick, lead-in included) or
+    # "profile time" (the profile's first sample: psr.export.forces)
+    time_base: str = "file time"
     peak_force_n: np.ndarray = field(init=False)
     peak_torque_nm: np.ndarray = field(init=False)
     peak_torque_tick: np.ndarray = field(init=False)
@@ -595,8 +598,9 @@ class ProfileForces:
         for i in range(3):
             lines.append(f"slider {i + 1}: peak force {self.peak_force_n[i]:8.1f} N, peak torque "
                          f"{self.peak_torque_nm[i]:6.2f} N m at {self.speed_at_peak_torque_rev_s[i]:+6.2f} rev/s "
-                         f"(t = {self.t_s[self.peak_torque_tick[i]]:.1f} s), min margin {self.min_margin[i]:5.2f} "
-                         f"(t = {self.t_s[self.min_margin_tick[i]]:.1f} s), peak power {self.peak_power_w[i]:7.1f} W")
+                         f"(t = {self.t_s[self.peak_torque_tick[i]]:.1f} s {self.time_base}), min margin "
+                         f"{self.min_margin[i]:5.2f} (t = {self.t_s[self.min_margin_tick[i]]:.1f} s {self.time_base}), "
+                         f"peak power {self.peak_power_w[i]:7.1f} W")
         return "\n".join(lines)
 
 

@@ -132,7 +132,7 @@ def plan(solver, profile: Profile, phase=None) -> tuple[Trajectory | None, Safet
         traj = trajectory(solver, profile)
     except OutOfReach as err:
         k = err.sample
-        where = f"sample {k} (t = {profile.t_s[k]:.2f} s)" if k is not None else "a sample"
+        where = f"sample {k} (t = {profile.t_s[k]:.2f} s profile time)" if k is not None else "a sample"
         return None, SafetyReport([Check("reachable", False, str(err), where)])
     phase("check")
     report = check(solver.rig, traj)
@@ -158,7 +158,7 @@ def forces(solver, profile: Profile):
     a, b = traj.lead_in, len(traj.t_s) - traj.lead_out
     return replace(f, t_s=np.arange(b - a) / rig.tick_hz, force_n=f.force_n[a:b], torque_nm=f.torque_nm[a:b],
                    speed_rev_s=f.speed_rev_s[a:b], available_nm=f.available_nm[a:b], margin=f.margin[a:b],
-                   power_w=f.power_w[a:b])
+                   power_w=f.power_w[a:b], time_base="profile time")
 
 
 def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, float]:

@@ -26,12 +26,48 @@ class UnsafeProfile(ValueError):
         self.report = report
 
 
+#: The time base of every check's ``t``: the motion file's own clock, tick / tick rate from
+#: its first tick (home), lead-in included; a profile's time is this less the lead-in.
+TIME_BASE = "file time"
+
+
 @dataclass
 class Check:
     name: str
     ok: bool
     summary: str  # the worst case, or why it passed
     first: str = ""  # the first failure
+    # The same as figures (None where the check has none): the worst failing tick's (or,
+    # passing, the closest one's) measured value, its tick and slider (1-3), the limit
+    # (text, and its number or [low, high] where it has one); the first failure's tick,
+    # slider and value; how many ticks x sliders fail.
+    value: float | None = None
+    unit: str = ""
+    tick: int | None = None
+    slider: int | None = None
+    limit: str = ""
+    limit_value: float | list | None = None
+    first_tick: int | None = None
+    first_slider: int | None = None
+    first_value: float | None = None
+    failing: int | None = None
+
+    def as_json(self, tick_hz: float | None = None, lead_in_ticks: int | None = None) -> dict:
+        """This check as one JSON object (docs/export.md, "--json"): ``t_s`` in file time,
+        ``profile_t_s`` in profile time (the file time less the lead-in, where known)."""
+        def t(k):
+            return None if k is None or not tick_hz else k / tick_hz
+
+        def profile_t(k):
+            return None if k is None or not tick_hz or lead_in_ticks is None else (k - lead_in_ticks) / tick_hz
+
+        return {"name": self.name, "verdict": "pass" if self.ok else "fail", "ok": self.ok,
+                "value": self.value, "unit": self.unit, "tick": self.tick, "t_s": t(self.tick),
+                "profile_t_s": profile_t(self.tick), "slider": self.slider, "limit": self.limit,
+                "limit_value": self.limit_value, "first_tick": self.first_tick, "first_t_s": t(self.first_tick),
+                "first_profile_t_s": profile_t(self.first_tick), "first_slider": self.first_slider,
+                "first_value": self.first_value, "failing": self.failing, "summary": self.summary,
+                "first": self.first}
 
 
 @dataclass
@@ -47,6 +83,15 @@ class SafetyReport:
                  for c in self.checks]
         return "\n".join(lines + [f"{'safe' if self.ok else 'UNSAFE'}: {sum(c.ok for c in self.checks)} of "
                                   f"{len(self.checks)} checks pass"])
+
+    def as_json(self, tick_hz: float | None = None, lead_in_ticks: int | None = None) -> dict:
+        """The report as one JSON object: the verdict, the time base and every check
+        (:meth:`Check.as_json`); ``tick_hz`` turns ticks into file time, and
+        ``lead_in_ticks`` file time into profile time."""
+        return {"ok": self.ok, "verdict": "safe" if self.ok else "unsafe", "time_base": TIME_BASE,
+                "tick_hz": tick_hz, "lead_in_ticks": lead_in_ticks, "passed": sum(c.ok for c in self.checks),
+                "total": len(self.checks), "first_failure": self.first_failure() or None,
+                "checks": [c.as_json(tick_hz, lead_in_ticks) for c in self.checks]}
 
     def first_failure(self) -> str:
         bad = [c for c in self.checks if not c.ok]
@@ -100,22 +145,29 @@ def central_differences(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarra
     return first, second
 
 
-def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}"):
+def _at(t_s, k) -> str:
+    return f"tick {k} (t = {t_s[k]:.2f} s {TIME_BASE})"
+
+
+def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}", limit_value=None):
     """A check from per-tick, per-slider excess over a limit (> 0 fails; NaN fails)."""
     excess = np.where(np.isnan(excess), np.inf, excess)
     bad = excess > 0
+    figures = {"unit": unit, "limit": limit_text, "limit_value": limit_value}
     if not bad.any():
         k, i = np.unravel_index(np.argmax(excess), excess.shape)
         return Check(name, True, f"closest {fmt.format(values[k, i])} {unit} (slider {i + 1}, tick {k}); "
-                                 f"limit {limit_text}")
+                                 f"limit {limit_text}", value=float(values[k, i]), tick=int(k), slider=int(i) + 1,
+                     failing=0, **figures)
     ticks, sliders = np.nonzero(bad)
     k, i = ticks[0], sliders[0]
-    first = (f"tick {k} (t = {t_s[k]:.2f} s), slider {i + 1}: {fmt.format(values[k, i])} {unit}, "
-             f"limit {limit_text}")
+    first = f"{_at(t_s, k)}, slider {i + 1}: {fmt.format(values[k, i])} {unit}, limit {limit_text}"
     wk, wi = np.unravel_index(np.argmax(np.where(bad, excess, -np.inf)), excess.shape)
-    worst = (f"tick {wk} (t = {t_s[wk]:.2f} s), slider {wi + 1}: {fmt.format(values[wk, wi])} {unit} "
+    worst = (f"{_at(t_s, wk)}, slider {wi + 1}: {fmt.format(values[wk, wi])} {unit} "
              f"({int(bad.sum())} ticks x sliders fail)")
-    return Check(name, False, worst, first)
+    return Check(name, False, worst, first, value=float(values[wk, wi]), tick=int(wk), slider=int(wi) + 1,
+                 first_tick=int(k), first_slider=int(i) + 1, first_value=float(values[k, i]),
+                 failing=int(bad.sum()), **figures)
 
 
 def _worse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -140,29 +192,34 @@ def check_commanded(rig: Rig, cmd: Commanded) -> tuple[SafetyReport, dict, np.nd
     limit = design.ball_joint_limit_deg - lim.ball_joint_margin_deg
     report.checks.append(_first_and_worst("ball joint", pose["ball_joint_deg"] - limit, pose["ball_joint_deg"],
                                           f"{limit:g} deg ({design.ball_joint_limit_deg:g} less "
-                                          f"{lim.ball_joint_margin_deg:g} margin)", t, "deg"))
+                                          f"{lim.ball_joint_margin_deg:g} margin)", t, "deg", limit_value=limit))
     if c.eq16 is not None:
         angle = np.degrees(np.arcsin(np.clip(pose["arm_normal_cos"], -1, 1)))
         floor = math.degrees(math.asin(c.eq16)) + lim.eq16_margin_deg
         report.checks.append(_first_and_worst("Eq. 16", floor - angle, angle,
                                               f">= {floor:.2f} deg (asin {c.eq16:g} + {lim.eq16_margin_deg:g} margin)",
-                                              t, "deg"))
+                                              t, "deg", limit_value=floor))
     if c.eq14:
-        report.checks.append(_first_and_worst("Eq. 14", -pose["arm_dot_rail"], pose["arm_dot_rail"], ">= 0", t, "r"))
+        report.checks.append(_first_and_worst("Eq. 14", -pose["arm_dot_rail"], pose["arm_dot_rail"], ">= 0", t, "r",
+                                              limit_value=0.0))
     lo, hi = rig.travel_m[0] + lim.rail_margin_m, rig.travel_m[1] - lim.rail_margin_m
     h = cmd.heights_m
     report.checks.append(_first_and_worst("rail travel", np.maximum(h - hi, lo - h), h,
-                                          f"{lo:g}..{hi:g} m (travel less {lim.rail_margin_m:g} m margin)", t, "m"))
+                                          f"{lo:g}..{hi:g} m (travel less {lim.rail_margin_m:g} m margin)", t, "m",
+                                          limit_value=[lo, hi]))
     # Speed and acceleration: as the controller runs the ticks, and as the smoothed
     # derivatives of the paper's method; each check fails on the worse of the two.
     speed = _worse(cmd.tick_speed_mps, cmd.smooth_speed_mps)
     report.checks.append(_first_and_worst("speed", np.abs(speed) - lim.speed_mps, speed,
-                                          f"{lim.speed_mps:g} m/s (per tick and smoothed)", t, "m/s"))
+                                          f"{lim.speed_mps:g} m/s (per tick and smoothed)", t, "m/s",
+                                          limit_value=lim.speed_mps))
     accel = _worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
     report.checks.append(_first_and_worst("acceleration", np.abs(accel) - lim.acceleration_mps2, accel,
-                                          f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2"))
+                                          f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2",
+                                          limit_value=lim.acceleration_mps2))
     report.checks.append(_first_and_worst("steps per tick", np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps,
-                                          f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}"))
+                                          f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}",
+                                          limit_value=lim.steps_per_tick))
     report.checks.append(_spikes(cmd, lim))
     if rig.masses is not None and rig.motor is not None:
         report.checks.append(_torque(rig, cmd, corners, branch))
@@ -187,23 +244,30 @@ def _torque(rig: Rig, cmd: Commanded, corners, branch) -> Check:
     t = cmd.t_s
     if not branch.all():  # no pose, no forces: the branch check has failed already
         k = int(np.argmax(~branch))
-        return Check("torque", False, "not measured off the physical branch", f"tick {k} (t = {t[k]:.2f} s)")
+        return Check("torque", False, "not measured off the physical branch", _at(t, k), first_tick=k)
     f = commanded_forces(rig, cmd, corners)
     required, available = np.abs(f.torque_nm), f.available_nm
     excess = np.where(np.isfinite(required), required - available, np.inf)
 
     def at(k, i):
-        return (f"tick {k} (t = {t[k]:.2f} s), slider {i + 1}: {required[k, i]:.3g} N m needed at "
+        return (f"{_at(t, k)}, slider {i + 1}: {required[k, i]:.3g} N m needed at "
                 f"{f.speed_rev_s[k, i]:+.3g} rev/s, {available[k, i]:.3g} N m available "
                 f"(curve / {rig.motor.safety_factor:g})")
 
     bad = excess > 0
+    # the figure is the margin (available / required torque); the limit is 1
+    figures = {"unit": "margin (available / required torque)", "limit": f">= 1 (the curve / {rig.motor.safety_factor:g})",
+               "limit_value": 1.0}
     if not bad.any():
         k, i = np.unravel_index(np.argmin(f.margin), f.margin.shape)
-        return Check("torque", True, f"least margin {f.margin[k, i]:.3g}: " + at(k, i))
+        return Check("torque", True, f"least margin {f.margin[k, i]:.3g}: " + at(k, i), value=float(f.margin[k, i]),
+                     tick=int(k), slider=int(i) + 1, failing=0, **figures)
     ticks, sliders = np.nonzero(bad)
     k, i = np.unravel_index(np.argmin(np.where(bad, f.margin, np.inf)), bad.shape)
-    return Check("torque", False, at(k, i) + f" ({int(bad.sum())} ticks x sliders fail)", at(ticks[0], sliders[0]))
+    k0, i0 = int(ticks[0]), int(sliders[0])
+    return Check("torque", False, at(k, i) + f" ({int(bad.sum())} ticks x sliders fail)", at(k0, i0),
+                 value=float(f.margin[k, i]), tick=int(k), slider=int(i) + 1, first_tick=k0, first_slider=i0 + 1,
+                 first_value=float(f.margin[k0, i0]), failing=int(bad.sum()), **figures)
 
 
 def _spikes(cmd: Commanded, lim: Limits) -> Check:

@@ -65,7 +65,9 @@ def test_one_tick_over_the_rail_margin_is_refused_and_named(solver, tmp_path):
     tick = traj.lead_in + 50
     failing = [c for c in info.value.report.checks if not c.ok]
     assert [c.name for c in failing] == ["rail travel"]
-    assert failing[0].first.startswith(f"tick {tick} (t = {tick / 10:.2f} s), slider")
+    # the time named as what it is: the file's clock, lead-in included (profile time 5.00 s)
+    assert failing[0].first.startswith(f"tick {tick} (t = {tick / 10:.2f} s file time), slider")
+    assert (failing[0].first_tick, failing[0].first_slider) == (tick, 1) and failing[0].failing == 3
     assert f"({3} ticks x sliders fail)" in failing[0].summary  # the three sliders, that one tick
     assert not out.exists() and not list(tmp_path.iterdir())
 

@@ -25,7 +25,8 @@ def test_forces_json_and_plot(solver, tmp_path, capsys):
     assert main(["forces", str(prof), "--json", "--plot", str(tmp_path / "f.png"), *common]) == 0
     out = json.loads(capsys.readouterr().out)
     assert list(out) == ["t_s", "force_N", "torque_Nm", "peak_force_N", "peak_torque_Nm", "min_torque_margin",
-                         "peak_power_W"]
+                         "peak_power_W", "ok", "time_base"]
+    assert out["ok"] is True and out["time_base"] == "profile time"
     assert len(out["t_s"]) == len(profile) and np.shape(out["force_N"]) == (len(profile), 3)
     # the same numbers as the library's, and the torque is the force through the pulley
     f = export.forces(solver, profile)
@@ -33,7 +34,7 @@ def test_forces_json_and_plot(solver, tmp_path, capsys):
     np.testing.assert_allclose(np.max(np.abs(out["torque_Nm"]), axis=0), np.abs(out["peak_torque_Nm"]))
     assert min(out["min_torque_margin"]) > 1  # the default motor holds the paper's 15 kg
     assert (tmp_path / "f.png").stat().st_size > 10_000
-    assert main(["forces", str(prof), "--json", "--payload-kg", "150", *common]) == 0
+    assert main(["forces", str(prof), "--json", "--payload-kg", "150", *common]) == 1  # too weak: as check
     heavy = json.loads(capsys.readouterr().out)
     assert min(heavy["min_torque_margin"]) < 1
     assert np.all(np.abs(heavy["peak_force_N"]) > np.abs(out["peak_force_N"]))
