@@ -622,7 +622,7 @@ def test_a_payload_the_motors_cannot_hold_is_refused_and_nothing_written(solver,
     with pytest.raises(export.UnsafeProfile) as info:
         export.export(heavy, world["profile"], out)
     torque = next(c for c in info.value.report.checks if c.name == "torque")
-    assert not torque.ok and re.match(r"tick \d+ \(t = .* s\), slider \d: .* N m needed at .* N m available",
+    assert not torque.ok and re.match(r"tick \d+ \(t = .* s file time\), slider \d: .* N m needed at .* N m available",
                                       torque.first)
     assert [c.name for c in info.value.report.checks if not c.ok] == ["torque"]
     assert not list(tmp_path.iterdir())
