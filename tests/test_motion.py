@@ -106,7 +106,7 @@ def test_fit_refuses_and_names_first_and_worst(solver):
     t = np.arange(100) / 10
     roll = np.where((t > 3) & (t < 5), 50.0, 5.0)
     p = motion.Profile(t, roll, np.zeros(100), np.zeros(100), {"tick_hz": 10})
-    with pytest.raises(motion.ProfileError, match=r"reachable: first sample 31 \(t = 3\.10 s\)"):
+    with pytest.raises(motion.ProfileError, match=r"reachable: first sample 31 \(t = 3\.10 s profile time\)"):
         export.fit_to_rig(solver, p)
     heave = motion.Profile(t, np.zeros(100), np.zeros(100), np.where(t > 8, 2.0, 0.0), {"tick_hz": 10})
     with pytest.raises(motion.ProfileError, match=r"sample 81 .*rail travel"):
