@@ -3,9 +3,11 @@
 Commands print a readable summary, or one JSON object with ``--json``. Errors are one
 line on stderr, ``psr <command>: <message>``, never a traceback: an input that has no
 answer (no home pose, no solution on the physical branch, a bad config or file) exits
-with status 1, a usage error (an unknown option, an option value out of its range) with
-2, an interrupt with 130 (SIGTERM 143); anything unexpected exits 1 with a line that
-names it and ``--debug`` prints the traceback too.
+with status 1, a usage error (an unknown or abbreviated option, an option value out of
+its range) with 2, an interrupt with 130 (SIGTERM 143); anything unexpected exits 1 with
+a line that names it and ``--debug`` prints the traceback too. Bare ``psr`` prints the
+command list on stderr and exits 2. ``check``, ``replay`` and ``forces`` exit 1 when the
+motion is unsafe or the motors too weak.
 """
 
 from __future__ import annotations
