@@ -1067,7 +1067,8 @@ def _explorer_figure(data: dict):
             hovertemplate="l = %{x} r, d = %{y} r<br>%{text}<extra></extra>",
             marker={"symbol": symbol, "size": paper_size, "color": "black", "line": {"width": 2}}), "both", 1)
     for table, column in (("II", "rank_ii"), ("III", "rank_iii")):
-        ranked = where(lambda o: o[column] is not None)
+        # every eligible design has its ranks; the map labels the first ranking.top
+        ranked = where(lambda o: o[column] is not None and o[column] <= data.get("top", o[column]))
         # above the paper's marks (a later trace), and off them: plotly sets text beside its
         # trace's marker, here an invisible one as large as the paper's; a white halo keeps
         # a label legible where it crosses a neighbour's square or mark
