@@ -43,9 +43,6 @@ class _Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         kwargs["allow_abbrev"] = False
         super().__init__(*args, **kwargs)
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
         # argparse takes '-inf', '-nan' and '-1e-3' for options (its pattern knows only
         # -1 and -1.5): '--heights -inf 2 2.5' said "expected 3 arguments" instead of
         # "not finite". No psr option looks like a number, so every such word is a value.

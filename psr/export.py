@@ -94,7 +94,7 @@ def trajectory(solver, profile: Profile) -> Trajectory:
         values = getattr(profile, name)
         if not np.all(np.isfinite(values)):
             k = int(np.argmax(~np.isfinite(values)))
-            raise OutOfReach(f"sample {k} (t = {profile.t_s[k]:.2f} s): {name} is {values[k]}", sample=k)
+            raise OutOfReach(f"sample {k} (t = {profile.t_s[k]:.2f} s profile time): {name} is {values[k]}", sample=k)
     results = solver.series(profile.roll_deg, profile.pitch_deg, profile.heave_m)
     heights = np.array([r.heights_m for r in results])
     home = np.full(3, rig.home_height_m)
@@ -157,13 +157,14 @@ def profile_error(rig, traj: Trajectory, profile: Profile) -> Check:
     limit = (f"{lim.pose_tolerance_deg:g} deg roll-pitch, {lim.heave_tolerance_m * 1e3:g} mm heave "
              "(limits.pose_tolerance_deg, heave_tolerance_m)")
     k, j = int(np.argmax(err)), int(np.argmax(heave))
-    worst = (f"{err[k]:.4f} deg roll-pitch (sample {k}, t = {profile.t_s[k]:.2f} s), {heave[j] * 1e3:.3f} mm heave "
+    worst = (f"{err[k]:.4f} deg roll-pitch (sample {k}, t = {profile.t_s[k]:.2f} s profile time), "
+             f"{heave[j] * 1e3:.3f} mm heave "
              f"(sample {j}); limit {limit}")
     bad = ~((err <= lim.pose_tolerance_deg) & (heave <= lim.heave_tolerance_m))
     if not bad.any():
         return Check("profile error", True, f"largest {worst}")
     n = int(np.argmax(bad))
-    first = (f"sample {n} (t = {profile.t_s[n]:.2f} s, tick {a + n}): {err[n]:.4f} deg roll-pitch, "
+    first = (f"sample {n} (t = {profile.t_s[n]:.2f} s profile time, tick {a + n}): {err[n]:.4f} deg roll-pitch, "
              f"{heave[n] * 1e3:.3f} mm heave off the profile; limit {limit}; the steps are too coarse for the "
              f"profile at {rig.steps_per_m:g} steps/m")
     return Check("profile error", False, f"{worst} ({int(bad.sum())} samples fail)", first)

@@ -611,7 +611,7 @@ def _gcode_checks(mf: MotionFile, rig: Rig) -> list[Check]:
         if bad.size:
             k, i = bad[0]
             out.append(Check(name, False, f"{len(bad)} ticks x axes over {name.split()[1]} limit",
-                             f"tick {k} (t = {t[k]:.2f} s), axis {'XYZ'[i]}: {values[k, i]:.6g} {unit}, "
+                             f"tick {k} (t = {t[k]:.2f} s file time), axis {'XYZ'[i]}: {values[k, i]:.6g} {unit}, "
                              f"limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
         else:
             k, i = np.unravel_index(np.argmax(values - limit), values.shape)
@@ -713,6 +713,6 @@ def replay(path, rig: Rig | None = None, profile=None, tolerance_deg: float = 0.
         over = np.nonzero(~(err <= tolerance_deg))[0]
         if over.size:
             k = int(over[0])
-            out["first_error"] = (f"tick {a + k} (profile sample {k}, t = {profile.t_s[k]:.2f} s): "
+            out["first_error"] = (f"tick {a + k} (profile sample {k}, t = {profile.t_s[k]:.2f} s profile time): "
                                   f"roll-pitch error {err[k]:.4f} deg, tolerance {tolerance_deg:g} deg")
     return out
