@@ -156,17 +156,17 @@ def _height_of(variance) -> float:
 
 def sea_grid(spectrum: str, peak_period_s: float, *, n: int = 128,
              spread: float | None = 2.0, direction_deg: float = 0.0, gamma: float = 3.3,
-             min_domain_m: float = 1.0) -> tuple[float, int] | None:
+             min_domain_m: float = 1.0, max_n: int = MAX_MODES) -> tuple[float, int] | None:
     """A domain (m) and modes per side whose JONSWAP or Pierson-Moskowitz sea of peak period
     ``peak_period_s`` has the asked significant height (any: the spectrum scales as Hs^2)
-    within half of :data:`HS_TOLERANCE`: ``n`` or more modes (up to
+    within half of :data:`HS_TOLERANCE`: ``n`` or more modes (up to ``max_n``, at most
     :data:`MAX_MODES`), the smallest domain of 4 to 48 peak wavelengths at least
     ``min_domain_m`` (the hull's). None where there is none.
 
     Deep-water waves scale with the peak wavelength g Tp^2 / (2 pi), so a grid spanning the
     same number of peak wavelengths holds the same fraction of any Tp's spectrum."""
     wavelength = G * peak_period_s**2 / (2 * np.pi)
-    for modes in sorted({m for m in (n, 128, 256, MAX_MODES) if n <= m <= MAX_MODES}):
+    for modes in sorted({m for m in (n, 128, 256, MAX_MODES) if n <= m <= min(max_n, MAX_MODES)}):
         tried = set()
         for waves_per_domain in (4, 6, 8, 12, 16, 24, 32, 48):
             domain = _ceil2(max(waves_per_domain * wavelength, min_domain_m, 1.0))
@@ -180,6 +180,57 @@ def sea_grid(spectrum: str, peak_period_s: float, *, n: int = 128,
             if abs(_height_of(variance) - 1.0) <= HS_TOLERANCE / 2:
                 return domain, modes
     return None
+
+
+#: The grid a sea is simulated on unless the user sets one, or the spectrum needs another
+#: (:func:`choose_grid`): a square of 400 m with 128 modes per side.
+DEFAULT_DOMAIN_M = 400.0
+DEFAULT_N = 128
+
+
+def choose_grid(spectrum: str, *, significant_height_m: float | None, peak_period_s: float | None,
+                wind_speed_mps: float | None = None, domain_m: float | None = None, n: int | None = None,
+                direction_deg: float = 0.0, spread: float | None = 2.0, gamma: float = 3.3,
+                min_domain_m: float = 1.0) -> tuple[float, int]:
+    """The grid (domain, m; modes per side) to simulate this sea on: ``domain_m`` and ``n``
+    where given (None: not given, to be chosen).
+
+    Given both, they are the grid. Otherwise the default, :data:`DEFAULT_DOMAIN_M` x
+    :data:`DEFAULT_N` (for what is not given), where it holds the sea (:func:`grid_problem`)
+    and the hull (``min_domain_m``): every sea it held keeps its grid, and its profile its
+    bytes. Else, for JONSWAP and Pierson-Moskowitz, the grid :func:`sea_grid` picks (a domain
+    of 4 to 48 peak wavelengths) with ``n`` kept if given; a ``domain_m`` given keeps its
+    length and takes the fewest modes per side, of 128, 256 and 512, that hold the sea.
+    Where nothing holds it, the default: :func:`sea` and :func:`grid_problem` then refuse
+    it, naming a grid that would, as for a grid the user gave."""
+    domain = DEFAULT_DOMAIN_M if domain_m is None else domain_m
+    modes = DEFAULT_N if n is None else n
+    if domain_m is not None and n is not None:
+        return domain, modes
+
+    def holds(d, m):
+        try:
+            return d >= min_domain_m and grid_problem(
+                spectrum, significant_height_m=significant_height_m, peak_period_s=peak_period_s,
+                wind_speed_mps=wind_speed_mps, domain_m=d, n=m, direction_deg=direction_deg, spread=spread,
+                gamma=gamma, min_domain_m=min_domain_m) is None
+        except WaveError:
+            return False  # a parameter sea() refuses on its own: left to its refusal
+
+    if holds(domain, modes) or spectrum not in ("jonswap", "pierson-moskowitz") or peak_period_s is None \
+            or not math.isfinite(peak_period_s):
+        return domain, modes
+    if domain_m is None:
+        fit = sea_grid(spectrum, peak_period_s, n=modes, spread=spread, direction_deg=direction_deg, gamma=gamma,
+                       min_domain_m=min_domain_m, max_n=MAX_MODES if n is None else n)
+        # sea_grid holds any Hs (the spectrum scales as Hs^2); holds() checks this one's
+        if fit is not None and holds(*fit):
+            return fit
+        return domain, modes
+    for more in (256, MAX_MODES):
+        if more > modes and holds(domain, more):
+            return domain, more
+    return domain, modes
 
 
 def grid_problem(spectrum: str, *, significant_height_m: float | None, peak_period_s: float | None,

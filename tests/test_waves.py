@@ -261,3 +261,135 @@ def test_phillips_height_across_the_schema(wind, domain, n):
         assert wind**2 / waves.G < 0.1 * 2 * domain / n
         return
     assert sea.significant_height_m == pytest.approx(2.5, rel=1e-9)
+
+
+# -- the grid chosen from the spectrum where the user gives none ------------------------
+
+HULL = 5.0  # the default hull's length: the smallest domain a grid may have
+
+
+@pytest.mark.parametrize("code", [0, 2, 3, 4, 5])
+def test_omitted_grid_is_the_default_where_it_holds(code):
+    """Sea states the default 400 m x 128 grid holds keep it: their profiles are unchanged."""
+    p = waves.sea_state(code)
+    assert waves.choose_grid("jonswap", significant_height_m=p["significant_height_m"],
+                             peak_period_s=p["peak_period_s"], min_domain_m=HULL) == (400.0, 128)
+
+
+@pytest.mark.parametrize("hs, tp", [(waves.sea_state(c)["significant_height_m"], waves.sea_state(c)["peak_period_s"])
+                                    for c in (1, 6, 7, 8, 9)] + [(2.0, 15.0), (2.0, 20.0), (30.0, 60.0)])
+@pytest.mark.parametrize("spectrum", ["jonswap", "pierson-moskowitz"])
+def test_omitted_grid_holds_the_sea(spectrum, hs, tp):
+    """Where the default grid cannot hold the sea (refused before: JONSWAP's states 1, 6-9,
+    a 15-20 s swell), the grid chosen is the one the refusal named; where it can, the
+    default; and the sea made on it is the Hs asked for."""
+    default_holds = waves.grid_problem(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=400.0, n=128,
+                                       min_domain_m=HULL) is None
+    assert not (default_holds and spectrum == "jonswap")  # (Pierson-Moskowitz's broader peak: state 6 held)
+    domain, n = waves.choose_grid(spectrum, significant_height_m=hs, peak_period_s=tp, min_domain_m=HULL)
+    assert (domain, n) == ((400.0, 128) if default_holds else waves.sea_grid(spectrum, tp, n=128, min_domain_m=HULL))
+    sea = waves.sea(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=domain, n=n, min_domain_m=HULL)
+    assert sea.significant_height_m == pytest.approx(hs, rel=waves.HS_TOLERANCE)
+
+
+def test_a_grid_given_is_kept():
+    """A domain or modes per side the user gives is used exactly: given both, the grid is
+    theirs (and refused if it cannot hold the sea); given one, only the other is chosen."""
+    p = waves.sea_state(7)
+    sea7 = dict(significant_height_m=p["significant_height_m"], peak_period_s=p["peak_period_s"], min_domain_m=HULL)
+    assert waves.choose_grid("jonswap", domain_m=400, n=128, **sea7) == (400, 128)
+    assert waves.choose_grid("jonswap", n=256, **sea7) == (waves.sea_grid("jonswap", p["peak_period_s"], n=256,
+                                                                          max_n=256, min_domain_m=HULL)[0], 256)
+    assert waves.choose_grid("jonswap", domain_m=1500, **sea7) == (1500, 128)
+    # a domain too short for the peak at any modes per side: left to the refusal, naming --domain
+    assert waves.choose_grid("jonswap", domain_m=400, **sea7) == (400, 128)
+    # the default grid, were it short for the hull, is not the one chosen
+    assert waves.choose_grid("jonswap", significant_height_m=2.5, peak_period_s=waves.sea_state(4)["peak_period_s"],
+                             min_domain_m=450.0)[0] >= 450.0
+
+
+def test_config_and_profile_choose_the_grid(tmp_path):
+    """A boat profile with no domain_m / n takes the grid that holds its sea, and says so in
+    its header; one that sets them is held to them."""
+    from psr import config, motion
+
+    config.check_boat({"sea_state": 7}, 10.0, "profiles.b")  # refused before: 400 m cannot hold it
+    with pytest.raises(config._Bad) as bad:
+        config.check_boat({"sea_state": 7, "domain_m": 400}, 10.0, "profiles.b")
+    assert bad.value.key == "profiles.b.domain_m" and "simulate a 1500 m domain" in bad.value.problem
+    profile = motion.boat_profile(sea_state=7, duration_s=2.0)
+    assert (profile.meta["domain_m"], profile.meta["n"]) == (1500.0, 128)
+    motion.write_profile(profile, tmp_path / "p.csv")
+    header = (tmp_path / "p.csv").read_text()
+    assert "# domain_m: 1500.0\n# n: 128\n" in header
+    sea, hull, params = motion.boat_sea_and_hull(sea_state=9)
+    assert (sea.domain_m, sea.n, params["domain_m"]) == (3200.0, 128, 3200.0)
+    assert hull.start_m == (1600.0, 1600.0)  # mid-domain, the chosen one
+
+
+def test_omitted_grid_leaves_the_default_profile_unchanged(tmp_path):
+    """The default boat_state4 profile of config.yaml is byte for byte the one made on the
+    400 m x 128 grid it always had."""
+    from pathlib import Path
+
+    import yaml
+
+    from psr import motion
+
+    spec = dict(yaml.safe_load((Path(__file__).parents[1] / "config.yaml").read_text())["profiles"]["boat_state4"])
+    assert "domain_m" not in spec and "n" not in spec
+    spec = {k: v for k, v in spec.items() if k not in ("generator", "fit")}
+    motion.write_profile(motion.boat_profile(**spec), tmp_path / "auto.csv")
+    motion.write_profile(motion.boat_profile(**spec, domain_m=400.0, n=128), tmp_path / "given.csv")
+    assert (tmp_path / "auto.csv").read_bytes() == (tmp_path / "given.csv").read_bytes()
+
+
+@pytest.fixture(scope="module")
+def small_rig(solver, tmp_path_factory):
+    """The coarse rig's config and lookup table, as files for the CLI."""
+    import yaml
+    from conftest import SMALL_RIG_CONFIG
+
+    d = tmp_path_factory.mktemp("rig")
+    (d / "config.yaml").write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    solver.table.save(d / "t.npz")
+    return ["--config", str(d / "config.yaml"), "--table", str(d / "t.npz")]
+
+
+def test_cli_profile_boat_chooses_the_grid(small_rig, tmp_path, capsys):
+    """psr profile boat --sea-state 7 was refused on the 400 m default: now made on the grid
+    that holds it, named in its header; --sea-state 4's file is the 400 m x 128 one; an
+    explicit --domain that cannot hold the sea is still refused."""
+    from psr.cli import main
+
+    def run(*argv):
+        return main(["profile", "boat", *argv, "--fit", "scale", *small_rig])
+
+    assert run("--sea-state", "7", "--duration", "5", "--out", str(tmp_path / "s7.csv")) == 0
+    assert "# domain_m: 1500.0\n# n: 128\n" in (tmp_path / "s7.csv").read_text()
+    assert run("--sea-state", "4", "--duration", "20", "--out", str(tmp_path / "auto.csv")) == 0
+    assert run("--sea-state", "4", "--duration", "20", "--domain", "400", "--n", "128",
+               "--out", str(tmp_path / "given.csv")) == 0
+    assert (tmp_path / "auto.csv").read_bytes() == (tmp_path / "given.csv").read_bytes()
+    capsys.readouterr()
+    assert run("--sea-state", "7", "--domain", "400", "--out", str(tmp_path / "no.csv")) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "argument --domain:" in err and "simulate a 1500 m domain" in err, err
+    assert not (tmp_path / "no.csv").exists()
+
+
+def test_cli_size_chooses_the_grid(tmp_path, capsys, monkeypatch):
+    """psr size --sea-state 6 was refused on the 400 m default: now sized on the grid that
+    holds the sea."""
+    import json
+    from pathlib import Path
+
+    from psr.cli import main
+
+    monkeypatch.chdir(Path(__file__).parents[1])
+    assert main(["size", "--sea-state", "6", "--duration", "10", "--payload-kg", "15", "--top6",
+                 str(tmp_path / "none.csv"), "--out", str(tmp_path / "rig"), "--json"]) in (0, 1), \
+        capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "argument --domain" not in err and "simulate a" not in err, err
+    assert json.loads((tmp_path / "rig" / "sizing.json").read_text())
