@@ -291,6 +291,12 @@ BOAT_OPTIONS = {"duration_s": "--duration", "sea_state": "--sea-state", "spectru
                 "length_m": "--length", "beam_m": "--beam", "heading_deg": "--heading", "speed_mps": "--speed"}
 
 
+#: The sea's grid options' help: left out, the grid is chosen for the sea (waves.choose_grid).
+GRID_HELP = {"domain_m": "simulated sea, m square (default: 400 m, or larger when the sea's peak wavelength "
+                         "needs it; the profile's header names the grid used)",
+             "n": "modes per side (default: 128, or more when --domain is given and the sea needs them)"}
+
+
 def _boat_spec(args) -> dict:
     spec = {name: getattr(args, option[2:].replace("-", "_")) for name, option in BOAT_OPTIONS.items()}
     if args.long_crested:
@@ -689,9 +695,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"s of the cos^2s directional spreading (default {D['spread']:g})")
     b.add_argument("--long-crested", action="store_true", help="all waves along --direction (no --spread)")
     b.add_argument("--domain", type=_option(BOAT + "domain_m"), default=D["domain_m"],
-                   help=f"simulated sea, m square (default {D['domain_m']:g})")
-    b.add_argument("--n", type=_option(BOAT + "n", integer=True), default=D["n"],
-                   help=f"modes per side (default {D['n']:g})")
+                   help=GRID_HELP["domain_m"])
+    b.add_argument("--n", type=_option(BOAT + "n", integer=True), default=D["n"], help=GRID_HELP["n"])
     b.add_argument("--length", type=_option(BOAT + "length_m"), default=D["length_m"],
                    help=f"hull length, m (default {D['length_m']:g})")
     b.add_argument("--beam", type=_option(BOAT + "beam_m"), default=D["beam_m"],
@@ -768,8 +773,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=_option(BOAT + "duration_s"), default=None,
                    help="seconds of the sea to replicate (default 120)")
     p.add_argument("--seed", type=_option(BOAT + "seed", integer=True), default=None, help="random phases (default 1)")
-    p.add_argument("--n", type=_option(BOAT + "n", integer=True), default=None, help="modes per side (default 128)")
-    p.add_argument("--domain", type=_option(BOAT + "domain_m"), default=None, help="simulated sea, m (default 400)")
+    p.add_argument("--n", type=_option(BOAT + "n", integer=True), default=None, help=GRID_HELP["n"])
+    p.add_argument("--domain", type=_option(BOAT + "domain_m"), default=None, help=GRID_HELP["domain_m"])
     p.add_argument("--profile", action="append", help="a profile CSV the rig must run too (repeat for more)")
     p.add_argument("--requirement", help="NAME: the requirement of the config's sizing.NAME (options add to it)")
     p.add_argument("--payload-kg", type=_option(SIZE + "payload_kg"), help="payload mass, kg")

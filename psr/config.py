@@ -590,17 +590,17 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
     from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
     from .profile import floor_or_inf
-    from .waves import SEA_STATES, WaveError, grid_problem, sea_state
+    from .waves import SEA_STATES, WaveError, choose_grid, grid_problem, sea_state
 
     duration = spec.get("duration_s", BOAT_DURATION_S)
     samples = floor_or_inf(duration * tick_hz) + 1
     if samples > MAX_PROFILE_SAMPLES:
         raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
                                           f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
-    domain = spec.get("domain_m", BOAT_DEFAULTS["domain_m"])
+    domain = spec.get("domain_m")  # None: chosen for the sea below, holding the hull where any grid can
     for key in ("length_m", "beam_m"):
         length = spec.get(key, BOAT_DEFAULTS[key])
-        if length > domain:
+        if domain is not None and length > domain:
             raise _Bad(f"{where}.{key}", f"the hull's {length:g} m is larger than the simulated "
                                          f"sea's domain_m {domain:g} m")
     code = spec.get("sea_state", BOAT_DEFAULTS["sea_state"])
@@ -618,14 +618,20 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
                                              f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
     # The grid must hold the spectrum (a domain longer than its long waves, modes finer
     # than its short ones): else the sea's significant height is not the one asked for.
+    # One not given is chosen to hold it (as the profile will choose it); one given is kept.
+    sea = {key: spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s", "wind_speed_mps")}
+    shape = {key: spec.get(key, BOAT_DEFAULTS[key]) for key in ("direction_deg", "spread")}
+    hull_m = max(spec.get(key, BOAT_DEFAULTS[key]) for key in ("length_m", "beam_m"))
     try:
-        bad = grid_problem(spectrum, **{key: spec.get(key, preset.get(key)) for key in
-                                        ("significant_height_m", "peak_period_s", "wind_speed_mps")},
-                           **{key: spec.get(key, BOAT_DEFAULTS[key]) for key in ("domain_m", "n", "direction_deg",
-                                                                                  "spread")},
-                           min_domain_m=max(spec.get(key, BOAT_DEFAULTS[key]) for key in ("length_m", "beam_m")))
+        domain, n = choose_grid(spectrum, **sea, **shape, domain_m=spec.get("domain_m"), n=spec.get("n"),
+                                min_domain_m=hull_m)
+        bad = grid_problem(spectrum, **sea, **shape, domain_m=domain, n=n, min_domain_m=hull_m)
     except WaveError as err:
         raise _Bad(where, str(err)) from None
+    if hull_m > domain:  # the domain chosen (the default, where none holds the sea and the hull)
+        key = max(("length_m", "beam_m"), key=lambda k: spec.get(k, BOAT_DEFAULTS[k]))
+        raise _Bad(f"{where}.{key}", f"the hull's {hull_m:g} m is larger than the simulated sea's domain_m "
+                                     f"{domain:g} m: give a domain_m that holds it")
     if bad:
         raise _Bad(f"{where}.{bad[0]}", bad[1])
 

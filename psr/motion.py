@@ -112,8 +112,9 @@ class BoatSpec:
     """The boat generator's sea and hull parameters, with their defaults (the config's
     ``profiles:`` entries with ``generator: boat`` and ``psr profile boat``'s options set
     them by these names). Each is held to its rule in the config schema on construction;
-    a sea-state code fills in the spectrum's parameters left None
-    (:func:`boat_sea_and_hull`)."""
+    a sea-state code fills in the spectrum's parameters left None, and a grid left None
+    (``domain_m``, ``n``) is chosen for the sea: 400 m x 128 where that holds it, else
+    larger (:func:`psr.waves.choose_grid`, :func:`boat_sea_and_hull`)."""
 
     sea_state: int | None = 4
     spectrum: str = "jonswap"
@@ -123,8 +124,8 @@ class BoatSpec:
     wind_speed_mps: float | None = None
     direction_deg: float = 0.0
     spread: float | None = 2.0  # None: long-crested
-    domain_m: float = 400.0
-    n: int = 128
+    domain_m: float | None = None  # None: chosen for the sea (waves.choose_grid)
+    n: int | None = None
     length_m: float = 5.0
     beam_m: float = 2.0
     heading_deg: float = 0.0
@@ -150,7 +151,8 @@ BOAT_DURATION_S = 120.0
 def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
     """The sea and hull of a boat profile, and the parameters that made them (its provenance),
     from ``spec`` and/or :class:`BoatSpec`'s parameters by keyword. A sea-state code fills in
-    the spectrum's parameters not given explicitly."""
+    the spectrum's parameters not given explicitly; the grid not given is chosen for the sea
+    (:func:`psr.waves.choose_grid`), and the provenance names the grid used."""
     from . import waves
 
     spec = BoatSpec(**parameters) if spec is None else replace(spec, **parameters)
@@ -158,14 +160,18 @@ def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
     hs = spec.significant_height_m if spec.significant_height_m is not None else preset.get("significant_height_m")
     tp = spec.peak_period_s if spec.peak_period_s is not None else preset.get("peak_period_s")
     wind = spec.wind_speed_mps if spec.wind_speed_mps is not None else preset.get("wind_speed_mps")
-    sea = waves.sea(spec.spectrum, domain_m=spec.domain_m, n=spec.n, seed=spec.seed, direction_deg=spec.direction_deg,
+    hull_m = max(spec.length_m, spec.beam_m)  # a grid chosen or suggested holds the hull
+    domain, n = waves.choose_grid(spec.spectrum, significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind,
+                                  domain_m=spec.domain_m, n=spec.n, direction_deg=spec.direction_deg,
+                                  spread=spec.spread, min_domain_m=hull_m)
+    sea = waves.sea(spec.spectrum, domain_m=domain, n=n, seed=spec.seed, direction_deg=spec.direction_deg,
                     significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind, spread=spec.spread,
-                    min_domain_m=max(spec.length_m, spec.beam_m))  # a grid it suggests holds the hull
+                    min_domain_m=hull_m)
     # The hull starts in the middle of the (periodic) domain.
     hull = waves.Hull(length_m=spec.length_m, beam_m=spec.beam_m, heading_deg=spec.heading_deg,
-                      speed_mps=spec.speed_mps, start_m=(spec.domain_m / 2, spec.domain_m / 2))
+                      speed_mps=spec.speed_mps, start_m=(domain / 2, domain / 2))
     params = {"seed": spec.seed, **spec.as_dict()}  # the seed first, as the provenance has always had it
-    params.update(significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind)
+    params.update(significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind, domain_m=domain, n=n)
     return sea, hull, params
 
 

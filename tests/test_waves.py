@@ -196,7 +196,7 @@ def test_phillips_on_a_grid_that_holds_none_of_it():
 
 
 @pytest.mark.parametrize("spec, key", [
-    ({"significant_height_m": 30, "peak_period_s": 60, "sea_state": None}, "domain_m"),
+    ({"significant_height_m": 30, "peak_period_s": 60, "sea_state": None, "domain_m": 400}, "domain_m"),
     ({"significant_height_m": 1, "peak_period_s": 0.001, "sea_state": None}, "peak_period_s"),
     ({"spectrum": "phillips", "wind_speed_mps": 0.01}, "wind_speed_mps"),
     ({"domain_m": 1}, "domain_m"),
@@ -233,13 +233,13 @@ def test_frequency_spectrum_matches_wavespectra(spectrum, hs, tp):
 
 
 @pytest.mark.parametrize("argv", [
-    ["profile", "boat", "--hs", "30", "--tp", "60", "--out", "{d}/boat.csv"],
-    ["size", "--hs", "30", "--tp", "60", "--payload-kg", "10", "--out", "{d}/rig"],
+    ["profile", "boat", "--hs", "30", "--tp", "60", "--domain", "400", "--out", "{d}/boat.csv"],
+    ["size", "--hs", "30", "--tp", "60", "--domain", "400", "--payload-kg", "10", "--out", "{d}/rig"],
 ])
 def test_cli_refuses_a_sea_its_grid_cannot_hold(argv, tmp_path, capsys):
-    """psr size sized a rig for +-1.2 m from the 2.90 m sea it made of Hs 30 m at Tp 60 s and
-    labelled it Hs 30 m: now a usage error naming --domain and the grid to give, one line,
-    nothing written."""
+    """psr size sized a rig for +-1.2 m from the 2.90 m sea it made of Hs 30 m at Tp 60 s on
+    400 m and labelled it Hs 30 m: on a --domain the user gives, a usage error naming --domain
+    and the grid to give, one line, nothing written (left out, the grid is chosen)."""
     from psr.cli import main
 
     assert main([a.replace("{d}", str(tmp_path)) for a in argv]) == 2
