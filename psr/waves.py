@@ -186,6 +186,10 @@ def sea_grid(spectrum: str, peak_period_s: float, *, n: int = 128,
 #: (:func:`choose_grid`): a square of 400 m with 128 modes per side.
 DEFAULT_DOMAIN_M = 400.0
 DEFAULT_N = 128
+#: The most modes per side :func:`choose_grid` takes unasked: a profile's cost grows as n^2
+#: (the hull's surface is summed over n^2 / 2 modes), so at most 4 times the default's.
+#: More, and the sea is refused naming the grid; a user who gives it pays for it.
+CHOSEN_MAX_N = 256
 
 
 def choose_grid(spectrum: str, *, significant_height_m: float | None, peak_period_s: float | None,
@@ -200,8 +204,8 @@ def choose_grid(spectrum: str, *, significant_height_m: float | None, peak_perio
     and the hull (``min_domain_m``): every sea it held keeps its grid, and its profile its
     bytes. Else, for JONSWAP and Pierson-Moskowitz, the grid :func:`sea_grid` picks (a domain
     of 4 to 48 peak wavelengths) with ``n`` kept if given; a ``domain_m`` given keeps its
-    length and takes the fewest modes per side, of 128, 256 and 512, that hold the sea.
-    Where nothing holds it, the default: :func:`sea` and :func:`grid_problem` then refuse
+    length and takes the fewest modes per side, of 128 and 256, that hold the sea: never
+    more than :data:`CHOSEN_MAX_N` unasked. Where nothing holds it, the default: :func:`sea` and :func:`grid_problem` then refuse
     it, naming a grid that would, as for a grid the user gave."""
     domain = DEFAULT_DOMAIN_M if domain_m is None else domain_m
     modes = DEFAULT_N if n is None else n
@@ -222,14 +226,13 @@ def choose_grid(spectrum: str, *, significant_height_m: float | None, peak_perio
         return domain, modes
     if domain_m is None:
         fit = sea_grid(spectrum, peak_period_s, n=modes, spread=spread, direction_deg=direction_deg, gamma=gamma,
-                       min_domain_m=min_domain_m, max_n=MAX_MODES if n is None else n)
+                       min_domain_m=min_domain_m, max_n=CHOSEN_MAX_N if n is None else n)
         # sea_grid holds any Hs (the spectrum scales as Hs^2); holds() checks this one's
         if fit is not None and holds(*fit):
             return fit
         return domain, modes
-    for more in (256, MAX_MODES):
-        if more > modes and holds(domain, more):
-            return domain, more
+    if CHOSEN_MAX_N > modes and holds(domain, CHOSEN_MAX_N):
+        return domain, CHOSEN_MAX_N
     return domain, modes
 
 

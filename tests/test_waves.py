@@ -308,6 +308,25 @@ def test_a_grid_given_is_kept():
                              min_domain_m=450.0)[0] >= 450.0
 
 
+def test_chosen_grid_costs_at_most_256_modes_per_side():
+    """A profile's cost grows as n^2: unasked, psr takes up to 256 modes per side (a 50 m hull
+    on a 1 s sea), no more; a sea that needs 512 (a 300 m hull on a 2 s sea) is refused,
+    naming that grid, for the user to give."""
+    from psr import config
+
+    tp1 = dict(significant_height_m=0.1, peak_period_s=1.0, min_domain_m=50.0)
+    assert waves.choose_grid("jonswap", **tp1) == (50.0, 256) == waves.sea_grid("jonswap", 1.0, min_domain_m=50.0)
+    assert waves.choose_grid("jonswap", domain_m=50.0, **tp1) == (50.0, 256)
+    assert waves.choose_grid("jonswap", n=128, **tp1) == (400.0, 128)  # n given: kept, and refused
+    assert waves.sea_grid("jonswap", 2.0, min_domain_m=300.0) == (300.0, 512)
+    with pytest.raises(config._Bad) as bad:
+        config.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0},
+                          10.0, "profiles.b")
+    assert bad.value.key == "profiles.b.domain_m" and "simulate a 300 m domain with 512 modes" in bad.value.problem
+    config.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0,
+                       "domain_m": 300, "n": 512}, 10.0, "profiles.b")
+
+
 def test_config_and_profile_choose_the_grid(tmp_path):
     """A boat profile with no domain_m / n takes the grid that holds its sea, and says so in
     its header; one that sets them is held to them."""
@@ -388,8 +407,6 @@ def test_cli_size_chooses_the_grid(tmp_path, capsys, monkeypatch):
 
     monkeypatch.chdir(Path(__file__).parents[1])
     assert main(["size", "--sea-state", "6", "--duration", "10", "--payload-kg", "15", "--top6",
-                 str(tmp_path / "none.csv"), "--out", str(tmp_path / "rig"), "--json"]) in (0, 1), \
-        capsys.readouterr().err
-    err = capsys.readouterr().err
-    assert "argument --domain" not in err and "simulate a" not in err, err
-    assert json.loads((tmp_path / "rig" / "sizing.json").read_text())
+                 str(tmp_path / "none.csv"), "--out", str(tmp_path / "rig"), "--json"]) == 0, capsys.readouterr().err
+    assert json.loads(capsys.readouterr().out)["ok"] is True
+    assert json.loads((tmp_path / "rig" / "sizing.json").read_text())["ok"] is True
