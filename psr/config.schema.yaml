@@ -37,7 +37,8 @@ description: >
 #     (below); a boat profile of at most MAX_PROFILE_SAMPLES (1,000,000) samples
 #     (duration_s * tick_hz), a hull inside its domain, a spectrum with what it needs on a
 #     grid (domain_m, n) that holds it (the sea's Hs within 5 % of the one asked for:
-#     docs/motion.md); an import's source readable, at the rig's tick rate unless resample: true.
+#     docs/motion.md; domain_m and n left out are chosen to hold it, 400 m x 128 where that
+#     does); an import's source readable, at the rig's tick rate unless resample: true.
 type: object
 additionalProperties: false
 definitions:
@@ -73,8 +74,8 @@ definitions:
       wind_speed_mps: {type: number, exclusiveMinimum: 0, maximum: 100, description: "for the Phillips spectrum (default: from the sea state)"}
       direction_deg: {type: number, minimum: -360, maximum: 360, description: "wave direction from +x (default 0)"}
       spread: {type: [number, "null"], exclusiveMinimum: 0, maximum: 100, description: "s of the cos^2s spreading (default 2); null: long-crested"}
-      domain_m: {type: number, minimum: 1, maximum: 100000, description: "simulated sea, metres square (default 400); with n it must hold the spectrum: longer than its peak wavelength g Tp^2 / (2 pi)"}
-      n: {type: integer, minimum: 4, maximum: 512, multipleOf: 2, description: "modes per side, even (default 128)"}
+      domain_m: {type: number, minimum: 1, maximum: 100000, description: "simulated sea, metres square; left out (no default is filled in): 400 m, or larger when the sea's peak wavelength needs it (psr.waves.choose_grid, docs/motion.md); given, exactly this, and with n it must hold the spectrum: longer than its peak wavelength g Tp^2 / (2 pi)"}
+      n: {type: integer, minimum: 4, maximum: 512, multipleOf: 2, description: "modes per side, even; left out: 128, or 256 where a domain_m given needs them (psr.waves.choose_grid); given, exactly this"}
       length_m: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "hull length (default 5)"}
       beam_m: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "hull beam (default 2)"}
       heading_deg: {type: number, minimum: -360, maximum: 360, description: "heading from +x (default 0)"}

@@ -187,7 +187,7 @@ def sea_grid(spectrum: str, peak_period_s: float, *, n: int = 128,
 DEFAULT_DOMAIN_M = 400.0
 DEFAULT_N = 128
 #: The most modes per side :func:`choose_grid` takes unasked: a profile's cost grows as n^2
-#: (the hull's surface is summed over n^2 / 2 modes), so at most 4 times the default's.
+#: (the hull's surface is summed over n^2 / 2 modes): at most 4 times the default's modes.
 #: More, and the sea is refused naming the grid; a user who gives it pays for it.
 CHOSEN_MAX_N = 256
 
