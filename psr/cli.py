@@ -293,7 +293,7 @@ BOAT_OPTIONS = {"duration_s": "--duration", "sea_state": "--sea-state", "spectru
 
 #: The sea's grid options' help: left out, the grid is chosen for the sea (waves.choose_grid).
 GRID_HELP = {"domain_m": "simulated sea, m square (default: 400 m, or larger when the sea's peak wavelength "
-                         "needs it; the profile's header names the grid used)",
+                         "needs it)",
              "n": "modes per side (default: 128, or more when --domain is given and the sea needs them)"}
 
 
@@ -695,7 +695,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"s of the cos^2s directional spreading (default {D['spread']:g})")
     b.add_argument("--long-crested", action="store_true", help="all waves along --direction (no --spread)")
     b.add_argument("--domain", type=_option(BOAT + "domain_m"), default=D["domain_m"],
-                   help=GRID_HELP["domain_m"])
+                   help=GRID_HELP["domain_m"][:-1] + "; the profile's header names the grid used)")
     b.add_argument("--n", type=_option(BOAT + "n", integer=True), default=D["n"], help=GRID_HELP["n"])
     b.add_argument("--length", type=_option(BOAT + "length_m"), default=D["length_m"],
                    help=f"hull length, m (default {D['length_m']:g})")

@@ -410,3 +410,14 @@ def test_cli_size_chooses_the_grid(tmp_path, capsys, monkeypatch):
                  str(tmp_path / "none.csv"), "--out", str(tmp_path / "rig"), "--json"]) == 0, capsys.readouterr().err
     assert json.loads(capsys.readouterr().out)["ok"] is True
     assert json.loads((tmp_path / "rig" / "sizing.json").read_text())["ok"] is True
+
+
+@pytest.mark.parametrize("command", [("profile", "boat"), ("size",)])
+def test_help_says_how_the_grid_is_chosen(command, capsys):
+    from psr.cli import main
+
+    assert main([*command, "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--domain DOMAIN simulated sea, m square (default: 400 m, or larger when the sea's peak wavelength " \
+           "needs it" in out, out
+    assert "--n N modes per side (default: 128, or more when --domain is given" in out
