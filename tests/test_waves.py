@@ -196,7 +196,7 @@ def test_phillips_on_a_grid_that_holds_none_of_it():
 
 
 @pytest.mark.parametrize("spec, key", [
-    ({"significant_height_m": 30, "peak_period_s": 60, "sea_state": None}, "domain_m"),
+    ({"significant_height_m": 30, "peak_period_s": 60, "sea_state": None, "domain_m": 400}, "domain_m"),
     ({"significant_height_m": 1, "peak_period_s": 0.001, "sea_state": None}, "peak_period_s"),
     ({"spectrum": "phillips", "wind_speed_mps": 0.01}, "wind_speed_mps"),
     ({"domain_m": 1}, "domain_m"),
@@ -233,13 +233,13 @@ def test_frequency_spectrum_matches_wavespectra(spectrum, hs, tp):
 
 
 @pytest.mark.parametrize("argv", [
-    ["profile", "boat", "--hs", "30", "--tp", "60", "--out", "{d}/boat.csv"],
-    ["size", "--hs", "30", "--tp", "60", "--payload-kg", "10", "--out", "{d}/rig"],
+    ["profile", "boat", "--hs", "30", "--tp", "60", "--domain", "400", "--out", "{d}/boat.csv"],
+    ["size", "--hs", "30", "--tp", "60", "--domain", "400", "--payload-kg", "10", "--out", "{d}/rig"],
 ])
 def test_cli_refuses_a_sea_its_grid_cannot_hold(argv, tmp_path, capsys):
-    """psr size sized a rig for +-1.2 m from the 2.90 m sea it made of Hs 30 m at Tp 60 s and
-    labelled it Hs 30 m: now a usage error naming --domain and the grid to give, one line,
-    nothing written."""
+    """psr size sized a rig for +-1.2 m from the 2.90 m sea it made of Hs 30 m at Tp 60 s on
+    400 m and labelled it Hs 30 m: on a --domain the user gives, a usage error naming --domain
+    and the grid to give, one line, nothing written (left out, the grid is chosen)."""
     from psr.cli import main
 
     assert main([a.replace("{d}", str(tmp_path)) for a in argv]) == 2
@@ -261,3 +261,163 @@ def test_phillips_height_across_the_schema(wind, domain, n):
         assert wind**2 / waves.G < 0.1 * 2 * domain / n
         return
     assert sea.significant_height_m == pytest.approx(2.5, rel=1e-9)
+
+
+# -- the grid chosen from the spectrum where the user gives none ------------------------
+
+HULL = 5.0  # the default hull's length: the smallest domain a grid may have
+
+
+@pytest.mark.parametrize("code", [0, 2, 3, 4, 5])
+def test_omitted_grid_is_the_default_where_it_holds(code):
+    """Sea states the default 400 m x 128 grid holds keep it: their profiles are unchanged."""
+    p = waves.sea_state(code)
+    assert waves.choose_grid("jonswap", significant_height_m=p["significant_height_m"],
+                             peak_period_s=p["peak_period_s"], min_domain_m=HULL) == (400.0, 128)
+
+
+@pytest.mark.parametrize("hs, tp", [(waves.sea_state(c)["significant_height_m"], waves.sea_state(c)["peak_period_s"])
+                                    for c in (1, 6, 7, 8, 9)] + [(2.0, 15.0), (2.0, 20.0), (30.0, 60.0)])
+@pytest.mark.parametrize("spectrum", ["jonswap", "pierson-moskowitz"])
+def test_omitted_grid_holds_the_sea(spectrum, hs, tp):
+    """Where the default grid cannot hold the sea (refused before: JONSWAP's states 1, 6-9,
+    a 15-20 s swell), the grid chosen is the one the refusal named; where it can, the
+    default; and the sea made on it is the Hs asked for."""
+    default_holds = waves.grid_problem(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=400.0, n=128,
+                                       min_domain_m=HULL) is None
+    assert not (default_holds and spectrum == "jonswap")  # (Pierson-Moskowitz's broader peak: state 6 held)
+    domain, n = waves.choose_grid(spectrum, significant_height_m=hs, peak_period_s=tp, min_domain_m=HULL)
+    assert (domain, n) == ((400.0, 128) if default_holds else waves.sea_grid(spectrum, tp, n=128, min_domain_m=HULL))
+    sea = waves.sea(spectrum, significant_height_m=hs, peak_period_s=tp, domain_m=domain, n=n, min_domain_m=HULL)
+    assert sea.significant_height_m == pytest.approx(hs, rel=waves.HS_TOLERANCE)
+
+
+def test_a_grid_given_is_kept():
+    """A domain or modes per side the user gives is used exactly: given both, the grid is
+    theirs (and refused if it cannot hold the sea); given one, only the other is chosen."""
+    p = waves.sea_state(7)
+    sea7 = dict(significant_height_m=p["significant_height_m"], peak_period_s=p["peak_period_s"], min_domain_m=HULL)
+    assert waves.choose_grid("jonswap", domain_m=400, n=128, **sea7) == (400, 128)
+    assert waves.choose_grid("jonswap", n=256, **sea7) == (waves.sea_grid("jonswap", p["peak_period_s"], n=256,
+                                                                          max_n=256, min_domain_m=HULL)[0], 256)
+    assert waves.choose_grid("jonswap", domain_m=1500, **sea7) == (1500, 128)
+    # a domain too short for the peak at any modes per side: left to the refusal, naming --domain
+    assert waves.choose_grid("jonswap", domain_m=400, **sea7) == (400, 128)
+    # the default grid, were it short for the hull, is not the one chosen
+    assert waves.choose_grid("jonswap", significant_height_m=2.5, peak_period_s=waves.sea_state(4)["peak_period_s"],
+                             min_domain_m=450.0)[0] >= 450.0
+
+
+def test_chosen_grid_costs_at_most_256_modes_per_side():
+    """A profile's cost grows as n^2: unasked, psr takes up to 256 modes per side (a 50 m hull
+    on a 1 s sea), no more; a sea that needs 512 (a 300 m hull on a 2 s sea) is refused,
+    naming that grid, for the user to give."""
+    from psr import config
+
+    tp1 = dict(significant_height_m=0.1, peak_period_s=1.0, min_domain_m=50.0)
+    assert waves.choose_grid("jonswap", **tp1) == (50.0, 256) == waves.sea_grid("jonswap", 1.0, min_domain_m=50.0)
+    assert waves.choose_grid("jonswap", domain_m=50.0, **tp1) == (50.0, 256)
+    assert waves.choose_grid("jonswap", n=128, **tp1) == (400.0, 128)  # n given: kept, and refused
+    assert waves.sea_grid("jonswap", 2.0, min_domain_m=300.0) == (300.0, 512)
+    with pytest.raises(config._Bad) as bad:
+        config.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0},
+                          10.0, "profiles.b")
+    assert bad.value.key == "profiles.b.domain_m" and "simulate a 300 m domain with 512 modes" in bad.value.problem
+    config.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0,
+                       "domain_m": 300, "n": 512}, 10.0, "profiles.b")
+
+
+def test_config_and_profile_choose_the_grid(tmp_path):
+    """A boat profile with no domain_m / n takes the grid that holds its sea, and says so in
+    its header; one that sets them is held to them."""
+    from psr import config, motion
+
+    config.check_boat({"sea_state": 7}, 10.0, "profiles.b")  # refused before: 400 m cannot hold it
+    with pytest.raises(config._Bad) as bad:
+        config.check_boat({"sea_state": 7, "domain_m": 400}, 10.0, "profiles.b")
+    assert bad.value.key == "profiles.b.domain_m" and "simulate a 1500 m domain" in bad.value.problem
+    profile = motion.boat_profile(sea_state=7, duration_s=2.0)
+    assert (profile.meta["domain_m"], profile.meta["n"]) == (1500.0, 128)
+    motion.write_profile(profile, tmp_path / "p.csv")
+    header = (tmp_path / "p.csv").read_text()
+    assert "# domain_m: 1500.0\n# n: 128\n" in header
+    sea, hull, params = motion.boat_sea_and_hull(sea_state=9)
+    assert (sea.domain_m, sea.n, params["domain_m"]) == (3200.0, 128, 3200.0)
+    assert hull.start_m == (1600.0, 1600.0)  # mid-domain, the chosen one
+
+
+def test_omitted_grid_leaves_the_default_profile_unchanged(tmp_path):
+    """The default boat_state4 profile of config.yaml is byte for byte the one made on the
+    400 m x 128 grid it always had."""
+    from pathlib import Path
+
+    import yaml
+
+    from psr import motion
+
+    spec = dict(yaml.safe_load((Path(__file__).parents[1] / "config.yaml").read_text())["profiles"]["boat_state4"])
+    assert "domain_m" not in spec and "n" not in spec
+    spec = {k: v for k, v in spec.items() if k not in ("generator", "fit")}
+    motion.write_profile(motion.boat_profile(**spec), tmp_path / "auto.csv")
+    motion.write_profile(motion.boat_profile(**spec, domain_m=400.0, n=128), tmp_path / "given.csv")
+    assert (tmp_path / "auto.csv").read_bytes() == (tmp_path / "given.csv").read_bytes()
+
+
+@pytest.fixture(scope="module")
+def small_rig(solver, tmp_path_factory):
+    """The coarse rig's config and lookup table, as files for the CLI."""
+    import yaml
+    from conftest import SMALL_RIG_CONFIG
+
+    d = tmp_path_factory.mktemp("rig")
+    (d / "config.yaml").write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    solver.table.save(d / "t.npz")
+    return ["--config", str(d / "config.yaml"), "--table", str(d / "t.npz")]
+
+
+def test_cli_profile_boat_chooses_the_grid(small_rig, tmp_path, capsys):
+    """psr profile boat --sea-state 7 was refused on the 400 m default: now made on the grid
+    that holds it, named in its header; --sea-state 4's file is the 400 m x 128 one; an
+    explicit --domain that cannot hold the sea is still refused."""
+    from psr.cli import main
+
+    def run(*argv):
+        return main(["profile", "boat", *argv, "--fit", "scale", *small_rig])
+
+    assert run("--sea-state", "7", "--duration", "5", "--out", str(tmp_path / "s7.csv")) == 0
+    assert "# domain_m: 1500.0\n# n: 128\n" in (tmp_path / "s7.csv").read_text()
+    assert run("--sea-state", "4", "--duration", "20", "--out", str(tmp_path / "auto.csv")) == 0
+    assert run("--sea-state", "4", "--duration", "20", "--domain", "400", "--n", "128",
+               "--out", str(tmp_path / "given.csv")) == 0
+    assert (tmp_path / "auto.csv").read_bytes() == (tmp_path / "given.csv").read_bytes()
+    capsys.readouterr()
+    assert run("--sea-state", "7", "--domain", "400", "--out", str(tmp_path / "no.csv")) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "argument --domain:" in err and "simulate a 1500 m domain" in err, err
+    assert not (tmp_path / "no.csv").exists()
+
+
+def test_cli_size_chooses_the_grid(tmp_path, capsys, monkeypatch):
+    """psr size --sea-state 6 was refused on the 400 m default: now sized on the grid that
+    holds the sea."""
+    import json
+    from pathlib import Path
+
+    from psr.cli import main
+
+    monkeypatch.chdir(Path(__file__).parents[1])
+    assert main(["size", "--sea-state", "6", "--duration", "10", "--payload-kg", "15", "--top6",
+                 str(tmp_path / "none.csv"), "--out", str(tmp_path / "rig"), "--json"]) == 0, capsys.readouterr().err
+    assert json.loads(capsys.readouterr().out)["ok"] is True
+    assert json.loads((tmp_path / "rig" / "sizing.json").read_text())["ok"] is True
+
+
+@pytest.mark.parametrize("command", [("profile", "boat"), ("size",)])
+def test_help_says_how_the_grid_is_chosen(command, capsys):
+    from psr.cli import main
+
+    assert main([*command, "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "--domain DOMAIN simulated sea, m square (default: 400 m, or larger when the sea's peak wavelength " \
+           "needs it" in out, out
+    assert "--n N modes per side (default: 128, or more when --domain is given" in out
