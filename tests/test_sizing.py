@@ -439,11 +439,13 @@ def test_hostile_names_reach_the_written_files_as_data(sized, tmp_path):
     assert len(sizing.summary(hostile).splitlines()) == len(sizing.summary(result).splitlines())  # the terminal's
 
 
-CALM = {"sea_state": 1, "duration_s": 40, "seed": 2, "n": 32, "domain_m": 200}
+#: A calm sea whose heave and tilt need less rail than home does (sea state 1, on a grid that
+#: holds it, needs 0.18 m: more than home's 0.16 m, so it is given by Hs and Tp).
+CALM = {"significant_height_m": 0.05, "peak_period_s": 4, "duration_s": 40, "seed": 2}
 
 
 def test_a_calm_sea_gets_a_rail_that_holds_home():
-    """Sea state 1 needs less rail than home and its margins do: the rail is set by home
+    """A 5 cm sea needs less rail than home and its margins do: the rail is set by home
     (it used to fail on rig.home_height_m, naming no reason), and a ceiling below that
     says so."""
     base = psr_config.load(ROOT / "config.yaml")
