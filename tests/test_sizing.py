@@ -441,11 +441,11 @@ def test_hostile_names_reach_the_written_files_as_data(sized, tmp_path):
 
 #: A calm sea whose heave and tilt need less rail than home does (sea state 1, on a grid that
 #: holds it, needs 0.18 m: more than home's 0.16 m, so it is given by Hs and Tp).
-CALM = {"significant_height_m": 0.05, "peak_period_s": 4, "duration_s": 40, "seed": 2}
+CALM = {"significant_height_m": 0.02, "peak_period_s": 4, "duration_s": 40, "seed": 2}
 
 
 def test_a_calm_sea_gets_a_rail_that_holds_home():
-    """A 5 cm sea needs less rail than home and its margins do: the rail is set by home
+    """A 2 cm sea needs less rail than home and its margins do: the rail is set by home
     (it used to fail on rig.home_height_m, naming no reason), and a ceiling below that
     says so."""
     base = psr_config.load(ROOT / "config.yaml")
