@@ -348,6 +348,8 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     c_long, c_int, c_double = ctypes.c_long, ctypes.c_int, ctypes.c_double
     lib.psr_solve_points.restype = c_int
     lib.psr_solve_points.argtypes = [dbl, c_long, dbl, dbl, c_double, c_int, i8, i32, i8]
+    lib.psr_follow.restype = c_long
+    lib.psr_follow.argtypes = [dbl, c_long, c_long, dbl, dbl, c_double, c_int, c_int, c_double]
     lib.psr_solve_grid.restype = c_long
     lib.psr_solve_grid.argtypes = [dbl, c_double, dbl, c_long, dbl, c_long, c_long, c_long, dbl,
                                    c_double, c_int, c_double, dbl, i8, i32]

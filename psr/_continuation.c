@@ -243,6 +243,33 @@ int psr_solve_points(const double *p, long n, const double *H, double *X, double
     return 0;
 }
 
+/* A series of heights H (n x 3) followed from tick start - 1 (its corners in X): each tick
+ * from the previous tick's corners lifted by the rise of the sliders' mean (the guess of
+ * forward.follow), kept where Newton converges with det(J) of sign `sign` and the corners
+ * moved less than `jump` from the guess. Stops at the first tick that is not kept (its
+ * X row is left as Newton left it) and returns its index, or n when every tick is kept.
+ * The same Newton, guess and acceptance as follow's loop over solve_points, one call per
+ * block of ticks instead of one per tick. */
+long psr_follow(const double *p, long start, long n, const double *H, double *X, double tol, int maxit, int sign,
+                double jump) {
+    for (long k = start; k < n; k++) {
+        const double *hp = H + 3 * (k - 1), *hk = H + 3 * k;
+        double rise = ((hk[0] + hk[1]) + hk[2]) / 3.0 - ((hp[0] + hp[1]) + hp[2]) / 3.0; /* numpy's mean of 3 */
+        double *x = X + NX * k, guess[NX];
+        for (int i = 0; i < NX; i++) guess[i] = X[NX * (k - 1) + i] + (i % 3 == 2 ? rise : 0.0);
+        memcpy(x, guess, sizeof(guess));
+        int it, ds;
+        if (!newton(x, hk, p, tol, maxit, &it, &ds) || ds != sign) return k;
+        double worst = 0.0;
+        for (int i = 0; i < NX; i++) {
+            double d = fabs(x[i] - guess[i]);
+            if (!(d <= worst)) worst = d;
+        }
+        if (!(worst < jump)) return k;
+    }
+    return n;
+}
+
 /* The grid continuation gives up on a Newton call whose residual has not halved in 4
  * steps. Such calls are points off the branch (the mechanism cannot be assembled
  * there); they used to run all MAX_ITERATIONS steps, a fifth of the continuation's

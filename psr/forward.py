@@ -401,6 +401,24 @@ def follow(design: Design, heights_r: np.ndarray, start_corners=None) -> tuple[n
         ok[:] = False
         return x, ok
     sign = home_sign(design, heights_r[0])
+    lib = _compiled.library()
+    if lib is not None:
+        # One compiled call runs the ticks until one is not kept (the same Newton, guess
+        # and acceptance as the loop below, without a Python call per tick): a
+        # million-tick file in seconds instead of minutes.
+        h = np.ascontiguousarray(heights_r, dtype=float)
+        k = 1
+        while k < n:
+            k = lib.psr_follow(design.params, k, n, h, x, TOLERANCE * design.r**2, MAX_ITERATIONS, sign,
+                               BRANCH_JUMP_R)
+            if k < n:
+                ok[k] = False
+                try:
+                    x[k] = forward(design, heights_r[k]).corners.ravel()
+                except ValueError:
+                    x[k] = x[k - 1]
+                k += 1
+        return x, ok
     for k in range(1, n):
         guess = rigid_lift(x[k - 1], heights_r[k].mean() - heights_r[k - 1].mean())
         sol = solve_points(design, heights_r[k][None], guess[None])
