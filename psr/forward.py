@@ -386,11 +386,13 @@ def rigid_lift(corners, rise) -> np.ndarray:
     return corners + np.tile([0.0, 0.0, rise], 3)
 
 
-def follow(design: Design, heights_r: np.ndarray, start_corners=None) -> tuple[np.ndarray, np.ndarray]:
+def follow(design: Design, heights_r: np.ndarray, start_corners=None, sign=None) -> tuple[np.ndarray, np.ndarray]:
     """Corners along a series of slider heights (N, 3), each solved from the previous one,
     the first by continuation from the home pose (or ``start_corners``); and whether each
     stayed on the physical branch (N,). Where one did not, its corners are the fresh
-    continuation's, or the previous ones where there is none."""
+    continuation's, or the previous ones where there is none. ``sign``: the sign of
+    det(Jacobian) on the branch, if known (a series followed in parts keeps its first
+    part's); by default the home pose's at the first heights."""
     n = len(heights_r)
     x = np.empty((n, 9))
     ok = np.ones(n, bool)
@@ -400,7 +402,7 @@ def follow(design: Design, heights_r: np.ndarray, start_corners=None) -> tuple[n
         x[:] = np.nan
         ok[:] = False
         return x, ok
-    sign = home_sign(design, heights_r[0])
+    sign = home_sign(design, heights_r[0]) if sign is None else sign
     lib = _compiled.library()
     if lib is not None:
         # One compiled call runs the ticks until one is not kept (the same Newton, guess

@@ -24,7 +24,7 @@ from .design import Design
 from .dynamics import DynamicsError, Masses, Motor
 from .files import FileError, header_lines, parse_header, read_regular
 from .rig import Limits, Rig
-from .safety import Check, Commanded, SafetyReport, check_commanded
+from .safety import Check, SafetyReport, check_positions
 from .workspace import Constraints
 
 STEPS_FORMAT = "psr-steps/2"
@@ -694,7 +694,7 @@ def verify(path, rig: Rig | None = None) -> Verification:
                 raise MotionFileError(f"{mf.path}: made for another rig: header {key} is {theirs[key]!r}, "
                                       f"the config's rig has {ours[key]!r}")
     against = rig if rig is not None else own
-    report, pose, branch = check_commanded(against, Commanded.from_positions(against, mf.pos))
+    report, pose, branch = check_positions(against, mf.pos)  # block by block: bounded memory
     if rig is None and own.masses is None:
         report.checks.append(Check("torque", False, "not measured: the file records no masses or motor",
                                    "the whole file (check it against your config: --config)"))

@@ -10,11 +10,11 @@ a file that export writes passes the checker and a file export refuses fails it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from .forward import evaluate_pose, follow  # noqa: F401 (follow: re-exported, its home is psr.forward)
+from .forward import evaluate_pose, follow, home_sign  # noqa: F401 (follow: re-exported, its home is psr.forward)
 from .rig import Limits, Rig
 
 
@@ -100,22 +100,55 @@ def central_differences(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarra
     return first, second
 
 
+class _Worst:
+    """A check of per-tick, per-slider excess over a limit (> 0 fails; NaN fails),
+    gathered block by block of ticks: the first failure, the worst one and their count,
+    or the closest approach; the same ticks and text as over the whole file at once
+    (ties go to the earliest tick, then the lowest slider)."""
+
+    def __init__(self, name, limit_text, unit, fmt="{:.4g}"):
+        self.name, self.limit_text, self.unit, self.fmt = name, limit_text, unit, fmt
+        self.bad = 0
+        self.first = self.worst = self.closest = None  # (excess, text)
+
+    def add(self, excess, values, t_s, offset):
+        excess = np.where(np.isnan(excess), np.inf, excess)
+        bad = excess > 0
+
+        def at(k, i):
+            return k + offset, i, self.fmt.format(values[k, i]), t_s[k]
+
+        if not bad.any():
+            if not self.bad:
+                k, i = np.unravel_index(np.argmax(excess), excess.shape)
+                if self.closest is None or excess[k, i] > self.closest[0]:
+                    self.closest = (excess[k, i], at(k, i))
+            return
+        ticks, sliders = np.nonzero(bad)
+        if self.first is None:
+            self.first = (None, at(ticks[0], sliders[0]))
+        wk, wi = np.unravel_index(np.argmax(np.where(bad, excess, -np.inf)), excess.shape)
+        if self.worst is None or excess[wk, wi] > self.worst[0]:
+            self.worst = (excess[wk, wi], at(wk, wi))
+        self.bad += int(bad.sum())
+
+    def check(self) -> Check:
+        if not self.bad:
+            k, i, value, _ = self.closest[1]
+            return Check(self.name, True, f"closest {value} {self.unit} (slider {i + 1}, tick {k}); "
+                                          f"limit {self.limit_text}")
+        k, i, value, t = self.first[1]
+        first = f"tick {k} (t = {t:.2f} s), slider {i + 1}: {value} {self.unit}, limit {self.limit_text}"
+        k, i, value, t = self.worst[1]
+        worst = f"tick {k} (t = {t:.2f} s), slider {i + 1}: {value} {self.unit} ({self.bad} ticks x sliders fail)"
+        return Check(self.name, False, worst, first)
+
+
 def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}"):
     """A check from per-tick, per-slider excess over a limit (> 0 fails; NaN fails)."""
-    excess = np.where(np.isnan(excess), np.inf, excess)
-    bad = excess > 0
-    if not bad.any():
-        k, i = np.unravel_index(np.argmax(excess), excess.shape)
-        return Check(name, True, f"closest {fmt.format(values[k, i])} {unit} (slider {i + 1}, tick {k}); "
-                                 f"limit {limit_text}")
-    ticks, sliders = np.nonzero(bad)
-    k, i = ticks[0], sliders[0]
-    first = (f"tick {k} (t = {t_s[k]:.2f} s), slider {i + 1}: {fmt.format(values[k, i])} {unit}, "
-             f"limit {limit_text}")
-    wk, wi = np.unravel_index(np.argmax(np.where(bad, excess, -np.inf)), excess.shape)
-    worst = (f"tick {wk} (t = {t_s[wk]:.2f} s), slider {wi + 1}: {fmt.format(values[wk, wi])} {unit} "
-             f"({int(bad.sum())} ticks x sliders fail)")
-    return Check(name, False, worst, first)
+    w = _Worst(name, limit_text, unit, fmt)
+    w.add(excess, values, t_s, 0)
+    return w.check()
 
 
 def _worse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -123,50 +156,130 @@ def _worse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.where(np.abs(a) >= np.abs(b), a, b)
 
 
-def check_commanded(rig: Rig, cmd: Commanded) -> tuple[SafetyReport, dict, np.ndarray]:
+#: Ticks checked at a time: the memory a check needs stays bounded (about 100 MB) however
+#: long the file; every result is the one over the whole file at once.
+BLOCK = 1 << 16
+#: A file of at most this many ticks gets every forward output back (``pose``); a longer
+#: one only POSE_LONG (the poses a replay reports), to keep its memory bounded.
+POSE_ALL_TICKS = 1 << 18
+POSE_LONG = ("center", "roll_deg", "pitch_deg", "yaw_deg")
+#: Ticks either side of a block its checks read: the smoothed derivatives two, the spike
+#: check's neighbours' level six.
+_MARGIN = 8
+
+
+def _part(cmd: "Commanded", lo: int, hi: int) -> "Commanded":
+    return Commanded(*(getattr(cmd, f.name)[lo:hi] for f in fields(Commanded)))
+
+
+def check_positions(rig: Rig, pos, block: int = BLOCK) -> tuple[SafetyReport, dict, np.ndarray]:
+    """:func:`check_commanded` of the motion that positions ``pos`` (N, 3) (whole steps
+    from home, tick 0 home) command, without building it whole: block by block, each
+    block's commanded motion from the positions around it."""
+    pos = np.asarray(pos, dtype=np.int64)
+    if pos.ndim != 2 or pos.shape[1] != 3 or len(pos) < 1:
+        raise ValueError(f"commanded positions must be (N, 3), got shape {pos.shape}")
+    n, tick_hz = len(pos), rig.tick_hz
+
+    def part(lo, hi):
+        lo, hi = max(0, lo), min(n, hi)
+        a, b = max(0, lo - _MARGIN), min(n, hi + _MARGIN)
+        c = Commanded.from_positions(rig, pos[a:b])
+        if a > 0:  # the first tick's steps are from the tick before, not from home
+            c.steps[0] = pos[a] - pos[a - 1]
+        c = _part(c, lo - a, hi - a)
+        c.t_s = np.arange(lo, hi) / tick_hz
+        return c
+
+    return _check(rig, n, part, block)
+
+
+def check_commanded(rig: Rig, cmd: "Commanded", block: int = BLOCK) -> tuple[SafetyReport, dict, np.ndarray]:
     """Every safety check on commanded motion; returns the report, the forward poses at
-    every tick and whether each tick stayed on the physical branch. Writes nothing."""
+    every tick (all outputs up to POSE_ALL_TICKS ticks, else POSE_LONG) and whether each
+    tick stayed on the physical branch. Writes nothing. Runs block by block of ``block``
+    ticks, with the same results as over the whole motion at once."""
+    return _check(rig, len(cmd.t_s), lambda lo, hi: _part(cmd, max(lo, 0), min(hi, len(cmd.t_s))), block)
+
+
+def _check(rig: Rig, n: int, part, block: int) -> tuple[SafetyReport, dict, np.ndarray]:
     if not isinstance(rig.limits, Limits):
         raise TypeError("rig.limits must be a psr.rig.Limits")
     lim = Limits(**rig.limits.as_dict())  # re-validated: every limit finite and in range
-    design, c, t = rig.design, rig.constraints, cmd.t_s
-    heights_r = cmd.heights_m / rig.r_m
-    corners, branch = follow(design, heights_r)
-    pose = evaluate_pose(design, np.nan_to_num(corners), heights_r)
-    report = SafetyReport()
-    left = (~branch)[:, None] * np.ones((len(t), 1))
-    report.checks.append(_first_and_worst("physical branch", left - 0.5, left, "0 (stays on it)", t,
-                                          "(1 = left the branch)", "{:.0f}"))
+    design, c = rig.design, rig.constraints
     limit = design.ball_joint_limit_deg - lim.ball_joint_margin_deg
-    report.checks.append(_first_and_worst("ball joint", pose["ball_joint_deg"] - limit, pose["ball_joint_deg"],
-                                          f"{limit:g} deg ({design.ball_joint_limit_deg:g} less "
-                                          f"{lim.ball_joint_margin_deg:g} margin)", t, "deg"))
-    if c.eq16 is not None:
-        angle = np.degrees(np.arcsin(np.clip(pose["arm_normal_cos"], -1, 1)))
-        floor = math.degrees(math.asin(c.eq16)) + lim.eq16_margin_deg
-        report.checks.append(_first_and_worst("Eq. 16", floor - angle, angle,
-                                              f">= {floor:.2f} deg (asin {c.eq16:g} + {lim.eq16_margin_deg:g} margin)",
-                                              t, "deg"))
+    floor = math.degrees(math.asin(c.eq16)) + lim.eq16_margin_deg if c.eq16 is not None else None
+    lo_m, hi_m = rig.travel_m[0] + lim.rail_margin_m, rig.travel_m[1] - lim.rail_margin_m
+    checks = [_Worst("physical branch", "0 (stays on it)", "(1 = left the branch)", "{:.0f}"),
+              _Worst("ball joint", f"{limit:g} deg ({design.ball_joint_limit_deg:g} less "
+                                   f"{lim.ball_joint_margin_deg:g} margin)", "deg")]
+    if floor is not None:
+        checks.append(_Worst("Eq. 16", f">= {floor:.2f} deg (asin {c.eq16:g} + {lim.eq16_margin_deg:g} margin)", "deg"))
     if c.eq14:
-        report.checks.append(_first_and_worst("Eq. 14", -pose["arm_dot_rail"], pose["arm_dot_rail"], ">= 0", t, "r"))
-    lo, hi = rig.travel_m[0] + lim.rail_margin_m, rig.travel_m[1] - lim.rail_margin_m
-    h = cmd.heights_m
-    report.checks.append(_first_and_worst("rail travel", np.maximum(h - hi, lo - h), h,
-                                          f"{lo:g}..{hi:g} m (travel less {lim.rail_margin_m:g} m margin)", t, "m"))
+        checks.append(_Worst("Eq. 14", ">= 0", "r"))
     # Speed and acceleration: as the controller runs the ticks, and as the smoothed
     # derivatives of the paper's method; each check fails on the worse of the two.
-    speed = _worse(cmd.tick_speed_mps, cmd.smooth_speed_mps)
-    report.checks.append(_first_and_worst("speed", np.abs(speed) - lim.speed_mps, speed,
-                                          f"{lim.speed_mps:g} m/s (per tick and smoothed)", t, "m/s"))
-    accel = _worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
-    report.checks.append(_first_and_worst("acceleration", np.abs(accel) - lim.acceleration_mps2, accel,
-                                          f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", t, "m/s^2"))
-    report.checks.append(_first_and_worst("steps per tick", np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps,
-                                          f"{lim.steps_per_tick:g}", t, "steps", "{:.0f}"))
-    report.checks.append(_spikes(cmd, lim))
-    if rig.masses is not None and rig.motor is not None:
-        report.checks.append(_torque(rig, cmd, corners, branch))
-    return report, pose, branch
+    checks += [_Worst("rail travel", f"{lo_m:g}..{hi_m:g} m (travel less {lim.rail_margin_m:g} m margin)", "m"),
+               _Worst("speed", f"{lim.speed_mps:g} m/s (per tick and smoothed)", "m/s"),
+               _Worst("acceleration", f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", "m/s^2"),
+               _Worst("steps per tick", f"{lim.steps_per_tick:g}", "steps", "{:.0f}"),
+               _Worst("spike", f"{lim.spike_factor:g} x the neighbours' level, at least {lim.spike_floor_steps:g} steps",
+                      "steps jump", "{:.0f}")]
+    torque = _Torque(rig) if rig.masses is not None and rig.motor is not None else None
+    branch = np.ones(n, bool)
+    keep = model_outputs() if n <= POSE_ALL_TICKS else POSE_LONG
+    poses = {key: [] for key in keep}
+    corners = sign = prev_h = None
+    for a in range(0, n, block):
+        b = min(n, a + block)
+        wide = part(a - _MARGIN, b + _MARGIN)  # the spike check reads the neighbours' steps
+        inner = max(0, a - _MARGIN) if a else 0
+        cmd = _part(wide, a - inner, b - inner)
+        t = cmd.t_s
+        heights_r = cmd.heights_m / rig.r_m
+        if a and not branch[0]:  # no pose at the first tick: none anywhere (follow's rule)
+            corners_b = np.full((b - a, 9), np.nan)
+            branch[a:b] = False
+        elif corners is None:
+            corners_b, branch[a:b] = follow(design, heights_r)
+            sign = None
+        else:
+            corners_b, ok = follow(design, np.concatenate([prev_h[None], heights_r]), start_corners=corners,
+                                   sign=sign)
+            corners_b, branch[a:b] = corners_b[1:], ok[1:]
+        if sign is None:
+            sign = home_sign(design, heights_r[0])
+        corners, prev_h = corners_b[-1].copy(), heights_r[-1]
+        pose = evaluate_pose(design, np.nan_to_num(corners_b), heights_r)
+        for key in keep:
+            poses[key].append(pose[key])
+        left = (~branch[a:b])[:, None] * np.ones((b - a, 1))
+        values = [(left - 0.5, left), (pose["ball_joint_deg"] - limit, pose["ball_joint_deg"])]
+        if floor is not None:
+            angle = np.degrees(np.arcsin(np.clip(pose["arm_normal_cos"], -1, 1)))
+            values.append((floor - angle, angle))
+        if c.eq14:
+            values.append((-pose["arm_dot_rail"], pose["arm_dot_rail"]))
+        h = cmd.heights_m
+        speed = _worse(cmd.tick_speed_mps, cmd.smooth_speed_mps)
+        accel = _worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
+        jump, allowed = _spike_excess(wide.steps, lim)
+        jump, allowed = jump[a - inner:b - inner], allowed[a - inner:b - inner]
+        values += [(np.maximum(h - hi_m, lo_m - h), h), (np.abs(speed) - lim.speed_mps, speed),
+                   (np.abs(accel) - lim.acceleration_mps2, accel),
+                   (np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps), (jump - allowed, jump)]
+        for check, (excess, value) in zip(checks, values):
+            check.add(excess, value, t, a)
+        if torque is not None:
+            torque.add(cmd, corners_b, branch[a:b], a)
+    report = SafetyReport([w.check() for w in checks] + ([torque.check()] if torque is not None else []))
+    return report, {key: np.concatenate(v) for key, v in poses.items()}, branch
+
+
+def model_outputs() -> tuple:
+    from .model import POSE_OUTPUTS
+
+    return POSE_OUTPUTS
 
 
 def commanded_forces(rig: Rig, cmd: Commanded, corners):
@@ -181,35 +294,74 @@ def commanded_forces(rig: Rig, cmd: Commanded, corners):
                                accel_mps2=_worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2))
 
 
+class _Torque:
+    """Every tick's required motor torque at its speed within the pull-out curve divided
+    by the safety factor, gathered block by block (as :class:`_Worst`); not measured
+    once a tick has left the physical branch."""
+
+    def __init__(self, rig: Rig):
+        self.rig = rig
+        self.off_branch = None  # (tick, t)
+        self.bad = 0
+        self.first = self.worst = self.least = None  # (margin, text)
+
+    def add(self, cmd: "Commanded", corners, branch, offset):
+        if self.off_branch is not None:
+            return
+        t = cmd.t_s
+        if not branch.all():  # no pose, no forces: the branch check has failed already
+            k = int(np.argmax(~branch))
+            self.off_branch = (k + offset, t[k])
+            return
+        f = commanded_forces(self.rig, cmd, corners)
+        required, available = np.abs(f.torque_nm), f.available_nm
+        excess = np.where(np.isfinite(required), required - available, np.inf)
+
+        def at(k, i):
+            return (f"tick {k + offset} (t = {t[k]:.2f} s), slider {i + 1}: {required[k, i]:.3g} N m needed at "
+                    f"{f.speed_rev_s[k, i]:+.3g} rev/s, {available[k, i]:.3g} N m available "
+                    f"(curve / {self.rig.motor.safety_factor:g})")
+
+        def less(new, old):  # np.argmin's order: the first NaN, else the least
+            return old is None or (not np.isnan(old[0]) and (np.isnan(new) or new < old[0]))
+
+        bad = excess > 0
+        if not bad.any():
+            if not self.bad:
+                k, i = np.unravel_index(np.argmin(f.margin), f.margin.shape)
+                if less(f.margin[k, i], self.least):
+                    self.least = (f.margin[k, i], at(k, i))
+            return
+        ticks, sliders = np.nonzero(bad)
+        if self.first is None:
+            self.first = (None, at(ticks[0], sliders[0]))
+        k, i = np.unravel_index(np.argmin(np.where(bad, f.margin, np.inf)), bad.shape)
+        if less(f.margin[k, i], self.worst):
+            self.worst = (f.margin[k, i], at(k, i))
+        self.bad += int(bad.sum())
+
+    def check(self) -> Check:
+        if self.off_branch is not None:
+            k, t = self.off_branch
+            return Check("torque", False, "not measured off the physical branch", f"tick {k} (t = {t:.2f} s)")
+        if not self.bad:
+            return Check("torque", True, f"least margin {self.least[0]:.3g}: " + self.least[1])
+        return Check("torque", False, self.worst[1] + f" ({self.bad} ticks x sliders fail)", self.first[1])
+
+
 def _torque(rig: Rig, cmd: Commanded, corners, branch) -> Check:
     """Every tick's required motor torque at its speed within the pull-out curve divided
     by the safety factor."""
-    t = cmd.t_s
-    if not branch.all():  # no pose, no forces: the branch check has failed already
-        k = int(np.argmax(~branch))
-        return Check("torque", False, "not measured off the physical branch", f"tick {k} (t = {t[k]:.2f} s)")
-    f = commanded_forces(rig, cmd, corners)
-    required, available = np.abs(f.torque_nm), f.available_nm
-    excess = np.where(np.isfinite(required), required - available, np.inf)
-
-    def at(k, i):
-        return (f"tick {k} (t = {t[k]:.2f} s), slider {i + 1}: {required[k, i]:.3g} N m needed at "
-                f"{f.speed_rev_s[k, i]:+.3g} rev/s, {available[k, i]:.3g} N m available "
-                f"(curve / {rig.motor.safety_factor:g})")
-
-    bad = excess > 0
-    if not bad.any():
-        k, i = np.unravel_index(np.argmin(f.margin), f.margin.shape)
-        return Check("torque", True, f"least margin {f.margin[k, i]:.3g}: " + at(k, i))
-    ticks, sliders = np.nonzero(bad)
-    k, i = np.unravel_index(np.argmin(np.where(bad, f.margin, np.inf)), bad.shape)
-    return Check("torque", False, at(k, i) + f" ({int(bad.sum())} ticks x sliders fail)", at(ticks[0], sliders[0]))
+    torque = _Torque(rig)
+    torque.add(cmd, corners, branch, 0)
+    return torque.check()
 
 
-def _spikes(cmd: Commanded, lim: Limits) -> Check:
-    """A tick whose step count jumps far beyond its neighbours': the jump from their mean
-    against their local level (mean |steps| over five ticks either side)."""
-    s = cmd.steps.astype(float)
+def _spike_excess(steps: np.ndarray, lim: Limits) -> tuple[np.ndarray, np.ndarray]:
+    """Each tick's jump in step count from its neighbours' mean, and the jump allowed:
+    the spike factor times their local level (mean |steps| over five ticks either side),
+    at least the floor. (N, 3) each."""
+    s = steps.astype(float)
     p = np.concatenate([s[:1], s, s[-1:]])
     jump = np.abs(s - 0.5 * (p[:-2] + p[2:]))
     kernel = np.ones(11)
@@ -217,6 +369,12 @@ def _spikes(cmd: Commanded, lim: Limits) -> Check:
     # "full" and centred: "same" would return the kernel's length for a file shorter than it
     level = np.stack([np.convolve(np.abs(s[:, i]), kernel / 10, mode="full")[5:5 + len(s)] for i in range(3)],
                      axis=1)
-    allowed = np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
+    return jump, np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
+
+
+def _spikes(cmd: Commanded, lim: Limits) -> Check:
+    """A tick whose step count jumps far beyond its neighbours': the jump from their mean
+    against their local level (mean |steps| over five ticks either side)."""
+    jump, allowed = _spike_excess(cmd.steps, lim)
     return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
                             f"at least {lim.spike_floor_steps:g} steps", cmd.t_s, "steps jump", "{:.0f}")
