@@ -114,8 +114,9 @@ def _newton_system() -> ca.Function:
 def _source() -> str:
     f = _newton_system()  # the work array sizes below are its
     pointwise = [getattr(model, name)() for name in model.POINTWISE]
+    mapped = _mapped()
     cg = ca.CodeGenerator("psr_model", {"with_header": False, "with_export": False})
-    for fn in [f, *pointwise]:
+    for fn in [f, *pointwise, *mapped]:
         cg.add(fn)
     sizes = (
         f"#define PSR_SZ_ARG {f.sz_arg()}\n#define PSR_SZ_RES {f.sz_res()}\n"
@@ -128,7 +129,60 @@ def _source() -> str:
     # library each call goes through the PLT. Static, the compiler inlines them.
     generated = re.sub(r"^casadi_real (casadi_\w+)\(", r"static inline casadi_real \1(", cg.dump(), flags=re.M)
     return (generated + "\n" + sizes + _C_LOOP.read_text() + "".join(_eval_wrapper(fn) for fn in pointwise)
-            + _C_GEOMETRY.read_text())
+            + "".join(_map_wrapper(fn) for fn in mapped) + _C_GEOMETRY.read_text())
+
+
+def _mapped() -> list[ca.Function]:
+    """Functions of one output evaluated at every tick of a motion (:func:`evaluate_map`):
+    the belt forces of the torque check, which CasADi's virtual machine evaluates at about
+    15 us a tick (a minute for a million-tick file)."""
+    from . import dynamics
+
+    return [dynamics.inverse_dynamics()]
+
+
+#: The names :func:`evaluate_map` evaluates compiled.
+MAPPED = ("inverse_dynamics",)
+
+
+def _map_wrapper(f: ca.Function) -> str:
+    """C that evaluates ``f`` (one output) at n points: input j of point k at
+    ``ins[j] + strides[j] * k`` (stride 0: shared by every point), outputs packed per point."""
+    name = f.name()
+    return f"""
+static casadi_int {name}_iw[{f.sz_iw()} + 1];
+static casadi_real {name}_w[{f.sz_w()} + 1];
+int psr_map_{name}(long n, const double *const *ins, const long *strides, double *out) {{
+    const casadi_real *arg[{f.sz_arg()}];
+    casadi_real *res[{f.sz_res()}];
+    for (long k = 0; k < n; k++) {{
+        for (int j = 0; j < {f.n_in()}; j++) arg[j] = ins[j] + strides[j] * k;
+        res[0] = out + {f.nnz_out(0)} * k;
+        if ({name}(arg, res, {name}_iw, {name}_w, 0)) return 1;
+    }}
+    return 0;
+}}
+"""
+
+
+def evaluate_map(fn: ca.Function, columns) -> np.ndarray | None:
+    """``fn`` (one of MAPPED) at N points, compiled: per-point inputs as (N, k) arrays,
+    shared ones 1-D; (N, nnz of the output), or None where there is no compiled library
+    (the caller evaluates it with CasADi: the same expressions)."""
+    lib = library() if fn.name() in MAPPED else None
+    if lib is None:
+        return None
+    n = max(len(c) for c in columns if np.ndim(c) == 2)
+    args = [np.ascontiguousarray(c, dtype=float) for c in columns]
+    for j, a in enumerate(args):
+        if a.size != (n * fn.nnz_in(j) if a.ndim == 2 else fn.nnz_in(j)):
+            raise ValueError(f"{fn.name()}: input {fn.name_in(j)} has shape {a.shape}")
+    out = np.empty((n, fn.nnz_out(0)))
+    ins = (ctypes.c_void_p * len(args))(*[a.ctypes.data for a in args])
+    strides = (ctypes.c_long * len(args))(*[fn.nnz_in(j) if a.ndim == 2 else 0 for j, a in enumerate(args)])
+    if getattr(lib, f"psr_map_{fn.name()}")(n, ins, strides, out.ctypes.data):
+        raise RuntimeError(f"psr: evaluating {fn.name()} failed")
+    return out
 
 
 def _compiler() -> str | None:
@@ -368,6 +422,10 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
                                                  dbl, c_double, c_double, c_long, dbl, dbl, dbl, c_long_p, c_long_p]
     lib.psr_pieces.restype = c_long
     lib.psr_pieces.argtypes = [c_long, c_long, i8]
+    for name in MAPPED:
+        fn = getattr(lib, f"psr_map_{name}")
+        fn.restype = c_int
+        fn.argtypes = [c_long, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_void_p]
     lib.psr_stats.restype = None
     lib.psr_stats.argtypes = [np.ctypeslib.ndpointer(np.int64, flags="C_CONTIGUOUS")]
     for name in model.POINTWISE:

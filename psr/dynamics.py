@@ -354,6 +354,11 @@ def _evaluate(fn: ca.Function, *columns) -> np.ndarray:
     rows, cols = fn.size_out(0)
     if n == 0:
         return np.zeros((0, rows) if cols == 1 else (0, rows, cols))
+    from ._compiled import evaluate_map
+
+    compiled = evaluate_map(fn, columns)  # the same expressions, compiled (the torque check's forces)
+    if compiled is not None:
+        return compiled if cols == 1 else compiled.reshape(n, cols, rows).transpose(0, 2, 1)
     args = [np.asarray(c, float).T if np.ndim(c) == 2 else np.asarray(c, float) for c in columns]
     out = np.asarray(fn.map(n, "serial")(*args)).reshape(rows, n, cols).transpose(1, 0, 2)
     return out[:, :, 0] if cols == 1 else out
