@@ -597,6 +597,11 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     if samples > MAX_PROFILE_SAMPLES:
         raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
                                           f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
+    from .profile import BOAT_S_PER_SAMPLE, PLAN_S_PER_SAMPLE, run_problem
+
+    long_run = run_problem(samples, BOAT_S_PER_SAMPLE + PLAN_S_PER_SAMPLE, tick_hz, "generate and fit to the rig")
+    if long_run:  # refused before a sea is made: it would run for minutes
+        raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {long_run}")
     domain = spec.get("domain_m", BOAT_DEFAULTS["domain_m"])
     for key in ("length_m", "beam_m"):
         length = spec.get(key, BOAT_DEFAULTS[key])

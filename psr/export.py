@@ -20,7 +20,7 @@ import numpy as np
 from . import motionfile
 from .files import atomic_write, check_target
 from .inverse import OutOfReach
-from .profile import Profile, ProfileError
+from .profile import PLAN_S_PER_SAMPLE, Profile, ProfileError, check_run
 from .rig import Limits
 from .safety import Check, Commanded, SafetyReport, UnsafeProfile, central_differences, check_commanded, follow
 
@@ -127,6 +127,8 @@ def plan(solver, profile: Profile, phase=None) -> tuple[Trajectory | None, Safet
     ``phase``, if given, is called with "plan" and "check" as each begins (a progress bar)."""
     phase = phase or (lambda name: None)
     Limits(**solver.rig.limits.as_dict())  # refuses to start on a limit that is not finite and in range
+    check_run(len(profile), PLAN_S_PER_SAMPLE, solver.rig.tick_hz, "plan and check", "the profile is",
+              "split it into shorter profiles")  # before minutes of inverse solutions
     phase("plan")
     try:
         traj = trajectory(solver, profile)

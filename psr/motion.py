@@ -5,12 +5,14 @@ its file format are :mod:`psr.profile` (re-exported here, where psr has always h
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from .profile import (COLUMNS, FORMAT, Profile, ProfileError, check_samples, check_tick_hz, check_timing,
-                      floor_or_inf, import_profile, read_profile, resample, write_profile)
+from .profile import (BOAT_S_PER_SAMPLE, COLUMNS, FORMAT, MAX_RUN_S, PLAN_S_PER_SAMPLE, Profile, ProfileError,
+                      check_run, check_samples, check_tick_hz, check_timing, floor_or_inf, import_profile,
+                      read_profile, resample, write_profile)
 
 __all__ = ["COLUMNS", "FORMAT", "LEVELS", "BOAT_PARAMETERS", "BoatSpec", "Profile", "ProfileError", "boat_profile",
            "boat_sea_and_hull", "check_samples", "check_tick_hz", "check_timing", "import_profile", "level_sets",
@@ -64,8 +66,11 @@ def _smooth_ring(ring: np.ndarray, spacing_deg: float = 0.2, window_deg: float =
 def _resample_path(points: np.ndarray, speed: float, tick_hz: float) -> np.ndarray:
     seg = np.hypot(*np.diff(points, axis=0).T)
     s = np.concatenate([[0.0], np.cumsum(seg)])
-    n = check_samples(floor_or_inf(s[-1] / speed * tick_hz) + 1,
-                      f"the validation path ({s[-1]:.0f} deg long) at {speed:g} deg/s and {tick_hz:g} Hz")
+    where = f"the validation path ({s[-1]:.0f} deg long) at {speed:g} deg/s and {tick_hz:g} Hz"
+    n = check_samples(floor_or_inf(s[-1] / speed * tick_hz) + 1, where)
+    slowest = s[-1] * tick_hz * PLAN_S_PER_SAMPLE / MAX_RUN_S
+    check_run(n, PLAN_S_PER_SAMPLE, tick_hz, "fit to the rig", where + " is",
+              f"speed_deg_s (--speed-deg-s) at least {math.ceil(slowest * 100) / 100:g}")
     at = np.minimum(np.arange(n) * speed / tick_hz, s[-1])
     if at[-1] < s[-1]:
         at = np.append(at, s[-1])
@@ -181,6 +186,8 @@ def boat_profile(spec: BoatSpec | None = None, /, *, duration_s: float = BOAT_DU
     _check_parameter("boat_profile", "duration_s", duration_s)
     tick_hz = check_tick_hz(tick_hz)
     n = check_samples(floor_or_inf(duration_s * tick_hz) + 1, f"{duration_s:g} s at {tick_hz:g} Hz")
+    check_run(n, BOAT_S_PER_SAMPLE + PLAN_S_PER_SAMPLE, tick_hz, "generate and fit to the rig",
+              f"duration_s: {duration_s:g} s at {tick_hz:g} Hz is", "shorten duration_s (--duration)")
     blocks = waves.surface_blocks(n)
     with progress.phases(f"boat profile {n} samples", 1 + blocks) as bar:
         bar.phase("sea spectrum")

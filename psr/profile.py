@@ -142,6 +142,43 @@ def check_samples(n: float, what: str) -> int:
     return int(n)
 
 
+#: One run of a generator, of a profile's fit to the rig or of an export may take this
+#: long (CPU seconds, estimated from the samples): a longer one is refused before it
+#: starts, naming the option that sets its length (docs/motion.md, "Bounds").
+MAX_RUN_S = 30.0
+#: CPU seconds per sample, measured by benchmarks/bench_endurance.py: the plan (the
+#: exact inverse along the series and every safety check: psr check, export, and the fit
+#: of every profile psr makes), and the boat generator's sea surface under the hull at
+#: its default 128 x 128 modes.
+PLAN_S_PER_SAMPLE = 1.0e-3
+BOAT_S_PER_SAMPLE = 1.2e-3
+
+
+def _minutes(seconds: float) -> str:
+    return f"{seconds:.0f} s" if seconds < 120 else f"{seconds / 60:.0f} min" if seconds < 7200 \
+        else f"{seconds / 3600:.1f} h"
+
+
+def run_problem(n: float, per_sample_s: float, tick_hz: float, what: str) -> str | None:
+    """Why a run over ``n`` samples at ``per_sample_s`` each (generating, fitting,
+    exporting) is refused before it starts, or None: its estimate above MAX_RUN_S. The
+    text gives the estimate and the most samples (and seconds at ``tick_hz``) allowed."""
+    if not n * per_sample_s > MAX_RUN_S:
+        return None
+    most = int(MAX_RUN_S / per_sample_s)
+    return (f"{n:,.0f} samples, about {_minutes(n * per_sample_s)} to {what} "
+            f"({per_sample_s * 1e3:.2g} ms a sample); psr runs at most {MAX_RUN_S:g} s of that: "
+            f"{most:,} samples ({(most - 1) / tick_hz:,.0f} s at {tick_hz:g} Hz)")
+
+
+def check_run(n: float, per_sample_s: float, tick_hz: float, what: str, where: str, fix: str) -> None:
+    """:func:`run_problem` as a :class:`ProfileError`: ``where`` names the input, ``fix``
+    the option to change."""
+    problem = run_problem(n, per_sample_s, tick_hz, what)
+    if problem:
+        raise ProfileError(f"{where} {problem}: {fix}")
+
+
 def _number(cell: str, where: str) -> float:
     text = cell.strip()
     if _PLAIN.match(text):
@@ -359,6 +396,8 @@ def resample(profile: Profile, tick_hz: float, where: str = "the profile") -> Pr
     span = float(profile.t_s[-1] - profile.t_s[0])
     n = check_samples(floor_or_inf(span * tick_hz + 1e-9) + 1,
                       f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s")
+    check_run(n, PLAN_S_PER_SAMPLE, tick_hz, "fit to the rig", f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s are",
+              "resample a shorter span or at a lower tick rate")
     t = profile.t_s[0] + np.arange(n) / tick_hz
     interp = lambda v: np.interp(t, profile.t_s, v)  # noqa: E731
     return Profile(t - t[0], interp(profile.roll_deg), interp(profile.pitch_deg), interp(profile.heave_m),
