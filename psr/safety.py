@@ -172,7 +172,7 @@ def _part(cmd: "Commanded", lo: int, hi: int) -> "Commanded":
     return Commanded(*(getattr(cmd, f.name)[lo:hi] for f in fields(Commanded)))
 
 
-def check_positions(rig: Rig, pos, block: int = BLOCK) -> tuple[SafetyReport, dict, np.ndarray]:
+def check_positions(rig: Rig, pos, block: int | None = None) -> tuple[SafetyReport, dict, np.ndarray]:
     """:func:`check_commanded` of the motion that positions ``pos`` (N, 3) (whole steps
     from home, tick 0 home) command, without building it whole: block by block, each
     block's commanded motion from the positions around it."""
@@ -194,15 +194,16 @@ def check_positions(rig: Rig, pos, block: int = BLOCK) -> tuple[SafetyReport, di
     return _check(rig, n, part, block)
 
 
-def check_commanded(rig: Rig, cmd: "Commanded", block: int = BLOCK) -> tuple[SafetyReport, dict, np.ndarray]:
+def check_commanded(rig: Rig, cmd: "Commanded", block: int | None = None) -> tuple[SafetyReport, dict, np.ndarray]:
     """Every safety check on commanded motion; returns the report, the forward poses at
     every tick (all outputs up to POSE_ALL_TICKS ticks, else POSE_LONG) and whether each
     tick stayed on the physical branch. Writes nothing. Runs block by block of ``block``
-    ticks, with the same results as over the whole motion at once."""
+    ticks (default BLOCK), with the same results as over the whole motion at once."""
     return _check(rig, len(cmd.t_s), lambda lo, hi: _part(cmd, max(lo, 0), min(hi, len(cmd.t_s))), block)
 
 
-def _check(rig: Rig, n: int, part, block: int) -> tuple[SafetyReport, dict, np.ndarray]:
+def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dict, np.ndarray]:
+    block = BLOCK if block is None else int(block)
     if not isinstance(rig.limits, Limits):
         raise TypeError("rig.limits must be a psr.rig.Limits")
     lim = Limits(**rig.limits.as_dict())  # re-validated: every limit finite and in range

@@ -1,0 +1,98 @@
+"""Endurance files: ``psr check`` (the independent checker, every safety check) of steps
+files of 100,000 and 1,000,000 ticks (2.8 and 28 hours at 10 Hz), each in a fresh
+process: wall and CPU time and peak RSS, beside the baseline (the same process with psr
+imported and its compiled library loaded, no file read). Also the CPU time a sample of
+generating and planning profiles costs, the figures behind psr.profile's run bound.
+
+The long files are an ordinary export (600 s of sea state 4, scaled to fit) repeated
+cycle after cycle: each cycle starts and ends at home, at rest, so the file is as valid
+as the export; psr cannot export a day-long profile in one run (docs/motion.md, "Bounds").
+
+    .venv/bin/python benchmarks/bench_endurance.py          # about a minute on an idle machine
+"""
+
+import json
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+TICKS = (100_000, 1_000_000)
+#: The rig of config.yaml with the tests' coarser lookup table (it sets only the inverse's
+#: warm start, and builds in seconds).
+RIG = {"rig": {"lookup_table": {"increments": 400}}}
+
+CHILD = r"""
+import json, resource, sys, time
+import pandas  # noqa: F401 (imported by the reader; part of the baseline)
+import psr.config
+from psr import _compiled, motionfile
+from psr.rig import rig_from_config
+rig = rig_from_config(psr.config.load(sys.argv[2]))
+_compiled.library()
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+out = {"baseline_mb": base}
+if sys.argv[1] != "-":
+    wall, cpu = time.perf_counter(), time.process_time()
+    v = motionfile.verify(sys.argv[1], rig)
+    out.update(ok=v.ok, ticks=len(v.file.pos), wall_s=time.perf_counter() - wall, cpu_s=time.process_time() - cpu,
+               peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+print(json.dumps(out))
+"""
+
+
+def child(path, config) -> dict:
+    run = subprocess.run([sys.executable, "-c", CHILD, str(path), str(config)], capture_output=True, text=True,
+                         cwd=ROOT, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    if run.returncode:
+        raise SystemExit(run.stderr)
+    return json.loads(run.stdout.strip().splitlines()[-1])
+
+
+def main():
+    import yaml
+
+    from psr import export, lookup, motion, motionfile
+    from psr.inverse import InverseSolver
+    from psr.rig import rig_from_config
+
+    rig = rig_from_config(RIG)
+    solver = InverseSolver(rig, lookup.build(rig))
+    t = time.process_time()
+    sea = motion.boat_profile(sea_state=4, duration_s=600, seed=1, tick_hz=rig.tick_hz, n=128, domain_m=400)
+    boat_s = (time.process_time() - t) / len(sea)
+    sea = motion.boat_profile(sea_state=4, duration_s=600, seed=1, tick_hz=rig.tick_hz, n=64, domain_m=300).scaled(0.9)
+    t = time.process_time()
+    traj, report = export.plan(solver, sea)
+    plan_s = (time.process_time() - t) / len(sea)
+    assert report.ok, report.failure_text()
+    print(f"CPU a sample: boat sea surface (128 x 128 modes) {boat_s * 1e3:.2f} ms, plan (inverse along the series "
+          f"and every check) {plan_s * 1e3:.2f} ms; psr.profile has {motion.BOAT_S_PER_SAMPLE * 1e3:g} and "
+          f"{motion.PLAN_S_PER_SAMPLE * 1e3:g} ms")
+    header = motionfile.header_of(rig, traj.lead_in, traj.lead_out, len(traj.t_s), report, "bench_endurance")
+    with tempfile.TemporaryDirectory() as tmp:
+        config = Path(tmp) / "config.yaml"
+        config.write_text(yaml.safe_dump(RIG))
+        base = child("-", config)
+        print(f"baseline (psr imported, compiled library loaded): peak RSS {base['baseline_mb']:.0f} MB")
+        for ticks in TICKS:
+            cycles = round((ticks - 1) / (len(traj.pos) - 1))
+            pos = np.concatenate([np.tile(traj.pos[:-1], (cycles, 1)), np.zeros((1, 3), np.int64)])
+            path = Path(tmp) / f"endurance{ticks}.steps.csv"
+            t = time.perf_counter()
+            path.write_text(motionfile.steps_text(rig, pos, dict(header, ticks=len(pos))))
+            written = time.perf_counter() - t
+            r = child(path, config)
+            print(f"{r['ticks']:>9,} ticks ({r['ticks'] / rig.tick_hz / 3600:.1f} h, {path.stat().st_size / 1e6:.0f} MB): "
+                  f"check {r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU, peak RSS {r['peak_mb']:.0f} MB "
+                  f"({r['peak_mb'] - r['baseline_mb']:.0f} MB over the baseline), {'safe' if r['ok'] else 'UNSAFE'}; "
+                  f"writing the text {written:.1f} s")
+            path.unlink()
+
+
+if __name__ == "__main__":
+    main()

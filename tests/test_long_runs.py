@@ -1,0 +1,262 @@
+"""Long runs: checking a long motion file in bounded memory and linear time, with the
+results of the whole file at once; generators that refuse a run of minutes before it
+starts (docs/export.md, "Long files"; docs/motion.md, "Bounds")."""
+
+import hashlib
+import importlib
+import re
+import time
+import tracemalloc
+
+import numpy as np
+import pytest
+import yaml
+
+from psr import export, motion, motionfile, safety
+from psr.cli import main
+from psr.profile import ProfileError
+
+from conftest import SMALL_RIG_CONFIG
+
+fw = importlib.import_module("psr.forward")  # the module: psr.forward is also its function
+
+
+@pytest.fixture(scope="module")
+def exported(solver, tmp_path_factory):
+    """A config, an ordinary export (steps and G-code) of a 30-second sea, and its positions."""
+    d = tmp_path_factory.mktemp("long")
+    cfg = d / "config.yaml"
+    cfg.write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    table = d / "table.npz"
+    solver.table.save(table)
+    profile = motion.boat_profile(sea_state=4, duration_s=30, seed=2, n=32, domain_m=200)
+    prof = d / "p.profile.csv"
+    motion.write_profile(profile, prof)
+    steps, gcode = d / "p.steps.csv", d / "p.gcode"
+    traj, report = export.export(solver, profile, {"steps": steps, "gcode": gcode}, source=str(prof))
+    assert report.ok
+    return {"dir": d, "cfg": cfg, "table": table, "prof": prof, "steps": steps, "gcode": gcode, "pos": traj.pos,
+            "header": motionfile.read(steps).header}
+
+
+def long_file(exported, ticks, path):
+    """A valid steps file of about ``ticks`` ticks: the export's whole cycles (each ends
+    at home, at rest) one after another, as psr writes it."""
+    pos = exported["pos"]
+    cycles = max(1, round((ticks - 1) / (len(pos) - 1)))
+    body = np.concatenate([np.tile(pos[:-1], (cycles, 1)), np.zeros((1, 3), np.int64)])
+    header = {k: v for k, v in exported["header"].items() if k != "format"}
+    header["ticks"] = len(body)
+    rig = motionfile.rig_from_header(exported["header"])
+    path.write_text(motionfile.steps_text(rig, body, header))
+    return path, body
+
+
+# -- the same results as before: the reader, the follow, the checks ------------------------
+
+def reference_read(path):
+    """The steps reader as it was (one line and one cell at a time): the positions."""
+    lines = path.read_text()[:-1].split("\n")
+    k = next(i for i, line in enumerate(lines) if not line.startswith("#"))
+    pos = []
+    for line in lines[k + 1:]:
+        cells = line.split(",")
+        assert len(cells) == 8 and re.fullmatch(r"(0|[1-9][0-9]{0,9})\.[0-9]{4,6}", cells[1])
+        assert all(re.fullmatch(r"0|-?[1-9][0-9]{0,14}", c) for i, c in enumerate(cells) if i != 1)
+        pos.append([int(c) for c in cells[5:]])
+    return np.array(pos, np.int64)
+
+
+def reference_follow(design, heights_r):
+    """forward.follow as it was: one solve_points call per tick."""
+    n = len(heights_r)
+    x, ok = np.empty((n, 9)), np.ones(n, bool)
+    x[0] = fw.forward(design, heights_r[0]).corners.ravel()
+    sign = fw.home_sign(design, heights_r[0])
+    for k in range(1, n):
+        guess = fw.rigid_lift(x[k - 1], heights_r[k].mean() - heights_r[k - 1].mean())
+        sol = fw.solve_points(design, heights_r[k][None], guess[None])
+        if sol.converged[0] and sol.det_sign[0] == sign \
+                and np.max(np.abs(sol.corners[0].ravel() - guess)) < fw.BRANCH_JUMP_R:
+            x[k] = sol.corners[0].ravel()
+        else:
+            ok[k] = False
+            try:
+                x[k] = fw.forward(design, heights_r[k]).corners.ravel()
+            except ValueError:
+                x[k] = x[k - 1]
+    return x, ok
+
+
+def test_the_compiled_follow_is_the_per_tick_follow(solver, exported):
+    rig = solver.rig
+    heights_r = (rig.home_height_m + exported["pos"] / rig.steps_per_m) / rig.r_m
+    # stretched, the path leaves the branch at some ticks and comes back at others
+    stretched = heights_r[:400] * np.array([1.0, 1.3, 0.8])
+    for h in (heights_r, stretched):
+        got, ok = fw.follow(rig.design, h)
+        want, ok_want = reference_follow(rig.design, h)
+        # the same Newton from the same guess with the same acceptance: the same corners
+        np.testing.assert_array_equal(ok, ok_want)
+        np.testing.assert_array_equal(got, want)
+    assert not ok.all() and ok.sum() > 10  # the stretched path exercised both ways
+
+
+def unsafe_positions(pos):
+    """The export's positions made to fail several checks: stretched, with spikes."""
+    bad = np.rint(pos * np.array([1.0, 1.8, 1.2])).astype(np.int64)
+    bad[len(bad) // 3] += 900
+    bad[len(bad) // 2, 1] -= 2500
+    bad[-1] = 0
+    return bad
+
+
+@pytest.mark.parametrize("which", ["safe", "unsafe"])
+def test_block_by_block_checks_are_the_whole_file_checks(solver, exported, which):
+    rig = solver.rig
+    pos = exported["pos"] if which == "safe" else unsafe_positions(exported["pos"])
+    whole, pose, branch = safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=len(pos))
+    assert whole.ok == (which == "safe") and len(whole.checks) == 10
+    for block in (97, 256):  # block edges inside the smoothed derivatives' and the spike check's reach
+        for report, pose_b, branch_b in (
+                safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=block),
+                safety.check_positions(rig, pos, block=block)):
+            assert report.text() == whole.text()
+            np.testing.assert_array_equal(branch_b, branch)
+            for key in pose:
+                np.testing.assert_array_equal(pose_b[key], pose[key])
+
+
+def test_an_ordinary_export_checks_and_replays_as_before(exported, capsys):
+    """``psr check`` and ``psr replay`` of a normal export: the report of the whole file
+    at once, from the positions read one cell at a time."""
+    path, cfg = exported["steps"], exported["cfg"]
+    pos = reference_read(path)
+    np.testing.assert_array_equal(motionfile.read(path).pos, pos)
+    v = motionfile.verify(path, motionfile.rig_from_header(exported["header"]))
+    rig = v.rig
+    whole, pose, _ = safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=len(pos))
+    assert [c.summary for c in v.report.checks[1:]] == [c.summary for c in whole.checks]
+    assert main(["check", str(path), "--config", str(cfg)]) == 0
+    out = capsys.readouterr().out
+    assert out.strip().endswith("safe: 11 of 11 checks pass")
+    for c in whole.checks:
+        assert f"PASS  {c.name:16s} {c.summary}" in out
+    assert main(["replay", str(path), "--config", str(cfg), "--profile", str(exported["prof"])]) == 0
+    out = capsys.readouterr().out
+    a, b = v.file.header["lead_in_ticks"], len(pos) - v.file.header["lead_out_ticks"]
+    profile = motion.read_profile(exported["prof"])
+    err = np.hypot(pose["roll_deg"][a:b] - profile.roll_deg, pose["pitch_deg"][a:b] - profile.pitch_deg)
+    assert f"roll-pitch error max {np.max(err):.4f} deg" in out
+
+
+CELLS = ["0", "-0", "00", "07", "-5", "5-", "--5", "+5", "1.5", "", " 1", "123456789012345", "1234567890123456",
+         "-123456789012345", "1e3", "0x1"]
+TIMES = ["0.0000", "0.000000", "00.0000", "1.000", "1.0000000", "1234567890.0000", "12345678901.0000", ".0000",
+         "-0.1000", "0.10-00", "1.00.00", "1,0000", "01.0000", "0.1e00"]
+
+
+@pytest.mark.parametrize("column,cell", [(3, c) for c in CELLS] + [(1, c) for c in TIMES])
+def test_the_block_reader_holds_every_cell_to_the_per_cell_rules(exported, tmp_path, column, cell):
+    """A cell the reader's rules refuse raises the per-cell error naming its line and
+    column, wherever it is; one they accept is read (then the sums and times decide)."""
+    text = exported["steps"].read_text()
+    lines = text[:-1].split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("tick,")) + 3
+    cells = lines[k].split(",")
+    cells[column] = cell
+    lines[k] = ",".join(cells)
+    rest = [line for line in lines if not line.startswith("# sha256:")]
+    at = next(i for i, line in enumerate(lines) if line.startswith("# sha256:"))
+    digest = hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest()
+    path = tmp_path / "x.steps.csv"
+    path.write_text("\n".join(rest[:at] + [f"# sha256: {digest}"] + rest[at:]) + "\n")
+    try:
+        motionfile._steps_line(path, k + 1, lines[k])
+        expected = None
+    except motionfile.MotionFileError as err:
+        expected = str(err)
+    with pytest.raises(motionfile.MotionFileError) as err:
+        motionfile.read(path)  # an accepted cell changes a tick: a later rule refuses it
+    if expected is not None:
+        assert str(err.value) == expected
+    else:
+        assert "cells" not in str(err.value) and "is not a" not in str(err.value)
+
+
+# -- bounded memory, linear time -----------------------------------------------------------
+
+def test_a_long_file_is_checked_in_bounded_memory(exported, tmp_path, monkeypatch):
+    """With small blocks, checking 5 times the ticks takes less than 5 times the memory."""
+    monkeypatch.setattr(safety, "BLOCK", 2048)
+    monkeypatch.setattr(safety, "POSE_ALL_TICKS", 2048)
+    monkeypatch.setattr(motionfile, "_BLOCK", 2048)
+    rig = motionfile.rig_from_header(exported["header"])
+    peaks = {}
+    for ticks in (10_000, 50_000):
+        path, body = long_file(exported, ticks, tmp_path / f"long{ticks}.steps.csv")
+        tracemalloc.start()
+        v = motionfile.verify(path, rig)
+        peaks[ticks] = tracemalloc.get_traced_memory()[1] / len(body)
+        tracemalloc.stop()
+        assert v.ok and len(v.pose["roll_deg"]) == len(body)
+    # bytes a tick fall with the ticks: the blocks' memory is fixed (peaks traced, not timed:
+    # the same on every run); what grows is the file's text and bytes, the positions and
+    # the poses kept for a replay, about 250 bytes a tick (the whole-file check: over 1,000)
+    assert peaks[50_000] < 0.9 * peaks[10_000]
+    assert peaks[50_000] < 400
+
+
+def test_a_long_file_is_checked_in_linear_time(exported, tmp_path):
+    """50,000 ticks (an hour and a half at 10 Hz) in seconds; loosely linear."""
+    rig = motionfile.rig_from_header(exported["header"])
+    times = {}
+    for ticks in (5_000, 50_000):
+        path, body = long_file(exported, ticks, tmp_path / f"t{ticks}.steps.csv")
+        t = time.process_time()
+        assert motionfile.verify(path, rig).ok
+        times[ticks] = (time.process_time() - t) / len(body)
+    assert times[50_000] < 3 * times[5_000]  # per tick: no worse than linear (the old follow was 40x this)
+    assert times[50_000] * 1e6 < 200  # us a tick of CPU (the whole check took 500 before)
+
+
+# -- generators refuse a run of minutes before it starts -----------------------------------
+
+def test_a_day_long_sea_is_refused_before_it_starts(exported, capsys):
+    t = time.perf_counter()
+    code = main(["profile", "boat", "--duration", "86400", "--out", str(exported["dir"] / "sea.csv"),
+                 "--config", str(exported["cfg"]), "--table", str(exported["table"])])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err and time.perf_counter() - t < 10
+    assert err.startswith("psr profile: argument --duration: 86400 s at 10 Hz is 864,001 samples, about ")
+    assert "at most 30 s" in err and not (exported["dir"] / "sea.csv").exists()
+
+
+def test_a_long_resample_is_refused_before_it_starts(exported, capsys):
+    two = exported["dir"] / "two.csv"
+    two.write_text("t_s,roll_deg,pitch_deg,heave_m\n0,0,0,0\n99999.9,1,0,0\n")
+    code = main(["profile", "import", str(two), "--resample", "--out", str(exported["dir"] / "o.csv"),
+                 "--config", str(exported["cfg"]), "--table", str(exported["table"])])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and "\n" not in err
+    assert "1,000,000 samples, about 17 min to fit to the rig" in err and "resample a shorter span" in err
+
+
+def test_a_slow_validation_path_is_refused_naming_the_speed(solver):
+    path = motion.validation_path  # the path alone: the workspace is the rig's
+    from shapely.geometry import Polygon
+
+    square = Polygon([(-30, -30), (30, -30), (30, 30), (-30, 30)])
+    assert len(path(square, speed_deg_s=5.0)) > 100
+    with pytest.raises(ProfileError, match=r"--speed-deg-s\) at least [0-9.]+$") as err:
+        path(square, speed_deg_s=0.1)
+    at_least = float(str(err.value).rsplit(" ", 1)[1])
+    assert len(path(square, speed_deg_s=at_least)) <= motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE
+
+
+def test_the_plan_refuses_a_profile_of_minutes(solver):
+    n = int(motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE) + 1
+    t = np.arange(n) / 10
+    profile = motion.Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0})
+    with pytest.raises(ProfileError, match="the profile is 30,001 samples, about 30 s to plan and check"):
+        export.plan(solver, profile)
