@@ -34,13 +34,21 @@ from psr import _compiled, motionfile
 from psr.rig import rig_from_config
 rig = rig_from_config(psr.config.load(sys.argv[2]))
 _compiled.library()
-base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-out = {"baseline_mb": base}
+
+
+def status(key):
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) / 1024 for line in f if line.startswith(key + ":"))
+
+
+out = {"baseline_mb": status("VmRSS"), "startup_peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 if sys.argv[1] != "-":
+    with open("/proc/self/clear_refs", "w") as f:
+        f.write("5")  # resets the peak (VmHWM) to the current RSS: the check's own peak, not the start-up's
     wall, cpu = time.perf_counter(), time.process_time()
     v = motionfile.verify(sys.argv[1], rig)
     out.update(ok=v.ok, ticks=len(v.file.pos), wall_s=time.perf_counter() - wall, cpu_s=time.process_time() - cpu,
-               peak_mb=resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+               peak_mb=status("VmHWM"))
 print(json.dumps(out))
 """
 
@@ -78,7 +86,8 @@ def main():
         config = Path(tmp) / "config.yaml"
         config.write_text(yaml.safe_dump(RIG))
         base = child("-", config)
-        print(f"baseline (psr imported, compiled library loaded): peak RSS {base['baseline_mb']:.0f} MB")
+        print(f"baseline (psr imported, compiled library loaded): RSS {base['baseline_mb']:.0f} MB "
+              f"(peak while starting {base['startup_peak_mb']:.0f} MB)")
         for ticks in TICKS:
             cycles = round((ticks - 1) / (len(traj.pos) - 1))
             pos = np.concatenate([np.tile(traj.pos[:-1], (cycles, 1)), np.zeros((1, 3), np.int64)])

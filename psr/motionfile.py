@@ -103,8 +103,10 @@ def steps_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
     head = header_lines({"format": STEPS_FORMAT, **header})
     body = [",".join(STEPS_COLUMNS)]
-    body += [f"{k},{k / rig.tick_hz:.6f}," + ",".join(str(int(v)) for v in steps[k]) + ","
-             + ",".join(str(int(v)) for v in pos[k]) for k in range(len(pos))]
+    # Python ints and floats, not numpy scalars: a million ticks format in seconds, not a minute
+    t_s = (np.arange(len(pos)) / rig.tick_hz).tolist()
+    body += [f"{k},{t:.6f},{s[0]},{s[1]},{s[2]},{p[0]},{p[1]},{p[2]}"
+             for k, (t, s, p) in enumerate(zip(t_s, steps.tolist(), pos.tolist()))]
     return _with_hash(head + body, "#", len(head))
 
 

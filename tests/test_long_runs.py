@@ -260,3 +260,19 @@ def test_the_plan_refuses_a_profile_of_minutes(solver):
     profile = motion.Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0})
     with pytest.raises(ProfileError, match="the profile is 30,001 samples, about 30 s to plan and check"):
         export.plan(solver, profile)
+
+
+@pytest.mark.parametrize("tick_hz", [10.0, 7.3, 1000.0])
+def test_the_steps_writer_writes_what_it_wrote_before(exported, tick_hz):
+    """The body from Python numbers (fast) is the body formatted from numpy's, line for line."""
+    from dataclasses import replace
+
+    rig = replace(motionfile.rig_from_header(exported["header"]), tick_hz=tick_hz)
+    rng = np.random.default_rng(3)
+    pos = np.concatenate([[[0, 0, 0]], rng.integers(-10**14, 10**14, size=(500, 3)), [[0, 0, 0]]])
+    steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
+    want = [f"{k},{k / rig.tick_hz:.6f}," + ",".join(str(int(v)) for v in steps[k]) + ","
+            + ",".join(str(int(v)) for v in pos[k]) for k in range(len(pos))]
+    header = {k: v for k, v in exported["header"].items() if k != "format"}
+    got = motionfile.steps_text(rig, pos, header)[:-1].split("\n")
+    assert got[-len(pos):] == want
