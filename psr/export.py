@@ -176,6 +176,10 @@ def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, 
     if not scale:
         raise ProfileError("the profile is out of the rig's reach or limits: " + report.failure_text().split(": ", 1)[1]
                            + " (scale it down with --fit scale, or fit: scale in the config)")
+    # 10 more plans: refused here, before they start, where they would run for minutes
+    check_run(10 * len(profile), PLAN_S_PER_SAMPLE, solver.rig.tick_hz, "plan and check (10 plans of "
+              f"{len(profile):,} samples to fit the scale)", "scaling the profile to fit is",
+              "scale it yourself or fit a shorter profile")
     lo, hi = 0.0, 1.0
     with progress.phases("fitting the profile to the rig", 10) as bar:  # 10 halvings to 0.1 %
         while hi - lo > 1e-3:

@@ -276,3 +276,16 @@ def test_the_steps_writer_writes_what_it_wrote_before(exported, tick_hz):
     header = {k: v for k, v in exported["header"].items() if k != "format"}
     got = motionfile.steps_text(rig, pos, header)[:-1].split("\n")
     assert got[-len(pos):] == want
+
+
+def test_fitting_by_scale_refuses_ten_plans_of_minutes(solver, monkeypatch):
+    """A profile the rig cannot run, long enough that ten more plans would take minutes."""
+    n = int(motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE / 10) + 1
+    t = np.arange(n) / 10
+    profile = motion.Profile(t, 60 * np.sin(t), np.zeros(n), np.zeros(n), {"tick_hz": 10.0})
+    planned = []
+    plan = export.plan
+    monkeypatch.setattr(export, "plan", lambda *a, **k: planned.append(1) or plan(*a, **k))
+    with pytest.raises(ProfileError, match=r"scaling the profile to fit is 30,010 samples, .*10 plans of 3,001"):
+        export.fit_to_rig(solver, profile, scale=True)
+    assert len(planned) == 1  # the first plan only
