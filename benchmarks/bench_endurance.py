@@ -96,7 +96,8 @@ def main():
             path.write_text(motionfile.steps_text(rig, pos, dict(header, ticks=len(pos))))
             written = time.perf_counter() - t
             r = child(path, config)
-            print(f"{r['ticks']:>9,} ticks ({r['ticks'] / rig.tick_hz / 3600:.1f} h, {path.stat().st_size / 1e6:.0f} MB): "
+            hours, mb = r["ticks"] / rig.tick_hz / 3600, path.stat().st_size / 1e6
+            print(f"{r['ticks']:>9,} ticks ({hours:.1f} h, {mb:.0f} MB): "
                   f"check {r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU, peak RSS {r['peak_mb']:.0f} MB "
                   f"({r['peak_mb'] - r['baseline_mb']:.0f} MB over the baseline), {'safe' if r['ok'] else 'UNSAFE'}; "
                   f"writing the text {written:.1f} s")

@@ -396,7 +396,8 @@ def resample(profile: Profile, tick_hz: float, where: str = "the profile") -> Pr
     span = float(profile.t_s[-1] - profile.t_s[0])
     n = check_samples(floor_or_inf(span * tick_hz + 1e-9) + 1,
                       f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s")
-    check_run(n, PLAN_S_PER_SAMPLE, tick_hz, "fit to the rig", f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s are",
+    check_run(n, PLAN_S_PER_SAMPLE, tick_hz, "fit to the rig",
+              f"{where}: resampled at {tick_hz:g} Hz, its {span:g} s are",
               "resample a shorter span or at a lower tick rate")
     t = profile.t_s[0] + np.arange(n) / tick_hz
     interp = lambda v: np.interp(t, profile.t_s, v)  # noqa: E731

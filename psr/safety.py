@@ -224,7 +224,8 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
                _Worst("speed", f"{lim.speed_mps:g} m/s (per tick and smoothed)", "m/s"),
                _Worst("acceleration", f"{lim.acceleration_mps2:g} m/s^2 (tick to tick and smoothed)", "m/s^2"),
                _Worst("steps per tick", f"{lim.steps_per_tick:g}", "steps", "{:.0f}"),
-               _Worst("spike", f"{lim.spike_factor:g} x the neighbours' level, at least {lim.spike_floor_steps:g} steps",
+               _Worst("spike", f"{lim.spike_factor:g} x the neighbours' level, "
+                               f"at least {lim.spike_floor_steps:g} steps",
                       "steps jump", "{:.0f}")]
     torque = _Torque(rig) if rig.masses is not None and rig.motor is not None else None
     branch = np.ones(n, bool)
@@ -234,7 +235,7 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
     for a in range(0, n, block):
         b = min(n, a + block)
         wide = part(a - _MARGIN, b + _MARGIN)  # the spike check reads the neighbours' steps
-        inner = max(0, a - _MARGIN) if a else 0
+        inner = max(0, a - _MARGIN)  # where wide starts
         cmd = _part(wide, a - inner, b - inner)
         t = cmd.t_s
         heights_r = cmd.heights_m / rig.r_m
@@ -243,8 +244,7 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
             branch[a:b] = False
         elif corners is None:
             corners_b, branch[a:b] = follow(design, heights_r)
-            sign = None
-        else:
+        else:  # carried on from the block before, on its branch (the sign of its first tick)
             corners_b, ok = follow(design, np.concatenate([prev_h[None], heights_r]), start_corners=corners,
                                    sign=sign)
             corners_b, branch[a:b] = corners_b[1:], ok[1:]
