@@ -35,7 +35,9 @@ description: >
 #     units of r: then rig.rail_radius_m alone sets the scale (docs/sizing.md);
 #   - profiles: a name of letters, digits, _ and - only; the generator's parameters
 #     (below); a boat profile of at most MAX_PROFILE_SAMPLES (1,000,000) samples
-#     (duration_s * tick_hz), a hull inside its domain, a spectrum with what it needs; an
+#     (duration_s * tick_hz) and of at most psr.profile.MAX_RUN_S (30 s) of estimated CPU
+#     to generate and fit (13,636 samples, docs/motion.md "Bounds"), a hull inside its
+#     domain, a spectrum with what it needs; an
 #     import's source readable, at the rig's tick rate unless resample: true.
 type: object
 additionalProperties: false
@@ -63,7 +65,7 @@ definitions:
     properties:
       generator: {const: boat}
       fit: {enum: [refuse, scale]}
-      duration_s: {type: number, exclusiveMinimum: 0, maximum: 86400, description: "seconds (default 120); at most 1,000,000 samples at the tick rate"}
+      duration_s: {type: number, exclusiveMinimum: 0, maximum: 86400, description: "seconds (default 120); at most 13,636 samples at the tick rate (1,364 s at 10 Hz: the run bound, docs/motion.md)"}
       sea_state: {type: [integer, "null"], minimum: 0, maximum: 9, description: "Douglas / WMO code 0-9 (default 4); null: give the spectrum's parameters"}
       spectrum: {enum: [jonswap, pierson-moskowitz, phillips], description: "default jonswap"}
       seed: {type: integer, minimum: 0, maximum: 4294967295, description: "random phases (default 1)"}

@@ -289,3 +289,14 @@ def test_fitting_by_scale_refuses_ten_plans_of_minutes(solver, monkeypatch):
     with pytest.raises(ProfileError, match=r"scaling the profile to fit is 30,010 samples, .*10 plans of 3,001"):
         export.fit_to_rig(solver, profile, scale=True)
     assert len(planned) == 1  # the first plan only
+
+
+def test_a_config_with_an_hour_of_sea_is_refused_when_loaded(tmp_path):
+    import psr.config
+
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text(yaml.safe_dump({"profiles": {"b": {"generator": "boat", "duration_s": 3600}}}))
+    with pytest.raises(psr.config.ConfigError, match=r"profiles\.b\.duration_s: 3600 s at 10 Hz is 36,001 samples"):
+        psr.config.load(cfg)
+    cfg.write_text(yaml.safe_dump({"profiles": {"b": {"generator": "boat", "duration_s": 1200}}}))
+    psr.config.load(cfg)  # 20 minutes of sea are within the bound
