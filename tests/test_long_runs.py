@@ -217,7 +217,7 @@ def test_a_long_file_is_checked_in_linear_time(exported, tmp_path):
         assert motionfile.verify(path, rig).ok
         times[ticks] = (time.process_time() - t) / len(body)
     assert times[50_000] < 3 * times[5_000]  # per tick: no worse than linear (the old follow was 40x this)
-    assert times[50_000] * 1e6 < 200  # us a tick of CPU (the whole check took 500 before)
+    assert times[50_000] * 1e6 < 40  # us a tick of CPU (4.6 now, 137 before, at 48,329 ticks)
 
 
 # -- generators refuse a run of minutes before it starts -----------------------------------
