@@ -9,6 +9,7 @@ cycle after cycle: each cycle starts and ends at home, at rest, so the file is a
 as the export; psr cannot export a day-long profile in one run (docs/motion.md, "Bounds").
 
     .venv/bin/python benchmarks/bench_endurance.py          # about a minute on an idle machine
+    .venv/bin/python benchmarks/bench_endurance.py 4990000  # other tick counts (5,000,000 at most)
 """
 
 import json
@@ -88,7 +89,7 @@ def main():
         base = child("-", config)
         print(f"baseline (psr imported, compiled library loaded): RSS {base['baseline_mb']:.0f} MB "
               f"(peak while starting {base['startup_peak_mb']:.0f} MB)")
-        for ticks in TICKS:
+        for ticks in [int(a) for a in sys.argv[1:]] or TICKS:
             cycles = round((ticks - 1) / (len(traj.pos) - 1))
             pos = np.concatenate([np.tile(traj.pos[:-1], (cycles, 1)), np.zeros((1, 3), np.int64)])
             path = Path(tmp) / f"endurance{ticks}.steps.csv"

@@ -241,7 +241,7 @@ def _read_steps(path: Path, text: str) -> MotionFile:
     if found:
         k = text.count("\n", 0, found[0])
         if not (0 < k < len(head) and head[k - 1].startswith("#") and k + 1 < n_lines
-                and not (head[k + 1] if k + 1 < len(head) else text[offsets[-1]:]).startswith("#")):
+                and not text.startswith("#", offsets[k + 1])):
             raise MotionFileError(f"{path}, line {k + 1}: the sha256 line is not where psr writes it "
                                   "(the last line of the header)")
         digest = head[k][len("# sha256:"):].strip().strip('"')
