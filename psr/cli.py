@@ -351,6 +351,7 @@ def _cmd_export(args) -> int:
 
     check_target(args.out, _inputs(args))  # before any work: a bad target fails at once
     profile = motion.read_profile(args.profile)
+    _long_profile(args.profile, profile)
     solver = _solver(args)
     try:
         traj, report = export.export(solver, profile, args.out, args.format, source=args.profile,
@@ -390,11 +391,21 @@ def _cmd_check(args) -> int:
     from . import export, motion
 
     profile = motion.read_profile(args.profile)
+    _long_profile(args.profile, profile)
     if args.config is None:
         args.config = "config.yaml"
     _, report = export.plan(_solver(args), profile)
     print(report.text())
     return 0 if report.ok else _unsafe("check", args.profile, report)
+
+
+def _long_profile(path, profile) -> None:
+    """The plan's run bound (docs/motion.md, "Bounds") naming the file, before the lookup
+    table is loaded."""
+    from .profile import PLAN_S_PER_SAMPLE, check_run
+
+    check_run(len(profile), PLAN_S_PER_SAMPLE, profile.tick_hz, "plan and check", f"{path}: the profile is",
+              "split it into shorter profiles")
 
 
 def _unsafe(command, path, report) -> int:

@@ -300,3 +300,16 @@ def test_a_config_with_an_hour_of_sea_is_refused_when_loaded(tmp_path):
         psr.config.load(cfg)
     cfg.write_text(yaml.safe_dump({"profiles": {"b": {"generator": "boat", "duration_s": 1200}}}))
     psr.config.load(cfg)  # 20 minutes of sea are within the bound
+
+
+@pytest.mark.parametrize("command", ["check", "export"])
+def test_check_and_export_name_a_profile_of_minutes(exported, capsys, command):
+    n = int(motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE) + 1
+    t = np.arange(n) / 10
+    big = exported["dir"] / "big.profile.csv"
+    motion.write_profile(motion.Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0}), big)
+    out = ["--out", str(exported["dir"] / "big.steps.csv")] if command == "export" else []
+    code = main([command, str(big), *out, "--config", str(exported["cfg"]), "--table", str(exported["table"])])
+    err = capsys.readouterr().err.strip()
+    assert code == 1 and "\n" not in err
+    assert err.startswith(f"psr {command}: {big}: the profile is 30,001 samples, about 30 s to plan and check")
