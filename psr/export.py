@@ -20,7 +20,7 @@ import numpy as np
 from . import motionfile
 from .files import atomic_write, check_target, forget
 from .inverse import OutOfReach
-from .profile import Profile, ProfileError
+from .profile import PLAN_S_PER_SAMPLE, Profile, ProfileError, check_run
 from .rig import Limits
 from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, central_differences, check_commanded,
                      explain_quantisation, follow)
@@ -128,6 +128,8 @@ def plan(solver, profile: Profile, phase=None) -> tuple[Trajectory | None, Safet
     ``phase``, if given, is called with "plan" and "check" as each begins (a progress bar)."""
     phase = phase or (lambda name: None)
     Limits(**solver.rig.limits.as_dict())  # refuses to start on a limit that is not finite and in range
+    check_run(len(profile), PLAN_S_PER_SAMPLE, solver.rig.tick_hz, "plan and check", "the profile is",
+              "split it into shorter profiles")  # before minutes of inverse solutions
     phase("plan")
     try:
         traj = trajectory(solver, profile)
@@ -204,6 +206,10 @@ def fit_to_rig(solver, profile: Profile, scale: bool = False) -> tuple[Profile, 
     if not scale:
         raise ProfileError("the profile is out of the rig's reach or limits: " + report.failure_text().split(": ", 1)[1]
                            + " (scale it down with --fit scale, or fit: scale in the config)")
+    # 10 more plans: refused here, before they start, where they would run for minutes
+    check_run(10 * len(profile), PLAN_S_PER_SAMPLE, solver.rig.tick_hz, "plan and check (10 plans of "
+              f"{len(profile):,} samples to fit the scale)", "scaling the profile to fit is",
+              "scale it yourself or fit a shorter profile")
     lo, hi = 0.0, 1.0
     with progress.phases("fitting the profile to the rig", 10) as bar:  # 10 halvings to 0.1 %
         while hi - lo > 1e-3:
