@@ -169,7 +169,8 @@ def _profile(n=120, tick_hz=10.0, roll=2.0, pitch=1.0, heave=0.01):
 
 
 def _solver(rig_cfg: dict) -> InverseSolver:
-    rig = rig_from_config({"rig": {"lookup_table": {"increments": 200}, **rig_cfg}})
+    # no profiles: the default ones at 1000 Hz would be refused as runs of minutes
+    rig = rig_from_config({"rig": {"lookup_table": {"increments": 200}, **rig_cfg}, "profiles": {}})
     return InverseSolver(rig, lookup.build(rig))
 
 
