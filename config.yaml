@@ -55,6 +55,9 @@ scoring_polygon:
 ranking:
   top: 6                # ranks reported per table (reports/top6.csv)
 
+animation:
+  fps: 10               # GIF frames per second of profile time (real time at any rate)
+
 # The rig that motion files are made for (paper Section VII). The defaults are the
 # paper's prototype: the Table III design scaled to r = 0.40 m (l = 0.39 m, d = 0.46 m).
 rig:

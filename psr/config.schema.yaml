@@ -253,6 +253,20 @@ properties:
     default: {}
     properties:
       top: {type: integer, minimum: 1, default: 6, description: ranks per table}
+  animation:
+    description: the GIFs of the rig following each profile (reports/motion/NAME.gif)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      fps:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 30
+        default: 10
+        description: >
+          frames per second of profile time: each frame shows the pose at its own time, so
+          the GIF plays in real time at any rate; fewer frames render faster
   rig:
     description: >
       The rig that motion files are made for (paper Section VII). Lengths of the design

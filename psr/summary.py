@@ -13,6 +13,7 @@ from pathlib import Path
 import sys
 
 from .files import MAX_TABLE_BYTES, atomic_write, read_regular
+from .quoting import one_line
 
 
 def _design(row: dict, prefix: str = "") -> str:
@@ -56,7 +57,10 @@ def _motion(motion_dir: Path) -> list[str]:
         name = report.name[: -len(".safety.txt")]
         files = [p.name for p in sorted(motion_dir.glob(name + ".*"))
                  if p.name.endswith((".steps.csv", ".gcode"))]
-        lines.append(f"- {name}: {', '.join(files) or 'no motion file'} — {_status(report)}")
+        # file names and report lines are text from disk: one line each, nothing Markdown or a
+        # terminal would act on (psr.quoting)
+        shown = ", ".join(one_line(f) for f in files) or "no motion file"
+        lines.append(f"- {one_line(name)}: {shown} — {one_line(_status(report))}")
     return lines
 
 

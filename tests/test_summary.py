@@ -232,3 +232,15 @@ def test_docs_results_match_this_checkouts_study():
     rt = _results_tables()
     assert rt.in_doc(ROOT / "docs" / "results.md") == rt.tables(ROOT / "reports" / "top6.csv",
                                                                  ROOT / "reports" / "convergence.csv")
+
+
+def test_text_from_disk_is_shown_on_one_line(tmp_path):
+    """A safety report's verdict line or a motion file's name holding control characters
+    or line separators stays on its own line of the summary (psr.quoting.one_line)."""
+    motion = tmp_path / "motion"
+    motion.mkdir()
+    (motion / "p0.safety.txt").write_text("safe: 12 of 12 checks pass\x1b[2J\u2028# injected\n")
+    (motion / "p0.\u2028.gcode").write_text("")
+    lines = summary._motion(motion)
+    assert len(lines) == 1 and "\x1b" not in lines[0] and "\u2028" not in lines[0]
+    assert "\\x1b" in lines[0].lower() and "\\u2028" in lines[0].lower()

@@ -21,6 +21,7 @@ TINY = {
                 "platform_edge": {"start": 1.1, "stop": 1.2, "step": 0.05}},
     "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
     "rig": {"lookup_table": {"increments": 200}},
+    "animation": {"fps": 1},  # real time still, ten times fewer frames to draw
     "profiles": {"validation": {"generator": "validation", "speed_deg_s": 10},
                  "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}},
     "refine": {"starts": 2, "max_evaluations": 30, "map_points": 5, "convergence_heights": [20, 30, 40],

@@ -52,6 +52,7 @@ rule animate_motion:
         gif=report("reports/motion/{name}.gif", caption="../report/animation.rst", category="Motion"),
     params:
         rig=rig_settings(),
+        fps=config["animation"]["fps"],
     wildcard_constraints:
         name=profile_names_pattern(),
     log:

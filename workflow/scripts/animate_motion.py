@@ -14,5 +14,6 @@ profile = motion.read_profile(snakemake.input.profile)
 poses = solver.series(profile.roll_deg, profile.pitch_deg, profile.heave_m)
 corners = np.array([p.corners_r.ravel() for p in poses])
 heights = np.array([p.heights_r for p in poses])
-# 10 frames per second of profile time, each frame at its sample's time: real time, whatever the tick rate
-psr.plotting.animate_rig(rig, corners, heights, profile.t_s, snakemake.output.gif, fps=10)
+# animation.fps frames per second of profile time, each frame at its sample's time: real time,
+# whatever the tick rate
+psr.plotting.animate_rig(rig, corners, heights, profile.t_s, snakemake.output.gif, fps=snakemake.params.fps)
