@@ -107,6 +107,7 @@ EQ16 = _rule(minimum=-1, maximum=1)
 HEAVE_M = _rule(minimum=-100, maximum=100)
 LAG_S = _rule(minimum=0, maximum=3600)
 TOLERANCE_DEG = _rule(exclusiveMinimum=0, maximum=90)
+TOLERANCE_HEAVE_M = _rule(exclusiveMinimum=0, maximum=10)
 PAYLOAD_KG = _rule(minimum=0, maximum=100000)
 BOAT = "definitions/boat_profile/properties/"
 
@@ -532,7 +533,9 @@ def _cmd_replay(args) -> int:
     from . import motion, motionfile
 
     profile = motion.read_profile(args.profile) if args.profile else None
-    out = motionfile.replay(args.file, _file_rig(args), profile, tolerance_deg=args.tolerance_deg)
+    # the tolerances default to the config's limits (the export's profile error check)
+    out = motionfile.replay(args.file, _file_rig(args), profile, tolerance_deg=args.tolerance_deg,
+                            tolerance_heave_m=args.tolerance_heave_m, profile_name=str(args.profile))
     v = out["verification"]
     if not args.json:
         for note in v.file.warnings:
@@ -541,7 +544,7 @@ def _cmd_replay(args) -> int:
     if args.plot:
         from .plotting import plot_replay
 
-        plot_replay(profile, out, args.plot, tolerance_deg=args.tolerance_deg)
+        plot_replay(profile, out, args.plot, tolerance_deg=out["tolerance_deg"])
     failure = (v.report.first_failure() or ("left the physical branch" if not out["branch_ok"] else "")
                or out["first_error"])
     if args.json:
@@ -549,7 +552,8 @@ def _cmd_replay(args) -> int:
                                             "first_error")}
         print(json.dumps(_json({"file": args.file, "kind": v.file.kind, "profile": args.profile,
                                 "warnings": list(v.file.warnings), "replayed_ticks": len(out["t_s"]),
-                                "tolerance_deg": args.tolerance_deg, **replayed,
+                                "tolerance_deg": out["tolerance_deg"], "tolerance_heave_m": out["tolerance_heave_m"],
+                                **replayed,
                                 **v.report.as_json(v.rig.tick_hz, int(v.file.header["lead_in_ticks"])),
                                 "ok": not failure, "failure": failure or None})))
     elif profile is None:
@@ -872,8 +876,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", help="a steps or G-code file psr wrote")
     p.add_argument("--profile",
                    help="the profile to compare with (never read from the file itself; default: no comparison)")
-    p.add_argument("--tolerance-deg", type=_option(TOLERANCE_DEG), default=0.05,
-                   help="largest roll-pitch error against --profile, degrees (default 0.05)")
+    p.add_argument("--tolerance-deg", type=_option(TOLERANCE_DEG), default=None,
+                   help="largest roll-pitch error against --profile, degrees (default: the config's "
+                        "rig.limits.pose_tolerance_deg, 0.05)")
+    p.add_argument("--tolerance-heave-m", type=_option(TOLERANCE_HEAVE_M), default=None,
+                   help="largest heave error against --profile, METRES (default: the config's "
+                        "rig.limits.heave_tolerance_m, 0.001)")
     p.add_argument("--plot", help="write commanded against replayed to this PNG (or .pdf, .svg, .jpg)")
     p.add_argument("--json", action="store_true",
                    help="print the safety report and the replay's errors as one JSON object (docs/export.md)")

@@ -821,32 +821,52 @@ def verify(path, rig: Rig | None = None) -> Verification:
     return Verification(mf, against, explain_quantisation(against, report), pose, branch)
 
 
-def replay(path, rig: Rig | None = None, profile=None, tolerance_deg: float = 0.05) -> dict:
+def replay(path, rig: Rig | None = None, profile=None, tolerance_deg: float | None = None,
+           tolerance_heave_m: float | None = None, profile_name=None) -> dict:
     """Verify a motion file (:func:`verify`), and give the poses it commands over the
     profile's ticks (lead-in and lead-out left out); with ``profile``, the error against it.
 
+    The profile must be sampled at the file's tick rate, on its tick grid (the export's
+    rule, :func:`psr.export.check_rate`). ``tolerance_deg`` (roll-pitch, degrees) and
+    ``tolerance_heave_m`` (metres) default to the rig's ``limits.pose_tolerance_deg``
+    and ``limits.heave_tolerance_m``: the export's own profile error check.
+
     Returns dict with ``verification``, ``t_s, roll_deg, pitch_deg, heave_m``,
-    ``branch_ok``, and with a profile ``max_error_deg``, ``rms_error_deg``,
-    ``max_heave_error_m``, ``first_error`` (None, or the first tick over the tolerance).
+    ``branch_ok``, ``tolerance_deg``, ``tolerance_heave_m``, and with a profile
+    ``max_error_deg``, ``rms_error_deg``, ``max_heave_error_m``, ``first_error`` (None,
+    or the first tick over either tolerance).
     """
-    if not (math.isfinite(tolerance_deg) and tolerance_deg > 0):
-        raise ValueError(f"--tolerance-deg must be a finite number > 0, got {tolerance_deg!r}")
     v = verify(path, rig)
     header, r = v.file.header, v.rig
+    if tolerance_deg is None:
+        tolerance_deg = r.limits.pose_tolerance_deg
+    if tolerance_heave_m is None:
+        tolerance_heave_m = r.limits.heave_tolerance_m
+    for name, value in (("--tolerance-deg", tolerance_deg), ("--tolerance-heave-m", tolerance_heave_m)):
+        if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     a, b = int(header["lead_in_ticks"]), len(v.file.pos) - int(header["lead_out_ticks"])
     t = np.arange(len(v.file.pos)) / r.tick_hz
     out = {"verification": v, "t_s": t[a:b] - t[a], "roll_deg": v.pose["roll_deg"][a:b],
            "pitch_deg": v.pose["pitch_deg"][a:b], "heave_m": r.z_r_to_heave(v.pose["center"][a:b, 2]),
-           "branch_ok": bool(v.branch_ok.all()), "first_error": None}
+           "branch_ok": bool(v.branch_ok.all()), "first_error": None,
+           "tolerance_deg": float(tolerance_deg), "tolerance_heave_m": float(tolerance_heave_m)}
     if profile is not None:
+        from .export import check_rate
+
+        # sample k is tick a + k only at the same rate: the export refuses another rate, so does its replay
+        check_rate(profile, r.tick_hz, f"{profile_name}: the profile" if profile_name else "the profile",
+                   f"{path} ticks at")
         if len(profile) != b - a:
             raise MotionFileError(f"{path}: {b - a} profile ticks, the profile has {len(profile)} samples")
         err = np.hypot(out["roll_deg"] - profile.roll_deg, out["pitch_deg"] - profile.pitch_deg)
+        heave = np.abs(out["heave_m"] - profile.heave_m)
         out.update(max_error_deg=float(np.max(err)), rms_error_deg=float(np.sqrt(np.mean(err**2))),
-                   max_heave_error_m=float(np.max(np.abs(out["heave_m"] - profile.heave_m))))
-        over = np.nonzero(~(err <= tolerance_deg))[0]
+                   max_heave_error_m=float(np.max(heave)))
+        over = np.nonzero(~((err <= tolerance_deg) & (heave <= tolerance_heave_m)))[0]
         if over.size:
             k = int(over[0])
             out["first_error"] = (f"tick {a + k} (profile sample {k}, t = {profile.t_s[k]:.2f} s profile time): "
-                                  f"roll-pitch error {err[k]:.4f} deg, tolerance {tolerance_deg:g} deg")
+                                  f"roll-pitch error {err[k]:.4f} deg, tolerance {tolerance_deg:g} deg; "
+                                  f"heave error {heave[k] * 1e3:.3f} mm, tolerance {tolerance_heave_m * 1e3:g} mm")
     return out
