@@ -109,6 +109,8 @@ LAG_S = _rule(minimum=0, maximum=3600)
 TOLERANCE_DEG = _rule(exclusiveMinimum=0, maximum=90)
 TOLERANCE_HEAVE_M = _rule(exclusiveMinimum=0, maximum=10)
 PAYLOAD_KG = _rule(minimum=0, maximum=100000)
+FORCE_HELP = ("replace an existing file psr did not write (default: only a file psr wrote of that kind is "
+              "replaced; any other is refused, exit 1, nothing written)")
 BOAT = "definitions/boat_profile/properties/"
 
 
@@ -431,10 +433,38 @@ def _inputs(args) -> tuple:
     return found
 
 
+#: --out names that are G-code: the format follows them when --format is not given.
+GCODE_SUFFIXES = (".gcode", ".g", ".nc", ".gco")
+
+
+def _motion_format(out, fmt: str | None) -> str:
+    """The export's format: ``fmt``, or by the extension of ``out``. A steps file named
+    as G-code would be put on the board's card; G-code named .csv read as a table."""
+    from pathlib import Path
+
+    suffix = Path(out).suffix.lower()
+    if fmt is None:
+        return "gcode" if suffix in GCODE_SUFFIXES else "steps"
+    if (fmt == "steps" and suffix in GCODE_SUFFIXES) or (fmt == "gcode" and suffix == ".csv"):
+        raise UsageError(f"argument --format: {fmt} contradicts --out {out} (a {suffix} file is "
+                         f"{'G-code' if suffix in GCODE_SUFFIXES else 'a table'}): name the file for its format, "
+                         "or leave --format out to follow the name")
+    return fmt
+
+
+#: The kinds of file (psr.files.KIND_NAMES) each command's outputs may replace unasked.
+OUTPUT_KINDS = {("profile", "out"): ("profile",), ("export", "out"): ("steps", "gcode"), "plot": ("figure",)}
+
+
+def _target_kinds(args, name: str) -> tuple:
+    return OUTPUT_KINDS.get((args.command, name)) or OUTPUT_KINDS.get(name)
+
+
 def _cmd_export(args) -> int:
     from . import export, motion
     from .files import check_target
 
+    args.format = _motion_format(args.out, args.format)
     check_target(args.out, _inputs(args))  # before any work: a bad target fails at once
     profile = motion.read_profile(args.profile)
     _long_profile(args.profile, profile)
@@ -609,7 +639,7 @@ def _cmd_compare_imu(args) -> int:
 
     profile = motion.read_profile(args.profile)
     t, roll, pitch = imu.read_imu(args.imu)
-    out = imu.compare(profile, t, roll, pitch, max_lag_s=args.max_lag)
+    out = imu.compare(profile, t, roll, pitch, max_lag_s=args.max_lag, profile_name=args.profile, imu_name=args.imu)
     if args.plot:
         from .plotting import plot_imu_comparison
 
@@ -781,6 +811,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="scoring polygon 'roll,pitch roll,pitch ...' (degrees); its area is reported too "
                         "(default: none)")
     p.add_argument("--plot", help="write the workspace with its slider curves to this PNG")
+    p.add_argument("--force", action="store_true", help=FORCE_HELP)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_workspace)
 
@@ -804,6 +835,7 @@ def build_parser() -> argparse.ArgumentParser:
                            help="'psr profile GENERATOR --help' for its options")
     common = argparse.ArgumentParser(add_help=False, allow_abbrev=False)
     common.add_argument("--out", required=True, help="the profile CSV to write (nothing is written on an error)")
+    common.add_argument("--force", action="store_true", help=FORCE_HELP)
     common.add_argument("--tick-hz", type=_option("properties/rig/properties/tick_hz"), default=None,
                         help="sample rate, Hz in (0, 1000] (default: the rig's tick rate)")
     common.add_argument("--fit", choices=("refuse", "scale"), default="refuse",
@@ -859,8 +891,10 @@ def build_parser() -> argparse.ArgumentParser:
              "psr export boat.csv --out boat.steps.csv", "psr export boat.csv --format gcode --out boat.gcode")
     p.add_argument("profile", help="profile CSV (docs/motion.md)")
     p.add_argument("--out", required=True, help="motion file to write (nothing is written when unsafe)")
-    p.add_argument("--format", choices=("steps", "gcode"), default="steps",
-                   help="steps: motor steps per tick; gcode: G-code (default steps)")
+    p.add_argument("--format", choices=("steps", "gcode"), default=None,
+                   help="steps: motor steps per tick; gcode: G-code (default: by --out's extension, gcode for "
+                        f"{', '.join(GCODE_SUFFIXES)}, else steps; one that contradicts it is refused)")
+    p.add_argument("--force", action="store_true", help=FORCE_HELP)
     p.add_argument("--json", action="store_true", help="print the safety report as one JSON object (docs/export.md)")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_export)
@@ -883,6 +917,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="largest heave error against --profile, METRES (default: the config's "
                         "rig.limits.heave_tolerance_m, 0.001)")
     p.add_argument("--plot", help="write commanded against replayed to this PNG (or .pdf, .svg, .jpg)")
+    p.add_argument("--force", action="store_true", help=FORCE_HELP)
     p.add_argument("--json", action="store_true",
                    help="print the safety report and the replay's errors as one JSON object (docs/export.md)")
     _rig_arguments(p)
@@ -893,6 +928,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--payload-kg", type=_option(PAYLOAD_KG), default=None,
                    help="payload mass instead of the config's, kg (default: the config's)")
     p.add_argument("--plot", help="write force and torque over time against the motor's curve to this PNG")
+    p.add_argument("--force", action="store_true", help=FORCE_HELP)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _rig_arguments(p)
     p.set_defaults(run=_cmd_forces)
@@ -904,6 +940,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--max-lag", type=_option(LAG_S), default=20.0,
                    help="largest start-time offset searched, s in [0, 3600] (default 20)")
     p.add_argument("--plot", help="write commanded against measured to this PNG")
+    p.add_argument("--force", action="store_true", help=FORCE_HELP)
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=_cmd_compare_imu)
     p = _add(sub, "size", "size a rig for a sea and a payload: a config.yaml you can build, and a report",
@@ -1038,7 +1075,9 @@ def main(argv: list[str] | None = None) -> int:
             if name == "out" and command == "size":
                 continue  # a folder of outputs: psr size vets each file it writes there
             if getattr(args, name, None):
-                files.check_target(getattr(args, name), _inputs(args))
+                # the one vetting of every output: an existing file psr did not write is not replaced unasked
+                files.check_target(getattr(args, name), _inputs(args), kinds=_target_kinds(args, name),
+                                   force=getattr(args, "force", False))
         if getattr(args, "plot", None):
             suffix = Path(args.plot).suffix.lower().lstrip(".")
             if suffix not in PLOT_FORMATS:

@@ -93,15 +93,48 @@ def _same_file(a: Path, b: Path) -> bool:
         return False
 
 
-def check_target(path, inputs=()) -> Path:
+#: The kinds of file psr writes, told apart by their first bytes (:func:`written_kind`).
+KIND_NAMES = {"profile": "a psr profile", "steps": "a psr steps file", "gcode": "a psr G-code file",
+              "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a psr safety report"}
+_WRITTEN = {"profile": re.compile(rb'^# *format: *"?psr-profile/', re.M),
+            "steps": re.compile(rb'^# *format: *"?psr-steps/', re.M),
+            "gcode": re.compile(rb'^(; *format: *"?psr-gcode/|; psr motion file)', re.M),
+            "report": re.compile(rb'\A(PASS|FAIL)  [a-z]')}
+_FIGURE_MAGIC = (b"\x89PNG\r\n\x1a\n", b"GIF87a", b"GIF89a", b"%PDF-", b"\xff\xd8\xff")
+
+
+def written_kind(path) -> str | None:
+    """The kind of file psr wrote that ``path`` is (a key of :data:`KIND_NAMES`), by its
+    format or title line (profiles, motion files), its magic bytes (figures) or its first
+    check line (safety reports); None for anything else, or a file that cannot be read."""
+    try:
+        head = read_regular(path, 0, "file", head=16384)
+    except FileError:
+        return None
+    if head.startswith(_FIGURE_MAGIC) or (head.lstrip().startswith((b"<?xml", b"<svg")) and b"<svg" in head):
+        return "figure"
+    for kind, pattern in _WRITTEN.items():
+        if pattern.search(head):
+            return kind
+    return None
+
+
+def check_target(path, inputs=(), kinds=None, force: bool = False) -> Path:
     """``path`` as a target psr may replace: absent, or a regular file that is none of
     ``inputs``; its directory must exist or be creatable. Raises :class:`FileError`.
+
+    With ``kinds`` (keys of :data:`KIND_NAMES`), an existing file is replaced only if psr
+    wrote it as one of them (:func:`written_kind`), or with ``force``: a command's
+    ``--out config.yaml`` must not silently replace the config.
 
     Remembers the directory it vetted (the nearest one that exists, by device and inode):
     :func:`atomic_write` writes only into that same directory, so one swapped for a
     symbolic link or another directory while the command ran is refused, not written
     through."""
     path = _vet(path, inputs)
+    if kinds and not force and os.path.lexists(path) and written_kind(path) not in kinds:
+        what = " or ".join(KIND_NAMES[k] for k in kinds)
+        raise FileError(f"{path}: exists and is not {what} psr wrote: not replaced (--force replaces it)")
     # the first vetting stands until the write: a second one (the command's, then the
     # library's) must not accept a directory swapped in between
     _vetted.setdefault(os.path.abspath(path), _directory_of(path))

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .profile import (MAX_ANGLE_DEG, MAX_TIME_S, Profile, ProfileError, check_samples, column, floor_or_inf,
+from .files import read_regular
+from .profile import (MAX_ANGLE_DEG, MAX_FILE_BYTES, MAX_TIME_S, Profile, ProfileError, check_samples, column, floor_or_inf,
                       read_table)
 
 #: Alignment needs at least this many overlapping samples (profile ticks).
@@ -19,6 +20,11 @@ def read_imu(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Time (s), roll and pitch (deg) of an IMU log: a CSV with named columns and units
     as a profile's (``t_s``/``time_ms``, ``roll_deg``/``roll_rad``, ``pitch_*``)."""
     path = Path(path)
+    # named as the IMU log it is (read_table's own refusals call any file "the profile")
+    read_regular(path, MAX_FILE_BYTES, "IMU log", head=0)
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        raise ProfileError(f"{path}: {size:,} bytes is too large for an IMU log (at most {MAX_FILE_BYTES:,})")
     meta, header, rows = read_table(path)
     units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
     data = np.array([v for _, v in rows])
@@ -41,14 +47,14 @@ def read_imu(path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def compare(profile: Profile, t_s, roll_deg, pitch_deg, max_lag_s: float = 20.0,
-            offset_window_s: float = 1.0) -> dict:
+            offset_window_s: float = 1.0, profile_name=None, imu_name=None) -> dict:
     """Align an IMU record with the profile and measure the error per axis.
 
     The start-time offset is the lag that maximises the cross-correlation of both axes
     (IMU resampled to the profile's ticks; lags within ``max_lag_s``); the
     initial-orientation offset is the mean difference over the first ``offset_window_s``
     of the overlap (how the IMU sat on the platform at rest), as the paper adjusted for
-    both. Returns the lag, the offsets, and per axis the mean absolute error and the
+    both. ``profile_name`` and ``imu_name`` (the files) name them in a refusal. Returns the lag, the offsets, and per axis the mean absolute error and the
     standard deviation of the error (degrees), with the aligned series.
     """
     if not (math.isfinite(max_lag_s) and max_lag_s >= 0):
@@ -56,21 +62,23 @@ def compare(profile: Profile, t_s, roll_deg, pitch_deg, max_lag_s: float = 20.0,
     if not (math.isfinite(offset_window_s) and offset_window_s > 0):
         raise ProfileError(f"the offset window must be a finite number > 0 s, got {offset_window_s!r}")
     dt = 1.0 / profile.tick_hz
+    the_profile = f"{profile_name}: the commanded profile" if profile_name else "the commanded profile (--profile)"
+    the_log = f"{imu_name}: the IMU log" if imu_name else "the IMU log"
     t = np.asarray(t_s, float) - float(t_s[0])
     if len(t) < MIN_SAMPLES or not np.all(np.isfinite(t)):
-        raise ProfileError(f"the IMU log has {len(t)} samples: too few to align; at least {MIN_SAMPLES}")
+        raise ProfileError(f"{the_log} has {len(t)} samples: too few to align; at least {MIN_SAMPLES}")
     n_grid = check_samples(floor_or_inf(t[-1] / dt + 0.5) + 1,
                            f"the IMU log's {t[-1]:g} s at the profile's {profile.tick_hz:g} Hz")
     grid = np.arange(n_grid) * dt
     if len(grid) < MIN_SAMPLES or len(profile) < MIN_SAMPLES:
-        which = (f"the IMU log spans {len(grid)} profile ticks ({t[-1]:g} s)" if len(grid) < MIN_SAMPLES
-                 else f"the profile has {len(profile)} samples")
+        which = (f"{the_log} spans {len(grid)} profile ticks ({t[-1]:g} s)" if len(grid) < MIN_SAMPLES
+                 else f"{the_profile} has {len(profile)} samples")
         raise ProfileError(f"{which}: too few to align; at least {MIN_SAMPLES} ({MIN_SAMPLES * dt:g} s at "
                            f"{profile.tick_hz:g} Hz)")
     imu = np.stack([np.interp(grid, t, roll_deg), np.interp(grid, t, pitch_deg)], axis=1)
     cmd = np.stack([profile.roll_deg, profile.pitch_deg], axis=1)
     if np.ptp(cmd[:, 0]) == 0 and np.ptp(cmd[:, 1]) == 0:  # no correlation to find (it would read 0.000)
-        raise ProfileError("the commanded profile (--profile) does not move (roll and pitch constant): "
+        raise ProfileError(f"{the_profile} does not move (roll and pitch constant): "
                            "nothing to align the IMU log with")
     # lags beyond the records' lengths leave fewer than MIN_SAMPLES in common: never searched
     max_lag = min(int(round(max_lag_s / dt)), len(cmd) + len(imu))
