@@ -94,8 +94,8 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 #: The kinds of file psr writes, told apart by their first bytes (:func:`written_kind`).
-KIND_NAMES = {"profile": "a psr profile", "steps": "a psr steps file", "gcode": "a psr G-code file",
-              "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a psr safety report"}
+KIND_NAMES = {"profile": "a profile", "steps": "a steps file", "gcode": "a G-code file",
+              "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a safety report"}
 _WRITTEN = {"profile": re.compile(rb'^# *format: *"?psr-profile/', re.M),
             "steps": re.compile(rb'^# *format: *"?psr-steps/', re.M),
             "gcode": re.compile(rb'^(; *format: *"?psr-gcode/|; psr motion file)', re.M),
