@@ -197,3 +197,34 @@ def test_compare_imu_names_a_motionless_profile(world, capsys, tmp_path):
     code, _, err = run(["compare-imu", "--profile", still, "--imu", log], capsys)
     line = one_line(err)
     assert code == 1 and str(still) in line and "does not move" in line, line
+
+
+def test_force_never_replaces_an_input_or_a_symlink(world, capsys, tmp_path):
+    """--force lifts only the psr-wrote-it rule: an input, a symlink stay refused."""
+    copy = tmp_path / "in.csv"
+    copy.write_bytes(world["prof"].read_bytes())
+    code, _, err = run(["export", copy, "--out", copy, "--force", *world["rig"]], capsys)
+    assert code == 1 and "input" in one_line(err)
+    link = tmp_path / "link.steps.csv"
+    link.symlink_to(_notes(tmp_path, "target.txt"))
+    code, _, err = run(["export", world["prof"], "--out", link, "--force", *world["rig"]], capsys)
+    assert code == 1 and "symbolic link" in one_line(err)
+    assert (tmp_path / "target.txt").read_text() == "my lab notes\n"
+
+
+@pytest.mark.parametrize("head,kind", [
+    (b"\x89PNG\r\n\x1a\n....", "figure"), (b"GIF89a...", "figure"), (b"%PDF-1.4\n", "figure"),
+    (b"\xff\xd8\xff\xe0", "figure"), (b'<?xml version="1.0"?>\n<svg xmlns="x">', "figure"),
+    (b'# format: "psr-profile/1"\nt_s,roll_deg\n', "profile"), (b'# format: "psr-steps/2"\n', "steps"),
+    (b"; psr motion file (G-code for Marlin-class boards): sliders on X, Y, Z\n", "gcode"),
+    (b"PASS  file             sha256\n", "report"),
+    (b"my lab notes\n", None), (b"rig:\n  tick_hz: 10\n", None), (b"", None), (b"G21\nG90\nG1 X1\n", None),
+    (b"<html><body>svg</body></html>", None)])
+def test_written_kind(tmp_path, head, kind):
+    """What psr recognises as its own: by format or title line, or a figure's magic bytes;
+    another tool's G-code or a page that mentions svg is not."""
+    from psr import files
+
+    path = tmp_path / "f"
+    path.write_bytes(head)
+    assert files.written_kind(path) == kind
