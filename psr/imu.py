@@ -9,8 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from .files import read_regular
-from .profile import (MAX_ANGLE_DEG, MAX_FILE_BYTES, MAX_TIME_S, Profile, ProfileError, check_samples, column, floor_or_inf,
-                      read_table)
+from .profile import (MAX_ANGLE_DEG, MAX_FILE_BYTES, MAX_TIME_S, Profile, ProfileError, check_samples, column,
+                      floor_or_inf, read_table)
 
 #: Alignment needs at least this many overlapping samples (profile ticks).
 MIN_SAMPLES = 10
@@ -54,15 +54,16 @@ def compare(profile: Profile, t_s, roll_deg, pitch_deg, max_lag_s: float = 20.0,
     (IMU resampled to the profile's ticks; lags within ``max_lag_s``); the
     initial-orientation offset is the mean difference over the first ``offset_window_s``
     of the overlap (how the IMU sat on the platform at rest), as the paper adjusted for
-    both. ``profile_name`` and ``imu_name`` (the files) name them in a refusal. Returns the lag, the offsets, and per axis the mean absolute error and the
-    standard deviation of the error (degrees), with the aligned series.
+    both. Returns the lag, the offsets, and per axis the mean absolute error and the
+    standard deviation of the error (degrees), with the aligned series. ``profile_name``
+    and ``imu_name`` (the files) name them in a refusal.
     """
     if not (math.isfinite(max_lag_s) and max_lag_s >= 0):
         raise ProfileError(f"the largest start-time offset must be a finite number >= 0 s, got {max_lag_s!r}")
     if not (math.isfinite(offset_window_s) and offset_window_s > 0):
         raise ProfileError(f"the offset window must be a finite number > 0 s, got {offset_window_s!r}")
     dt = 1.0 / profile.tick_hz
-    the_profile = f"{profile_name}: the commanded profile" if profile_name else "the commanded profile (--profile)"
+    the_profile = (f"{profile_name}: " if profile_name else "") + "the commanded profile (--profile)"
     the_log = f"{imu_name}: the IMU log" if imu_name else "the IMU log"
     t = np.asarray(t_s, float) - float(t_s[0])
     if len(t) < MIN_SAMPLES or not np.all(np.isfinite(t)):
