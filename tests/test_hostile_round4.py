@@ -228,3 +228,11 @@ def test_written_kind(tmp_path, head, kind):
     path = tmp_path / "f"
     path.write_bytes(head)
     assert files.written_kind(path) == kind
+
+
+def test_replay_library_refuses_sample_times_off_the_files_grid(world):
+    """The header says 10 Hz but the times are 20 Hz apart: the times decide too."""
+    p = world["profile"]
+    off = motion.Profile(np.arange(len(p)) / 20.0, p.roll_deg, p.pitch_deg, p.heave_m, {"tick_hz": 10.0})
+    with pytest.raises(ValueError, match="tick grid"):
+        motionfile.replay(world["steps"], None, off)
