@@ -154,18 +154,49 @@ def _height_of(variance) -> float:
     return 4 * math.sqrt(float(np.sum(variance)))
 
 
-def sea_grid(spectrum: str, peak_period_s: float, *, n: int = 128,
+def _phillips_small(wind_speed_mps: float) -> tuple[float, float]:
+    """The Phillips spectrum's wind length L = U^2 / g and its short-wave damping length (m)."""
+    L = wind_speed_mps**2 / G
+    return L, L / 1000.0
+
+
+def phillips_variance(wind_speed_mps: float) -> float:
+    """The whole (unscaled) variance of :func:`_mode_variance`'s Phillips spectrum, m^2: its
+    integral over the wavenumber plane, (pi / 2) int exp(-1/(kL)^2 - (k l)^2) k^-3 dk
+    = (pi / 2) l L K_1(2 l / L), in closed form (s = k^-2 makes it a Bessel integral)."""
+    from scipy.special import k1
+
+    L, small = _phillips_small(wind_speed_mps)
+    return 0.5 * math.pi * small * L * float(k1(2 * small / L))
+
+
+def _held_height(spectrum, variance, significant_height_m, wind_speed_mps) -> float:
+    """The significant height the grid's modes hold, m: 4 sqrt(their variance); for the
+    Phillips spectrum (whose scale is the height asked for) the height asked for times the
+    square root of the fraction of its whole variance on the grid."""
+    if spectrum == "phillips":
+        return significant_height_m * math.sqrt(float(np.sum(variance)) / phillips_variance(wind_speed_mps))
+    return _height_of(variance)
+
+
+def sea_grid(spectrum: str, peak_period_s: float | None, *, n: int = 128,
              spread: float | None = 2.0, direction_deg: float = 0.0, gamma: float = 3.3,
-             min_domain_m: float = 1.0, max_n: int = MAX_MODES) -> tuple[float, int] | None:
+             min_domain_m: float = 1.0, max_n: int = MAX_MODES,
+             wind_speed_mps: float | None = None) -> tuple[float, int] | None:
     """A domain (m) and modes per side whose JONSWAP or Pierson-Moskowitz sea of peak period
-    ``peak_period_s`` has the asked significant height (any: the spectrum scales as Hs^2)
+    ``peak_period_s`` (or Phillips sea of wind ``wind_speed_mps``: ``peak_period_s`` is then
+    not used) has the asked significant height (any: the spectrum scales as Hs^2)
     within half of :data:`HS_TOLERANCE`: ``n`` or more modes (up to ``max_n``, at most
     :data:`MAX_MODES`), the smallest domain of 4 to 48 peak wavelengths at least
     ``min_domain_m`` (the hull's). None where there is none.
 
-    Deep-water waves scale with the peak wavelength g Tp^2 / (2 pi), so a grid spanning the
-    same number of peak wavelengths holds the same fraction of any Tp's spectrum."""
-    wavelength = G * peak_period_s**2 / (2 * np.pi)
+    Deep-water waves scale with the peak wavelength g Tp^2 / (2 pi) (Phillips: 2 pi U^2 / g,
+    where its variance per ln k peaks), so a grid spanning the same number of peak
+    wavelengths holds the same fraction of any Tp's (or wind's) spectrum."""
+    if spectrum == "phillips":
+        wavelength = 2 * np.pi * _phillips_small(wind_speed_mps)[0]
+    else:
+        wavelength = G * peak_period_s**2 / (2 * np.pi)
     for modes in sorted({m for m in (n, 128, 256, MAX_MODES) if n <= m <= min(max_n, MAX_MODES)}):
         tried = set()
         for waves_per_domain in (4, 6, 8, 12, 16, 24, 32, 48):
@@ -175,9 +206,9 @@ def sea_grid(spectrum: str, peak_period_s: float, *, n: int = 128,
             if domain in tried:
                 continue
             tried.add(domain)
-            _, _, variance = _mode_variance(spectrum, domain, modes, direction_deg, 1.0, peak_period_s, None,
-                                            spread, gamma)
-            if abs(_height_of(variance) - 1.0) <= HS_TOLERANCE / 2:
+            _, _, variance = _mode_variance(spectrum, domain, modes, direction_deg, 1.0, peak_period_s,
+                                            wind_speed_mps, spread, gamma)
+            if abs(_held_height(spectrum, variance, 1.0, wind_speed_mps) - 1.0) <= HS_TOLERANCE / 2:
                 return domain, modes
     return None
 
@@ -221,12 +252,17 @@ def choose_grid(spectrum: str, *, significant_height_m: float | None, peak_perio
         except WaveError:
             return False  # a parameter sea() refuses on its own: left to its refusal
 
-    if holds(domain, modes) or spectrum not in ("jonswap", "pierson-moskowitz") or peak_period_s is None \
-            or not math.isfinite(peak_period_s):
+    if spectrum == "phillips":
+        scaled = wind_speed_mps is not None and math.isfinite(wind_speed_mps) and wind_speed_mps > 0
+    else:
+        scaled = spectrum in ("jonswap", "pierson-moskowitz") and peak_period_s is not None \
+            and math.isfinite(peak_period_s)
+    if holds(domain, modes) or not scaled:
         return domain, modes
     if domain_m is None:
         fit = sea_grid(spectrum, peak_period_s, n=modes, spread=spread, direction_deg=direction_deg, gamma=gamma,
-                       min_domain_m=min_domain_m, max_n=CHOSEN_MAX_N if n is None else n)
+                       min_domain_m=min_domain_m, max_n=CHOSEN_MAX_N if n is None else n,
+                       wind_speed_mps=wind_speed_mps)
         # sea_grid holds any Hs (the spectrum scales as Hs^2); holds() checks this one's
         if fit is not None and holds(*fit):
             return fit
@@ -253,21 +289,33 @@ def _height_problem(spectrum, variance, significant_height_m, peak_period_s, win
                     direction_deg, spread, gamma, min_domain_m) -> tuple[str, str] | None:
     """Why the grid's modes cannot make the sea asked for, as (the parameter to change,
     the reason), or None if they can: its significant height off by more than
-    :data:`HS_TOLERANCE`, or no energy on the grid."""
+    :data:`HS_TOLERANCE` (Phillips: the square root of the fraction of its variance on the
+    grid more than that from 1)."""
     if significant_height_m is None or not significant_height_m > 0:
         return None
-    got = _height_of(variance)
+    got = _held_height(spectrum, variance, significant_height_m, wind_speed_mps)
     holds = (f"a {domain_m:g} m domain with {n} modes per side (waves {_metres(2 * domain_m / n)} to "
              f"{_metres(domain_m)} m long)")
-    if spectrum == "phillips":  # scaled to the height asked for, if the grid holds any of it
-        if got > 0:
-            return None
-        return "wind_speed_mps", (f"{holds} holds none of the Phillips spectrum of a {wind_speed_mps:g} m/s wind "
-                                  f"(its waves are about {wind_speed_mps**2 / G:.3g} m long): raise the wind speed")
-    if not math.isfinite(peak_period_s):
+    if spectrum != "phillips" and not math.isfinite(peak_period_s):
         return "peak_period_s", f"a sea of significant height {significant_height_m:g} m needs a finite peak period"
     if abs(got / significant_height_m - 1.0) <= HS_TOLERANCE:
         return None
+    if spectrum == "phillips":
+        # Its modes are scaled to the height asked for (sea()), but only those on the grid:
+        # a grid holding a fraction f of the spectrum makes another sea, sqrt(f) of its Hs
+        # in the wrong waves, rescaled. Held to the same rule as JONSWAP's.
+        L = _phillips_small(wind_speed_mps)[0]
+        problem = (f"{holds} holds {(got / significant_height_m) ** 2:.3g} of the variance of the Phillips spectrum "
+                   f"of a {wind_speed_mps:g} m/s wind (peak wavelength {_metres(2 * np.pi * L)} m): "
+                   f"{1 - got / significant_height_m:.0%} of its Hs off the grid (at most {HS_TOLERANCE:.0%})")
+        fit = sea_grid(spectrum, None, n=n, spread=spread, direction_deg=direction_deg, min_domain_m=min_domain_m,
+                       wind_speed_mps=wind_speed_mps)
+        if fit is not None:
+            return "domain_m", problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
+        return "wind_speed_mps", problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most "
+                                            f"{MAX_MODES} modes per side holds waves this "
+                                            f"{'short' if 2 * np.pi * L < min_domain_m else 'long'}: "
+                                            f"{'raise' if 2 * np.pi * L < min_domain_m else 'lower'} the wind speed")
     wavelength = G * peak_period_s**2 / (2 * np.pi)
     problem = (f"the {spectrum} sea of Hs {significant_height_m:g} m, Tp {peak_period_s:g} s (peak wavelength "
                f"{_metres(wavelength)} m) on {holds} has Hs {got:.3g} m, {abs(got / significant_height_m - 1):.0%} "
@@ -301,7 +349,8 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     Raises :class:`WaveError` where the grid cannot hold the spectrum: the modes' significant
     height more than :data:`HS_TOLERANCE` from ``significant_height_m`` (a domain shorter than
     the long waves, a grid coarser than the short ones or than the peak), naming a grid that
-    holds it (:func:`sea_grid`) if there is one; or, for Phillips, no energy on the grid.
+    holds it (:func:`sea_grid`) if there is one; for Phillips, whose modes are scaled to
+    ``significant_height_m``, the same rule on the fraction of its variance the grid holds.
     """
     direction_deg = _finite("wave direction (deg)", direction_deg)
     spread = _finite("directional spread s", spread, 0.0, lo_open=True, optional=True)

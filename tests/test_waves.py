@@ -1,5 +1,7 @@
 """The ocean simulator and the boat on it."""
 
+import re
+
 import numpy as np
 import pytest
 from scipy.signal import welch
@@ -190,8 +192,8 @@ def test_refusal_names_the_reason_and_a_grid():
 
 def test_phillips_on_a_grid_that_holds_none_of_it():
     """A Phillips sea is scaled to the height asked for; a grid with no energy on it was
-    scaled to a flat sea."""
-    with pytest.raises(waves.WaveError, match="holds none of the Phillips spectrum .* raise the wind speed"):
+    scaled to a flat sea (and one with little, to another sea: tests/test_hostile_round4_inputs.py)."""
+    with pytest.raises(waves.WaveError, match="holds 0 of the variance of the Phillips spectrum .* raise the wind speed"):
         waves.sea("phillips", significant_height_m=2.5, wind_speed_mps=0.01, domain_m=400, n=128)
 
 
@@ -252,14 +254,20 @@ def test_cli_refuses_a_sea_its_grid_cannot_hold(argv, tmp_path, capsys):
 @pytest.mark.parametrize("domain, n", [(5.0, 128), (400.0, 128), (100000.0, 64)])
 def test_phillips_height_across_the_schema(wind, domain, n):
     """The Phillips sea (the schema's winds, above 0 to 100 m/s) is scaled to its Hs on the
-    modes the grid holds: exact, or refused where the grid holds none of it."""
+    modes the grid holds: exact where the grid holds the spectrum within the Hs tolerance,
+    or refused, naming a grid that holds it (the sea is made on that one), or, where none
+    does, the wind speed."""
     try:
         sea = waves.sea("phillips", significant_height_m=2.5, wind_speed_mps=wind, domain_m=domain, n=n, seed=1)
     except waves.WaveError as err:
-        assert "raise the wind speed" in str(err)
-        # the wind's waves (U^2 / g: 10 um at 0.01 m/s) far shorter than the grid's shortest
-        assert wind**2 / waves.G < 0.1 * 2 * domain / n
-        return
+        fit = re.search(r"simulate a ([0-9.]+) m domain with ([0-9]+) modes per side", str(err))
+        if fit is None:
+            assert "the wind speed" in str(err)
+            # the wind's waves (U^2 / g: 10 um at 0.01 m/s) far shorter than the grid's shortest
+            assert wind**2 / waves.G < 0.1 * 2 * domain / n
+            return
+        sea = waves.sea("phillips", significant_height_m=2.5, wind_speed_mps=wind, domain_m=float(fit[1]),
+                        n=int(fit[2]), seed=1)
     assert sea.significant_height_m == pytest.approx(2.5, rel=1e-9)
 
 
