@@ -351,9 +351,37 @@ def header_lines(meta: dict, prefix: str = "#") -> list[str]:
     return lines
 
 
+class _HeaderValue(ValueError):
+    """A header value that is JSON psr must not read as another value: a key given twice
+    in an object (json keeps the last, silently), a number longer than Python reads."""
+
+
+#: The most digits a header integer may have: Python's limit on int conversion.
+MAX_INT_DIGITS = 4300
+
+
+def _unique(pairs):
+    seen = {}
+    for key, value in pairs:
+        if key in seen:
+            raise _HeaderValue(f"key {key!r} is given twice in its JSON object")
+        seen[key] = value
+    return seen
+
+
+def _int(text: str) -> int:
+    digits = len(text.lstrip("-"))
+    if digits > MAX_INT_DIGITS:
+        raise _HeaderValue(f"its number has {digits} digits (at most {MAX_INT_DIGITS})")
+    return int(text)
+
+
 def parse_header_line(line: str, prefix: str = "#") -> tuple[str, object] | None:
     """``(key, value)`` of a header line, or None for a line that is no ``key: value``
-    (a comment). A value that is not JSON is kept as its text (files of other tools)."""
+    (a comment). A value that is not JSON is kept as its text (files of other tools);
+    JSON psr cannot take as it is written (a key twice in an object, an integer of more
+    than :data:`MAX_INT_DIGITS` digits) raises :class:`FileError` (:func:`parse_header`
+    names its line)."""
     text = line.rstrip("\r\n")
     if not text.startswith(prefix):
         return None
@@ -364,7 +392,9 @@ def parse_header_line(line: str, prefix: str = "#") -> tuple[str, object] | None
         return None
     value = value.strip()
     try:
-        return key, json.loads(value, parse_constant=_no_constant)
+        return key, json.loads(value, parse_constant=_no_constant, object_pairs_hook=_unique, parse_int=_int)
+    except _HeaderValue as err:
+        raise FileError(f"header key {key!r}: {err}") from None
     except (ValueError, RecursionError):  # not JSON, NaN / Infinity (not JSON either), nested too deep
         return key, value
 
@@ -379,7 +409,10 @@ def parse_header(lines, prefix: str = "#", where: str = "file") -> tuple[dict, i
     are skipped; a key given twice is refused, naming its line."""
     meta, k = {}, 0
     while k < len(lines) and (lines[k].startswith(prefix) or not lines[k].strip()):
-        item = parse_header_line(lines[k], prefix)
+        try:
+            item = parse_header_line(lines[k], prefix)
+        except FileError as err:
+            raise FileError(f"{where}, line {k + 1}: {err}") from None
         if item is not None:
             if item[0] in meta:
                 raise FileError(f"{where}, line {k + 1}: header key {item[0]!r} is given twice")
