@@ -664,6 +664,15 @@ def _pick(drives, excluded) -> tuple | None:
     return None
 
 
+def plan_failure(reports) -> Failure:
+    """The refusal of a sized rig whose plan fails: the first failing check of the first
+    failing plan, in report order, as both its label and its text (the label was the
+    alphabetically first failing check while the text quoted this one)."""
+    bad = next(rep for rep in reports if not rep.ok)
+    first = next(c for c in bad.checks if not c.ok)
+    return Failure(first.name, "the plan of the sized rig fails: " + bad.first_failure())
+
+
 def _config_motor(base_rig: dict) -> Catalogue:
     m = base_rig["motors"]
     motor = CatalogueMotor("the config's motor (rig.motors)", tuple(map(tuple, m["torque_curve"])),
@@ -855,8 +864,7 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
                 out.drives = drives
                 return out
             continue
-        bad = next(rep for _, rep in plans if not rep.ok)
-        out.failures.append(Failure(sorted(failing)[0], "the plan of the sized rig fails: " + bad.first_failure()))
+        out.failures.append(plan_failure([rep for _, rep in plans]))
         out.reports = [rep for _, rep in plans]
         return out
     else:

@@ -148,3 +148,25 @@ def test_real_relative_heave_records_pass(tmp_path, seed):
     assert profile.import_profile(_import(tmp_path, heave), 10.0).heave_m.size == t.size
     small = 0.03 + 0.02 * np.sin(2 * np.pi * t / 6.0)
     assert profile.import_profile(_import(tmp_path, small), 10.0).heave_m.size == t.size
+
+
+# -- 3. psr size's refusal labelled with another check than it quotes --------------------
+
+def test_a_sized_rig_refusal_names_the_check_it_quotes():
+    """r12_size_label.sh: "profile error: the plan of the sized rig fails: rail travel: first
+    tick 497 ...": labelled with the alphabetically first failing check (sorted(failing)[0])
+    but quoting the first in report order. Label and text are now the same check."""
+    from psr.safety import Check, SafetyReport
+    from psr.sizing import Sizing, plan_failure
+
+    passing = SafetyReport([Check("rail travel", True, "ok"), Check("profile error", True, "ok")])
+    failing = SafetyReport([Check("speed", True, "ok"),
+                            Check("rail travel", False, "worst 0.0512 m", first="tick 497, slider 1: 0.0512 m"),
+                            Check("profile error", False, "worst 0.6 deg", first="tick 12: 0.6 deg")])
+    failure = plan_failure([passing, failing])
+    assert failure.constraint == "rail travel"
+    assert failure.text == "the plan of the sized rig fails: rail travel: first tick 497, slider 1: 0.0512 m"
+    result = Sizing(requirement=None, ok=False)
+    result.failures.append(failure)
+    assert result.failure_line().startswith("no rig meets the requirement: rail travel: the plan of the sized "
+                                            "rig fails: rail travel: first tick 497")
