@@ -110,7 +110,7 @@ definitions:
         maxItems: 100
         items: {type: string, minLength: 1}
         description: profile CSVs (psr profile import's format) the rig must run too, at the rig's tick rate
-      payload_kg: {type: number, minimum: 0, maximum: 100000, description: payload mass}
+      payload_kg: {type: number, minimum: 0, maximum: 10000, description: payload mass (at most 10 t, as rig.masses.payload_kg)}
       payload_footprint_m:
         type: array
         minItems: 2
@@ -127,7 +127,7 @@ definitions:
         maxItems: 100
         items: {type: number, exclusiveMinimum: 0, maximum: 10}
         description: "carriage travel per motor turn to choose from, metres (default [0.1, 0.12, 0.15, 0.2, 0.25, 0.3])"
-      counterweight_kg: {type: number, minimum: 0, maximum: 100000, description: "each slider's counterweight (default: rig.masses.counterweight_kg)"}
+      counterweight_kg: {type: number, minimum: 0, maximum: 10000, description: "each slider's counterweight (default: rig.masses.counterweight_kg)"}
       balance_counterweights: {type: boolean, description: "counterweights that balance the weight at home (a third of payload, platform and arms, plus a carriage), instead of counterweight_kg (default false)"}
       speed_mps: {type: number, exclusiveMinimum: 0, maximum: 100, description: "slider speed limit of the sized rig (default: rig.limits.speed_mps)"}
       acceleration_mps2: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "slider acceleration limit of the sized rig (default: rig.limits.acceleration_mps2)"}
@@ -305,11 +305,11 @@ properties:
           travel_per_rev_m: {type: number, exclusiveMinimum: 0, default: 0.2, description: carriage travel per motor revolution (belt pulley circumference), metres}
           direction: {type: array, minItems: 3, maxItems: 3, items: {enum: [1, -1]}, default: [1, 1, 1], description: sign per motor that moves its carriage up}
           efficiency: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.9, description: "belt and gear efficiency: the motor supplies F p / (2 pi) / efficiency (read off your drive; docs/forces.md)"}
-          rotor_inertia_kgm2: {type: number, minimum: 0, default: 2.9e-4, description: "rotor inertia plus what turns with it (pulley, gear), kg m^2 (read off the motor's data sheet)"}
+          rotor_inertia_kgm2: {type: number, minimum: 0, maximum: 100, default: 2.9e-4, description: "rotor inertia plus what turns with it (pulley, gear), kg m^2 (read off the motor's data sheet)"}
           torque_curve:
             type: array
             minItems: 2
-            items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: 0}}
+            items: {type: array, minItems: 2, maxItems: 2, items: {type: number, minimum: 0, maximum: 100000}}
             default: [[0.0, 7.0], [1.0, 6.8], [2.0, 6.3], [3.0, 5.6], [5.0, 4.3], [7.5, 3.1], [10.0, 2.3], [15.0, 1.4], [20.0, 0.8], [25.0, 0.4]]
             description: >
               pull-out torque against speed, [revolutions per second, N m], speeds from 0 and
@@ -325,26 +325,26 @@ properties:
           defaults are examples (the paper's 15 kg payload, plausible values for the rest):
           measure on your rig
         properties:
-          payload_kg: {type: number, minimum: 0, default: 15.0, description: payload mass (the paper's 15 kg); measure on your rig}
+          payload_kg: {type: number, minimum: 0, maximum: 10000, default: 15.0, description: "payload mass (the paper's 15 kg), at most 10 t (a larger figure is a typo: 1e308 made every force nan); measure on your rig"}
           payload_com_m:
             type: array
             minItems: 3
             maxItems: 3
-            items: {type: number}
+            items: {type: number, minimum: -100, maximum: 100}
             default: [0.0, 0.0, 0.10]
             description: payload centre of mass from the platform centre, platform frame (x', y', z' of docs/model.md), metres; measure on your rig
           payload_inertia_kgm2:
             type: array
             minItems: 3
             maxItems: 3
-            items: {type: number, minimum: 0}
+            items: {type: number, minimum: 0, maximum: 100000}
             default: [0.1625, 0.1625, 0.225]
             description: principal moments of inertia of the payload about its centre of mass, platform axes, kg m^2 (default a 15 kg box 0.3 x 0.3 x 0.2 m); measure on your rig
-          platform_kg: {type: number, minimum: 0, default: 3.0, description: platform mass (a uniform triangle); measure on your rig}
-          arm_kg: {type: number, minimum: 0, default: 0.6, description: mass of each arm (a uniform rod); measure on your rig}
-          carriage_kg: {type: number, minimum: 0, default: 2.0, description: mass of each slider's carriage; measure on your rig}
-          counterweight_kg: {type: number, minimum: 0, default: 6.0, description: mass of each slider's counterweight (moves opposite its carriage); measure on your rig}
-          gravity_mps2: {type: number, exclusiveMinimum: 0, default: 9.81, description: gravitational acceleration}
+          platform_kg: {type: number, minimum: 0, maximum: 10000, default: 3.0, description: platform mass (a uniform triangle); measure on your rig}
+          arm_kg: {type: number, minimum: 0, maximum: 1000, default: 0.6, description: mass of each arm (a uniform rod); measure on your rig}
+          carriage_kg: {type: number, minimum: 0, maximum: 1000, default: 2.0, description: mass of each slider's carriage; measure on your rig}
+          counterweight_kg: {type: number, minimum: 0, maximum: 10000, default: 6.0, description: mass of each slider's counterweight (moves opposite its carriage); measure on your rig}
+          gravity_mps2: {type: number, exclusiveMinimum: 0, maximum: 100, default: 9.81, description: gravitational acceleration}
       limits:
         type: object
         additionalProperties: false

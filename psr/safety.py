@@ -377,6 +377,9 @@ class _Torque:
         excess = np.where(np.isfinite(required), required - available, np.inf)
 
         def at(k, i):
+            if not np.isfinite(required[k, i]):  # overflowed: masses or motor figures no rig has
+                return (f"{_at(t[k], k + offset)}, slider {i + 1}: the torque needed is not a finite number "
+                        "(the forces overflow: check rig.masses and rig.motors for a figure no rig has)")
             return (f"{_at(t[k], k + offset)}, slider {i + 1}: {required[k, i]:.3g} N m needed at "
                     f"{f.speed_rev_s[k, i]:+.3g} rev/s, {available[k, i]:.3g} N m available "
                     f"(curve / {self.rig.motor.safety_factor:g})")

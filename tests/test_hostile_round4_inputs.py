@@ -170,3 +170,37 @@ def test_a_sized_rig_refusal_names_the_check_it_quotes():
     result.failures.append(failure)
     assert result.failure_line().startswith("no rig meets the requirement: rail travel: the plan of the sized "
                                             "rig fails: rail travel: first tick 497")
+
+
+# -- 5. payload_kg: 1e308 -----------------------------------------------------------------
+
+@pytest.mark.parametrize("key, value", [("payload_kg", 1e308), ("payload_kg", 10001), ("counterweight_kg", 1e6),
+                                        ("arm_kg", 1e5), ("gravity_mps2", 1e3),
+                                        ("payload_inertia_kgm2", [1e300, 1e300, 1e300])])
+def test_physical_keys_have_sensible_maxima(key, value):
+    """payload_kg: 1e308 passed the config and then failed every tick as "nan N m needed":
+    refused at load, naming the key."""
+    from psr import config
+
+    with pytest.raises(config.ConfigError, match=rf"rig\.masses\.{key}"):
+        config.validate({"rig": {"masses": {key: value}}}, "c.yaml")
+    config.validate({"rig": {"masses": {"payload_kg": 10000}}}, "c.yaml")  # 10 t: a real (large) rig
+
+
+def test_the_torque_check_names_a_force_that_is_not_finite():
+    """Past the config (the Python API takes any finite mass), forces that overflow are
+    refused with their reason, not as "nan N m needed"."""
+    import dataclasses
+
+    from conftest import SMALL_RIG_CONFIG
+    from psr import safety
+    from psr.dynamics import Masses
+    from psr.rig import rig_from_config
+
+    rig = dataclasses.replace(rig_from_config(SMALL_RIG_CONFIG), masses=Masses(payload_kg=1e308))
+    pos = np.zeros((20, 3), int)
+    pos[:, 0] = np.arange(20) * 5
+    report, *_ = safety.check_positions(rig, pos)
+    torque = next(c for c in report.checks if c.name == "torque")
+    assert not torque.ok and "nan" not in torque.first and "nan" not in torque.summary
+    assert "not a finite number" in torque.first and "rig.masses" in torque.first, torque.first
