@@ -112,8 +112,12 @@ MAX_TIME_S = 1e7
 MAX_ANGLE_DEG = 360.0
 MAX_HEAVE_M = 1000.0
 #: An imported heave is relative to the home height: one whose mean lies further from 0
-#: than both this and its own peak-to-peak swing is an absolute height (refused).
-HEAVE_OFFSET_M = 0.25
+#: than both this and :data:`HEAVE_OFFSET_FRACTION` of its own peak-to-peak swing is an
+#: absolute height (refused). A relative record's mean sits near 0 (a sea's heave about
+#: its mean level: within a tenth of its swing over a record of a few waves); 0.6 +- 0.45 m
+#: (mean 0.6, more than half its 0.9 m swing) is a height with a 0.6 m offset in it.
+HEAVE_OFFSET_M = 0.05
+HEAVE_OFFSET_FRACTION = 0.5
 #: A profile-like file larger than this is refused unread.
 MAX_FILE_BYTES = 512 * 2**20
 
@@ -464,10 +468,12 @@ def import_profile(path, tick_hz: float = 10.0, resample: bool = False) -> Profi
 
 def _check_relative_heave(profile: Profile, path, name: str) -> None:
     """Refuse a heave column that is an absolute height (its mean further from 0 than
-    HEAVE_OFFSET_M and than its own swing): heave is relative to the home height."""
+    HEAVE_OFFSET_M and than HEAVE_OFFSET_FRACTION of its swing): heave is relative to
+    the home height."""
     h = profile.heave_m
     mean, swing = float(np.mean(h)), float(np.ptp(h))
-    if abs(mean) > max(HEAVE_OFFSET_M, swing):
-        raise ProfileError(f"{path}: column {name!r} has mean {mean:.3g} m with a swing of only {swing:.3g} m: "
-                           "an absolute height, not heave; heave is relative to the rig's home height: "
+    if abs(mean) > max(HEAVE_OFFSET_M, HEAVE_OFFSET_FRACTION * swing):
+        raise ProfileError(f"{path}: column {name!r} has mean {mean:.3g} m, more than {HEAVE_OFFSET_M * 100:g} cm "
+                           f"and than {HEAVE_OFFSET_FRACTION:g} of its {swing:.3g} m swing from 0: an absolute "
+                           "height, not heave; heave is relative to the rig's home height: "
                            "subtract that height (or the column's mean) first")

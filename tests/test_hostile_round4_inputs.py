@@ -131,8 +131,8 @@ def test_an_absolute_height_with_a_wide_swing_is_refused(tmp_path):
     """imp/a_abs2.csv: heave 0.6 +- 0.45 m passed as relative (mean 0.6 < swing 0.9): a
     silent +0.6 m lift. Its mean is further from 0 than half its swing: refused."""
     t = np.arange(600) / 10.0
-    src = _import(tmp_path, 0.6 + 0.45 * np.sin(2 * np.pi * t / 8.0))
-    with pytest.raises(ProfileError, match="'heave' has mean 0.6 m"):
+    src = _import(tmp_path, 0.6 + 0.45 * np.sin(2 * np.pi * t / 6.0))  # ten whole waves: mean 0.6
+    with pytest.raises(ProfileError, match=r"'heave_m' has mean 0.6 m, more than 5 cm and than 0.5 of its 0.9 m swing"):
         profile.import_profile(src, 10.0)
 
 
