@@ -107,7 +107,7 @@ EQ16 = _rule(minimum=-1, maximum=1)
 HEAVE_M = _rule(minimum=-100, maximum=100)
 LAG_S = _rule(minimum=0, maximum=3600)
 TOLERANCE_DEG = _rule(exclusiveMinimum=0, maximum=90)
-PAYLOAD_KG = _rule(minimum=0, maximum=100000)
+PAYLOAD_KG = "definitions/sizing_requirement/properties/payload_kg"  # the schema's rule (at most 10 t)
 BOAT = "definitions/boat_profile/properties/"
 
 

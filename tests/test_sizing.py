@@ -259,7 +259,7 @@ def test_the_ranking_gives_the_designs(tmp_path):
 # -- the CLI and the workflow ------------------------------------------------------------
 
 @pytest.mark.parametrize("argv, expect", [
-    (["--payload-kg", "nan", "--sea-state", "4"], "argument --payload-kg: must be a finite number in [0, 100000]"),
+    (["--payload-kg", "nan", "--sea-state", "4"], "argument --payload-kg: must be a finite number in [0, 10000]"),
     (["--sea-state", "4"], "argument --payload-kg: required"),
     (["--payload-kg", "10"], "argument --sea-state: give the sea"),
     (["--payload-kg", "10", "--sea-state", "4", "--footprint", "0.2", "-1"], "argument --footprint"),
