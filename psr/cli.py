@@ -108,7 +108,7 @@ HEAVE_M = _rule(minimum=-100, maximum=100)
 LAG_S = _rule(minimum=0, maximum=3600)
 TOLERANCE_DEG = _rule(exclusiveMinimum=0, maximum=90)
 TOLERANCE_HEAVE_M = _rule(exclusiveMinimum=0, maximum=10)
-PAYLOAD_KG = _rule(minimum=0, maximum=100000)
+PAYLOAD_KG = "definitions/sizing_requirement/properties/payload_kg"  # the schema's rule (at most 10 t)
 FORCE_HELP = ("replace an existing file psr did not write (default: only a file psr wrote of that kind is "
               "replaced; any other is refused, exit 1, nothing written)")
 BOAT = "definitions/boat_profile/properties/"
