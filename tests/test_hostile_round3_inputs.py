@@ -290,7 +290,7 @@ def entry_script(d: Path) -> Path:
 
 
 @pytest.mark.parametrize("how", ["-m", "script"])
-@pytest.mark.parametrize("delay_s", [0.15, 0.3])
+@pytest.mark.parametrize("delay_s", [0.0, 0.15])
 def test_ctrl_c_while_the_libraries_load_is_one_line(how, delay_s, tmp_path):
     """SIGINT in the first 0.3 s printed an 8-line KeyboardInterrupt traceback (exit -2)."""
     start = ["-m", "psr"] if how == "-m" else [str(entry_script(tmp_path))]
@@ -298,6 +298,17 @@ def test_ctrl_c_while_the_libraries_load_is_one_line(how, delay_s, tmp_path):
     # a workspace of 2000 heights takes seconds: the signal always comes before it ends
     proc = subprocess.Popen([PYTHON, *start, "workspace", "--l", "1", "--d", "1", "--n", "2000"], env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tmp_path)
+    # From the moment numpy's C core is mapped (psr imports it after its handler is in:
+    # earlier the interpreter itself is starting, which no program can make quiet), then
+    # the delay: the signal lands while the libraries load, however loaded the machine is.
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            if "_multiarray_umath" in Path(f"/proc/{proc.pid}/maps").read_text():
+                break
+        except OSError:
+            break  # no /proc: fall back to the delay alone
+        time.sleep(0.005)
     time.sleep(delay_s)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=60)
