@@ -604,6 +604,7 @@ def _cmd_forces(args) -> int:
     from .inverse import InverseSolver
 
     profile = motion.read_profile(args.profile)
+    _long_profile(args.profile, profile)  # the forces come from the plan: its run bound
     solver = _solver(args)
     if args.payload_kg is not None:
         rig = replace(solver.rig, masses=replace(solver.rig.masses, payload_kg=args.payload_kg))

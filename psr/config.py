@@ -595,18 +595,13 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
     from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
     from .profile import floor_or_inf
-    from .waves import SEA_STATES, WaveError, choose_grid, grid_problem, sea_state
+    from .waves import G, SEA_STATES, WaveError, choose_grid, grid_problem, sea_state
 
     duration = spec.get("duration_s", BOAT_DURATION_S)
     samples = floor_or_inf(duration * tick_hz) + 1
     if samples > MAX_PROFILE_SAMPLES:
         raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
                                           f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
-    from .profile import BOAT_S_PER_SAMPLE, PLAN_S_PER_SAMPLE, run_problem
-
-    long_run = run_problem(samples, BOAT_S_PER_SAMPLE + PLAN_S_PER_SAMPLE, tick_hz, "generate and fit to the rig")
-    if long_run:  # refused before a sea is made: it would run for minutes
-        raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {long_run}")
     domain = spec.get("domain_m")  # None: chosen for the sea below, holding the hull where any grid can
     for key in ("length_m", "beam_m"):
         length = spec.get(key, BOAT_DEFAULTS[key])
@@ -626,6 +621,15 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", BOAT_DEFAULTS["direction_deg"]) % 90 != 0:
         raise _Bad(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
                                              f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
+    hs, tp = (spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s"))
+    if spectrum != "phillips" and hs and tp:
+        # Waves break steeper than H/L = 1/7 (Michell): a sea higher than that for its
+        # peak wavelength does not exist, and the linear sea psr sums would be nonsense.
+        wavelength = G * tp**2 / (2 * math.pi)
+        if hs / wavelength > 1 / 7:
+            raise _Bad(f"{where}.peak_period_s", f"Hs {hs:g} m at Tp {tp:g} s is {hs / wavelength:.2g} of its "
+                                                 f"{wavelength:.3g} m peak wavelength: waves break beyond 1/7 "
+                                                 f"(a Tp of at least {math.sqrt(7 * hs * 2 * math.pi / G):.3g} s)")
     # The grid must hold the spectrum (a domain longer than its long waves, modes finer
     # than its short ones): else the sea's significant height is not the one asked for.
     # One not given is chosen to hold it (as the profile will choose it); one given is kept.
@@ -644,6 +648,11 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
                                      f"{domain:g} m: give a domain_m that holds it")
     if bad:
         raise _Bad(f"{where}.{bad[0]}", bad[1])
+    from .profile import PLAN_S_PER_SAMPLE, boat_s_per_sample, run_problem
+
+    long_run = run_problem(samples, boat_s_per_sample(n) + PLAN_S_PER_SAMPLE, tick_hz, "generate and fit to the rig")
+    if long_run:  # refused before a sea is made: it would run for minutes (its cost grows as n^2)
+        raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz on {n} x {n} wave modes is {long_run}")
 
 
 def check_import_sources(cfg: dict, source=None) -> None:

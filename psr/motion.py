@@ -10,7 +10,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from .profile import (BOAT_S_PER_SAMPLE, COLUMNS, FORMAT, MAX_RUN_S, PLAN_S_PER_SAMPLE, Profile, ProfileError,
+from .profile import (COLUMNS, FORMAT, MAX_RUN_S, PLAN_S_PER_SAMPLE, Profile, ProfileError, boat_s_per_sample,
                       check_run, check_samples, check_tick_hz, check_timing, floor_or_inf, import_profile,
                       read_profile, resample, write_profile)
 
@@ -153,11 +153,9 @@ BOAT_DEFAULTS = {f.name: f.default for f in fields(BoatSpec)}
 BOAT_DURATION_S = 120.0
 
 
-def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
-    """The sea and hull of a boat profile, and the parameters that made them (its provenance),
-    from ``spec`` and/or :class:`BoatSpec`'s parameters by keyword. A sea-state code fills in
-    the spectrum's parameters not given explicitly; the grid not given is chosen for the sea
-    (:func:`psr.waves.choose_grid`), and the provenance names the grid used."""
+def _boat_grid(spec: BoatSpec | None = None, /, **parameters):
+    """The spec, the sea's Hs, Tp and wind (a sea-state code fills in those not given)
+    and the grid (domain_m, n) the sea is simulated on (:func:`psr.waves.choose_grid`)."""
     from . import waves
 
     spec = BoatSpec(**parameters) if spec is None else replace(spec, **parameters)
@@ -165,10 +163,21 @@ def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
     hs = spec.significant_height_m if spec.significant_height_m is not None else preset.get("significant_height_m")
     tp = spec.peak_period_s if spec.peak_period_s is not None else preset.get("peak_period_s")
     wind = spec.wind_speed_mps if spec.wind_speed_mps is not None else preset.get("wind_speed_mps")
-    hull_m = max(spec.length_m, spec.beam_m)  # a grid chosen or suggested holds the hull
     domain, n = waves.choose_grid(spec.spectrum, significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind,
                                   domain_m=spec.domain_m, n=spec.n, direction_deg=spec.direction_deg,
-                                  spread=spec.spread, min_domain_m=hull_m)
+                                  spread=spec.spread, min_domain_m=max(spec.length_m, spec.beam_m))
+    return spec, hs, tp, wind, domain, n
+
+
+def boat_sea_and_hull(spec: BoatSpec | None = None, /, **parameters):
+    """The sea and hull of a boat profile, and the parameters that made them (its provenance),
+    from ``spec`` and/or :class:`BoatSpec`'s parameters by keyword. A sea-state code fills in
+    the spectrum's parameters not given explicitly; the grid not given is chosen for the sea
+    (:func:`psr.waves.choose_grid`), and the provenance names the grid used."""
+    from . import waves
+
+    spec, hs, tp, wind, domain, n = _boat_grid(spec, **parameters)
+    hull_m = max(spec.length_m, spec.beam_m)  # a grid chosen or suggested holds the hull
     sea = waves.sea(spec.spectrum, domain_m=domain, n=n, seed=spec.seed, direction_deg=spec.direction_deg,
                     significant_height_m=hs, peak_period_s=tp, wind_speed_mps=wind, spread=spec.spread,
                     min_domain_m=hull_m)
@@ -193,8 +202,10 @@ def boat_profile(spec: BoatSpec | None = None, /, *, duration_s: float = BOAT_DU
     _check_parameter("boat_profile", "duration_s", duration_s)
     tick_hz = check_tick_hz(tick_hz)
     n = check_samples(floor_or_inf(duration_s * tick_hz) + 1, f"{duration_s:g} s at {tick_hz:g} Hz")
-    check_run(n, BOAT_S_PER_SAMPLE + PLAN_S_PER_SAMPLE, tick_hz, "generate and fit to the rig",
-              f"duration_s: {duration_s:g} s at {tick_hz:g} Hz is", "shorten duration_s (--duration)")
+    modes = _boat_grid(spec, **sea_and_hull)[5]  # the sea's cost grows with its modes
+    check_run(n, boat_s_per_sample(modes) + PLAN_S_PER_SAMPLE, tick_hz, "generate and fit to the rig",
+              f"duration_s: {duration_s:g} s at {tick_hz:g} Hz on {modes} x {modes} wave modes is",
+              "shorten duration_s (--duration) or use fewer modes (--n)")
     blocks = waves.surface_blocks(n)
     with progress.phases(f"boat profile {n} samples", 1 + blocks) as bar:
         bar.phase("sea spectrum")

@@ -161,6 +161,15 @@ MAX_RUN_S = 30.0
 #: its default 128 x 128 modes.
 PLAN_S_PER_SAMPLE = 1.0e-3
 BOAT_S_PER_SAMPLE = 1.2e-3
+#: The modes per side BOAT_S_PER_SAMPLE was measured at.
+BOAT_MODES_MEASURED = 128
+
+
+def boat_s_per_sample(n_modes: int) -> float:
+    """The boat generator's CPU seconds a sample on a grid of ``n_modes`` x ``n_modes``
+    modes: the surface under the hull sums every mode at every sample, so the cost grows
+    as n^2 (512 modes per side cost 16 times 128's); never below the measured one."""
+    return BOAT_S_PER_SAMPLE * max(1.0, (n_modes / BOAT_MODES_MEASURED) ** 2)
 
 
 def _minutes(seconds: float) -> str:

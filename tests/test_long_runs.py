@@ -228,7 +228,7 @@ def test_a_day_long_sea_is_refused_before_it_starts(exported, capsys):
                  "--config", str(exported["cfg"]), "--table", str(exported["table"])])
     err = capsys.readouterr().err.strip()
     assert code == 2 and "\n" not in err and time.perf_counter() - t < 10
-    assert err.startswith("psr profile: argument --duration: 86400 s at 10 Hz is 864,001 samples, about ")
+    assert err.startswith("psr profile: argument --duration: 86400 s at 10 Hz on 128 x 128 wave modes is 864,001 samples, about ")
     assert "at most 30 s" in err and not (exported["dir"] / "sea.csv").exists()
 
 
@@ -296,7 +296,7 @@ def test_a_config_with_an_hour_of_sea_is_refused_when_loaded(tmp_path):
 
     cfg = tmp_path / "config.yaml"
     cfg.write_text(yaml.safe_dump({"profiles": {"b": {"generator": "boat", "duration_s": 3600}}}))
-    with pytest.raises(psr.config.ConfigError, match=r"profiles\.b\.duration_s: 3600 s at 10 Hz is 36,001 samples"):
+    with pytest.raises(psr.config.ConfigError, match=r"profiles\.b\.duration_s: 3600 s at 10 Hz on 128 x 128 wave modes is 36,001 samples"):
         psr.config.load(cfg)
     cfg.write_text(yaml.safe_dump({"profiles": {"b": {"generator": "boat", "duration_s": 1200}}}))
     psr.config.load(cfg)  # 20 minutes of sea are within the bound
