@@ -65,7 +65,10 @@ class MotionFile:
 
 def header_of(rig: Rig, lead_in: int, lead_out: int, ticks: int, report: SafetyReport, source) -> dict:
     """The header values of a motion file for ``rig`` (the format and hash are added by
-    the writers). ``source`` is recorded as data only: no reader opens it."""
+    the writers). ``source`` is recorded as data only: no reader opens it. Refuses a file
+    with no profile ticks between the lead-in and lead-out (the reader refuses it)."""
+    if int(lead_in) + int(lead_out) >= int(ticks):
+        raise MotionFileError(_no_profile_ticks(source or "motion file", lead_in, lead_out, ticks))
     d = rig.design
     return {
         "tick_hz": rig.tick_hz, "steps_per_m": rig.steps_per_m, "home_height_m": rig.home_height_m, "r_m": rig.r_m,
@@ -78,6 +81,11 @@ def header_of(rig: Rig, lead_in: int, lead_out: int, ticks: int, report: SafetyR
         **({"masses": _plain(asdict(rig.masses)), "motor": _plain(asdict(rig.motor))}
            if rig.masses is not None and rig.motor is not None else {}),
     }
+
+
+def _no_profile_ticks(path, lead_in, lead_out, n) -> str:
+    return (f"{path}: no profile ticks: lead_in_ticks {int(lead_in)} and lead_out_ticks {int(lead_out)} take all "
+            f"{int(n)} ticks (psr's export writes at least one profile tick between them)")
 
 
 #: Limits of the export's profile error check: the file cannot be checked against them
@@ -229,7 +237,8 @@ def _split_hash(lines: list[str], prefix: str, path: Path) -> tuple[str | None, 
     if not found:
         return None, lines
     k = found[0]
-    if not (k > 0 and lines[k - 1].startswith(prefix) and k + 1 < len(lines) and not lines[k + 1].startswith(prefix)):
+    after = next((line for line in lines[k + 1:] if line.strip()), prefix)  # a blank line hides nothing after it
+    if not (k > 0 and lines[k - 1].startswith(prefix) and k + 1 < len(lines) and not after.startswith(prefix)):
         raise MotionFileError(f"{path}, line {k + 1}: the sha256 line is not where psr writes it "
                               "(the last line of the header)")
     value = lines[k][len(prefix) + len(" sha256:"):].strip().strip('"')
@@ -321,8 +330,9 @@ def _read_steps(path: Path, text: str) -> MotionFile:
     digest, hash_at = None, None
     if found:
         k = text.count("\n", 0, found[0])
+        # nothing of the header after it, a blank line between included
         if not (0 < k < len(head) and head[k - 1].startswith("#") and k + 1 < n_lines
-                and not text.startswith("#", offsets[k + 1])):
+                and not any(line.startswith("#") for line in head[k + 1:])):
             raise MotionFileError(f"{path}, line {k + 1}: the sha256 line is not where psr writes it "
                                   "(the last line of the header)")
         digest = head[k][len("# sha256:"):].strip().strip('"')
@@ -445,7 +455,7 @@ def _plain_cells(raw: np.ndarray, lines: int) -> bool:
     size = end - start
     # A '-' only first in a whole number's cell, followed by a digit 1-9 (no -0).
     at = np.flatnonzero(minus)
-    cell = np.searchsorted(start, at)
+    cell = np.searchsorted(start, at, side="right") - 1  # the cell holding it (one inside the last cell too)
     if at.size and not (np.all(start[cell] == at) and np.all(cell % 8 != 1)
                         and np.all((raw[at + 1] > _DIGIT) & (raw[at + 1] <= _DIGIT + 9))):
         return False
@@ -453,8 +463,9 @@ def _plain_cells(raw: np.ndarray, lines: int) -> bool:
     signed[cell] = True
     # One '.' per line, inside its t_s cell, with 1 to 10 digits before it and 4 to 6 after.
     dots = np.flatnonzero(dot)
-    if len(dots) != lines:
-        return False
+    if len(dots) != lines or not np.array_equal(np.searchsorted(start, dots, side="right") - 1,
+                                                np.arange(1, 8 * lines, 8)):
+        return False  # each line's one point in its own t_s cell, not paired across lines
     integer = dots - start[1::8]
     fraction = end[1::8] - dots - 1
     if not np.all((integer >= 1) & (integer <= 10) & (fraction >= 4) & (fraction <= 6)):
@@ -580,6 +591,8 @@ def _consistent(path, header: dict, pos: np.ndarray, verified: bool) -> None:
     if lead_in < 1 or lead_in + lead_out > n:
         raise MotionFileError(f"{path}: header lead_in_ticks {lead_in} and lead_out_ticks {lead_out} do not fit "
                               f"{n} ticks (lead-in at least 1, both within the file)")
+    if lead_in + lead_out == n:  # nothing to replay or compare: psr's export always writes the profile
+        raise MotionFileError(_no_profile_ticks(path, lead_in, lead_out, n))
     if np.any(pos[0] != 0):
         raise MotionFileError(f"{path}: tick 0 is at {pos[0].tolist()} steps, not at home (0, 0, 0)")
     if np.any(pos[-1] != 0):
