@@ -115,7 +115,9 @@ BOAT = "definitions/boat_profile/properties/"
 
 
 def _json(obj):
-    """``obj`` with every non-finite float as null (JSON has no NaN)."""
+    """``obj`` with every non-finite float as null (JSON has no NaN), arrays as lists."""
+    if isinstance(obj, np.ndarray):
+        return _json(obj.tolist())
     if isinstance(obj, dict):
         return {k: _json(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -125,6 +127,17 @@ def _json(obj):
     if isinstance(obj, np.integer):
         return int(obj)
     return obj
+
+
+#: The commands whose --json promises one JSON object on stdout, a refusal included
+#: (docs/export.md): ``{"ok": false, "error": ...}`` when they print none of their own.
+JSON_COMMANDS = ("check", "export", "replay", "forces")
+_printed_json = []  # the objects main's run printed: a refusal after its report prints no second
+
+
+def _print_json(obj) -> None:
+    print(json.dumps(_json(obj)))
+    _printed_json.append(True)
 
 
 def _design_arguments(parser: argparse.ArgumentParser, gamma_help: str = "default 30") -> None:
@@ -321,6 +334,39 @@ def _table(args, rig):
         print(f"psr {args.command}: the cache directory is not private to you (PSR_CACHE_DIR): the lookup "
               "table is built for this command only; name a file with --table to keep it", file=sys.stderr)
         return lookup.build(rig)
+    return _cached_table(args, path, rig)
+
+
+def _cached_table(args, path, rig):
+    """The table of ``rig`` at ``path`` in the private cache: one that is a symbolic link
+    or writable by others is not trusted (built for this command only, the file left to
+    its owner); one that is damaged (not a whole psr table: cut off, or not ours) is psr's
+    own file and is rebuilt in its place, atomically, with a one-line warning."""
+    import os
+    import stat
+
+    from . import lookup
+    from ._compiled import _unsafe
+
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        st = None
+    if st is not None:
+        why = ("is a symbolic link" if stat.S_ISLNK(st.st_mode) else
+               "is not a regular file" if not stat.S_ISREG(st.st_mode) else _unsafe(st, "it"))
+        if why:
+            print(f"psr {args.command}: warning: {path}: {why}: not used (a table planted there would steer the "
+                  "inverse queries); the lookup table is built for this command only: delete it to let psr keep "
+                  "its own", file=sys.stderr)
+            return lookup.build(rig)
+        if not lookup.is_table(path):
+            print(f"psr {args.command}: warning: {path}: psr's cached lookup table is damaged (not a whole psr "
+                  "lookup table): rebuilt", file=sys.stderr)
+            try:
+                os.unlink(path)  # the cache's own file: replaced (the new one written atomically)
+            except FileNotFoundError:  # another psr command got there first
+                pass
     return lookup.load_or_build(path, rig, inputs=_inputs(args))
 
 
@@ -476,15 +522,15 @@ def _cmd_export(args) -> int:
     except export.UnsafeProfile as err:
         # the whole report on stdout; the handler's one line on stderr
         if args.json:
-            print(json.dumps(_json({"profile": args.profile, "out": None, "written": False, "format": args.format,
-                                    **err.report.as_json(tick, _lead_in(solver, profile))})))
+            _print_json({"profile": args.profile, "out": None, "written": False, "format": args.format,
+                         **err.report.as_json(tick, _lead_in(solver, profile))})
         else:
             print(err.report.text())
         raise
     if args.json:
-        print(json.dumps(_json({"profile": args.profile, "out": args.out, "written": True, "format": args.format,
-                                "ticks": len(traj.t_s), "lead_out_ticks": traj.lead_out,
-                                **report.as_json(tick, traj.lead_in)})))
+        _print_json({"profile": args.profile, "out": args.out, "written": True, "format": args.format,
+                     "ticks": len(traj.t_s), "lead_out_ticks": traj.lead_out,
+                     **report.as_json(tick, traj.lead_in)})
         return 0
     print(report.text())
     print(f"{args.out}: {len(traj.t_s)} ticks ({traj.lead_in} lead-in, {traj.lead_out} lead-out) at "
@@ -522,8 +568,8 @@ def _cmd_check(args) -> int:
     if motionfile.kind_of(args.profile):
         v = motionfile.verify(args.profile, _file_rig(args))
         if args.json:
-            print(json.dumps(_json({"file": args.profile, "kind": v.file.kind, "warnings": list(v.file.warnings),
-                                    **v.report.as_json(v.rig.tick_hz, int(v.file.header["lead_in_ticks"]))})))
+            _print_json({"file": args.profile, "kind": v.file.kind, "warnings": list(v.file.warnings),
+                         **v.report.as_json(v.rig.tick_hz, int(v.file.header["lead_in_ticks"]))})
         else:
             for note in v.file.warnings:
                 print(f"warning: {note}")
@@ -538,8 +584,8 @@ def _cmd_check(args) -> int:
     solver = _solver(args)
     traj, report = export.plan(solver, profile)
     if args.json:
-        print(json.dumps(_json({"file": args.profile, "kind": "profile", "warnings": [],
-                                **report.as_json(solver.rig.tick_hz, traj.lead_in if traj is not None else None)})))
+        _print_json({"file": args.profile, "kind": "profile", "warnings": [],
+                     **report.as_json(solver.rig.tick_hz, traj.lead_in if traj is not None else None)})
     else:
         print(report.text())
     return 0 if report.ok else _unsafe("check", args.profile, report)
@@ -580,12 +626,12 @@ def _cmd_replay(args) -> int:
     if args.json:
         replayed = {k: out.get(k) for k in ("branch_ok", "max_error_deg", "rms_error_deg", "max_heave_error_m",
                                             "first_error")}
-        print(json.dumps(_json({"file": args.file, "kind": v.file.kind, "profile": args.profile,
-                                "warnings": list(v.file.warnings), "replayed_ticks": len(out["t_s"]),
-                                "tolerance_deg": out["tolerance_deg"], "tolerance_heave_m": out["tolerance_heave_m"],
-                                **replayed,
-                                **v.report.as_json(v.rig.tick_hz, int(v.file.header["lead_in_ticks"])),
-                                "ok": not failure, "failure": failure or None})))
+        _print_json({"file": args.file, "kind": v.file.kind, "profile": args.profile,
+                     "warnings": list(v.file.warnings), "replayed_ticks": len(out["t_s"]),
+                     "tolerance_deg": out["tolerance_deg"], "tolerance_heave_m": out["tolerance_heave_m"],
+                     **replayed,
+                     **v.report.as_json(v.rig.tick_hz, int(v.file.header["lead_in_ticks"])),
+                     "ok": not failure, "failure": failure or None})
     elif profile is None:
         print(f"{args.file}: replayed {len(out['t_s'])} profile ticks ({v.file.kind}); no --profile to compare with")
     else:
@@ -614,10 +660,9 @@ def _cmd_forces(args) -> int:
 
         plot_forces(f, solver.rig.motor, args.plot)
     if args.json:
-        print(json.dumps({"t_s": f.t_s.tolist(), "force_N": f.force_n.tolist(), "torque_Nm": f.torque_nm.tolist(),
-                          "peak_force_N": f.peak_force_n.tolist(), "peak_torque_Nm": f.peak_torque_nm.tolist(),
-                          "min_torque_margin": [float(m) if np.isfinite(m) else None for m in f.min_margin],
-                          "peak_power_W": f.peak_power_w.tolist(), "ok": bool(f.ok), "time_base": f.time_base}))
+        _print_json({"t_s": f.t_s, "force_N": f.force_n, "torque_Nm": f.torque_nm, "peak_force_N": f.peak_force_n,
+                     "peak_torque_Nm": f.peak_torque_nm, "min_torque_margin": f.min_margin,
+                     "peak_power_W": f.peak_power_w, "ok": bool(f.ok), "time_base": f.time_base})
     else:
         m = solver.rig.masses
         print(f"{args.profile}: {len(f.t_s)} samples; payload {m.payload_kg:g} kg, counterweights "
@@ -1051,12 +1096,20 @@ def main(argv: list[str] | None = None) -> int:
     start = len(files.written)
     previous = files.catch_signals()
 
+    printed = len(_printed_json)
+
     def fail(status: int, message: str, err: BaseException | None = None) -> int:
         if debug and err is not None:
             import traceback
 
             traceback.print_exception(err, file=sys.stderr)
-        print(f"psr{' ' + command if command else ''}: {_one_line(message)}", file=sys.stderr)
+        line = _one_line(message)
+        if command in JSON_COMMANDS and "--json" in argv and len(_printed_json) == printed and status != 141:
+            try:  # a script parsing stdout gets the refusal too (stderr's line, without the command)
+                print(json.dumps({"ok": False, "error": line}))
+            except OSError:
+                pass
+        print(f"psr{' ' + command if command else ''}: {line}", file=sys.stderr)
         return status
 
     try:

@@ -456,6 +456,8 @@ def import_profile(path, tick_hz: float = 10.0, resample: bool = False) -> Profi
         out = _resample(raw, tick_hz, str(path))
     else:
         check_timing(raw.t_s, tick_hz, str(path), numbers, tname)
+        check_run(len(raw), PLAN_S_PER_SAMPLE, tick_hz, "fit to the rig", f"{path}: the profile is",
+                  "split it into shorter profiles")  # the fit's own bound, naming the file
         out = Profile(raw.t_s - raw.t_s[0], raw.roll_deg, raw.pitch_deg, raw.heave_m, dict(raw.meta), raw.extra)
     # the source's '# units:' described its columns; the written ones are t_s, roll_deg,
     # ... and a units line beside them would contradict them (psr refused its own file)
