@@ -68,7 +68,7 @@ def header_of(rig: Rig, lead_in: int, lead_out: int, ticks: int, report: SafetyR
     the writers). ``source`` is recorded as data only: no reader opens it. Refuses a file
     with no profile ticks between the lead-in and lead-out (the reader refuses it)."""
     if int(lead_in) + int(lead_out) >= int(ticks):
-        raise MotionFileError(_no_profile_ticks(source or "motion file", lead_in, lead_out, ticks))
+        raise MotionFileError(_no_profile_ticks(f"a motion file of {source or 'a profile'}", lead_in, lead_out, ticks))
     d = rig.design
     return {
         "tick_hz": rig.tick_hz, "steps_per_m": rig.steps_per_m, "home_height_m": rig.home_height_m, "r_m": rig.r_m,
