@@ -106,6 +106,15 @@ def _arm_blocks() -> bool:
     return bool(pattern.shape == (9, 9) and not np.any(pattern[:3] & ~own))
 
 
+def _inverse_system() -> ca.Function:
+    """The model's inverse_equations with its Jacobian transposed (row by row, as
+    psr_inverse_series's LU reads it; the same expressions, the same values)."""
+    f = model.inverse_equations()
+    v, t, p = ca.SX.sym("v", 12), ca.SX.sym("t", 3), ca.SX.sym("p", 5)
+    g, jac = f(v, t, p)
+    return ca.Function("psr_inverse_system", [v, t, p], [g, ca.densify(jac.T)])
+
+
 def _newton_system() -> ca.Function:
     """The model's constraints_jacobian with its Jacobian transposed: CasADi writes dense
     outputs column by column, so this one comes out row by row, as the Newton step's
@@ -118,14 +127,17 @@ def _newton_system() -> ca.Function:
 
 def _source() -> str:
     f = _newton_system()  # the work array sizes below are its
+    inv = _inverse_system()
     pointwise = [getattr(model, name)() for name in model.POINTWISE]
     mapped = _mapped()
     cg = ca.CodeGenerator("psr_model", {"with_header": False, "with_export": False})
-    for fn in [f, *pointwise, *mapped]:
+    for fn in [f, inv, *pointwise, *mapped]:
         cg.add(fn)
     sizes = (
         f"#define PSR_SZ_ARG {f.sz_arg()}\n#define PSR_SZ_RES {f.sz_res()}\n"
         f"#define PSR_SZ_IW {f.sz_iw()}\n#define PSR_SZ_W {f.sz_w()}\n"
+        f"#define PSR_INV_SZ_ARG {inv.sz_arg()}\n#define PSR_INV_SZ_RES {inv.sz_res()}\n"
+        f"#define PSR_INV_SZ_IW {inv.sz_iw()}\n#define PSR_INV_SZ_W {inv.sz_w()}\n"
     )
     if _arm_blocks():
         sizes += "#define PSR_ARM_BLOCKS 1\n"
@@ -487,6 +499,8 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     lib.psr_solve_points.argtypes = [dbl, c_long, dbl, dbl, c_double, c_int, i8, i32, i8]
     lib.psr_follow.restype = c_long
     lib.psr_follow.argtypes = [dbl, c_long, c_long, dbl, dbl, c_double, c_int, c_int, c_double]
+    lib.psr_inverse_series.restype = c_long
+    lib.psr_inverse_series.argtypes = [dbl, c_long, c_long, dbl, dbl, c_int]
     lib.psr_solve_grid.restype = c_long
     lib.psr_solve_grid.argtypes = [dbl, c_double, dbl, c_long, dbl, c_long, c_long, c_long, dbl,
                                    c_double, c_int, c_double, dbl, i8, i32]

@@ -359,3 +359,61 @@ long psr_solve_grid(const double *p, double h1, const double *h2, long n2, const
         }
     }
 }
+
+/* The exact inverse along a series (psr.inverse's series path): Newton on the twelve
+ * equations of the model's inverse_equations (Eqs. 1-3, roll, pitch and the centre's
+ * height at their targets), with its Jacobian transposed (psr_inverse_system: row by
+ * row, as the LU reads it). The same steps, tolerances and guess as the Python loop of
+ * _SeriesPath.series, one call per run of samples instead of two CasADi calls a step. */
+static casadi_int psr_inv_iw[PSR_INV_SZ_IW + 1];
+static casadi_real psr_inv_w[PSR_INV_SZ_W + 1];
+
+PSR_DENSE_LU(lu12, 12)
+
+static double max_abs12(const double *g) {
+    double worst = 0.0;
+    for (int i = 0; i < 12; i++) {
+        double a = fabs(g[i]);
+        if (!(a <= worst)) worst = a; /* NaN propagates: never converged */
+    }
+    return worst;
+}
+
+/* _PoseProblem.newton: at most maxit steps, done where max|residual| < 1e-13 before a
+ * step; after maxit steps converged where it is < 1e-11. v (12) is overwritten. */
+static int inverse_newton(double *v, const double *target, const double *p, int maxit) {
+    double g[12], A[144], inv[12];
+    int perm[12];
+    const casadi_real *arg[PSR_INV_SZ_ARG];
+    casadi_real *res[PSR_INV_SZ_RES];
+    arg[0] = v; arg[1] = target; arg[2] = p;
+    res[0] = g; res[1] = A;
+    for (int it = 0; it < maxit; it++) {
+        psr_inverse_system(arg, res, psr_inv_iw, psr_inv_w, 0);
+        if (max_abs12(g) < 1e-13) return 1;
+        if (lu12(A, perm, inv) == 0) return 0; /* singular: numpy's LinAlgError */
+        lu12_solve(A, perm, inv, g);
+        for (int i = 0; i < 12; i++) v[i] -= g[i];
+    }
+    psr_inverse_system(arg, res, psr_inv_iw, psr_inv_w, 0);
+    return max_abs12(g) < 1e-11;
+}
+
+/* Samples start..n-1 of targets T (n x 3: roll deg, pitch deg, centre height r), each
+ * from the previous sample's unknowns V (n x 12: corners, heights) lifted rigidly by the
+ * rise of the target height. Stops at the first sample with a target that is not finite
+ * or where Newton does not converge (its V row is left as Newton left it) and returns
+ * its index, or n when every sample is solved. */
+long psr_inverse_series(const double *p, long start, long n, const double *T, double *V, int maxit) {
+    for (long k = start; k < n; k++) {
+        const double *t = T + 3 * k;
+        if (!(isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]))) return k;
+        double rise = t[2] - T[3 * (k - 1) + 2];
+        const double *w = V + 12 * (k - 1);
+        double *v = V + 12 * k;
+        for (int i = 0; i < 9; i++) v[i] = w[i] + (i % 3 == 2 ? rise : 0.0);
+        for (int i = 9; i < 12; i++) v[i] = w[i] + rise;
+        if (!inverse_newton(v, t, p, maxit)) return k;
+    }
+    return n;
+}

@@ -89,10 +89,7 @@ class _PoseProblem:
         target = ca.SX.sym("target", 3)  # roll (deg), pitch (deg), centre height (r)
         prm = ca.DM(d.params)
         pose = dict(zip(model.POSE_OUTPUTS, model.pose()(x, h, prm)))
-        deg = math.pi / 180  # angle equations in radians, for conditioning
-        equations = ca.vertcat(model.constraints()(x, h, prm),
-                               (pose["roll_deg"] - target[0]) * deg, (pose["pitch_deg"] - target[1]) * deg,
-                               pose["center"][2] - target[2])
+        equations = model.inverse_equations_of(x, h, target, prm)
         inequalities, lower = [], []
         if c.eq14:
             inequalities.append(pose["arm_dot_rail"])
@@ -254,24 +251,51 @@ class _SeriesPath:
             v[k] = np.concatenate([res.corners_r.ravel(), res.heights_r])
             trusted[k] = True
 
+        targets = np.ascontiguousarray(np.stack([roll, pitch, np.where(np.isfinite(heave), z, np.nan)], axis=1))
+        newton = self._newton_compiled(targets, v) if self.use_compiled else None
+        if newton is None:
+            def newton(k):  # the samples from k on, each by Newton from the one before: the first not solved
+                for k in range(k, n):
+                    if not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
+                        return k
+                    rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
+                    guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
+                    vk, ok = solver._problem.newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
+                    if not ok:
+                        return k
+                    v[k] = vk
+                return n
+
         start = 0
         while True:
-            for k in range(start, n):
-                if k == 0 or not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
-                    by_ipopt(k)
-                    continue
-                rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
-                guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
-                vk, ok = solver._problem.newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
-                if ok:
-                    v[k] = vk
-                else:
-                    by_ipopt(k)
+            k = start
+            while k < n:
+                if k > 0:
+                    k = newton(k)
+                    if k == n:
+                        break
+                by_ipopt(k)  # the first sample, one not finite, or one Newton does not reach
+                k += 1
             bad, pose = self._failing(v, roll, pitch, z, trusted)
             if bad is None:
                 return self._results(v, pose)
             by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
             start = bad + 1
+
+    #: Newton along the series compiled (psr_inverse_series) where psr's library is built;
+    #: False: the Python loop (the same steps; tests compare the two).
+    use_compiled = True
+
+    def _newton_compiled(self, targets, v):
+        """The compiled Newton along the series on ``v`` in place, as a function of the
+        first sample to solve returning the first sample not solved; None without the library."""
+        from . import _compiled
+
+        lib = _compiled.library()
+        if lib is None:
+            return None
+        params = np.ascontiguousarray(self.rig.design.params, dtype=float)
+        return lambda k: int(lib.psr_inverse_series(params, k, len(v), targets, v, 8))
 
     def _as_result(self, vk) -> InverseResult:
         return InverseResult(vk[9:], vk[:9].reshape(3, 3), math.nan, math.nan, math.nan, np.zeros(3), "exact",

@@ -13,6 +13,7 @@ params  : (5,)  r, l, d, gamma, ball-joint limit (radians)
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import casadi as ca
@@ -79,6 +80,30 @@ def constraints_jacobian() -> ca.Function:
     # Dense, column-major: the compiled Newton step factorises it as it stands.
     return ca.Function("constraints_jacobian", [x, h, p], [g, ca.densify(ca.jacobian(g, x))],
                        ["corners", "heights", "params"], ["residual", "jacobian"])
+
+
+def inverse_equations_of(x, h, target, prm):
+    """The exact inverse's twelve equations in the corners ``x`` (9) and heights ``h`` (3):
+    Eqs. 1-3, then roll, pitch (radians, for conditioning) and the centre's height at
+    ``target`` (roll deg, pitch deg, centre height r). ``prm`` symbolic or numbers."""
+    pose_ = dict(zip(POSE_OUTPUTS, pose()(x, h, prm)))
+    deg = math.pi / 180
+    return ca.vertcat(constraints()(x, h, prm), (pose_["roll_deg"] - target[0]) * deg,
+                      (pose_["pitch_deg"] - target[1]) * deg, pose_["center"][2] - target[2])
+
+
+@lru_cache(maxsize=None)
+def inverse_equations() -> ca.Function:
+    """``inverse_equations(unknowns, target, params) -> (residual, jacobian)``: the exact
+    inverse's twelve equations (:func:`inverse_equations_of`) in the unknowns (corners,
+    then heights: 12) and their Jacobian (12, 12, dense), for the compiled series Newton
+    (psr.inverse)."""
+    x, h, p = _symbols()
+    target = ca.SX.sym("target", 3)
+    g = inverse_equations_of(x, h, target, p)
+    v = ca.vertcat(x, h)
+    return ca.Function("inverse_equations", [v, target, p], [g, ca.densify(ca.jacobian(g, v))],
+                       ["unknowns", "target", "params"], ["residual", "jacobian"])
 
 
 POSE_OUTPUTS = (
