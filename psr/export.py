@@ -95,8 +95,7 @@ def trajectory(solver, profile: Profile) -> Trajectory:
         if not np.all(np.isfinite(values)):
             k = int(np.argmax(~np.isfinite(values)))
             raise OutOfReach(f"sample {k} (t = {profile.t_s[k]:.2f} s profile time): {name} is {values[k]}", sample=k)
-    results = solver.series(profile.roll_deg, profile.pitch_deg, profile.heave_m)
-    heights = np.array([r.heights_m for r in results])
+    heights = solver.series_heights_m(profile.roll_deg, profile.pitch_deg, profile.heave_m)
     home = np.full(3, rig.home_height_m)
     rest = np.zeros(3)
     # Join the profile at its own speed at either end (a lead that stops there would

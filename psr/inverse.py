@@ -229,14 +229,20 @@ class _SeriesPath:
         """:meth:`InverseSolver.series`."""
         solver = self.solver
         roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
-        if method != "exact":
-            out = []
-            for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
-                try:
-                    out.append(solver.interpolated(float(r), float(p), float(hv)))
-                except OutOfReach as err:
-                    raise OutOfReach(f"sample {k}: {err}", sample=k) from None
-            return out
+        if method == "exact":
+            return self._results(*self.solve(roll, pitch, heave))
+        out = []
+        for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
+            try:
+                out.append(solver.interpolated(float(r), float(p), float(hv)))
+            except OutOfReach as err:
+                raise OutOfReach(f"sample {k}: {err}", sample=k) from None
+        return out
+
+    def solve(self, roll, pitch, heave) -> tuple[np.ndarray, dict]:
+        """The exact series: the unknowns (N, 12: corners, heights) and the forward
+        solver's poses of the series (:meth:`InverseSolver.series`)."""
+        solver = self.solver
         z = self.rig.heave_to_z_r(heave)
         n = len(roll)
         v = np.empty((n, 12))
@@ -278,7 +284,7 @@ class _SeriesPath:
                 k += 1
             bad, pose = self._failing(v, roll, pitch, z, trusted)
             if bad is None:
-                return self._results(v, pose)
+                return v, pose
             by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
             start = bad + 1
 
@@ -450,3 +456,10 @@ class InverseSolver:
         goes to IPOPT, which either reaches it within the constraints or names what stops it.
         """
         return self._series.series(roll_deg, pitch_deg, heave_m, method)
+
+    def series_heights_m(self, roll_deg, pitch_deg, heave_m) -> np.ndarray:
+        """The slider heights (N, 3, metres) of the exact :meth:`series`, without a result
+        object a sample (a million samples make a million of them)."""
+        roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
+        v, _ = self._series.solve(roll, pitch, heave)
+        return v[:, 9:] * self.rig.r_m

@@ -313,3 +313,101 @@ def test_check_and_export_name_a_profile_of_minutes(exported, capsys, command):
     err = capsys.readouterr().err.strip()
     assert code == 1 and "\n" not in err
     assert err.startswith(f"psr {command}: {big}: the profile is 30,001 samples, about 30 s to plan and check")
+
+
+# -- planning in linear time: the compiled series inverse ----------------------------------
+
+inv = importlib.import_module("psr.inverse")
+
+
+def both_paths(solver, profile, monkeypatch):
+    """The plan of ``profile`` by the compiled series Newton and by the Python loop."""
+    out = {}
+    for compiled in (True, False):
+        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        out[compiled] = export.plan(solver, profile)
+    return out[True], out[False]
+
+
+def sea_then_tour(exported):
+    """The test export's sea, then a slow tour of the workspace's middle (roll and pitch
+    out to 10 deg and back, heave 10 cm): the motions the workflow's profiles make."""
+    sea = motion.read_profile(exported["prof"])
+    n = 600
+    s = np.sin(np.linspace(0, np.pi, n)) ** 2
+    a = np.linspace(0, 4 * np.pi, n)
+    roll = np.concatenate([sea.roll_deg, sea.roll_deg[-1] * (1 - s) + 10 * s * np.cos(a)])
+    pitch = np.concatenate([sea.pitch_deg, sea.pitch_deg[-1] * (1 - s) + 10 * s * np.sin(a)])
+    heave = np.concatenate([sea.heave_m, sea.heave_m[-1] * (1 - s) + 0.1 * s])
+    return motion.Profile(np.arange(len(roll)) / 10, roll, pitch, heave, {"tick_hz": 10.0})
+
+
+def test_the_compiled_series_inverse_is_the_python_series(solver, exported, monkeypatch):
+    """The same heights to rounding and the same steps file byte for byte."""
+    profile = sea_then_tour(exported)
+    (ta, ra), (tb, rb) = both_paths(solver, profile, monkeypatch)
+    assert ra.ok and rb.ok
+    # the 12 x 12 LU rounds differently from LAPACK's, and Newton stops once the residual is
+    # below 1e-13 (units of r): the two may stop a step apart, within 1e-13 r of the root
+    # (1e-12 m is a hundred-millionth of a motor step)
+    assert np.max(np.abs(ta.target_m - tb.target_m)) <= 1e-12
+    assert np.array_equal(ta.pos, tb.pos)
+    text = [export.texts(solver, t, r, ("steps", "gcode"), "p") for t, r in ((ta, ra), (tb, rb))]
+    assert text[0] == text[1]
+    assert ra.checks == rb.checks  # every figure the report prints and --json gives
+
+
+def test_the_compiled_series_inverse_is_used(solver, exported, monkeypatch):
+    """The compiled path takes no Python Newton step (it is not the Python loop in disguise)."""
+    calls = []
+    newton = inv._PoseProblem.newton
+    monkeypatch.setattr(inv._PoseProblem, "newton", lambda *a, **k: calls.append(1) or newton(*a, **k))
+    monkeypatch.setattr(inv._SeriesPath, "use_compiled", True)
+    profile = sea_then_tour(exported)
+    assert export.plan(solver, profile)[1].ok
+    assert calls == []
+    monkeypatch.setattr(inv._SeriesPath, "use_compiled", False)
+    assert export.plan(solver, profile)[1].ok
+    assert len(calls) >= len(profile) - 1  # one a sample after the first
+
+
+@pytest.mark.parametrize("where", ["jump", "unreachable", "nan"])
+def test_the_compiled_series_inverse_falls_back_as_the_python_one(solver, monkeypatch, where):
+    """Where Newton does not reach a sample (a jump of 8 deg in a tick: IPOPT reaches it),
+    where no solver can (60 deg of roll) and at a sample that is not a number, both paths
+    do the same: the same heights, or the same refusal naming the sample."""
+    n = 200
+    roll = 5 * np.sin(np.arange(n) / 20)
+    roll[120:] += {"jump": 8.0, "unreachable": 60.0, "nan": np.nan}[where]
+    roll[121:] = roll[120] if where != "nan" else roll[121:]
+    z = np.zeros(n)
+    results = {}
+    for compiled in (True, False):
+        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        try:
+            results[compiled] = solver.series_heights_m(roll, z, z)
+        except inv.OutOfReach as err:
+            results[compiled] = (str(err), err.sample)
+    if where == "jump":
+        assert np.max(np.abs(results[True] - results[False])) <= 1e-12  # as above
+    else:
+        assert results[True] == results[False] and results[True][1] == 120
+
+
+def test_a_long_profile_is_planned_in_linear_time(solver, exported):
+    """20,000 samples (33 minutes at 10 Hz) planned at the compiled series' cost, well
+    inside the run bound's estimate a sample (the Python series took 1 ms a sample)."""
+    base = sea_then_tour(exported)
+    reps = 20_000 // len(base) + 1
+    # each copy of the tour ends near where the sea starts: joined by a lead of 60 samples
+    cycle = []
+    for name in ("roll_deg", "pitch_deg", "heave_m"):
+        v = getattr(base, name)
+        cycle.append(np.concatenate([v, v[-1] + (v[0] - v[-1]) * np.sin(np.linspace(0, np.pi / 2, 60)) ** 2]))
+    cols = [np.tile(c, reps)[:20_000] for c in cycle]
+    profile = motion.Profile(np.arange(20_000) / 10, *cols, {"tick_hz": 10.0})
+    t = time.process_time()
+    traj, report = export.plan(solver, profile)
+    per_sample = (time.process_time() - t) / len(profile)
+    assert traj is not None and report.checks[0].ok
+    assert per_sample < motion.PLAN_S_PER_SAMPLE  # us a sample: 11-17 measured, 1,000 before
