@@ -152,10 +152,11 @@ def check_samples(n: float, what: str) -> int:
 #: starts, naming the option that sets its length (docs/motion.md, "Bounds").
 MAX_RUN_S = 30.0
 #: CPU seconds per sample, measured by benchmarks/bench_endurance.py: the plan (the
-#: exact inverse along the series and every safety check: psr check, export, and the fit
-#: of every profile psr makes), and the boat generator's sea surface under the hull at
-#: its default 128 x 128 modes.
-PLAN_S_PER_SAMPLE = 1.0e-3
+#: exact inverse along the series, compiled, and every safety check: psr check, export,
+#: and the fit of every profile psr makes; 8-11 us measured, 1 ms before the compiled
+#: series), and the boat generator's sea surface under the hull at its default 128 x 128
+#: modes. At 20 us a plan of MAX_PROFILE_SAMPLES is within MAX_RUN_S.
+PLAN_S_PER_SAMPLE = 2.0e-5
 BOAT_S_PER_SAMPLE = 1.2e-3
 
 

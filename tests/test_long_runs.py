@@ -232,7 +232,10 @@ def test_a_day_long_sea_is_refused_before_it_starts(exported, capsys):
     assert "at most 30 s" in err and not (exported["dir"] / "sea.csv").exists()
 
 
-def test_a_long_resample_is_refused_before_it_starts(exported, capsys):
+def test_a_long_resample_is_refused_before_it_starts(exported, capsys, monkeypatch):
+    # the run bound at the old (Python series) estimate: at today's, a plan of 1,000,000
+    # samples (MAX_PROFILE_SAMPLES, the cap before it) is within the bound
+    monkeypatch.setattr("psr.profile.PLAN_S_PER_SAMPLE", 1e-3)
     two = exported["dir"] / "two.csv"
     two.write_text("t_s,roll_deg,pitch_deg,heave_m\n0,0,0,0\n99999.9,1,0,0\n")
     code = main(["profile", "import", str(two), "--resample", "--out", str(exported["dir"] / "o.csv"),
@@ -242,7 +245,8 @@ def test_a_long_resample_is_refused_before_it_starts(exported, capsys):
     assert "1,000,000 samples, about 17 min to fit to the rig" in err and "resample a shorter span" in err
 
 
-def test_a_slow_validation_path_is_refused_naming_the_speed(solver):
+def test_a_slow_validation_path_is_refused_naming_the_speed(solver, monkeypatch):
+    monkeypatch.setattr(motion, "PLAN_S_PER_SAMPLE", 1e-3)  # the old estimate (as above)
     path = motion.validation_path  # the path alone: the workspace is the rig's
     from shapely.geometry import Polygon
 
@@ -258,7 +262,7 @@ def test_the_plan_refuses_a_profile_of_minutes(solver):
     n = int(motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE) + 1
     t = np.arange(n) / 10
     profile = motion.Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0})
-    with pytest.raises(ProfileError, match="the profile is 30,001 samples, about 30 s to plan and check"):
+    with pytest.raises(ProfileError, match=f"the profile is {n:,} samples, about 30 s to plan and check"):
         export.plan(solver, profile)
 
 
@@ -286,7 +290,7 @@ def test_fitting_by_scale_refuses_ten_plans_of_minutes(solver, monkeypatch):
     planned = []
     plan = export.plan
     monkeypatch.setattr(export, "plan", lambda *a, **k: planned.append(1) or plan(*a, **k))
-    with pytest.raises(ProfileError, match=r"scaling the profile to fit is 30,010 samples, .*10 plans of 3,001"):
+    with pytest.raises(ProfileError, match=rf"scaling the profile to fit is {10 * n:,} samples, .*10 plans of {n:,}"):
         export.fit_to_rig(solver, profile, scale=True)
     assert len(planned) == 1  # the first plan only
 
@@ -303,8 +307,11 @@ def test_a_config_with_an_hour_of_sea_is_refused_when_loaded(tmp_path):
 
 
 @pytest.mark.parametrize("command", ["check", "export"])
-def test_check_and_export_name_a_profile_of_minutes(exported, capsys, command):
-    n = int(motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE) + 1
+def test_check_and_export_name_a_profile_of_minutes(exported, capsys, monkeypatch, command):
+    # the old estimate (as above): today's bound is past the profile's cap of samples
+    monkeypatch.setattr("psr.profile.PLAN_S_PER_SAMPLE", 1e-3)
+    monkeypatch.setattr(export, "PLAN_S_PER_SAMPLE", 1e-3)
+    n = int(motion.MAX_RUN_S / 1e-3) + 1
     t = np.arange(n) / 10
     big = exported["dir"] / "big.profile.csv"
     motion.write_profile(motion.Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0}), big)
