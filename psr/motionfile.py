@@ -168,12 +168,15 @@ def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
              f"M203 X{feed:.12g} Y{feed:.12g} Z{feed:.12g} ; max feed rate, mm/s",
              "G92 X0 Y0 Z0 ; the carriages are at home"]
     mm = np.asarray(pos, np.int64) / per_mm
-    for k in range(1, len(mm)):
-        dist = float(np.linalg.norm(mm[k] - mm[k - 1]))
-        if dist == 0:
-            lines.append(f"G4 P{dt_ms}")
-        else:
-            lines.append(f"G1 X{mm[k, 0]:.6f} Y{mm[k, 1]:.6f} Z{mm[k, 2]:.6f} F{dist / dt * 60:.6f}")
+    d = np.diff(mm, axis=0)
+    # each tick's distance as np.linalg.norm of the tick's move gives it (the sum of the
+    # squares in order, then the root; tested against it), for every tick at once, and
+    # Python floats to format: a million ticks in seconds, not a minute
+    dist = np.sqrt((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2])
+    feed = (dist / dt * 60).tolist()
+    wait = f"G4 P{dt_ms}"
+    lines += [wait if f == 0 else f"G1 X{x:.6f} Y{y:.6f} Z{z:.6f} F{f:.6f}"
+              for (x, y, z), f in zip(mm[1:].tolist(), feed)]
     return _with_hash(head + lines, ";", len(head))
 
 

@@ -418,3 +418,25 @@ def test_a_long_profile_is_planned_in_linear_time(solver, exported):
     per_sample = (time.process_time() - t) / len(profile)
     assert traj is not None and report.checks[0].ok
     assert per_sample < motion.PLAN_S_PER_SAMPLE  # us a sample: 11-17 measured, 1,000 before
+
+
+@pytest.mark.parametrize("steps_per_m", [8000.0, 8000.0 * 3.7, 200.0])
+def test_the_gcode_writer_writes_what_it_wrote_before(exported, steps_per_m):
+    """The moves from every tick at once are the moves of the per-tick loop (its numpy
+    norm a tick), line for line, waits included."""
+    from dataclasses import replace
+
+    rig = replace(motionfile.rig_from_header(exported["header"]), steps_per_m=steps_per_m)
+    rng = np.random.default_rng(5)
+    pos = np.cumsum(rng.integers(-30, 31, size=(3000, 3)) * (rng.random((3000, 1)) < 0.9), axis=0)
+    pos = np.concatenate([[[0, 0, 0]], pos, [[0, 0, 0]]])
+    per_mm, dt_ms = rig.steps_per_m / 1000, motionfile.gcode_tick_ms(rig.tick_hz)
+    mm = pos / per_mm
+    want = []
+    for k in range(1, len(mm)):
+        dist = float(np.linalg.norm(mm[k] - mm[k - 1]))
+        want.append(f"G4 P{dt_ms}" if dist == 0 else
+                    f"G1 X{mm[k, 0]:.6f} Y{mm[k, 1]:.6f} Z{mm[k, 2]:.6f} F{dist / (dt_ms / 1000.0) * 60:.6f}")
+    header = {k: v for k, v in exported["header"].items() if k != "format"}
+    got = motionfile.gcode_text(rig, pos, header)[:-1].split("\n")
+    assert got[-len(want):] == want and sum(w.startswith("G4") for w in want) > 100
