@@ -632,6 +632,47 @@ def _words(path, number, text) -> tuple[str, dict]:
 _PREAMBLE = ("G21", "G90", "M92", "M201", "M203", "G92")
 
 
+_MOVE = re.compile(rf"G1 X({_NUMBER}) Y({_NUMBER}) Z({_NUMBER}) F({_NUMBER})")
+
+
+def _moves_at_once(lines: list[str], start: np.ndarray, per_mm: float, dt_ms: int, most: int):
+    """The positions after each of ``lines`` ((N, 3) steps, as the line-by-line reader of
+    _read_gcode finds them) where every line is a move as psr writes it and
+    passes that reader's every check, all lines at once; else None, and that reader reads
+    them (and names the line at fault). Accepts no line that reader refuses: the same
+    words, the same arithmetic, and the timing within half its tolerance (the distances
+    here may differ from its numpy norm in the last place)."""
+    if len(lines) > most:
+        return None
+    wait = f"G4 P{dt_ms}"
+    is_wait = np.fromiter((line == wait for line in lines), bool, len(lines))
+    moves = [line for line, w in zip(lines, is_wait) if not w]
+    if any(len(line) > FIRMWARE_LINE_CHARS or _MOVE.fullmatch(line) is None for line in moves):
+        return None
+    words = np.array(list(map(float, " ".join(moves).replace("G1 X", "").replace(" Y", " ").replace(" Z", " ")
+                              .replace(" F", " ").split())), float).reshape(-1, 4)
+    target = words[:, :3] * per_mm
+    steps = np.rint(target).astype(np.int64)
+    firmware = np.rint(words[:, :3].astype(np.float32) * np.float32(per_mm)).astype(np.int64)
+    if np.any(np.abs(target - steps) > 0.01) or np.any(firmware != steps):
+        return None
+    # each line's position: the last move's steps (a wait holds it)
+    pos = np.empty((len(lines) + 1, 3), np.int64)
+    pos[0] = start
+    pos[1:][~is_wait] = steps
+    last = np.maximum.accumulate(np.where(np.concatenate([[True], ~is_wait]), np.arange(len(lines) + 1), 0))
+    pos = pos[last]
+    d = (steps - pos[:-1][~is_wait]) / per_mm
+    dist = np.sqrt((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2])
+    feed, dt = words[:, 3], dt_ms / 1000.0
+    if not (np.all(dist != 0) and np.all(feed > 0)):
+        return None
+    duration = dist / (feed / 60)
+    if np.any(~(np.abs(duration - dt) <= 0.5 * (1e-6 * dt + 1e-6 * 60 / feed * dist))):
+        return None
+    return pos[1:]
+
+
 def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     digest, rest = _split_hash(lines, ";", path)
     header, k = _header(path, rest, ";")
@@ -656,7 +697,13 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     dt = dt_ms / 1000.0
     settings: dict[str, dict] = {}
     positions = [np.zeros(3, np.int64)]
+    tail = np.zeros((0, 3), np.int64)  # the moves read at once
     for number, raw in enumerate(rest[k:], start=k + 2):
+        if len(settings) == len(_PREAMBLE) and raw.startswith(("G1 ", "G4 ")):
+            moves = _moves_at_once(rest[number - 2:], positions[-1], per_mm, dt_ms, MAX_TICKS - len(positions))
+            if moves is not None:  # every line from here is a move psr writes, each as the loop below reads it
+                tail = moves
+                break
         text = raw.split(";", 1)[0]
         if not text.strip():
             continue
@@ -715,7 +762,7 @@ def _read_gcode(path: Path, lines: list[str]) -> MotionFile:
     if bad:
         raise MotionFileError(f"{path}: M92 {bad[0]}{settings['M92'][bad[0]]:g} differs from the header's "
                               f"steps_per_m ({per_mm:g} per mm)")
-    pos = np.array(positions)
+    pos = np.concatenate([np.array(positions), tail])
     _consistent(path, header, pos, True)
     return MotionFile(path, "gcode", header, pos, True, [], gcode_settings=settings)
 

@@ -440,3 +440,70 @@ def test_the_gcode_writer_writes_what_it_wrote_before(exported, steps_per_m):
     header = {k: v for k, v in exported["header"].items() if k != "format"}
     got = motionfile.gcode_text(rig, pos, header)[:-1].split("\n")
     assert got[-len(want):] == want and sum(w.startswith("G4") for w in want) > 100
+
+
+def _rehash(text: str) -> str:
+    """The G-code's text with its sha256 line recomputed (as tests/test_hostile_export.py's rehash)."""
+    lines = text[:-1].split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("; sha256:"))
+    rest = lines[:k] + lines[k + 1:]
+    digest = hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest()
+    return "\n".join(rest[:k] + [f"; sha256: {digest}"] + rest[k:]) + "\n"
+
+
+def _edit_move(text, n, edit):
+    """The text with the n-th G1 line edited by ``edit`` (line -> line)."""
+    lines = text.split("\n")
+    k = [i for i, line in enumerate(lines) if line.startswith("G1 ")][n]
+    lines[k] = edit(lines[k])
+    return _rehash("\n".join(lines))
+
+
+GCODE_EDITS = {
+    "as written": lambda t: t,
+    "between steps": lambda t: _edit_move(t, 40, lambda s: "G1 X" + f"{float(s.split()[1][1:]) + 0.01:.6f} "
+                                          + " ".join(s.split()[2:])),
+    "a tick too slow": lambda t: _edit_move(t, 41, lambda s: s.rsplit("F", 1)[0] + f"F{float(s.rsplit('F', 1)[1]) * 0.9999:.6f}"),
+    "timing at its tolerance": lambda t: _edit_move(t, 42, lambda s: s.rsplit("F", 1)[0]
+                                                    + f"F{float(s.rsplit('F', 1)[1]) * (1 - 1.9e-6):.6f}"),
+    "no feed": lambda t: _edit_move(t, 43, lambda s: s.rsplit("F", 1)[0] + "F0"),
+    "negative feed": lambda t: _edit_move(t, 44, lambda s: s.rsplit("F", 1)[0] + "F-100"),
+    "leading zero": lambda t: _edit_move(t, 45, lambda s: s.replace(" Z", " Z0", 1) if " Z-" not in s else s.replace(" Z-", " Z-0", 1)),
+    "a comment": lambda t: _edit_move(t, 46, lambda s: s + " ; hello"),
+    "a trailing space": lambda t: _edit_move(t, 47, lambda s: s + " "),
+    "a tab": lambda t: _edit_move(t, 48, lambda s: s.replace(" ", "\t", 1)),
+    "words swapped": lambda t: _edit_move(t, 49, lambda s: s.replace(" X", " Q", 1)),
+    "repeated": lambda t: _edit_move(t, 50, lambda s: s + "\n" + s),
+    "an exponent": lambda t: _edit_move(t, 51, lambda s: s.rsplit("F", 1)[0] + "F1e3"),
+    "a blank line": lambda t: _edit_move(t, 52, lambda s: s + "\n"),
+    "a long line": lambda t: _edit_move(t, 53, lambda s: s.replace(" F", "0" * 60 + " F", 1)),
+}
+
+
+#: the edits the line-by-line reader refuses (the others it reads: comments, blank lines,
+#: a trailing space and a timing inside its tolerance are G-code it reads as psr's)
+REFUSED = {"between steps", "a tick too slow", "no feed", "negative feed", "leading zero", "a tab", "words swapped",
+           "repeated", "an exponent", "a long line"}
+
+
+@pytest.mark.parametrize("edit", list(GCODE_EDITS))
+def test_the_gcode_reader_reads_moves_at_once_as_line_by_line(exported, tmp_path, monkeypatch, edit):
+    """The moves read all at once are what the line-by-line reader reads, and a file it
+    refuses is refused with the same line and words: the fast path accepts nothing more."""
+    path = tmp_path / "p.gcode"
+    path.write_text(GCODE_EDITS[edit](exported["gcode"].read_text()))
+    got, calls, at_once = {}, [], motionfile._moves_at_once
+    for fast in (True, False):
+        monkeypatch.setattr(motionfile, "_moves_at_once",
+                            (lambda *a: calls.append(at_once(*a)) or calls[-1]) if fast else (lambda *a: None))
+        try:
+            got[fast] = motionfile.read(path).pos
+        except motionfile.MotionFileError as err:
+            got[fast] = str(err)
+    if isinstance(got[False], str):
+        assert got[True] == got[False]
+    else:
+        assert np.array_equal(got[True], got[False])
+    if edit == "as written":
+        assert np.array_equal(got[True], exported["pos"]) and len(calls) == 1 and calls[0] is not None
+    assert isinstance(got[True], str) == (edit in REFUSED)
