@@ -1,15 +1,21 @@
 """Endurance files: ``psr check`` (the independent checker, every safety check) of steps
 files of 100,000 and 1,000,000 ticks (2.8 and 28 hours at 10 Hz), each in a fresh
 process: wall and CPU time and peak RSS, beside the baseline (the same process with psr
-imported and its compiled library loaded, no file read). Also the CPU time a sample of
+imported and its compiled library loaded, no file read). Then ``psr export`` of profiles
+of 100,000 and 1,000,000 samples (read the profile, plan: the exact inverse along the
+series and every check, write steps and G-code, read both back and check them), each in
+a fresh process, and the same export of 100,000 samples by the Python series inverse
+(the path before the compiled one) as the baseline. Also the CPU time a sample of
 generating and planning profiles costs, the figures behind psr.profile's run bound.
 
 The long files are an ordinary export (600 s of sea state 4, scaled to fit) repeated
 cycle after cycle: each cycle starts and ends at home, at rest, so the file is as valid
-as the export; psr cannot export a day-long profile in one run (docs/motion.md, "Bounds").
+as the export. The long profiles are that sea faded in and out over 30 s at either end
+of its 600 s, cycle after cycle (each cycle starts and ends level, at rest).
 
-    .venv/bin/python benchmarks/bench_endurance.py          # about a minute on an idle machine
+    .venv/bin/python benchmarks/bench_endurance.py          # about 3 minutes on an idle machine
     .venv/bin/python benchmarks/bench_endurance.py 4990000  # other tick counts (5,000,000 at most)
+    .venv/bin/python benchmarks/bench_endurance.py --no-export  # the checks only
 """
 
 import json
@@ -54,9 +60,53 @@ print(json.dumps(out))
 """
 
 
-def child(path, config) -> dict:
-    run = subprocess.run([sys.executable, "-c", CHILD, str(path), str(config)], capture_output=True, text=True,
-                         cwd=ROOT, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+EXPORT_SAMPLES = (100_000, 1_000_000)
+
+EXPORT_CHILD = r"""
+import json, resource, sys, time
+import pandas  # noqa: F401 (imported by the reader; part of the baseline)
+import psr.config
+from psr import _compiled, export, inverse, lookup, motion
+from psr.rig import rig_from_config
+rig = rig_from_config(psr.config.load(sys.argv[2]))
+solver = inverse.InverseSolver(rig, lookup.load(sys.argv[3], rig))
+_compiled.library()
+inverse._SeriesPath.use_compiled = sys.argv[4] == "compiled"
+
+
+def status(key):
+    with open("/proc/self/status") as f:
+        return next(int(line.split()[1]) / 1024 for line in f if line.startswith(key + ":"))
+
+
+out = {"baseline_mb": status("VmRSS")}
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")
+wall, cpu = time.perf_counter(), time.process_time()
+profile = motion.read_profile(sys.argv[1])
+traj, report = export.export(solver, profile, {"steps": sys.argv[5] + ".steps.csv", "gcode": sys.argv[5] + ".gcode"})
+out.update(ok=report.ok, samples=len(profile), ticks=len(traj.pos), wall_s=time.perf_counter() - wall,
+           cpu_s=time.process_time() - cpu, peak_mb=status("VmHWM"))
+print(json.dumps(out))
+"""
+
+
+def long_profile(sea, samples: int):
+    """``sea`` faded in and out over 30 s at either end, cycle after cycle: ``samples`` samples."""
+    from psr import motion
+
+    m = len(sea) - 1
+    fade = np.minimum(1, np.minimum(np.arange(m + 1), m - np.arange(m + 1)) / (30 * sea.tick_hz))
+    w = np.sin(0.5 * np.pi * fade) ** 2
+    reps = -(-samples // m) + 1
+    cols = [np.concatenate([np.tile((getattr(sea, c) * w)[:-1], reps), [0.0]])[:samples]
+            for c in ("roll_deg", "pitch_deg", "heave_m")]
+    return motion.Profile(np.arange(samples) / sea.tick_hz, *cols, {"tick_hz": sea.tick_hz})
+
+
+def child(path, config, script=None, args=()) -> dict:
+    run = subprocess.run([sys.executable, "-c", script or CHILD, str(path), str(config), *map(str, args)],
+                         capture_output=True, text=True, cwd=ROOT, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
     if run.returncode:
         raise SystemExit(run.stderr)
     return json.loads(run.stdout.strip().splitlines()[-1])
@@ -80,8 +130,8 @@ def main():
     plan_s = (time.process_time() - t) / len(sea)
     assert report.ok, report.failure_text()
     print(f"CPU a sample: boat sea surface (128 x 128 modes) {boat_s * 1e3:.2f} ms, plan (inverse along the series "
-          f"and every check) {plan_s * 1e3:.2f} ms; psr.profile has {motion.BOAT_S_PER_SAMPLE * 1e3:g} and "
-          f"{motion.PLAN_S_PER_SAMPLE * 1e3:g} ms")
+          f"and every check) {plan_s * 1e6:.1f} us; psr.profile has {motion.BOAT_S_PER_SAMPLE * 1e3:g} ms and "
+          f"{motion.PLAN_S_PER_SAMPLE * 1e6:g} us")
     header = motionfile.header_of(rig, traj.lead_in, traj.lead_out, len(traj.t_s), report, "bench_endurance")
     with tempfile.TemporaryDirectory() as tmp:
         config = Path(tmp) / "config.yaml"
@@ -89,7 +139,7 @@ def main():
         base = child("-", config)
         print(f"baseline (psr imported, compiled library loaded): RSS {base['baseline_mb']:.0f} MB "
               f"(peak while starting {base['startup_peak_mb']:.0f} MB)")
-        for ticks in [int(a) for a in sys.argv[1:]] or TICKS:
+        for ticks in [int(a) for a in sys.argv[1:] if not a.startswith("-")] or TICKS:
             cycles = round((ticks - 1) / (len(traj.pos) - 1))
             pos = np.concatenate([np.tile(traj.pos[:-1], (cycles, 1)), np.zeros((1, 3), np.int64)])
             path = Path(tmp) / f"endurance{ticks}.steps.csv"
@@ -103,6 +153,21 @@ def main():
                   f"({r['peak_mb'] - r['baseline_mb']:.0f} MB over the baseline), {'safe' if r['ok'] else 'UNSAFE'}; "
                   f"writing the text {written:.1f} s")
             path.unlink()
+        if "--no-export" in sys.argv:
+            return
+        table = Path(tmp) / "table.npz"
+        solver.table.save(table)
+        for samples in EXPORT_SAMPLES:
+            prof = Path(tmp) / f"long{samples}.profile.csv"
+            motion.write_profile(long_profile(sea, samples), prof)
+            for how in ("compiled", "python") if samples <= 100_000 else ("compiled",):
+                r = child(prof, config, EXPORT_CHILD, (table, how, Path(tmp) / f"out{samples}"))
+                hours = r["samples"] / rig.tick_hz / 3600
+                print(f"export {r['samples']:>9,} samples ({hours:.1f} h, {r['ticks']:,} ticks), {how} series inverse: "
+                      f"{r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU ({r['cpu_s'] / r['samples'] * 1e6:.0f} us a "
+                      f"sample), peak RSS {r['peak_mb']:.0f} MB ({r['peak_mb'] - r['baseline_mb']:.0f} MB over the "
+                      f"{r['baseline_mb']:.0f} MB baseline), {'safe' if r['ok'] else 'UNSAFE'}")
+            prof.unlink()
 
 
 if __name__ == "__main__":

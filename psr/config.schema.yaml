@@ -36,7 +36,7 @@ description: >
 #   - profiles: a name of letters, digits, _ and - only; the generator's parameters
 #     (below); a boat profile of at most MAX_PROFILE_SAMPLES (1,000,000) samples
 #     (duration_s * tick_hz) and of at most psr.profile.MAX_RUN_S (30 s) of estimated CPU
-#     to generate and fit (13,636 samples, docs/motion.md "Bounds"), a hull inside its
+#     to generate and fit (24,590 samples, docs/motion.md "Bounds"), a hull inside its
 #     domain, a spectrum with what it needs on a grid (domain_m, n) that holds it (the
 #     sea's Hs within 5 % of the one asked for: docs/motion.md; domain_m and n left out are
 #     chosen to hold it, 400 m x 128 where that does); an import's source readable, at the
@@ -67,7 +67,7 @@ definitions:
     properties:
       generator: {const: boat}
       fit: {enum: [refuse, scale]}
-      duration_s: {type: number, exclusiveMinimum: 0, maximum: 86400, description: "seconds (default 120); at most 13,636 samples at the tick rate (1,364 s at 10 Hz: the run bound, docs/motion.md)"}
+      duration_s: {type: number, exclusiveMinimum: 0, maximum: 86400, description: "seconds (default 120); at most 24,590 samples at the tick rate (2,459 s at 10 Hz: the run bound, docs/motion.md)"}
       sea_state: {type: [integer, "null"], minimum: 0, maximum: 9, description: "Douglas / WMO code 0-9 (default 4); null: give the spectrum's parameters"}
       spectrum: {enum: [jonswap, pierson-moskowitz, phillips], description: "default jonswap"}
       seed: {type: integer, minimum: 0, maximum: 4294967295, description: "random phases (default 1)"}
