@@ -104,7 +104,8 @@ _UNITS = {
 _ALIASES = {"t": ("t", "time"), "roll": ("roll",), "pitch": ("pitch",), "heave": ("heave",)}
 
 #: A plain decimal number: no underscores, no hex, no words (``nan``, ``inf``).
-_PLAIN = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+_PLAIN_NUMBER = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_PLAIN = re.compile(_PLAIN_NUMBER + r"\Z")
 #: Sample times must lie on the tick grid to within this fraction of a tick.
 TIME_TOLERANCE = 1e-3
 #: Values no motion has: beyond them a file is refused (they would only overflow).
@@ -267,7 +268,18 @@ def read_table(path: Path):
                                f"(first as column {seen[name.lower()]})")
         seen[name.lower()] = col
     rows, most = [], _max_samples()
+    # A line of plain numbers, as psr writes them, is read by one match and a split: the
+    # cells, values and checks of the reader below (which reads every other line, and
+    # names what is wrong), a tenth of its time
+    plain = _plain_row(len(header))
     for number, line in enumerate(lines[k + 1:], start=k + 2):
+        if plain.match(line):
+            values = list(map(float, line.split(",")))
+            if all(map(math.isfinite, values)):
+                rows.append((number, values))
+                if len(rows) > most:
+                    raise ProfileError(f"{path}: more than {most:,} samples")
+                continue
         if not line.strip():
             continue
         cells = _cells(path, number, line)
@@ -280,6 +292,11 @@ def read_table(path: Path):
     if not rows:
         raise ProfileError(f"{path}: no samples")
     return meta, header, rows
+
+
+def _plain_row(columns: int) -> re.Pattern:
+    """A line of ``columns`` plain numbers, comma-separated, without spaces or quotes."""
+    return re.compile(",".join([_PLAIN_NUMBER] * columns) + r"\Z")
 
 
 def _cells(path, number: int, line: str) -> list[str]:

@@ -507,3 +507,35 @@ def test_the_gcode_reader_reads_moves_at_once_as_line_by_line(exported, tmp_path
     if edit == "as written":
         assert np.array_equal(got[True], exported["pos"]) and len(calls) == 1 and calls[0] is not None
     assert isinstance(got[True], str) == (edit in REFUSED)
+
+
+PROFILE_EDITS = {
+    "as written": None, "spaces": " 0.1 , 1.5,2,0.01", "quoted": '"0.1",1.5,2,0.01', "blank": "",
+    "too big": "0.1,1e999,2,0.01", "nan": "0.1,nan,2,0.01", "three cells": "0.1,1.5,2", "five cells": "0.1,1,2,3,4",
+    "signs and dots": "+0.1,.5,-2.,1E-2", "hex": "0.1,0x10,2,0.01", "underscore": "0.1,1_0,2,0.01",
+    "trailing comma": "0.1,1.5,2,0.01,", "a tab": "0.1,\t1.5,2,0.01", "exponent": "0.1,1.5e+1,2e-3,0",
+}
+
+
+@pytest.mark.parametrize("edit", list(PROFILE_EDITS))
+def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path, monkeypatch, edit):
+    """Lines of plain numbers read by one match and a split are what the cell-by-cell
+    reader reads; any other line is that reader's (the same values or the same refusal)."""
+    from psr import profile as profile_mod
+
+    lines = exported["prof"].read_text().split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("t_s,"))
+    if PROFILE_EDITS[edit] is not None:
+        lines[k + 2] = PROFILE_EDITS[edit]
+    path = tmp_path / "p.csv"
+    path.write_text("\n".join(lines))
+    got, plain = {}, profile_mod._plain_row
+    for fast in (True, False):
+        monkeypatch.setattr(profile_mod, "_plain_row", plain if fast else (lambda n: re.compile(r"(?!)")))
+        try:
+            got[fast] = profile_mod.read_table(path)[2]
+        except ProfileError as err:
+            got[fast] = str(err)
+    assert got[True] == got[False]
+    if edit == "as written":
+        assert len(got[True]) == 301  # the 30 s sea at 10 Hz
