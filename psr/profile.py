@@ -236,9 +236,10 @@ def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
     return meta, k
 
 
-def read_table(path: Path):
+def read_table(path: Path, arrays: bool = False):
     """Header, column names and numeric rows of a profile-like CSV (a profile, an import,
-    an IMU log): ``(meta, columns, [(line number, values), ...])``."""
+    an IMU log): ``(meta, columns, [(line number, values), ...])``; with ``arrays``,
+    ``(meta, columns, line numbers (N,), values (N, columns))``, without a list a row."""
     path = Path(path)
     try:
         text = read_regular(path, MAX_FILE_BYTES, "profile").decode("utf-8-sig")  # a BOM is not a column name
@@ -268,6 +269,12 @@ def read_table(path: Path):
                                f"(first as column {seen[name.lower()]})")
         seen[name.lower()] = col
     rows, most = [], _max_samples()
+    body = _plain_body(lines[k + 1:], len(header), most)
+    if body is not None:
+        numbers = np.arange(k + 2, k + 2 + len(body))
+        if arrays:
+            return meta, header, numbers, body
+        return meta, header, list(zip(numbers.tolist(), body.tolist()))
     # A line of plain numbers, as psr writes them, is read by one match and a split: the
     # cells, values and checks of the reader below (which reads every other line, and
     # names what is wrong), a tenth of its time
@@ -291,7 +298,36 @@ def read_table(path: Path):
             raise ProfileError(f"{path}: more than {most:,} samples")
     if not rows:
         raise ProfileError(f"{path}: no samples")
+    if arrays:
+        return meta, header, np.array([n for n, _ in rows]), np.array([v for _, v in rows])
     return meta, header, rows
+
+
+#: What a body of plain numbers is made of: over these characters alone, Python's float()
+#: accepts exactly the cells _PLAIN does (no spaces, underscores, words or quotes).
+_NOT_PLAIN = re.compile(r"[^0-9.,+\-eE\n]")
+
+
+def _plain_body(lines: list[str], columns: int, most: int):
+    """The values (N, columns) of body ``lines`` read all at once where every line is
+    ``columns`` plain, finite numbers and there are at most ``most``: what the line-by-line
+    reader of read_table reads of them; else None (and that reader reads them, naming the
+    line at fault)."""
+    if not lines or len(lines) > most:
+        return None
+    text = "\n".join(lines)
+    if _NOT_PLAIN.search(text):
+        return None
+    raw = np.frombuffer(text.encode("ascii"), np.uint8)
+    ends = np.append(np.flatnonzero(raw == ord("\n")), len(raw))  # where each line ends
+    before = np.searchsorted(np.flatnonzero(raw == ord(",")), ends)  # the commas before each end
+    if np.any(np.diff(before, prepend=0) != columns - 1):
+        return None  # a line with other than ``columns`` cells
+    try:
+        values = np.array(list(map(float, text.replace("\n", ",").split(","))), float).reshape(len(lines), columns)
+    except ValueError:  # an empty cell, or one such as '1e' or '+-1'
+        return None
+    return values if np.all(np.isfinite(values)) else None
 
 
 def _plain_row(columns: int) -> re.Pattern:
@@ -349,15 +385,13 @@ def _read(path) -> tuple[Profile, list[int], str, str]:
     checked. Returns the profile, the file's line number of each sample and the time
     and heave columns' names."""
     path = Path(path)
-    meta, header, rows = read_table(path)
+    meta, header, numbers, data = read_table(path, arrays=True)
     units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
     if meta.get("format") == FORMAT:
         # psr's own columns carry their units; a '# units:' line in one is an import's
         # source's, copied by psr before it kept it as source_units: not these columns'
         units = {}
     idx = {q: column(header, q, units, path) for q in ("t", "roll", "pitch", "heave")}
-    data = np.array([v for _, v in rows])
-    numbers = [n for n, _ in rows]
     t = data[:, idx["t"][0]] * idx["t"][1]
     tname = header[idx["t"][0]]
     steps = np.diff(t)
