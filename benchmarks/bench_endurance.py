@@ -3,9 +3,9 @@ files of 100,000 and 1,000,000 ticks (2.8 and 28 hours at 10 Hz), each in a fres
 process: wall and CPU time and peak RSS, beside the baseline (the same process with psr
 imported and its compiled library loaded, no file read). Then ``psr export`` of profiles
 of 100,000 and 1,000,000 samples (read the profile, plan: the exact inverse along the
-series and every check, write steps and G-code, read both back and check them), each in
-a fresh process, and the same export of 100,000 samples by the Python series inverse
-(the path before the compiled one) as the baseline. Also the CPU time a sample of
+series and every check, write the steps file, psr export's default, or steps and G-code,
+read each back and check it), each in a fresh process, and the same export of 100,000
+samples by the Python series inverse (the path before the compiled one) as the baseline. Also the CPU time a sample of
 generating and planning profiles costs, the figures behind psr.profile's run bound.
 
 The long files are an ordinary export (600 s of sea state 4, scaled to fit) repeated
@@ -13,7 +13,7 @@ cycle after cycle: each cycle starts and ends at home, at rest, so the file is a
 as the export. The long profiles are that sea faded in and out over 30 s at either end
 of its 600 s, cycle after cycle (each cycle starts and ends level, at rest).
 
-    .venv/bin/python benchmarks/bench_endurance.py          # about 3 minutes on an idle machine
+    .venv/bin/python benchmarks/bench_endurance.py          # about 4 minutes on an idle machine
     .venv/bin/python benchmarks/bench_endurance.py 4990000  # other tick counts (5,000,000 at most)
     .venv/bin/python benchmarks/bench_endurance.py --no-export  # the checks only
 """
@@ -84,7 +84,8 @@ with open("/proc/self/clear_refs", "w") as f:
     f.write("5")
 wall, cpu = time.perf_counter(), time.process_time()
 profile = motion.read_profile(sys.argv[1])
-traj, report = export.export(solver, profile, {"steps": sys.argv[5] + ".steps.csv", "gcode": sys.argv[5] + ".gcode"})
+formats = sys.argv[6].split(",")
+traj, report = export.export(solver, profile, {f: sys.argv[5] + {"steps": ".steps.csv", "gcode": ".gcode"}[f] for f in formats})
 out.update(ok=report.ok, samples=len(profile), ticks=len(traj.pos), wall_s=time.perf_counter() - wall,
            cpu_s=time.process_time() - cpu, peak_mb=status("VmHWM"))
 print(json.dumps(out))
@@ -160,10 +161,14 @@ def main():
         for samples in EXPORT_SAMPLES:
             prof = Path(tmp) / f"long{samples}.profile.csv"
             motion.write_profile(long_profile(sea, samples), prof)
-            for how in ("compiled", "python") if samples <= 100_000 else ("compiled",):
-                r = child(prof, config, EXPORT_CHILD, (table, how, Path(tmp) / f"out{samples}"))
+            runs = [("compiled", "steps"), ("compiled", "steps,gcode")]
+            if samples <= 100_000:
+                runs.append(("python", "steps"))
+            for how, formats in runs:
+                r = child(prof, config, EXPORT_CHILD, (table, how, Path(tmp) / f"out{samples}", formats))
                 hours = r["samples"] / rig.tick_hz / 3600
-                print(f"export {r['samples']:>9,} samples ({hours:.1f} h, {r['ticks']:,} ticks), {how} series inverse: "
+                print(f"export {r['samples']:>9,} samples ({hours:.1f} h, {r['ticks']:,} ticks) to {formats}, {how} "
+                      f"series inverse: "
                       f"{r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU ({r['cpu_s'] / r['samples'] * 1e6:.0f} us a "
                       f"sample), peak RSS {r['peak_mb']:.0f} MB ({r['peak_mb'] - r['baseline_mb']:.0f} MB over the "
                       f"{r['baseline_mb']:.0f} MB baseline), {'safe' if r['ok'] else 'UNSAFE'}")
