@@ -291,6 +291,8 @@ class _SeriesPath:
     #: Newton along the series compiled (psr_inverse_series) where psr's library is built;
     #: False: the Python loop (the same steps; tests compare the two).
     use_compiled = True
+    #: Samples a compiled call runs at most.
+    BLOCK = 65_536
 
     def _newton_compiled(self, targets, v):
         """The compiled Newton along the series on ``v`` in place, as a function of the
@@ -301,7 +303,18 @@ class _SeriesPath:
         if lib is None:
             return None
         params = np.ascontiguousarray(self.rig.design.params, dtype=float)
-        return lambda k: int(lib.psr_inverse_series(params, k, len(v), targets, v, 8))
+        n = len(v)
+
+        def newton(k):
+            while k < n:  # in blocks: Ctrl-C is seen between them (a million samples take seconds)
+                end = min(n, k + self.BLOCK)
+                j = int(lib.psr_inverse_series(params, k, end, targets, v, 8))
+                if j < end:
+                    return j
+                k = end
+            return n
+
+        return newton
 
     def _as_result(self, vk) -> InverseResult:
         return InverseResult(vk[9:], vk[:9].reshape(3, 3), math.nan, math.nan, math.nan, np.zeros(3), "exact",

@@ -352,6 +352,7 @@ def sea_then_tour(exported):
 def test_the_compiled_series_inverse_is_the_python_series(solver, exported, monkeypatch):
     """The same heights to rounding and the same steps file byte for byte."""
     profile = sea_then_tour(exported)
+    monkeypatch.setattr(inv._SeriesPath, "BLOCK", 97)  # calls of 97 samples: their joins tested too
     (ta, ra), (tb, rb) = both_paths(solver, profile, monkeypatch)
     assert ra.ok and rb.ok
     # the 12 x 12 LU rounds differently from LAPACK's, and Newton stops once the residual is
