@@ -89,10 +89,7 @@ class _PoseProblem:
         target = ca.SX.sym("target", 3)  # roll (deg), pitch (deg), centre height (r)
         prm = ca.DM(d.params)
         pose = dict(zip(model.POSE_OUTPUTS, model.pose()(x, h, prm)))
-        deg = math.pi / 180  # angle equations in radians, for conditioning
-        equations = ca.vertcat(model.constraints()(x, h, prm),
-                               (pose["roll_deg"] - target[0]) * deg, (pose["pitch_deg"] - target[1]) * deg,
-                               pose["center"][2] - target[2])
+        equations = model.inverse_equations_of(x, h, target, prm)
         inequalities, lower = [], []
         if c.eq14:
             inequalities.append(pose["arm_dot_rail"])
@@ -232,14 +229,20 @@ class _SeriesPath:
         """:meth:`InverseSolver.series`."""
         solver = self.solver
         roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
-        if method != "exact":
-            out = []
-            for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
-                try:
-                    out.append(solver.interpolated(float(r), float(p), float(hv)))
-                except OutOfReach as err:
-                    raise OutOfReach(f"sample {k}: {err}", sample=k) from None
-            return out
+        if method == "exact":
+            return self._results(*self.solve(roll, pitch, heave))
+        out = []
+        for k, (r, p, hv) in enumerate(zip(roll, pitch, heave)):
+            try:
+                out.append(solver.interpolated(float(r), float(p), float(hv)))
+            except OutOfReach as err:
+                raise OutOfReach(f"sample {k}: {err}", sample=k) from None
+        return out
+
+    def solve(self, roll, pitch, heave) -> tuple[np.ndarray, dict]:
+        """The exact series: the unknowns (N, 12: corners, heights) and the forward
+        solver's poses of the series (:meth:`InverseSolver.series`)."""
+        solver = self.solver
         z = self.rig.heave_to_z_r(heave)
         n = len(roll)
         v = np.empty((n, 12))
@@ -254,24 +257,64 @@ class _SeriesPath:
             v[k] = np.concatenate([res.corners_r.ravel(), res.heights_r])
             trusted[k] = True
 
+        targets = np.ascontiguousarray(np.stack([roll, pitch, np.where(np.isfinite(heave), z, np.nan)], axis=1))
+        newton = self._newton_compiled(targets, v) if self.use_compiled else None
+        if newton is None:
+            def newton(k):  # the samples from k on, each by Newton from the one before: the first not solved
+                for k in range(k, n):
+                    if not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
+                        return k
+                    rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
+                    guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
+                    vk, ok = solver._problem.newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
+                    if not ok:
+                        return k
+                    v[k] = vk
+                return n
+
         start = 0
         while True:
-            for k in range(start, n):
-                if k == 0 or not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
-                    by_ipopt(k)
-                    continue
-                rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
-                guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
-                vk, ok = solver._problem.newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
-                if ok:
-                    v[k] = vk
-                else:
-                    by_ipopt(k)
+            k = start
+            while k < n:
+                if k > 0:
+                    k = newton(k)
+                    if k == n:
+                        break
+                by_ipopt(k)  # the first sample, one not finite, or one Newton does not reach
+                k += 1
             bad, pose = self._failing(v, roll, pitch, z, trusted)
             if bad is None:
-                return self._results(v, pose)
+                return v, pose
             by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
             start = bad + 1
+
+    #: Newton along the series compiled (psr_inverse_series) where psr's library is built;
+    #: False: the Python loop (the same steps; tests compare the two).
+    use_compiled = True
+    #: Samples a compiled call runs at most.
+    BLOCK = 65_536
+
+    def _newton_compiled(self, targets, v):
+        """The compiled Newton along the series on ``v`` in place, as a function of the
+        first sample to solve returning the first sample not solved; None without the library."""
+        from . import _compiled
+
+        lib = _compiled.library()
+        if lib is None:
+            return None
+        params = np.ascontiguousarray(self.rig.design.params, dtype=float)
+        n = len(v)
+
+        def newton(k):
+            while k < n:  # in blocks: Ctrl-C is seen between them (a million samples take seconds)
+                end = min(n, k + self.BLOCK)
+                j = int(lib.psr_inverse_series(params, k, end, targets, v, 8))
+                if j < end:
+                    return j
+                k = end
+            return n
+
+        return newton
 
     def _as_result(self, vk) -> InverseResult:
         return InverseResult(vk[9:], vk[:9].reshape(3, 3), math.nan, math.nan, math.nan, np.zeros(3), "exact",
@@ -426,3 +469,10 @@ class InverseSolver:
         goes to IPOPT, which either reaches it within the constraints or names what stops it.
         """
         return self._series.series(roll_deg, pitch_deg, heave_m, method)
+
+    def series_heights_m(self, roll_deg, pitch_deg, heave_m) -> np.ndarray:
+        """The slider heights (N, 3, metres) of the exact :meth:`series`, without a result
+        object a sample (a million samples make a million of them)."""
+        roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
+        v, _ = self._series.solve(roll, pitch, heave)
+        return v[:, 9:] * self.rig.r_m

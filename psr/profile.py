@@ -104,7 +104,8 @@ _UNITS = {
 _ALIASES = {"t": ("t", "time"), "roll": ("roll",), "pitch": ("pitch",), "heave": ("heave",)}
 
 #: A plain decimal number: no underscores, no hex, no words (``nan``, ``inf``).
-_PLAIN = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
+_PLAIN_NUMBER = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_PLAIN = re.compile(_PLAIN_NUMBER + r"\Z")
 #: Sample times must lie on the tick grid to within this fraction of a tick.
 TIME_TOLERANCE = 1e-3
 #: Values no motion has: beyond them a file is refused (they would only overflow).
@@ -156,10 +157,11 @@ def check_samples(n: float, what: str) -> int:
 #: starts, naming the option that sets its length (docs/motion.md, "Bounds").
 MAX_RUN_S = 30.0
 #: CPU seconds per sample, measured by benchmarks/bench_endurance.py: the plan (the
-#: exact inverse along the series and every safety check: psr check, export, and the fit
-#: of every profile psr makes), and the boat generator's sea surface under the hull at
-#: its default 128 x 128 modes.
-PLAN_S_PER_SAMPLE = 1.0e-3
+#: exact inverse along the series, compiled, and every safety check: psr check, export,
+#: and the fit of every profile psr makes; 8-11 us measured, 1 ms before the compiled
+#: series), and the boat generator's sea surface under the hull at its default 128 x 128
+#: modes. At 20 us a plan of MAX_PROFILE_SAMPLES is within MAX_RUN_S.
+PLAN_S_PER_SAMPLE = 2.0e-5
 BOAT_S_PER_SAMPLE = 1.2e-3
 #: The modes per side BOAT_S_PER_SAMPLE was measured at.
 BOAT_MODES_MEASURED = 128
@@ -247,9 +249,10 @@ def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
     return meta, k
 
 
-def read_table(path: Path):
+def read_table(path: Path, arrays: bool = False):
     """Header, column names and numeric rows of a profile-like CSV (a profile, an import,
-    an IMU log): ``(meta, columns, [(line number, values), ...])``."""
+    an IMU log): ``(meta, columns, [(line number, values), ...])``; with ``arrays``,
+    ``(meta, columns, line numbers (N,), values (N, columns))``, without a list a row."""
     path = Path(path)
     try:
         text = read_regular(path, MAX_FILE_BYTES, "profile").decode("utf-8-sig")  # a BOM is not a column name
@@ -279,7 +282,24 @@ def read_table(path: Path):
                                f"(first as column {seen[name.lower()]})")
         seen[name.lower()] = col
     rows, most = [], _max_samples()
+    body = _plain_body(lines[k + 1:], len(header), most)
+    if body is not None:
+        numbers = np.arange(k + 2, k + 2 + len(body))
+        if arrays:
+            return meta, header, numbers, body
+        return meta, header, list(zip(numbers.tolist(), body.tolist()))
+    # A line of plain numbers, as psr writes them, is read by one match and a split: the
+    # cells, values and checks of the reader below (which reads every other line, and
+    # names what is wrong), a tenth of its time
+    plain = _plain_row(len(header))
     for number, line in enumerate(lines[k + 1:], start=k + 2):
+        if plain.match(line):
+            values = list(map(float, line.split(",")))
+            if all(map(math.isfinite, values)):
+                rows.append((number, values))
+                if len(rows) > most:
+                    raise ProfileError(f"{path}: more than {most:,} samples")
+                continue
         if not line.strip():
             continue
         cells = _cells(path, number, line)
@@ -291,7 +311,41 @@ def read_table(path: Path):
             raise ProfileError(f"{path}: more than {most:,} samples")
     if not rows:
         raise ProfileError(f"{path}: no samples")
+    if arrays:
+        return meta, header, np.array([n for n, _ in rows]), np.array([v for _, v in rows])
     return meta, header, rows
+
+
+#: What a body of plain numbers is made of: over these characters alone, Python's float()
+#: accepts exactly the cells _PLAIN does (no spaces, underscores, words or quotes).
+_NOT_PLAIN = re.compile(r"[^0-9.,+\-eE\n]")
+
+
+def _plain_body(lines: list[str], columns: int, most: int):
+    """The values (N, columns) of body ``lines`` read all at once where every line is
+    ``columns`` plain, finite numbers and there are at most ``most``: what the line-by-line
+    reader of read_table reads of them; else None (and that reader reads them, naming the
+    line at fault)."""
+    if not lines or len(lines) > most:
+        return None
+    text = "\n".join(lines)
+    if _NOT_PLAIN.search(text):
+        return None
+    raw = np.frombuffer(text.encode("ascii"), np.uint8)
+    ends = np.append(np.flatnonzero(raw == ord("\n")), len(raw))  # where each line ends
+    before = np.searchsorted(np.flatnonzero(raw == ord(",")), ends)  # the commas before each end
+    if np.any(np.diff(before, prepend=0) != columns - 1):
+        return None  # a line with other than ``columns`` cells
+    try:
+        values = np.array(list(map(float, text.replace("\n", ",").split(","))), float).reshape(len(lines), columns)
+    except ValueError:  # an empty cell, or one such as '1e' or '+-1'
+        return None
+    return values if np.all(np.isfinite(values)) else None
+
+
+def _plain_row(columns: int) -> re.Pattern:
+    """A line of ``columns`` plain numbers, comma-separated, without spaces or quotes."""
+    return re.compile(",".join([_PLAIN_NUMBER] * columns) + r"\Z")
 
 
 def _cells(path, number: int, line: str) -> list[str]:
@@ -344,15 +398,13 @@ def _read(path) -> tuple[Profile, list[int], str, str]:
     checked. Returns the profile, the file's line number of each sample and the time
     and heave columns' names."""
     path = Path(path)
-    meta, header, rows = read_table(path)
+    meta, header, numbers, data = read_table(path, arrays=True)
     units = meta.get("units") if isinstance(meta.get("units"), dict) else {}
     if meta.get("format") == FORMAT:
         # psr's own columns carry their units; a '# units:' line in one is an import's
         # source's, copied by psr before it kept it as source_units: not these columns'
         units = {}
     idx = {q: column(header, q, units, path) for q in ("t", "roll", "pitch", "heave")}
-    data = np.array([v for _, v in rows])
-    numbers = [n for n, _ in rows]
     t = data[:, idx["t"][0]] * idx["t"][1]
     tname = header[idx["t"][0]]
     steps = np.diff(t)

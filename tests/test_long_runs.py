@@ -232,7 +232,10 @@ def test_a_day_long_sea_is_refused_before_it_starts(exported, capsys):
     assert "at most 30 s" in err and not (exported["dir"] / "sea.csv").exists()
 
 
-def test_a_long_resample_is_refused_before_it_starts(exported, capsys):
+def test_a_long_resample_is_refused_before_it_starts(exported, capsys, monkeypatch):
+    # the run bound at the old (Python series) estimate: at today's, a plan of 1,000,000
+    # samples (MAX_PROFILE_SAMPLES, the cap before it) is within the bound
+    monkeypatch.setattr("psr.profile.PLAN_S_PER_SAMPLE", 1e-3)
     two = exported["dir"] / "two.csv"
     two.write_text("t_s,roll_deg,pitch_deg,heave_m\n0,0,0,0\n99999.9,1,0,0\n")
     code = main(["profile", "import", str(two), "--resample", "--out", str(exported["dir"] / "o.csv"),
@@ -242,7 +245,8 @@ def test_a_long_resample_is_refused_before_it_starts(exported, capsys):
     assert "1,000,000 samples, about 17 min to fit to the rig" in err and "resample a shorter span" in err
 
 
-def test_a_slow_validation_path_is_refused_naming_the_speed(solver):
+def test_a_slow_validation_path_is_refused_naming_the_speed(solver, monkeypatch):
+    monkeypatch.setattr(motion, "PLAN_S_PER_SAMPLE", 1e-3)  # the old estimate (as above)
     path = motion.validation_path  # the path alone: the workspace is the rig's
     from shapely.geometry import Polygon
 
@@ -258,7 +262,7 @@ def test_the_plan_refuses_a_profile_of_minutes(solver):
     n = int(motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE) + 1
     t = np.arange(n) / 10
     profile = motion.Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0})
-    with pytest.raises(ProfileError, match="the profile is 30,001 samples, about 30 s to plan and check"):
+    with pytest.raises(ProfileError, match=f"the profile is {n:,} samples, about 30 s to plan and check"):
         export.plan(solver, profile)
 
 
@@ -286,7 +290,7 @@ def test_fitting_by_scale_refuses_ten_plans_of_minutes(solver, monkeypatch):
     planned = []
     plan = export.plan
     monkeypatch.setattr(export, "plan", lambda *a, **k: planned.append(1) or plan(*a, **k))
-    with pytest.raises(ProfileError, match=r"scaling the profile to fit is 30,010 samples, .*10 plans of 3,001"):
+    with pytest.raises(ProfileError, match=rf"scaling the profile to fit is {10 * n:,} samples, .*10 plans of {n:,}"):
         export.fit_to_rig(solver, profile, scale=True)
     assert len(planned) == 1  # the first plan only
 
@@ -303,8 +307,11 @@ def test_a_config_with_an_hour_of_sea_is_refused_when_loaded(tmp_path):
 
 
 @pytest.mark.parametrize("command", ["check", "export"])
-def test_check_and_export_name_a_profile_of_minutes(exported, capsys, command):
-    n = int(motion.MAX_RUN_S / motion.PLAN_S_PER_SAMPLE) + 1
+def test_check_and_export_name_a_profile_of_minutes(exported, capsys, monkeypatch, command):
+    # the old estimate (as above): today's bound is past the profile's cap of samples
+    monkeypatch.setattr("psr.profile.PLAN_S_PER_SAMPLE", 1e-3)
+    monkeypatch.setattr(export, "PLAN_S_PER_SAMPLE", 1e-3)
+    n = int(motion.MAX_RUN_S / 1e-3) + 1
     t = np.arange(n) / 10
     big = exported["dir"] / "big.profile.csv"
     motion.write_profile(motion.Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0}), big)
@@ -313,3 +320,231 @@ def test_check_and_export_name_a_profile_of_minutes(exported, capsys, command):
     err = capsys.readouterr().err.strip()
     assert code == 1 and "\n" not in err
     assert err.startswith(f"psr {command}: {big}: the profile is 30,001 samples, about 30 s to plan and check")
+
+
+# -- planning in linear time: the compiled series inverse ----------------------------------
+
+inv = importlib.import_module("psr.inverse")
+
+
+def both_paths(solver, profile, monkeypatch):
+    """The plan of ``profile`` by the compiled series Newton and by the Python loop."""
+    out = {}
+    for compiled in (True, False):
+        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        out[compiled] = export.plan(solver, profile)
+    return out[True], out[False]
+
+
+def sea_then_tour(exported):
+    """The test export's sea, then a slow tour of the workspace's middle (roll and pitch
+    out to 10 deg and back, heave 10 cm): the motions the workflow's profiles make."""
+    sea = motion.read_profile(exported["prof"])
+    n = 600
+    s = np.sin(np.linspace(0, np.pi, n)) ** 2
+    a = np.linspace(0, 4 * np.pi, n)
+    roll = np.concatenate([sea.roll_deg, sea.roll_deg[-1] * (1 - s) + 10 * s * np.cos(a)])
+    pitch = np.concatenate([sea.pitch_deg, sea.pitch_deg[-1] * (1 - s) + 10 * s * np.sin(a)])
+    heave = np.concatenate([sea.heave_m, sea.heave_m[-1] * (1 - s) + 0.1 * s])
+    return motion.Profile(np.arange(len(roll)) / 10, roll, pitch, heave, {"tick_hz": 10.0})
+
+
+def test_the_compiled_series_inverse_is_the_python_series(solver, exported, monkeypatch):
+    """The same heights to rounding and the same steps file byte for byte."""
+    profile = sea_then_tour(exported)
+    monkeypatch.setattr(inv._SeriesPath, "BLOCK", 97)  # calls of 97 samples: their joins tested too
+    (ta, ra), (tb, rb) = both_paths(solver, profile, monkeypatch)
+    assert ra.ok and rb.ok
+    # the 12 x 12 LU rounds differently from LAPACK's, and Newton stops once the residual is
+    # below 1e-13 (units of r): the two may stop a step apart, within 1e-13 r of the root
+    # (1e-12 m is a hundred-millionth of a motor step)
+    assert np.max(np.abs(ta.target_m - tb.target_m)) <= 1e-12
+    assert np.array_equal(ta.pos, tb.pos)
+    text = [export.texts(solver, t, r, ("steps", "gcode"), "p") for t, r in ((ta, ra), (tb, rb))]
+    assert text[0] == text[1]
+    assert ra.checks == rb.checks  # every figure the report prints and --json gives
+
+
+def test_the_compiled_series_inverse_is_used(solver, exported, monkeypatch):
+    """The compiled path takes no Python Newton step (it is not the Python loop in disguise)."""
+    calls = []
+    newton = inv._PoseProblem.newton
+    monkeypatch.setattr(inv._PoseProblem, "newton", lambda *a, **k: calls.append(1) or newton(*a, **k))
+    monkeypatch.setattr(inv._SeriesPath, "use_compiled", True)
+    profile = sea_then_tour(exported)
+    assert export.plan(solver, profile)[1].ok
+    assert calls == []
+    monkeypatch.setattr(inv._SeriesPath, "use_compiled", False)
+    assert export.plan(solver, profile)[1].ok
+    assert len(calls) >= len(profile) - 1  # one a sample after the first
+
+
+@pytest.mark.parametrize("where", ["jump", "unreachable", "nan"])
+def test_the_compiled_series_inverse_falls_back_as_the_python_one(solver, monkeypatch, where):
+    """Where Newton does not reach a sample (a jump of 8 deg in a tick: IPOPT reaches it),
+    where no solver can (60 deg of roll) and at a sample that is not a number, both paths
+    do the same: the same heights, or the same refusal naming the sample."""
+    n = 200
+    roll = 5 * np.sin(np.arange(n) / 20)
+    roll[120:] += {"jump": 8.0, "unreachable": 60.0, "nan": np.nan}[where]
+    roll[121:] = roll[120] if where != "nan" else roll[121:]
+    z = np.zeros(n)
+    results = {}
+    for compiled in (True, False):
+        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        try:
+            results[compiled] = solver.series_heights_m(roll, z, z)
+        except inv.OutOfReach as err:
+            results[compiled] = (str(err), err.sample)
+    if where == "jump":
+        assert np.max(np.abs(results[True] - results[False])) <= 1e-12  # as above
+    else:
+        assert results[True] == results[False] and results[True][1] == 120
+
+
+def test_a_long_profile_is_planned_in_linear_time(solver, exported):
+    """20,000 samples (33 minutes at 10 Hz) planned at the compiled series' cost."""
+    base = sea_then_tour(exported)
+    reps = 20_000 // len(base) + 1
+    # each copy of the tour ends near where the sea starts: joined by a lead of 60 samples
+    cycle = []
+    for name in ("roll_deg", "pitch_deg", "heave_m"):
+        v = getattr(base, name)
+        cycle.append(np.concatenate([v, v[-1] + (v[0] - v[-1]) * np.sin(np.linspace(0, np.pi / 2, 60)) ** 2]))
+    cols = [np.tile(c, reps)[:20_000] for c in cycle]
+    profile = motion.Profile(np.arange(20_000) / 10, *cols, {"tick_hz": 10.0})
+    t = time.process_time()
+    traj, report = export.plan(solver, profile)
+    per_sample = (time.process_time() - t) / len(profile)
+    assert traj is not None and report.checks[0].ok
+    # CPU a sample: 8-11 us measured (the run bound takes 20), 650-900 us by the Python series;
+    # the bound here leaves room for a loaded machine and still fails the old path
+    assert per_sample < 100e-6
+
+
+@pytest.mark.parametrize("steps_per_m", [8000.0, 8000.0 * 3.7, 200.0])
+def test_the_gcode_writer_writes_what_it_wrote_before(exported, steps_per_m):
+    """The moves from every tick at once are the moves of the per-tick loop (its numpy
+    norm a tick), line for line, waits included."""
+    from dataclasses import replace
+
+    rig = replace(motionfile.rig_from_header(exported["header"]), steps_per_m=steps_per_m)
+    rng = np.random.default_rng(5)
+    pos = np.cumsum(rng.integers(-30, 31, size=(3000, 3)) * (rng.random((3000, 1)) < 0.9), axis=0)
+    pos = np.concatenate([[[0, 0, 0]], pos, [[0, 0, 0]]])
+    per_mm, dt_ms = rig.steps_per_m / 1000, motionfile.gcode_tick_ms(rig.tick_hz)
+    mm = pos / per_mm
+    want = []
+    for k in range(1, len(mm)):
+        dist = float(np.linalg.norm(mm[k] - mm[k - 1]))
+        want.append(f"G4 P{dt_ms}" if dist == 0 else
+                    f"G1 X{mm[k, 0]:.6f} Y{mm[k, 1]:.6f} Z{mm[k, 2]:.6f} F{dist / (dt_ms / 1000.0) * 60:.6f}")
+    header = {k: v for k, v in exported["header"].items() if k != "format"}
+    got = motionfile.gcode_text(rig, pos, header)[:-1].split("\n")
+    assert got[-len(want):] == want and sum(w.startswith("G4") for w in want) > 100
+
+
+def _rehash(text: str) -> str:
+    """The G-code's text with its sha256 line recomputed (as tests/test_hostile_export.py's rehash)."""
+    lines = text[:-1].split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("; sha256:"))
+    rest = lines[:k] + lines[k + 1:]
+    digest = hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest()
+    return "\n".join(rest[:k] + [f"; sha256: {digest}"] + rest[k:]) + "\n"
+
+
+def _edit_move(text, n, edit):
+    """The text with the n-th G1 line edited by ``edit`` (line -> line)."""
+    lines = text.split("\n")
+    k = [i for i, line in enumerate(lines) if line.startswith("G1 ")][n]
+    lines[k] = edit(lines[k])
+    return _rehash("\n".join(lines))
+
+
+GCODE_EDITS = {
+    "as written": lambda t: t,
+    "between steps": lambda t: _edit_move(t, 40, lambda s: "G1 X" + f"{float(s.split()[1][1:]) + 0.01:.6f} "
+                                          + " ".join(s.split()[2:])),
+    "a tick too slow": lambda t: _edit_move(t, 41, lambda s: s.rsplit("F", 1)[0] + f"F{float(s.rsplit('F', 1)[1]) * 0.9999:.6f}"),
+    "timing at its tolerance": lambda t: _edit_move(t, 42, lambda s: s.rsplit("F", 1)[0]
+                                                    + f"F{float(s.rsplit('F', 1)[1]) * (1 - 1.9e-6):.6f}"),
+    "no feed": lambda t: _edit_move(t, 43, lambda s: s.rsplit("F", 1)[0] + "F0"),
+    "negative feed": lambda t: _edit_move(t, 44, lambda s: s.rsplit("F", 1)[0] + "F-100"),
+    "leading zero": lambda t: _edit_move(t, 45, lambda s: s.replace(" Z", " Z0", 1) if " Z-" not in s else s.replace(" Z-", " Z-0", 1)),
+    "a comment": lambda t: _edit_move(t, 46, lambda s: s + " ; hello"),
+    "a trailing space": lambda t: _edit_move(t, 47, lambda s: s + " "),
+    "a tab": lambda t: _edit_move(t, 48, lambda s: s.replace(" ", "\t", 1)),
+    "words swapped": lambda t: _edit_move(t, 49, lambda s: s.replace(" X", " Q", 1)),
+    "repeated": lambda t: _edit_move(t, 50, lambda s: s + "\n" + s),
+    "an exponent": lambda t: _edit_move(t, 51, lambda s: s.rsplit("F", 1)[0] + "F1e3"),
+    "a blank line": lambda t: _edit_move(t, 52, lambda s: s + "\n"),
+    "a long line": lambda t: _edit_move(t, 53, lambda s: s.replace(" F", "0" * 60 + " F", 1)),
+}
+
+
+#: the edits the line-by-line reader refuses (the others it reads: comments, blank lines,
+#: a trailing space and a timing inside its tolerance are G-code it reads as psr's)
+REFUSED = {"between steps", "a tick too slow", "no feed", "negative feed", "leading zero", "a tab", "words swapped",
+           "repeated", "an exponent", "a long line"}
+
+
+@pytest.mark.parametrize("edit", list(GCODE_EDITS))
+def test_the_gcode_reader_reads_moves_at_once_as_line_by_line(exported, tmp_path, monkeypatch, edit):
+    """The moves read all at once are what the line-by-line reader reads, and a file it
+    refuses is refused with the same line and words: the fast path accepts nothing more."""
+    path = tmp_path / "p.gcode"
+    path.write_text(GCODE_EDITS[edit](exported["gcode"].read_text()))
+    got, calls, at_once = {}, [], motionfile._moves_at_once
+    for fast in (True, False):
+        monkeypatch.setattr(motionfile, "_moves_at_once",
+                            (lambda *a: calls.append(at_once(*a)) or calls[-1]) if fast else (lambda *a: None))
+        try:
+            got[fast] = motionfile.read(path).pos
+        except motionfile.MotionFileError as err:
+            got[fast] = str(err)
+    if isinstance(got[False], str):
+        assert got[True] == got[False]
+    else:
+        assert np.array_equal(got[True], got[False])
+    if edit == "as written":
+        assert np.array_equal(got[True], exported["pos"]) and len(calls) == 1 and calls[0] is not None
+    assert isinstance(got[True], str) == (edit in REFUSED)
+
+
+PROFILE_EDITS = {
+    "as written": None, "spaces": " 0.1 , 1.5,2,0.01", "quoted": '"0.1",1.5,2,0.01', "blank": "",
+    "too big": "0.1,1e999,2,0.01", "nan": "0.1,nan,2,0.01", "three cells": "0.1,1.5,2", "five cells": "0.1,1,2,3,4",
+    "signs and dots": "+0.1,.5,-2.,1E-2", "hex": "0.1,0x10,2,0.01", "underscore": "0.1,1_0,2,0.01",
+    "trailing comma": "0.1,1.5,2,0.01,", "a tab": "0.1,\t1.5,2,0.01", "exponent": "0.1,1.5e+1,2e-3,0",
+}
+
+
+@pytest.mark.parametrize("edit", list(PROFILE_EDITS))
+def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path, monkeypatch, edit):
+    """Lines of plain numbers read by one match and a split are what the cell-by-cell
+    reader reads; any other line is that reader's (the same values or the same refusal)."""
+    from psr import profile as profile_mod
+
+    lines = exported["prof"].read_text().split("\n")
+    k = next(i for i, line in enumerate(lines) if line.startswith("t_s,"))
+    if PROFILE_EDITS[edit] is not None:
+        lines[k + 2] = PROFILE_EDITS[edit]
+    path = tmp_path / "p.csv"
+    path.write_text("\n".join(lines))
+    got, arrays, plain, body = {}, {}, profile_mod._plain_row, profile_mod._plain_body
+    for fast in (True, False):
+        monkeypatch.setattr(profile_mod, "_plain_row", plain if fast else (lambda n: re.compile(r"(?!)")))
+        monkeypatch.setattr(profile_mod, "_plain_body", body if fast else (lambda *a: None))
+        try:
+            got[fast] = profile_mod.read_table(path)[2]
+            _, _, numbers, values = profile_mod.read_table(path, arrays=True)
+            arrays[fast] = (numbers.tolist(), values)
+        except ProfileError as err:
+            got[fast] = str(err)
+    assert got[True] == got[False]
+    if arrays:
+        assert arrays[True][0] == arrays[False][0] and np.array_equal(arrays[True][1], arrays[False][1])
+        assert arrays[True][0] == [n for n, _ in got[True]] and arrays[True][1].tolist() == [v for _, v in got[True]]
+    if edit in ("as written", "signs and dots"):
+        assert len(got[True]) == 301  # the 30 s sea at 10 Hz
+        assert body(path.read_text().split("\n")[k + 1:-1], 4, 10**6) is not None  # read all at once
