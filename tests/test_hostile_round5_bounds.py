@@ -43,14 +43,20 @@ def test_a_config_with_a_sea_of_many_modes_is_refused_when_loaded():
         psr_config.validate(cfg)
 
 
-def test_forces_of_a_profile_of_minutes_is_refused_naming_the_file(tmp_path):
-    """psr forces of 200,001 samples ran silently for minutes; check and export refused it."""
-    n = 200_001
+def test_forces_of_a_profile_of_minutes_is_refused_naming_the_file(tmp_path, monkeypatch, capsys):
+    """psr forces of 200,001 samples ran silently for minutes while check and export refused
+    the same file: forces applies the same bound (with the estimate of before the series
+    inverse was compiled, 1 ms a sample; at today's 20 us no profile psr holds is refused)."""
+    from psr import cli
+
+    monkeypatch.setattr("psr.profile.PLAN_S_PER_SAMPLE", 1e-3)
+    n = 40_001
     t = np.arange(n) / 10.0
     write_profile(Profile(t, np.zeros(n), np.zeros(n), np.zeros(n), {"tick_hz": 10.0}), tmp_path / "long.csv")
-    run = _psr("forces", "long.csv", "--config", str(ROOT / "config.yaml"), cwd=tmp_path)
-    assert run.returncode == 1 and "long.csv" in run.stderr and "at most" in run.stderr, run.stderr
-    assert len(run.stderr.splitlines()) == 1
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["forces", "long.csv", "--config", str(ROOT / "config.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert "long.csv" in err and "at most" in err and len(err.splitlines()) == 1, err
 
 
 @pytest.mark.parametrize("hs, tp", [(2, 0.5), (30, 3), (1, 0.2)])
