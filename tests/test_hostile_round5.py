@@ -197,8 +197,10 @@ def test_forces_json_has_no_nan(world, capsys, monkeypatch):
 
 # -- 10. an over-long import names its file -----------------------------------------------
 
-def test_an_over_long_import_names_the_file(world, capsys, tmp_path):
-    """r2 #10: 'the profile is 200,001 samples ...' named no file."""
+def test_an_over_long_import_names_the_file(world, capsys, tmp_path, monkeypatch):
+    """r2 #10: 'the profile is 200,001 samples ...' named no file. With the plan's estimate
+    of before (1 ms a sample): at today's 20 us no import psr holds is refused."""
+    monkeypatch.setattr("psr.profile.PLAN_S_PER_SAMPLE", 1e-3)
     src = tmp_path / "long_source.csv"
     n = 40_001
     t = np.arange(n) / 10
