@@ -106,8 +106,8 @@ LIMIT_DEG = _rule(exclusiveMinimum=0, exclusiveMaximum=90)
 EQ16 = _rule(minimum=-1, maximum=1)
 HEAVE_M = _rule(minimum=-100, maximum=100)
 LAG_S = _rule(minimum=0, maximum=3600)
-TOLERANCE_DEG = _rule(exclusiveMinimum=0, maximum=90)
-TOLERANCE_HEAVE_M = _rule(exclusiveMinimum=0, maximum=10)
+TOLERANCE_DEG = _rule(exclusiveMinimum=0, maximum=1)  # as the config's (schema): wider, any sea replays "safe"
+TOLERANCE_HEAVE_M = _rule(exclusiveMinimum=0, maximum=0.05)
 PAYLOAD_KG = "definitions/sizing_requirement/properties/payload_kg"  # the schema's rule (at most 10 t)
 FORCE_HELP = ("replace an existing file psr did not write (default: only a file psr wrote of that kind is "
               "replaced; any other is refused, exit 1, nothing written)")
@@ -453,7 +453,7 @@ def _cmd_profile(args) -> int:
     # the lookup table is loaded (or built).
     if args.generator == "boat":
         spec = _boat_spec(args)
-        _check_boat_options(spec, tick)
+        _check_boat_options(dict(spec, fit=args.fit), tick)
         profile = motion.boat_profile(tick_hz=tick, **spec)
     elif args.generator == "import":
         profile = motion.import_profile(args.source, tick, resample=args.resample)

@@ -595,7 +595,7 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
     from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
     from .profile import floor_or_inf
-    from .waves import G, SEA_STATES, WaveError, choose_grid, grid_problem, sea_state
+    from .waves import G, SEA_STATES, WaveError, _phillips_small, choose_grid, grid_problem, sea_state
 
     duration = spec.get("duration_s", BOAT_DURATION_S)
     samples = floor_or_inf(duration * tick_hz) + 1
@@ -621,7 +621,23 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", BOAT_DEFAULTS["direction_deg"]) % 90 != 0:
         raise _Bad(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
                                              f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
+    # What the spectrum does not use would be recorded in the header as if it had shaped the sea
+    unused = "peak_period_s" if spectrum == "phillips" else "wind_speed_mps"
+    if spec.get(unused) is not None:
+        uses = "its peak is the wind's (wind_speed_mps)" if spectrum == "phillips" else \
+            "its peak is the peak period's (peak_period_s)"
+        raise _Bad(f"{where}.{unused}", f"{unused} has no effect on the {spectrum} spectrum: {uses}")
     hs, tp = (spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s"))
+    wind = spec.get("wind_speed_mps", preset.get("wind_speed_mps"))
+    if spectrum == "phillips" and hs and wind:
+        # The same breaking rule on the Phillips spectrum's own peak wavelength, 2 pi U^2 / g
+        # (where its variance per ln k peaks: waves.sea_grid)
+        wavelength = 2 * math.pi * _phillips_small(wind)[0]
+        if hs / wavelength > 1 / 7:
+            raise _Bad(f"{where}.wind_speed_mps", f"Hs {hs:g} m on a {wind:g} m/s wind is {hs / wavelength:.2g} "
+                                                  f"of its {wavelength:.3g} m peak wavelength: waves break beyond "
+                                                  f"1/7 (a wind of at least {math.sqrt(7 * hs * G / (2 * math.pi)):.3g}"
+                                                  " m/s)")
     if spectrum != "phillips" and hs and tp:
         # Waves break steeper than H/L = 1/7 (Michell): a sea higher than that for its
         # peak wavelength does not exist, and the linear sea psr sums would be nonsense.
@@ -650,7 +666,10 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
         raise _Bad(f"{where}.{bad[0]}", bad[1])
     from .profile import PLAN_S_PER_SAMPLE, boat_s_per_sample, run_problem
 
-    long_run = run_problem(samples, boat_s_per_sample(n) + PLAN_S_PER_SAMPLE, tick_hz, "generate and fit to the rig")
+    # fit: scale plans the profile 10 more times (export.fit_to_rig): counted here, before the sea is made
+    plans, what = (11, "generate and fit to the rig (1 + 10 plans to scale it)") if spec.get("fit") == "scale" \
+        else (1, "generate and fit to the rig")
+    long_run = run_problem(samples, boat_s_per_sample(n) + plans * PLAN_S_PER_SAMPLE, tick_hz, what)
     if long_run:  # refused before a sea is made: it would run for minutes (its cost grows as n^2)
         raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz on {n} x {n} wave modes is {long_run}")
 

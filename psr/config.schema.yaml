@@ -375,8 +375,8 @@ properties:
           spike_factor: {type: number, exclusiveMinimum: 1, default: 4.0, description: a tick's step count may differ from its neighbours' mean by at most this times their local level}
           spike_floor_steps: {type: integer, minimum: 1, default: 50, description: jumps below this many steps are never spikes}
           torque_safety_factor: {type: number, minimum: 1, default: 1.5, description: "the torque a motor may be asked for is its pull-out curve divided by this (a stepper that runs out of torque loses steps unseen)"}
-          pose_tolerance_deg: {type: number, exclusiveMinimum: 0, default: 0.05, description: "the export's profile error check: the commanded motion in whole steps, solved forward, within this roll-pitch error of the profile at every sample (the default rig's profiles are within 0.012 deg)"}
-          heave_tolerance_m: {type: number, exclusiveMinimum: 0, default: 0.001, description: "the export's profile error check: within this heave error of the profile at every sample, METRES (the default rig's profiles are within 0.06 mm)"}
+          pose_tolerance_deg: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05, description: "the export's profile error check: the commanded motion in whole steps, solved forward, within this roll-pitch error of the profile at every sample (the default rig's profiles are within 0.012 deg)"}
+          heave_tolerance_m: {type: number, exclusiveMinimum: 0, maximum: 0.05, default: 0.001, description: "the export's profile error check: within this heave error of the profile at every sample, METRES (the default rig's profiles are within 0.06 mm)"}
       lookup_table:
         type: object
         additionalProperties: false

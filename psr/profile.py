@@ -440,11 +440,17 @@ def _rate_found(t: np.ndarray) -> str:
 
 
 def check_timing(t: np.ndarray, tick_hz: float, where: str = "profile", numbers=None, tname: str = "t_s",
-                 expected_by: str = "the rig ticks at") -> None:
+                 expected_by: str = "the rig ticks at", from_zero: bool = False) -> None:
     """Sample times on the ``tick_hz`` grid from the first sample, to within
     TIME_TOLERANCE of a tick; else :class:`ProfileError` naming the line and the rate
-    found."""
+    found. With ``from_zero`` (a profile psr reads to run) the first sample must be at
+    t = 0 too: replay and export match sample k to tick k, so a shifted start would be
+    silently dropped."""
     t = np.asarray(t, float)
+    if from_zero and len(t) and abs(t[0]) * tick_hz > TIME_TOLERANCE:
+        line = f", line {numbers[0]}, column {tname!r}" if numbers is not None else ", sample 0"
+        raise ProfileError(f"{where}{line}: the first sample is at {t[0]:g} s, a profile starts at t = 0 "
+                           "(psr profile import starts a record's times at 0)")
     if len(t) < 2:
         return
     k = np.arange(len(t))
@@ -479,7 +485,7 @@ def read_profile(path, tick_hz: float | None = None) -> Profile:
         if not 0 < rate <= 1000:
             raise ProfileError(f"{path}: the profile is at {_rate_found(profile.t_s)}: a tick rate must lie in "
                                "(0, 1000] Hz")
-    check_timing(profile.t_s, rate, str(path), numbers, tname, by)
+    check_timing(profile.t_s, rate, str(path), numbers, tname, by, from_zero=True)
     return profile
 
 
