@@ -626,7 +626,7 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     if spec.get(unused) is not None:
         uses = "its peak is the wind's (wind_speed_mps)" if spectrum == "phillips" else \
             "its peak is the peak period's (peak_period_s)"
-        raise _Bad(f"{where}.{unused}", f"{unused} has no effect on the {spectrum} spectrum: {uses}")
+        raise _Bad(f"{where}.{unused}", f"no effect on the {spectrum} spectrum: {uses}")
     hs, tp = (spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s"))
     wind = spec.get("wind_speed_mps", preset.get("wind_speed_mps"))
     if spectrum == "phillips" and hs and wind:

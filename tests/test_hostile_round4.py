@@ -39,8 +39,12 @@ def test_replay_fails_on_a_heave_error(world, capsys, tmp_path):
     line = one_line(err)
     assert code == 1, out
     assert "heave" in line and "sample 0" in line and "tick" in line and "mm" in line, line
-    # an explicit, larger heave tolerance lets it pass (the override is honoured)
-    code, out, err = run(["replay", world["steps"], "--profile", prof, "--tolerance-heave-m", "0.5",
+    # an explicit, larger heave tolerance lets a smaller shift pass (the override is honoured;
+    # at most 0.05 m, the config's maximum: round 6 F6)
+    prof = _profile_like(world, tmp_path / "heave2.csv", heave_shift=0.03)
+    code, out, err = run(["replay", world["steps"], "--profile", prof, *world["rig"]], capsys)
+    assert code == 1, out
+    code, out, err = run(["replay", world["steps"], "--profile", prof, "--tolerance-heave-m", "0.05",
                           *world["rig"]], capsys)
     assert code == 0, err
 
