@@ -445,6 +445,7 @@ def _cmd_profile(args) -> int:
     from . import export, motion
     from .files import check_target
 
+    _profile_name(args.out)
     check_target(args.out, _inputs(args))
 
     rig = _load_rig(args)
@@ -480,7 +481,19 @@ def _inputs(args) -> tuple:
 
 
 #: --out names that are G-code: the format follows them when --format is not given.
-GCODE_SUFFIXES = (".gcode", ".g", ".nc", ".gco")
+GCODE_SUFFIXES = (".gcode", ".g", ".nc", ".gco", ".ngc", ".tap", ".gc", ".cnc")
+
+
+def _profile_name(out) -> None:
+    """A profile is never written under a motion file's name: a .gcode or .steps.csv that
+    is a profile would be taken for what can drive the rig."""
+    from pathlib import Path
+
+    name = Path(out).name.lower()
+    suffix = next((s for s in (".steps.csv", *GCODE_SUFFIXES) if name.endswith(s)), None)
+    if suffix is not None:
+        raise UsageError(f"argument --out: {out}: a {suffix} file is a motion file, not a profile: "
+                         "name the profile .csv")
 
 
 def _motion_format(out, fmt: str | None) -> str:
@@ -1095,6 +1108,7 @@ def main(argv: list[str] | None = None) -> int:
     debug = "--debug" in argv
     command = _command(argv)
     start = len(files.written)
+    files.new_command()
     previous = files.catch_signals()
 
     printed = len(_printed_json)

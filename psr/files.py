@@ -96,27 +96,63 @@ def _same_file(a: Path, b: Path) -> bool:
 #: The kinds of file psr writes, told apart by their first bytes (:func:`written_kind`).
 KIND_NAMES = {"profile": "a profile", "steps": "a steps file", "gcode": "a G-code file",
               "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a safety report"}
-_WRITTEN = {"profile": re.compile(rb'^# *format: *"?psr-profile/', re.M),
-            "steps": re.compile(rb'^# *format: *"?psr-steps/', re.M),
-            "gcode": re.compile(rb'^(; *format: *"?psr-gcode/|; psr motion file)', re.M),
-            "report": re.compile(rb'\A(PASS|FAIL)  [a-z]')}
-_FIGURE_MAGIC = (b"\x89PNG\r\n\x1a\n", b"GIF87a", b"GIF89a", b"%PDF-", b"\xff\xd8\xff")
+#: The format line, counted only within the leading header block, where psr writes it:
+#: a notes file quoting it on its second line is not psr's.
+_FORMAT_LINE = {"profile": (b"#", re.compile(rb'# *format: *"?psr-profile/')),
+                "steps": (b"#", re.compile(rb'# *format: *"?psr-steps/')),
+                "gcode": (b";", re.compile(rb'; *format: *"?psr-gcode/'))}
+_REPORT = re.compile(rb'\A(PASS|FAIL)  [a-z]')
+#: A figure is psr's only with matplotlib's producer mark (psr's JPEG and GIF carry it as
+#: a comment, plotting.JPEG_MARK / GIF_MARK): any other image is the user's.
+_FIGURE_MARK = (re.compile(rb"\A\x89PNG\r\n\x1a\n.*?tEXtSoftware\x00Matplotlib", re.S),
+                re.compile(rb"\AGIF8[79]a.*?\x21\xfe.Matplotlib", re.S),
+                re.compile(rb"\A\xff\xd8\xff.*?\xff\xfe..Matplotlib", re.S))
+_PDF_MARK = re.compile(rb"/Producer \(Matplotlib")  # in the info dictionary, near the end
+_SVG_MARK = re.compile(rb"<dc:title>Matplotlib v|Created with [Mm]atplotlib")
+_TAIL = 65536
 
 
 def written_kind(path) -> str | None:
     """The kind of file psr wrote that ``path`` is (a key of :data:`KIND_NAMES`), by its
-    format or title line (profiles, motion files), its magic bytes (figures) or its first
-    check line (safety reports); None for anything else, or a file that cannot be read."""
+    format line in the leading header block or the G-code's title on the first line
+    (profiles, motion files), matplotlib's producer mark (figures) or its first check
+    line (safety reports); None for anything else, or a file that cannot be read."""
     try:
-        head = read_regular(path, 0, "file", head=16384)
-    except FileError:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError:
         return None
-    if head.startswith(_FIGURE_MAGIC) or (head.lstrip().startswith((b"<?xml", b"<svg")) and b"<svg" in head):
+    try:
+        return _kind_of_fd(fd)
+    finally:
+        os.close(fd)
+
+
+def _kind_of_fd(fd: int) -> str | None:
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            return None
+        head = os.pread(fd, 16384, 0)
+        tail = os.pread(fd, _TAIL, max(0, st.st_size - _TAIL)) if st.st_size > len(head) else head
+    except OSError:
+        return None
+    if head.startswith(b"%PDF-"):
+        return "figure" if _PDF_MARK.search(tail) or _PDF_MARK.search(head) else None
+    if any(mark.match(head) for mark in _FIGURE_MARK):
         return "figure"
-    for kind, pattern in _WRITTEN.items():
-        if pattern.search(head):
-            return kind
-    return None
+    if head.lstrip().startswith((b"<?xml", b"<svg")) and b"<svg" in head:
+        return "figure" if _SVG_MARK.search(head) else None
+    from .motionfile import GCODE_TITLE
+
+    if head.startswith(GCODE_TITLE.encode() + b"\n"):
+        return "gcode"
+    for kind, (prefix, line) in _FORMAT_LINE.items():
+        for text in head.split(b"\n"):
+            if not text.startswith(prefix):
+                break  # the end of the leading header block
+            if line.match(text):
+                return kind
+    return "report" if _REPORT.match(head) else None
 
 
 def check_target(path, inputs=(), kinds=None, force: bool = False) -> Path:
@@ -125,7 +161,9 @@ def check_target(path, inputs=(), kinds=None, force: bool = False) -> Path:
 
     With ``kinds`` (keys of :data:`KIND_NAMES`), an existing file is replaced only if psr
     wrote it as one of them (:func:`written_kind`), or with ``force``: a command's
-    ``--out config.yaml`` must not silently replace the config.
+    ``--out config.yaml`` must not silently replace the config. The rule holds at write
+    time too: :func:`atomic_write` replaces only what was approved here (absent, or this
+    very file, still of that kind), so a file put there while the command ran is kept.
 
     Remembers the directory it vetted (the nearest one that exists, by device and inode):
     :func:`atomic_write` writes only into that same directory, so one swapped for a
@@ -137,8 +175,34 @@ def check_target(path, inputs=(), kinds=None, force: bool = False) -> Path:
         raise FileError(f"{path}: exists and is not {what} psr wrote: not replaced (--force replaces it)")
     # the first vetting stands until the write: a second one (the command's, then the
     # library's) must not accept a directory swapped in between
-    _vetted.setdefault(os.path.abspath(path), _directory_of(path))
+    key = os.path.abspath(path)
+    _vetted.setdefault(key, _directory_of(path))
+    if kinds and not force and (key not in _approved or not _approved[key][0]):
+        _approved[key] = (tuple(kinds), _identity(path))
+    elif key not in _approved or force:
+        _approved[key] = ((), None)  # any regular file may be replaced
     return path
+
+
+def _identity(path) -> tuple[int, int, int, int] | None:
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        return None
+    except OSError as err:
+        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
+    return st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns
+
+
+#: What each target's overwrite check approved: (the kinds it may be, the (device,
+#: inode, size, mtime) of the file approved, or None for a target that was absent).
+_approved: dict[str, tuple[tuple[str, ...], tuple[int, int, int, int] | None]] = {}
+
+
+def new_command() -> None:
+    """Drop the approvals of an earlier command in this process (one that failed
+    before it wrote): each command's overwrite check is its own."""
+    _approved.clear()
 
 
 def forget(paths) -> None:
@@ -146,6 +210,7 @@ def forget(paths) -> None:
     refused export), so a later command vets their directories afresh."""
     for path in paths:
         _vetted.pop(os.path.abspath(path), None)
+        _approved.pop(os.path.abspath(path), None)
 
 
 #: The directory each target was vetted in: (the nearest existing directory, the
@@ -278,9 +343,14 @@ def atomic_write(path, data: str | bytes, inputs=()) -> Path:
         _still_replaceable(path, dir_fd, inputs)  # nothing has taken the name's place meanwhile
         if _signal_seen is not None:
             raise Interrupted(_signal_seen)
-        os.replace(tmp, path.name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
+        kinds, identity = _approved.get(key, ((), None))
+        if not kinds:  # no overwrite rule for this target (or --force)
+            os.replace(tmp, path.name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
+        else:
+            _replace_approved(path, tmp, dir_fd, kinds, identity)
         tmp = None
         written.append(path)
+        _approved.pop(key, None)
         if _vetted.get(key) is vetted:
             _vetted.pop(key, None)
         try:
@@ -318,6 +388,115 @@ def _still_replaceable(path: Path, dir_fd: int, inputs) -> None:
             continue
         if (other.st_dev, other.st_ino) == (st.st_dev, st.st_ino):
             raise FileError(f"{path}: is an input of this command ({source}); write the output elsewhere")
+
+
+def _appeared(path: Path) -> FileError:
+    return FileError(f"{path}: appeared while psr ran (absent when the command started): "
+                     "not replaced (--force replaces it)")
+
+
+def _replace_approved(path: Path, tmp: str, dir_fd: int, kinds, identity) -> None:
+    """Rename ``tmp`` over ``path`` only if the name still holds what the overwrite check
+    approved: nothing (an atomic no-replace rename), or the very file, still of one of
+    ``kinds`` (swapped in atomically and checked, swapped back if it is not). Where the
+    OS has neither, the check runs just before the rename."""
+    if identity is None:
+        try:
+            _rename_noreplace(tmp, path.name, dir_fd)
+        except FileExistsError:
+            raise _appeared(path) from None
+        return
+    try:
+        swapped = _renameat2(tmp, path.name, dir_fd, _RENAME_EXCHANGE)
+    except FileNotFoundError:  # the approved file was removed meanwhile: nothing to keep
+        _replace_approved(path, tmp, dir_fd, kinds, None)
+        return
+    if swapped:  # the old file now sits at tmp's name: judge exactly what was replaced
+        problem = _not_approved(path, tmp, dir_fd, kinds, identity)
+        if problem is not None:
+            try:  # the user's file back; ours (now at tmp's name) is removed
+                _renameat2(tmp, path.name, dir_fd, _RENAME_EXCHANGE)
+            except OSError:
+                os.replace(tmp, path.name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
+            raise problem
+        os.unlink(tmp, dir_fd=dir_fd)
+        return
+    problem = _not_approved(path, path.name, dir_fd, kinds, identity)
+    if problem is not None:
+        raise problem
+    os.replace(tmp, path.name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
+
+
+def _not_approved(path: Path, name: str, dir_fd: int, kinds, identity) -> FileError | None:
+    what = " or ".join(KIND_NAMES[k] for k in kinds)
+    changed = FileError(f"{path}: changed while psr ran (no longer {what} psr wrote, as checked at "
+                        "the start): not replaced (--force replaces it)")
+    try:
+        fd = os.open(name, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
+                     | getattr(os, "O_CLOEXEC", 0), dir_fd=dir_fd)
+    except FileNotFoundError:
+        return _appeared(path) if identity is None else None
+    except OSError:
+        return changed
+    try:
+        st = os.fstat(fd)
+        if (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns) != identity or _kind_of_fd(fd) not in kinds:
+            return changed
+        return None
+    finally:
+        os.close(fd)
+
+
+_RENAME_NOREPLACE, _RENAME_EXCHANGE = 1, 2
+_libc = None
+
+
+def _renameat2(src: str, dst: str, dir_fd: int, flags: int) -> bool:
+    """Linux's renameat2 within ``dir_fd``: True if done, False where the OS or the file
+    system has no renameat2 (or not this flag); raises the OSError it reports."""
+    global _libc
+    if _libc is None:
+        import ctypes
+        import ctypes.util
+
+        try:
+            _libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
+            _libc.renameat2.argtypes = (ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                                        ctypes.c_uint)
+        except (OSError, AttributeError):
+            _libc = False
+    if not _libc:
+        return False
+    import ctypes
+    import errno
+
+    if _libc.renameat2(dir_fd, os.fsencode(src), dir_fd, os.fsencode(dst), flags) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in (errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP):
+        return False
+    raise OSError(err, os.strerror(err), dst)
+
+
+def _rename_noreplace(src: str, dst: str, dir_fd: int) -> None:
+    """Rename ``src`` to ``dst`` unless ``dst`` exists (FileExistsError): renameat2's
+    RENAME_NOREPLACE, else a hard link and an unlink (also atomic), else a check just
+    before the rename."""
+    if _renameat2(src, dst, dir_fd, _RENAME_NOREPLACE):
+        return
+    try:
+        os.link(src, dst, src_dir_fd=dir_fd, dst_dir_fd=dir_fd, follow_symlinks=False)
+    except FileExistsError:
+        raise
+    except OSError:  # no hard links here (some network and FAT file systems)
+        try:
+            os.stat(dst, dir_fd=dir_fd, follow_symlinks=False)
+            raise FileExistsError(dst)
+        except FileNotFoundError:
+            pass
+        os.rename(src, dst, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
+        return
+    os.unlink(src, dir_fd=dir_fd)
 
 
 def _umask() -> int:

@@ -40,6 +40,12 @@ def _axes(ax, title):
     ax.set_title(title, fontsize=10)
 
 
+#: The producer mark psr's JPEG and GIF carry as a comment, as matplotlib marks its PNG,
+#: PDF and SVG: only a figure with it is replaced unasked (psr.files.written_kind).
+JPEG_MARK = {"comment": b"Matplotlib, psr"}
+GIF_MARK = {"comment": b"Matplotlib, psr"}
+
+
 def _save(plt, fig, path):
     import io
 
@@ -47,7 +53,8 @@ def _save(plt, fig, path):
 
     check_target(path)
     buf = io.BytesIO()
-    fig.savefig(buf, dpi=130, format=Path(path).suffix.lstrip(".").lower() or "png")
+    fmt = Path(path).suffix.lstrip(".").lower() or "png"
+    fig.savefig(buf, dpi=130, format=fmt, **({"pil_kwargs": JPEG_MARK} if fmt in ("jpg", "jpeg") else {}))
     plt.close(fig)
     atomic_write(path, buf.getvalue())
 
@@ -548,7 +555,7 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: float = 10, max_frame
             frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
             # the frames are drawn as Pillow takes them: never all of them in RGBA at once
             render(k0).save(frames_file, save_all=True, append_images=map(render, itertools.islice(frames, 1, None)),
-                            duration=[int(d) for d in durations_ms], loop=0)
+                            duration=[int(d) for d in durations_ms], loop=0, **GIF_MARK)
             atomic_write(path, frames_file.read_bytes())
     finally:
         plt.close(fig)

@@ -213,15 +213,20 @@ def test_force_never_replaces_an_input_or_a_symlink(world, capsys, tmp_path):
 
 
 @pytest.mark.parametrize("head,kind", [
-    (b"\x89PNG\r\n\x1a\n....", "figure"), (b"GIF89a...", "figure"), (b"%PDF-1.4\n", "figure"),
-    (b"\xff\xd8\xff\xe0", "figure"), (b'<?xml version="1.0"?>\n<svg xmlns="x">', "figure"),
+    # a figure is psr's by matplotlib's producer mark, not by its magic bytes alone (round 6, F2)
+    (b"\x89PNG\r\n\x1a\n....", None), (b"GIF89a...", None), (b"%PDF-1.4\n", None),
+    (b"\xff\xd8\xff\xe0", None), (b'<?xml version="1.0"?>\n<svg xmlns="x">', None),
+    (b"\x89PNG\r\n\x1a\n....:tEXtSoftware\x00Matplotlib version3", "figure"),
+    (b"GIF89a....!\xfe\x0fMatplotlib, psr\x00", "figure"), (b"%PDF-1.4\n/Producer (Matplotlib pdf", "figure"),
+    (b"\xff\xd8\xff\xe0\x00\x10JFIF\xff\xfe\x00\x11Matplotlib, psr", "figure"),
+    (b'<?xml version="1.0"?>\n<svg xmlns="x">\n<dc:title>Matplotlib v3.11', "figure"),
     (b'# format: "psr-profile/1"\nt_s,roll_deg\n', "profile"), (b'# format: "psr-steps/2"\n', "steps"),
     (b"; psr motion file (G-code for Marlin-class boards): sliders on X, Y, Z\n", "gcode"),
     (b"PASS  file             sha256\n", "report"),
     (b"my lab notes\n", None), (b"rig:\n  tick_hz: 10\n", None), (b"", None), (b"G21\nG90\nG1 X1\n", None),
     (b"<html><body>svg</body></html>", None)])
 def test_written_kind(tmp_path, head, kind):
-    """What psr recognises as its own: by format or title line, or a figure's magic bytes;
+    """What psr recognises as its own: by format or title line, or a figure's producer mark;
     another tool's G-code or a page that mentions svg is not."""
     from psr import files
 
