@@ -6,7 +6,6 @@ it (F7). Each case is an attack first: it failed before its fix."""
 
 from __future__ import annotations
 
-import io
 import os
 
 import pytest
@@ -25,7 +24,15 @@ def _leftovers(folder):
 
 # -- F1: the overwrite rule at write time -----------------------------------------------
 
-def test_a_file_written_where_the_target_was_absent_is_kept(tmp_path):
+@pytest.fixture(params=["renameat2", "no renameat2"])
+def oses(request, monkeypatch):
+    """Linux's renameat2, and an OS without it (a hard link / a check just before the rename)."""
+    if request.param == "no renameat2":
+        monkeypatch.setattr(files, "_libc", False)
+    return request.param
+
+
+def test_a_file_written_where_the_target_was_absent_is_kept(tmp_path, oses):
     """b3 TOCTOU: absent at start, the user's file written there meanwhile was replaced."""
     target = tmp_path / "late.steps.csv"
     files.check_target(target, kinds=("steps",))
@@ -36,7 +43,7 @@ def test_a_file_written_where_the_target_was_absent_is_kept(tmp_path):
     assert _leftovers(tmp_path) == []
 
 
-def test_a_psr_file_swapped_for_a_foreign_one_is_kept(tmp_path):
+def test_a_psr_file_swapped_for_a_foreign_one_is_kept(tmp_path, oses):
     """b3 TOCTOU2: a steps file psr wrote, swapped (mv) for the user's file mid-run."""
     target = tmp_path / "swap.steps.csv"
     target.write_text(STEPS_HEAD)
@@ -49,7 +56,7 @@ def test_a_psr_file_swapped_for_a_foreign_one_is_kept(tmp_path):
     assert _leftovers(tmp_path) == []
 
 
-def test_a_psr_file_rewritten_in_place_as_foreign_is_kept(tmp_path):
+def test_a_psr_file_rewritten_in_place_as_foreign_is_kept(tmp_path, oses):
     """Same inode, same size: the content no longer psr's is not replaced."""
     target = tmp_path / "same.steps.csv"
     target.write_text(STEPS_HEAD)
@@ -63,7 +70,7 @@ def test_a_psr_file_rewritten_in_place_as_foreign_is_kept(tmp_path):
 
 
 @pytest.mark.parametrize("present", [False, True])
-def test_force_still_replaces_what_changed(tmp_path, present):
+def test_force_still_replaces_what_changed(tmp_path, present, oses):
     target = tmp_path / "f.steps.csv"
     if present:
         target.write_text(STEPS_HEAD)
@@ -73,7 +80,7 @@ def test_force_still_replaces_what_changed(tmp_path, present):
     assert target.read_text() == STEPS_HEAD
 
 
-def test_an_unchanged_target_is_replaced_and_the_approval_used_once(tmp_path):
+def test_an_unchanged_target_is_replaced_and_the_approval_used_once(tmp_path, oses):
     target = tmp_path / "ok.steps.csv"
     files.check_target(target, kinds=("steps",))
     files.atomic_write(target, STEPS_HEAD)
@@ -116,15 +123,17 @@ def test_a_figure_psr_wrote_is_one(tmp_path, fmt):
     assert files.written_kind(path) == "figure"
 
 
-def test_psr_animation_is_a_figure_it_wrote(tmp_path):
-    from PIL import Image
+def test_psr_animation_is_a_figure_it_wrote(tmp_path, solver):
+    """psr's GIF (Pillow's, no producer of its own) carries the mark as a comment."""
+    import numpy as np
 
     from psr import plotting
 
+    poses = solver.series(np.linspace(0, 10, 3), np.zeros(3), np.linspace(0, 0.3, 3))
+    corners = np.array([p.corners_r.ravel() for p in poses])
+    heights = np.array([p.heights_r for p in poses])
     path = tmp_path / "a.gif"
-    frames = io.BytesIO()
-    Image.new("RGB", (4, 4)).save(frames, format="GIF", **plotting.GIF_MARK)
-    path.write_bytes(frames.getvalue())
+    plotting.animate_rig(solver.rig, corners, heights, np.arange(3) / 10, path)
     assert files.written_kind(path) == "figure"
 
 
