@@ -109,7 +109,7 @@ _FIGURE_MARK = (re.compile(rb"\A\x89PNG\r\n\x1a\n.*?tEXtSoftware\x00Matplotlib",
                 re.compile(rb"\A\xff\xd8\xff.*?\xff\xfe..Matplotlib", re.S))
 _PDF_MARK = re.compile(rb"/Producer \(Matplotlib")  # in the info dictionary, near the end
 _SVG_MARK = re.compile(rb"<dc:title>Matplotlib v|Created with [Mm]atplotlib")
-_TAIL = 65536
+_TAIL = 1 << 20  # a PDF's info dictionary precedes its xref table (20 bytes an object)
 
 
 def written_kind(path) -> str | None:

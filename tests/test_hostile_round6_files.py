@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
+
 import pytest
 
 from psr import files, motion
@@ -117,7 +119,8 @@ def test_a_figure_psr_wrote_is_one(tmp_path, fmt):
     from psr import plotting
 
     fig = plt.figure(figsize=(2, 2))
-    fig.add_subplot().plot(range(3000))  # a PDF whose producer sits past its first 16 KB
+    # random data: a PDF of 31 KB, whose producer sits past its first 16 KB
+    fig.add_subplot().plot(np.random.default_rng(0).random(20000))
     path = tmp_path / f"fig.{fmt}"
     plotting._save(plt, fig, path)
     assert files.written_kind(path) == "figure"
@@ -125,7 +128,6 @@ def test_a_figure_psr_wrote_is_one(tmp_path, fmt):
 
 def test_psr_animation_is_a_figure_it_wrote(tmp_path, solver):
     """psr's GIF (Pillow's, no producer of its own) carries the mark as a comment."""
-    import numpy as np
 
     from psr import plotting
 
