@@ -6,7 +6,10 @@ is refused), a temporary file created exclusively (never through a symlink) insi
 descriptor, flushed and fsynced, then renamed over the target within it, so a reader
 sees the old file or the whole new one and an interrupted write leaves nothing behind.
 It refuses a target that exists and is not a regular file (a device, a directory, a
-symlink) and a target that is one of the command's inputs.
+symlink) and a target that is one of the command's inputs. Under the overwrite rule
+(:func:`check_target` with ``kinds``) the rename replaces only what was approved when the
+command started: a target then absent is renamed into place only if still absent, an
+approved file only if the inode displaced is that very file, still psr's.
 
 Header lines are ``# key: <one line of JSON>`` (``; key: ...`` in G-code): a key is a
 plain name and the value's JSON escapes newlines, carriage returns and every control or
