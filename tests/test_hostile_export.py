@@ -543,18 +543,20 @@ def test_gcode_needs_a_tick_of_whole_milliseconds(solver, world, tmp_path):
 
 @pytest.mark.parametrize("signum, status", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_an_interrupted_export_writes_nothing(world, tmp_path, signum, status):
-    """In a subprocess: the signal arrives while the export plans (a long profile)."""
+    """In a subprocess: the signal arrives while the export plans. It is sent from inside
+    the plan, not by a timer: the compiled series inverse plans 3000 samples in less than
+    the 0.3 s a timer waited, and its signal then came at the interpreter's exit."""
     t = np.arange(3000) / 10
     long = motion.Profile(t, 6 * np.sin(0.3 * t), 4 * np.sin(0.2 * t), 0.2 * np.sin(0.25 * t), {"tick_hz": 10.0})
     prof = tmp_path / "long.csv"
     motion.write_profile(long, prof)
     out = tmp_path / "long.steps.csv"
-    code = (f"import os, signal, threading, time, sys\n"
+    code = (f"import os, sys\n"
             f"from psr.cli import main\n"
             f"import psr.export, psr.inverse\n"
             f"real = psr.export.plan\n"
             f"def plan(*a, **k):\n"
-            f"    threading.Timer(0.3, os.kill, (os.getpid(), {int(signum)})).start()\n"
+            f"    os.kill(os.getpid(), {int(signum)})\n"
             f"    return real(*a, **k)\n"
             f"psr.export.plan = plan\n"
             f"sys.exit(main(['export', {str(prof)!r}, '--out', {str(out)!r}, '--config', {str(world['cfg'])!r},"
