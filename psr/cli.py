@@ -310,7 +310,7 @@ def cached_table_path(rig):
     folder = _table_cache()
     if folder is None:
         return None
-    key = hashlib.sha256(json.dumps(lookup._meta(rig), sort_keys=True).encode()).hexdigest()[:16]
+    key = hashlib.sha256(json.dumps(lookup.table_meta(rig), sort_keys=True).encode()).hexdigest()[:16]
     return folder / f"table_{key}.npz"
 
 

@@ -595,7 +595,8 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
     from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
     from .profile import floor_or_inf
-    from .waves import G, SEA_STATES, WaveError, _phillips_small, choose_grid, grid_problem, sea_state
+    from .waves import (BREAKING_STEEPNESS, SEA_STATES, WaveError, choose_grid, grid_problem, peak_wavelength_m,
+                        sea_state)
 
     duration = spec.get("duration_s", BOAT_DURATION_S)
     samples = floor_or_inf(duration * tick_hz) + 1
@@ -629,23 +630,19 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
         raise _Bad(f"{where}.{unused}", f"no effect on the {spectrum} spectrum: {uses}")
     hs, tp = (spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s"))
     wind = spec.get("wind_speed_mps", preset.get("wind_speed_mps"))
-    if spectrum == "phillips" and hs and wind:
-        # The same breaking rule on the Phillips spectrum's own peak wavelength, 2 pi U^2 / g
-        # (where its variance per ln k peaks: waves.sea_grid)
-        wavelength = 2 * math.pi * _phillips_small(wind)[0]
-        if hs / wavelength > 1 / 7:
-            raise _Bad(f"{where}.wind_speed_mps", f"Hs {hs:g} m on a {wind:g} m/s wind is {hs / wavelength:.2g} "
-                                                  f"of its {wavelength:.3g} m peak wavelength: waves break beyond "
-                                                  f"1/7 (a wind of at least {math.sqrt(7 * hs * G / (2 * math.pi)):.3g}"
-                                                  " m/s)")
-    if spectrum != "phillips" and hs and tp:
-        # Waves break steeper than H/L = 1/7 (Michell): a sea higher than that for its
-        # peak wavelength does not exist, and the linear sea psr sums would be nonsense.
-        wavelength = G * tp**2 / (2 * math.pi)
-        if hs / wavelength > 1 / 7:
-            raise _Bad(f"{where}.peak_period_s", f"Hs {hs:g} m at Tp {tp:g} s is {hs / wavelength:.2g} of its "
-                                                 f"{wavelength:.3g} m peak wavelength: waves break beyond 1/7 "
-                                                 f"(a Tp of at least {math.sqrt(7 * hs * 2 * math.pi / G):.3g} s)")
+    peak = wind if spectrum == "phillips" else tp
+    if hs and peak:
+        # Waves break steeper than H/L = 1/7 (Michell): a sea higher than that for its peak
+        # wavelength does not exist, and the linear sea psr sums would be nonsense.
+        wavelength = peak_wavelength_m(spectrum, peak_period_s=tp, wind_speed_mps=wind)
+        if hs / wavelength > BREAKING_STEEPNESS:
+            # the least Tp (or wind) whose wavelength holds hs: both grow as its square
+            least = peak * math.sqrt(hs / wavelength / BREAKING_STEEPNESS)
+            key, sea, fix = (("wind_speed_mps", f"on a {wind:g} m/s wind", f"a wind of at least {least:.3g} m/s")
+                             if spectrum == "phillips" else
+                             ("peak_period_s", f"at Tp {tp:g} s", f"a Tp of at least {least:.3g} s"))
+            raise _Bad(f"{where}.{key}", f"Hs {hs:g} m {sea} is {hs / wavelength:.2g} of its {wavelength:.3g} m "
+                                         f"peak wavelength: waves break beyond 1/7 ({fix})")
     # The grid must hold the spectrum (a domain longer than its long waves, modes finer
     # than its short ones): else the sea's significant height is not the one asked for.
     # One not given is chosen to hold it (as the profile will choose it); one given is kept.

@@ -65,7 +65,7 @@ def lookup_table(path, rig):
     from . import lookup
 
     table = lookup.load(path)
-    if table.meta != lookup._meta(rig):
+    if table.meta != lookup.table_meta(rig):
         m = table.meta
         raise ValueError(f"{path}: made for another design or grid (l = {m.get('l_r')}, d = {m.get('d_r')}, "
                          f"gamma = {m.get('gamma_deg')} deg, {m.get('grid', {}).get('n')} heights) than the "

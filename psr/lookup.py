@@ -150,7 +150,9 @@ def is_table(path) -> bool:
         return False
 
 
-def _meta(rig: Rig) -> dict:
+def table_meta(rig: Rig) -> dict:
+    """What a lookup table records of the rig it was made for: a table whose ``meta``
+    differs was made for another design (or grid)."""
     d = rig.design
     c = rig.constraints
     return {"format": FORMAT, "l_r": d.l, "d_r": d.d, "gamma_deg": d.gamma_deg,
@@ -162,7 +164,7 @@ def build(rig: Rig) -> LookupTable:
     """Solve the rig's design on the fine grid (by continuation from the home pose)."""
     from . import progress
 
-    meta = _meta(rig)
+    meta = table_meta(rig)
     g = meta["grid"]
     grid = SliderGrid(h1=g["h1"], lo=g["lo"], hi=g["hi"], n=g["n"])
     h = grid.heights
@@ -195,7 +197,7 @@ def load(path, rig: Rig | None = None) -> LookupTable:
         raise ValueError(f"{path}: not a psr lookup table (unreadable as one)") from None
     if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         raise ValueError(f"{path}: not a psr lookup table (format {meta.get('format') if isinstance(meta, dict) else meta!r})")
-    if rig is not None and meta != _meta(rig):
+    if rig is not None and meta != table_meta(rig):
         raise ValueError(f"{path}: made for another design or grid ({meta}); rebuild it")
     try:
         g = meta["grid"]

@@ -160,6 +160,20 @@ def _phillips_small(wind_speed_mps: float) -> tuple[float, float]:
     return L, L / 1000.0
 
 
+#: Waves break steeper than this height over wavelength (Michell's limit, H/L = 1/7).
+BREAKING_STEEPNESS = 1 / 7
+
+
+def peak_wavelength_m(spectrum: str, peak_period_s: float | None = None,
+                      wind_speed_mps: float | None = None) -> float:
+    """The sea's peak wavelength in deep water, metres: g Tp^2 / 2 pi for JONSWAP and
+    Pierson-Moskowitz, 2 pi U^2 / g for Phillips (where its variance per ln k peaks,
+    as :func:`sea_grid` takes it)."""
+    if spectrum == "phillips":
+        return 2 * np.pi * _phillips_small(wind_speed_mps)[0]
+    return G * peak_period_s**2 / (2 * np.pi)
+
+
 def phillips_variance(wind_speed_mps: float) -> float:
     """The whole (unscaled) variance of :func:`_mode_variance`'s Phillips spectrum, m^2: its
     integral over the wavenumber plane, (pi / 2) int exp(-1/(kL)^2 - (k l)^2) k^-3 dk
