@@ -64,15 +64,15 @@ def _option(rule, integer: bool = False):
         t = text.strip()
         if (_INTEGER if integer else _NUMBER).match(t):
             value = int(t) if integer else float(t)
-            if integer and not config._finite(value):  # no float holds it: beyond every range
-                raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {config._g(value)}")
+            if integer and not config.finite(value):  # no float holds it: beyond every range
+                raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {config.show(value)}")
         elif not integer and t.lower() in _WORDS:
             value = _WORDS[t.lower()]
         else:
             raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {text!r}")
         problem = config.check_value(rule, value) if isinstance(rule, str) else _check_rule(rule, value)
         if problem:
-            raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {config._got(value)}")
+            raise argparse.ArgumentTypeError(f"must be {config.describe(node)}, got {config.got(value)}")
         return value
 
     parse.__name__ = "integer" if integer else "number"
@@ -91,7 +91,7 @@ def _check_rule(rule: dict, value) -> str | None:
         ok = value <= rule["maximum"]
     if ok and "exclusiveMaximum" in rule:
         ok = value < rule["exclusiveMaximum"]
-    return None if ok else f"must be {config.describe(rule)}, got {config._got(value)}"
+    return None if ok else f"must be {config.describe(rule)}, got {config.got(value)}"
 
 
 def _rule(kind: str = "number", **bounds) -> dict:
@@ -436,7 +436,7 @@ def _check_boat_options(spec: dict, tick_hz: float) -> None:
 
     try:
         config.check_boat(spec, tick_hz, "options")
-    except config._Bad as bad:
+    except config.Invalid as bad:
         name = bad.key.split(".")[-1]
         raise UsageError(f"argument {BOAT_OPTIONS.get(name, name)}: {bad.problem}") from None
 
@@ -776,7 +776,7 @@ def _size_spec(args, cfg: dict) -> tuple[str, dict]:
 
         try:
             config.check_boat(spec["sea"], cfg["rig"]["tick_hz"], "sea")
-        except config._Bad as bad:
+        except config.Invalid as bad:
             key = bad.key.split(".")[-1]
             raise UsageError(f"argument {opts.get(key, key)}: {bad.problem}") from None
     return name, spec

@@ -18,16 +18,15 @@ import copy
 import math
 import re
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 
-import jsonschema
 import numpy as np
 import yaml
 
+from .validation import (NAME_MAX_CHARS, PROFILE_NAME, SAFE_NAME, SCHEMA_PATH, ConfigError, Invalid, check_value,  # noqa: F401
+                         describe, finite, got, key_path, node, schema, schema_error, show, validator)
 from .workspace import Constraints, SliderGrid, WorkspaceError, scoring_polygon
 
-SCHEMA_PATH = Path(__file__).with_name("config.schema.yaml")
 
 #: A range (start, stop, step) gives at most this many values (one sweep job per arm length).
 MAX_RANGE_VALUES = 1000
@@ -43,31 +42,6 @@ MAX_PROFILE_SAMPLES = 1_000_000
 #: A config file larger than this is refused unread.
 MAX_CONFIG_BYTES = 1 << 20
 
-#: A name that becomes part of file names (profiles, sizing requirements): safe
-#: characters, and short enough that ``<name>.profile.csv`` and its siblings stay within
-#: the 255 bytes a file name may have (250 letters passed, then Snakemake failed).
-NAME_MAX_CHARS = 100
-PROFILE_NAME = re.compile(rf"[A-Za-z0-9_-]{{1,{NAME_MAX_CHARS}}}")
-SAFE_NAME = f"letters, digits, _ and - only, at most {NAME_MAX_CHARS} of them"
-
-
-class ConfigError(ValueError):
-    """The configuration is invalid; the message names the file and the key path.
-
-    ``key`` is the dotted key path at fault ("" for the file as a whole), ``problem`` the
-    message without file and key."""
-
-    def __init__(self, message: str, key: str = "", source: str = "", problem: str = ""):
-        super().__init__(message)
-        self.key, self.source, self.problem = key, source, problem or message
-
-
-class _Bad(Exception):
-    """A cross-field check failed at ``key`` (turned into a :class:`ConfigError`)."""
-
-    def __init__(self, key: str, problem: str, lookup: str | None = None):
-        super().__init__(problem)
-        self.key, self.problem, self.lookup = key, problem, lookup
 
 
 # -- reading YAML ---------------------------------------------------------------------
@@ -158,166 +132,6 @@ def read_yaml(path):
     return parse_yaml(text, str(path))
 
 
-# -- the schema -----------------------------------------------------------------------
-
-@lru_cache(maxsize=None)
-def schema() -> dict:
-    return yaml.safe_load(SCHEMA_PATH.read_text())
-
-
-def _finite(x) -> bool:
-    try:
-        return math.isfinite(x)
-    except OverflowError:  # an int too large for a float
-        return False
-
-
-def _is_number(_checker, x) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and _finite(x)
-
-
-def _is_integer(_checker, x) -> bool:
-    # an integer no float can hold (2^1024 and up) is refused as a number is: otherwise it
-    # would pass as an integer while jsonschema skips its minimum and maximum, which apply
-    # to numbers only
-    return isinstance(x, int) and not isinstance(x, bool) and _finite(x)
-
-
-def _with_defaults(validator_class):
-    """A validator that fills in defaults of absent properties as it validates (as
-    Snakemake's does) and whose numbers are finite."""
-    validate_properties = validator_class.VALIDATORS["properties"]
-
-    def set_defaults(validator, properties, instance, schema_):
-        if isinstance(instance, dict):
-            for name, sub in properties.items():
-                if "default" in sub and name not in instance:
-                    instance[name] = copy.deepcopy(sub["default"])
-        yield from validate_properties(validator, properties, instance, schema_)
-
-    checker = validator_class.TYPE_CHECKER.redefine_many({"number": _is_number, "integer": _is_integer})
-    return jsonschema.validators.extend(validator_class, {"properties": set_defaults}, type_checker=checker)
-
-
-@lru_cache(maxsize=None)
-def _validator():
-    cls = _with_defaults(jsonschema.validators.validator_for(schema()))
-    return cls(schema())
-
-
-def node(pointer: str) -> dict:
-    """The schema node at a JSON pointer such as ``definitions/boat_profile/properties/n``."""
-    out = schema()
-    for part in pointer.strip("/").split("/"):
-        out = out[part]
-    return out
-
-
-@lru_cache(maxsize=None)
-def _node_validator(pointer: str):
-    return type(_validator())(node(pointer))
-
-
-def check_value(pointer: str, value) -> str | None:
-    """Why ``value`` breaks the schema rule at ``pointer`` (``must be a finite number >
-    0, got nan``), or None: the CLI's options and the generators' parameters are held to
-    the config's rules."""
-    if isinstance(value, np.generic):
-        value = value.item()
-    if any(True for _ in _node_validator(pointer).iter_errors(value)):
-        return f"must be {describe(node(pointer))}, got {_got(value)}"
-    return None
-
-
-def _g(v) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        if abs(v) < 10**20:
-            return str(v)
-        return f"{v:.6g}" if _finite(v) else f"an integer of {len(str(abs(v)))} digits"
-    if isinstance(v, float):
-        return f"{v:.6g}"
-    return repr(v)
-
-
-def describe(rule: dict) -> str:
-    """What a schema node accepts, in words: ``a finite number > 0``, ``an integer in [0, 9]``."""
-    if "enum" in rule:
-        return "one of " + ", ".join(_g(v) if not isinstance(v, str) else v for v in rule["enum"])
-    if "const" in rule:
-        return _g(rule["const"]) if not isinstance(rule["const"], str) else rule["const"]
-    types = rule.get("type", [])
-    types = [types] if isinstance(types, str) else list(types)
-    null = "null" in types
-    types = [t for t in types if t != "null"]
-    words = {"number": "a finite number", "integer": "an integer", "boolean": "true or false",
-             "string": "a text", "array": "a list", "object": "a mapping"}
-    text = " or ".join(words.get(t, t) for t in types) or "a value"
-    if "multipleOf" in rule and rule["multipleOf"] == 2 and types == ["integer"]:
-        text = "an even integer"
-    lo = rule.get("minimum", rule.get("exclusiveMinimum"))
-    hi = rule.get("maximum", rule.get("exclusiveMaximum"))
-    lo_open, hi_open = "exclusiveMinimum" in rule, "exclusiveMaximum" in rule
-    if lo is not None and hi is not None:
-        text += f" in {'(' if lo_open else '['}{_g(lo)}, {_g(hi)}{')' if hi_open else ']'}"
-    elif lo is not None:
-        text += f" {'>' if lo_open else '>='} {_g(lo)}"
-    elif hi is not None:
-        text += f" {'<' if hi_open else '<='} {_g(hi)}"
-    if types == ["array"]:
-        n_min, n_max = rule.get("minItems"), rule.get("maxItems")
-        if n_min is not None and n_min == n_max:
-            text = f"a list of {n_min} items"
-        elif n_min is not None and n_max is not None:
-            text = f"a list of {n_min} to {n_max} items"
-        elif n_min is not None:
-            text = f"a list of at least {n_min} items"
-    if null:
-        text += " or null"
-    return text
-
-
-def _got(value) -> str:
-    if isinstance(value, dict):
-        return "a mapping"
-    if isinstance(value, list):
-        return f"a list of {len(value)}"
-    if isinstance(value, str):
-        return repr(value) if len(value) < 60 else repr(value[:57] + "...")
-    if value is None:
-        return "null"
-    return _g(value)
-
-
-def _key(path) -> str:
-    return ".".join(str(p) for p in path)
-
-
-def _schema_error(e) -> tuple[str, str] | tuple[str, str, str]:
-    """(key path, problem[, the key path whose file to name]) of a jsonschema error, in psr's words."""
-    path = list(e.absolute_path)
-    kind = e.validator
-    if kind == "additionalProperties":
-        allowed = sorted(e.schema.get("properties", {}))
-        extra = sorted(set(e.instance) - set(allowed)) if isinstance(e.instance, dict) else []
-        name = extra[0] if extra else "?"
-        import difflib
-
-        close = difflib.get_close_matches(str(name), allowed, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else (f" (known: {', '.join(allowed)})" if allowed else "")
-        return _key(path) or "(top level)", f"unknown key {name!r}{hint}", tuple(map(str, [*path, name]))
-    if kind == "required":
-        return _key(path) or "(top level)", f"missing key {e.message.split(' is a required')[0]}"
-    if kind == "propertyNames" or (kind == "pattern" and "propertyNames" in list(e.schema_path)):
-        return _key(path) or "(top level)", (f"name {_got(e.instance)} is not a safe file name "
-                                             f"({SAFE_NAME})"), tuple(map(str, [*path, e.instance]))
-    if kind in ("type", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "enum", "const",
-                "multipleOf", "minItems", "maxItems", "minLength"):
-        return _key(path) or "(top level)", f"must be {describe(e.schema)}, got {_got(e.instance)}"
-    return _key(path) or "(top level)", " ".join(e.message.split())
-
-
 # -- cross-field checks ---------------------------------------------------------------
 
 def _range_values(cfg: dict, key: str, positive: bool = False, lo: float | None = None,
@@ -327,13 +141,13 @@ def _range_values(cfg: dict, key: str, positive: bool = False, lo: float | None 
         r = r[part]
     start, stop, step = float(r["start"]), float(r["stop"]), float(r["step"])
     if stop < start:
-        raise _Bad(key, f"stop ({stop:g}) is below start ({start:g})")
+        raise Invalid(key, f"stop ({stop:g}) is below start ({start:g})")
     count = (stop - start) / step
     if not count + 1 <= MAX_RANGE_VALUES:
-        raise _Bad(f"{key}.step", f"{step:g} gives {count + 1:,.0f} values from {start:g} to {stop:g}; "
+        raise Invalid(f"{key}.step", f"{step:g} gives {count + 1:,.0f} values from {start:g} to {stop:g}; "
                                   f"at most {MAX_RANGE_VALUES}")
     if abs(count - round(count)) > 1e-9 * max(1.0, count):
-        raise _Bad(f"{key}.step", f"{step:g} does not divide the range {start:g}..{stop:g}")
+        raise Invalid(f"{key}.step", f"{step:g} does not divide the range {start:g}..{stop:g}")
     values = tuple(float(v) for v in np.round(start + step * np.arange(int(round(count)) + 1), 10))
     # each value names its files and jobs (format_value: 6 significant digits) and is read
     # back from that name: two values one name, or a name that is not its value, would
@@ -341,14 +155,14 @@ def _range_values(cfg: dict, key: str, positive: bool = False, lo: float | None 
     names = [format_value(v) for v in values]
     for v, name in zip(values, names):
         if abs(float(name) - v) > 1e-9 * max(1.0, abs(v)):
-            raise _Bad(key, f"{v!r} cannot be named in 6 significant digits ({name}): the study's files name "
+            raise Invalid(key, f"{v!r} cannot be named in 6 significant digits ({name}): the study's files name "
                             "each value so; use fewer digits")
     if len(set(names)) < len(names):
-        raise _Bad(f"{key}.step", f"{step:g} gives values that share a name in 6 significant digits")
+        raise Invalid(f"{key}.step", f"{step:g} gives values that share a name in 6 significant digits")
     if positive and values[0] <= 0:
-        raise _Bad(f"{key}.start", f"lengths must be positive, got {start:g}")
+        raise Invalid(f"{key}.start", f"lengths must be positive, got {start:g}")
     if lo is not None and (values[0] < lo or values[-1] > hi):
-        raise _Bad(key, f"values must lie in [{lo:g}, {hi:g}], got {start:g}..{stop:g}")
+        raise Invalid(key, f"values must lie in [{lo:g}, {hi:g}], got {start:g}..{stop:g}")
     return values
 
 
@@ -385,15 +199,15 @@ def _check_study(cfg: dict) -> None:
     problem = memory_problem(f"{n} heights per slider", float(n) * float(n), SWEEP_BYTES_PER_POINT,
                              f"at most {max_grid_heights()} heights")
     if problem:
-        raise _Bad("slider_grid.heights", problem)
+        raise Invalid("slider_grid.heights", problem)
     try:
         SliderGrid(h1=g["slider1_height"], lo=g["min_height"], hi=g["max_height"], n=n)
     except WorkspaceError as err:
-        raise _Bad("slider_grid", str(err)) from None
+        raise Invalid("slider_grid", str(err)) from None
     try:
         scoring_polygon(cfg["scoring_polygon"])
     except WorkspaceError as err:
-        raise _Bad("scoring_polygon", str(err)) from None
+        raise Invalid("scoring_polygon", str(err)) from None
     _range_values(cfg, "designs.arm_length", positive=True)
     _range_values(cfg, "designs.platform_edge", positive=True)
     _range_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0)
@@ -417,7 +231,7 @@ def _check_masses_and_motor(rig: dict) -> None:
         except DynamicsError as err:
             name, _, problem = str(err).partition(": ")
             key = next((name.replace(a, b, 1) for a, b in _DYNAMICS_KEYS.items() if name.startswith(a)), what)
-            raise _Bad(key, problem or str(err)) from None
+            raise Invalid(key, problem or str(err)) from None
 
 
 # -- rig lengths in metres or in units of r -------------------------------------------
@@ -495,7 +309,7 @@ def _fill_lengths(cfg: dict) -> None:
     for pair, section in sections.items():
         stem, where = pair[-1], ".".join(pair[:-1])
         if f"{stem}_m" in section and f"{stem}_r" in section:
-            raise _Bad(f"{where}.{stem}_r", f"give {where}.{stem}_m (metres) or {where}.{stem}_r (units of r), "
+            raise Invalid(f"{where}.{stem}_r", f"give {where}.{stem}_m (metres) or {where}.{stem}_r (units of r), "
                                             "not both")
     metres = any(f"{pair[-1]}_m" in section for pair, section in sections.items())
     for pair, section in sections.items():
@@ -524,37 +338,37 @@ def _check_rig(cfg: dict) -> None:
         key, _, problem = str(err).partition(": ")
         if key == "limits.rail_margin_m":
             key = keys["rail_margin"][len("rig."):]
-        raise _Bad(f"rig.{key}", problem) from None
+        raise Invalid(f"rig.{key}", problem) from None
     _check_masses_and_motor(rig)
     lo, hi = lengths["rail_travel_m"]
     in_r = {k: v.endswith("_r") for k, v in keys.items()}
     if not lo < hi:
         given = rig.get("rail_travel_r", rig.get("rail_travel_m"))
-        raise _Bad(keys["rail_travel"], f"the low end must be below the high end, got [{_g(given[0])}, {_g(given[1])}]")
-    travel = f"{_g(lo)}..{_g(hi)} m" + (f" ({lo / r:.4g}..{_in_r(hi, r)})" if in_r["rail_travel"] else "")
+        raise Invalid(keys["rail_travel"], f"the low end must be below the high end, got [{show(given[0])}, {show(given[1])}]")
+    travel = f"{show(lo)}..{show(hi)} m" + (f" ({lo / r:.4g}..{_in_r(hi, r)})" if in_r["rail_travel"] else "")
     margin = limits.rail_margin_m
     margin_text = f"{margin:g} m" + (f" ({_in_r(margin, r)})" if in_r["rail_margin"] else "")
     if not hi - lo > 2 * margin:
-        raise _Bad(keys["rail_margin"], f"{margin_text} from both ends leaves nothing of the rail travel {travel}")
+        raise Invalid(keys["rail_margin"], f"{margin_text} from both ends leaves nothing of the rail travel {travel}")
     home = lengths["home_height_m"]
     if not lo + margin <= home <= hi - margin:
         home_text = f"{home:g} m" + (f" ({_in_r(home, r)})" if in_r["home_height"] else "")
-        raise _Bad(keys["home_height"], f"{home_text} is outside the rail travel {travel} less its "
+        raise Invalid(keys["home_height"], f"{home_text} is outside the rail travel {travel} less its "
                                         f"margin {margin_text} ({lo + margin:g}..{hi - margin:g} m)")
     increments = rig["lookup_table"]["increments"]
     problem = memory_problem(f"a lookup table of {increments} increments per slider", float(increments + 1) * float(increments + 1),
                              TABLE_BYTES_PER_POINT, f"at most {max_table_increments()} increments")
     if problem:
-        raise _Bad("rig.lookup_table.increments", problem)
+        raise Invalid("rig.lookup_table.increments", problem)
     if rig["design"] == "built":
         try:
             design = Design(l=rig["arm_length_r"], d=rig["platform_edge_r"], gamma_deg=rig["mounting_angle_deg"],
                             ball_joint_limit_deg=rig["ball_joint_limit_deg"])
         except DesignError as err:
-            raise _Bad("rig", str(err)) from None
+            raise Invalid("rig", str(err)) from None
         if not design.has_home_pose:
             gap = abs(1 - design.circumradius)
-            raise _Bad("rig.arm_length_r", f"the design l={design.l:g}, d={design.d:g} has no home pose: the arm is "
+            raise Invalid("rig.arm_length_r", f"the design l={design.l:g}, d={design.d:g} has no home pose: the arm is "
                                            f"shorter than the gap {gap:g} r between rail and platform corner")
     motors, tick = rig["motors"], rig["tick_hz"]
     per_m = steps_per_m(motors)
@@ -562,12 +376,12 @@ def _check_rig(cfg: dict) -> None:
                f"{motors['travel_per_rev_m']:g} m/rev = {per_m:.4g} steps/m")
     slow = per_m * LOWEST_USEFUL_SPEED_MPS / tick
     if slow < 1:
-        raise _Bad("rig.motors", f"{formula}: at {LOWEST_USEFUL_SPEED_MPS:g} m/s (the slowest useful slider speed) "
+        raise Invalid("rig.motors", f"{formula}: at {LOWEST_USEFUL_SPEED_MPS:g} m/s (the slowest useful slider speed) "
                                  f"a tick at {tick:g} Hz moves {slow:.3g} steps; a motion file needs at least 1 "
                                  f"(more steps per metre or a lower rig.tick_hz)")
     fast = per_m * limits.speed_mps / tick
     if fast > limits.steps_per_tick:
-        raise _Bad("rig.limits.steps_per_tick", f"{limits.steps_per_tick} steps per tick are fewer than "
+        raise Invalid("rig.limits.steps_per_tick", f"{limits.steps_per_tick} steps per tick are fewer than "
                                                 f"rig.limits.speed_mps {limits.speed_mps:g} m/s needs at {tick:g} Hz "
                                                 f"({formula}: {fast:.4g} steps per tick)")
 
@@ -578,10 +392,10 @@ def _check_profiles(cfg: dict) -> None:
     for name, spec in cfg["profiles"].items():
         where = f"profiles.{name}"
         if not isinstance(name, str) or not PROFILE_NAME.fullmatch(name):
-            raise _Bad("profiles", f"name {name!r} is not a safe file name ({SAFE_NAME})",
+            raise Invalid("profiles", f"name {name!r} is not a safe file name ({SAFE_NAME})",
                        ("profiles", str(name)))
         if name.lower() in folded:  # their files would collide where case does not count (macOS, Windows)
-            raise _Bad("profiles", f"names {folded[name.lower()]!r} and {name!r} differ only in case",
+            raise Invalid("profiles", f"names {folded[name.lower()]!r} and {name!r} differ only in case",
                        ("profiles", name))
         folded[name.lower()] = name
         gen = spec["generator"]
@@ -592,7 +406,7 @@ def _check_profiles(cfg: dict) -> None:
 
 
 def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
-    """The cross-parameter checks of a boat profile (raises :class:`_Bad`; see :func:`boat_problem`)."""
+    """The cross-parameter checks of a boat profile (raises :class:`Invalid`; see :func:`boat_problem`)."""
     from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
     from .profile import floor_or_inf
     from .waves import (BREAKING_STEEPNESS, SEA_STATES, WaveError, choose_grid, grid_problem, peak_wavelength_m,
@@ -601,13 +415,13 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
     duration = spec.get("duration_s", BOAT_DURATION_S)
     samples = floor_or_inf(duration * tick_hz) + 1
     if samples > MAX_PROFILE_SAMPLES:
-        raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
+        raise Invalid(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
                                           f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
     domain = spec.get("domain_m")  # None: chosen for the sea below, holding the hull where any grid can
     for key in ("length_m", "beam_m"):
         length = spec.get(key, BOAT_DEFAULTS[key])
         if domain is not None and length > domain:
-            raise _Bad(f"{where}.{key}", f"the hull's {length:g} m is larger than the simulated "
+            raise Invalid(f"{where}.{key}", f"the hull's {length:g} m is larger than the simulated "
                                          f"sea's domain_m {domain:g} m")
     code = spec.get("sea_state", BOAT_DEFAULTS["sea_state"])
     preset = sea_state(code) if code in SEA_STATES else {}
@@ -616,18 +430,18 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
         "significant_height_m", "peak_period_s")
     for key in need:
         if spec.get(key, preset.get(key)) is None:
-            raise _Bad(f"{where}.{key}", f"the {spectrum} spectrum needs {key} (or a sea_state)")
+            raise Invalid(f"{where}.{key}", f"the {spectrum} spectrum needs {key} (or a sea_state)")
     if spectrum == "phillips" and not spec.get("wind_speed_mps", preset.get("wind_speed_mps")) > 0:
-        raise _Bad(f"{where}.wind_speed_mps", "the Phillips spectrum needs a wind above 0 m/s (sea state 0 has none)")
+        raise Invalid(f"{where}.wind_speed_mps", "the Phillips spectrum needs a wind above 0 m/s (sea state 0 has none)")
     if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", BOAT_DEFAULTS["direction_deg"]) % 90 != 0:
-        raise _Bad(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
+        raise Invalid(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
                                              f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
     # What the spectrum does not use would be recorded in the header as if it had shaped the sea
     unused = "peak_period_s" if spectrum == "phillips" else "wind_speed_mps"
     if spec.get(unused) is not None:
         uses = "its peak is the wind's (wind_speed_mps)" if spectrum == "phillips" else \
             "its peak is the peak period's (peak_period_s)"
-        raise _Bad(f"{where}.{unused}", f"no effect on the {spectrum} spectrum: {uses}")
+        raise Invalid(f"{where}.{unused}", f"no effect on the {spectrum} spectrum: {uses}")
     hs, tp = (spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s"))
     wind = spec.get("wind_speed_mps", preset.get("wind_speed_mps"))
     peak = wind if spectrum == "phillips" else tp
@@ -641,7 +455,7 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
             key, sea, fix = (("wind_speed_mps", f"on a {wind:g} m/s wind", f"a wind of at least {least:.3g} m/s")
                              if spectrum == "phillips" else
                              ("peak_period_s", f"at Tp {tp:g} s", f"a Tp of at least {least:.3g} s"))
-            raise _Bad(f"{where}.{key}", f"Hs {hs:g} m {sea} is {hs / wavelength:.2g} of its {wavelength:.3g} m "
+            raise Invalid(f"{where}.{key}", f"Hs {hs:g} m {sea} is {hs / wavelength:.2g} of its {wavelength:.3g} m "
                                          f"peak wavelength: waves break beyond 1/7 ({fix})")
     # The grid must hold the spectrum (a domain longer than its long waves, modes finer
     # than its short ones): else the sea's significant height is not the one asked for.
@@ -654,13 +468,13 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
                                 min_domain_m=hull_m)
         bad = grid_problem(spectrum, **sea, **shape, domain_m=domain, n=n, min_domain_m=hull_m)
     except WaveError as err:
-        raise _Bad(where, str(err)) from None
+        raise Invalid(where, str(err)) from None
     if hull_m > domain:  # the domain chosen (the default, where none holds the sea and the hull)
         key = max(("length_m", "beam_m"), key=lambda k: spec.get(k, BOAT_DEFAULTS[k]))
-        raise _Bad(f"{where}.{key}", f"the hull's {hull_m:g} m is larger than the simulated sea's domain_m "
+        raise Invalid(f"{where}.{key}", f"the hull's {hull_m:g} m is larger than the simulated sea's domain_m "
                                      f"{domain:g} m: give a domain_m that holds it")
     if bad:
-        raise _Bad(f"{where}.{bad[0]}", bad[1])
+        raise Invalid(f"{where}.{bad[0]}", bad[1])
     from .profile import PLAN_S_PER_SAMPLE, boat_s_per_sample, run_problem
 
     # fit: scale plans the profile 10 more times (export.fit_to_rig): counted here, before the sea is made
@@ -668,7 +482,7 @@ def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
         else (1, "generate and fit to the rig")
     long_run = run_problem(samples, boat_s_per_sample(n) + plans * PLAN_S_PER_SAMPLE, tick_hz, what)
     if long_run:  # refused before a sea is made: it would run for minutes (its cost grows as n^2)
-        raise _Bad(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz on {n} x {n} wave modes is {long_run}")
+        raise Invalid(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz on {n} x {n} wave modes is {long_run}")
 
 
 def check_import_sources(cfg: dict, source=None) -> None:
@@ -692,12 +506,12 @@ def _check_sizing(cfg: dict) -> None:
     for name, spec in cfg.get("sizing", {}).items():
         where = f"sizing.{name}"
         if "sea" not in spec and "profiles" not in spec:
-            raise _Bad(where, "give the sea to replicate (sea: {sea_state: ...}) or profiles (a list of CSVs), or both")
+            raise Invalid(where, "give the sea to replicate (sea: {sea_state: ...}) or profiles (a list of CSVs), or both")
         sea = spec.get("sea")
         if sea is not None:
             for key in ("generator", "fit"):
                 if key in sea:
-                    raise _Bad(f"{where}.sea.{key}", "a requirement is the sea itself: it is never scaled to fit, "
+                    raise Invalid(f"{where}.sea.{key}", "a requirement is the sea itself: it is never scaled to fit, "
                                                      "and its generator is the boat's")
             check_boat(sea, tick, f"{where}.sea")
 
@@ -705,11 +519,11 @@ def _check_sizing(cfg: dict) -> None:
 def _check_refine(cfg: dict) -> None:
     heights = cfg["refine"]["convergence_heights"]
     if any(b <= a for a, b in zip(heights, heights[1:])):
-        raise _Bad("refine.convergence_heights", f"must increase strictly (coarse to fine), got {heights}")
+        raise Invalid("refine.convergence_heights", f"must increase strictly (coarse to fine), got {heights}")
     problem = memory_problem(f"{heights[-1]} heights per slider", float(heights[-1]) * float(heights[-1]), SWEEP_BYTES_PER_POINT,
                              f"at most {max_grid_heights()} heights")
     if problem:
-        raise _Bad("refine.convergence_heights", problem)
+        raise Invalid("refine.convergence_heights", problem)
 
 
 def _cross_checks(cfg: dict) -> None:
@@ -743,17 +557,17 @@ def validate(config, source="config") -> dict:
         src = _source_of(source, "")
         raise ConfigError(f"{src}: the top level must be a mapping of keys, got {type(config).__name__}", source=src)
     filled = copy.deepcopy(config)
-    errors = sorted(_validator().iter_errors(filled), key=lambda e: (list(map(str, e.absolute_path)), e.validator))
+    errors = sorted(validator().iter_errors(filled), key=lambda e: (list(map(str, e.absolute_path)), e.validator))
     if errors:
         # the deepest error of the first key at fault: "rig.limits.speed_mps", not "rig"
         first = errors[0]
         same = [e for e in errors if list(e.absolute_path)[:len(first.absolute_path)] == list(first.absolute_path)]
         e = max(same, key=lambda e: len(e.absolute_path))
-        key, problem, *lookup = _schema_error(e)
+        key, problem, *lookup = schema_error(e)
         raise _error(source, key, problem, *lookup)
     try:
         _cross_checks(filled)
-    except _Bad as bad:
+    except Invalid as bad:
         raise _error(source, bad.key, bad.problem, bad.lookup) from None
     return filled
 

@@ -23,7 +23,7 @@ def _check_parameter(generator: str, name: str, value) -> None:
     """A generator's parameter against its rule in the config schema
     (``definitions/<generator>/properties/<name>``): the same ranges for the config and
     for code; raises :class:`ProfileError` naming the parameter and its range."""
-    from .config import check_value
+    from .validation import check_value
 
     problem = check_value(f"definitions/{generator}/properties/{name}", value)
     if problem:
@@ -220,7 +220,8 @@ def profile_from_spec(name: str, spec: dict, rig) -> Profile:
     """The profile that a ``profiles:`` entry of the config describes (before fitting).
     The entry is held to the config schema's rules for its generator (the config loader
     has checked them already; a caller in code gets the same errors)."""
-    from .config import _Bad, check_boat, check_value
+    from .config import check_boat
+    from .validation import Invalid, check_value
 
     spec = dict(spec)
     generator = spec.pop("generator", None)
@@ -243,7 +244,7 @@ def profile_from_spec(name: str, spec: dict, rig) -> Profile:
     if generator == "boat":
         try:
             check_boat(spec, rig.tick_hz, where)
-        except _Bad as bad:
+        except Invalid as bad:
             raise ProfileError(f"{bad.key}: {bad.problem}") from None
         return boat_profile(tick_hz=rig.tick_hz, **spec)
     if "source" not in spec:

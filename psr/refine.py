@@ -461,7 +461,7 @@ def convergence(study: Study, designs, heights, scores: dict | None = None):
     import pandas as pd
 
     heights = sorted(int(n) for n in heights)
-    from .config import check_value
+    from .validation import check_value
 
     # the config's rule for code callers too: on 2-4 heights no cell is whole, and the
     # "converged" area was 0 +- 0

@@ -99,12 +99,12 @@ def _schema_check(pointer: str, value, where: str) -> None:
     whole schema); raises :class:`SizingError` naming ``where`` and the key path."""
     schema = psr_config.schema()
     root = {"$ref": f"#/{pointer}", "definitions": schema["definitions"]}
-    cls = type(psr_config._validator())
+    cls = type(psr_config.validator())
     errors = sorted(cls(root).iter_errors(copy.deepcopy(value)), key=lambda e: list(map(str, e.absolute_path)))
     if errors:
         e = max((e for e in errors if list(e.absolute_path)[:1] == list(errors[0].absolute_path)[:1]),
                 key=lambda e: len(e.absolute_path))
-        key, problem, *_ = psr_config._schema_error(e)
+        key, problem, *_ = psr_config.schema_error(e)
         key = key if key != "(top level)" else ""
         raise SizingError(f"{where}{': ' + key if key else ''}: {problem}")
 
@@ -196,7 +196,7 @@ def check_requirement(spec: dict, tick_hz: float, where: str = "sizing") -> dict
     _schema_check("definitions/sizing_requirement", spec, where)
     try:
         psr_config._check_sizing({"rig": {"tick_hz": tick_hz}, "sizing": {"x": spec}})
-    except psr_config._Bad as bad:
+    except psr_config.Invalid as bad:
         raise SizingError(f"{where}: {bad.key.split('.', 2)[-1] if bad.key.count('.') >= 2 else ''}: "
                           f"{bad.problem}".replace(": : ", ": ")) from None
     return spec
