@@ -37,10 +37,10 @@ CHILD = r"""
 import json, resource, sys, time
 import pandas  # noqa: F401 (imported by the reader; part of the baseline)
 import psr.config
-from psr import _compiled, motionfile
+from psr import compiled, motionfile
 from psr.rig import rig_from_config
 rig = rig_from_config(psr.config.load(sys.argv[2]))
-_compiled.library()
+compiled.library()
 
 
 def status(key):
@@ -66,11 +66,11 @@ EXPORT_CHILD = r"""
 import json, resource, sys, time
 import pandas  # noqa: F401 (imported by the reader; part of the baseline)
 import psr.config
-from psr import _compiled, export, inverse, lookup, motion
+from psr import compiled, export, inverse, lookup, motion
 from psr.rig import rig_from_config
 rig = rig_from_config(psr.config.load(sys.argv[2]))
 solver = inverse.InverseSolver(rig, lookup.load(sys.argv[3], rig))
-_compiled.library()
+compiled.library()
 inverse._SeriesPath.use_compiled = sys.argv[4] == "compiled"
 
 

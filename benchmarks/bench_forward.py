@@ -19,7 +19,7 @@ import platform  # noqa: E402
 import numpy as np  # noqa: E402
 
 from psr import Design, solve_grid  # noqa: E402
-from psr import _compiled  # noqa: E402
+from psr import compiled  # noqa: E402
 
 from timing import best_of  # benchmarks/timing.py, beside this script
 
@@ -27,7 +27,7 @@ from timing import best_of  # benchmarks/timing.py, beside this script
 def main():
     design = Design(1.0, 1.0)
     h = np.linspace(0.0, 5.0, 200)
-    if _compiled.library() is None:
+    if compiled.library() is None:
         raise SystemExit("no compiled solver on this machine: nothing to compare")
     solve_grid(design, h, h)  # build and load the library outside the timing
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, timing on one")

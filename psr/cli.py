@@ -285,7 +285,7 @@ def _table_cache():
     import os
     import stat
 
-    from ._compiled import _cache_dir, _unsafe
+    from .compiled import _cache_dir, _unsafe
 
     try:
         root = _cache_dir()
@@ -346,7 +346,7 @@ def _cached_table(args, path, rig):
     import stat
 
     from . import lookup
-    from ._compiled import _unsafe
+    from .compiled import _unsafe
 
     try:
         st = os.lstat(path)

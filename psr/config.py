@@ -500,7 +500,7 @@ def check_import_sources(cfg: dict, source=None) -> None:
             raise _error(source, key, str(err)) from None
 
 
-def _check_sizing(cfg: dict) -> None:
+def check_sizing(cfg: dict) -> None:
     """Each sizing requirement: a sea or profiles to replicate, a sea the boat generator can make."""
     tick = cfg["rig"]["tick_hz"]
     for name, spec in cfg.get("sizing", {}).items():
@@ -530,7 +530,7 @@ def _cross_checks(cfg: dict) -> None:
     _check_study(cfg)
     _check_rig(cfg)
     _check_profiles(cfg)
-    _check_sizing(cfg)
+    check_sizing(cfg)
     _check_refine(cfg)
 
 

@@ -16,6 +16,10 @@ class WorkspaceError(ValueError):
     """Invalid workspace input: grid, constraint threshold or scoring polygon."""
 
 
+#: The paper's Eq. 16 threshold: the smallest |det J| / r^3 (conditioning) a valid pose may have.
+EQ16_THRESHOLD = 0.45
+
+
 @dataclass(frozen=True)
 class Constraints:
     """Which physical constraints are in force (docs/model.md, "Physical constraints").
@@ -28,7 +32,7 @@ class Constraints:
 
     eq14: bool = True
     eq15: bool = False
-    eq16: float | None = 0.45
+    eq16: float | None = EQ16_THRESHOLD
     ball_joint: bool = False
 
     def __post_init__(self) -> None:

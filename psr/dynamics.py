@@ -354,7 +354,7 @@ def _evaluate(fn: ca.Function, *columns) -> np.ndarray:
     rows, cols = fn.size_out(0)
     if n == 0:
         return np.zeros((0, rows) if cols == 1 else (0, rows, cols))
-    from ._compiled import evaluate_map
+    from .compiled import evaluate_map
 
     compiled = evaluate_map(fn, columns)  # the same expressions, compiled (the torque check's forces)
     if compiled is not None:

@@ -9,7 +9,7 @@ Three entry points, all evaluating the CasADi model of :mod:`psr.model`:
 - :func:`forward`: one set of heights, by continuation along the straight line from
   the home pose; returns a :class:`Pose`.
 
-The loops run compiled (:mod:`psr._compiled`); without a C compiler they run in numpy,
+The loops run compiled (:mod:`psr.compiled`); without a C compiler they run in numpy,
 slower but with the same acceptance rules.
 """
 
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _compiled, model
+from . import compiled, model
 from .constraints import holds_one
 from .design import Design, NoHomePose
 
@@ -170,7 +170,7 @@ def _newton_numpy(params, heights, x, tol, maxit):
 
 def _solve_points_raw(design: Design, heights: np.ndarray, x: np.ndarray, use_compiled: bool = True):
     tol = TOLERANCE * design.r**2
-    lib = _compiled.library() if use_compiled else None
+    lib = compiled.library() if use_compiled else None
     if lib is None:
         return _newton_numpy(design.params, heights, x, tol, MAX_ITERATIONS)
     n = len(heights)
@@ -261,7 +261,7 @@ def solve_grid(design: Design, h2, h3, h1: float = 2.5, *, use_compiled: bool = 
     tol = TOLERANCE * design.r**2
     max_step = _max_step(design, h2, h3)
     n2, n3 = h2.size, h3.size
-    lib = _compiled.library() if use_compiled else None
+    lib = compiled.library() if use_compiled else None
     if lib is not None:
         x = np.empty((n2 * n3, 9))  # every row written by the C loop (NaN where not solved)
         solved = np.zeros(n2 * n3, np.int8)
@@ -361,7 +361,7 @@ def evaluate_pose(design: Design, corners, heights) -> dict[str, np.ndarray]:
     if len(x) != len(h):
         raise ValueError(f"{len(x)} sets of corners for {len(h)} sets of heights")
     result = {}
-    for name, arr in zip(model.POSE_OUTPUTS, _compiled.evaluate("pose", x, h, design.params)):
+    for name, arr in zip(model.POSE_OUTPUTS, compiled.evaluate("pose", x, h, design.params)):
         result[name] = arr[:, 0] if arr.shape[1] == 1 else arr
     return result
 
@@ -403,7 +403,7 @@ def follow(design: Design, heights_r: np.ndarray, start_corners=None, sign=None)
         ok[:] = False
         return x, ok
     sign = home_sign(design, heights_r[0]) if sign is None else sign
-    lib = _compiled.library()
+    lib = compiled.library()
     if lib is not None:
         # One compiled call runs the ticks until one is not kept (the same Newton, guess
         # and acceptance as the loop below, without a Python call per tick): a

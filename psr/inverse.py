@@ -297,9 +297,9 @@ class _SeriesPath:
     def _newton_compiled(self, targets, v):
         """The compiled Newton along the series on ``v`` in place, as a function of the
         first sample to solve returning the first sample not solved; None without the library."""
-        from . import _compiled
+        from . import compiled
 
-        lib = _compiled.library()
+        lib = compiled.library()
         if lib is None:
             return None
         params = np.ascontiguousarray(self.rig.design.params, dtype=float)

@@ -15,6 +15,7 @@ target has no way to hold it, so the text stays one line and shows what it held.
 
 from __future__ import annotations
 
+import math
 import re
 import unicodedata
 
@@ -144,3 +145,22 @@ def plot_text(value: str) -> str:
     """Text for a matplotlib title or legend: one line, ``$`` escaped (two of them would
     start mathtext, and a formula matplotlib cannot parse fails the figure)."""
     return one_line(_text(value)).replace("$", r"\$")
+
+
+def json_safe(obj):
+    """``obj`` ready for JSON: every non-finite float as null (JSON has no NaN or
+    infinity: a calm sea's peak period is infinite), numpy arrays and tuples as lists,
+    numpy scalars as Python numbers."""
+    import numpy as np
+
+    if isinstance(obj, np.ndarray):
+        return json_safe(obj.tolist())
+    if isinstance(obj, dict):
+        return {k: json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [json_safe(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj

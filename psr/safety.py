@@ -206,7 +206,7 @@ def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}", 
     return w.check()
 
 
-def _worse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def worse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Per entry, whichever of two signed measurements has the larger magnitude."""
     return np.where(np.abs(a) >= np.abs(b), a, b)
 
@@ -320,8 +320,8 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
         if c.eq14:
             values.append((-pose["arm_dot_rail"], pose["arm_dot_rail"]))
         h = cmd.heights_m
-        speed = _worse(cmd.tick_speed_mps, cmd.smooth_speed_mps)
-        accel = _worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
+        speed = worse(cmd.tick_speed_mps, cmd.smooth_speed_mps)
+        accel = worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
         jump, allowed = _spike_excess(wide.steps, lim)
         jump, allowed = jump[a - inner:b - inner], allowed[a - inner:b - inner]
         values += [(np.maximum(h - hi_m, lo_m - h), h), (np.abs(speed) - lim.speed_mps, speed),
@@ -349,8 +349,8 @@ def commanded_forces(rig: Rig, cmd: Commanded, corners):
 
     return forces_over_profile(rig.design, rig.r_m, rig.masses, rig.motor, cmd.heights_m, rig.tick_hz,
                                corners_r=np.asarray(corners).reshape(-1, 3, 3),
-                               velocity_mps=_worse(cmd.tick_speed_mps, cmd.smooth_speed_mps),
-                               accel_mps2=_worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2))
+                               velocity_mps=worse(cmd.tick_speed_mps, cmd.smooth_speed_mps),
+                               accel_mps2=worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2))
 
 
 class _Torque:

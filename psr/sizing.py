@@ -195,7 +195,7 @@ def check_requirement(spec: dict, tick_hz: float, where: str = "sizing") -> dict
     ``sizing:`` entries are; returns it. Raises :class:`SizingError` naming the key."""
     _schema_check("definitions/sizing_requirement", spec, where)
     try:
-        psr_config._check_sizing({"rig": {"tick_hz": tick_hz}, "sizing": {"x": spec}})
+        psr_config.check_sizing({"rig": {"tick_hz": tick_hz}, "sizing": {"x": spec}})
     except psr_config.Invalid as bad:
         raise SizingError(f"{where}: {bad.key.split('.', 2)[-1] if bad.key.count('.') >= 2 else ''}: "
                           f"{bad.problem}".replace(": : ", ": ")) from None
@@ -606,15 +606,15 @@ def _drive_margins(rig, req_profiles_traj, catalogue: Catalogue, pulleys, base_r
     forces do not depend on the motor, so one force computation serves them all.
     Returns [(motor, pulley, least margin or None, reason)] in the catalogue's order."""
     from .dynamics import Motor
-    from .safety import _worse, commanded_forces, follow
+    from .safety import worse, commanded_forces, follow
 
     forces, vel, acc = [], [], []
     for traj in req_profiles_traj:
         corners, _ = follow(rig.design, traj.heights_m / rig.r_m)
         f = commanded_forces(rig, traj.commanded, corners)
         forces.append(f.force_n)
-        vel.append(_worse(traj.commanded.tick_speed_mps, traj.commanded.smooth_speed_mps))
-        acc.append(_worse(traj.commanded.tick_accel_mps2, traj.commanded.smooth_accel_mps2))
+        vel.append(worse(traj.commanded.tick_speed_mps, traj.commanded.smooth_speed_mps))
+        acc.append(worse(traj.commanded.tick_accel_mps2, traj.commanded.smooth_accel_mps2))
     F, v, a = (np.concatenate(x) for x in (forces, vel, acc))
     tick = base_rig["tick_hz"]
     out = []

@@ -46,7 +46,7 @@ from functools import cached_property
 import numpy as np
 import shapely
 
-from . import _compiled, model
+from . import compiled, model
 # the shapely engine, psr.area (re-exported: tests use them)
 from .area import (_area_inside, _boundary_area, _Cells, _corner, _intersection, _polygons,  # noqa: F401
                    _union, cell_mask)
@@ -199,7 +199,7 @@ def cell_images(r: np.ndarray, p: np.ndarray, home: tuple[int, int]) -> _Cells:
     """The images of the cells of a grid of (roll, pitch) points, (n, n) each; the sheet's
     orientation is that of cell ``home`` (where it has an area)."""
     i0, j0 = home
-    lib = _compiled.library()
+    lib = compiled.library()
     if lib is not None:
         n = r.shape[0]
         area = np.empty((n - 1, n - 1))
@@ -243,7 +243,7 @@ def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[
     names = [fn.name_out(k) for k in range(fn.n_out())]
     widths = [fn.nnz_out(k) for k in range(fn.n_out())]
     n2, n3 = solution.solved.shape
-    lib = _compiled.library()
+    lib = compiled.library()
     if lib is not None:
         out = np.empty(n2 * n3 * sum(widths))
         corners = np.ascontiguousarray(solution.corners, dtype=float).reshape(-1, 9)
@@ -255,7 +255,7 @@ def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[
         values = [b.reshape(n2, n3, w) for b, w in zip(blocks, widths)]
     else:
         ok = solution.solved
-        at = _compiled.evaluate(name, solution.corners[ok], solution.heights[ok], params)
+        at = compiled.evaluate(name, solution.corners[ok], solution.heights[ok], params)
         values = []
         for v, w in zip(at, widths):
             full = np.full((n2, n3, w), np.nan)
@@ -328,7 +328,7 @@ _NO_MARGINS = np.zeros(1)  # the cell rule: no margins, no cut cells
 def areas(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
     """(area, area inside ``polygon``) in square degrees, as :func:`area` gives them, in
     one pass where compiled (the second is 0 where ``polygon`` is None)."""
-    lib = _compiled.library()
+    lib = compiled.library()
     rings = _rings(polygon) if polygon is not None else []
     if lib is None or rings is None:
         return area(sweep, valid), (area(sweep, valid, polygon) if polygon is not None else 0.0)
@@ -367,7 +367,7 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
         return float((geom if polygon is None else _intersection(geom, polygon)).area)
     if method not in ("fast", "shapely"):
         raise ValueError(f"method must be 'fast', 'shapely' or 'union', got {method!r}")
-    if method == "fast" and _compiled.library() is not None and (polygon is None or _rings(polygon) is not None):
+    if method == "fast" and compiled.library() is not None and (polygon is None or _rings(polygon) is not None):
         raw, inside = areas(sweep, valid, polygon)
         return raw if polygon is None else inside
     # Without a compiler: one regular sheet in one piece tiles the plane (its cells' areas
@@ -407,7 +407,7 @@ def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | No
     """:func:`margins` as (n, n, K), C-contiguous; the ball-joint-free ones cached on the sweep."""
     key = ("margins", constraints.without_ball_joint())
     if key not in sweep._cache:
-        c, lib = constraints, _compiled.library()
+        c, lib = constraints, compiled.library()
         k0 = 3 * (bool(c.eq14) + bool(c.eq15) + (c.eq16 is not None))
         if lib is not None:  # one pass, no temporaries: the study asks this of every design
             base = np.empty((*sweep.solved.shape, k0))
@@ -470,7 +470,7 @@ def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon |
     if margin.ndim != 3 or margin.shape[1:] != cells.roll.shape or len(margin) > 12:
         raise WorkspaceError(f"margins must be (K <= 12, {cells.roll.shape[0]}, {cells.roll.shape[1]}) for this grid, "
                              f"got {margin.shape}")
-    lib = _compiled.library()
+    lib = compiled.library()
     rings = _rings(polygon) if polygon is not None else []
     if lib is None or rings is None:
         whole, cut = boundary_cells(cells, margin)
@@ -507,7 +507,7 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
     one-piece angles)."""
     base_constraints = constraints.without_ball_joint()
     gammas = np.ascontiguousarray(np.asarray(gammas_deg, dtype=float).reshape(-1))
-    lib = _compiled.library()
+    lib = compiled.library()
     with_bj = replace(base_constraints, ball_joint=True)
     if lib is None:
         valids = [sweep.valid(with_bj, g) for g in gammas]
@@ -557,7 +557,7 @@ def pieces(valid: np.ndarray) -> int:
     other (docs/workspace.md).
     """
     mask = cell_mask(valid)
-    lib = _compiled.library()
+    lib = compiled.library()
     if lib is not None:
         count = int(lib.psr_pieces(mask.shape[0], mask.shape[1], np.ascontiguousarray(mask).view(np.int8)))
         if count < 0:

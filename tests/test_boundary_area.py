@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import shapely
 
-from psr import Design, _compiled
+from psr import Design, compiled
 from psr import workspace as ws
 from psr.area import _part_polygons, valid_parts
 
@@ -33,8 +33,8 @@ def cap_area(radius, a):
 @pytest.fixture(params=["compiled", "shapely"])
 def engine(request, monkeypatch):
     if request.param == "shapely":
-        monkeypatch.setattr(_compiled, "library", lambda: None)
-    elif _compiled.library() is None:
+        monkeypatch.setattr(compiled, "library", lambda: None)
+    elif compiled.library() is None:
         pytest.skip("no C compiler: the compiled area is not built")
     return request.param
 
@@ -121,7 +121,7 @@ def test_shapely_path_equals_compiled(sweeps, monkeypatch):  # noqa: F811
     polygon = ws.scoring_polygon(PAPER_POLYGON)
     cases = [ws.Constraints(), ws.Constraints(ball_joint=True)]
     compiled = [ws.workspace_areas(s, c, polygon) for c in cases]
-    monkeypatch.setattr(_compiled, "library", lambda: None)
+    monkeypatch.setattr(compiled, "library", lambda: None)
     for c, want in zip(cases, compiled):
         assert ws.workspace_areas(s, c, polygon) == pytest.approx(want, rel=FAST_RTOL)
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from psr import _compiled
+from psr import compiled
 from psr.design import Design
 from psr.forward import forward
 
@@ -23,24 +23,24 @@ CHILD = ("from psr.forward import forward; from psr.design import Design; "
 
 
 def _name(cc=None):
-    cc = cc or _compiled._compiler()
-    return f"psr_forward_{_compiled._key(_compiled._source(), cc)}.so"
+    cc = cc or compiled._compiler()
+    return f"psr_forward_{compiled._key(compiled._source(), cc)}.so"
 
 
 @pytest.fixture(scope="module")
 def good():
     """One real build (name, bytes), copied into each test's cache instead of rebuilding."""
-    if _compiled._compiler() is None:
+    if compiled._compiler() is None:
         pytest.skip("no C compiler")
-    return _name(), _compiled._compile(_compiled._compiler(), _compiled._source())
+    return _name(), compiled._compile(compiled._compiler(), compiled._source())
 
 
 @pytest.fixture(autouse=True)
 def fresh_library(monkeypatch):
     monkeypatch.delenv("PSR_NO_COMPILE", raising=False)
-    _compiled.library.cache_clear()
+    compiled.library.cache_clear()
     yield
-    _compiled.library.cache_clear()
+    compiled.library.cache_clear()
 
 
 def _cache(path: Path, monkeypatch, mode=0o700) -> Path:
@@ -73,7 +73,7 @@ def _assert_verified(cache: Path, name: str):
 def _library_with_warnings():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        lib = _compiled.library()
+        lib = compiled.library()
     return lib, [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
 
 
@@ -103,7 +103,7 @@ def test_planted_library_with_matching_record_in_world_writable_dir_is_not_loade
     planted_c.write_text('#include <stdio.h>\n__attribute__((constructor)) static void planted(void) {\n'
                          f'    FILE *f = fopen("{marker}", "w"); if (f) {{ fputs("ran", f); fclose(f); }}\n}}\n')
     planted = tmp_path / "planted.so"
-    subprocess.run([_compiled._compiler(), "-shared", "-fPIC", "-o", str(planted), str(planted_c)], check=True)
+    subprocess.run([compiled._compiler(), "-shared", "-fPIC", "-o", str(planted), str(planted_c)], check=True)
     shared = _cache(tmp_path / "shared", monkeypatch, mode=0o777)
     payload = planted.read_bytes()
     _seed(shared, name, payload, _record(payload, name))
@@ -115,7 +115,7 @@ def test_planted_library_with_matching_record_in_world_writable_dir_is_not_loade
     assert any(f"not using the cache directory {shared}" in m and "writable by group and others" in m
                and "private temporary cache" in m for m in caught), caught
     assert sorted(p.name for p in shared.iterdir()) == [name, f"{name}.sha256"]  # left as it was
-    private = _compiled._private
+    private = compiled._private
     assert private is not None and stat.S_IMODE(private.stat().st_mode) == 0o700
     _assert_verified(private, name)
     assert forward(Design(1.0, 1.0), (2.5, 2.0, 2.5)).roll_deg == pytest.approx(ROLL, abs=1e-3)
@@ -142,7 +142,7 @@ def test_writable_cache_is_refused_for_a_private_one(good, tmp_path, monkeypatch
     lib, caught = _library_with_warnings()
     assert lib is not None
     assert any(str(cache) in m and why in m for m in caught), caught
-    assert _compiled._private is not None and (_compiled._private / name).exists()
+    assert compiled._private is not None and (compiled._private / name).exists()
     assert forward(Design(1.0, 1.0), (2.5, 2.0, 2.5)).roll_deg == pytest.approx(ROLL, abs=1e-3)
 
 
@@ -183,7 +183,7 @@ def test_verified_cache_is_loaded_without_building(good, tmp_path, monkeypatch):
     name, data = good
     cache = _cache(tmp_path / "cache", monkeypatch)
     _seed(cache, name, data, _record(data, name))
-    monkeypatch.setattr(_compiled, "_compile", lambda cc, src: pytest.fail("rebuilt a verified library"))
+    monkeypatch.setattr(compiled, "_compile", lambda cc, src: pytest.fail("rebuilt a verified library"))
     lib, caught = _library_with_warnings()
     assert lib is not None and caught == []
 
@@ -193,15 +193,15 @@ def test_file_swapped_between_check_and_load_is_not_what_gets_loaded(good, tmp_p
     name, data = good
     cache = _cache(tmp_path / "cache", monkeypatch)
     _seed(cache, name, data, _record(data, name))
-    load = _compiled._load_fd
+    load = compiled._load_fd
 
     def swap_then_load(fd, path):
         (tmp_path / "swap").write_bytes(b"swapped in after the check\n" * 100)
         os.replace(tmp_path / "swap", path)
         return load(fd, path)
 
-    monkeypatch.setattr(_compiled, "_load_fd", swap_then_load)
-    monkeypatch.setattr(_compiled, "_compile", lambda cc, src: pytest.fail("loaded the swapped file"))
+    monkeypatch.setattr(compiled, "_load_fd", swap_then_load)
+    monkeypatch.setattr(compiled, "_compile", lambda cc, src: pytest.fail("loaded the swapped file"))
     lib, caught = _library_with_warnings()
     assert lib is not None and caught == []
 
@@ -224,7 +224,7 @@ def test_failed_rebuild_falls_back_to_numpy(good, tmp_path, monkeypatch, compile
     # killing the test run with SIGBUS (the truncated case runs in a child above).
     _seed(cache, name, bytes(len(data)), _record(data, name))
     with pytest.warns(RuntimeWarning) as caught:
-        assert _compiled.library() is None
+        assert compiled.library() is None
         pose = forward(Design(1.0, 1.0), (2.5, 2.0, 2.5))
     messages = [str(w.message) for w in caught]
     assert any(why in m and "does not match its checksum record" in m and "numpy" in m for m in messages), messages
@@ -235,14 +235,14 @@ def test_default_cache_dir_is_created_private(tmp_path, monkeypatch):
     monkeypatch.delenv("PSR_CACHE_DIR", raising=False)
     monkeypatch.setenv("HOME", str(tmp_path))
     notes = []
-    path, dfd = _compiled._open_cache(notes)
+    path, dfd = compiled._open_cache(notes)
     os.close(dfd)
     assert path == tmp_path / ".cache" / "psr" and notes == []
     assert stat.S_IMODE(path.stat().st_mode) == 0o700
 
 
 def test_concurrent_builds_all_get_a_good_library(tmp_path):
-    if _compiled._compiler() is None:
+    if compiled._compiler() is None:
         pytest.skip("no C compiler")
     cache = tmp_path / "cache"
     env = {**os.environ, "PSR_CACHE_DIR": str(cache)}

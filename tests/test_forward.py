@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import reference
-from psr import Design, NoHomePose, NoSolution, _compiled, forward, model, solve_grid, solve_points
+from psr import Design, NoHomePose, NoSolution, compiled, forward, model, solve_grid, solve_points
 from psr.forward import TOLERANCE
 
 
@@ -112,7 +112,7 @@ def test_grid_branch_does_not_depend_on_resolution(l, d):
     np.testing.assert_allclose(coarse.corners[both], fine.corners[::2, ::2][both], atol=1e-8)
 
 
-@pytest.mark.skipif(_compiled.library() is None, reason="no C compiler (or PSR_NO_COMPILE): both paths are numpy")
+@pytest.mark.skipif(compiled.library() is None, reason="no C compiler (or PSR_NO_COMPILE): both paths are numpy")
 @pytest.mark.parametrize("l, d", [(1.0, 1.0), (1.0, 0.6)])
 def test_compiled_and_numpy_paths_agree(l, d):
     design = Design(l, d)
@@ -169,19 +169,19 @@ def test_bad_grid_input():
 
 def test_without_a_compiler_numpy_takes_over(monkeypatch):
     """No C compiler: one warning, then the numpy path, with the same answers."""
-    from psr import _compiled
+    from psr import compiled
 
     design = Design(1.0, 1.0)
     h = np.linspace(0, 5, 40)
     compiled = solve_grid(design, h, h)
-    monkeypatch.setattr(_compiled, "_compiler", lambda: None)
-    _compiled.library.cache_clear()
+    monkeypatch.setattr(compiled, "_compiler", lambda: None)
+    compiled.library.cache_clear()
     try:
         with pytest.warns(RuntimeWarning, match="no C compiler"):
             fallback = solve_grid(design, h, h)
         pose = forward(design, (2.5, 2.0, 2.5))
     finally:
-        _compiled.library.cache_clear()
+        compiled.library.cache_clear()
     np.testing.assert_array_equal(fallback.solved, compiled.solved)
     np.testing.assert_allclose(fallback.corners[fallback.solved], compiled.corners[compiled.solved], atol=1e-8)
     assert pose.roll_deg == pytest.approx(14.6, abs=0.05)
@@ -190,17 +190,17 @@ def test_without_a_compiler_numpy_takes_over(monkeypatch):
 def test_newton_step_uses_the_arm_rows_sparsity():
     """The compiled Newton step eliminates the arm rows first where CasADi's Jacobian has
     that sparsity (it has); the compiled and numpy paths agree above either way."""
-    from psr import _compiled
+    from psr import compiled
 
-    assert _compiled._arm_blocks()
-    assert "#define PSR_ARM_BLOCKS 1" in _compiled._source()
+    assert compiled._arm_blocks()
+    assert "#define PSR_ARM_BLOCKS 1" in compiled._source()
 
 
 def test_grid_continuation_gives_up_early_off_the_branch():
     """Newton calls off the branch stop after a few steps instead of MAX_ITERATIONS."""
-    from psr import _compiled
+    from psr import compiled
 
-    lib = _compiled.library()
+    lib = compiled.library()
     if lib is None:
         pytest.skip("no compiler")
     design, h = Design(1.0, 1.0), np.linspace(0, 5, 60)

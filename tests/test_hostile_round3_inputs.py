@@ -326,13 +326,13 @@ def test_importing_psr_leaves_ctrl_c_alone():
 @pytest.fixture(scope="module")
 def built():
     """One real build of the compiled solver: (file name, bytes)."""
-    from psr import _compiled
+    from psr import compiled
 
-    cc = _compiled._compiler()
+    cc = compiled._compiler()
     if cc is None:
         pytest.skip("no C compiler")
-    src = _compiled._source()
-    return f"psr_forward_{_compiled._key(src, cc)}.so", _compiled._compile(cc, src)
+    src = compiled._source()
+    return f"psr_forward_{compiled._key(src, cc)}.so", compiled._compile(cc, src)
 
 
 FORWARD = ["-m", "psr", "forward", "--l", "1", "--d", "1", "--heights", "2.5", "2", "2.5", "--json"]
@@ -365,10 +365,10 @@ def test_a_truncated_library_with_a_matching_record_is_rebuilt(keep, built, tmp_
 
 
 def test_elf_check_passes_a_whole_library(built):
-    from psr import _compiled
+    from psr import compiled
 
-    assert _compiled._elf_problem(built[1]) is None
-    assert "not an ELF" in _compiled._elf_problem(b"#!/bin/sh\n" * 10)
+    assert compiled._elf_problem(built[1]) is None
+    assert "not an ELF" in compiled._elf_problem(b"#!/bin/sh\n" * 10)
 
 
 # -- item 11: a compiler that never returns --------------------------------------------
@@ -405,9 +405,9 @@ def test_a_hanging_compiler_is_stopped_and_psr_falls_back(tmp_path):
 
 def test_the_cache_key_is_unchanged():
     """The timeout is no part of the key: caches built before it are still used."""
-    from psr import _compiled
+    from psr import compiled
 
-    assert _compiled._key("src", "/usr/bin/cc") == __import__("hashlib").sha256(
+    assert compiled._key("src", "/usr/bin/cc") == __import__("hashlib").sha256(
         ("src" + "/usr/bin/cc" + sys.platform).encode()).hexdigest()[:16]
 
 

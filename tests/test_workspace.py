@@ -252,11 +252,11 @@ def test_pieces_against_scipy():
 
 
 def test_compiled_cells_equal_numpy(sweeps, monkeypatch):
-    from psr import _compiled
+    from psr import compiled
 
     s = sweeps["fig3b"]
     fast = s.cells
-    monkeypatch.setattr(_compiled, "library", lambda: None)
+    monkeypatch.setattr(compiled, "library", lambda: None)
     slow = ws.Sweep(s.design, s.grid, s.solution, s.roll_deg, s.pitch_deg, s.arm_dot_rail, s.arm_dot_normal,
                     s.arm_normal_cos, s.gamma_min_deg, s.gamma_max_deg).cells
     ok = ws.cell_mask(s.solved)
@@ -271,13 +271,13 @@ def test_compiled_cells_equal_numpy(sweeps, monkeypatch):
 def test_sweep_pose_is_the_pose(sweeps):
     """The sweep's outputs (sweep_pose over the grid) and the rest of the pose (on demand)
     equal the model's pose and ball-joint range at the solved points, bit for bit."""
-    from psr import _compiled, evaluate_pose
+    from psr import compiled, evaluate_pose
 
     s = sweeps["built"]
     ok = s.solved
     corners, heights = s.solution.corners[ok], s.solution.heights[ok]
     pose = evaluate_pose(s.design, corners, heights)
-    gmin, gmax = _compiled.evaluate("ball_joint_range", corners, heights, s.design.params)
+    gmin, gmax = compiled.evaluate("ball_joint_range", corners, heights, s.design.params)
     for name in ("roll_deg", "pitch_deg", "yaw_deg", "center", "arm_dot_rail", "arm_dot_normal", "arm_normal_cos",
                  "ball_joint_deg"):
         np.testing.assert_array_equal(getattr(s, name)[ok], pose[name])
@@ -288,7 +288,7 @@ def test_sweep_pose_is_the_pose(sweeps):
 
 def test_workspace_without_a_compiler(monkeypatch):
     """No compiler: sweep, areas, pieces and mounting angles on the numpy and shapely paths agree."""
-    from psr import _compiled
+    from psr import compiled
 
     design, grid = Design(0.975, 1.15), ws.SliderGrid(n=40)
     polygon = ws.scoring_polygon(PAPER_POLYGON)
@@ -300,7 +300,7 @@ def test_workspace_without_a_compiler(monkeypatch):
         return (ws.area(s, v), ws.area(s, v, polygon), ws.pieces(v), *ws.mounting_angle_areas(s, ws.Constraints(), gammas))
 
     compiled = scores()
-    monkeypatch.setattr(_compiled, "library", lambda: None)
+    monkeypatch.setattr(compiled, "library", lambda: None)
     fallback = scores()
     assert fallback[0] == pytest.approx(compiled[0], rel=FAST_RTOL)
     assert fallback[1] == pytest.approx(compiled[1], rel=FAST_RTOL)
@@ -337,7 +337,7 @@ PLEATS = [
 @pytest.mark.parametrize("design, grid, constraints", PLEATS)
 @pytest.mark.parametrize("engine", ["compiled", "shapely"])
 def test_pleated_workspaces_are_counted_once(design, grid, constraints, engine, monkeypatch):
-    from psr import _compiled
+    from psr import compiled
 
     s = ws.sweep(design, grid)
     v = s.valid(constraints)
@@ -345,7 +345,7 @@ def test_pleated_workspaces_are_counted_once(design, grid, constraints, engine, 
     polygon = ws.scoring_polygon([(-60, -60), (60, -60), (60, 60), (-60, 60)])
     inside = plain.intersection(polygon).area
     if engine == "shapely":
-        monkeypatch.setattr(_compiled, "library", lambda: None)
+        monkeypatch.setattr(compiled, "library", lambda: None)
     assert ws.area(s, v) == pytest.approx(plain.area, rel=1e-9)
     assert ws.area(s, v, polygon) == pytest.approx(inside, rel=1e-9)
     cells_raw = ws.area(s, v)
