@@ -120,9 +120,9 @@ def test_shapely_path_equals_compiled(sweeps, monkeypatch):  # noqa: F811
     s = sweeps["built"]
     polygon = ws.scoring_polygon(PAPER_POLYGON)
     cases = [ws.Constraints(), ws.Constraints(ball_joint=True)]
-    compiled = [ws.workspace_areas(s, c, polygon) for c in cases]
+    fast = [ws.workspace_areas(s, c, polygon) for c in cases]
     monkeypatch.setattr(compiled, "library", lambda: None)
-    for c, want in zip(cases, compiled):
+    for c, want in zip(cases, fast):
         assert ws.workspace_areas(s, c, polygon) == pytest.approx(want, rel=FAST_RTOL)
 
 

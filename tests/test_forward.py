@@ -173,7 +173,7 @@ def test_without_a_compiler_numpy_takes_over(monkeypatch):
 
     design = Design(1.0, 1.0)
     h = np.linspace(0, 5, 40)
-    compiled = solve_grid(design, h, h)
+    fast = solve_grid(design, h, h)
     monkeypatch.setattr(compiled, "_compiler", lambda: None)
     compiled.library.cache_clear()
     try:
@@ -182,8 +182,8 @@ def test_without_a_compiler_numpy_takes_over(monkeypatch):
         pose = forward(design, (2.5, 2.0, 2.5))
     finally:
         compiled.library.cache_clear()
-    np.testing.assert_array_equal(fallback.solved, compiled.solved)
-    np.testing.assert_allclose(fallback.corners[fallback.solved], compiled.corners[compiled.solved], atol=1e-8)
+    np.testing.assert_array_equal(fallback.solved, fast.solved)
+    np.testing.assert_allclose(fallback.corners[fallback.solved], fast.corners[fast.solved], atol=1e-8)
     assert pose.roll_deg == pytest.approx(14.6, abs=0.05)
 
 

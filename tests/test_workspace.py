@@ -299,14 +299,14 @@ def test_workspace_without_a_compiler(monkeypatch):
         v = s.valid(ws.Constraints())
         return (ws.area(s, v), ws.area(s, v, polygon), ws.pieces(v), *ws.mounting_angle_areas(s, ws.Constraints(), gammas))
 
-    compiled = scores()
+    fast = scores()
     monkeypatch.setattr(compiled, "library", lambda: None)
     fallback = scores()
-    assert fallback[0] == pytest.approx(compiled[0], rel=FAST_RTOL)
-    assert fallback[1] == pytest.approx(compiled[1], rel=FAST_RTOL)
-    assert fallback[2] == compiled[2]
-    np.testing.assert_allclose(fallback[3], compiled[3], rtol=FAST_RTOL)
-    np.testing.assert_array_equal(fallback[4], compiled[4])
+    assert fallback[0] == pytest.approx(fast[0], rel=FAST_RTOL)
+    assert fallback[1] == pytest.approx(fast[1], rel=FAST_RTOL)
+    assert fallback[2] == fast[2]
+    np.testing.assert_allclose(fallback[3], fast[3], rtol=FAST_RTOL)
+    np.testing.assert_array_equal(fallback[4], fast[4])
 
 
 @pytest.mark.parametrize("l, d, n", [(1.075, 0.525, 60), (1.025, 0.55, 80)])
