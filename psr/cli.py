@@ -285,15 +285,16 @@ def _table_cache():
     import os
     import stat
 
-    from .compiled import _cache_dir, _unsafe
+    from .compiled import cache_dir
+    from .files import untrusted
 
     try:
-        root = _cache_dir()
+        root = cache_dir()
         path = root / "lookup"
         path.mkdir(mode=0o700, parents=True, exist_ok=True)
         for where in (root, path):
             st = os.stat(where, follow_symlinks=False)
-            if not stat.S_ISDIR(st.st_mode) or _unsafe(st, str(where)):
+            if not stat.S_ISDIR(st.st_mode) or untrusted(st, str(where)):
                 return None
     except (OSError, RuntimeError, KeyError):  # no home directory, or no way to create it
         return None
@@ -346,7 +347,7 @@ def _cached_table(args, path, rig):
     import stat
 
     from . import lookup
-    from .compiled import _unsafe
+    from .files import untrusted
 
     try:
         st = os.lstat(path)
@@ -354,7 +355,7 @@ def _cached_table(args, path, rig):
         st = None
     if st is not None:
         why = ("is a symbolic link" if stat.S_ISLNK(st.st_mode) else
-               "is not a regular file" if not stat.S_ISREG(st.st_mode) else _unsafe(st, "it"))
+               "is not a regular file" if not stat.S_ISREG(st.st_mode) else untrusted(st, "it"))
         if why:
             print(f"psr {args.command}: warning: {path}: {why}: not used (a table planted there would steer the "
                   "inverse queries); the lookup table is built for this command only: delete it to let psr keep "

@@ -42,6 +42,7 @@ import casadi as ca
 import numpy as np
 
 from . import model
+from .files import untrusted
 
 _C_LOOP = Path(__file__).with_name("_continuation.c")
 _C_GEOMETRY = Path(__file__).with_name("_geometry.c")
@@ -213,7 +214,8 @@ def _key(src: str, cc: str) -> str:
     return hashlib.sha256((src + cc + sys.platform).encode()).hexdigest()[:16]
 
 
-def _cache_dir() -> Path:
+def cache_dir() -> Path:
+    """The compiled code's cache: ``$PSR_CACHE_DIR``, else ``~/.cache/psr``."""
     return Path(os.environ.get("PSR_CACHE_DIR") or Path.home() / ".cache" / "psr")
 
 
@@ -230,19 +232,9 @@ def _private_cache() -> Path:
     return _private
 
 
-def _unsafe(st: os.stat_result, what: str) -> str | None:
-    """Why a file or directory with this stat may have been written by someone else, or None."""
-    if st.st_uid != os.geteuid():
-        return f"{what} is owned by uid {st.st_uid}, not by the current user (uid {os.geteuid()})"
-    writable = [who for who, bit in (("group", stat.S_IWGRP), ("others", stat.S_IWOTH)) if st.st_mode & bit]
-    if writable:
-        return f"{what} is writable by {' and '.join(writable)} (mode {stat.S_IMODE(st.st_mode):o})"
-    return None
-
-
 def _check_dir(dfd: int) -> str | None:
     """Why the open cache directory ``dfd`` cannot be trusted, or None."""
-    why = _unsafe(os.fstat(dfd), "it")
+    why = untrusted(os.fstat(dfd), "it")
     if why:
         return why
     # Files already there could have been planted before the directory became private.
@@ -251,7 +243,7 @@ def _check_dir(dfd: int) -> str | None:
             st = os.stat(name, dir_fd=dfd, follow_symlinks=False)
             if not stat.S_ISREG(st.st_mode):
                 return f"{name} in it is not a regular file"
-            why = _unsafe(st, f"{name} in it")
+            why = untrusted(st, f"{name} in it")
             if why:
                 return why
     return None
@@ -264,7 +256,7 @@ def _open_cache(notes: list[str]) -> tuple[Path, int]:
     afterwards cannot redirect a read or a write.
     """
     try:
-        path: Path | str = _cache_dir()
+        path: Path | str = cache_dir()
     except (RuntimeError, KeyError) as err:  # Path.home() with no home directory
         path, why = "~/.cache/psr", f"there is no home directory ({err})"
     else:
@@ -293,7 +285,7 @@ def _read(dfd: int, name: str, limit: int = -1) -> tuple[int, bytes]:
     fd = os.open(name, os.O_RDONLY | os.O_NOFOLLOW, dir_fd=dfd)
     try:
         st = os.fstat(fd)
-        why = "it is not a regular file" if not stat.S_ISREG(st.st_mode) else _unsafe(st, "it")
+        why = "it is not a regular file" if not stat.S_ISREG(st.st_mode) else untrusted(st, "it")
         if why:
             raise PermissionError(why)
         with open(fd, "rb", closefd=False) as f:

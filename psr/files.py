@@ -634,3 +634,13 @@ def parse_header(lines, prefix: str = "#", where: str = "file") -> tuple[dict, i
             meta[item[0]] = item[1]
         k += 1
     return meta, k
+
+
+def untrusted(st: os.stat_result, what: str) -> str | None:
+    """Why a file or directory with this stat may have been written by someone else, or None."""
+    if st.st_uid != os.geteuid():
+        return f"{what} is owned by uid {st.st_uid}, not by the current user (uid {os.geteuid()})"
+    writable = [who for who, bit in (("group", stat.S_IWGRP), ("others", stat.S_IWOTH)) if st.st_mode & bit]
+    if writable:
+        return f"{what} is writable by {' and '.join(writable)} (mode {stat.S_IMODE(st.st_mode):o})"
+    return None
