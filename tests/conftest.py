@@ -1,9 +1,93 @@
+import shutil
+import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 
 import pytest  # noqa: E402
+import yaml  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+
+#: The tiny study: three arm lengths, three platform edges, three mounting angles, a
+#: 50 x 50 slider grid and short profiles (a 73 s run; tests/test_workflow.py).
+TINY = {
+    "slider_grid": {"heights": 50},
+    "designs": {"arm_length": {"start": 0.9, "stop": 1.0, "step": 0.05},
+                "platform_edge": {"start": 1.1, "stop": 1.2, "step": 0.05}},
+    "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
+    "rig": {"lookup_table": {"increments": 200}},
+    "animation": {"fps": 1},  # real time still, ten times fewer frames to draw
+    "profiles": {"validation": {"generator": "validation", "speed_deg_s": 10},
+                 "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}},
+    "refine": {"starts": 2, "max_evaluations": 30, "map_points": 5, "convergence_heights": [20, 30, 40],
+               "convergence_top": 2, "polygon_members": 2, "polygon_candidates": 4},
+}
+
+
+def copy_workflow(dest: Path) -> Path:
+    for name in ("Snakefile", "config.yaml"):
+        shutil.copy(ROOT / name, dest / name)
+    shutil.copytree(ROOT / "workflow", dest / "workflow")
+    return dest
+
+
+def snakemake(cwd, *args, check=True):
+    run = subprocess.run([SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True)
+    if check and run.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
+    return run
+
+
+def planned_jobs(cwd, *args) -> dict[str, int]:
+    """Rule -> job count of a dry run (Snakemake's 'Job stats' table)."""
+    out = snakemake(cwd, "-n", "-j1", *args).stdout.splitlines()
+    jobs, in_table = {}, False
+    for line in out:
+        parts = line.split()
+        if parts[:2] == ["job", "count"]:
+            in_table = True
+        elif in_table and len(parts) == 2 and parts[1].isdigit():
+            if parts[0] not in ("total", "all"):
+                jobs[parts[0]] = int(parts[1])
+        elif in_table and jobs and not parts:
+            break
+    return jobs
+
+
+@dataclass(frozen=True)
+class TinyStudy:
+    """The directory of a tiny study's run, and the tables it made as they were right
+    after the run (tests change configs in the directory later). ``tiny / "reports"``
+    and ``cwd=tiny`` work as with the directory's path."""
+
+    path: Path
+    top6_csv: str
+    study_csv: str
+
+    def __truediv__(self, other) -> Path:
+        return self.path / other
+
+    def __fspath__(self) -> str:
+        return str(self.path)
+
+
+def run_tiny_study(work: Path) -> TinyStudy:
+    """The whole tiny study (every target of the workflow) in ``work``, a fresh copy."""
+    copy_workflow(work)
+    (work / "tiny.yaml").write_text(yaml.safe_dump(TINY))
+    snakemake(work, "-j2", "--configfile", "tiny.yaml")
+    return TinyStudy(work, (work / "reports" / "top6.csv").read_text(), (work / "reports" / "study.csv").read_text())
+
+
+@pytest.fixture(scope="session")
+def tiny(tmp_path_factory) -> TinyStudy:
+    """One run of the tiny study for the whole suite (73 s): a test that changes its
+    outputs takes a copy of the directory (``shutil.copytree(tiny.path, ...)``)."""
+    return run_tiny_study(tmp_path_factory.mktemp("workflow"))
 
 # A coarser lookup table than the rig's (0.0125 r instead of 0.005 r) keeps the suite
 # fast; the exact queries do not depend on its resolution, only their warm start does.

@@ -22,7 +22,7 @@ import pytest
 import yaml
 
 from psr import cli
-from test_workflow import TINY, copy_workflow, snakemake
+from conftest import TINY, copy_workflow, snakemake
 
 ROOT = Path(__file__).resolve().parents[1]
 RUN = os.environ.get("PSR_RUN_EXAMPLES", "") not in ("", "0")

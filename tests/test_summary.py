@@ -154,7 +154,7 @@ def test_a_small_study_prints_little_and_ends_with_its_answer(tmp_path):
     import sys
 
     import yaml
-    from test_workflow import TINY, copy_workflow
+    from conftest import TINY, copy_workflow
 
     work = copy_workflow(tmp_path)
     (work / "profiles").mkdir()

@@ -1,7 +1,6 @@
 """The Snakemake workflow: lint, a dry run of the default study, and one small real run."""
 
 import json
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -9,64 +8,14 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from conftest import TINY, copy_workflow, planned_jobs, snakemake
 
 from psr import Design
 from psr import workspace as ws
 
 ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-TINY = {
-    "slider_grid": {"heights": 50},
-    "designs": {"arm_length": {"start": 0.9, "stop": 1.0, "step": 0.05},
-                "platform_edge": {"start": 1.1, "stop": 1.2, "step": 0.05}},
-    "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
-    "rig": {"lookup_table": {"increments": 200}},
-    "animation": {"fps": 1},  # real time still, ten times fewer frames to draw
-    "profiles": {"validation": {"generator": "validation", "speed_deg_s": 10},
-                 "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}},
-    "refine": {"starts": 2, "max_evaluations": 30, "map_points": 5, "convergence_heights": [20, 30, 40],
-               "convergence_top": 2, "polygon_members": 2, "polygon_candidates": 4},
-}
 #: The jobs of the study beyond its grid (workflow/rules/refine.smk), which read the sweep tables.
 REFINE_JOBS = {"refine_designs": 1, "extrapolate_areas": 1, "perturb_polygon": 1, "plot_refinement": 1}
-
-
-def copy_workflow(dest: Path) -> Path:
-    for name in ("Snakefile", "config.yaml"):
-        shutil.copy(ROOT / name, dest / name)
-    shutil.copytree(ROOT / "workflow", dest / "workflow")
-    return dest
-
-
-def snakemake(cwd, *args, check=True):
-    run = subprocess.run([SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True)
-    if check and run.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{run.stdout[-3000:]}\n{run.stderr[-3000:]}")
-    return run
-
-
-def planned_jobs(cwd, *args) -> dict[str, int]:
-    """Rule -> job count of a dry run (Snakemake's 'Job stats' table)."""
-    out = snakemake(cwd, "-n", "-j1", *args).stdout.splitlines()
-    jobs, in_table = {}, False
-    for line in out:
-        parts = line.split()
-        if parts[:2] == ["job", "count"]:
-            in_table = True
-        elif in_table and len(parts) == 2 and parts[1].isdigit():
-            if parts[0] not in ("total", "all"):
-                jobs[parts[0]] = int(parts[1])
-        elif in_table and jobs and not parts:
-            break
-    return jobs
-
-
-@pytest.fixture(scope="module")
-def tiny(tmp_path_factory):
-    work = copy_workflow(tmp_path_factory.mktemp("workflow"))
-    (work / "tiny.yaml").write_text(yaml.safe_dump(TINY))
-    snakemake(work, "-j2", "--configfile", "tiny.yaml")
-    return work
 
 
 def test_dry_run_of_the_default_study(tmp_path):
