@@ -74,7 +74,8 @@ def test_the_recording_holds_every_output():
     assert len(profile["columns"]["roll_deg"]) == 201
     steps = cli["export_steps"]["files"]["boat.steps.csv"]
     assert len(steps["columns"]["pos_1"]) == steps["header"]["ticks"] == 264
-    assert len(cli["export_gcode"]["files"]["boat.gcode"]["moves"]["X"]) == 264
+    # a G1 a tick after tick 0, which is home (the G92 line)
+    assert len(cli["export_gcode"]["files"]["boat.gcode"]["moves"]["X"]) == 264 - 1
     assert cli["check_steps"]["stdout"]["verdict"] == "safe" and cli["size"]["stdout"]["ok"] is True
     assert RECORDED["study"]["reports/top6.csv"]["columns"]["rank"] == [1, 2, 3, 4, 5, 6] * 2
     assert len(RECORDED["study"]["reports/study.csv"]["columns"]["l"]) == 9
