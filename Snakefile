@@ -37,7 +37,7 @@ report: "workflow/report/workflow.rst"
 # each table's rank 1 against the paper's, the motion files and their safety status,
 # the report's path; printed and written to reports/summary.md (psr/summary.py).
 onsuccess:
-    if psr.summary.in_run(workflow):
+    if psr.summary.in_run(run_outputs()):
         print(psr.summary.write("reports/summary.md"), end="")
 
 

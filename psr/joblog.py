@@ -1,12 +1,13 @@
 """The workflow scripts' common entry: each job's ``log:`` file, with its error.
 
-Every script in ``workflow/scripts/`` starts with ``psr.joblog.start(snakemake)``: the
-script's :mod:`logging` goes to the rule's log file, and an error that ends the job is
-written there too, as it is on the terminal. A psr error (a bad input: every psr error
-is a ValueError, or an OSError from a file) is one line, ``psr: <rule>: <message>``,
-in both; anything unexpected is that line and, in the log only, its traceback (the
-terminal says where it is). Snakemake takes ``snakemake`` as any object with ``log``
-(a list of paths) and ``rule``: nothing here imports Snakemake.
+Every script in ``workflow/scripts/`` starts with
+``psr.joblog.start(snakemake.log, snakemake.rule)``: the script's :mod:`logging` goes to
+the rule's log file, and an error that ends the job is written there too, as it is on
+the terminal. A psr error (a bad input: every psr error is a ValueError, or an OSError
+from a file) is one line, ``psr: <rule>: <message>``, in both; anything unexpected is
+that line and, in the log only, its traceback (the terminal says where it is). A job
+draws no progress bar (:mod:`psr.progress`): its output goes to its log. The arguments
+are plain values (paths and a name): the scripts read them from Snakemake's object.
 """
 
 from __future__ import annotations
@@ -23,13 +24,27 @@ def _one_line(text) -> str:
     return "; ".join(part.strip() for part in str(text).splitlines() if part.strip()) or "(no message)"
 
 
-def start(snakemake, level: int = logging.INFO) -> Path | None:
-    """Log to the job's first ``log:`` file and record there the error that ends the
-    job (see the module docstring). Returns the log's path (None for a rule without a
-    log, where errors go to the terminal only)."""
-    logs = list(getattr(snakemake, "log", None) or ())
-    rule = str(getattr(snakemake, "rule", "") or "job")
+def start(logs, rule: str, level: int = logging.INFO) -> Path | None:
+    """Log to the job's log file and record there the error that ends the job (see the
+    module docstring); no progress bar in the job.
+
+    Parameters
+    ----------
+    logs
+        The rule's ``log:`` paths (a sequence; the first is the job's log), or None or
+        empty for a rule without a log, whose errors go to the terminal only.
+    rule
+        The rule's name, in each error line (``job`` where empty).
+    level
+        The lowest :mod:`logging` level written to the log.
+
+    Returns the log's path (None without a log)."""
+    from . import progress
+
+    logs = list(logs or ())
+    rule = str(rule or "job")
     path = Path(logs[0]) if logs else None
+    progress.set_quiet()
     if path is not None:
         path.parent.mkdir(parents=True, exist_ok=True)
         logging.basicConfig(filename=path, level=level, format=FORMAT, force=True)

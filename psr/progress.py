@@ -4,8 +4,8 @@ profile's sea).
 
 A bar is drawn on stderr only when stderr is a terminal: never under ``psr --quiet``
 (:func:`set_quiet`), never with ``PSR_QUIET`` set in the environment, never inside a
-Snakemake job (its output goes to logs), and never when output is captured (tests,
-pipes, files). Drawn or not, a bar changes nothing else: the same work, the same output
+workflow job (its output goes to its log: :func:`psr.joblog.start` sets quiet), and
+never when output is captured (tests, pipes, files). Drawn or not, a bar changes nothing else: the same work, the same output
 on stdout. The bar is tqdm's, cleared when it ends (``leave=False``).
 """
 
@@ -24,9 +24,14 @@ def set_quiet(quiet: bool = True) -> None:
     _quiet = bool(quiet)
 
 
+def is_quiet() -> bool:
+    """Whether :func:`set_quiet` turned the bars off in this process."""
+    return _quiet
+
+
 def enabled(stream=None) -> bool:
     """Whether a bar would be drawn on ``stream`` (default stderr)."""
-    if _quiet or os.environ.get("PSR_QUIET", "") not in ("", "0") or "snakemake" in sys.modules:
+    if _quiet or os.environ.get("PSR_QUIET", "") not in ("", "0"):
         return False
     stream = sys.stderr if stream is None else stream
     try:

@@ -1,7 +1,8 @@
 """The answer at the end of a workflow run: each table's rank 1 against the paper's, the
 motion files written and their safety status, where the report is and whether it is
 built from the outputs there now. The Snakefile's ``onsuccess:`` handler prints
-:func:`text` and writes it to ``reports/summary.md``; ``make report`` prints it last,
+:func:`text` and writes it to ``reports/summary.md`` (when :func:`in_run`, given the
+run's outputs: the Snakefile reads them from Snakemake); ``make report`` prints it last,
 after the report is built (``python -m psr.summary``)."""
 
 from __future__ import annotations
@@ -21,7 +22,9 @@ def _design(row: dict, prefix: str = "") -> str:
     return f"l = {float(l):g}, d = {float(d):g}" + (f", gamma = {float(gamma):g} deg" if gamma not in ("", None) else "")
 
 
-def _tables(top6: Path) -> list[str]:
+def table_lines(top6) -> list[str]:
+    """Rank 1 of each table in ``top6`` (a top6.csv) against the paper's, one Markdown list
+    item each."""
     text = read_regular(top6, MAX_TABLE_BYTES, "top6 table").decode("utf-8-sig")
     rows = [r for r in csv.DictReader(io.StringIO(text, newline="")) if r.get("rank") == "1"]
     lines = []
@@ -51,11 +54,13 @@ def _status(path: Path) -> str:
     return failed or "no verdict in the report"
 
 
-def _motion(motion_dir: Path) -> list[str]:
+def motion_lines(motion_dir) -> list[str]:
+    """Each profile's motion files in ``motion_dir`` (a folder) and its safety verdict, one
+    Markdown list item each; text from disk on one line (:func:`psr.quoting.one_line`)."""
     lines = []
-    for report in sorted(motion_dir.glob("*.safety.txt")):
+    for report in sorted(Path(motion_dir).glob("*.safety.txt")):
         name = report.name[: -len(".safety.txt")]
-        files = [p.name for p in sorted(motion_dir.glob(name + ".*"))
+        files = [p.name for p in sorted(Path(motion_dir).glob(name + ".*"))
                  if p.name.endswith((".steps.csv", ".gcode"))]
         # file names and report lines are text from disk: one line each, nothing Markdown or a
         # terminal would act on (psr.quoting)
@@ -89,8 +94,8 @@ def text(top6="reports/top6.csv", motion_dir="reports/motion", report="reports/r
     """The summary as Markdown: a few lines a person reads at the end of a run.
     ``outputs`` is the folder of outputs the report must postdate (default: top6's)."""
     top6, motion_dir, report = Path(top6), Path(motion_dir), Path(report)
-    out = ["# psr study summary", "", f"Tables II and III ({top6}):", *_tables(top6), ""]
-    motion = _motion(motion_dir) if motion_dir.is_dir() else []
+    out = ["# psr study summary", "", f"Tables II and III ({top6}):", *table_lines(top6), ""]
+    motion = motion_lines(motion_dir) if motion_dir.is_dir() else []
     out += [f"Motion files ({motion_dir}/):", *motion] if motion else [f"Motion files: none in {motion_dir}/"]
     out += ["", report_status(report, top6.parent if outputs is None else outputs)]
     return "\n".join(out) + "\n"
@@ -107,16 +112,16 @@ def write(path="reports/summary.md", **kwargs) -> str:
 AFTER_REPORT = "PSR_SUMMARY_AFTER_REPORT"
 
 
-def in_run(workflow, target="reports/top6.csv") -> bool:
-    """Whether the Snakemake run ``workflow`` had ``target`` in its DAG (made it, or found
-    it up to date); with no DAG to ask, whether the file is there. False under
-    ``make report`` (:data:`AFTER_REPORT`): its summary comes after the report."""
+def in_run(outputs, target="reports/top6.csv") -> bool:
+    """Whether a workflow run ends with the summary: its jobs' ``outputs`` (every output
+    path in its DAG, made or found up to date) hold ``target``; with ``outputs`` None (the
+    run could not list them), whether the file is there. False under ``make report``
+    (:data:`AFTER_REPORT`): its summary comes after the report."""
     if os.environ.get(AFTER_REPORT, "") not in ("", "0"):
         return False
-    try:
-        return any(str(f) == target for job in workflow.dag.jobs for f in job.output)
-    except Exception:  # noqa: BLE001 - Snakemake's internals differ between versions
+    if outputs is None:
         return Path(target).exists()
+    return any(str(f) == target for f in outputs)
 
 
 def main(argv=None) -> int:

@@ -441,7 +441,7 @@ def test_the_explorer_and_summary_readers_refuse_fifos_and_directories(kind, tmp
         with pytest.raises(files.FileError, match="table.csv: cannot read"):
             study.read_sweep_tables([path])
         with pytest.raises(files.FileError, match="table.csv: cannot read"):
-            summary._tables(path)
+            summary.table_lines(path)
 
     with concurrent.futures.ThreadPoolExecutor(1) as pool:
         future = pool.submit(attempts)

@@ -1,7 +1,9 @@
-"""Progress bars: on a terminal only, never under --quiet, PSR_QUIET or Snakemake, and
-never in captured output."""
+"""Progress bars: on a terminal only, never under --quiet, PSR_QUIET or in a workflow
+job, and never in captured output."""
 
 import io
+import os
+import subprocess
 import sys
 
 import pytest
@@ -14,12 +16,20 @@ class _Terminal(io.StringIO):
         return True
 
 
+@pytest.fixture(autouse=True)
+def _restore_quiet():
+    """Each test starts with bars on (as a process does) and leaves them as it found them."""
+    was = progress.is_quiet()
+    progress.set_quiet(False)
+    yield
+    progress.set_quiet(was)
+
+
 def _terminal(monkeypatch):
-    """stderr as a terminal, outside Snakemake, not quiet (in the test's body: pytest's
-    capture sets sys.stderr again between a fixture and the test)."""
-    monkeypatch.delitem(sys.modules, "snakemake", raising=False)
+    """stderr as a terminal, not quiet (in the test's body: pytest's capture sets
+    sys.stderr again between a fixture and the test)."""
     monkeypatch.delenv("PSR_QUIET", raising=False)
-    monkeypatch.setattr(progress, "_quiet", False)
+    progress.set_quiet(False)
     tty = _Terminal()
     monkeypatch.setattr(sys, "stderr", tty)
     return tty
@@ -49,16 +59,22 @@ def test_no_bar_when_quiet(monkeypatch):
     assert terminal.getvalue() == ""
 
 
-def test_no_bar_under_snakemake(monkeypatch):
-    terminal = _terminal(monkeypatch)
-    monkeypatch.setitem(sys.modules, "snakemake", object())
-    _run()
-    assert terminal.getvalue() == ""
+def test_no_bar_in_a_workflow_job(tmp_path):
+    """A workflow script's entry (psr.joblog.start) turns the bars off: the job's output
+    goes to its log. Outside a job, the same stderr would have one."""
+    script = ("import io, sys, psr.joblog, psr.progress\n"
+              "class Terminal(io.StringIO):\n"
+              "    def isatty(self): return True\n"
+              "print(psr.progress.enabled(Terminal()))\n"
+              f"psr.joblog.start([{str(tmp_path / 'job.log')!r}], 'export_motion')\n"
+              "print(psr.progress.enabled(Terminal()), psr.progress.is_quiet())\n")
+    env = {k: v for k, v in os.environ.items() if k != "PSR_QUIET"}
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["True", "False", "True"]
 
 
 def test_no_bar_in_captured_output(capsys, monkeypatch):
-    monkeypatch.setattr(progress, "_quiet", False)
-    monkeypatch.delitem(sys.modules, "snakemake", raising=False)
     assert not progress.enabled()
     _run()
     captured = capsys.readouterr()
@@ -66,13 +82,12 @@ def test_no_bar_in_captured_output(capsys, monkeypatch):
 
 
 def test_quiet_flag_anywhere(monkeypatch, capsys):
-    monkeypatch.setattr(progress, "_quiet", False)
     assert cli.main(["--quiet", "forward", "--l", "1", "--d", "1", "--heights", "2.5", "2", "2.5", "--json"]) == 0
-    assert progress._quiet
+    assert progress.is_quiet()
     assert cli.main(["forward", "--l", "1", "--d", "1", "--heights", "2.5", "2", "2.5", "--json"]) == 0
-    assert not progress._quiet
+    assert not progress.is_quiet()
     assert cli.main(["forward", "--l", "1", "--d", "1", "--heights", "2.5", "2", "2.5", "--quiet"]) == 0
-    assert progress._quiet
+    assert progress.is_quiet()
     progress.set_quiet(False)
     assert capsys.readouterr().err == ""
 
@@ -113,16 +128,15 @@ def test_a_bar_follows_the_sea_generation(monkeypatch):
         assert (getattr(drawn, column) == getattr(quiet, column)).all()
 
 
-def test_no_sea_bar_under_snakemake_or_captured(monkeypatch, capsys):
+def test_no_sea_bar_when_quiet_or_captured(monkeypatch, capsys):
     from psr import motion
 
     terminal = _terminal(monkeypatch)
-    monkeypatch.setitem(sys.modules, "snakemake", object())
+    progress.set_quiet()  # as in a workflow job (psr.joblog.start)
     motion.boat_profile(**SMALL_SEA)
     assert terminal.getvalue() == ""
     monkeypatch.undo()
-    monkeypatch.setattr(progress, "_quiet", False)
-    monkeypatch.delitem(sys.modules, "snakemake", raising=False)
+    progress.set_quiet(False)
     motion.boat_profile(**SMALL_SEA)
     assert capsys.readouterr().err == ""
 

@@ -70,18 +70,19 @@ def test_write(tmp_path):
 
 
 def test_in_run():
-    class Job:
-        output = ["reports/top6.csv", "reports/study.csv"]
+    """The run's outputs (the Snakefile lists its DAG's) decide; with none listed, the file."""
+    assert summary.in_run(["reports/top6.csv", "reports/study.csv"])
+    assert not summary.in_run(["reports/other.csv"])
+    assert not summary.in_run([])
 
-    class Dag:
-        jobs = [Job()]
 
-    class Workflow:
-        dag = Dag()
-
-    assert summary.in_run(Workflow())
-    Job.output = ["reports/other.csv"]
-    assert not summary.in_run(Workflow())
+def test_in_run_without_a_list_of_outputs_asks_the_file(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv(summary.AFTER_REPORT, raising=False)
+    assert not summary.in_run(None)
+    (tmp_path / "reports").mkdir()
+    (tmp_path / "reports" / "top6.csv").write_text(TOP6)
+    assert summary.in_run(None)
 
 
 def test_the_workflow_profile_applies_by_itself():
@@ -122,15 +123,8 @@ def test_make_report_prints_the_summary_last():
 
 
 def test_in_run_waits_under_make_report(monkeypatch):
-    class Job:
-        output = ["reports/top6.csv"]
-
-    class Workflow:
-        class dag:
-            jobs = [Job()]
-
     monkeypatch.setenv(summary.AFTER_REPORT, "1")
-    assert not summary.in_run(Workflow())
+    assert not summary.in_run(["reports/top6.csv"])
 
 
 def test_module_refuses_a_missing_study_in_one_line(tmp_path):
@@ -154,7 +148,7 @@ def test_a_small_study_prints_little_and_ends_with_its_answer(tmp_path):
     import sys
 
     import yaml
-    from test_workflow import TINY, copy_workflow
+    from conftest import TINY, copy_workflow
 
     work = copy_workflow(tmp_path)
     (work / "profiles").mkdir()
@@ -241,6 +235,6 @@ def test_text_from_disk_is_shown_on_one_line(tmp_path):
     motion.mkdir()
     (motion / "p0.safety.txt").write_text("safe: 12 of 12 checks pass\x1b[2J\u2028# injected\n")
     (motion / "p0.\u2028.gcode").write_text("")
-    lines = summary._motion(motion)
+    lines = summary.motion_lines(motion)
     assert len(lines) == 1 and "\x1b" not in lines[0] and "\u2028" not in lines[0]
     assert "\\x1b" in lines[0].lower() and "\\u2028" in lines[0].lower()

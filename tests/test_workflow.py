@@ -317,7 +317,7 @@ def test_a_failing_script_writes_its_error_to_its_log(tmp_path, error, traceback
     rule's log file (it stayed empty; the traceback went to the terminal only)."""
     log = tmp_path / "logs" / "rule.log"
     script = (f"import types, logging, psr.joblog\n"
-              f"psr.joblog.start(types.SimpleNamespace(log=[{str(log)!r}], rule='make_profile'))\n"
+              f"psr.joblog.start([{str(log)!r}], 'make_profile')\n"
               f"logging.info('started')\n"
               f"raise {error}\n")
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path)

@@ -192,3 +192,12 @@ def sensitivity_settings():
 def refinement_figure_settings():
     """The figures draw the design grid's points (the design ranges) and the slider grid's steps."""
     return {k: config[k] for k in ("designs", "slider_grid")}
+
+
+def run_outputs():
+    """Every output of this run's jobs (made or found up to date), for the summary at its
+    end (psr.summary.in_run); None where this Snakemake keeps its DAG elsewhere."""
+    try:
+        return [str(f) for job in workflow.dag.jobs for f in job.output]
+    except Exception:  # noqa: BLE001 - Snakemake's internals differ between versions
+        return None

@@ -5,7 +5,7 @@ import psr.config
 import psr.explorer
 import psr.joblog
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 table = psr.explorer.read_study_table(snakemake.input.study)
 data = psr.explorer.explorer_data(study, table, source=snakemake.input.study, log=logging.info,

@@ -8,7 +8,7 @@ from psr import export, files, motion, motionfile
 from psr.inverse import InverseSolver
 from psr.rig import rig_from_config
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
 solver = InverseSolver(rig, psr.joblog.lookup_table(snakemake.input.table, rig))
 profile = motion.read_profile(snakemake.input.profile)

@@ -7,7 +7,7 @@ from psr import dynamics
 from psr import workspace as ws
 from psr.rig import rig_from_config
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
 sweep = ws.sweep(rig.design)
 fmap = dynamics.force_map(rig.design, rig.r_m, rig.masses, constraints=rig.constraints, sweep=sweep)

@@ -9,7 +9,7 @@ import psr.study
 from psr import lookup
 from psr.rig import rig_from_config
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
 table = psr.joblog.lookup_table(snakemake.input.table, rig)
 errors = lookup.interpolation_error(table, rig)

@@ -6,7 +6,7 @@ import psr.joblog
 import psr.plotting
 import psr.study
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 table = pd.read_csv(snakemake.input.study)
 top = pd.read_csv(snakemake.input.top)

@@ -5,6 +5,6 @@ import pandas as pd
 import psr.joblog
 import psr.plotting
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 psr.plotting.plot_study_force(pd.read_csv(snakemake.input.study), pd.read_csv(snakemake.input.top),
                               snakemake.output.figure)

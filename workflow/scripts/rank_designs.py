@@ -5,7 +5,7 @@ import psr.config
 import psr.joblog
 import psr.study
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 top, table = psr.study.rank(psr.study.read_sweep_tables(list(snakemake.input.tables)), study)
 psr.study.write_csv(table, snakemake.output.study)

@@ -6,7 +6,7 @@ import psr.joblog
 import psr.refine
 import psr.study
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 settings = psr.config.refine_from_dict(snakemake.params.study, "the workflow's config")
 table = psr.study.read_sweep_tables(list(snakemake.input.tables))

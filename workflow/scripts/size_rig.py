@@ -7,7 +7,7 @@ from pathlib import Path
 import psr.joblog
 from psr import sizing
 
-psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
+psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 name = snakemake.wildcards.name
 cfg = dict(snakemake.params.config)
 req = sizing.requirement_from_spec(dict(snakemake.params.spec), cfg["rig"]["tick_hz"], name=name,
