@@ -21,7 +21,7 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from psr import Design  # noqa: E402
+from psr import Design, area  # noqa: E402
 from psr import workspace as ws  # noqa: E402
 
 POLYGON = ws.scoring_polygon([(-3.84, 54.0), (3.84, 54.0), (44.02, -29.71), (38.26, -38.0), (-38.26, -38.0),
@@ -71,15 +71,14 @@ def main():
               f"{a:.2f} vs {b:.2f} deg^2")
     # The boundary rule (docs/workspace.md): its cost beside the cell rule's, its baseline the
     # plain union of the same pieces, and how both rules converge in the slider grid.
-    from psr.area import _part_polygons, valid_parts
-
     tb, (braw, binside) = timed(lambda: ws.workspace_areas(s, base, POLYGON), 5)
     margin = ws.margins(s, base)
     whole, cut = ws.boundary_cells(s.cells, margin)
 
     def plain_boundary():
-        parts = _part_polygons(valid_parts(s.cells, margin, cut))
-        return ws.shapely.union_all(np.concatenate([ws._polygons(s.cells, whole), parts])).intersection(POLYGON).area
+        parts = area.part_polygons(area.valid_parts(s.cells, margin, cut))
+        union = ws.shapely.union_all(np.concatenate([area.cell_polygons(s.cells, whole), parts]))
+        return union.intersection(POLYGON).area
 
     tpb, pb = timed(plain_boundary, 1)
     print(f"Eq. 14 + 16 boundary area in polygon: fast {tb * 1e3:.1f} ms, plain union of the same pieces "

@@ -1,8 +1,14 @@
-"""The area engine on shapely: the union of the grid cells' images (the path psr takes
-without a C compiler, and the region's geometry; the compiled engine is
-``psr/_geometry.c``, the method is in :mod:`psr.workspace`'s docstring). The cells'
-images, their exact union by parts (and its part inside a polygon), and the
-boundary rule's valid parts: functions of the cells and masks they are given, nothing else.
+"""The cells' images and the area engine on shapely: the union of the grid cells' images
+(the path psr takes without a C compiler, and the region's geometry; the compiled engine
+is ``psr/_geometry.c``, the method is in :mod:`psr.workspace`'s docstring).
+
+What :mod:`psr.workspace` builds on (public): :class:`Cells`, the images of a grid's
+cells (:func:`cell_images`, each cell's :func:`corner` values, :func:`cell_mask`); the
+cells as polygons (:func:`cell_polygons`) and their exact union by parts
+(:func:`cell_union`, the area inside a polygon :func:`area_inside`); the boundary rule's
+valid parts of cut cells (:func:`valid_parts`, as polygons :func:`part_polygons`) and
+its areas (:func:`boundary_rule_areas`). Functions of the cells and masks they are
+given, nothing else; the rest (the tiled union, GEOS's robustness fallbacks) is private.
 """
 
 from __future__ import annotations
@@ -11,21 +17,20 @@ import math
 from dataclasses import dataclass
 from functools import cached_property
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 import shapely
 
-if TYPE_CHECKING:
-    from .workspace import Sweep
+from . import compiled
 
 #: Corner k = 0..3 of cell (i, j) is grid point (i + di, j + dj): counter-clockwise in grid order.
 _CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
 
 
 @dataclass(frozen=True, eq=False)
-class _Cells:
-    """The images of the grid cells, computed once per sweep."""
+class Cells:
+    """The images of the cells of an (n, n) grid of (roll, pitch) points in degrees,
+    computed once per sweep (:func:`cell_images`); cell (i, j) has corners (i, j),
+    (i + 1, j), (i + 1, j + 1), (i, j + 1), counter-clockwise in grid order."""
 
     roll: np.ndarray  # (n, n) the grid's images
     pitch: np.ndarray
@@ -39,12 +44,12 @@ class _Cells:
     @cached_property
     def x(self) -> np.ndarray:
         """(4, n-1, n-1) roll of corner k of each cell."""
-        return np.stack([_corner(self.roll, k) for k in range(4)])
+        return np.stack([corner(self.roll, k) for k in range(4)])
 
     @cached_property
     def y(self) -> np.ndarray:
         """(4, n-1, n-1) pitch of corner k of each cell."""
-        return np.stack([_corner(self.pitch, k) for k in range(4)])
+        return np.stack([corner(self.pitch, k) for k in range(4)])
 
     @cached_property
     def kind(self) -> np.ndarray:
@@ -58,7 +63,8 @@ class _Cells:
                          for di, dj in _CORNERS], axis=1)
 
 
-def _corner(values: np.ndarray, k: int) -> np.ndarray:
+def corner(values: np.ndarray, k: int) -> np.ndarray:
+    """The values of an (n, n) grid at corner k = 0..3 of every cell, (n-1, n-1)."""
     di, dj = _CORNERS[k]
     n = values.shape[0]
     return values[di: n - 1 + di, dj: n - 1 + dj]
@@ -69,10 +75,50 @@ def cell_mask(valid: np.ndarray) -> np.ndarray:
     return valid[:-1, :-1] & valid[1:, :-1] & valid[1:, 1:] & valid[:-1, 1:]
 
 
-def _polygons(cells: _Cells, mask: np.ndarray) -> np.ndarray:
-    """Cell images as valid polygons: regular cells as quadrilaterals, folded ones as the
-    two triangles (p0, p1, p2) and (p0, p2, p3), since a twisted quadrilateral is not a
-    valid polygon (the same two triangles make up a regular cell)."""
+def cell_images(r: np.ndarray, p: np.ndarray, home: tuple[int, int]) -> Cells:
+    """The images of the cells of a grid of (roll, pitch) points in degrees, ``r`` and
+    ``p`` (n, n) each; the sheet's orientation is that of cell ``home`` (where it has an
+    area). Compiled where a C compiler is there (``psr/_geometry.c``), else numpy."""
+    i0, j0 = home
+    lib = compiled.library()
+    if lib is not None:
+        n = r.shape[0]
+        area = np.empty((n - 1, n - 1))
+        kind = np.empty((n - 1, n - 1), np.int8)
+        lower, upper = np.empty((2, n - 1, n - 1)), np.empty((2, n - 1, n - 1))
+        orientation = lib.psr_cells(n, np.ascontiguousarray(r), np.ascontiguousarray(p), i0 * (n - 1) + j0,
+                                    area, kind, lower, upper)
+        return Cells(r, p, area, kind == 1, kind == -1, lower, upper, orientation)
+    # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
+    # throughout (strided reductions over a corner axis cost ten times more).
+    xs = [corner(r, k) for k in range(4)]
+    ys = [corner(p, k) for k in range(4)]
+    ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
+    ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
+    turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
+    signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
+    home = signed[i0, j0]
+    with np.errstate(invalid="ignore"):
+        if np.isfinite(home) and home != 0:
+            orientation = 1.0 if home > 0 else -1.0
+        else:
+            orientation = 1.0 if np.sum(signed > 0) >= np.sum(signed < 0) else -1.0
+        regular = reversed_ = np.ones_like(signed, bool)
+        for t in turns:
+            regular = regular & (t * orientation > 0)
+            reversed_ = reversed_ & (t * orientation < 0)
+    x, y = np.stack(xs), np.stack(ys)
+    lower = np.stack([x.min(axis=0), y.min(axis=0)])
+    upper = np.stack([x.max(axis=0), y.max(axis=0)])
+    return Cells(r, p, np.abs(signed), regular, reversed_, lower, upper, orientation)
+
+
+def cell_polygons(cells: Cells, mask: np.ndarray) -> np.ndarray:
+    """The images of the cells in ``mask`` ((n-1, n-1) bool) as an array of valid shapely
+    polygons (their plain union is the reference the exact areas are tested against):
+    regular cells as quadrilaterals, folded ones as the two triangles (p0, p1, p2) and
+    (p0, p2, p3), since a twisted quadrilateral is not a valid polygon (the same two
+    triangles make up a regular cell)."""
     regular = mask & cells.regular
     folded = cells.quads(mask & ~cells.regular)
     tri = np.concatenate([folded[:, [0, 1, 2]], folded[:, [0, 2, 3]]])
@@ -82,7 +128,7 @@ def _polygons(cells: _Cells, mask: np.ndarray) -> np.ndarray:
     return np.concatenate([shapely.polygons(cells.quads(regular)), shapely.polygons(tri)])
 
 
-def _tiled_union(cells: _Cells, mask: np.ndarray):
+def _tiled_union(cells: Cells, mask: np.ndarray):
     """Union of convex cells of one orientation.
 
     Where they tile the plane edge to edge, their coverage union is exact and far cheaper
@@ -136,8 +182,9 @@ def _union_parts(parts):
         return shapely.union_all(parts, grid_size=1e-9)
 
 
-def _union(cells: _Cells, mask: np.ndarray):
-    """Exact union of the images of the masked cells: convex cells by orientation and
+def cell_union(cells: Cells, mask: np.ndarray):
+    """Exact union of the images of the cells in ``mask`` ((n-1, n-1) bool), a shapely
+    geometry in degrees: convex cells by orientation and
     edge-connected group (:func:`_tiled_union`), twisted cells as triangles."""
     from scipy import ndimage  # only this path needs it (scipy's import is a fifth of a second)
 
@@ -147,7 +194,7 @@ def _union(cells: _Cells, mask: np.ndarray):
         parts += [_tiled_union(cells, labels == k) for k in range(1, count + 1)]
     twisted = mask & ~cells.regular & ~cells.reversed
     if twisted.any():
-        parts.append(shapely.union_all(_polygons(cells, twisted)))
+        parts.append(shapely.union_all(cell_polygons(cells, twisted)))
     return _union_parts(parts)
 
 
@@ -162,7 +209,7 @@ def _crossing(a, b, k):
     return (a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1]), m)
 
 
-def valid_parts(cells: _Cells, margin: np.ndarray, cut: np.ndarray) -> list[np.ndarray]:
+def valid_parts(cells: Cells, margin: np.ndarray, cut: np.ndarray) -> list[np.ndarray]:
     """The valid parts of the cut cells, each a (k, 2) array of (roll, pitch) vertices,
     counter-clockwise: on each triangle (p0 p1 p2), (p0 p2 p3) of a cell, the image clipped
     by every margin taken linear on it (the method of psr/_geometry.c's valid_part, written
@@ -196,8 +243,9 @@ def valid_parts(cells: _Cells, margin: np.ndarray, cut: np.ndarray) -> list[np.n
     return parts
 
 
-def _part_polygons(parts: list[np.ndarray]) -> np.ndarray:
-    """Valid parts (vertex arrays of any length) as an array of shapely polygons."""
+def part_polygons(parts: list[np.ndarray]) -> np.ndarray:
+    """Valid parts (:func:`valid_parts`: (k, 2) vertex arrays of any length) as an array
+    of shapely polygons."""
     out = np.empty(len(parts), dtype=object)
     out[:] = [shapely.Polygon(p) for p in parts]
     return out
@@ -216,25 +264,27 @@ def _robust_union(polygons: np.ndarray):
         return shapely.union_all(shapely.make_valid(polygons), grid_size=1e-9)
 
 
-def _area_inside(geom, polygon) -> float:
-    """Area of ``geom`` inside ``polygon``, settling GEOS's robustness failures."""
+def area_inside(geom, polygon) -> float:
+    """Area (deg^2) of ``geom`` inside ``polygon`` (shapely geometries), settling GEOS's
+    robustness failures."""
     try:
         return float(_intersection(geom, polygon).area)
     except shapely.errors.GEOSException:
         return float(shapely.intersection(shapely.make_valid(geom), shapely.make_valid(polygon), grid_size=1e-9).area)
 
 
-def _boundary_area(cells: _Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray,
+def boundary_rule_areas(cells: Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray,
                    polygon) -> tuple[float, float]:
-    """(area, area inside ``polygon``) of the whole cells and the cut cells' valid parts, on
-    shapely: the whole area summed where every cell is regular and they form one piece
+    """(area, area inside ``polygon``) in deg^2 of the boundary rule without a compiler:
+    the cells in ``whole`` and the valid parts of those in ``cut`` ((n-1, n-1) bool each,
+    ``margin`` (K, n, n) as :func:`psr.workspace.margins`), on shapely: the whole area summed where every cell is regular and they form one piece
     (they tile), else their union; the area inside the polygon always from the union (a
     cell-by-cell clip mishandles cells along the polygon's edges)."""
     from scipy import ndimage
 
-    parts = _part_polygons(valid_parts(cells, margin, cut))
+    parts = part_polygons(valid_parts(cells, margin, cut))
     both = whole | cut
     tiles = not (both & ~cells.regular).any() and ndimage.label(both)[1] <= 1
-    geom = None if tiles and polygon is None else _robust_union(np.concatenate([_polygons(cells, whole), parts]))
+    geom = None if tiles and polygon is None else _robust_union(np.concatenate([cell_polygons(cells, whole), parts]))
     raw = float(cells.area[whole].sum() + shapely.area(parts).sum()) if tiles else float(geom.area)
-    return raw, (_area_inside(geom, polygon) if polygon is not None else 0.0)
+    return raw, (area_inside(geom, polygon) if polygon is not None else 0.0)

@@ -47,9 +47,7 @@ import numpy as np
 import shapely
 
 from . import compiled, model
-# the shapely engine, psr.area (re-exported: tests use them)
-from .area import (_area_inside, _boundary_area, _Cells, _corner, _intersection, _polygons,  # noqa: F401
-                   _union, cell_mask)
+from .area import Cells, area_inside, boundary_rule_areas, cell_images, cell_mask, cell_polygons, cell_union, corner
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
@@ -187,49 +185,12 @@ class Sweep:
         return ok
 
     @cached_property
-    def cells(self) -> _Cells:
+    def cells(self) -> Cells:
         # The orientation of the sheet through the home pose (the cell at the grid point
         # nearest it): the map is regular there, and the workspace is that sheet.
         h = self.grid.heights
         i0 = min(int(np.argmin(np.abs(h - self.grid.h1))), len(h) - 2)
         return cell_images(self.roll_deg, self.pitch_deg, (i0, i0))
-
-
-def cell_images(r: np.ndarray, p: np.ndarray, home: tuple[int, int]) -> _Cells:
-    """The images of the cells of a grid of (roll, pitch) points, (n, n) each; the sheet's
-    orientation is that of cell ``home`` (where it has an area)."""
-    i0, j0 = home
-    lib = compiled.library()
-    if lib is not None:
-        n = r.shape[0]
-        area = np.empty((n - 1, n - 1))
-        kind = np.empty((n - 1, n - 1), np.int8)
-        lower, upper = np.empty((2, n - 1, n - 1)), np.empty((2, n - 1, n - 1))
-        orientation = lib.psr_cells(n, np.ascontiguousarray(r), np.ascontiguousarray(p), i0 * (n - 1) + j0,
-                                    area, kind, lower, upper)
-        return _Cells(r, p, area, kind == 1, kind == -1, lower, upper, orientation)
-    # Corners k = 0..3 of every cell, counter-clockwise in grid order; 2-D arrays
-    # throughout (strided reductions over a corner axis cost ten times more).
-    xs = [_corner(r, k) for k in range(4)]
-    ys = [_corner(p, k) for k in range(4)]
-    ex = [xs[(k + 1) % 4] - xs[k] for k in range(4)]
-    ey = [ys[(k + 1) % 4] - ys[k] for k in range(4)]
-    turns = [ex[k] * ey[(k + 1) % 4] - ey[k] * ex[(k + 1) % 4] for k in range(4)]
-    signed = 0.5 * sum(xs[k] * ys[(k + 1) % 4] - xs[(k + 1) % 4] * ys[k] for k in range(4))
-    home = signed[i0, j0]
-    with np.errstate(invalid="ignore"):
-        if np.isfinite(home) and home != 0:
-            orientation = 1.0 if home > 0 else -1.0
-        else:
-            orientation = 1.0 if np.sum(signed > 0) >= np.sum(signed < 0) else -1.0
-        regular = reversed_ = np.ones_like(signed, bool)
-        for t in turns:
-            regular = regular & (t * orientation > 0)
-            reversed_ = reversed_ & (t * orientation < 0)
-    x, y = np.stack(xs), np.stack(ys)
-    lower = np.stack([x.min(axis=0), y.min(axis=0)])
-    upper = np.stack([x.max(axis=0), y.max(axis=0)])
-    return _Cells(r, p, np.abs(signed), regular, reversed_, lower, upper, orientation)
 
 
 def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[str, np.ndarray]:
@@ -363,8 +324,8 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
     mask = cell_mask(valid)
     cells = sweep.cells
     if method == "union":
-        geom = shapely.union_all(_polygons(cells, mask))
-        return float((geom if polygon is None else _intersection(geom, polygon)).area)
+        geom = shapely.union_all(cell_polygons(cells, mask))
+        return float(geom.area) if polygon is None else area_inside(geom, polygon)
     if method not in ("fast", "shapely"):
         raise ValueError(f"method must be 'fast', 'shapely' or 'union', got {method!r}")
     if method == "fast" and compiled.library() is not None and (polygon is None or _rings(polygon) is not None):
@@ -374,8 +335,8 @@ def area(sweep: Sweep, valid: np.ndarray, polygon: shapely.Polygon | None = None
     # add up); anything else, and the area inside a polygon, from the exact union by parts.
     if polygon is None and not (mask & ~cells.regular).any() and pieces(valid) == 1:
         return float(cells.area[mask].sum())
-    geom = _union(cells, mask)
-    return float(geom.area) if polygon is None else _area_inside(geom, polygon)
+    geom = cell_union(cells, mask)
+    return float(geom.area) if polygon is None else area_inside(geom, polygon)
 
 
 #: How a workspace's area is measured (config key ``area``, docs/workspace.md): ``cells``,
@@ -437,7 +398,7 @@ def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | No
     return np.concatenate([base, ball], axis=-1)
 
 
-def boundary_cells(cells: _Cells, margin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def boundary_cells(cells: Cells, margin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(whole, cut) cell masks of the boundary rule: whole where every margin holds at the
     four corners (the cell rule's cells), cut where one to three corners are valid and
     every margin is a number at all four (the cut cells' valid parts are interpolated).
@@ -462,7 +423,7 @@ def workspace_areas(sweep: Sweep, constraints: Constraints, polygon: shapely.Pol
     return boundary_areas(sweep.cells, margins(sweep, constraints, gamma_deg), polygon)
 
 
-def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
+def boundary_areas(cells: Cells, margin: np.ndarray, polygon: shapely.Polygon | None = None) -> tuple[float, float]:
     """(area, area inside ``polygon``) of the boundary rule: the union of the whole cells'
     images and the cut cells' valid parts (``margin`` (K, n, n), :func:`margins`), exact
     as :func:`areas` is for whole cells (every cell and part in one boundary-formula union)."""
@@ -474,7 +435,7 @@ def boundary_areas(cells: _Cells, margin: np.ndarray, polygon: shapely.Polygon |
     rings = _rings(polygon) if polygon is not None else []
     if lib is None or rings is None:
         whole, cut = boundary_cells(cells, margin)
-        return _boundary_area(cells, margin, whole, cut, polygon)
+        return boundary_rule_areas(cells, margin, whole, cut, polygon)
     k, n = len(margin), cells.roll.shape[0]
     flat = np.ascontiguousarray(np.moveaxis(margin, 0, -1)).reshape(-1) if k else np.zeros(1)  # point-major
     whole, cut = np.empty((2, n - 1, n - 1), np.int8)
@@ -519,8 +480,8 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
     # rules; where a valid cell is not regular the angle takes the exact union.
     base = sweep.valid(base_constraints)
     cells = sweep.cells
-    lo = np.maximum.reduce([_corner(sweep.gamma_min_deg, k) for k in range(4)])
-    hi = np.minimum.reduce([_corner(sweep.gamma_max_deg, k) for k in range(4)])
+    lo = np.maximum.reduce([corner(sweep.gamma_min_deg, k) for k in range(4)])
+    hi = np.minimum.reduce([corner(sweep.gamma_max_deg, k) for k in range(4)])
     lo[~cell_mask(base)] = np.nan
     base_margin = _point_margins(sweep, base_constraints)
     k0 = base_margin.shape[-1]
@@ -574,11 +535,11 @@ def region(sweep: Sweep, valid: np.ndarray) -> Workspace:
     mask = cell_mask(valid)
     if not mask.any():
         return Workspace(shapely.Polygon(), 0.0, 0, 0, (math.nan, math.nan), (math.nan, math.nan))
-    # The exact union by parts (psr.area._union): each edge-connected group of convex
+    # The exact union by parts (psr.area.cell_union): each edge-connected group of convex
     # cells of one orientation by a coverage union, checked against its cells' areas
     # (a pleat that overlaps itself is split until it is not), the twisted cells' triangles
     # by a general union, snapped where GEOS finds the parts' shared edges non-noded.
-    geom = _union(cells, mask)
+    geom = cell_union(cells, mask)
     if not geom.is_valid:
         geom = shapely.make_valid(geom)
     parts = list(getattr(geom, "geoms", [geom]))

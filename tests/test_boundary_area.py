@@ -8,11 +8,10 @@ import numpy as np
 import pytest
 import shapely
 
-from psr import Design, compiled
+from psr import Design, area, compiled
 from psr import workspace as ws
-from psr.area import _part_polygons, valid_parts
 
-from test_workspace import CASES, PAPER_POLYGON, sweeps  # noqa: F401 (a shared fixture)
+from helpers import CASES, PAPER_POLYGON  # the sweeps fixture: conftest.py
 
 # Exact to rounding, as the cell rule's fast area is (tests/test_workspace.py).
 FAST_RTOL = 1e-9
@@ -22,7 +21,7 @@ def identity_cells(n, half=1.0):
     """A grid mapped to the plane by the identity: roll = x[i], pitch = y[j] on [-half, half]^2."""
     x = np.linspace(-half, half, n)
     roll, pitch = np.meshgrid(x, x, indexing="ij")
-    return ws.cell_images(np.ascontiguousarray(roll), np.ascontiguousarray(pitch), (n // 2, n // 2)), roll, pitch
+    return area.cell_images(np.ascontiguousarray(roll), np.ascontiguousarray(pitch), (n // 2, n // 2)), roll, pitch
 
 
 def cap_area(radius, a):
@@ -93,7 +92,7 @@ def test_a_margin_that_holds_everywhere_changes_nothing(engine):
 
 
 @pytest.mark.parametrize("name, constraints", CASES)
-def test_boundary_area_equals_the_plain_union_of_its_pieces(sweeps, name, constraints):  # noqa: F811
+def test_boundary_area_equals_the_plain_union_of_its_pieces(sweeps, name, constraints):
     """On folded, disjoint and holed workspaces, the compiled boundary area is the plain
     shapely union of the whole cells and the cut cells' valid parts (computed by the
     second implementation, psr.area.valid_parts), inside the scoring polygon too; it is
@@ -102,8 +101,8 @@ def test_boundary_area_equals_the_plain_union_of_its_pieces(sweeps, name, constr
     s = sweeps[name]
     margin = ws.margins(s, constraints)
     whole, cut = ws.boundary_cells(s.cells, margin)
-    parts = _part_polygons(valid_parts(s.cells, margin, cut))
-    plain = shapely.union_all(np.concatenate([ws._polygons(s.cells, whole), parts]))
+    parts = area.part_polygons(area.valid_parts(s.cells, margin, cut))
+    plain = shapely.union_all(np.concatenate([area.cell_polygons(s.cells, whole), parts]))
     polygon = ws.scoring_polygon(PAPER_POLYGON)
     raw, inside = ws.workspace_areas(s, constraints, polygon)
     assert raw == pytest.approx(plain.area, rel=FAST_RTOL)
@@ -115,7 +114,7 @@ def test_boundary_area_equals_the_plain_union_of_its_pieces(sweeps, name, constr
         assert (raw, inside) == pytest.approx((cells_raw, cells_inside), rel=FAST_RTOL)
 
 
-def test_shapely_path_equals_compiled(sweeps, monkeypatch):  # noqa: F811
+def test_shapely_path_equals_compiled(sweeps, monkeypatch):
     """The path without a compiler gives the compiled boundary areas."""
     s = sweeps["built"]
     polygon = ws.scoring_polygon(PAPER_POLYGON)
@@ -126,7 +125,7 @@ def test_shapely_path_equals_compiled(sweeps, monkeypatch):  # noqa: F811
         assert ws.workspace_areas(s, c, polygon) == pytest.approx(want, rel=FAST_RTOL)
 
 
-def test_mounting_angle_pass_equals_one_angle_at_a_time(sweeps):  # noqa: F811
+def test_mounting_angle_pass_equals_one_angle_at_a_time(sweeps):
     """The study's one pass over the mounting angles gives, per angle, each rule's area as
     scored on its own (the folded angles through the exact union)."""
     s = sweeps["built"]
@@ -187,7 +186,7 @@ def unit_grid(n):
     """The identity map on the integer grid 0..n-1: cell (i, j) is the unit square at (i, j)."""
     x = np.arange(float(n))
     roll, pitch = np.meshgrid(x, x, indexing="ij")
-    return ws.cell_images(np.ascontiguousarray(roll), np.ascontiguousarray(pitch), (n // 2 - 1, n // 2 - 1)), roll
+    return area.cell_images(np.ascontiguousarray(roll), np.ascontiguousarray(pitch), (n // 2 - 1, n // 2 - 1)), roll
 
 
 @pytest.mark.parametrize("polygon, want", [
@@ -217,7 +216,7 @@ def test_the_union_of_regular_parts_is_their_sum():
         whole, cut = ws.boundary_cells(s.cells, margin)
         if ((whole | cut) & ~s.cells.regular).any() or ws.pieces(s.valid(bj, g)) != 1:
             continue
-        exact = s.cells.area[whole].sum() + sum(shapely.Polygon(p).area for p in valid_parts(s.cells, margin, cut))
+        exact = s.cells.area[whole].sum() + sum(shapely.Polygon(p).area for p in area.valid_parts(s.cells, margin, cut))
         assert ws.workspace_areas(s, bj, gamma_deg=g)[0] == pytest.approx(exact, rel=1e-12)
         checked += 1
     assert checked >= 3

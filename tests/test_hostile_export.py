@@ -20,75 +20,15 @@ import pytest
 import yaml
 
 from psr import export, files, motion, motionfile
-from psr.cli import main
 from psr.inverse import InverseSolver, OutOfReach
 from psr.rig import Limits
 
 from conftest import SMALL_RIG_CONFIG
+from helpers import edit_header, one_line, rehash, run, snapshot
 
 
-# -- shared material -------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def world(solver, tmp_path_factory):
-    """A config, its lookup table, a short profile and the motion files exported from it."""
-    d = tmp_path_factory.mktemp("hostile")
-    cfg = d / "config.yaml"
-    cfg.write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
-    table = d / "table.npz"
-    solver.table.save(table)
-    t = np.arange(120) / 10
-    profile = motion.Profile(t, 8 * np.sin(0.6 * t), 5 * np.sin(0.4 * t + 1), 0.3 * np.sin(0.5 * t),
-                             {"tick_hz": 10.0, "generator": "test"})
-    prof = d / "p.profile.csv"
-    motion.write_profile(profile, prof)
-    steps, gcode = d / "p.steps.csv", d / "p.gcode"
-    export.export(solver, profile, {"steps": steps, "gcode": gcode}, source=str(prof))
-    return {"dir": d, "cfg": cfg, "table": table, "profile": profile, "prof": prof, "steps": steps, "gcode": gcode,
-            "rig": ["--config", str(cfg), "--table", str(table)]}
-
-
-def snapshot(folder: Path) -> dict:
-    """Every file below ``folder`` with its bytes (symlinks as their target text)."""
-    out = {}
-    for p in sorted(folder.rglob("*")):
-        if p.is_symlink():
-            out[str(p)] = ("link", os.readlink(p))
-        elif p.is_file():
-            out[str(p)] = p.read_bytes()
-    return out
-
-
-def run(argv, capsys) -> tuple[int, str, str]:
-    code = main([str(a) for a in argv])
-    cap = capsys.readouterr()
-    return code, cap.out, cap.err
-
-
-def one_line(err: str) -> str:
-    lines = [line for line in err.splitlines() if line.strip()]
-    assert len(lines) == 1, f"expected one line on stderr, got {err!r}"
-    assert "Traceback" not in err
-    return lines[0]
-
-
-def rehash(text: str, prefix: str = "#") -> str:
-    """A file's text with its sha256 line recomputed: what an attacker can always do."""
-    lines = text[:-1].split("\n")
-    k = next(i for i, line in enumerate(lines) if line.startswith(f"{prefix} sha256:"))
-    rest = lines[:k] + lines[k + 1:]
-    digest = hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest()
-    return "\n".join(rest[:k] + [f"{prefix} sha256: {digest}"] + rest[k:]) + "\n"
-
-
-def edit_header(text: str, key: str, value, prefix: str = "#") -> str:
-    out = []
-    for line in text.split("\n"):
-        if line.startswith(f"{prefix} {key}:"):
-            line = f"{prefix} {key}: {json.dumps(value)}"
-        out.append(line)
-    return "\n".join(out)
-
+# -- shared material (the world fixture: conftest.py; snapshot, run, one_line, rehash,
+# edit_header: helpers.py) ---------------------------------------------------------------
 
 def body_rows(text: str) -> tuple[list[str], list[list[int]]]:
     lines = text[:-1].split("\n")

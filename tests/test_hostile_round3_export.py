@@ -20,7 +20,7 @@ from psr.rig import rig_from_config
 from psr.safety import UnsafeProfile
 
 from conftest import SMALL_RIG_CONFIG
-from test_hostile_export import edit_header, one_line, rehash, run, snapshot, world  # noqa: F401 (fixture)
+from helpers import edit_header, one_line, rehash, run, snapshot  # the world fixture: conftest.py
 
 
 def _gcode(world) -> str:

@@ -16,7 +16,7 @@ import yaml
 from psr import motion, motionfile
 
 from conftest import SMALL_RIG_CONFIG
-from test_hostile_export import one_line, run, world  # noqa: F401 (fixture)
+from helpers import one_line, run  # the world fixture: conftest.py
 
 
 def _profile_like(world, path, *, heave_shift=0.0, tick_hz=None):

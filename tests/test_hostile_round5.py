@@ -14,7 +14,7 @@ import pytest
 
 from psr import cli, lookup, motionfile
 
-from test_hostile_export import one_line, rehash, run, world  # noqa: F401 (fixture)
+from helpers import one_line, rehash, run  # the world fixture: conftest.py
 
 
 def _lines(world):

@@ -15,7 +15,7 @@ import pytest
 from psr import files, motion
 from psr.cli import _motion_format
 
-from test_hostile_export import one_line, run, world  # noqa: F401 (fixture)
+from helpers import one_line, run  # the world fixture: conftest.py
 
 STEPS_HEAD = '# format: "psr-steps/2"\n# tick_hz: 10.0\n'
 

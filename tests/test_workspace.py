@@ -5,33 +5,14 @@ import pytest
 import shapely
 from shapely import affinity
 
-from psr import Design, model
+from psr import Design, area, model
 from psr import workspace as ws
 
-PAPER_POLYGON = [(-3.84, 54.0), (3.84, 54.0), (44.02, -29.71), (38.26, -38.0), (-38.26, -38.0), (-44.02, -29.71)]
-COARSE = ws.SliderGrid(n=100)
+from helpers import CASES, PAPER_POLYGON  # the sweeps fixture: conftest.py
 
 # The fast path is exact (docs/workspace.md): it and the plain union differ by rounding,
 # below 1e-14 of the area over the study's range of designs (benchmarks/bench_workspace.py).
 FAST_RTOL = 1e-9
-
-
-@pytest.fixture(scope="module")
-def sweeps():
-    designs = {"nominal": Design(1.0, 1.0), "built": Design(0.975, 1.15), "fig3b": Design(1.1, 1.15),
-               "small platform": Design(1.0, 0.6), "big platform": Design(0.6, 1.4)}
-    return {name: ws.sweep(d, COARSE) for name, d in designs.items()}
-
-
-CASES = [
-    ("nominal", ws.Constraints(eq16=None)),                       # folded corners (kinematic lock)
-    ("nominal", ws.Constraints()),
-    ("built", ws.Constraints(ball_joint=True)),
-    ("fig3b", ws.Constraints()),                                  # disjoint
-    ("fig3b", ws.Constraints(eq15=True, eq16=None)),              # holes
-    ("small platform", ws.Constraints(eq14=False, eq16=None)),
-    ("big platform", ws.Constraints(eq16=None)),
-]
 
 
 @pytest.mark.parametrize("name, constraints", CASES)
@@ -39,7 +20,7 @@ def test_fast_area_equals_plain_union(sweeps, name, constraints):
     s = sweeps[name]
     valid = s.valid(constraints)
     polygon = ws.scoring_polygon(PAPER_POLYGON)
-    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(valid)))  # every cell, one union
+    plain = shapely.union_all(area.cell_polygons(s.cells, ws.cell_mask(valid)))  # every cell, one union
     assert plain.area > 100
     assert ws.area(s, valid, method="union") == pytest.approx(plain.area, rel=1e-12)
     assert ws.area(s, valid) == pytest.approx(plain.area, rel=FAST_RTOL)
@@ -197,7 +178,7 @@ def test_shapely_fallback_equals_plain_union(sweeps, name, constraints):
     s = sweeps[name]
     valid = s.valid(constraints)
     polygon = ws.scoring_polygon(PAPER_POLYGON)
-    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(valid)))
+    plain = shapely.union_all(area.cell_polygons(s.cells, ws.cell_mask(valid)))
     assert ws.area(s, valid, method="shapely") == pytest.approx(plain.area, rel=FAST_RTOL)
     assert ws.area(s, valid, polygon, method="shapely") == pytest.approx(plain.intersection(polygon).area, rel=FAST_RTOL)
 
@@ -208,7 +189,7 @@ def test_compiled_area_on_the_study_grid():
     holes or not)."""
     s = ws.sweep(Design(1.2, 0.55))
     valid = s.valid(ws.Constraints())
-    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(valid)))
+    plain = shapely.union_all(area.cell_polygons(s.cells, ws.cell_mask(valid)))
     polygon = ws.scoring_polygon(PAPER_POLYGON)
     notched = ws.scoring_polygon([(-40, -35), (40, -35), (40, 50), (0, 10), (-40, 50)])  # not convex
     raw, inside = ws.areas(s, valid, polygon)
@@ -341,7 +322,7 @@ def test_pleated_workspaces_are_counted_once(design, grid, constraints, engine, 
 
     s = ws.sweep(design, grid)
     v = s.valid(constraints)
-    plain = shapely.union_all(ws._polygons(s.cells, ws.cell_mask(v)))
+    plain = shapely.union_all(area.cell_polygons(s.cells, ws.cell_mask(v)))
     polygon = ws.scoring_polygon([(-60, -60), (60, -60), (60, 60), (-60, 60)])
     inside = plain.intersection(polygon).area
     if engine == "shapely":
