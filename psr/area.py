@@ -184,8 +184,8 @@ def _union_parts(parts):
 
 def cell_union(cells: Cells, mask: np.ndarray):
     """Exact union of the images of the cells in ``mask`` ((n-1, n-1) bool), a shapely
-    geometry in degrees: convex cells by orientation and
-    edge-connected group (:func:`_tiled_union`), twisted cells as triangles."""
+    geometry in degrees: convex cells by orientation and edge-connected group (a
+    coverage union each, split where a pleat overlaps itself), twisted cells as triangles."""
     from scipy import ndimage  # only this path needs it (scipy's import is a fifth of a second)
 
     parts = []
@@ -274,12 +274,13 @@ def area_inside(geom, polygon) -> float:
 
 
 def boundary_rule_areas(cells: Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray,
-                   polygon) -> tuple[float, float]:
+                        polygon) -> tuple[float, float]:
     """(area, area inside ``polygon``) in deg^2 of the boundary rule without a compiler:
-    the cells in ``whole`` and the valid parts of those in ``cut`` ((n-1, n-1) bool each,
-    ``margin`` (K, n, n) as :func:`psr.workspace.margins`), on shapely: the whole area summed where every cell is regular and they form one piece
-    (they tile), else their union; the area inside the polygon always from the union (a
-    cell-by-cell clip mishandles cells along the polygon's edges)."""
+    the cells in ``whole`` and the valid parts of those in ``cut`` ((n-1, n-1) bool each;
+    ``margin`` (K, n, n) as :func:`psr.workspace.margins`), on shapely. The whole area is
+    summed where every cell is regular and they form one piece (they tile), else their
+    union; the area inside the polygon always from the union (a cell-by-cell clip
+    mishandles cells along the polygon's edges)."""
     from scipy import ndimage
 
     parts = part_polygons(valid_parts(cells, margin, cut))

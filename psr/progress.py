@@ -5,8 +5,9 @@ profile's sea).
 A bar is drawn on stderr only when stderr is a terminal: never under ``psr --quiet``
 (:func:`set_quiet`), never with ``PSR_QUIET`` set in the environment, never inside a
 workflow job (its output goes to its log: :func:`psr.joblog.start` sets quiet), and
-never when output is captured (tests, pipes, files). Drawn or not, a bar changes nothing else: the same work, the same output
-on stdout. The bar is tqdm's, cleared when it ends (``leave=False``).
+never when output is captured (tests, pipes, files). Drawn or not, a bar changes nothing
+else: the same work, the same output on stdout. The bar is tqdm's, cleared when it ends
+(``leave=False``).
 """
 
 from __future__ import annotations
