@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from psr import files, motion
-from psr.cli import _motion_format
+from psr.cli.motion import motion_format
 
 from test_hostile_export import one_line, run, world  # noqa: F401 (fixture)
 
@@ -144,7 +144,7 @@ def test_psr_animation_is_a_figure_it_wrote(tmp_path, solver):
 @pytest.mark.parametrize("ext", [".ngc", ".tap", ".gc", ".cnc", ".NGC"])
 def test_gcode_like_names_get_gcode(ext):
     """b: `psr export boat.csv --out b.ngc` wrote '# format: psr-steps/2'."""
-    assert _motion_format(f"b{ext}", None) == "gcode"
+    assert motion_format(f"b{ext}", None) == "gcode"
 
 
 @pytest.mark.parametrize("name", ["v.gcode", "v.ngc", "v.steps.csv", "v.STEPS.CSV"])

@@ -518,7 +518,7 @@ def test_every_documented_size_example_is_runnable_as_written():
             if path:
                 assert (ROOT / path).is_file(), (where, line, path)
         cfg = psr_config.load(ROOT / args.config, check_sources=False)
-        name, spec = cli._size_spec(args, cfg)  # --requirement NAME must be in that config
+        name, spec = cli.size.size_spec(args, cfg)  # --requirement NAME must be in that config
         key = repr(sorted(spec.items()))
         if os.environ.get("PSR_EXAMPLES") == "1" and key not in screened:
             req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name, base_dir=ROOT)

@@ -238,7 +238,7 @@ def test_the_cli_and_the_workflow_refuse_the_same_configs(tmp_path, rig, refused
         assert not (tmp_path / "t.npz").exists()
     else:
         assert run.returncode == 0, run.stdout + run.stderr
-        cli._load_rig(argparse.Namespace(config=str(work / "units.yaml"), top6="reports/top6.csv"))
+        cli.rigs.load_rig(argparse.Namespace(config=str(work / "units.yaml"), top6="reports/top6.csv"))
 
 
 SMALL_TABLE = {"rig": {"lookup_table": {"increments": 200}}}
