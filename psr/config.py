@@ -229,9 +229,9 @@ def _check_masses_and_motor(rig: dict) -> None:
         try:
             make()
         except DynamicsError as err:
-            name, _, problem = str(err).partition(": ")
+            name = err.key or ""
             key = next((name.replace(a, b, 1) for a, b in _DYNAMICS_KEYS.items() if name.startswith(a)), what)
-            raise Invalid(key, problem or str(err)) from None
+            raise Invalid(key, err.problem) from None
 
 
 # -- rig lengths in metres or in units of r -------------------------------------------
@@ -325,7 +325,7 @@ def _in_r(value_m: float, r_m: float) -> str:
 
 def _check_rig(cfg: dict) -> None:
     from .design import Design, DesignError
-    from .rig import Limits
+    from .rig import LimitError, Limits
 
     rig = cfg["rig"]
     _fill_lengths(cfg)
@@ -334,11 +334,9 @@ def _check_rig(cfg: dict) -> None:
     r = rig["rail_radius_m"]
     try:
         limits = Limits(**limits_in_metres(rig))
-    except ValueError as err:  # "limits.speed_mps: must be ..."
-        key, _, problem = str(err).partition(": ")
-        if key == "limits.rail_margin_m":
-            key = keys["rail_margin"][len("rig."):]
-        raise Invalid(f"rig.{key}", problem) from None
+    except LimitError as err:
+        key = keys["rail_margin"][len("rig."):] if err.key == "limits.rail_margin_m" else err.key
+        raise Invalid(f"rig.{key}", err.problem) from None
     _check_masses_and_motor(rig)
     lo, hi = lengths["rail_travel_m"]
     in_r = {k: v.endswith("_r") for k, v in keys.items()}

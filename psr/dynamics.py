@@ -46,24 +46,32 @@ from .forward import forward
 
 
 class DynamicsError(ValueError):
-    """Invalid masses, motor data or trajectory for the force computation."""
+    """Invalid masses, motor data or trajectory for the force computation.
+
+    ``key`` is the parameter at fault (``masses.payload_kg``, ``motor.efficiency``; None
+    where no one parameter is) and ``problem`` the message without it; the message is
+    ``"<key>: <problem>"``, or the problem alone without a key."""
+
+    def __init__(self, problem: str, key: str | None = None):
+        super().__init__(f"{key}: {problem}" if key else problem)
+        self.key, self.problem = key, problem
 
 
 def _finite(name: str, value, *, positive: bool = False, signed: bool = False) -> float:
     """``value`` as a finite float: > 0 where ``positive``, any sign where ``signed``,
     else >= 0; DynamicsError naming ``name``."""
     if isinstance(value, bool):
-        raise DynamicsError(f"{name}: must be a number, got {value!r}")
+        raise DynamicsError(f"must be a number, got {value!r}", key=name)
     try:
         value = float(value)
     except (TypeError, ValueError):
-        raise DynamicsError(f"{name}: must be a number, got {value!r}") from None
+        raise DynamicsError(f"must be a number, got {value!r}", key=name) from None
     if not math.isfinite(value):
-        raise DynamicsError(f"{name}: must be finite, got {value!r}")
+        raise DynamicsError(f"must be finite, got {value!r}", key=name)
     if positive and value <= 0:
-        raise DynamicsError(f"{name}: must be > 0, got {value!r}")
+        raise DynamicsError(f"must be > 0, got {value!r}", key=name)
     if value < 0 and not signed:
-        raise DynamicsError(f"{name}: must be >= 0, got {value!r}")
+        raise DynamicsError(f"must be >= 0, got {value!r}", key=name)
     return value
 
 
@@ -71,9 +79,9 @@ def _vector3(name: str, value, *, signed: bool) -> tuple[float, float, float]:
     try:
         items = list(value)
     except TypeError:
-        raise DynamicsError(f"{name}: must be three numbers, got {value!r}") from None
+        raise DynamicsError(f"must be three numbers, got {value!r}", key=name) from None
     if len(items) != 3:
-        raise DynamicsError(f"{name}: must be three numbers, got {value!r}")
+        raise DynamicsError(f"must be three numbers, got {value!r}", key=name)
     return tuple(_finite(f"{name}[{k}]", v, signed=signed) for k, v in enumerate(items))
 
 
@@ -128,8 +136,8 @@ class Masses:
                 value = _vector3(f"masses.{f.name}", value, signed=False)
                 a, b, c = sorted(value)
                 if c > a + b + 1e-12 * max(c, 1e-300):
-                    raise DynamicsError(f"masses.{f.name}: principal moments {value} break the triangle "
-                                        "inequality (the largest exceeds the sum of the others): no body has them")
+                    raise DynamicsError(f"principal moments {value} break the triangle inequality (the largest "
+                                        "exceeds the sum of the others): no body has them", key=f"masses.{f.name}")
             else:
                 value = _finite(f"masses.{f.name}", value, positive=f.name == "gravity_mps2")
             object.__setattr__(self, f.name, value)
@@ -475,24 +483,26 @@ class Motor:
         object.__setattr__(self, "rotor_inertia_kgm2", _finite("motor.rotor_inertia_kgm2", self.rotor_inertia_kgm2))
         eff = _finite("motor.efficiency", self.efficiency, positive=True)
         if eff > 1:
-            raise DynamicsError(f"motor.efficiency: must lie in (0, 1], got {self.efficiency!r}")
+            raise DynamicsError(f"must lie in (0, 1], got {self.efficiency!r}", key="motor.efficiency")
         object.__setattr__(self, "efficiency", eff)
         sf = _finite("motor.safety_factor", self.safety_factor, positive=True)
         if sf < 1:
-            raise DynamicsError(f"motor.safety_factor: must be >= 1, got {self.safety_factor!r}")
+            raise DynamicsError(f"must be >= 1, got {self.safety_factor!r}", key="motor.safety_factor")
         object.__setattr__(self, "safety_factor", sf)
         try:
             curve = np.array(self.pullout_curve, dtype=float)
         except (TypeError, ValueError):
-            raise DynamicsError(f"motor.pullout_curve: must be [[rev/s, N m], ...], got {self.pullout_curve!r}") from None
+            raise DynamicsError(f"must be [[rev/s, N m], ...], got {self.pullout_curve!r}",
+                                key="motor.pullout_curve") from None
         if curve.ndim != 2 or curve.shape[1] != 2 or len(curve) < 2:
-            raise DynamicsError(f"motor.pullout_curve: need at least two [rev/s, N m] pairs, got shape {curve.shape}")
+            raise DynamicsError(f"need at least two [rev/s, N m] pairs, got shape {curve.shape}",
+                                key="motor.pullout_curve")
         if not np.all(np.isfinite(curve)):
-            raise DynamicsError("motor.pullout_curve: every speed and torque must be finite")
+            raise DynamicsError("every speed and torque must be finite", key="motor.pullout_curve")
         if curve[0, 0] != 0 or not np.all(np.diff(curve[:, 0]) > 0):
-            raise DynamicsError("motor.pullout_curve: speeds must start at 0 rev/s and strictly increase")
+            raise DynamicsError("speeds must start at 0 rev/s and strictly increase", key="motor.pullout_curve")
         if np.any(curve[:, 1] < 0):
-            raise DynamicsError("motor.pullout_curve: torques must be >= 0")
+            raise DynamicsError("torques must be >= 0", key="motor.pullout_curve")
         object.__setattr__(self, "pullout_curve", tuple(map(tuple, curve.tolist())))
 
     def speed_rev_s(self, velocity_mps) -> np.ndarray:

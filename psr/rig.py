@@ -36,6 +36,15 @@ CONFIG_KEYS = {"r_m": "rig.rail_radius_m", "tick_hz": "rig.tick_hz", "steps_per_
                "travel_m": "rig.rail_travel_m", "home_height_m": "rig.home_height_m"}
 
 
+class LimitError(ValueError):
+    """A limit of :class:`Limits` out of its range: ``key`` names it (``limits.speed_mps``),
+    ``problem`` says what is wrong; the message is ``"<key>: <problem>"``."""
+
+    def __init__(self, key: str, problem: str):
+        super().__init__(f"{key}: {problem}")
+        self.key, self.problem = key, problem
+
+
 @dataclass(frozen=True)
 class Limits:
     """What every motion file is checked against (docs/export.md). Every value is a
@@ -60,24 +69,24 @@ class Limits:
         for f in fields(self):
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ValueError(f"limits.{f.name}: must be a number, got {value!r}")
+                raise LimitError(f"limits.{f.name}", f"must be a number, got {value!r}")
             if isinstance(value, int) and abs(value) > 2**53:
-                raise ValueError(f"limits.{f.name}: must be a finite number, got an integer of {len(str(value))} digits")
+                raise LimitError(f"limits.{f.name}", f"must be a finite number, got an integer of {len(str(value))} digits")
             if not math.isfinite(value):
-                raise ValueError(f"limits.{f.name}: must be a finite number, got {value!r}")
+                raise LimitError(f"limits.{f.name}", f"must be a finite number, got {value!r}")
             if f.name.endswith("_margin_m") or f.name.endswith("_margin_deg"):
                 if value < 0:
-                    raise ValueError(f"limits.{f.name}: must be >= 0, got {value!r}")
+                    raise LimitError(f"limits.{f.name}", f"must be >= 0, got {value!r}")
             elif f.name == "spike_factor":
                 if value <= 1:
-                    raise ValueError(f"limits.{f.name}: must be > 1, got {value!r}")
+                    raise LimitError(f"limits.{f.name}", f"must be > 1, got {value!r}")
             elif f.name == "torque_safety_factor":
                 if value < 1:
-                    raise ValueError(f"limits.{f.name}: must be >= 1, got {value!r}")
+                    raise LimitError(f"limits.{f.name}", f"must be >= 1, got {value!r}")
             elif value <= 0:
-                raise ValueError(f"limits.{f.name}: must be > 0, got {value!r}")
+                raise LimitError(f"limits.{f.name}", f"must be > 0, got {value!r}")
             if f.type == "int" and value != int(value):
-                raise ValueError(f"limits.{f.name}: must be a whole number, got {value!r}")
+                raise LimitError(f"limits.{f.name}", f"must be a whole number, got {value!r}")
 
     def as_dict(self) -> dict:
         return asdict(self)

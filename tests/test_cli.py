@@ -246,3 +246,48 @@ def test_forces_exits_1_when_the_motors_are_too_weak(solver, tmp_path, capsys):
     assert "MOTORS TOO WEAK" in out.out and "motors too weak" in out.err and "profile time" in out.err
     assert main(["forces", str(prof), "--payload-kg", "150", "--json", *common]) == 1
     assert json.loads(capsys.readouterr().out)["ok"] is False
+
+
+def test_model_errors_carry_their_key_as_data():
+    """The config layer names the key at fault from the model error's fields (issue 24:
+    it split the message at its first ': '); the messages are as they were."""
+    from psr.dynamics import DynamicsError, Masses, Motor
+    from psr.rig import LimitError, Limits
+
+    with pytest.raises(DynamicsError) as err:
+        Masses(payload_kg=-1)
+    assert err.value.key == "masses.payload_kg" and err.value.problem.startswith("must be >= 0, got -1")
+    assert str(err.value) == f"masses.payload_kg: {err.value.problem}"
+    with pytest.raises(DynamicsError) as err:
+        Motor(pullout_curve=[[0, 1]])
+    assert err.value.key == "motor.pullout_curve" and err.value.problem.startswith("need at least two")
+    with pytest.raises(LimitError) as err:
+        Limits(speed_mps=0)
+    assert (err.value.key, err.value.problem) == ("limits.speed_mps", "must be > 0, got 0")
+    assert isinstance(err.value, ValueError) and str(err.value) == "limits.speed_mps: must be > 0, got 0"
+    assert DynamicsError("the sweep is of another design").key is None  # not one parameter's: no key
+
+
+def test_a_masses_error_names_the_config_key(tmp_path, capsys):
+    """A problem only the model finds (the schema cannot: a body's principal moments) is
+    one line naming the config's key, its message (which has a ': ' of its own) whole."""
+    import yaml
+
+    (tmp_path / "c.yaml").write_text(yaml.safe_dump({"rig": {"masses": {"payload_inertia_kgm2": [1, 1, 5]}}}))
+    assert main(["inverse", "--roll", "0", "--pitch", "0", "--config", str(tmp_path / "c.yaml"),
+                 "--table", str(tmp_path / "t.npz")]) == 1
+    err = capsys.readouterr().err
+    assert "rig.masses.payload_inertia_kgm2: principal moments" in err and "no body has them" in err
+    assert len(err.strip().splitlines()) == 1 and not (tmp_path / "t.npz").exists()
+
+
+@pytest.mark.parametrize("flag, value", [("--seed", "1.5"), ("--n", "7"), ("--sea-state", "10"), ("--domain", "0"),
+                                         ("--spectrum", "calm")])
+def test_the_sea_options_are_one_declaration(flag, value, capsys):
+    """psr profile boat and psr size take a sea option by the same rule (declared once,
+    its range the schema's)."""
+    lines = []
+    for argv in (["profile", "boat", "--out", "x.csv"], ["size", "--payload-kg", "1", "--out", "o"]):
+        assert main([*argv, flag, value]) == 2
+        lines.append(capsys.readouterr().err.split(": ", 1)[1])
+    assert lines[0] == lines[1] and lines[0].startswith(f"argument {flag}: ")
