@@ -291,3 +291,14 @@ def test_the_sea_options_are_one_declaration(flag, value, capsys):
         assert main([*argv, flag, value]) == 2
         lines.append(capsys.readouterr().err.split(": ", 1)[1])
     assert lines[0] == lines[1] and lines[0].startswith(f"argument {flag}: ")
+
+
+def test_the_workspace_grid_default_is_the_slider_grids():
+    """psr workspace's --n default is workspace.SliderGrid's (stated in the parser, which
+    must not import shapely for every command)."""
+    from psr.cli import build_parser
+    from psr.constraints import EQ16_THRESHOLD
+    from psr.workspace import SliderGrid
+
+    args = build_parser().parse_args(["workspace", "--l", "1", "--d", "1"])
+    assert args.n == SliderGrid.n and args.eq16 == EQ16_THRESHOLD

@@ -322,7 +322,7 @@ def test_every_error_class_is_caught_by_the_handler(cls, capsys, monkeypatch):
     def boom(args):
         raise _instance(cls)
 
-    monkeypatch.setattr(psr.cli, "_cmd_forward", boom)
+    monkeypatch.setattr(psr.cli.kinematics, "run_forward", boom)
     status = main(["forward", "--l", "1", "--d", "1", "--heights", "2", "2", "2"])
     err = capsys.readouterr().err
     expected = {"UsageError": 2, "Interrupted": 143}.get(cls.__name__, 1)
@@ -345,7 +345,7 @@ def test_handler_maps_exceptions(exc, status, text, capsys, monkeypatch):
     def boom(args):
         raise exc
 
-    monkeypatch.setattr(psr.cli, "_cmd_forward", boom)
+    monkeypatch.setattr(psr.cli.kinematics, "run_forward", boom)
     assert main(["forward", "--l", "1", "--d", "1", "--heights", "2", "2", "2"]) == status
     err = capsys.readouterr().err
     assert len(err.splitlines()) == 1 and text in err, err
@@ -357,7 +357,7 @@ def test_debug_shows_the_traceback(capsys, monkeypatch):
     def boom(args):
         raise TypeError("unexpected")
 
-    monkeypatch.setattr(psr.cli, "_cmd_forward", boom)
+    monkeypatch.setattr(psr.cli.kinematics, "run_forward", boom)
     assert main(["forward", "--l", "1", "--d", "1", "--heights", "2", "2", "2", "--debug"]) == 1
     err = capsys.readouterr().err
     assert "Traceback" in err and err.splitlines()[-1].startswith("psr forward: internal error: TypeError")
@@ -374,7 +374,7 @@ def test_sigterm_exits_143(capsys, monkeypatch):
         return 0
 
     before = signal.getsignal(signal.SIGTERM)
-    monkeypatch.setattr(psr.cli, "_cmd_forward", term)
+    monkeypatch.setattr(psr.cli.kinematics, "run_forward", term)
     assert main(["forward", "--l", "1", "--d", "1", "--heights", "2", "2", "2"]) == 143
     assert capsys.readouterr().err == "psr forward: interrupted: nothing written\n"
     assert signal.getsignal(signal.SIGTERM) is before  # restored

@@ -37,6 +37,8 @@ def add_parsers(sub) -> None:
                    help=f"Eq. 16 threshold, or 'none' (default {EQ16_THRESHOLD:g})")
     p.add_argument("--eq15", action="store_true", help="also require Eq. 15")
     p.add_argument("--no-eq14", action="store_true", help="do not require Eq. 14")
+    # workspace.SliderGrid's n: stated here, as importing psr.workspace (and shapely) for every command's parser
+    # would slow every command
     p.add_argument("--n", type=grid_heights, default=200, help="heights per slider (default 200)")
     p.add_argument("--polygon", type=vertices,
                    help="scoring polygon 'roll,pitch roll,pitch ...' (degrees); its area is reported too "
@@ -63,7 +65,7 @@ def add_parsers(sub) -> None:
 
 def design_of(args) -> Design:
     """The design of the options :func:`psr.cli.options.design_arguments` added."""
-    gamma = 30.0 if args.gamma is None else args.gamma
+    gamma = Design.gamma_deg if args.gamma is None else args.gamma
     return Design(l=args.l, d=args.d, r=args.r, gamma_deg=gamma, ball_joint_limit_deg=args.ball_joint_limit)
 
 

@@ -117,10 +117,11 @@ def check_sea(spec: dict, tick_hz: float, where: str, flags) -> None:
     spectrum needs), as usage errors naming the option of ``flags`` that sets the key at
     fault (the key itself where no option sets it)."""
     from .. import config
+    from ..validation import Invalid
 
     try:
         config.check_boat(spec, tick_hz, where)
-    except config.Invalid as bad:
+    except Invalid as bad:
         name = bad.key.split(".")[-1]
         option_of = {SEA[f].key: f for f in flags}
         raise UsageError(f"argument {option_of.get(name, name)}: {bad.problem}") from None

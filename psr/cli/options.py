@@ -168,15 +168,17 @@ grid_heights.__name__ = "integer"
 
 # -- option groups --------------------------------------------------------------------
 
-def design_arguments(parser: argparse.ArgumentParser, gamma_help: str = "default 30") -> None:
-    """The design's options (in units of r and degrees)."""
+def design_arguments(parser: argparse.ArgumentParser, gamma_help: str | None = None) -> None:
+    """The design's options (in units of r and degrees; the defaults are :class:`psr.design.Design`'s)."""
+    from ..design import Design
+
     parser.add_argument("--l", type=option(LENGTH_R), required=True, help="arm length, in the unit of r")
     parser.add_argument("--d", type=option(LENGTH_R), required=True, help="platform edge, in the unit of r")
-    parser.add_argument("--r", type=option(LENGTH_R), default=1.0, help="rail radius (default 1)")
+    parser.add_argument("--r", type=option(LENGTH_R), default=Design.r, help=f"rail radius (default {Design.r:g})")
     parser.add_argument("--gamma", type=option(GAMMA_DEG), default=None,
-                        help=f"ball-joint mounting angle, degrees ({gamma_help})")
-    parser.add_argument("--ball-joint-limit", type=option(LIMIT_DEG), default=30.0,
-                        help="ball-joint limit, degrees (default 30)")
+                        help=f"ball-joint mounting angle, degrees ({gamma_help or f'default {Design.gamma_deg:g}'})")
+    parser.add_argument("--ball-joint-limit", type=option(LIMIT_DEG), default=Design.ball_joint_limit_deg,
+                        help=f"ball-joint limit, degrees (default {Design.ball_joint_limit_deg:g})")
 
 
 def rig_arguments(parser: argparse.ArgumentParser) -> None:
