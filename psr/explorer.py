@@ -3,8 +3,9 @@
 roll-pitch plane, its ranks, areas and force figure.
 
 This module computes the page's data (:func:`explorer_data`: plain dicts and lists,
-ready for JSON); the page itself is :func:`psr.plotting.explorer_html` (plotly), and
-:func:`write_explorer` writes it atomically.
+ready for JSON); the page itself is presentation's, :func:`psr.plotting.explorer_html`
+(plotly), written by :func:`psr.plotting.write_explorer` (the front end,
+workflow/scripts/design_explorer.py, calls both).
 
 Outlines
 --------
@@ -34,13 +35,12 @@ import shapely
 from . import workspace as ws
 from .config import Study
 from .design import Design
-from .files import atomic_write
 
 if TYPE_CHECKING:
     import pandas as pd
 
 __all__ = ["ExplorerError", "OUTLINE_HEIGHTS", "REQUIRED_COLUMNS", "SIMPLIFY_DEG", "check_table", "design_outlines",
-           "explorer_data", "outline_xy", "read_study_table", "write_explorer"]
+           "explorer_data", "outline_xy", "read_study_table"]
 
 #: Heights per slider of the grid the outlines are drawn from (the ranked and paper
 #: designs: the study's grid).
@@ -213,17 +213,12 @@ def design_outlines(study: Study, l: float, d: float, gamma_deg: float | None, g
     if not design.has_home_pose:
         return {"ii": empty, "bj": empty}
     sweep = ws.sweep(design, grid)
-    out = {"ii": outline_xy(_region(sweep, sweep.valid(study.constraints)), tolerance_deg), "bj": empty}
+    # ws.region settles GEOS's robustness failures on nearly degenerate folds itself
+    out = {"ii": outline_xy(ws.region(sweep, sweep.valid(study.constraints)).geometry, tolerance_deg), "bj": empty}
     if gamma_deg is not None and math.isfinite(gamma_deg):
         with_bj = replace(study.constraints, ball_joint=True)
-        out["bj"] = outline_xy(_region(sweep, sweep.valid(with_bj, gamma_deg)), tolerance_deg)
+        out["bj"] = outline_xy(ws.region(sweep, sweep.valid(with_bj, gamma_deg)).geometry, tolerance_deg)
     return out
-
-
-def _region(sweep: ws.Sweep, valid: np.ndarray):
-    """The workspace's geometry (:func:`psr.workspace.region`, which also settles GEOS's
-    robustness failures on nearly degenerate folds)."""
-    return ws.region(sweep, valid).geometry
 
 
 def _number(value):
@@ -346,12 +341,3 @@ def explorer_data(study: Study, table: pd.DataFrame, outline_heights: int = OUTL
             "force_column": has_force, "ball_joint_limit_deg": study.ball_joint_limit_deg,
             "build_s": round(elapsed, 1)}
 
-
-def write_explorer(path, data: dict, inputs=()) -> int:
-    """Write the page (:func:`psr.plotting.explorer_html`) to ``path`` atomically;
-    returns its size in bytes."""
-    from .plotting import explorer_html
-
-    html = explorer_html(data).encode()
-    atomic_write(path, html, inputs=inputs)
-    return len(html)

@@ -23,11 +23,12 @@ def solver():
 
 @pytest.fixture
 def drawn(monkeypatch):
-    """The figures psr.plotting's functions save, drawn at their own dpi, to inspect."""
-    from psr import plotting
+    """The figures psr.plotting's functions save, drawn at their own dpi, to inspect
+    (every figure is written by psr.plotting.common.save_figure, this fixture's seam)."""
+    from psr.plotting import common
 
     figures = []
-    save = plotting._save
+    save = common.save_figure
 
     def keep(plt, fig, path):
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -37,5 +38,5 @@ def drawn(monkeypatch):
         fig.canvas.draw()
         figures.append(fig)
 
-    monkeypatch.setattr(plotting, "_save", keep)
+    monkeypatch.setattr(common, "save_figure", keep)
     return figures

@@ -11,7 +11,7 @@ import pytest
 import shapely
 
 import psr.config
-from psr import explorer, files, study as st
+from psr import explorer, files, plotting, study as st
 from psr.plotting import EXPLORER_DIV
 
 # A tiny study: 3 x 3 designs on a 24 x 24 slider grid, with the force column; plus the
@@ -177,7 +177,7 @@ def test_ragged_rows_and_absurd_lengths_are_refused(tiny, tmp_path):
 
 def test_the_page_is_one_offline_file_written_atomically(data, tmp_path):
     path = tmp_path / "explorer.html"
-    size = explorer.write_explorer(path, data)
+    size = plotting.write_explorer(path, data)
     html = path.read_text()
     assert size == path.stat().st_size
     assert "<script src=" not in html  # plotly.js inlined: no network, no server
@@ -185,7 +185,7 @@ def test_the_page_is_one_offline_file_written_atomically(data, tmp_path):
     assert list(tmp_path.iterdir()) == [path]  # no temporary file left
     (tmp_path / "dir.html").mkdir()
     with pytest.raises(files.FileError, match="directory"):
-        explorer.write_explorer(tmp_path / "dir.html", data)
+        plotting.write_explorer(tmp_path / "dir.html", data)
 
 
 # -- in a headless browser --------------------------------------------------------------
@@ -259,7 +259,7 @@ def _shown(page):
 def test_the_page_renders_and_follows_the_pointer(browser, tiny, data, tmp_path):
     _, table = tiny
     path = tmp_path / "explorer.html"
-    explorer.write_explorer(path, data)
+    plotting.write_explorer(path, data)
     page, errors = _open(browser, path)
     assert page.evaluate("document.getElementById(PSR.div).data.length") == len(
         page.evaluate("PSR.traces")) >= 10
@@ -308,7 +308,7 @@ def test_without_the_force_column_the_page_says_not_computed(browser, tiny, tmp_
     data = explorer.explorer_data(study, table.drop(columns=["payload_force_ratio"]))
     assert not data["force_column"]
     path = tmp_path / "explorer.html"
-    explorer.write_explorer(path, data)
+    plotting.write_explorer(path, data)
     page, errors = _open(browser, path)
     assert "payload force ratio\tnot computed" in _shown(page)["info"]
     assert errors == [] and json.loads(json.dumps(page.evaluate("PSR.force_column"))) is False
@@ -327,6 +327,9 @@ def test_an_outline_where_the_region_union_fails():
     study = psr.config.study_from_dict({}, "defaults")
     sweep = ws.sweep(Design(1.075, 0.525), replace(study.grid, n=60))
     valid = sweep.valid(study.constraints)
-    geometry = explorer._region(sweep, valid)
+    geometry = ws.region(sweep, valid).geometry
     assert geometry.area == pytest.approx(ws.area(sweep, valid, method="union"), rel=1e-6)
     assert explorer.outline_xy(geometry)[0]
+    # the explorer's outline of that design is drawn from this region
+    outlines = explorer.design_outlines(study, 1.075, 0.525, None, replace(study.grid, n=60))
+    assert outlines["ii"] == explorer.outline_xy(geometry) and outlines["bj"] == ([], [])

@@ -110,7 +110,7 @@ def test_a_foreign_image_is_not_a_figure_psr_wrote(tmp_path, name, data):
 
 @pytest.mark.parametrize("fmt", ["png", "pdf", "svg", "jpg"])
 def test_a_figure_psr_wrote_is_one(tmp_path, fmt):
-    """What psr's own plotting writes (plotting._save) keeps counting as its figure."""
+    """What psr's own plotting writes (plotting.common.save_figure) keeps counting as its figure."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -122,7 +122,7 @@ def test_a_figure_psr_wrote_is_one(tmp_path, fmt):
     # random data: a PDF of 31 KB, whose producer sits past its first 16 KB
     fig.add_subplot().plot(np.random.default_rng(0).random(20000))
     path = tmp_path / f"fig.{fmt}"
-    plotting._save(plt, fig, path)
+    plotting.common.save_figure(plt, fig, path)
     assert files.written_kind(path) == "figure"
 
 

@@ -302,7 +302,7 @@ def _gif_durations(path):
 @pytest.mark.parametrize("hz, fps, frame_ms", [(10, 10, 100), (20, 10, 100), (50, 25, 40), (5, 10, 200)])
 def test_frame_plan_follows_the_profile_time(hz, fps, frame_ms):
     t = 3.0 + np.arange(int(12.3 * hz) + 1) / hz  # 12.3 s (12.2 at 5 Hz), not starting at 0
-    frames, ms = plotting._frame_plan(t, fps)
+    frames, ms = plotting.frame_plan(t, fps)
     total = round((t[-1] - t[0]) * 1000)
     assert ms.sum() == total
     # frame j shows the sample at the frame's own time in the GIF, to the GIF's 10 ms
@@ -314,13 +314,13 @@ def test_frame_plan_follows_the_profile_time(hz, fps, frame_ms):
 
 def test_frame_plan_caps_the_frames_and_keeps_the_duration():
     t = np.arange(6001) / 10  # ten minutes at 10 Hz
-    frames, ms = plotting._frame_plan(t, 10, max_frames=1500)
+    frames, ms = plotting.frame_plan(t, 10, max_frames=1500)
     assert len(frames) <= 1500 and ms.sum() == 600_000 and np.all(ms == 400)
-    frames, ms = plotting._frame_plan(np.arange(101) / 100, 100)  # no frame under 20 ms (viewers slow those)
+    frames, ms = plotting.frame_plan(np.arange(101) / 100, 100)  # no frame under 20 ms (viewers slow those)
     assert len(frames) == 50 and np.all(ms == 20) and ms.sum() == 1000
     for fps, cap in ((0, 10), (float("nan"), 10), (10, 0)):
         with pytest.raises(ValueError, match="fps > 0 and max_frames >= 1"):
-            plotting._frame_plan(t, fps, max_frames=cap)
+            plotting.frame_plan(t, fps, max_frames=cap)
 
 
 def test_animation_plays_in_real_time_at_its_frame_rate(tmp_path, solver):
@@ -376,7 +376,7 @@ def _explorer_data():
 
 
 def test_explorer_ranks_are_drawn_above_the_paper_marks_off_them_with_a_halo():
-    fig, traces, _ = plotting._explorer_figure(_explorer_data())
+    fig, traces, _ = plotting.explorer_figure(_explorer_data())
     for table in ("II", "III"):
         paper, ranks = fig.data[traces[f"paper_{table}"]], fig.data[traces[f"ranks_{table}"]]
         assert traces[f"ranks_{table}"] > traces[f"paper_{table}"]  # later traces draw on top
@@ -389,3 +389,24 @@ def test_explorer_ranks_are_drawn_above_the_paper_marks_off_them_with_a_halo():
         # the legend keeps a text trace's "Aa" for them, not the invisible marker
         entry = fig.data[traces[f"ranks_{table}_legend"]]
         assert ranks.showlegend is False and entry.mode == "text" and entry.name == ranks.name
+
+
+def test_every_figure_of_the_plotting_modules_is_the_packages():
+    """``from psr.plotting import plot_x`` works for every figure and constant of the
+    package's modules (common's helpers are theirs, not the package's)."""
+    import importlib
+    import inspect
+    import pkgutil
+
+    checked = 0
+    for info in pkgutil.iter_modules(plotting.__path__):
+        if info.name == "common":
+            continue
+        module = importlib.import_module(f"psr.plotting.{info.name}")
+        for name, value in vars(module).items():
+            defined_here = inspect.isfunction(value) and value.__module__ == module.__name__
+            if name.startswith("_") or not (defined_here or name.isupper()):
+                continue
+            assert name in plotting.__all__ and getattr(plotting, name) is value, f"{info.name}.{name}"
+            checked += 1
+    assert set(plotting.__all__) <= set(dir(plotting)) and checked >= 25
