@@ -100,7 +100,7 @@ def _arm_blocks() -> bool:
     """Whether arm equation i (residual rows 0-2) involves corner i (unknowns 3i..3i+2)
     only, in the CasADi Jacobian's sparsity: the Newton step's elimination uses it."""
     x, h, p = ca.SX.sym("x", 9), ca.SX.sym("h", 3), ca.SX.sym("p", 5)
-    pattern = np.array(ca.DM(ca.jacobian(model._residual(x, h, p), x).sparsity(), 1)) != 0
+    pattern = np.array(ca.DM(ca.jacobian(model.constraints()(x, h, p), x).sparsity(), 1)) != 0
     own = np.zeros((3, 9), bool)
     for i in range(3):
         own[i, 3 * i: 3 * i + 3] = True
@@ -154,9 +154,7 @@ def _mapped() -> list[ca.Function]:
     """Functions of one output evaluated at every tick of a motion (:func:`evaluate_map`):
     the belt forces of the torque check, which CasADi's virtual machine evaluates at about
     15 us a tick (a minute for a million-tick file)."""
-    from . import dynamics
-
-    return [dynamics.inverse_dynamics()]
+    return [getattr(model, name)() for name in MAPPED]
 
 
 #: The names :func:`evaluate_map` evaluates compiled.

@@ -19,8 +19,9 @@ carriage a point mass on its rail, each counterweight a point mass moving opposi
 carriage on a massless, inextensible cable over a frictionless pulley. Rails are
 frictionless; the belt force is vertical, upward positive.
 
-The CasADi Functions work in any one length unit (metres in every public function
-here, where the design is scaled to ``r_m``); masses in kg, times in s.
+The CasADi Functions (:func:`psr.model.inverse_dynamics` and its kin, beside the
+constraint equations they differentiate) work in any one length unit (metres in every
+public function here, where the design is scaled to ``r_m``); masses in kg, times in s.
 
 Symbols
 -------
@@ -35,14 +36,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, fields
-from functools import lru_cache
 
 import casadi as ca
 import numpy as np
 
-from . import model
 from .design import Design
-from .forward import forward
+from .forward import follow, forward
+from .model import corner_jacobian, corner_kinematics, inverse_dynamics, static_force  # noqa: F401 (their home)
+from .rates import central_differences
+from .validation import finite
 
 
 class DynamicsError(ValueError):
@@ -55,11 +57,14 @@ def _finite(name: str, value, *, positive: bool = False, signed: bool = False) -
     if isinstance(value, bool):
         raise DynamicsError(f"{name}: must be a number, got {value!r}")
     try:
-        value = float(value)
+        number = float(value)
     except (TypeError, ValueError):
         raise DynamicsError(f"{name}: must be a number, got {value!r}") from None
-    if not math.isfinite(value):
+    except OverflowError:  # an int no float holds: not finite
+        number = value
+    if not finite(number):
         raise DynamicsError(f"{name}: must be finite, got {value!r}")
+    value = number
     if positive and value <= 0:
         raise DynamicsError(f"{name}: must be > 0, got {value!r}")
     if value < 0 and not signed:
@@ -152,157 +157,6 @@ class Masses:
                                     + 3 * (self.arm_kg + self.carriage_kg - self.counterweight_kg))
 
 
-# -- the symbolic model --------------------------------------------------------------------
-
-def _rotation(c):
-    """Platform frame R = [x' y' z'] (columns, world components) from the corners
-    (docs/model.md): z' the normal of (c1 - c3) x (c1 - c2), y' towards corner 1."""
-    center = (c[0] + c[1] + c[2]) / 3
-    n = ca.cross(c[0] - c[2], c[0] - c[1])
-    z = n / ca.norm_2(n)
-    y = (c[0] - center) / ca.norm_2(c[0] - center)
-    return ca.horzcat(ca.cross(y, z), y, z), center
-
-
-def _body_terms():
-    """``body_terms(corners, corner_velocity, corner_acceleration, heights, velocity,
-    acceleration, params, masses) -> q_corners (9), q_heights (3)``.
-
-    The generalised force of inertia and gravity (sum over bodies of (m a - m g) . dp/dq +
-    (I alpha + w x I w) . dtheta/dq) on the corners and on the heights, for independent
-    corner velocities and accelerations.
-    """
-    x, xd, xdd = ca.SX.sym("corners", 9), ca.SX.sym("corner_velocity", 9), ca.SX.sym("corner_acceleration", 9)
-    h, hd, hdd = ca.SX.sym("heights", 3), ca.SX.sym("velocity", 3), ca.SX.sym("acceleration", 3)
-    prm, m = ca.SX.sym("params", 5), ca.SX.sym("masses", 12)
-    d = prm[2]
-    m_load, com, inertia_load = m[0], m[1:4], m[4:7]
-    m_plate, m_arm, m_car, m_cw, g = m[7], m[8], m[9], m[10], m[11]
-    up = ca.DM([0, 0, 1])
-    state, rate = ca.vertcat(x, xd), ca.vertcat(xd, xdd)
-
-    def d_dt(expr):  # time derivative of an expression of (x, xd)
-        return ca.jtimes(expr, state, rate)
-
-    c = [x[3 * i: 3 * i + 3] for i in range(3)]
-    rot, center = _rotation(c)
-    # Translation: plate at the centre, payload at its offset; both as (m a - m g).
-    v_center = ca.jtimes(center, x, xd)
-    f_center = m_plate * (d_dt(v_center) + g * up)
-    p_load = center + rot @ com
-    v_load = ca.jtimes(p_load, x, xd)
-    f_load = m_load * (d_dt(v_load) + g * up)
-    # Rotation, body frame: w = vee(R^T Rdot), alpha = dw/dt, M = I alpha + w x I w.
-    skew = rot.T @ ca.jtimes(rot, x, xd)
-    w = ca.vertcat(skew[2, 1], skew[0, 2], skew[1, 0])
-    alpha = d_dt(w)
-    inertia = ca.diag(ca.vertcat(m_plate * d**2 / 24, m_plate * d**2 / 24, m_plate * d**2 / 12) + inertia_load)
-    moment = inertia @ alpha + ca.cross(w, inertia @ w)
-    # Each term's velocity is linear in xd: its Jacobian transposed times its force.
-    q_x = (ca.jtimes(v_center, xd, f_center, True) + ca.jtimes(v_load, xd, f_load, True)
-           + ca.jtimes(w, xd, moment, True))
-    # Arms: uniform thin rods, endpoint accelerations a_s (slider, vertical) and a_c (corner):
-    # virtual work m [(a_s/3 + a_c/6 + g z/2) . ds + (a_s/6 + a_c/3 + g z/2) . dc].
-    q_h = []
-    arm_x = []
-    for i in range(3):
-        a_s = hdd[i] * up
-        a_c = xdd[3 * i: 3 * i + 3]
-        f_s = m_arm * (a_s / 3 + a_c / 6 + g * up / 2)
-        f_c = m_arm * (a_s / 6 + a_c / 3 + g * up / 2)
-        arm_x.append(f_c)
-        # carriage (m (a + g)) and counterweight (height C - h: m (a - g)) on the same coordinate
-        q_h.append(f_s[2] + m_car * (hdd[i] + g) + m_cw * (hdd[i] - g))
-    q_x = q_x + ca.vertcat(*arm_x)
-    return ca.Function("body_terms", [x, xd, xdd, h, hd, hdd, prm, m], [q_x, ca.vertcat(*q_h)],
-                       ["corners", "corner_velocity", "corner_acceleration", "heights", "velocity",
-                        "acceleration", "params", "masses"], ["q_corners", "q_heights"])
-
-
-def _symbols():
-    x, h = ca.SX.sym("corners", 9), ca.SX.sym("heights", 3)
-    hd, hdd = ca.SX.sym("velocity", 3), ca.SX.sym("acceleration", 3)
-    return x, h, hd, hdd, ca.SX.sym("params", 5), ca.SX.sym("masses", 12)
-
-
-def _jacobians(x, h, prm):
-    """Phi_x, Phi_h and a sparse QR of Phi_x (shared by every solve with it)."""
-    phi = model.constraints()(x, h, prm)
-    phi_x, phi_h = ca.jacobian(phi, x), ca.jacobian(phi, h)
-    qr = ca.qr_sparse(phi_x)
-    return phi, phi_x, phi_h, qr
-
-
-def _solve(qr, rhs, transposed: bool = False):
-    return ca.qr_solve(rhs, *qr, transposed)
-
-
-def _curvature():
-    """``constraint_curvature(corners, heights, corner_velocity, velocity, params) -> gamma``:
-    d2 Phi / dt2 at zero accelerations (Phi is quadratic, so this is exact and constant in q)."""
-    x, h, prm = ca.SX.sym("corners", 9), ca.SX.sym("heights", 3), ca.SX.sym("params", 5)
-    xd, hd = ca.SX.sym("corner_velocity", 9), ca.SX.sym("velocity", 3)
-    q, qd = ca.vertcat(x, h), ca.vertcat(xd, hd)
-    phi = model.constraints()(x, h, prm)
-    gamma = ca.jtimes(ca.jtimes(phi, q, qd), q, qd)
-    return ca.Function("constraint_curvature", [x, h, xd, hd, prm], [gamma],
-                       ["corners", "heights", "corner_velocity", "velocity", "params"], ["gamma"])
-
-
-@lru_cache(maxsize=None)
-def corner_kinematics() -> ca.Function:
-    """``corner_kinematics(corners, heights, velocity, acceleration, params) ->
-    corner_velocity, corner_acceleration`` (9,), (9,): the exact corner rates for slider
-    rates, from Phi_x xdot = -Phi_h hdot and Phi_x xddot = -Phi_h hddot - d2Phi/dt2."""
-    x, h, hd, hdd, prm, _ = _symbols()
-    _, _, phi_h, qr = _jacobians(x, h, prm)
-    xd = -_solve(qr, phi_h @ hd)
-    gamma = _curvature()(x, h, xd, hd, prm)
-    xdd = -_solve(qr, phi_h @ hdd + gamma)
-    return ca.Function("corner_kinematics", [x, h, hd, hdd, prm], [xd, xdd],
-                       ["corners", "heights", "velocity", "acceleration", "params"],
-                       ["corner_velocity", "corner_acceleration"])
-
-
-def _force(x, h, hd, hdd, prm, m):
-    _, _, phi_h, qr = _jacobians(x, h, prm)
-    xd = -_solve(qr, phi_h @ hd)
-    gamma = _curvature()(x, h, xd, hd, prm)
-    xdd = -_solve(qr, phi_h @ hdd + gamma)
-    q_x, q_h = _body_terms()(x, xd, xdd, h, hd, hdd, prm, m)
-    # F = Q_h + (dx/dh)^T Q_x = Q_h - Phi_h^T Phi_x^-T Q_x
-    return q_h - phi_h.T @ _solve(qr, q_x, True)
-
-
-@lru_cache(maxsize=None)
-def inverse_dynamics() -> ca.Function:
-    """``inverse_dynamics(corners, heights, velocity, acceleration, params, masses) -> force``
-    (3,): the belt force on each slider, newtons, upward positive (inputs in SI units)."""
-    x, h, hd, hdd, prm, m = _symbols()
-    return ca.Function("inverse_dynamics", [x, h, hd, hdd, prm, m], [_force(x, h, hd, hdd, prm, m)],
-                       ["corners", "heights", "velocity", "acceleration", "params", "masses"], ["force"])
-
-
-@lru_cache(maxsize=None)
-def static_force() -> ca.Function:
-    """``static_force(corners, heights, params, masses) -> force`` (3,): the belt forces at
-    rest (gravity alone), newtons; :func:`inverse_dynamics` at zero rates, simplified."""
-    x, h, _, _, prm, m = _symbols()
-    zero = ca.DM.zeros(3)
-    return ca.Function("static_force", [x, h, prm, m], [_force(x, h, zero, zero, prm, m)],
-                       ["corners", "heights", "params", "masses"], ["force"])
-
-
-@lru_cache(maxsize=None)
-def corner_jacobian() -> ca.Function:
-    """``corner_jacobian(corners, heights, params) -> jacobian`` (9, 3): dx/dh = -Phi_x^-1 Phi_h,
-    the input-output Jacobian from slider heights to corner coordinates (dimensionless)."""
-    x, h, _, _, prm, _ = _symbols()
-    _, _, phi_h, qr = _jacobians(x, h, prm)
-    return ca.Function("corner_jacobian", [x, h, prm], [ca.densify(-_solve(qr, ca.densify(phi_h)))],
-                       ["corners", "heights", "params"], ["jacobian"])
-
-
 # -- numeric evaluation --------------------------------------------------------------------
 
 def metre_design(design: Design, r_m: float) -> Design:
@@ -330,15 +184,8 @@ def _rows(name: str, values, n: int | None = None, width: int = 3) -> np.ndarray
 
 def solve_corners(design: Design, heights_r) -> np.ndarray:
     """Corners (N, 9), unit of the design, along a series of slider heights (unit of the
-    design), each from the previous one on the physical branch (as the export does).
-
-    Raises
-    ------
-    NoSolution
-        If a point has no solution on the physical branch.
-    """
-    from .safety import follow
-
+    design), each from the previous one on the physical branch (as the export does);
+    raises NoSolution where a point has no solution on it."""
     h = _rows("heights", heights_r)
     corners, ok = follow(design, h)
     # where follow lost the branch it fell back to a fresh continuation, and to the previous
@@ -470,8 +317,8 @@ class Motor:
     safety_factor: float = 1.5
 
     def __post_init__(self) -> None:
-        _finite("motor.travel_per_rev_m", self.travel_per_rev_m, positive=True)
-        object.__setattr__(self, "travel_per_rev_m", float(self.travel_per_rev_m))
+        object.__setattr__(self, "travel_per_rev_m", _finite("motor.travel_per_rev_m", self.travel_per_rev_m,
+                                                             positive=True))
         object.__setattr__(self, "rotor_inertia_kgm2", _finite("motor.rotor_inertia_kgm2", self.rotor_inertia_kgm2))
         eff = _finite("motor.efficiency", self.efficiency, positive=True)
         if eff > 1:
@@ -571,14 +418,12 @@ class ProfileForces:
         k_force = np.argmax(np.abs(self.force_n), axis=0)
         k_torque = np.argmax(np.abs(self.torque_nm), axis=0)
         k_margin = np.argmin(self.margin, axis=0)
-        set_ = lambda name, value: object.__setattr__(self, name, value)  # noqa: E731
-        set_("peak_force_n", self.force_n[k_force, cols])
-        set_("peak_torque_nm", self.torque_nm[k_torque, cols])
-        set_("peak_torque_tick", k_torque)
-        set_("speed_at_peak_torque_rev_s", self.speed_rev_s[k_torque, cols])
-        set_("min_margin", self.margin[k_margin, cols])
-        set_("min_margin_tick", k_margin)
-        set_("peak_power_w", np.max(np.abs(self.power_w), axis=0))
+        for name, value in (("peak_force_n", self.force_n[k_force, cols]),
+                            ("peak_torque_nm", self.torque_nm[k_torque, cols]), ("peak_torque_tick", k_torque),
+                            ("speed_at_peak_torque_rev_s", self.speed_rev_s[k_torque, cols]),
+                            ("min_margin", self.margin[k_margin, cols]), ("min_margin_tick", k_margin),
+                            ("peak_power_w", np.max(np.abs(self.power_w), axis=0))):
+            object.__setattr__(self, name, value)
 
     @property
     def ok(self) -> bool:
@@ -637,7 +482,6 @@ def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor
     tick_hz = _finite("tick_hz", tick_hz, positive=True)
     h = _rows("heights_m", heights_m)
     if velocity_mps is None or accel_mps2 is None:
-        from .safety import central_differences
         v_fd, a_fd = central_differences(h, 1.0 / tick_hz)
         velocity_mps = v_fd if velocity_mps is None else velocity_mps
         accel_mps2 = a_fd if accel_mps2 is None else accel_mps2

@@ -21,8 +21,9 @@ from . import motionfile
 from .files import atomic_write, check_target, forget
 from .inverse import OutOfReach
 from .profile import PLAN_S_PER_SAMPLE, Profile, ProfileError, check_run, check_timing
+from .rates import central_differences
 from .rig import Limits
-from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, central_differences, check_commanded,
+from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, check_commanded,
                      explain_quantisation, follow)
 
 __all__ = ["Check", "SafetyReport", "Trajectory", "UnsafeProfile", "central_differences", "check", "export",

@@ -9,6 +9,15 @@ Symbols
 corners : (9,)  c_1, c_2, c_3 stacked, in the unit of r
 heights : (3,)  slider heights h_1, h_2, h_3, in the unit of r
 params  : (5,)  r, l, d, gamma, ball-joint limit (radians)
+
+The inverse dynamics (:func:`inverse_dynamics`, :func:`static_force`,
+:func:`corner_kinematics`, :func:`corner_jacobian`; the method in :mod:`psr.dynamics`)
+work in any one length unit (metres where :mod:`psr.dynamics` calls them) and take besides
+
+velocity, acceleration : (3,)  slider speeds and accelerations
+masses : (12,) ``psr.dynamics.Masses.vector``: payload_kg, payload_com_m (3),
+         payload_inertia_kgm2 (3), platform_kg, arm_kg, carriage_kg, counterweight_kg,
+         gravity_mps2
 """
 
 from __future__ import annotations
@@ -232,3 +241,154 @@ def sweep_pose() -> ca.Function:
 
 #: The model Functions evaluated point by point over whole grids (compiled where possible).
 POINTWISE = ("pose", "ball_joint", "ball_joint_range", "sweep_pose")
+
+
+# -- inverse dynamics (psr.dynamics evaluates these; docs/forces.md) ---------------------
+
+def _rotation(c):
+    """Platform frame R = [x' y' z'] (columns, world components) from the corners
+    (docs/model.md): z' the normal of (c1 - c3) x (c1 - c2), y' towards corner 1."""
+    center = (c[0] + c[1] + c[2]) / 3
+    n = ca.cross(c[0] - c[2], c[0] - c[1])
+    z = n / ca.norm_2(n)
+    y = (c[0] - center) / ca.norm_2(c[0] - center)
+    return ca.horzcat(ca.cross(y, z), y, z), center
+
+
+def _body_terms():
+    """``body_terms(corners, corner_velocity, corner_acceleration, heights, velocity,
+    acceleration, params, masses) -> q_corners (9), q_heights (3)``.
+
+    The generalised force of inertia and gravity (sum over bodies of (m a - m g) . dp/dq +
+    (I alpha + w x I w) . dtheta/dq) on the corners and on the heights, for independent
+    corner velocities and accelerations.
+    """
+    x, xd, xdd = ca.SX.sym("corners", 9), ca.SX.sym("corner_velocity", 9), ca.SX.sym("corner_acceleration", 9)
+    h, hd, hdd = ca.SX.sym("heights", 3), ca.SX.sym("velocity", 3), ca.SX.sym("acceleration", 3)
+    prm, m = ca.SX.sym("params", 5), ca.SX.sym("masses", 12)
+    d = prm[2]
+    m_load, com, inertia_load = m[0], m[1:4], m[4:7]
+    m_plate, m_arm, m_car, m_cw, g = m[7], m[8], m[9], m[10], m[11]
+    up = ca.DM([0, 0, 1])
+    state, rate = ca.vertcat(x, xd), ca.vertcat(xd, xdd)
+
+    def d_dt(expr):  # time derivative of an expression of (x, xd)
+        return ca.jtimes(expr, state, rate)
+
+    c = [x[3 * i: 3 * i + 3] for i in range(3)]
+    rot, center = _rotation(c)
+    # Translation: plate at the centre, payload at its offset; both as (m a - m g).
+    v_center = ca.jtimes(center, x, xd)
+    f_center = m_plate * (d_dt(v_center) + g * up)
+    p_load = center + rot @ com
+    v_load = ca.jtimes(p_load, x, xd)
+    f_load = m_load * (d_dt(v_load) + g * up)
+    # Rotation, body frame: w = vee(R^T Rdot), alpha = dw/dt, M = I alpha + w x I w.
+    skew = rot.T @ ca.jtimes(rot, x, xd)
+    w = ca.vertcat(skew[2, 1], skew[0, 2], skew[1, 0])
+    alpha = d_dt(w)
+    inertia = ca.diag(ca.vertcat(m_plate * d**2 / 24, m_plate * d**2 / 24, m_plate * d**2 / 12) + inertia_load)
+    moment = inertia @ alpha + ca.cross(w, inertia @ w)
+    # Each term's velocity is linear in xd: its Jacobian transposed times its force.
+    q_x = (ca.jtimes(v_center, xd, f_center, True) + ca.jtimes(v_load, xd, f_load, True)
+           + ca.jtimes(w, xd, moment, True))
+    # Arms: uniform thin rods, endpoint accelerations a_s (slider, vertical) and a_c (corner):
+    # virtual work m [(a_s/3 + a_c/6 + g z/2) . ds + (a_s/6 + a_c/3 + g z/2) . dc].
+    q_h = []
+    arm_x = []
+    for i in range(3):
+        a_s = hdd[i] * up
+        a_c = xdd[3 * i: 3 * i + 3]
+        f_s = m_arm * (a_s / 3 + a_c / 6 + g * up / 2)
+        f_c = m_arm * (a_s / 6 + a_c / 3 + g * up / 2)
+        arm_x.append(f_c)
+        # carriage (m (a + g)) and counterweight (height C - h: m (a - g)) on the same coordinate
+        q_h.append(f_s[2] + m_car * (hdd[i] + g) + m_cw * (hdd[i] - g))
+    q_x = q_x + ca.vertcat(*arm_x)
+    return ca.Function("body_terms", [x, xd, xdd, h, hd, hdd, prm, m], [q_x, ca.vertcat(*q_h)],
+                       ["corners", "corner_velocity", "corner_acceleration", "heights", "velocity",
+                        "acceleration", "params", "masses"], ["q_corners", "q_heights"])
+
+
+def _dynamics_symbols():
+    x, h = ca.SX.sym("corners", 9), ca.SX.sym("heights", 3)
+    hd, hdd = ca.SX.sym("velocity", 3), ca.SX.sym("acceleration", 3)
+    return x, h, hd, hdd, ca.SX.sym("params", 5), ca.SX.sym("masses", 12)
+
+
+def _jacobians(x, h, prm):
+    """Phi_x, Phi_h and a sparse QR of Phi_x (shared by every solve with it)."""
+    phi = constraints()(x, h, prm)
+    phi_x, phi_h = ca.jacobian(phi, x), ca.jacobian(phi, h)
+    qr = ca.qr_sparse(phi_x)
+    return phi, phi_x, phi_h, qr
+
+
+def _solve(qr, rhs, transposed: bool = False):
+    return ca.qr_solve(rhs, *qr, transposed)
+
+
+def _curvature():
+    """``constraint_curvature(corners, heights, corner_velocity, velocity, params) -> gamma``:
+    d2 Phi / dt2 at zero accelerations (Phi is quadratic, so this is exact and constant in q)."""
+    x, h, prm = ca.SX.sym("corners", 9), ca.SX.sym("heights", 3), ca.SX.sym("params", 5)
+    xd, hd = ca.SX.sym("corner_velocity", 9), ca.SX.sym("velocity", 3)
+    q, qd = ca.vertcat(x, h), ca.vertcat(xd, hd)
+    phi = constraints()(x, h, prm)
+    gamma = ca.jtimes(ca.jtimes(phi, q, qd), q, qd)
+    return ca.Function("constraint_curvature", [x, h, xd, hd, prm], [gamma],
+                       ["corners", "heights", "corner_velocity", "velocity", "params"], ["gamma"])
+
+
+@lru_cache(maxsize=None)
+def corner_kinematics() -> ca.Function:
+    """``corner_kinematics(corners, heights, velocity, acceleration, params) ->
+    corner_velocity, corner_acceleration`` (9,), (9,): the exact corner rates for slider
+    rates, from Phi_x xdot = -Phi_h hdot and Phi_x xddot = -Phi_h hddot - d2Phi/dt2."""
+    x, h, hd, hdd, prm, _ = _dynamics_symbols()
+    _, _, phi_h, qr = _jacobians(x, h, prm)
+    xd = -_solve(qr, phi_h @ hd)
+    gamma = _curvature()(x, h, xd, hd, prm)
+    xdd = -_solve(qr, phi_h @ hdd + gamma)
+    return ca.Function("corner_kinematics", [x, h, hd, hdd, prm], [xd, xdd],
+                       ["corners", "heights", "velocity", "acceleration", "params"],
+                       ["corner_velocity", "corner_acceleration"])
+
+
+def _force(x, h, hd, hdd, prm, m):
+    _, _, phi_h, qr = _jacobians(x, h, prm)
+    xd = -_solve(qr, phi_h @ hd)
+    gamma = _curvature()(x, h, xd, hd, prm)
+    xdd = -_solve(qr, phi_h @ hdd + gamma)
+    q_x, q_h = _body_terms()(x, xd, xdd, h, hd, hdd, prm, m)
+    # F = Q_h + (dx/dh)^T Q_x = Q_h - Phi_h^T Phi_x^-T Q_x
+    return q_h - phi_h.T @ _solve(qr, q_x, True)
+
+
+@lru_cache(maxsize=None)
+def inverse_dynamics() -> ca.Function:
+    """``inverse_dynamics(corners, heights, velocity, acceleration, params, masses) -> force``
+    (3,): the belt force on each slider, newtons, upward positive (inputs in SI units)."""
+    x, h, hd, hdd, prm, m = _dynamics_symbols()
+    return ca.Function("inverse_dynamics", [x, h, hd, hdd, prm, m], [_force(x, h, hd, hdd, prm, m)],
+                       ["corners", "heights", "velocity", "acceleration", "params", "masses"], ["force"])
+
+
+@lru_cache(maxsize=None)
+def static_force() -> ca.Function:
+    """``static_force(corners, heights, params, masses) -> force`` (3,): the belt forces at
+    rest (gravity alone), newtons; :func:`inverse_dynamics` at zero rates, simplified."""
+    x, h, _, _, prm, m = _dynamics_symbols()
+    zero = ca.DM.zeros(3)
+    return ca.Function("static_force", [x, h, prm, m], [_force(x, h, zero, zero, prm, m)],
+                       ["corners", "heights", "params", "masses"], ["force"])
+
+
+@lru_cache(maxsize=None)
+def corner_jacobian() -> ca.Function:
+    """``corner_jacobian(corners, heights, params) -> jacobian`` (9, 3): dx/dh = -Phi_x^-1 Phi_h,
+    the input-output Jacobian from slider heights to corner coordinates (dimensionless)."""
+    x, h, _, _, prm, _ = _dynamics_symbols()
+    _, _, phi_h, qr = _jacobians(x, h, prm)
+    return ca.Function("corner_jacobian", [x, h, prm], [ca.densify(-_solve(qr, ca.densify(phi_h)))],
+                       ["corners", "heights", "params"], ["jacobian"])

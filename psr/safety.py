@@ -15,7 +15,10 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from .dynamics import forces_over_profile
 from .forward import evaluate_pose, follow, home_sign  # noqa: F401 (follow: re-exported, its home is psr.forward)
+from .model import POSE_OUTPUTS
+from .rates import central_differences, slider_rates, worse  # noqa: F401 (re-exported: their home is psr.rates)
 from .rig import Limits, Rig
 
 
@@ -126,24 +129,21 @@ class Commanded:
         tick_hz, per_m = rig.tick_hz, rig.steps_per_m
         steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
         heights = rig.home_height_m + pos / per_m
-        # As the controller runs them: the steps of a tick spread evenly over the tick,
-        # so the speed of tick k is its steps x rate and the speed changes between ticks.
-        # The file starts and ends at rest.
-        tick_speed = steps / per_m * tick_hz
-        after = np.concatenate([tick_speed[1:], np.zeros((1, 3))])
-        tick_accel = (after - tick_speed) * tick_hz
-        smooth_v, smooth_a = central_differences(heights, 1.0 / tick_hz)
-        return cls(np.arange(len(pos)) / tick_hz, pos, steps, heights, tick_speed, tick_accel, smooth_v, smooth_a)
+        # The file starts at home, at rest: each tick moves its whole steps.
+        r = slider_rates(heights, tick_hz, moved=steps / per_m)
+        return cls(np.arange(len(pos)) / tick_hz, pos, steps, heights, r.tick_speed, r.tick_accel, r.smooth_speed,
+                   r.smooth_accel)
 
+    @property
+    def speed_mps(self) -> np.ndarray:
+        """(N, 3) the speed the speed check measures: per tick or smoothed, whichever is larger."""
+        return worse(self.tick_speed_mps, self.smooth_speed_mps)
 
-def central_differences(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """First and second derivatives by fourth-order central differences (the paper's
-    method), along axis 0; the series is held at rest beyond its ends (it starts and ends
-    at home)."""
-    p = np.concatenate([x[:1], x[:1], x, x[-1:], x[-1:]])
-    first = (-p[4:] + 8 * p[3:-1] - 8 * p[1:-3] + p[:-4]) / (12 * dt)
-    second = (-p[4:] + 16 * p[3:-1] - 30 * p[2:-2] + 16 * p[1:-3] - p[:-4]) / (12 * dt**2)
-    return first, second
+    @property
+    def accel_mps2(self) -> np.ndarray:
+        """(N, 3) the acceleration the acceleration check measures: tick to tick or
+        smoothed, whichever is larger."""
+        return worse(self.tick_accel_mps2, self.smooth_accel_mps2)
 
 
 def _at(t, k) -> str:
@@ -206,11 +206,6 @@ def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}", 
     return w.check()
 
 
-def worse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Per entry, whichever of two signed measurements has the larger magnitude."""
-    return np.where(np.abs(a) >= np.abs(b), a, b)
-
-
 #: Ticks checked at a time: the memory a check needs stays bounded (about 100 MB) however
 #: long the file; every result is the one over the whole file at once.
 BLOCK = 1 << 16
@@ -221,6 +216,32 @@ POSE_LONG = ("center", "roll_deg", "pitch_deg", "yaw_deg")
 #: Ticks either side of a block its checks read: the smoothed derivatives two, the spike
 #: check's neighbours' level six.
 _MARGIN = 8
+
+
+@dataclass(frozen=True)
+class Margined:
+    """The export's limits on the pose (:func:`export_margins`)."""
+
+    ball_joint_deg: float  # the ball-joint limit less its margin, degrees
+    eq16_floor_deg: float | None  # the least angle of each arm to the platform (Eq. 16), degrees
+    eq16: float | None  # the same floor as Eq. 16's threshold on its sine (at most 1)
+
+
+def export_margins(ball_joint_limit_deg: float, eq16: float | None, ball_joint_margin_deg: float,
+                   eq16_margin_deg: float) -> Margined:
+    """The export's margin rule: the ball joint may turn to its limit less
+    ``ball_joint_margin_deg``; each arm must stand ``eq16_margin_deg`` further from the
+    platform than Eq. 16's threshold ``eq16`` (a sine; None: no Eq. 16) allows.
+
+    Returns the margined ball-joint limit (degrees), the Eq. 16 floor in degrees
+    (asin(eq16) + margin; None without Eq. 16) and as a threshold (sin of the floor, at
+    most 1), each as the checks and sizing compare with it.
+    """
+    limit = ball_joint_limit_deg - ball_joint_margin_deg
+    if eq16 is None:
+        return Margined(limit, None, None)
+    return Margined(limit, math.degrees(math.asin(eq16)) + eq16_margin_deg,
+                    math.sin(min(math.pi / 2, math.asin(eq16) + math.radians(eq16_margin_deg))))
 
 
 def _part(cmd: "Commanded", lo: int, hi: int) -> "Commanded":
@@ -263,8 +284,8 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
         raise TypeError("rig.limits must be a psr.rig.Limits")
     lim = Limits(**rig.limits.as_dict())  # re-validated: every limit finite and in range
     design, c = rig.design, rig.constraints
-    limit = design.ball_joint_limit_deg - lim.ball_joint_margin_deg
-    floor = math.degrees(math.asin(c.eq16)) + lim.eq16_margin_deg if c.eq16 is not None else None
+    margined = export_margins(design.ball_joint_limit_deg, c.eq16, lim.ball_joint_margin_deg, lim.eq16_margin_deg)
+    limit, floor = margined.ball_joint_deg, margined.eq16_floor_deg
     lo_m, hi_m = rig.travel_m[0] + lim.rail_margin_m, rig.travel_m[1] - lim.rail_margin_m
     checks = [_Worst("physical branch", "0 (stays on it)", "(1 = left the branch)", "{:.0f}"),
               _Worst("ball joint", f"{limit:g} deg ({design.ball_joint_limit_deg:g} less "
@@ -320,8 +341,7 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
         if c.eq14:
             values.append((-pose["arm_dot_rail"], pose["arm_dot_rail"]))
         h = cmd.heights_m
-        speed = worse(cmd.tick_speed_mps, cmd.smooth_speed_mps)
-        accel = worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2)
+        speed, accel = cmd.speed_mps, cmd.accel_mps2
         jump, allowed = _spike_excess(wide.steps, lim)
         jump, allowed = jump[a - inner:b - inner], allowed[a - inner:b - inner]
         values += [(np.maximum(h - hi_m, lo_m - h), h), (np.abs(speed) - lim.speed_mps, speed),
@@ -336,8 +356,6 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
 
 
 def model_outputs() -> tuple:
-    from .model import POSE_OUTPUTS
-
     return POSE_OUTPUTS
 
 
@@ -345,12 +363,9 @@ def commanded_forces(rig: Rig, cmd: Commanded, corners):
     """Belt forces, motor torques and margins of commanded motion (:mod:`psr.dynamics`,
     from the same CasADi model), at the speeds and accelerations the speed and
     acceleration checks measure: per tick or smoothed, whichever is larger."""
-    from .dynamics import forces_over_profile
-
     return forces_over_profile(rig.design, rig.r_m, rig.masses, rig.motor, cmd.heights_m, rig.tick_hz,
-                               corners_r=np.asarray(corners).reshape(-1, 3, 3),
-                               velocity_mps=worse(cmd.tick_speed_mps, cmd.smooth_speed_mps),
-                               accel_mps2=worse(cmd.tick_accel_mps2, cmd.smooth_accel_mps2))
+                               corners_r=np.asarray(corners).reshape(-1, 3, 3), velocity_mps=cmd.speed_mps,
+                               accel_mps2=cmd.accel_mps2)
 
 
 class _Torque:

@@ -389,6 +389,13 @@ def test_masses_are_validated():
     assert dy.Masses(payload_com_m=(-0.1, 0.2, -0.3)).payload_com_m == (-0.1, 0.2, -0.3)
 
 
+@pytest.mark.parametrize("kwargs", [{"payload_kg": 10**400}, {"payload_com_m": (0, -10**400, 0)}])
+def test_an_integer_no_float_holds_is_not_finite(kwargs):
+    """A mass of 10^400 (an int float() cannot take) is named as not finite, not an OverflowError."""
+    with pytest.raises(dy.DynamicsError, match=r"^masses\.payload_\w+(\[1\])?: must be finite, got "):
+        dy.Masses(**kwargs)
+
+
 # -- profile and maps ------------------------------------------------------------------------
 
 def test_forces_over_profile():
