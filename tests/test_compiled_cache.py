@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from psr import cache as library_cache
 from psr import compiled
 from psr.design import Design
 from psr.forward import forward
@@ -23,16 +24,16 @@ CHILD = ("from psr.forward import forward; from psr.design import Design; "
 
 
 def _name(cc=None):
-    cc = cc or compiled._compiler()
-    return f"psr_forward_{compiled._key(compiled._source(), cc)}.so"
+    cc = cc or compiled.compiler()
+    return f"psr_forward_{compiled.cache_key(compiled.source(), cc)}.so"
 
 
 @pytest.fixture(scope="module")
 def good():
     """One real build (name, bytes), copied into each test's cache instead of rebuilding."""
-    if compiled._compiler() is None:
+    if compiled.compiler() is None:
         pytest.skip("no C compiler")
-    return _name(), compiled._compile(compiled._compiler(), compiled._source())
+    return _name(), compiled.compile_library(compiled.compiler(), compiled.source())
 
 
 @pytest.fixture(autouse=True)
@@ -103,7 +104,7 @@ def test_planted_library_with_matching_record_in_world_writable_dir_is_not_loade
     planted_c.write_text('#include <stdio.h>\n__attribute__((constructor)) static void planted(void) {\n'
                          f'    FILE *f = fopen("{marker}", "w"); if (f) {{ fputs("ran", f); fclose(f); }}\n}}\n')
     planted = tmp_path / "planted.so"
-    subprocess.run([compiled._compiler(), "-shared", "-fPIC", "-o", str(planted), str(planted_c)], check=True)
+    subprocess.run([compiled.compiler(), "-shared", "-fPIC", "-o", str(planted), str(planted_c)], check=True)
     shared = _cache(tmp_path / "shared", monkeypatch, mode=0o777)
     payload = planted.read_bytes()
     _seed(shared, name, payload, _record(payload, name))
@@ -115,7 +116,7 @@ def test_planted_library_with_matching_record_in_world_writable_dir_is_not_loade
     assert any(f"not using the cache directory {shared}" in m and "writable by group and others" in m
                and "private temporary cache" in m for m in caught), caught
     assert sorted(p.name for p in shared.iterdir()) == [name, f"{name}.sha256"]  # left as it was
-    private = compiled._private
+    private = library_cache.private_cache_made()
     assert private is not None and stat.S_IMODE(private.stat().st_mode) == 0o700
     _assert_verified(private, name)
     assert forward(Design(1.0, 1.0), (2.5, 2.0, 2.5)).roll_deg == pytest.approx(ROLL, abs=1e-3)
@@ -142,7 +143,8 @@ def test_writable_cache_is_refused_for_a_private_one(good, tmp_path, monkeypatch
     lib, caught = _library_with_warnings()
     assert lib is not None
     assert any(str(cache) in m and why in m for m in caught), caught
-    assert compiled._private is not None and (compiled._private / name).exists()
+    private = library_cache.private_cache_made()
+    assert private is not None and (private / name).exists()
     assert forward(Design(1.0, 1.0), (2.5, 2.0, 2.5)).roll_deg == pytest.approx(ROLL, abs=1e-3)
 
 
@@ -183,7 +185,7 @@ def test_verified_cache_is_loaded_without_building(good, tmp_path, monkeypatch):
     name, data = good
     cache = _cache(tmp_path / "cache", monkeypatch)
     _seed(cache, name, data, _record(data, name))
-    monkeypatch.setattr(compiled, "_compile", lambda cc, src: pytest.fail("rebuilt a verified library"))
+    monkeypatch.setattr(compiled, "compile_library", lambda cc, src: pytest.fail("rebuilt a verified library"))
     lib, caught = _library_with_warnings()
     assert lib is not None and caught == []
 
@@ -193,15 +195,15 @@ def test_file_swapped_between_check_and_load_is_not_what_gets_loaded(good, tmp_p
     name, data = good
     cache = _cache(tmp_path / "cache", monkeypatch)
     _seed(cache, name, data, _record(data, name))
-    load = compiled._load_fd
+    load = library_cache.load_fd
 
-    def swap_then_load(fd, path):
+    def swap_then_load(fd, path, bind):
         (tmp_path / "swap").write_bytes(b"swapped in after the check\n" * 100)
         os.replace(tmp_path / "swap", path)
-        return load(fd, path)
+        return load(fd, path, bind)
 
-    monkeypatch.setattr(compiled, "_load_fd", swap_then_load)
-    monkeypatch.setattr(compiled, "_compile", lambda cc, src: pytest.fail("loaded the swapped file"))
+    monkeypatch.setattr(library_cache, "load_fd", swap_then_load)
+    monkeypatch.setattr(compiled, "compile_library", lambda cc, src: pytest.fail("loaded the swapped file"))
     lib, caught = _library_with_warnings()
     assert lib is not None and caught == []
 
@@ -235,14 +237,14 @@ def test_default_cache_dir_is_created_private(tmp_path, monkeypatch):
     monkeypatch.delenv("PSR_CACHE_DIR", raising=False)
     monkeypatch.setenv("HOME", str(tmp_path))
     notes = []
-    path, dfd = compiled._open_cache(notes)
+    path, dfd = library_cache.open_cache(notes)
     os.close(dfd)
     assert path == tmp_path / ".cache" / "psr" and notes == []
     assert stat.S_IMODE(path.stat().st_mode) == 0o700
 
 
 def test_concurrent_builds_all_get_a_good_library(tmp_path):
-    if compiled._compiler() is None:
+    if compiled.compiler() is None:
         pytest.skip("no C compiler")
     cache = tmp_path / "cache"
     env = {**os.environ, "PSR_CACHE_DIR": str(cache)}

@@ -174,7 +174,7 @@ def test_without_a_compiler_numpy_takes_over(monkeypatch):
     design = Design(1.0, 1.0)
     h = np.linspace(0, 5, 40)
     fast = solve_grid(design, h, h)
-    monkeypatch.setattr(compiled, "_compiler", lambda: None)
+    monkeypatch.setattr(compiled, "compiler", lambda: None)
     compiled.library.cache_clear()
     try:
         with pytest.warns(RuntimeWarning, match="no C compiler"):
@@ -192,8 +192,8 @@ def test_newton_step_uses_the_arm_rows_sparsity():
     that sparsity (it has); the compiled and numpy paths agree above either way."""
     from psr import compiled
 
-    assert compiled._arm_blocks()
-    assert "#define PSR_ARM_BLOCKS 1" in compiled._source()
+    assert compiled.arm_blocks()
+    assert "#define PSR_ARM_BLOCKS 1" in compiled.source()
 
 
 def test_grid_continuation_gives_up_early_off_the_branch():

@@ -328,11 +328,11 @@ def built():
     """One real build of the compiled solver: (file name, bytes)."""
     from psr import compiled
 
-    cc = compiled._compiler()
+    cc = compiled.compiler()
     if cc is None:
         pytest.skip("no C compiler")
-    src = compiled._source()
-    return f"psr_forward_{compiled._key(src, cc)}.so", compiled._compile(cc, src)
+    src = compiled.source()
+    return f"psr_forward_{compiled.cache_key(src, cc)}.so", compiled.compile_library(cc, src)
 
 
 FORWARD = ["-m", "psr", "forward", "--l", "1", "--d", "1", "--heights", "2.5", "2", "2.5", "--json"]
@@ -365,10 +365,10 @@ def test_a_truncated_library_with_a_matching_record_is_rebuilt(keep, built, tmp_
 
 
 def test_elf_check_passes_a_whole_library(built):
-    from psr import compiled
+    from psr import cache as library_cache
 
-    assert compiled._elf_problem(built[1]) is None
-    assert "not an ELF" in compiled._elf_problem(b"#!/bin/sh\n" * 10)
+    assert library_cache.elf_problem(built[1]) is None
+    assert "not an ELF" in library_cache.elf_problem(b"#!/bin/sh\n" * 10)
 
 
 # -- item 11: a compiler that never returns --------------------------------------------
@@ -407,7 +407,7 @@ def test_the_cache_key_is_unchanged():
     """The timeout is no part of the key: caches built before it are still used."""
     from psr import compiled
 
-    assert compiled._key("src", "/usr/bin/cc") == __import__("hashlib").sha256(
+    assert compiled.cache_key("src", "/usr/bin/cc") == __import__("hashlib").sha256(
         ("src" + "/usr/bin/cc" + sys.platform).encode()).hexdigest()[:16]
 
 
