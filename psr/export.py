@@ -20,7 +20,7 @@ import numpy as np
 from . import motionfile
 from .files import atomic_write, check_target, forget
 from .inverse import OutOfReach
-from .profile import PLAN_S_PER_SAMPLE, Profile, ProfileError, check_run, check_timing
+from .profile import PLAN_S_PER_SAMPLE, Profile, ProfileError, check_run
 from .rates import central_differences
 from .rig import Limits
 from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, check_commanded,
@@ -84,21 +84,12 @@ def quantise(target_m: np.ndarray, home_m: float, steps_per_m: float) -> tuple[n
     return pos, np.diff(pos, axis=0, prepend=np.zeros((1, pos.shape[1]), np.int64))
 
 
-def check_rate(profile: Profile, tick_hz: float, where: str = "the profile", by: str = "the rig ticks at") -> None:
-    """The profile sampled at ``tick_hz`` (to 1e-9 of it) with its times on that tick
-    grid; else :class:`ProfileError` naming ``where`` and both rates. The export's rule,
-    and its replay's: sample ``k`` is tick ``k`` of the motion only at the same rate."""
-    if abs(profile.tick_hz - tick_hz) > 1e-9 * tick_hz:
-        raise ProfileError(f"{where} is sampled at {profile.tick_hz:g} Hz, {by} {tick_hz:g} Hz")
-    check_timing(profile.t_s, tick_hz, where, expected_by=by)
-
-
 def trajectory(solver, profile: Profile) -> Trajectory:
     """Slider heights for every sample of the profile (exact inverse along the series),
     with a lead-in from home and a lead-out back to it, and the motor steps."""
     rig = solver.rig
     tick_hz = rig.tick_hz
-    check_rate(profile, tick_hz)
+    motionfile.check_rate(profile, tick_hz)
     for name in ("roll_deg", "pitch_deg", "heave_m"):
         values = getattr(profile, name)
         if not np.all(np.isfinite(values)):
@@ -275,7 +266,7 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
             written = texts(solver, traj, report, tuple(targets), source)
             bar.phase("verify")
             for f, text in written.items():
-                _verified(text, solver.rig, targets[f])
+                read_back(text, solver.rig, targets[f])
             bar.phase("write")
             for f, text in written.items():
                 atomic_write(targets[f], text, inputs=inputs)
@@ -285,8 +276,10 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
     return traj, report
 
 
-def _verified(text: str, rig, target) -> None:
-    """Read the text back as the checker would, before it may replace ``target``."""
+def read_back(text: str, rig, target) -> None:
+    """Read a motion file's ``text`` back as the checker would (:func:`psr.motionfile.verify`
+    against ``rig``), before it may replace ``target``: raises MotionFileError naming
+    ``target`` where it cannot be read back, UnsafeProfile where it reads back unsafe."""
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="psr-verify-") as tmp:

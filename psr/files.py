@@ -27,64 +27,17 @@ import signal
 import stat
 from pathlib import Path
 
+from . import signals
+from .signals import Interrupted, catch_signals, interrupted, note_interrupt, restore_signals  # noqa: F401 (their home)
+
 KEY = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+#: The first line of every psr-gcode file (:mod:`psr.motionfile` writes it; here it tells
+#: a G-code file psr wrote from any other file).
+GCODE_TITLE = "; psr motion file (G-code for Marlin-class boards): sliders on X, Y, Z"
 
 #: Paths :func:`atomic_write` has put in place in this process (for an honest
 #: "interrupted" message).
 written: list[Path] = []
-_signal_seen: int | None = None
-
-
-class Interrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM arrived; ``exit_status`` is 128 + the signal number."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-    @property
-    def exit_status(self) -> int:
-        return 128 + self.signum
-
-
-def _on_signal(signum, frame):
-    global _signal_seen
-    _signal_seen = signum
-    raise Interrupted(signum)
-
-
-def catch_signals() -> dict:
-    """Turn SIGINT and SIGTERM into :class:`Interrupted` and remember that they came:
-    a library that swallows the exception (IPOPT has its own handler; CasADi may wrap
-    it in another error) cannot make an interrupted command write its file. Returns the
-    handlers it replaced (for :func:`restore_signals`); outside the main thread, where
-    Python delivers no signals, it does nothing."""
-    import threading
-
-    global _signal_seen
-    _signal_seen = None
-    if threading.current_thread() is not threading.main_thread():
-        return {}
-    return {signum: signal.signal(signum, _on_signal) for signum in (signal.SIGINT, signal.SIGTERM)}
-
-
-def restore_signals(previous: dict) -> None:
-    for signum, handler in previous.items():
-        signal.signal(signum, handler)
-
-
-def interrupted() -> int | None:
-    """The signal that interrupted this process since :func:`catch_signals`, if any."""
-    return _signal_seen
-
-
-def note_interrupt(signum: int = signal.SIGINT) -> None:
-    """Record an interrupt seen by another library (IPOPT's user-requested stop) and raise it."""
-    global _signal_seen
-    _signal_seen = signum
-    raise Interrupted(signum)
-
-
 class FileError(ValueError):
     """A file psr may not write or cannot read; the message names the path."""
 
@@ -145,8 +98,6 @@ def _kind_of_fd(fd: int) -> str | None:
         return "figure"
     if head.lstrip().startswith((b"<?xml", b"<svg")) and b"<svg" in head:
         return "figure" if _SVG_MARK.search(head) else None
-    from .motionfile import GCODE_TITLE
-
     if head.startswith(GCODE_TITLE.encode() + b"\n"):
         return "gcode"
     for kind, (prefix, line) in _FORMAT_LINE.items():
@@ -344,8 +295,8 @@ def atomic_write(path, data: str | bytes, inputs=()) -> Path:
             os.fsync(f.fileno())
             os.fchmod(f.fileno(), 0o644 & ~_umask())
         _still_replaceable(path, dir_fd, inputs)  # nothing has taken the name's place meanwhile
-        if _signal_seen is not None:
-            raise Interrupted(_signal_seen)
+        if signals.interrupted() is not None:
+            raise Interrupted(signals.interrupted())
         kinds, identity = _approved.get(key, ((), None))
         if not kinds:  # no overwrite rule for this target (or --force)
             os.replace(tmp, path.name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
@@ -410,7 +361,7 @@ def _replace_approved(path: Path, tmp: str, dir_fd: int, kinds, identity) -> Non
             raise _appeared(path) from None
         return
     try:
-        swapped = _renameat2(tmp, path.name, dir_fd, _RENAME_EXCHANGE)
+        swapped = renameat2(tmp, path.name, dir_fd, _RENAME_EXCHANGE)
     except FileNotFoundError:  # the approved file was removed meanwhile: nothing to keep
         _replace_approved(path, tmp, dir_fd, kinds, None)
         return
@@ -418,7 +369,7 @@ def _replace_approved(path: Path, tmp: str, dir_fd: int, kinds, identity) -> Non
         problem = _not_approved(path, tmp, dir_fd, kinds, identity)
         if problem is not None:
             try:  # the user's file back; ours (now at tmp's name) is removed
-                _renameat2(tmp, path.name, dir_fd, _RENAME_EXCHANGE)
+                renameat2(tmp, path.name, dir_fd, _RENAME_EXCHANGE)
             except OSError:
                 os.replace(tmp, path.name, src_dir_fd=dir_fd, dst_dir_fd=dir_fd)
             raise problem
@@ -454,9 +405,11 @@ _RENAME_NOREPLACE, _RENAME_EXCHANGE = 1, 2
 _libc = None
 
 
-def _renameat2(src: str, dst: str, dir_fd: int, flags: int) -> bool:
+def renameat2(src: str, dst: str, dir_fd: int, flags: int) -> bool:
     """Linux's renameat2 within ``dir_fd``: True if done, False where the OS or the file
-    system has no renameat2 (or not this flag); raises the OSError it reports."""
+    system has no renameat2 (or not this flag); raises the OSError it reports. Every
+    no-replace and exchange rename of :func:`atomic_write` goes through it (a test
+    replaces it by ``lambda *a: False`` to be an OS without it)."""
     global _libc
     if _libc is None:
         import ctypes
@@ -485,7 +438,7 @@ def _rename_noreplace(src: str, dst: str, dir_fd: int) -> None:
     """Rename ``src`` to ``dst`` unless ``dst`` exists (FileExistsError): renameat2's
     RENAME_NOREPLACE, else a hard link and an unlink (also atomic), else a check just
     before the rename."""
-    if _renameat2(src, dst, dir_fd, _RENAME_NOREPLACE):
+    if renameat2(src, dst, dir_fd, _RENAME_NOREPLACE):
         return
     try:
         os.link(src, dst, src_dir_fd=dir_fd, dst_dir_fd=dir_fd, follow_symlinks=False)

@@ -22,7 +22,7 @@ import numpy as np
 from . import lookup as lookup_mod
 from . import model
 from .constraints import holds
-from .files import note_interrupt
+from .signals import note_interrupt
 from .forward import BRANCH_JUMP_R, NoSolution, evaluate_pose, forward, home_sign, rigid_lift, solve_points
 from .rig import Rig
 

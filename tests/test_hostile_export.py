@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 import yaml
 
-from psr import export, files, motion, motionfile
+from psr import export, files, motion, motionfile, signals
 from psr.cli import main
 from psr.inverse import InverseSolver, OutOfReach
 from psr.rig import Limits
@@ -579,12 +579,15 @@ def test_ipopt_swallowing_ctrl_c_still_interrupts(solver, monkeypatch):
             return {"return_status": "User_Requested_Stop", "success": False}
 
     monkeypatch.setattr(solver, "_nlp", Stopped())
-    monkeypatch.setattr(files, "_signal_seen", None)
-    with pytest.raises(files.Interrupted):
-        solver.exact(1.0, 1.0, 0.0)
-    assert files.interrupted() == signal.SIGINT
-    with pytest.raises(files.Interrupted):  # and nothing is written after it
-        files.atomic_write(Path("/tmp/psr-never-written.txt"), "x")
+    signals.clear()
+    try:
+        with pytest.raises(files.Interrupted):
+            solver.exact(1.0, 1.0, 0.0)
+        assert files.interrupted() == signal.SIGINT
+        with pytest.raises(files.Interrupted):  # and nothing is written after it
+            files.atomic_write(Path("/tmp/psr-never-written.txt"), "x")
+    finally:
+        signals.clear()  # the next test's writes are not interrupted
     assert not Path("/tmp/psr-never-written.txt").exists()
 
 

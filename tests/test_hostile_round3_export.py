@@ -106,8 +106,8 @@ def test_a_dwell_with_a_leading_zero_is_refused(world, capsys, tmp_path):
 def test_a_position_a_32_bit_float_reads_as_another_step_is_refused(tmp_path):
     """Marlin reads a word with strtof: 32-bit floats, about 7 significant digits. At
     102,400 steps per mm a coordinate of 2,000 mm is 12 steps between two floats."""
-    assert motionfile._float32_step(2000.000010, 102400.0) != round(2000.000010 * 102400.0)
-    assert motionfile._float32_step(1.125, 8.0) == 9
+    assert motionfile.gcode.float32_step(2000.000010, 102400.0) != round(2000.000010 * 102400.0)
+    assert motionfile.gcode.float32_step(1.125, 8.0) == 9
 
 
 # -- 2. the output directory swapped for a symlink mid-run ----------------------------------
@@ -117,14 +117,14 @@ def test_a_directory_swapped_for_a_symlink_mid_export_is_not_written_through(wor
     mid.mkdir(parents=True)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
-    verified = export._verified
+    verified = export.read_back
 
     def swap_then_verify(*args, **kwargs):  # another process, while psr plans and checks
         mid.rename(tmp_path / "sig" / "mid.old")
         mid.symlink_to(elsewhere)
         return verified(*args, **kwargs)
 
-    monkeypatch.setattr(export, "_verified", swap_then_verify)
+    monkeypatch.setattr(export, "read_back", swap_then_verify)
     code, _, err = run(["export", world["prof"], "--out", mid / "x.steps.csv", *world["rig"]], capsys)
     line = one_line(err)
     assert code == 1 and str(mid) in line and "replaced" in line, line
@@ -270,7 +270,7 @@ def test_gcode_at_more_steps_than_it_can_address_is_refused_before_any_work(tmp_
 def test_a_read_back_failure_names_the_real_output(tmp_path):
     rig = rig_from_config(SMALL_RIG_CONFIG)
     with pytest.raises(motionfile.MotionFileError) as err:
-        export._verified("not a motion file\n", rig, tmp_path / "out" / "x.steps.csv")
+        export.read_back("not a motion file\n", rig, tmp_path / "out" / "x.steps.csv")
     assert str(tmp_path / "out" / "x.steps.csv") in str(err.value) and "psr-verify-" not in str(err.value)
 
 

@@ -30,7 +30,7 @@ def _leftovers(folder):
 def oses(request, monkeypatch):
     """Linux's renameat2, and an OS without it (a hard link / a check just before the rename)."""
     if request.param == "no renameat2":
-        monkeypatch.setattr(files, "_libc", False)
+        monkeypatch.setattr(files, "renameat2", lambda src, dst, dir_fd, flags: False)
     return request.param
 
 

@@ -172,7 +172,7 @@ def test_the_block_reader_holds_every_cell_to_the_per_cell_rules(exported, tmp_p
     path = tmp_path / "x.steps.csv"
     path.write_text("\n".join(rest[:at] + [f"# sha256: {digest}"] + rest[at:]) + "\n")
     try:
-        motionfile._steps_line(path, k + 1, lines[k])
+        motionfile.steps.steps_line(path, k + 1, lines[k])
         expected = None
     except motionfile.MotionFileError as err:
         expected = str(err)
@@ -190,7 +190,7 @@ def test_a_long_file_is_checked_in_bounded_memory(exported, tmp_path, monkeypatc
     """With small blocks, checking 5 times the ticks takes less than 5 times the memory."""
     monkeypatch.setattr(safety, "BLOCK", 2048)
     monkeypatch.setattr(safety, "POSE_ALL_TICKS", 2048)
-    monkeypatch.setattr(motionfile, "_BLOCK", 2048)
+    monkeypatch.setattr(motionfile.steps, "BLOCK", 2048)
     rig = motionfile.rig_from_header(exported["header"])
     peaks = {}
     for ticks in (10_000, 50_000):
@@ -494,9 +494,9 @@ def test_the_gcode_reader_reads_moves_at_once_as_line_by_line(exported, tmp_path
     refuses is refused with the same line and words: the fast path accepts nothing more."""
     path = tmp_path / "p.gcode"
     path.write_text(GCODE_EDITS[edit](exported["gcode"].read_text()))
-    got, calls, at_once = {}, [], motionfile._moves_at_once
+    got, calls, at_once = {}, [], motionfile.gcode.moves_at_once
     for fast in (True, False):
-        monkeypatch.setattr(motionfile, "_moves_at_once",
+        monkeypatch.setattr(motionfile.gcode, "moves_at_once",
                             (lambda *a: calls.append(at_once(*a)) or calls[-1]) if fast else (lambda *a: None))
         try:
             got[fast] = motionfile.read(path).pos
