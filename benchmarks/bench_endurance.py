@@ -71,7 +71,7 @@ from psr.rig import rig_from_config
 rig = rig_from_config(psr.config.load(sys.argv[2]))
 solver = inverse.InverseSolver(rig, lookup.load(sys.argv[3], rig))
 compiled.library()
-inverse._SeriesPath.use_compiled = sys.argv[4] == "compiled"
+inverse.SeriesPath.use_compiled = sys.argv[4] == "compiled"
 
 
 def status(key):

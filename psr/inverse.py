@@ -75,7 +75,7 @@ def _pose_name(roll_deg, pitch_deg, heave_m) -> str:
     return f"roll {roll_deg:.4g} deg, pitch {pitch_deg:.4g} deg, heave {heave_m:.4g} m"
 
 
-class _PoseProblem:
+class PoseProblem:
     """The NLP of one rig: the twelve equations (nine constraint equations, roll, pitch and
     the centre's height at their targets) in the corners and heights, with the physical
     constraints and the rail travel as bounds; solved by IPOPT (:meth:`solve`), by Newton
@@ -182,7 +182,7 @@ class _TableStart:
     """Where a query starts from: the lookup table's entry for the pose, lifted to its
     heave; and, off the table's workspace, what stops the pose there."""
 
-    def __init__(self, rig: Rig, table: lookup_mod.LookupTable, problem: _PoseProblem):
+    def __init__(self, rig: Rig, table: lookup_mod.LookupTable, problem: PoseProblem):
         self.rig = rig
         self.table = table
         self.problem = problem
@@ -214,7 +214,7 @@ class _TableStart:
         return OutOfReach(f"{why} (the nearest reachable pose is {dist[0]:.1f} deg away)")
 
 
-class _SeriesPath:
+class SeriesPath:
     """A time series of poses: Newton from sample to sample, one check of the whole series
     on the physical branch, IPOPT (the solver's :meth:`InverseSolver.exact`) where that fails."""
 
@@ -354,16 +354,16 @@ class _SeriesPath:
 
 
 class InverseSolver:
-    """Exact and interpolated inverse queries for one rig: the NLP (:class:`_PoseProblem`),
-    the table start (:class:`_TableStart`) and the series path (:class:`_SeriesPath`),
+    """Exact and interpolated inverse queries for one rig: the NLP (:class:`PoseProblem`),
+    the table start (:class:`_TableStart`) and the series path (:class:`SeriesPath`),
     with the forward check of every answer."""
 
     def __init__(self, rig: Rig, table: lookup_mod.LookupTable):
         self.rig = rig
         self.table = table
-        self._problem = _PoseProblem(rig)
+        self._problem = PoseProblem(rig)
         self._start = _TableStart(rig, table, self._problem)
-        self._series = _SeriesPath(self)
+        self._series = SeriesPath(self)
 
     @property
     def _nlp(self):

@@ -331,7 +331,7 @@ def both_paths(solver, profile, monkeypatch):
     """The plan of ``profile`` by the compiled series Newton and by the Python loop."""
     out = {}
     for compiled in (True, False):
-        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        monkeypatch.setattr(inv.SeriesPath, "use_compiled", compiled)
         out[compiled] = export.plan(solver, profile)
     return out[True], out[False]
 
@@ -352,7 +352,7 @@ def sea_then_tour(exported):
 def test_the_compiled_series_inverse_is_the_python_series(solver, exported, monkeypatch):
     """The same heights to rounding and the same steps file byte for byte."""
     profile = sea_then_tour(exported)
-    monkeypatch.setattr(inv._SeriesPath, "BLOCK", 97)  # calls of 97 samples: their joins tested too
+    monkeypatch.setattr(inv.SeriesPath, "BLOCK", 97)  # calls of 97 samples: their joins tested too
     (ta, ra), (tb, rb) = both_paths(solver, profile, monkeypatch)
     assert ra.ok and rb.ok
     # the 12 x 12 LU rounds differently from LAPACK's, and Newton stops once the residual is
@@ -368,13 +368,13 @@ def test_the_compiled_series_inverse_is_the_python_series(solver, exported, monk
 def test_the_compiled_series_inverse_is_used(solver, exported, monkeypatch):
     """The compiled path takes no Python Newton step (it is not the Python loop in disguise)."""
     calls = []
-    newton = inv._PoseProblem.newton
-    monkeypatch.setattr(inv._PoseProblem, "newton", lambda *a, **k: calls.append(1) or newton(*a, **k))
-    monkeypatch.setattr(inv._SeriesPath, "use_compiled", True)
+    newton = inv.PoseProblem.newton
+    monkeypatch.setattr(inv.PoseProblem, "newton", lambda *a, **k: calls.append(1) or newton(*a, **k))
+    monkeypatch.setattr(inv.SeriesPath, "use_compiled", True)
     profile = sea_then_tour(exported)
     assert export.plan(solver, profile)[1].ok
     assert calls == []
-    monkeypatch.setattr(inv._SeriesPath, "use_compiled", False)
+    monkeypatch.setattr(inv.SeriesPath, "use_compiled", False)
     assert export.plan(solver, profile)[1].ok
     assert len(calls) >= len(profile) - 1  # one a sample after the first
 
@@ -391,7 +391,7 @@ def test_the_compiled_series_inverse_falls_back_as_the_python_one(solver, monkey
     z = np.zeros(n)
     results = {}
     for compiled in (True, False):
-        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        monkeypatch.setattr(inv.SeriesPath, "use_compiled", compiled)
         try:
             results[compiled] = solver.series_heights_m(roll, z, z)
         except inv.OutOfReach as err:
