@@ -33,8 +33,8 @@ def main():
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, timing on one")
     print(f"grid: slider 1 at 2.5 r, sliders 2 and 3 at {h.size} x {h.size} heights in [0, 5] r, l = d = 1")
     rows = {}
-    for name, compiled, repeat in (("psr compiled", True, 20), ("numpy batched baseline", False, 3)):
-        seconds, grid = best_of(repeat, lambda c=compiled: solve_grid(design, h, h, use_compiled=c))
+    for name, use, repeat in (("psr compiled", True, 20), ("numpy batched baseline", False, 3)):
+        seconds, grid = best_of(repeat, lambda c=use: solve_grid(design, h, h, use_compiled=c))
         its = grid.iterations[grid.solved]
         rows[name] = seconds
         print(f"{name:24s} solved {grid.solved.sum():6d} / {h.size**2}  iterations mean {its.mean():.2f} "

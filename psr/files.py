@@ -23,7 +23,6 @@ import json
 import os
 import re
 import secrets
-import signal
 import stat
 from pathlib import Path
 

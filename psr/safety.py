@@ -199,13 +199,6 @@ class _Worst:
                      **figures)
 
 
-def _first_and_worst(name, excess, values, limit_text, t_s, unit, fmt="{:.4g}", limit_value=None):
-    """A check from per-tick, per-slider excess over a limit (> 0 fails; NaN fails)."""
-    w = _Worst(name, limit_text, unit, fmt, limit_value)
-    w.add(excess, values, t_s, 0)
-    return w.check()
-
-
 #: Ticks checked at a time: the memory a check needs stays bounded (about 100 MB) however
 #: long the file; every result is the one over the whole file at once.
 BLOCK = 1 << 16
@@ -438,14 +431,6 @@ class _Torque:
                      first_value=first_margin, failing=self.bad, **figures)
 
 
-def _torque(rig: Rig, cmd: Commanded, corners, branch) -> Check:
-    """Every tick's required motor torque at its speed within the pull-out curve divided
-    by the safety factor."""
-    torque = _Torque(rig)
-    torque.add(cmd, corners, branch, 0)
-    return torque.check()
-
-
 def _spike_excess(steps: np.ndarray, lim: Limits) -> tuple[np.ndarray, np.ndarray]:
     """Each tick's jump in step count from its neighbours' mean, and the jump allowed:
     the spike factor times their local level (mean |steps| over five ticks either side),
@@ -459,14 +444,6 @@ def _spike_excess(steps: np.ndarray, lim: Limits) -> tuple[np.ndarray, np.ndarra
     level = np.stack([np.convolve(np.abs(s[:, i]), kernel / 10, mode="full")[5:5 + len(s)] for i in range(3)],
                      axis=1)
     return jump, np.maximum(lim.spike_factor * level, lim.spike_floor_steps)
-
-
-def _spikes(cmd: Commanded, lim: Limits) -> Check:
-    """A tick whose step count jumps far beyond its neighbours': the jump from their mean
-    against their local level (mean |steps| over five ticks either side)."""
-    jump, allowed = _spike_excess(cmd.steps, lim)
-    return _first_and_worst("spike", jump - allowed, jump, f"{lim.spike_factor:g} x the neighbours' level, "
-                            f"at least {lim.spike_floor_steps:g} steps", cmd.t_s, "steps jump", "{:.0f}")
 
 
 def explain_quantisation(rig: Rig, report: SafetyReport) -> SafetyReport:
