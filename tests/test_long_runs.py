@@ -172,7 +172,7 @@ def test_the_block_reader_holds_every_cell_to_the_per_cell_rules(exported, tmp_p
     path = tmp_path / "x.steps.csv"
     path.write_text("\n".join(rest[:at] + [f"# sha256: {digest}"] + rest[at:]) + "\n")
     try:
-        motionfile._steps_line(path, k + 1, lines[k])
+        motionfile.steps.steps_line(path, k + 1, lines[k])
         expected = None
     except motionfile.MotionFileError as err:
         expected = str(err)
@@ -190,7 +190,7 @@ def test_a_long_file_is_checked_in_bounded_memory(exported, tmp_path, monkeypatc
     """With small blocks, checking 5 times the ticks takes less than 5 times the memory."""
     monkeypatch.setattr(safety, "BLOCK", 2048)
     monkeypatch.setattr(safety, "POSE_ALL_TICKS", 2048)
-    monkeypatch.setattr(motionfile, "_BLOCK", 2048)
+    monkeypatch.setattr(motionfile.steps, "BLOCK", 2048)
     rig = motionfile.rig_from_header(exported["header"])
     peaks = {}
     for ticks in (10_000, 50_000):
@@ -331,7 +331,7 @@ def both_paths(solver, profile, monkeypatch):
     """The plan of ``profile`` by the compiled series Newton and by the Python loop."""
     out = {}
     for compiled in (True, False):
-        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        monkeypatch.setattr(inv.SeriesPath, "use_compiled", compiled)
         out[compiled] = export.plan(solver, profile)
     return out[True], out[False]
 
@@ -352,7 +352,7 @@ def sea_then_tour(exported):
 def test_the_compiled_series_inverse_is_the_python_series(solver, exported, monkeypatch):
     """The same heights to rounding and the same steps file byte for byte."""
     profile = sea_then_tour(exported)
-    monkeypatch.setattr(inv._SeriesPath, "BLOCK", 97)  # calls of 97 samples: their joins tested too
+    monkeypatch.setattr(inv.SeriesPath, "BLOCK", 97)  # calls of 97 samples: their joins tested too
     (ta, ra), (tb, rb) = both_paths(solver, profile, monkeypatch)
     assert ra.ok and rb.ok
     # the 12 x 12 LU rounds differently from LAPACK's, and Newton stops once the residual is
@@ -368,13 +368,13 @@ def test_the_compiled_series_inverse_is_the_python_series(solver, exported, monk
 def test_the_compiled_series_inverse_is_used(solver, exported, monkeypatch):
     """The compiled path takes no Python Newton step (it is not the Python loop in disguise)."""
     calls = []
-    newton = inv._PoseProblem.newton
-    monkeypatch.setattr(inv._PoseProblem, "newton", lambda *a, **k: calls.append(1) or newton(*a, **k))
-    monkeypatch.setattr(inv._SeriesPath, "use_compiled", True)
+    newton = inv.PoseProblem.newton
+    monkeypatch.setattr(inv.PoseProblem, "newton", lambda *a, **k: calls.append(1) or newton(*a, **k))
+    monkeypatch.setattr(inv.SeriesPath, "use_compiled", True)
     profile = sea_then_tour(exported)
     assert export.plan(solver, profile)[1].ok
     assert calls == []
-    monkeypatch.setattr(inv._SeriesPath, "use_compiled", False)
+    monkeypatch.setattr(inv.SeriesPath, "use_compiled", False)
     assert export.plan(solver, profile)[1].ok
     assert len(calls) >= len(profile) - 1  # one a sample after the first
 
@@ -391,7 +391,7 @@ def test_the_compiled_series_inverse_falls_back_as_the_python_one(solver, monkey
     z = np.zeros(n)
     results = {}
     for compiled in (True, False):
-        monkeypatch.setattr(inv._SeriesPath, "use_compiled", compiled)
+        monkeypatch.setattr(inv.SeriesPath, "use_compiled", compiled)
         try:
             results[compiled] = solver.series_heights_m(roll, z, z)
         except inv.OutOfReach as err:
@@ -494,9 +494,9 @@ def test_the_gcode_reader_reads_moves_at_once_as_line_by_line(exported, tmp_path
     refuses is refused with the same line and words: the fast path accepts nothing more."""
     path = tmp_path / "p.gcode"
     path.write_text(GCODE_EDITS[edit](exported["gcode"].read_text()))
-    got, calls, at_once = {}, [], motionfile._moves_at_once
+    got, calls, at_once = {}, [], motionfile.gcode.moves_at_once
     for fast in (True, False):
-        monkeypatch.setattr(motionfile, "_moves_at_once",
+        monkeypatch.setattr(motionfile.gcode, "moves_at_once",
                             (lambda *a: calls.append(at_once(*a)) or calls[-1]) if fast else (lambda *a: None))
         try:
             got[fast] = motionfile.read(path).pos
