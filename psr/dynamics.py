@@ -12,16 +12,13 @@ xdot = (dx/dh) hdot; accelerations solve the constraints' second time derivative
 Phi_x xddot = -Phi_h hddot - gamma, gamma = d2Phi/dt2 at zero accelerations; every
 derivative is CasADi's algorithmic differentiation (no finite differences in this module).
 
-Bodies: payload and platform as one rigid body (the platform a uniform triangular plate
-at the corners' plane, the payload at an offset in the platform frame of
-``docs/model.md``), each arm a uniform thin rod (no inertia about its own axis), each
-carriage a point mass on its rail, each counterweight a point mass moving opposite its
-carriage on a massless, inextensible cable over a frictionless pulley. Rails are
-frictionless; the belt force is vertical, upward positive.
+Bodies: payload and platform as one rigid body (the platform a uniform triangular plate,
+the payload at an offset in the platform frame of ``docs/model.md``), each arm a thin
+rod, each carriage a point mass, each counterweight a point mass moving opposite its
+carriage on an ideal cable. Rails are frictionless; the belt force is vertical, upward.
 
-The CasADi Functions (:func:`psr.model.inverse_dynamics` and its kin, beside the
-constraint equations they differentiate) work in any one length unit (metres in every
-public function here, where the design is scaled to ``r_m``); masses in kg, times in s.
+The CasADi Functions (:func:`psr.model.inverse_dynamics` and its kin) work in any one
+length unit (metres here, the design scaled to ``r_m``); masses in kg, times in s.
 
 Symbols
 -------
@@ -48,11 +45,8 @@ from .validation import finite
 
 
 class DynamicsError(ValueError):
-    """Invalid masses, motor data or trajectory for the force computation.
-
-    ``key`` is the parameter at fault (``masses.payload_kg``, ``motor.efficiency``; None
-    where no one parameter is) and ``problem`` the message without it; the message is
-    ``"<key>: <problem>"``, or the problem alone without a key."""
+    """Invalid masses, motor data or trajectory: ``key`` the parameter at fault
+    (``masses.payload_kg``; None if no one is), ``problem`` the message without it."""
 
     def __init__(self, problem: str, key: str | None = None):
         super().__init__(f"{key}: {problem}" if key else problem)
@@ -84,8 +78,8 @@ def _vector3(name: str, value, *, signed: bool) -> tuple[float, float, float]:
     try:
         items = list(value)
     except TypeError:
-        raise DynamicsError(f"must be three numbers, got {value!r}", key=name) from None
-    if len(items) != 3:
+        items = None
+    if items is None or len(items) != 3:
         raise DynamicsError(f"must be three numbers, got {value!r}", key=name)
     return tuple(_finite(f"{name}[{k}]", v, signed=signed) for k, v in enumerate(items))
 
@@ -164,8 +158,6 @@ class Masses:
         return self.gravity_mps2 * (self.payload_kg + self.platform_kg
                                     + 3 * (self.arm_kg + self.carriage_kg - self.counterweight_kg))
 
-
-# -- numeric evaluation --------------------------------------------------------------------
 
 def metre_design(design: Design, r_m: float) -> Design:
     """``design`` scaled so that its rail radius is ``r_m`` metres (every length in metres)."""
