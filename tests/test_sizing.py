@@ -195,6 +195,43 @@ def test_sizing_names_every_binding_constraint(sized):
     assert "binding constraint" in text and "sizing.png" in text and "PASS  torque" in text
 
 
+def test_the_screen_holds_the_margins_the_safety_checks_hold(sized):
+    """One margin rule (issue 24.4): the screen's tightened design is the ball-joint limit
+    and the Eq. 16 floor that the verified plan's checks quote, from safety's one function."""
+    from psr import safety
+
+    _, _, result, _ = sized
+    rig = result.rig
+    lim = rig.limits
+    limit, floor = safety.margined_limits(rig.design.ball_joint_limit_deg, rig.constraints.eq16,
+                                          lim.ball_joint_margin_deg, lim.eq16_margin_deg)
+    checks = {c.name: c for c in result.reports[0].checks}
+    assert (checks["ball joint"].limit_value, checks["Eq. 16"].limit_value) == (limit, floor)
+    tight, constraints = sizing.margined(result.chosen.design, result.config)
+    assert tight.ball_joint_limit_deg == limit and constraints.eq16 == math.sin(math.radians(floor))
+    assert safety.margined_limits(25.0, None, 1.0, 1.0) == (24.0, None)
+
+
+def test_the_screen_measures_per_tick_rates_as_the_controller_runs_them(sized):
+    """One per-tick rate rule (issue 24.4): safety.tick_rates gives a motion file's
+    per-tick speed and acceleration exactly, and the screen's rates are its interior."""
+    from psr import safety
+
+    _, _, result, _ = sized
+    rig = result.rig
+    pos = np.cumsum(np.random.default_rng(3).integers(-40, 41, (50, 3)), axis=0)
+    cmd = safety.Commanded.from_positions(rig, pos)
+    speed, accel = safety.tick_rates(cmd.steps / rig.steps_per_m, rig.tick_hz)
+    assert np.array_equal(speed, cmd.tick_speed_mps) and np.array_equal(accel, cmd.tick_accel_mps2)
+    x = cmd.heights_m
+    (v_s, v_t), (a_s, a_t) = sizing.screen_rates(x, rig.tick_hz)
+    speed, accel = safety.tick_rates(np.diff(x, axis=0, prepend=x[:1]), rig.tick_hz)
+    smooth_v, smooth_a = safety.central_differences(x, 1.0 / rig.tick_hz)
+    inner = slice(3, len(x) - 3)  # the export's leads take the ends
+    assert np.array_equal(v_t, speed[inner]) and np.array_equal(a_t, accel[inner])
+    assert np.array_equal(v_s, smooth_v[inner]) and np.array_equal(a_s, smooth_a[inner])
+
+
 def test_the_written_config_runs_the_requirement_end_to_end(sized, tmp_path):
     """The config psr size writes: the requirement's profile is generated from it,
     checked and exported against it, and passes every check, torque included."""
@@ -525,7 +562,7 @@ def test_every_documented_size_example_is_runnable_as_written():
             limits = psr_config.limits_in_metres(cfg["rig"])
             (label, design), = sizing.candidate_designs(cfg, None)[0]  # a fresh clone: no ranking
             s = sizing.screen(label, design, req, cfg, 200)
-            bounds = sizing._Bounds(s, req, ("r", cfg["rig"]["limits"]["rail_margin_r"]),
+            bounds = sizing.Bounds(s, req, ("r", cfg["rig"]["limits"]["rail_margin_r"]),
                                     req.speed_mps or limits["speed_mps"],
                                     req.acceleration_mps2 or limits["acceleration_mps2"])
             screened[key] = s.angles_ok and bounds.smallest_r()[0] is not None

@@ -1,0 +1,169 @@
+"""The report of a sizing (docs/sizing.md): the sized rig's ``config.yaml``, ``sizing.md``,
+``sizing.json`` and the figure (:func:`psr.plotting.plot_sizing`) in one folder, and the
+terminal's summary."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .. import config as psr_config
+from ..design import Design
+from .method import Sizing
+from .requirement import SizingError
+
+
+def config_text(result: Sizing) -> str:
+    """The sized rig's config.yaml: every key written out, lengths of the rig in metres."""
+    import yaml
+
+    from ..quoting import yaml_comment
+
+    req = result.requirement
+    d = result.chosen.design
+    head = [
+        f"# psr size: a rig for requirement {req.name!r}: " + "; ".join(req.labels),
+        f"# payload {req.payload_kg:g} kg on a {req.footprint_m[0]:g} x {req.footprint_m[1]:g} m footprint, centre "
+        f"of mass {req.com_height_m:g} m up. Sized: r = {result.r_m:.3f} m, l/r = {d.l:g}, d/r = {d.d:g}, "
+        f"gamma = {d.gamma_deg:g},",
+        f"# rail travel 0..{result.travel_m:.2f} m, {result.pulley_m:g} m per motor turn, motor {result.motor.name}. "
+        "Report: sizing.md next to this file.",
+        "# Every key is psr's (psr/config.schema.yaml); the rig's lengths are in metres as built. The masses other",
+        "# than the payload are the base config's scaled with the rig (platform with its area, arms with their",
+        "# length): measure them on the rig you build, then `psr check` every profile again.",
+    ]
+    # names and paths are the user's text: no line break of theirs may end a comment
+    head = [yaml_comment(line) for line in head] + [""]
+    body = yaml.safe_dump({k: v for k, v in result.config.items() if k != "sizing"}, sort_keys=False, default_flow_style=None, width=100)
+    return "\n".join(head) + body
+
+
+def report_markdown(result: Sizing, figure: str | None = "sizing.png") -> str:
+    """The report ``sizing.md``; every text from outside psr (names, paths, reasons
+    quoting them) passes :func:`psr.quoting.markdown_cell`, code blocks
+    :func:`psr.quoting.markdown_code_block`."""
+    from ..quoting import markdown_cell as q
+    from ..quoting import markdown_code_block
+
+    req = result.requirement
+    lines = [f"# Sizing: {q(req.name)}", "", "## Requirement", ""]
+    lines += [f"- {q(label)}" for label in req.labels]
+    lines += [f"- payload {req.payload_kg:g} kg, footprint {req.footprint_m[0]:g} x {req.footprint_m[1]:g} m, "
+              f"centre of mass {req.com_height_m:g} m above the platform",
+              f"- rail ceiling: {req.max_rail_m:g} m" if req.max_rail_m else "- rail ceiling: none",
+              f"- rail proportion: at most {req.max_rail_r:g} r" if req.max_rail_r else "- rail proportion: none",
+              f"- motors: {q(req.catalogue.source)}" if req.catalogue else "- motors: the config's", ""]
+    for p, label in zip(req.profiles, req.labels):
+        lines.append(f"  - {q(label)}: roll {p.roll_deg.min():.1f}..{p.roll_deg.max():.1f} deg, pitch "
+                     f"{p.pitch_deg.min():.1f}..{p.pitch_deg.max():.1f} deg, heave {p.heave_m.min():.2f}.."
+                     f"{p.heave_m.max():.2f} m")
+    lines += ["", "## Result", ""]
+    if result.ok:
+        lines += ["| quantity | value | binding constraint | why |", "| --- | --- | --- | --- |"]
+        lines += [f"| {q(d.what)} | {q(d.value)} | {q(d.binding)} | {q(d.why)} |" for d in result.decisions]
+    else:
+        lines += ["**No rig meets the requirement.**", ""]
+        lines += [f"- **{q(f.constraint)}**: {q(f.text)}" for f in result.failures]
+    lines += ["", "## Designs tried", "", "| design | l/r | d/r | gamma | angles | smallest r (m) |",
+              "| --- | --- | --- | --- | --- | --- |"]
+    for s in result.screens:
+        angles = "fit" if s.angles_ok else f"fail (fit scaled to {s.angle_scale:.3f})"
+        r = getattr(s, "r_m", None)
+        lines.append(f"| {q(s.label)} | {s.design.l:g} | {s.design.d:g} | {s.design.gamma_deg:g} | {angles} | "
+                     f"{'-' if r is None else f'{r:.3f}'} |")
+    if result.drives:
+        lines += ["", "## Drives (screen: least torque margin over the requirement)", "",
+                  "| motor | pulley (m/turn) | margin | limited by |", "| --- | --- | --- | --- |"]
+        for m, p, margin, reason in result.drives:
+            lines.append(f"| {q(m.name)} | {p:g} | {'-' if margin is None else f'{margin:.2f}'} | {q(reason)} |")
+    if result.reports:
+        lines += ["", "## Safety checks of the sized rig (psr.export.plan)", ""]
+        for label, rep in zip(req.labels, result.reports):
+            lines += [f"{q(label)}:", "", markdown_code_block(rep.text()), ""]
+    if result.ok and figure:
+        lines += ["", f"![the requirement's roll-pitch envelope in the rig's workspace; torque margin]({figure})", ""]
+    lines += ["## Notes", ""] + [f"- {q(n)}" for n in result.notes]
+    if result.ok:
+        lines.append("- masses other than the payload: the base config's, the platform scaled with its area and the "
+                     "arms with their length; carriage and counterweight as configured (measure them)")
+    return "\n".join(lines) + "\n"
+
+
+#: The files psr size writes into its folder, by role.
+OUTPUT_FILES = (("config", "config.yaml"), ("report", "sizing.md"), ("figure", "sizing.png"),
+                ("json", "sizing.json"))
+
+
+def existing_outputs(out_dir) -> list[Path]:
+    """The files of :data:`OUTPUT_FILES` that already exist (or are links) in ``out_dir``."""
+    out = Path(out_dir)
+    return [out / n for _, n in OUTPUT_FILES if (out / n).exists() or (out / n).is_symlink()]
+
+
+def refuse_existing(out_dir, option: str = "out_dir") -> None:
+    """Raise :class:`SizingError` naming the first output that exists in ``out_dir``:
+    a sizing replaces another's config.yaml only when asked (``--force``)."""
+    there = existing_outputs(out_dir)
+    if there:
+        raise SizingError(f"{there[0]}: exists ({option} {out_dir} holds an earlier sizing); "
+                          "give --force to replace it, or another --out")
+
+
+def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> dict[str, Path]:
+    """Write ``config.yaml``, ``sizing.md``, ``sizing.png`` and ``sizing.json`` of a
+    successful sizing into ``out_dir`` (each atomically); returns the paths. An existing
+    one is refused unless ``force``; every text is made before the first file is written."""
+    from .. import workspace as ws
+    from ..files import atomic_write, check_target
+    from ..plotting import plot_sizing
+    from ..quoting import plot_text
+
+    if not result.ok:
+        raise SizingError(result.failure_line())
+    out = Path(out_dir)
+    paths = {k: out / n for k, n in OUTPUT_FILES}
+    if not force:
+        refuse_existing(out)
+    for p in paths.values():
+        if out.exists():
+            check_target(p, inputs)
+    text = config_text(result)
+    # the written config must load and give the rig that was sized
+    from ..rig import rig_from_config
+
+    again = rig_from_config(psr_config.validate(psr_config.parse_yaml(text, str(paths["config"])),
+                                                str(paths["config"])))
+    if again != result.rig:
+        raise SizingError("the written config does not give the sized rig (a bug in psr)")
+    report = report_markdown(result, paths["figure"].name)
+    as_json = json.dumps(result.as_json(), indent=1) + "\n"
+    d = result.chosen.design
+    s = ws.sweep(Design(l=d.l, d=d.d, gamma_deg=d.gamma_deg, ball_joint_limit_deg=d.ball_joint_limit_deg))
+    region = ws.region(s, s.valid(result.rig.constraints))
+    out.mkdir(parents=True, exist_ok=True)
+    for p in paths.values():
+        check_target(p, inputs)
+    labels = [plot_text(lab) for lab in result.requirement.labels]
+    # the figure first: it is the one that can still fail (matplotlib), before any text is in place
+    plot_sizing(region, [(lab, p.roll_deg, p.pitch_deg) for lab, p in zip(labels, result.requirement.profiles)],
+                list(zip(labels, result.forces)), paths["figure"],
+                title=plot_text(f"{result.requirement.name}: r = {result.r_m:.3f} m, l/r = {d.l:g}, d/r = {d.d:g}, "
+                                f"gamma = {d.gamma_deg:g}; {result.motor.name} on {result.pulley_m:g} m/turn"))
+    atomic_write(paths["config"], text, inputs=inputs)
+    atomic_write(paths["report"], report, inputs=inputs)
+    atomic_write(paths["json"], as_json, inputs=inputs)
+    return paths
+
+
+def summary(result: Sizing) -> str:
+    """A few lines for the terminal (a path's control characters escaped: no terminal escapes)."""
+    from ..quoting import one_line
+
+    if not result.ok:
+        return result.failure_line()
+    lines = [one_line(f"{d.what:26s} {d.value:22s} [{d.binding}] {d.why}") for d in result.decisions]
+    lines.append(f"every safety check passes on {len(result.reports)} profile(s), least torque margin "
+                 f"{min(float(np.min(f.margin)) for f in result.forces):.2f}")
+    return "\n".join(lines)
