@@ -80,7 +80,7 @@ def drive_margins(rig, req_profiles_traj, catalogue: Catalogue, pulleys, base_ri
     """Torque margin of every motor with every pulley along the commanded motion: belt
     forces do not depend on the motor, so one force computation serves them all.
     Returns [(motor, pulley, least margin or None, reason)] in the catalogue's order."""
-    from ..dynamics import Motor
+    from ..dynamics import Motor, torque_margin
 
     forces, vel, acc = [], [], []
     for traj in req_profiles_traj:
@@ -106,11 +106,12 @@ def drive_margins(rig, req_profiles_traj, catalogue: Catalogue, pulleys, base_ri
                 continue
             motor = Motor(travel_per_rev_m=p, pullout_curve=m.torque_curve, rotor_inertia_kgm2=m.rotor_inertia_kgm2,
                           efficiency=base_rig["motors"]["efficiency"], safety_factor=limits["torque_safety_factor"])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                ratio = torque_margin(F, v, a, motor)
+            # the figures the reason quotes, at the least margin
             need = np.abs(motor.torque_nm(F, a))
             speed = motor.speed_rev_s(v)
             have = motor.available_torque_nm(speed)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                ratio = np.where(need > 0, have / np.where(need > 0, need, 1.0), np.inf)
             k = np.unravel_index(np.argmin(ratio), ratio.shape)
             worst = float(ratio[k])
             if have[k] == 0 and abs(speed[k]) > m.torque_curve[-1][0]:
