@@ -498,6 +498,25 @@ def test_a_calm_sea_gets_a_rail_that_holds_home():
     assert "rig.home_height" not in low.failure_line()
 
 
+@pytest.mark.filterwarnings("ignore:All-NaN slice")  # the figure's margin plot of an all-infinite margin
+def test_sizing_json_is_strict_json_where_a_margin_is_infinite(sized, tmp_path):
+    """A motor that needs no torque has an infinite margin: sizing.json says null, as
+    --json does (quoting.json_safe), never Python's non-JSON 'Infinity'."""
+    import copy
+    import json
+
+    _, _, result, _ = sized
+    idle = copy.copy(result)
+    idle.forces = [replace(f, margin=np.full_like(f.margin, np.inf)) for f in result.forces]
+    paths = sizing.write_outputs(idle, tmp_path)
+
+    def refuse(name):
+        raise ValueError(f"not JSON: {name}")
+
+    doc = json.loads(paths["json"].read_text(), parse_constant=refuse)
+    assert doc["min_torque_margin"] is None and doc["ok"] is True
+
+
 def test_write_outputs_replaces_an_earlier_sizing_only_when_forced(sized, tmp_path):
     _, _, result, _ = sized
     (tmp_path / "sizing.md").write_text("notes of mine\n")

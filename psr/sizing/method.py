@@ -58,9 +58,11 @@ class Sizing:
     notes: list[str] = field(default_factory=list)
 
     def failure_line(self) -> str:
+        """The one line that says why no rig meets the requirement."""
         return "no rig meets the requirement: " + "; ".join(f"{f.constraint}: {f.text}" for f in self.failures)
 
     def as_json(self) -> dict:
+        """The result as ``psr size --json`` prints it and ``sizing.json`` holds it."""
         out = {"name": self.requirement.name, "ok": self.ok, "design_source": self.design_source,
                "decisions": [vars(d) for d in self.decisions], "failures": [vars(f) for f in self.failures],
                "notes": self.notes}

@@ -118,7 +118,7 @@ def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> di
     from .. import workspace as ws
     from ..files import atomic_write, check_target
     from ..plotting import plot_sizing
-    from ..quoting import plot_text
+    from ..quoting import json_safe, plot_text
 
     if not result.ok:
         raise SizingError(result.failure_line())
@@ -138,7 +138,7 @@ def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> di
     if again != result.rig:
         raise SizingError("the written config does not give the sized rig (a bug in psr)")
     report = report_markdown(result, paths["figure"].name)
-    as_json = json.dumps(result.as_json(), indent=1) + "\n"
+    as_json = json.dumps(json_safe(result.as_json()), indent=1) + "\n"  # strict JSON, as --json
     d = result.chosen.design
     s = ws.sweep(Design(l=d.l, d=d.d, gamma_deg=d.gamma_deg, ball_joint_limit_deg=d.ball_joint_limit_deg))
     region = ws.region(s, s.valid(result.rig.constraints))

@@ -5,13 +5,12 @@ config or the CLI's options; and the motor catalogue it chooses from."""
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 from .. import config as psr_config
 from ..motion import Profile, ProfileError
-from ..validation import Invalid, schema, schema_error, validator
+from ..validation import Invalid, finite, schema, schema_error, validator
 
 DEFAULT_FOOTPRINT_M = (0.2, 0.2)
 DEFAULT_COM_HEIGHT_M = 0.10
@@ -37,6 +36,9 @@ class CatalogueMotor:
 
 @dataclass(frozen=True)
 class Catalogue:
+    """A motor catalogue: its motors in ranking order, the ranking key, the pulleys it
+    offers (None: the sizing's) and the file it came from."""
+
     motors: tuple[CatalogueMotor, ...]
     rank_by: str
     pulleys_m: tuple[float, ...] | None
@@ -101,7 +103,7 @@ def read_catalogue(path) -> Catalogue:
             raise SizingError(f"{where}: name given twice")
         names.add(m["name"])
         rank = m.get(rank_by)
-        if isinstance(rank, bool) or not isinstance(rank, (int, float)) or not math.isfinite(rank):
+        if isinstance(rank, bool) or not isinstance(rank, (int, float)) or not finite(rank):
             raise SizingError(f"{where}: {rank_by} (the ranking key) must be a finite number, got {rank!r}")
         try:
             Motor(pullout_curve=m["torque_curve"], rotor_inertia_kgm2=m["rotor_inertia_kgm2"])

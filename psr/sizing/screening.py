@@ -94,6 +94,7 @@ class Screen:
 
     @property
     def r_footprint_m(self) -> float:
+        """The smallest r whose platform (edge d r) holds the payload's footprint, metres."""
         return self.d_min_m / self.design.d
 
     def excursion_m(self, r: float) -> float:
@@ -101,10 +102,12 @@ class Screen:
         return max(float(np.max(np.abs(r * T + h))) for T, h in zip(self.T, self.heave))
 
     def speed_mps(self, r: float) -> float:
+        """Largest slider speed at rail radius ``r`` over every profile, m/s (per tick or smoothed)."""
         return max(float(np.max(np.abs(r * d[0] + e[0]))) if d[0].size else 0.0
                    for d, e in zip(self.dT, self.dheave))
 
     def accel_mps2(self, r: float) -> float:
+        """Largest slider acceleration at rail radius ``r`` over every profile, m/s^2."""
         return max(float(np.max(np.abs(r * d[1] + e[1]))) if d[1].size else 0.0
                    for d, e in zip(self.dT, self.dheave))
 
@@ -226,13 +229,16 @@ class Bounds:
         self.s, self.req, self.margin, self.speed, self.accel = s, req, margin, speed, accel
 
     def margin_m(self, r: float) -> float:
+        """The rail margin at rail radius ``r``, metres, rounded up to the millimetre."""
         unit, value = self.margin
         return math.ceil((value * r if unit == "r" else value) * 1000 - 1e-9) / 1000
 
     def travel_needed_m(self, r: float) -> float:
+        """The rail travel the sliders' excursion and both margins need at ``r``, metres."""
         return 2 * (self.margin_m(r) + self.s.excursion_m(r))
 
     def travel_m(self, r: float) -> float:
+        """:meth:`travel_needed_m` rounded up to :data:`TRAVEL_STEP_M`."""
         return math.ceil(self.travel_needed_m(r) / TRAVEL_STEP_M - 1e-9) * TRAVEL_STEP_M
 
     def failing(self, r: float) -> list[Failure]:
