@@ -101,8 +101,9 @@ def drive_margins(rig, req_profiles_traj, catalogue: Catalogue, pulleys, base_ri
                                         f"{psr_config.LOWEST_USEFUL_SPEED_MPS:g} m/s"))
                 continue
             if per_m * limits["speed_mps"] / tick > limits["steps_per_tick"]:
-                out.append((m, p, None, f"speed: {limits['speed_mps']:g} m/s is {per_m * limits['speed_mps'] / tick:.0f} "
-                                        f"steps per tick, over rig.limits.steps_per_tick {limits['steps_per_tick']}"))
+                out.append((m, p, None, f"speed: {limits['speed_mps']:g} m/s is "
+                                        f"{per_m * limits['speed_mps'] / tick:.0f} steps per tick, over "
+                                        f"rig.limits.steps_per_tick {limits['steps_per_tick']}"))
                 continue
             motor = Motor(travel_per_rev_m=p, pullout_curve=m.torque_curve, rotor_inertia_kgm2=m.rotor_inertia_kgm2,
                           efficiency=base_rig["motors"]["efficiency"], safety_factor=limits["torque_safety_factor"])

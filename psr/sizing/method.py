@@ -103,7 +103,8 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
     designs, out.design_source = candidate_designs(base, top6)
     out.notes.append(f"design ratios from {out.design_source}")
     out.notes.append(f"the screen uses coarse lookup tables ({increments} increments over 0..5 r) for the angles and "
-                     "the slider motion; the exact inverse (IPOPT, warm-started from the table) decides the verified plan")
+                     "the slider motion; the exact inverse (IPOPT, warm-started from the table) decides the verified "
+                     "plan")
     best = _smallest_radius(out, designs, base, increments, margin, limits)
     if best is None:
         return out
@@ -281,6 +282,14 @@ def _verify(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict, incre
     return _plan_until_verified(out, base, s, rail, limits, catalogue, drives, real)
 
 
+def _config(base: dict, s: Screen, req: Requirement, rail: _Rail, travel: float, motor: CatalogueMotor,
+            pulley: float, limits: dict) -> dict:
+    """The config of the rig of ``s`` at its r with rail travel 0..``travel``, ``rail``'s
+    home and margin, ``motor`` on ``pulley``."""
+    return sized_config(base, rig_section(base, s, req, s.r_m, travel, rail.home, rail.margin_m, motor, pulley, limits),
+                        req)
+
+
 def _screen_drives(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict, catalogue: Catalogue, pulleys,
                    real) -> list | None:
     """Step 5: the torque margin of every drive, from the forces along the commanded
@@ -293,14 +302,12 @@ def _screen_drives(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict
     req = out.requirement
     m0 = catalogue.motors[0]
     p0 = pulleys[len(pulleys) // 2]
-    cfg = sized_config(base, rig_section(base, s, req, s.r_m, rail.travel, rail.home, rail.margin_m, m0, p0, limits),
-                       req)
+    cfg = _config(base, s, req, rail, rail.travel, m0, p0, limits)
     try:
         rig = rig_from_config(cfg, f"sized rig for {req.name}")
     except psr_config.ConfigError as err:
         p0 = next((p for p in pulleys if p != p0), p0)
-        cfg = sized_config(base, rig_section(base, s, req, s.r_m, rail.travel, rail.home, rail.margin_m, m0, p0,
-                                             limits), req)
+        cfg = _config(base, s, req, rail, rail.travel, m0, p0, limits)
         try:
             rig = rig_from_config(cfg, f"sized rig for {req.name}")
         except psr_config.ConfigError:
@@ -348,8 +355,7 @@ def _plan_until_verified(out: Sizing, base: dict, s: Screen, rail: _Rail, limits
     chosen = pick(drives, excluded)
     for _ in range(MAX_ATTEMPTS):
         motor, pulley, margin, _reason = chosen
-        cfg = sized_config(base, rig_section(base, s, req, s.r_m, travel, rail.home, rail.margin_m, motor, pulley,
-                                             limits), req)
+        cfg = _config(base, s, req, rail, travel, motor, pulley, limits)
         cfg = psr_config.validate(cfg, f"sized rig for {req.name}")
         rig = rig_from_config(cfg, f"sized rig for {req.name}")
         solver = InverseSolver(rig, real)

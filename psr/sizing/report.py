@@ -36,7 +36,8 @@ def config_text(result: Sizing) -> str:
     ]
     # names and paths are the user's text: no line break of theirs may end a comment
     head = [yaml_comment(line) for line in head] + [""]
-    body = yaml.safe_dump({k: v for k, v in result.config.items() if k != "sizing"}, sort_keys=False, default_flow_style=None, width=100)
+    body = yaml.safe_dump({k: v for k, v in result.config.items() if k != "sizing"}, sort_keys=False,
+                          default_flow_style=None, width=100)
     return "\n".join(head) + body
 
 
