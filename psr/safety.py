@@ -457,29 +457,3 @@ def explain_quantisation(rig: Rig, report: SafetyReport) -> SafetyReport:
                             f"Hz and {rig.steps_per_m:g} steps/m: the quantisation alone exceeds the limit (a lower "
                             "tick rate or more steps per metre)")
     return report
-
-
-def margined_limits(ball_joint_limit_deg: float, eq16: float | None, ball_joint_margin_deg: float,
-                    eq16_margin_deg: float) -> tuple[float, float | None]:
-    """The limits a motion is held to with the export's margins: the ball-joint limit
-    less its margin, and the Eq. 16 floor (the angle between arm and platform,
-    ``asin(eq16)`` plus its margin), both in degrees; the floor is None without Eq. 16
-    (``eq16`` None). The ball-joint and Eq. 16 checks quote these numbers; the sizing's
-    screen tightens its design to them."""
-    limit = ball_joint_limit_deg - ball_joint_margin_deg
-    floor = math.degrees(math.asin(eq16)) + eq16_margin_deg if eq16 is not None else None
-    return limit, floor
-
-
-def tick_rates(change: np.ndarray, tick_hz: float) -> tuple[np.ndarray, np.ndarray]:
-    """Speed and acceleration as the controller runs the ticks, along axis 0.
-
-    ``change`` (N, ...) is the motion made in each tick (metres; entry 0 from the state
-    before the first sample), spread evenly over its tick: the speed of tick k is
-    ``change[k]`` x the tick rate (m/s), its acceleration the change of speed to tick
-    k + 1 x the rate (m/s^2), with the motion at rest after the last tick. A motion file's
-    :attr:`Commanded.tick_speed_mps` and ``tick_accel_mps2`` are these of its steps / steps
-    per metre; the smoothed rates are :func:`central_differences`."""
-    speed = change * tick_hz
-    after = np.concatenate([speed[1:], np.zeros_like(speed[:1])])
-    return speed, (after - speed) * tick_hz

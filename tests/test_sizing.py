@@ -203,30 +203,29 @@ def test_the_screen_holds_the_margins_the_safety_checks_hold(sized):
     _, _, result, _ = sized
     rig = result.rig
     lim = rig.limits
-    limit, floor = safety.margined_limits(rig.design.ball_joint_limit_deg, rig.constraints.eq16,
-                                          lim.ball_joint_margin_deg, lim.eq16_margin_deg)
+    m = safety.export_margins(rig.design.ball_joint_limit_deg, rig.constraints.eq16,
+                              lim.ball_joint_margin_deg, lim.eq16_margin_deg)
     checks = {c.name: c for c in result.reports[0].checks}
-    assert (checks["ball joint"].limit_value, checks["Eq. 16"].limit_value) == (limit, floor)
+    assert (checks["ball joint"].limit_value, checks["Eq. 16"].limit_value) == (m.ball_joint_deg, m.eq16_floor_deg)
     tight, constraints = sizing.margined(result.chosen.design, result.config)
-    assert tight.ball_joint_limit_deg == limit and constraints.eq16 == math.sin(math.radians(floor))
-    assert safety.margined_limits(25.0, None, 1.0, 1.0) == (24.0, None)
+    assert tight.ball_joint_limit_deg == m.ball_joint_deg and constraints.eq16 == m.eq16
 
 
 def test_the_screen_measures_per_tick_rates_as_the_controller_runs_them(sized):
-    """One per-tick rate rule (issue 24.4): safety.tick_rates gives a motion file's
+    """One per-tick rate rule (issue 24.4): rates.tick_rates gives a motion file's
     per-tick speed and acceleration exactly, and the screen's rates are its interior."""
-    from psr import safety
+    from psr import rates, safety
 
     _, _, result, _ = sized
     rig = result.rig
     pos = np.cumsum(np.random.default_rng(3).integers(-40, 41, (50, 3)), axis=0)
     cmd = safety.Commanded.from_positions(rig, pos)
-    speed, accel = safety.tick_rates(cmd.steps / rig.steps_per_m, rig.tick_hz)
+    speed, accel = rates.tick_rates(cmd.steps / rig.steps_per_m, rig.tick_hz)
     assert np.array_equal(speed, cmd.tick_speed_mps) and np.array_equal(accel, cmd.tick_accel_mps2)
     x = cmd.heights_m
     (v_s, v_t), (a_s, a_t) = sizing.screen_rates(x, rig.tick_hz)
-    speed, accel = safety.tick_rates(np.diff(x, axis=0, prepend=x[:1]), rig.tick_hz)
-    smooth_v, smooth_a = safety.central_differences(x, 1.0 / rig.tick_hz)
+    speed, accel = rates.tick_rates(np.diff(x, axis=0, prepend=x[:1]), rig.tick_hz)
+    smooth_v, smooth_a = rates.central_differences(x, 1.0 / rig.tick_hz)
     inner = slice(3, len(x) - 3)  # the export's leads take the ends
     assert np.array_equal(v_t, speed[inner]) and np.array_equal(a_t, accel[inner])
     assert np.array_equal(v_s, smooth_v[inner]) and np.array_equal(a_s, smooth_a[inner])

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 
 from ..design import Design, DesignError
-from ..safety import central_differences, margined_limits, tick_rates
+from ..rates import central_differences, tick_rates
+from ..safety import export_margins
 from .requirement import Requirement, SizingError
 
 #: Rail radius grid and search range, metres.
@@ -59,8 +60,8 @@ def platform_edge_for(footprint_m) -> tuple[float, float]:
 
 
 def screen_rates(x: np.ndarray, tick_hz: float) -> tuple[np.ndarray, np.ndarray]:
-    """Smoothed (:func:`psr.safety.central_differences`) and per-tick
-    (:func:`psr.safety.tick_rates`) speeds and accelerations of the series ``x`` (N, ...)
+    """Smoothed (:func:`psr.rates.central_differences`) and per-tick
+    (:func:`psr.rates.tick_rates`) speeds and accelerations of the series ``x`` (N, ...)
     at ``tick_hz``, as the speed and acceleration checks measure them, over the interior
     samples (the export's leads take the ends from and to rest within 80 % of the
     limits): speeds (2, M, ...) and accelerations (2, M, ...), smoothed first."""
@@ -124,17 +125,15 @@ def unit_rig(design: Design, constraints, increments: int):
 def margined(design: Design, cfg: dict):
     """The design and constraints of the screen: ``design`` with its ball-joint limit and
     the Eq. 16 threshold tightened to the limits the safety checks hold a motion to
-    (:func:`psr.safety.margined_limits` with the export's margins of ``cfg``'s rig); the
-    Eq. 16 floor, an angle, back as the threshold's sine."""
+    (:func:`psr.safety.export_margins` with the export's margins of ``cfg``'s rig)."""
     from ..workspace import Constraints
 
     lim = cfg["rig"]["limits"]
     c = cfg["constraints"]
-    limit, floor = margined_limits(design.ball_joint_limit_deg, c["eq16_threshold"], lim["ball_joint_margin_deg"],
-                                   lim["eq16_margin_deg"])
-    eq16 = None if floor is None else math.sin(math.radians(min(90.0, floor)))
-    tight = Design(l=design.l, d=design.d, gamma_deg=design.gamma_deg, ball_joint_limit_deg=max(limit, 1e-6))
-    return tight, Constraints(eq14=c["eq14"], eq16=eq16, ball_joint=True)
+    m = export_margins(design.ball_joint_limit_deg, c["eq16_threshold"], lim["ball_joint_margin_deg"],
+                       lim["eq16_margin_deg"])
+    tight = Design(l=design.l, d=design.d, gamma_deg=design.gamma_deg, ball_joint_limit_deg=max(m.ball_joint_deg, 1e-6))
+    return tight, Constraints(eq14=c["eq14"], eq16=m.eq16, ball_joint=True)
 
 
 def screen(label: str, design: Design, req: Requirement, cfg: dict, increments: int = SCREEN_INCREMENTS) -> Screen:
