@@ -1,13 +1,13 @@
 """psr: design study and motion files for 3-PSR parallel mechanisms (Talke et al. 2019).
 
-Modules, in the order the data flows: :mod:`psr.model` (the equations, in CasADi),
-:mod:`psr.forward` (forward kinematics), :mod:`psr.workspace` (one design's workspace),
-:mod:`psr.config` and :mod:`psr.study` (the parameter study), :mod:`psr.refine` (the
-study beyond its grid: continuous optimum, discretisation error, polygon sensitivity),
-:mod:`psr.rig`, :mod:`psr.lookup` and :mod:`psr.inverse` (path generation), :mod:`psr.waves` and
-:mod:`psr.motion` (motion profiles), :mod:`psr.export` and :mod:`psr.imu` (the rig's
-files and its measurements), :mod:`psr.plotting` (figures), :mod:`psr.explorer` (the
-design explorer's page).
+The package is built in layers that never import upward, bottom to top: validation
+primitives, files, the geometry (:mod:`psr.model`, :mod:`psr.forward`,
+:mod:`psr.workspace`), the physics (:mod:`psr.dynamics`, :mod:`psr.waves`,
+:mod:`psr.rig`), motion (:mod:`psr.lookup`, :mod:`psr.inverse`, :mod:`psr.motion`,
+:mod:`psr.export`, :mod:`psr.imu`), the study (:mod:`psr.study`, :mod:`psr.refine`,
+:mod:`psr.explorer`), the config layer (:mod:`psr.config`), presentation
+(:mod:`psr.plotting`) and the front ends (:mod:`psr.sizing`, :mod:`psr.cli`).
+docs/architecture.md draws the layers and says what each module owns.
 """
 
 from . import _entry

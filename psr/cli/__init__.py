@@ -34,7 +34,8 @@ _EXAMPLES = """examples:
   psr export boat.csv --out boat.steps.csv
   psr replay boat.steps.csv --profile boat.csv
 
-'psr COMMAND --help' for a command's options; 'python -m psr ...' is the same program."""
+'psr COMMAND --help' for a command's options; 'python -m psr ...' is the same program.
+How the package is built, layer by layer, and what each module owns: docs/architecture.md."""
 
 
 def _commands(parser: argparse.ArgumentParser):
