@@ -5,6 +5,9 @@
 #   snakemake -j2 reports/convergence.csv  the study beyond its grid (also optimum.csv, polygon_sensitivity.csv)
 #   snakemake -j2 size                  the rigs of the config's sizing: section (docs/sizing.md)
 #   snakemake --report reports/report.html
+import sys
+from pathlib import Path
+
 from snakemake.utils import min_version
 
 import psr.config
@@ -16,8 +19,24 @@ min_version("8.0")
 # psr's one config loader reads config.yaml and every --configfile (duplicate keys
 # refused), merges them and --config as Snakemake does, and validates the result against
 # workflow/schemas/config.schema.yaml and psr's own rules. A bad config ends this
-# process here, before any job, with one line naming the file and key.
-psr.config.snakemake_config(workflow, config, "config.yaml")
+# process here, before any job, with one line naming the file and key. Snakemake's
+# settings are read here, so the library never sees Snakemake: config.yaml unless
+# Snakemake was told to replace it (or only --configfile files exist), then each
+# --configfile, then the --config overrides.
+def psr_config_files(settings, default="config.yaml"):
+    extra = [Path(p) for p in getattr(settings, "configfiles", None) or ()]
+    replace = bool(getattr(settings, "replace_workflow_config", False))
+    keep = not replace and not (extra and not Path(default).exists())
+    return ([Path(default)] if keep else []) + extra
+
+
+_settings = getattr(workflow, "config_settings", None)
+try:
+    _psr_config = psr.config.load_merged(psr_config_files(_settings), dict(getattr(_settings, "config", None) or {}))
+except psr.config.ConfigError as err:
+    sys.exit(f"psr: {err}")
+config.clear()
+config.update(_psr_config)
 
 
 include: "workflow/rules/common.smk"

@@ -32,7 +32,7 @@ import yaml  # noqa: E402
 from psr import dynamics as dy  # noqa: E402
 from psr import export, lookup, motion  # noqa: E402
 from psr.inverse import InverseSolver  # noqa: E402
-from psr.rig import rig_from_config  # noqa: E402
+from psr.config import rig_from_config  # noqa: E402
 from psr.workspace import SliderGrid, sweep  # noqa: E402
 
 from timing import best_of  # benchmarks/timing.py, beside this script

@@ -38,7 +38,7 @@ import json, resource, sys, time
 import pandas  # noqa: F401 (imported by the reader; part of the baseline)
 import psr.config
 from psr import compiled, motionfile
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 rig = rig_from_config(psr.config.load(sys.argv[2]))
 compiled.library()
 
@@ -67,7 +67,7 @@ import json, resource, sys, time
 import pandas  # noqa: F401 (imported by the reader; part of the baseline)
 import psr.config
 from psr import compiled, export, inverse, lookup, motion
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 rig = rig_from_config(psr.config.load(sys.argv[2]))
 solver = inverse.InverseSolver(rig, lookup.load(sys.argv[3], rig))
 compiled.library()
@@ -118,7 +118,7 @@ def main():
 
     from psr import export, lookup, motion, motionfile
     from psr.inverse import InverseSolver
-    from psr.rig import rig_from_config
+    from psr.config import rig_from_config
 
     rig = rig_from_config(RIG)
     solver = InverseSolver(rig, lookup.build(rig))

@@ -13,7 +13,7 @@ import psr.config
 from psr import export, lookup, motion, motionfile
 from psr.files import atomic_write
 from psr.inverse import InverseSolver
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 

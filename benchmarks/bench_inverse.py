@@ -21,7 +21,7 @@ import psr.config  # noqa: E402
 from psr import lookup  # noqa: E402
 from psr.forward import evaluate_pose, solve_points  # noqa: E402
 from psr.inverse import InverseSolver  # noqa: E402
-from psr.rig import rig_from_config  # noqa: E402
+from psr.config import rig_from_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -267,7 +267,7 @@ def _load_rig(args):
     """The rig of ``--config``, through psr's one config loader (every error names the
     file and key)."""
     from . import config
-    from .rig import rig_from_config
+    from .config import rig_from_config
 
     cfg = config.load(args.config, check_sources=False)
     return rig_from_config(cfg, args.config, top6=args.top6)
@@ -433,10 +433,10 @@ def _boat_spec(args) -> dict:
 def _check_boat_options(spec: dict, tick_hz: float) -> None:
     """The boat options' cross checks (the config's: samples, hull in the domain, what
     the spectrum needs), as usage errors naming the option."""
-    from . import config
+    from . import config, motion
 
     try:
-        config.check_boat(spec, tick_hz, "options")
+        motion.check_boat(spec, tick_hz, "options")
     except config.Invalid as bad:
         name = bad.key.split(".")[-1]
         raise UsageError(f"argument {BOAT_OPTIONS.get(name, name)}: {bad.problem}") from None
@@ -773,10 +773,10 @@ def _size_spec(args, cfg: dict) -> tuple[str, dict]:
     if "sea" in spec:
         opts = {"duration_s": "--duration", "significant_height_m": "--hs", "peak_period_s": "--tp",
                 "wind_speed_mps": "--wind", "domain_m": "--domain", "n": "--n", "sea_state": "--sea-state"}
-        from . import config
+        from . import config, motion
 
         try:
-            config.check_boat(spec["sea"], cfg["rig"]["tick_hz"], "sea")
+            motion.check_boat(spec["sea"], cfg["rig"]["tick_hz"], "sea")
         except config.Invalid as bad:
             key = bad.key.split(".")[-1]
             raise UsageError(f"argument {opts.get(key, key)}: {bad.problem}") from None

@@ -13,6 +13,11 @@ import numpy as np
 
 #: Angles of rails 1, 2, 3 around the z axis, degrees (docs/model.md, "Frame and parts").
 RAIL_ANGLES_DEG = (90.0, -30.0, 210.0)
+#: The bound on lengths in units of r: a design's l and d at most this, a slider height
+#: within this of the origin (the config schema's ``arm_length_r``, ``platform_edge_r``
+#: and ``slider_grid`` heights; the command line's): further out the heights' rounding
+#: reaches the arms' length.
+MAX_LENGTH_R = 1000.0
 
 
 class DesignError(ValueError):

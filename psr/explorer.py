@@ -32,7 +32,7 @@ import numpy as np
 import shapely
 
 from . import workspace as ws
-from .config import Study
+from .study import Study
 from .design import Design
 from .files import atomic_write
 

@@ -10,21 +10,21 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
-from .profile import (COLUMNS, FORMAT, MAX_RUN_S, PLAN_S_PER_SAMPLE, Profile, ProfileError, boat_s_per_sample,
-                      check_run, check_samples, check_tick_hz, check_timing, floor_or_inf, import_profile,
-                      read_profile, resample, write_profile)
+from .profile import (COLUMNS, FORMAT, MAX_PROFILE_SAMPLES, MAX_RUN_S, PLAN_S_PER_SAMPLE, Profile, ProfileError,
+                      boat_s_per_sample, check_run, check_samples, check_tick_hz, check_timing, floor_or_inf,
+                      import_profile, read_profile, resample, run_problem, write_profile)
+from .validation import Invalid, check_value
 
 __all__ = ["COLUMNS", "FORMAT", "LEVELS", "BOAT_PARAMETERS", "BoatSpec", "Profile", "ProfileError", "boat_profile",
-           "boat_sea_and_hull", "check_samples", "check_tick_hz", "check_timing", "import_profile", "level_sets",
-           "profile_from_spec", "read_profile", "resample", "validation_path", "validation_profile", "write_profile"]
+           "boat_sea_and_hull", "check_boat", "check_samples", "check_tick_hz", "check_timing", "import_profile",
+           "level_sets", "profile_from_spec", "read_profile", "resample", "validation_path", "validation_profile",
+           "write_profile"]
 
 
 def _check_parameter(generator: str, name: str, value) -> None:
     """A generator's parameter against its rule in the config schema
     (``definitions/<generator>/properties/<name>``): the same ranges for the config and
     for code; raises :class:`ProfileError` naming the parameter and its range."""
-    from .validation import check_value
-
     problem = check_value(f"definitions/{generator}/properties/{name}", value)
     if problem:
         raise ProfileError(f"{name}: {problem}")
@@ -153,6 +153,84 @@ BOAT_DEFAULTS = {f.name: f.default for f in fields(BoatSpec)}
 BOAT_DURATION_S = 120.0
 
 
+def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
+    """The cross-parameter checks of a boat profile's ``spec`` (a config's ``profiles:``
+    entry or a sizing requirement's sea) at ``tick_hz``, the rules the schema cannot
+    express: raises :class:`psr.validation.Invalid` naming the key under ``where``."""
+    from .waves import (BREAKING_STEEPNESS, SEA_STATES, WaveError, choose_grid, grid_problem, peak_wavelength_m,
+                        sea_state)
+
+    duration = spec.get("duration_s", BOAT_DURATION_S)
+    samples = floor_or_inf(duration * tick_hz) + 1
+    if samples > MAX_PROFILE_SAMPLES:
+        raise Invalid(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
+                                          f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
+    domain = spec.get("domain_m")  # None: chosen for the sea below, holding the hull where any grid can
+    for key in ("length_m", "beam_m"):
+        length = spec.get(key, BOAT_DEFAULTS[key])
+        if domain is not None and length > domain:
+            raise Invalid(f"{where}.{key}", f"the hull's {length:g} m is larger than the simulated "
+                                         f"sea's domain_m {domain:g} m")
+    code = spec.get("sea_state", BOAT_DEFAULTS["sea_state"])
+    preset = sea_state(code) if code in SEA_STATES else {}
+    spectrum = spec.get("spectrum", BOAT_DEFAULTS["spectrum"])
+    need = ("significant_height_m", "wind_speed_mps") if spectrum == "phillips" else (
+        "significant_height_m", "peak_period_s")
+    for key in need:
+        if spec.get(key, preset.get(key)) is None:
+            raise Invalid(f"{where}.{key}", f"the {spectrum} spectrum needs {key} (or a sea_state)")
+    if spectrum == "phillips" and not spec.get("wind_speed_mps", preset.get("wind_speed_mps")) > 0:
+        raise Invalid(f"{where}.wind_speed_mps", "the Phillips spectrum needs a wind above 0 m/s (sea state 0 has none)")
+    if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", BOAT_DEFAULTS["direction_deg"]) % 90 != 0:
+        raise Invalid(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
+                                             f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
+    # What the spectrum does not use would be recorded in the header as if it had shaped the sea
+    unused = "peak_period_s" if spectrum == "phillips" else "wind_speed_mps"
+    if spec.get(unused) is not None:
+        uses = "its peak is the wind's (wind_speed_mps)" if spectrum == "phillips" else \
+            "its peak is the peak period's (peak_period_s)"
+        raise Invalid(f"{where}.{unused}", f"no effect on the {spectrum} spectrum: {uses}")
+    hs, tp = (spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s"))
+    wind = spec.get("wind_speed_mps", preset.get("wind_speed_mps"))
+    peak = wind if spectrum == "phillips" else tp
+    if hs and peak:
+        # Waves break steeper than H/L = 1/7 (Michell): a sea higher than that for its peak
+        # wavelength does not exist, and the linear sea psr sums would be nonsense.
+        wavelength = peak_wavelength_m(spectrum, peak_period_s=tp, wind_speed_mps=wind)
+        if hs / wavelength > BREAKING_STEEPNESS:
+            # the least Tp (or wind) whose wavelength holds hs: both grow as its square
+            least = peak * math.sqrt(hs / wavelength / BREAKING_STEEPNESS)
+            key, sea, fix = (("wind_speed_mps", f"on a {wind:g} m/s wind", f"a wind of at least {least:.3g} m/s")
+                             if spectrum == "phillips" else
+                             ("peak_period_s", f"at Tp {tp:g} s", f"a Tp of at least {least:.3g} s"))
+            raise Invalid(f"{where}.{key}", f"Hs {hs:g} m {sea} is {hs / wavelength:.2g} of its {wavelength:.3g} m "
+                                         f"peak wavelength: waves break beyond 1/7 ({fix})")
+    # The grid must hold the spectrum (a domain longer than its long waves, modes finer
+    # than its short ones): else the sea's significant height is not the one asked for.
+    # One not given is chosen to hold it (as the profile will choose it); one given is kept.
+    sea = {key: spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s", "wind_speed_mps")}
+    shape = {key: spec.get(key, BOAT_DEFAULTS[key]) for key in ("direction_deg", "spread")}
+    hull_m = max(spec.get(key, BOAT_DEFAULTS[key]) for key in ("length_m", "beam_m"))
+    try:
+        domain, n = choose_grid(spectrum, **sea, **shape, domain_m=spec.get("domain_m"), n=spec.get("n"),
+                                min_domain_m=hull_m)
+        bad = grid_problem(spectrum, **sea, **shape, domain_m=domain, n=n, min_domain_m=hull_m)
+    except WaveError as err:
+        raise Invalid(where, str(err)) from None
+    if hull_m > domain:  # the domain chosen (the default, where none holds the sea and the hull)
+        key = max(("length_m", "beam_m"), key=lambda k: spec.get(k, BOAT_DEFAULTS[k]))
+        raise Invalid(f"{where}.{key}", f"the hull's {hull_m:g} m is larger than the simulated sea's domain_m "
+                                     f"{domain:g} m: give a domain_m that holds it")
+    if bad:
+        raise Invalid(f"{where}.{bad[0]}", bad[1])
+    # fit: scale plans the profile 10 more times (export.fit_to_rig): counted here, before the sea is made
+    plans, what = (11, "generate and fit to the rig (1 + 10 plans to scale it)") if spec.get("fit") == "scale" \
+        else (1, "generate and fit to the rig")
+    long_run = run_problem(samples, boat_s_per_sample(n) + plans * PLAN_S_PER_SAMPLE, tick_hz, what)
+    if long_run:  # refused before a sea is made: it would run for minutes (its cost grows as n^2)
+        raise Invalid(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz on {n} x {n} wave modes is {long_run}")
+
+
 def _boat_grid(spec: BoatSpec | None = None, /, **parameters):
     """The spec, the sea's Hs, Tp and wind (a sea-state code fills in those not given)
     and the grid (domain_m, n) the sea is simulated on (:func:`psr.waves.choose_grid`)."""
@@ -220,9 +298,6 @@ def profile_from_spec(name: str, spec: dict, rig) -> Profile:
     """The profile that a ``profiles:`` entry of the config describes (before fitting).
     The entry is held to the config schema's rules for its generator (the config loader
     has checked them already; a caller in code gets the same errors)."""
-    from .config import check_boat
-    from .validation import Invalid, check_value
-
     spec = dict(spec)
     generator = spec.pop("generator", None)
     spec.pop("fit", None)

@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from .files import KEY, FileError, atomic_write, header_lines, parse_header, parse_header_line, read_regular
+from .quoting import json_safe
+from .validation import finite
 
 FORMAT = "psr-profile/1"
 COLUMNS = ("t_s", "roll_deg", "pitch_deg", "heave_m")
@@ -64,23 +66,11 @@ class Profile:
                        meta, dict(self.extra))
 
 
-def _finite_or_none(value):
-    """Provenance with every non-finite number as null (JSON has no NaN or infinity: a
-    calm sea's peak period is infinite)."""
-    if isinstance(value, dict):
-        return {k: _finite_or_none(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite_or_none(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def write_profile(profile: Profile, path, inputs=()) -> None:
     """Write ``profile`` atomically (:func:`psr.files.atomic_write`): a failed write
     leaves nothing behind. Header values are one line of JSON each, so no text in the
     provenance can reach the file as anything but data."""
-    meta = {"format": FORMAT, **_finite_or_none(profile.meta)}
+    meta = {"format": FORMAT, **json_safe(profile.meta)}
     lines = header_lines(meta)
     names = list(COLUMNS) + list(profile.extra)
     for name in names:
@@ -123,17 +113,19 @@ HEAVE_OFFSET_FRACTION = 0.5
 MAX_FILE_BYTES = 512 * 2**20
 
 
-def _max_samples() -> int:
-    from .config import MAX_PROFILE_SAMPLES
-
-    return MAX_PROFILE_SAMPLES
+#: A profile (generated, imported or resampled) has at most this many samples.
+MAX_PROFILE_SAMPLES = 1_000_000
+#: The fastest tick rate, Hz: a rate lies in (0, MAX_TICK_HZ] (the schema's ``rig.tick_hz``).
+MAX_TICK_HZ = 1000.0
+#: That range as messages give it.
+TICK_RANGE = f"(0, {MAX_TICK_HZ:g}] Hz"
 
 
 def check_tick_hz(tick_hz, what: str = "tick rate") -> float:
-    """``tick_hz`` as a float, if a finite rate in (0, 1000] Hz (the schema's ``rig.tick_hz``)."""
+    """``tick_hz`` as a float, if a finite rate in (0, MAX_TICK_HZ] Hz (the schema's ``rig.tick_hz``)."""
     if isinstance(tick_hz, bool) or not isinstance(tick_hz, (int, float, np.floating, np.integer)) \
-            or not math.isfinite(tick_hz) or not 0 < tick_hz <= 1000:
-        raise ProfileError(f"{what} must be a finite number in (0, 1000] Hz, got {tick_hz!r}")
+            or not finite(tick_hz) or not 0 < tick_hz <= MAX_TICK_HZ:
+        raise ProfileError(f"{what} must be a finite number in {TICK_RANGE}, got {tick_hz!r}")
     return float(tick_hz)
 
 
@@ -145,7 +137,7 @@ def floor_or_inf(x: float) -> float:
 
 def check_samples(n: float, what: str) -> int:
     """Refuse a profile of more than MAX_PROFILE_SAMPLES samples before allocating it."""
-    most = _max_samples()
+    most = MAX_PROFILE_SAMPLES
     if not n <= most:
         shown = f"{n:,.0f}" if math.isfinite(n) else "too many"
         raise ProfileError(f"{what} is {shown} samples; at most {most:,}")
@@ -232,10 +224,10 @@ def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
         where = f"{path}, line {lines_of[key]}: header key {key!r}"
         if key == "tick_hz":
             # a finite float first: math.isfinite of a 400-digit integer overflows
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not -1e308 < value < 1e308 \
-                    or not math.isfinite(value) or not 0 < value <= 1000:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not finite(value) \
+                    or not 0 < value <= MAX_TICK_HZ:
                 shown = repr(value) if len(repr(value)) < 40 else repr(value)[:37] + "..."
-                raise ProfileError(f"{where} must be a finite number in (0, 1000] Hz, got {shown}")
+                raise ProfileError(f"{where} must be a finite number in {TICK_RANGE}, got {shown}")
         elif key == "units":
             if not isinstance(value, dict) or not all(isinstance(u, str) for u in value.values()):
                 raise ProfileError(f"{where} must be a JSON mapping of quantity to unit "
@@ -249,10 +241,15 @@ def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
     return meta, k
 
 
-def read_table(path: Path, arrays: bool = False):
+def read_table(path: Path, arrays: bool = False, plain: bool = True):
     """Header, column names and numeric rows of a profile-like CSV (a profile, an import,
     an IMU log): ``(meta, columns, [(line number, values), ...])``; with ``arrays``,
-    ``(meta, columns, line numbers (N,), values (N, columns))``, without a list a row."""
+    ``(meta, columns, line numbers (N,), values (N, columns))``, without a list a row.
+
+    Lines of plain numbers (as psr writes them) are read all at once (:func:`plain_body`)
+    or by one match and a split, a tenth of the time of the cell-by-cell reader that
+    reads every other line; ``plain=False`` reads every line cell by cell (the same
+    values or the same refusal: a test compares the two)."""
     path = Path(path)
     try:
         text = read_regular(path, MAX_FILE_BYTES, "profile").decode("utf-8-sig")  # a BOM is not a column name
@@ -281,8 +278,8 @@ def read_table(path: Path, arrays: bool = False):
             raise ProfileError(f"{path}, line {k + 1}, column {col}: column name {name!r} is given twice "
                                f"(first as column {seen[name.lower()]})")
         seen[name.lower()] = col
-    rows, most = [], _max_samples()
-    body = _plain_body(lines[k + 1:], len(header), most)
+    rows, most = [], MAX_PROFILE_SAMPLES
+    body = plain_body(lines[k + 1:], len(header), most) if plain else None
     if body is not None:
         numbers = np.arange(k + 2, k + 2 + len(body))
         if arrays:
@@ -291,9 +288,9 @@ def read_table(path: Path, arrays: bool = False):
     # A line of plain numbers, as psr writes them, is read by one match and a split: the
     # cells, values and checks of the reader below (which reads every other line, and
     # names what is wrong), a tenth of its time
-    plain = _plain_row(len(header))
+    row = _plain_row(len(header)) if plain else re.compile(r"(?!)")  # (?!): matches no line
     for number, line in enumerate(lines[k + 1:], start=k + 2):
-        if plain.match(line):
+        if row.match(line):
             values = list(map(float, line.split(",")))
             if all(map(math.isfinite, values)):
                 rows.append((number, values))
@@ -321,7 +318,7 @@ def read_table(path: Path, arrays: bool = False):
 _NOT_PLAIN = re.compile(r"[^0-9.,+\-eE\n]")
 
 
-def _plain_body(lines: list[str], columns: int, most: int):
+def plain_body(lines: list[str], columns: int, most: int):
     """The values (N, columns) of body ``lines`` read all at once where every line is
     ``columns`` plain, finite numbers and there are at most ``most``: what the line-by-line
     reader of read_table reads of them; else None (and that reader reads them, naming the
@@ -482,9 +479,9 @@ def read_profile(path, tick_hz: float | None = None) -> Profile:
         if len(profile) < 2:
             raise ProfileError(f"{path}: a single sample and no '# tick_hz' header: no tick rate")
         rate = (len(profile) - 1) / (profile.t_s[-1] - profile.t_s[0])
-        if not 0 < rate <= 1000:
+        if not 0 < rate <= MAX_TICK_HZ:
             raise ProfileError(f"{path}: the profile is at {_rate_found(profile.t_s)}: a tick rate must lie in "
-                               "(0, 1000] Hz")
+                               f"{TICK_RANGE}")
     check_timing(profile.t_s, rate, str(path), numbers, tname, by, from_zero=True)
     return profile
 

@@ -9,16 +9,13 @@ from __future__ import annotations
 
 import math
 import numbers
-import os
 from dataclasses import asdict, dataclass, fields, replace
-from pathlib import Path
 
 import numpy as np
 
-from .config import ConfigError, limits_in_metres, rig_lengths, steps_per_m, validate
+from .constraints import EQ16_THRESHOLD, Constraints
 from .design import Design
 from .dynamics import Masses, Motor
-from .constraints import Constraints
 
 
 class RigError(ValueError):
@@ -165,37 +162,8 @@ class Rig:
         return (np.asarray(z_r, dtype=float) - self.heave_reference_r) * self.r_m
 
 
-def rig_from_config(config: dict, source: str = "config", top6: str | Path = "reports/top6.csv") -> Rig:
-    """The :class:`Rig` of a config mapping, validated by :func:`psr.config.validate` (every
-    error names the key). With ``rig.design: table_iii`` the design is rank 1 of Table
-    III in ``top6`` (made by the study)."""
-    cfg = validate(config, source)
-    rig = cfg["rig"]
-    l, d, gamma = rig["arm_length_r"], rig["platform_edge_r"], rig["mounting_angle_deg"]
-    if rig["design"] == "table_iii":
-        l, d, gamma = _table_iii(top6, source)
-    try:
-        design = Design(l=l, d=d, gamma_deg=gamma, ball_joint_limit_deg=rig["ball_joint_limit_deg"])
-    except ValueError as err:
-        raise ConfigError(f"{source}: rig.design: {err}", key="rig.design") from None
-    if not design.has_home_pose:
-        raise ConfigError(f"{source}: rig.design: the design l={l:g}, d={d:g} has no home pose", key="rig.design")
-    c = cfg["constraints"]
-    lengths = rig_lengths(rig)  # in metres, whether given in metres or in units of r
-    try:
-        return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=lengths["rail_travel_m"],
-                   constraints=rig_constraints(c),
-                   lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
-                   home_height_m=lengths["home_height_m"], steps_per_m=steps_per_m(rig["motors"]),
-                   direction=tuple(rig["motors"]["direction"]), limits=Limits(**limits_in_metres(rig)),
-                   masses=Masses(**rig["masses"]), motor=motor_of(rig))
-    except RigError as err:
-        key = CONFIG_KEYS[err.field]
-        raise ConfigError(f"{source}: {key}: {err.problem}", key=key) from None
-
-
 #: The loosest Eq. 16 threshold a rig is held to: the built rig's (docs/export.md).
-RIG_EQ16_FLOOR = 0.45
+RIG_EQ16_FLOOR = EQ16_THRESHOLD
 
 
 def rig_constraints(constraints: dict) -> Constraints:
@@ -215,39 +183,63 @@ def motor_of(rig: dict):
                  safety_factor=rig["limits"]["torque_safety_factor"])
 
 
-def _table_iii(top6, source) -> tuple[float, float, float]:
-    """Rank 1 of Table III in the study's ``top6`` table: (l, d, gamma)."""
-    import pandas as pd
+# -- rig lengths in metres or in units of r: the config's rig: section, in the rig's units --
 
-    if top6 is None:
-        raise ConfigError(f"{source}: rig.design is table_iii, but no top6 table was given", key="rig.design")
-    from .files import FileError, read_csv_table
+#: Rig lengths that may be given in metres (``<stem>_m``) or in units of r (``<stem>_r``),
+#: exactly one of each pair: the section's key path and the stem, with the default in
+#: metres (where the rig's lengths are in metres) and in units of r (else). Both defaults
+#: give the prototype's rig at r = 0.40 m.
+LENGTH_PAIRS = {
+    ("rig", "rail_travel"): ([0.0, 3.0], [0.0, 7.5]),
+    ("rig", "home_height"): (0.10, 0.25),
+    ("rig", "limits", "rail_margin"): (0.05, 0.125),
+}
 
-    try:
-        top = read_csv_table(top6, "top6 table")
-    except FileError as err:
-        if os.path.lexists(top6):  # there, but a directory, a FIFO, unreadable: say which
-            raise ConfigError(f"{err}; config key rig.design is table_iii", key="rig.design") from None
-        raise ConfigError(f"{source}: rig.design is table_iii, but {top6} is missing: "
-                          "run `snakemake -j2 reports/top6.csv` first", key="rig.design") from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
-        raise ConfigError(f"{top6}: not the study's top6 table (not a CSV); config key rig.design is table_iii",
-                          key="rig.design") from None
-    missing = {"table", "rank", "l", "d", "gamma_deg"} - set(top.columns)
-    if missing:
-        raise ConfigError(f"{top6}: not the study's top6 table (no column {', '.join(sorted(missing))}); "
-                          "config key rig.design is table_iii", key="rig.design")
-    first = top[(top["table"] == "III") & (top["rank"] == 1)]
-    if first.empty:
-        raise ConfigError(f"{top6}: no Table III rank 1 (config key rig.design is table_iii)", key="rig.design")
-    if len(first) > 1:  # which one the rig is built to would be a guess
-        raise ConfigError(f"{top6}: {len(first)} rows are Table III rank 1 (lines "
-                          f"{', '.join(str(int(i) + 2) for i in first.index)}): not the study's top6 table; "
-                          "config key rig.design is table_iii", key="rig.design")
-    try:
-        values = tuple(float(first.iloc[0][k]) for k in ("l", "d", "gamma_deg"))
-    except (TypeError, ValueError):
-        values = (math.nan,) * 3
-    if not all(math.isfinite(v) for v in values):
-        raise ConfigError(f"{top6}: Table III rank 1 has no finite l, d, gamma_deg", key="rig.design")
-    return values
+def to_metres(value_r, r_m: float):
+    """A length (or a list of them) in units of r as metres, to 12 significant digits (so
+    that 7.5 r at r = 0.40 m is 3.0 m, not 3.0000000000000004)."""
+    if isinstance(value_r, (list, tuple)):
+        return [to_metres(v, r_m) for v in value_r]
+    return float(f"{float(value_r) * float(r_m):.12g}")
+
+
+def length_keys(rig: dict) -> dict[str, str]:
+    """For a filled ``rig:`` section: each length stem (``rail_travel``, ``home_height``,
+    ``rail_margin``) to the dotted key it is given by (``rig.rail_travel_r``, ...)."""
+    out = {}
+    for (*path, stem) in LENGTH_PAIRS:
+        section = rig if path == ["rig"] else rig.get("limits", {})
+        where = ".".join(path)
+        unit = "r" if f"{stem}_r" in section else "m"
+        out[stem] = f"{where}.{stem}_{unit}"
+    return out
+
+
+def rig_lengths(rig: dict) -> dict:
+    """The rail travel, home height and rail margin of a filled ``rig:`` section in
+    metres, whichever unit each was given in: ``rail_travel_m`` (lo, hi),
+    ``home_height_m``, ``rail_margin_m``."""
+    r = rig["rail_radius_m"]
+    limits = rig.get("limits", {})
+
+    def get(section, stem):
+        if f"{stem}_r" in section:
+            return to_metres(section[f"{stem}_r"], r)
+        return section[f"{stem}_m"]
+
+    lo, hi = get(rig, "rail_travel")
+    return {"rail_travel_m": (float(lo), float(hi)), "home_height_m": float(get(rig, "home_height")),
+            "rail_margin_m": float(get(limits, "rail_margin"))}
+
+
+def limits_in_metres(rig: dict) -> dict:
+    """The ``limits:`` of a filled ``rig:`` section as :class:`psr.rig.Limits` takes them
+    (the rail margin in metres)."""
+    limits = {k: v for k, v in rig["limits"].items() if k != "rail_margin_r"}
+    limits["rail_margin_m"] = rig_lengths(rig)["rail_margin_m"]
+    return limits
+
+
+def steps_per_m(motors: dict) -> float:
+    """Motor steps per metre of slider travel of a ``motors:`` section."""
+    return motors["steps_per_rev"] * motors["microstepping"] / motors["travel_per_rev_m"]

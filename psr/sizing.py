@@ -23,7 +23,7 @@ optionally a ceiling on the rail travel, a motor catalogue and pulleys. The sizi
    margin at once. The cheapest motor (the catalogue's ranking key) with a pulley that
    passes is chosen, and its pulley with the largest margin.
 6. **Verification.** The config is written out, loaded with :func:`psr.config.validate`
-   and :func:`psr.rig.rig_from_config`, and every requirement profile is planned on that
+   and :func:`psr.config.rig_from_config`, and every requirement profile is planned on that
    rig (:func:`psr.export.plan`: every safety check, torque included). The rig is
    accepted exactly when every plan is ok; a rail travel the leads need more of is
    lengthened, a motor whose margin the quantised steps take away is replaced.
@@ -686,20 +686,21 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
     config (a mapping, validated here). See the module docstring for the method."""
     from . import export, lookup
     from .inverse import InverseSolver
-    from .rig import rig_from_config
+    from . import rig as psr_rig
+    from .config import rig_from_config
     from .safety import follow
 
     base = psr_config.validate(base, source)
     rig0 = base["rig"]
     if not req.profiles:
         raise SizingError(f"requirement {req.name}: nothing to replicate (no sea, no profiles)")
-    limits = psr_config.limits_in_metres(rig0)
+    limits = psr_rig.limits_in_metres(rig0)
     if req.speed_mps is not None:
         limits["speed_mps"] = float(req.speed_mps)
     if req.acceleration_mps2 is not None:
         limits["acceleration_mps2"] = float(req.acceleration_mps2)
-    keys = psr_config.length_keys(rig0)
-    lengths = psr_config.rig_lengths(rig0)
+    keys = psr_rig.length_keys(rig0)
+    lengths = psr_rig.rig_lengths(rig0)
     r0 = rig0["rail_radius_m"]
     margin = (("r", rig0["limits"]["rail_margin_r"]) if keys["rail_margin"].endswith("_r")
               else ("m", lengths["rail_margin_m"]))
@@ -1042,7 +1043,7 @@ def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> di
             check_target(p, inputs)
     text = config_text(result)
     # the written config must load and give the rig that was sized
-    from .rig import rig_from_config
+    from .config import rig_from_config
 
     again = rig_from_config(psr_config.validate(psr_config.parse_yaml(text, str(paths["config"])),
                                                 str(paths["config"])))

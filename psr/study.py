@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from dataclasses import dataclass
 from functools import lru_cache
 
 from typing import TYPE_CHECKING
@@ -17,10 +18,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from . import workspace as ws
-from .config import Study, format_value
+from .constraints import Constraints
 from .design import Design
 from .files import atomic_write
 from .forward import solve_grid
+from .workspace import SliderGrid
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -29,6 +31,31 @@ if TYPE_CHECKING:
 # writes its rows without it, a tenth of a second sooner.
 
 log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Study:
+    """The parameter study of paper Section V, as configured (:func:`psr.config.study_from_dict`
+    builds it from a config)."""
+
+    grid: SliderGrid
+    arm_lengths: tuple[float, ...]
+    platform_edges: tuple[float, ...]
+    constraints: Constraints
+    ball_joint_limit_deg: float
+    mounting_angles_deg: tuple[float, ...]
+    polygon: tuple[tuple[float, float], ...]
+    top: int
+    payload_force_stride: int = 0  # 0: no force column (study_forces.payload_force_stride)
+    area_rule: str = "boundary"  # config key area: "cells" (the paper's) or "boundary" (psr.workspace.AREA_RULES)
+
+
+def format_value(value: float) -> str:
+    """A design value as it appears in file names and tables: ``0.825``, ``1``."""
+    if not math.isfinite(value):
+        raise ValueError(f"not a finite value: {value}")
+    return f"{value:.6g}"
+
 
 #: The paper's Table II: (area deg^2, l, d), ranks 1-6.
 PAPER_TABLE_II = ((4551.9, 0.825, 1.325), (4547.1, 0.85, 1.3), (4543.1, 0.875, 1.275),

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .validation import finite
+
 G = 9.81  # m/s^2
 
 #: Douglas / WMO sea-state code (WMO code table 3700): significant wave height range, m.
@@ -33,11 +35,12 @@ class WaveError(ValueError):
 
 
 def _finite(name: str, value, lo: float | None = None, lo_open: bool = False, optional: bool = False):
-    """``value`` as a float if a finite number (above ``lo``); None passes where ``optional``."""
+    """``value`` as a float if a finite number (:func:`psr.validation.finite`, above
+    ``lo``); None passes where ``optional``; else a :class:`WaveError` naming it."""
     if value is None and optional:
         return None
     ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) \
-        and math.isfinite(value)
+        and finite(value)
     if ok and lo is not None:
         ok = value > lo if lo_open else value >= lo
     if not ok:
@@ -175,7 +178,7 @@ def peak_wavelength_m(spectrum: str, peak_period_s: float | None = None,
 
 
 def phillips_variance(wind_speed_mps: float) -> float:
-    """The whole (unscaled) variance of :func:`_mode_variance`'s Phillips spectrum, m^2: its
+    """The whole (unscaled) variance of :func:`mode_variance`'s Phillips spectrum, m^2: its
     integral over the wavenumber plane, (pi / 2) int exp(-1/(kL)^2 - (k l)^2) k^-3 dk
     = (pi / 2) l L K_1(2 l / L), in closed form (s = k^-2 makes it a Bessel integral)."""
     from scipy.special import k1
@@ -220,7 +223,7 @@ def sea_grid(spectrum: str, peak_period_s: float | None, *, n: int = 128,
             if domain in tried:
                 continue
             tried.add(domain)
-            _, _, variance = _mode_variance(spectrum, domain, modes, direction_deg, 1.0, peak_period_s,
+            _, _, variance = mode_variance(spectrum, domain, modes, direction_deg, 1.0, peak_period_s,
                                             wind_speed_mps, spread, gamma)
             if abs(_held_height(spectrum, variance, 1.0, wind_speed_mps) - 1.0) <= HS_TOLERANCE / 2:
                 return domain, modes
@@ -293,7 +296,7 @@ def grid_problem(spectrum: str, *, significant_height_m: float | None, peak_peri
     """Why :func:`sea` would refuse to make this sea on this grid, as (the parameter to
     change, the reason), or None: the check a config makes before any sea is built.
     Raises :class:`WaveError` for a parameter :func:`sea` refuses on its own."""
-    _, _, variance = _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
+    _, _, variance = mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
                                     wind_speed_mps, spread, gamma)
     return _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
                            direction_deg, spread, gamma, min_domain_m)
@@ -378,7 +381,7 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise WaveError(f"seed must be an integer >= 0, got {seed!r}")
     rng = np.random.default_rng(seed)
-    kx, ky, variance = _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
+    kx, ky, variance = mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
                                       wind_speed_mps, spread, gamma)
     problem = _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
                               direction_deg, spread, gamma, min_domain_m)
@@ -393,10 +396,13 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     return Sea(kx[keep], ky[keep], amplitude[keep], float(domain_m), int(n))
 
 
-def _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s, wind_speed_mps,
+def mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s, wind_speed_mps,
                    spread, gamma):
-    """The grid's wavenumbers and each mode's variance (m^2, the spectrum's density at the
-    mode times the cell dk^2; the Phillips spectrum's unscaled): (n, n) arrays."""
+    """The grid's wavenumbers and each mode's variance on a ``domain_m`` square of ``n``
+    modes per side (m^2, the spectrum's density at the mode times the cell dk^2; the
+    Phillips spectrum's unscaled): ``(kx, ky, variance)``, (n, n) arrays. The sea
+    (:func:`sea`) and the grid checks (:func:`sea_grid`, :func:`grid_problem`) sum these;
+    a test may integrate the spectrum independently and compare."""
     kx, ky, dk2 = _grid(domain_m, n)
     k = np.hypot(kx, ky)
     theta = np.arctan2(ky, kx)

@@ -15,7 +15,7 @@ def solver():
     """Inverse solver for the default rig on the coarse table."""
     from psr import lookup
     from psr.inverse import InverseSolver
-    from psr.rig import rig_from_config
+    from psr.config import rig_from_config
 
     rig = rig_from_config(SMALL_RIG_CONFIG)
     return InverseSolver(rig, lookup.build(rig))

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from psr import export, lookup, motion, motionfile
 from psr.cli import main
 from psr.inverse import InverseSolver
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 
 from conftest import SMALL_RIG_CONFIG as CONFIG
 

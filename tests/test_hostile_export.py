@@ -837,7 +837,7 @@ def test_a_lookup_table_with_the_right_header_and_wrong_arrays(solver, tmp_path,
 
 def test_the_rig_keeps_eq14_and_eq16_whatever_the_study_drops(world, tmp_path):
     from psr.config import load
-    from psr.rig import rig_from_config
+    from psr.config import rig_from_config
 
     cfg = tmp_path / "c.yaml"
     cfg.write_text(yaml.safe_dump({"constraints": {"eq14": False, "eq16_threshold": -1.0}}))

@@ -16,7 +16,7 @@ import yaml
 
 from psr import export, files, lookup, motion, motionfile
 from psr.inverse import InverseSolver
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 from psr.safety import UnsafeProfile
 
 from conftest import SMALL_RIG_CONFIG

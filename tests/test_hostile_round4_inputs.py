@@ -16,7 +16,7 @@ from psr.profile import ProfileError
 # -- 1. a Phillips sea the grid barely holds ----------------------------------------------
 
 def _phillips_whole(wind_mps: float) -> float:
-    """The Phillips spectrum's whole variance (unscaled, as waves._mode_variance's modes),
+    """The Phillips spectrum's whole variance (unscaled, as waves.mode_variance's modes),
     by quadrature: (pi / 2) int exp(-1/(kL)^2) exp(-(k l)^2) k^-3 dk, with the cos^2
     spreading's half-plane integral pi / 2 (independent of psr's closed form)."""
     L = wind_mps**2 / waves.G
@@ -27,7 +27,7 @@ def _phillips_whole(wind_mps: float) -> float:
 
 
 def _fraction_held(wind_mps, domain_m, n):
-    _, _, v = waves._mode_variance("phillips", domain_m, n, 0.0, 1.0, None, wind_mps, 2.0, 3.3)
+    _, _, v = waves.mode_variance("phillips", domain_m, n, 0.0, 1.0, None, wind_mps, 2.0, 3.3)
     return float(v.sum()) / _phillips_whole(wind_mps)
 
 
@@ -195,7 +195,7 @@ def test_the_torque_check_names_a_force_that_is_not_finite():
     from conftest import SMALL_RIG_CONFIG
     from psr import safety
     from psr.dynamics import Masses
-    from psr.rig import rig_from_config
+    from psr.config import rig_from_config
 
     rig = dataclasses.replace(rig_from_config(SMALL_RIG_CONFIG), masses=Masses(payload_kg=1e308))
     pos = np.zeros((20, 3), int)

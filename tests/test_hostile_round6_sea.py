@@ -7,11 +7,12 @@ import yaml
 from psr import config, motion
 from psr.cli import main
 from psr.profile import Profile, ProfileError, read_profile, write_profile
+from psr.validation import Invalid
 
 
 def _bad(spec, tick=10.0):
-    with pytest.raises(config._Bad) as err:
-        config.check_boat(spec, tick, "p")
+    with pytest.raises(Invalid) as err:
+        motion.check_boat(spec, tick, "p")
     return err.value
 
 
@@ -22,7 +23,7 @@ def test_a_phillips_sea_steeper_than_its_wind_waves_is_refused():
 
 
 def test_the_default_phillips_sea_state_4_is_accepted():
-    config.check_boat({"generator": "boat", "sea_state": 4, "spectrum": "phillips", "duration_s": 120, "seed": 1,
+    motion.check_boat({"generator": "boat", "sea_state": 4, "spectrum": "phillips", "duration_s": 120, "seed": 1,
                        "fit": "scale"}, 10.0, "p")
 
 
@@ -48,7 +49,7 @@ def test_the_fits_plans_count_in_the_bound_before_any_sea_is_made():
     """F4: --fit scale's 10 plans were refused only after the sea was made. 2200 s at
     10 Hz is within the generator's bound alone, beyond it with the fit's 10 plans."""
     spec = {"generator": "boat", "sea_state": 4, "duration_s": 2200.0}
-    config.check_boat(spec, 10.0, "p")
+    motion.check_boat(spec, 10.0, "p")
     bad = _bad(dict(spec, fit="scale"))
     assert bad.key == "p.duration_s" and "fit" in bad.problem
 

@@ -512,7 +512,8 @@ def test_a_rig_built_in_code_is_held_to_the_config_rules(field, value, key):
     """A Rig built in code names its own field; the config layer names the key that set it."""
     from dataclasses import replace
 
-    from psr.rig import CONFIG_KEYS, RigError, rig_from_config
+    from psr.config import rig_from_config
+    from psr.rig import CONFIG_KEYS, RigError
 
     good = rig_from_config(SMALL_RIG_CONFIG)
     with pytest.raises(RigError, match=rf"Rig\.{field}: "):

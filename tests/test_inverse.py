@@ -10,7 +10,7 @@ from psr import forward
 from psr import lookup
 from psr.cli import main
 from psr.inverse import InverseSolver, OutOfReach
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 
 from conftest import SMALL_RIG_CONFIG as CONFIG
 

@@ -520,7 +520,7 @@ PROFILE_EDITS = {
 
 
 @pytest.mark.parametrize("edit", list(PROFILE_EDITS))
-def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path, monkeypatch, edit):
+def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path, edit):
     """Lines of plain numbers read by one match and a split are what the cell-by-cell
     reader reads; any other line is that reader's (the same values or the same refusal)."""
     from psr import profile as profile_mod
@@ -531,13 +531,11 @@ def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path
         lines[k + 2] = PROFILE_EDITS[edit]
     path = tmp_path / "p.csv"
     path.write_text("\n".join(lines))
-    got, arrays, plain, body = {}, {}, profile_mod._plain_row, profile_mod._plain_body
+    got, arrays = {}, {}
     for fast in (True, False):
-        monkeypatch.setattr(profile_mod, "_plain_row", plain if fast else (lambda n: re.compile(r"(?!)")))
-        monkeypatch.setattr(profile_mod, "_plain_body", body if fast else (lambda *a: None))
         try:
-            got[fast] = profile_mod.read_table(path)[2]
-            _, _, numbers, values = profile_mod.read_table(path, arrays=True)
+            got[fast] = profile_mod.read_table(path, plain=fast)[2]
+            _, _, numbers, values = profile_mod.read_table(path, arrays=True, plain=fast)
             arrays[fast] = (numbers.tolist(), values)
         except ProfileError as err:
             got[fast] = str(err)
@@ -547,4 +545,4 @@ def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path
         assert arrays[True][0] == [n for n, _ in got[True]] and arrays[True][1].tolist() == [v for _, v in got[True]]
     if edit in ("as written", "signs and dots"):
         assert len(got[True]) == 301  # the 30 s sea at 10 Hz
-        assert body(path.read_text().split("\n")[k + 1:-1], 4, 10**6) is not None  # read all at once
+        assert profile_mod.plain_body(path.read_text().split("\n")[k + 1:-1], 4, 10**6) is not None  # read all at once

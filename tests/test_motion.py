@@ -4,11 +4,9 @@ import numpy as np
 import pytest
 import shapely
 
-from psr import export, lookup, motion
+from psr import export, motion
 from psr import workspace as ws
 from psr.cli import main
-from psr.inverse import InverseSolver
-from psr.rig import rig_from_config
 
 from conftest import SMALL_RIG_CONFIG as CONFIG
 

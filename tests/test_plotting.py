@@ -250,7 +250,7 @@ def test_force_map_colours_the_workspace_alone_on_linear_scales(tmp_path, drawn)
     from matplotlib.colors import LogNorm
 
     from psr import dynamics
-    from psr.rig import rig_from_config
+    from psr.config import rig_from_config
 
     rig = rig_from_config({})
     sweep = ws.sweep(rig.design, ws.SliderGrid(n=60))

@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 
 from psr import config, plotting
+from psr import extrapolation
 from psr import refine as rf
 from psr import study as st
 
@@ -29,7 +30,7 @@ def test_richardson_recovers_limit_and_order(p):
     # covers it without being larger than the finest grid's own error.
     limit, c, d = 2860.0, -3000.0, 2000.0
     a = limit + c * STEPS ** p + d * STEPS ** (p + 1)
-    ex = rf.richardson(a, STEPS, assumed_order=1.0)
+    ex = extrapolation.richardson(a, STEPS, assumed_order=1.0)
     assert not ex.assumed and ex.status == "observed"
     assert ex.order == pytest.approx(p, abs=0.03)
     finest = abs(a[-1] - limit)
@@ -40,8 +41,8 @@ def test_richardson_recovers_limit_and_order(p):
 def test_observed_order_with_uneven_steps():
     # the steps do not halve exactly; the order is solved for, not log2 of a ratio
     a = 10.0 + 3.0 * STEPS[1:] ** 1.5
-    assert rf.observed_order(a, STEPS[1:]) == pytest.approx(1.5, abs=1e-9)
-    assert math.isnan(rf.observed_order([1.0, 2.0, 1.5], STEPS[1:]))  # not monotone
+    assert extrapolation.observed_order(a, STEPS[1:]) == pytest.approx(1.5, abs=1e-9)
+    assert math.isnan(extrapolation.observed_order([1.0, 2.0, 1.5], STEPS[1:]))  # not monotone
 
 
 @pytest.mark.parametrize("p, c, sigma, at_least", [
@@ -62,7 +63,7 @@ def test_richardson_error_covers_the_limit_with_noise(p, c, sigma, at_least):
     covered = 0
     for seed in range(200):
         a = limit + c * STEPS ** p + np.random.default_rng(seed).normal(0.0, sigma, 4)
-        ex = rf.richardson(a, STEPS, assumed_order=p)
+        ex = extrapolation.richardson(a, STEPS, assumed_order=p)
         covered += abs(ex.limit - limit) <= ex.error
     assert covered >= at_least
 
@@ -70,23 +71,23 @@ def test_richardson_error_covers_the_limit_with_noise(p, c, sigma, at_least):
 def test_richardson_degenerate_sequences():
     # not monotone: the assumed order, an error at least the spread of the finest three
     a = [4300.0, 4310.0, 4309.0, 4309.6]
-    ex = rf.richardson(a, STEPS, assumed_order=2.0)
+    ex = extrapolation.richardson(a, STEPS, assumed_order=2.0)
     assert ex.assumed and ex.used_order == 2.0 and ex.status == "assumed"
     assert ex.error >= max(a[1:]) - min(a[1:])
     # an observed order far from 1 or 2 (here about 6): not trusted
     a = 100.0 + 5.0 * STEPS ** 6
-    ex = rf.richardson(a, STEPS, assumed_order=1.0)
-    assert ex.assumed and ex.order > rf.ORDER_RANGE[1] and ex.error >= 3 * abs(a[-1] - ex.limit)
+    ex = extrapolation.richardson(a, STEPS, assumed_order=1.0)
+    assert ex.assumed and ex.order > extrapolation.ORDER_RANGE[1] and ex.error >= 3 * abs(a[-1] - ex.limit)
     # converged
-    ex = rf.richardson([5.0, 7.0, 7.0, 7.0], STEPS)
+    ex = extrapolation.richardson([5.0, 7.0, 7.0, 7.0], STEPS)
     assert ex.limit == 7.0 and ex.error == 0.0 and ex.status == "converged"
     # three grids: the model is unchecked, the error is the whole correction
     a = 10.0 + 3.0 * STEPS[1:]
-    ex = rf.richardson(a, STEPS[1:])
+    ex = extrapolation.richardson(a, STEPS[1:])
     assert ex.limit == pytest.approx(10.0) and ex.error == pytest.approx(abs(a[-1] - ex.limit))
     for bad in (([1.0, 2.0], STEPS[:2]), ([1.0, 2.0, 3.0], STEPS[::-1][:3]), ([1.0, np.nan, 2.0], STEPS[:3])):
         with pytest.raises(ValueError):
-            rf.richardson(*bad)
+            extrapolation.richardson(*bad)
 
 
 # -- the optimiser ---------------------------------------------------------------------
@@ -244,7 +245,7 @@ def test_bad_refine_config_names_the_key(refine, key):
 
 def test_refine_defaults_are_the_config_files():
     ours = config.refine_from_dict(config.read_yaml(config.SCHEMA_PATH.parents[1] / "config.yaml"))
-    assert ours == config.Refine() == config.refine_from_dict({})
+    assert ours == rf.Refine() == config.refine_from_dict({})
 
 
 # -- figures ---------------------------------------------------------------------------
@@ -321,10 +322,10 @@ def test_richardson_survives_steps_of_any_scale_and_refuses_nonsense_orders():
     """Steps of 1e-300 underflowed h^p (scipy then gave up on a NaN); an assumed order of
     0 or NaN, or a reversed order range, gave NaN or infinite limits."""
     h = np.array([4e-300, 2e-300, 1e-300, 0.5e-300])
-    e = rf.richardson(10.0 - h / 1e-300, h)
+    e = extrapolation.richardson(10.0 - h / 1e-300, h)
     assert e.limit == pytest.approx(10.0, rel=1e-12) and e.order == pytest.approx(1.0, abs=1e-6)
     for bad in (0.0, -1.0, math.nan):
         with pytest.raises(ValueError, match="positive assumed order"):
-            rf.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], assumed_order=bad)
+            extrapolation.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], assumed_order=bad)
     with pytest.raises(ValueError, match="order range"):
-        rf.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], order_range=(3.0, 0.5))
+        extrapolation.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], order_range=(3.0, 0.5))

@@ -15,10 +15,11 @@ import yaml
 
 from psr import config as psr_config
 from psr import export, lookup, motion, motionfile, sizing
+from psr import rig as psr_rig
 from psr.cli import main
 from psr.dynamics import Masses, Motor, static_forces
 from psr.inverse import InverseSolver
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 CATALOGUE = ROOT / "docs" / "motors.example.yaml"
@@ -522,7 +523,7 @@ def test_every_documented_size_example_is_runnable_as_written():
         key = repr(sorted(spec.items()))
         if os.environ.get("PSR_EXAMPLES") == "1" and key not in screened:
             req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name, base_dir=ROOT)
-            limits = psr_config.limits_in_metres(cfg["rig"])
+            limits = psr_rig.limits_in_metres(cfg["rig"])
             (label, design), = sizing.candidate_designs(cfg, None)[0]  # a fresh clone: no ranking
             s = sizing.screen(label, design, req, cfg, 200)
             bounds = sizing._Bounds(s, req, ("r", cfg["rig"]["limits"]["rail_margin_r"]),

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.signal import welch
 
-from psr import waves
+from psr import motion, waves
+from psr.validation import Invalid
 
 
 def long_record(sea, seconds=1200.0, points=6):
@@ -206,10 +207,8 @@ def test_phillips_on_a_grid_that_holds_none_of_it():
 def test_config_refuses_a_sea_its_grid_cannot_hold(spec, key):
     """A config (and psr profile boat / psr size, through the same check) is refused at load,
     naming the parameter to change, before any sea is made."""
-    from psr import config
-
-    with pytest.raises(config._Bad) as bad:
-        config.check_boat({"length_m": 0.5, "beam_m": 0.5, **spec}, 10.0, "profiles.b")
+    with pytest.raises(Invalid) as bad:
+        motion.check_boat({"length_m": 0.5, "beam_m": 0.5, **spec}, 10.0, "profiles.b")
     assert bad.value.key == f"profiles.b.{key}"
 
 
@@ -320,29 +319,27 @@ def test_chosen_grid_costs_at_most_256_modes_per_side():
     """A profile's cost grows as n^2: unasked, psr takes up to 256 modes per side (a 50 m hull
     on a 1 s sea), no more; a sea that needs 512 (a 300 m hull on a 2 s sea) is refused,
     naming that grid, for the user to give."""
-    from psr import config
-
     tp1 = dict(significant_height_m=0.1, peak_period_s=1.0, min_domain_m=50.0)
     assert waves.choose_grid("jonswap", **tp1) == (50.0, 256) == waves.sea_grid("jonswap", 1.0, min_domain_m=50.0)
     assert waves.choose_grid("jonswap", domain_m=50.0, **tp1) == (50.0, 256)
     assert waves.choose_grid("jonswap", n=128, **tp1) == (400.0, 128)  # n given: kept, and refused
     assert waves.sea_grid("jonswap", 2.0, min_domain_m=300.0) == (300.0, 512)
-    with pytest.raises(config._Bad) as bad:
-        config.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0},
+    with pytest.raises(Invalid) as bad:
+        motion.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0},
                           10.0, "profiles.b")
     assert bad.value.key == "profiles.b.domain_m" and "simulate a 300 m domain with 512 modes" in bad.value.problem
-    config.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0,
+    motion.check_boat({"sea_state": None, "significant_height_m": 0.5, "peak_period_s": 2.0, "length_m": 300.0,
                        "domain_m": 300, "n": 512}, 10.0, "profiles.b")
 
 
 def test_config_and_profile_choose_the_grid(tmp_path):
     """A boat profile with no domain_m / n takes the grid that holds its sea, and says so in
     its header; one that sets them is held to them."""
-    from psr import config, motion
+    from psr import motion
 
-    config.check_boat({"sea_state": 7}, 10.0, "profiles.b")  # refused before: 400 m cannot hold it
-    with pytest.raises(config._Bad) as bad:
-        config.check_boat({"sea_state": 7, "domain_m": 400}, 10.0, "profiles.b")
+    motion.check_boat({"sea_state": 7}, 10.0, "profiles.b")  # refused before: 400 m cannot hold it
+    with pytest.raises(Invalid) as bad:
+        motion.check_boat({"sea_state": 7, "domain_m": 400}, 10.0, "profiles.b")
     assert bad.value.key == "profiles.b.domain_m" and "simulate a 1500 m domain" in bad.value.problem
     profile = motion.boat_profile(sea_state=7, duration_s=2.0)
     assert (profile.meta["domain_m"], profile.meta["n"]) == (1500.0, 128)
@@ -429,3 +426,15 @@ def test_help_says_how_the_grid_is_chosen(command, capsys):
     assert "--domain DOMAIN simulated sea, m square (default: 400 m, or larger when the sea's peak wavelength " \
            "needs it" in out, out
     assert "--n N modes per side (default: 128, or more when --domain is given" in out
+
+
+@pytest.mark.parametrize("call", [
+    lambda: waves.sea("jonswap", significant_height_m=10**400, peak_period_s=5.0),
+    lambda: waves.frequency_spectrum("jonswap", [0.1], 1.0, 10**400),
+])
+def test_an_integer_no_float_holds_is_a_wave_error(call):
+    """A sea parameter of 400 digits raised an OverflowError (a traceback) where any other
+    non-finite value is one WaveError naming the parameter: one finiteness test
+    (psr.validation.finite) for both."""
+    with pytest.raises(waves.WaveError, match=r"must be a finite number .*, got 1000000"):
+        call()

@@ -286,7 +286,7 @@ def test_a_stale_table_fails_its_job_saying_how_to_rebuild(tmp_path, monkeypatch
     there): the job fails with one line, in its log file as on the terminal, that says
     how to rebuild the table; following it makes the job."""
     from psr import lookup
-    from psr.rig import rig_from_config
+    from psr.config import rig_from_config
 
     work = tmp_path / "work"
     work.mkdir()

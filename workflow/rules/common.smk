@@ -1,8 +1,8 @@
 # Helpers only: the validated study, its targets and the settings each rule reads.
 import psr.config
-from psr.config import format_value
+from psr.study import format_value
 
-# The config is validated already (the Snakefile's psr.config.snakemake_config).
+# The config is validated already (the Snakefile's psr.config.load_merged).
 STUDY = psr.config.study_from_dict(config, "config")
 
 

@@ -6,7 +6,7 @@ import psr.joblog
 import psr.plotting
 from psr import export, files, motion, motionfile
 from psr.inverse import InverseSolver
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 
 psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))

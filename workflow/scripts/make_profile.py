@@ -8,7 +8,7 @@ import psr.plotting
 from psr import export, motion
 from psr import workspace as ws
 from psr.inverse import InverseSolver
-from psr.rig import rig_from_config
+from psr.config import rig_from_config
 
 psr.joblog.start(snakemake)  # logging to the log: file, and the error that ends the job
 name, spec = snakemake.wildcards.name, dict(snakemake.params.spec)

@@ -1,13 +1,16 @@
 """The configuration: one loader, used by the Snakefile, every workflow script and every CLI command.
 
-:func:`read_yaml` reads a YAML file with a strict loader (duplicate keys refused; YAML
-1.2 plain scalars only, so ``1_0``, ``0x10``, ``1:30`` or ``010`` are text, not
-numbers); :func:`validate` checks a mapping against ``psr/config.schema.yaml`` (linked
-from ``workflow/schemas/``), where every key has its type, range, default and
-description and where a "number" is always finite, then runs the checks JSON Schema
-cannot express (:func:`_cross_checks`). :func:`load` does both for a file;
-:func:`load_merged` merges several files as Snakemake does (the Snakefile's
-:func:`snakemake_config`). Every error is one :class:`ConfigError` whose message names
+:func:`read_yaml` reads a YAML file with a strict loader (:mod:`psr.config.reading`:
+duplicate keys refused; YAML 1.2 plain scalars only, so ``1_0``, ``0x10``, ``1:30`` or
+``010`` are text, not numbers); :func:`validate` checks a mapping against
+``psr/config.schema.yaml`` (linked from ``workflow/schemas/``), where every key has its
+type, range, default and description and where a "number" is always finite, then runs
+the checks JSON Schema cannot express (:func:`_cross_checks`). :func:`load` does both
+for a file; :func:`load_merged` merges several files as Snakemake does (the Snakefile
+hands it Snakemake's ``--configfile`` list and ``--config`` overrides). The model's
+settings are built here from the validated mapping (:func:`study_from_dict`,
+:func:`refine_from_dict`, :func:`rig_from_config`): this layer imports the model, the
+model never imports it. Every error is one :class:`ConfigError` whose message names
 the file and the key path: ``config.yaml: rig.limits.speed_mps: must be a finite number
 > 0, got nan``.
 """
@@ -16,16 +19,23 @@ from __future__ import annotations
 
 import copy
 import math
-import re
-from dataclasses import dataclass
+import os
+from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import yaml
 
-from .validation import (NAME_MAX_CHARS, PROFILE_NAME, SAFE_NAME, SCHEMA_PATH, ConfigError, Invalid, check_value,  # noqa: F401
+from ..validation import (NAME_MAX_CHARS, PROFILE_NAME, SAFE_NAME, SCHEMA_PATH, ConfigError, Invalid, check_value,  # noqa: F401
                          describe, finite, got, key_path, node, schema, schema_error, show, validator)
-from .workspace import Constraints, SliderGrid, WorkspaceError, scoring_polygon
+from ..workspace import Constraints, SliderGrid, WorkspaceError, scoring_polygon
+
+from .reading import MAX_CONFIG_BYTES, StrictLoader, parse_yaml, read_yaml  # noqa: F401 (psr.config's reader)
+
+if TYPE_CHECKING:
+    from ..refine import Refine
+    from ..rig import Rig
+    from ..study import Study
 
 
 #: A range (start, stop, step) gives at most this many values (one sweep job per arm length).
@@ -37,99 +47,7 @@ SWEEP_BYTES_PER_POINT = 1000
 TABLE_BYTES_PER_POINT = 500
 #: The slowest slider speed a motion file must be able to express, one step per tick at least.
 LOWEST_USEFUL_SPEED_MPS = 0.01
-#: A profile (generated, imported or resampled) has at most this many samples.
-MAX_PROFILE_SAMPLES = 1_000_000
-#: A config file larger than this is refused unread.
-MAX_CONFIG_BYTES = 1 << 20
 
-
-
-# -- reading YAML ---------------------------------------------------------------------
-
-class _Resolver(yaml.resolver.BaseResolver):
-    """YAML 1.2 core-schema plain scalars, decimal only."""
-
-
-_Resolver.add_implicit_resolver("tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"),
-                                list("tTfF"))
-_Resolver.add_implicit_resolver("tag:yaml.org,2002:int", re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$"),
-                                list("-+0123456789"))
-_Resolver.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^(?:[-+]?(?:\.[0-9]+|(?:0|[1-9][0-9]*)(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
-               r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"),
-    list("-+0123456789."))
-_Resolver.add_implicit_resolver("tag:yaml.org,2002:null", re.compile(r"^(?:~|null|Null|NULL|)$"),
-                                ["~", "n", "N", ""])
-
-
-class _Constructor(yaml.constructor.SafeConstructor):
-    def construct_mapping(self, node, deep=False):
-        if isinstance(node, yaml.MappingNode):
-            seen = {}
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    raise yaml.constructor.ConstructorError(
-                        None, None, "merge keys (<<) are not supported: write the keys out", key_node.start_mark)
-                key = self.construct_object(key_node, deep=True)
-                try:
-                    first = seen.get(key)
-                except TypeError:
-                    raise yaml.constructor.ConstructorError(None, None, f"unhashable key {key!r}",
-                                                            key_node.start_mark) from None
-                if first is not None:
-                    raise yaml.constructor.ConstructorError(
-                        None, None, f"key {key!r} given twice (first on line {first.line + 1})", key_node.start_mark)
-                seen[key] = key_node.start_mark
-        return super().construct_mapping(node, deep=deep)
-
-
-class StrictLoader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, yaml.composer.Composer,
-                   _Constructor, _Resolver):
-    """A safe YAML loader that refuses duplicate keys and reads numbers as YAML 1.2 does."""
-
-    def __init__(self, stream):
-        yaml.reader.Reader.__init__(self, stream)
-        yaml.scanner.Scanner.__init__(self)
-        yaml.parser.Parser.__init__(self)
-        yaml.composer.Composer.__init__(self)
-        _Constructor.__init__(self)
-        _Resolver.__init__(self)
-
-
-def parse_yaml(text: str, source: str = "config"):
-    """The YAML document in ``text``; a syntax error names the line and column."""
-    try:
-        for token in yaml.scan(text):
-            if isinstance(token, yaml.TagToken):  # !!int 012 would be octal: no tags, the plain value only
-                line, column = token.start_mark.line + 1, token.start_mark.column + 1
-                raise ConfigError(f"{source}: line {line}, column {column}: a YAML tag ({token.value[1]}) is not "
-                                  "allowed in a config: write the plain value", source=source, problem="YAML tag")
-        return yaml.load(text, Loader=StrictLoader)  # noqa: S506 (StrictLoader is safe)
-    except RecursionError:
-        raise ConfigError(f"{source}: nested too deeply to be a config", source=source, problem="too deep") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" line {mark.line + 1}, column {mark.column + 1}:" if mark else ""
-        problem = getattr(err, "problem", None) or str(err)
-        context = getattr(err, "context", None)
-        problem = " ".join(f"{problem}{f' ({context})' if context else ''}".split())
-        raise ConfigError(f"{source}:{where} not valid YAML: {problem}", source=source, problem=problem) from None
-
-
-def read_yaml(path):
-    """The YAML document of the file at ``path`` (psr's strict loader); an unreadable
-    file or a syntax error raises :class:`ConfigError` naming the file (and line)."""
-    from .files import FileError, read_regular
-
-    path = Path(path)
-    try:
-        text = read_regular(path, MAX_CONFIG_BYTES, "config").decode("utf-8")
-    except UnicodeDecodeError:
-        raise ConfigError(f"{path}: not a text file (UTF-8)", source=str(path)) from None
-    except FileError as err:
-        raise ConfigError(str(err), source=str(path)) from None
-    return parse_yaml(text, str(path))
 
 
 # -- cross-field checks ---------------------------------------------------------------
@@ -152,6 +70,8 @@ def _range_values(cfg: dict, key: str, positive: bool = False, lo: float | None 
     # each value names its files and jobs (format_value: 6 significant digits) and is read
     # back from that name: two values one name, or a name that is not its value, would
     # score designs other than those asked for
+    from ..study import format_value
+
     names = [format_value(v) for v in values]
     for v, name in zip(values, names):
         if abs(float(name) - v) > 1e-9 * max(1.0, abs(v)):
@@ -213,17 +133,13 @@ def _check_study(cfg: dict) -> None:
     _range_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0)
 
 
-def steps_per_m(motors: dict) -> float:
-    return motors["steps_per_rev"] * motors["microstepping"] / motors["travel_per_rev_m"]
-
-
 _DYNAMICS_KEYS = {"motor.pullout_curve": "rig.motors.torque_curve", "motor.safety_factor": "rig.limits.torque_safety_factor",
                   "motor.": "rig.motors.", "masses.": "rig.masses."}
 
 
 def _check_masses_and_motor(rig: dict) -> None:
-    from .dynamics import DynamicsError, Masses
-    from .rig import motor_of
+    from ..dynamics import DynamicsError, Masses
+    from ..rig import motor_of
 
     for what, make in (("rig.masses", lambda: Masses(**rig["masses"])), ("rig.motors", lambda: motor_of(rig))):
         try:
@@ -236,18 +152,14 @@ def _check_masses_and_motor(rig: dict) -> None:
 
 # -- rig lengths in metres or in units of r -------------------------------------------
 
-#: Rig lengths that may be given in metres (``<stem>_m``) or in units of r (``<stem>_r``),
-#: exactly one of each pair: the section's key path and the stem, with the default in
-#: metres (where the rig's lengths are in metres) and in units of r (else). Both defaults
-#: give the prototype's rig at r = 0.40 m.
-LENGTH_PAIRS = {
-    ("rig", "rail_travel"): ([0.0, 3.0], [0.0, 7.5]),
-    ("rig", "home_height"): (0.10, 0.25),
-    ("rig", "limits", "rail_margin"): (0.05, 0.125),
-}
-#: The key path of each key of a length pair, to its partner's name (for merging files).
-_PARTNERS = {(*pair[:-1], f"{pair[-1]}_{unit}"): f"{pair[-1]}_{other}"
-             for pair in LENGTH_PAIRS for unit, other in (("m", "r"), ("r", "m"))}
+@lru_cache(maxsize=None)
+def _partners() -> dict:
+    """The key path of each key of a length pair (:data:`psr.rig.LENGTH_PAIRS`), to its
+    partner's name (for merging files)."""
+    from ..rig import LENGTH_PAIRS
+
+    return {(*pair[:-1], f"{pair[-1]}_{unit}"): f"{pair[-1]}_{other}"
+            for pair in LENGTH_PAIRS for unit, other in (("m", "r"), ("r", "m"))}
 
 
 def _section(cfg: dict, path: tuple) -> dict:
@@ -257,54 +169,11 @@ def _section(cfg: dict, path: tuple) -> dict:
     return out
 
 
-def to_metres(value_r, r_m: float):
-    """A length (or a list of them) in units of r as metres, to 12 significant digits (so
-    that 7.5 r at r = 0.40 m is 3.0 m, not 3.0000000000000004)."""
-    if isinstance(value_r, (list, tuple)):
-        return [to_metres(v, r_m) for v in value_r]
-    return float(f"{float(value_r) * float(r_m):.12g}")
-
-
-def length_keys(rig: dict) -> dict[str, str]:
-    """For a filled ``rig:`` section: each length stem (``rail_travel``, ``home_height``,
-    ``rail_margin``) to the dotted key it is given by (``rig.rail_travel_r``, ...)."""
-    out = {}
-    for (*path, stem) in LENGTH_PAIRS:
-        section = rig if path == ["rig"] else rig.get("limits", {})
-        where = ".".join(path)
-        unit = "r" if f"{stem}_r" in section else "m"
-        out[stem] = f"{where}.{stem}_{unit}"
-    return out
-
-
-def rig_lengths(rig: dict) -> dict:
-    """The rail travel, home height and rail margin of a filled ``rig:`` section in
-    metres, whichever unit each was given in: ``rail_travel_m`` (lo, hi),
-    ``home_height_m``, ``rail_margin_m``."""
-    r = rig["rail_radius_m"]
-    limits = rig.get("limits", {})
-
-    def get(section, stem):
-        if f"{stem}_r" in section:
-            return to_metres(section[f"{stem}_r"], r)
-        return section[f"{stem}_m"]
-
-    lo, hi = get(rig, "rail_travel")
-    return {"rail_travel_m": (float(lo), float(hi)), "home_height_m": float(get(rig, "home_height")),
-            "rail_margin_m": float(get(limits, "rail_margin"))}
-
-
-def limits_in_metres(rig: dict) -> dict:
-    """The ``limits:`` of a filled ``rig:`` section as :class:`psr.rig.Limits` takes them
-    (the rail margin in metres)."""
-    limits = {k: v for k, v in rig["limits"].items() if k != "rail_margin_r"}
-    limits["rail_margin_m"] = rig_lengths(rig)["rail_margin_m"]
-    return limits
-
-
 def _fill_lengths(cfg: dict) -> None:
     """Exactly one key of each length pair; fill in the ones left out (metres where any
     of the rig's lengths is in metres, else units of r)."""
+    from ..rig import LENGTH_PAIRS
+
     sections = {pair: _section(cfg, pair[:-1]) for pair in LENGTH_PAIRS}
     for pair, section in sections.items():
         stem, where = pair[-1], ".".join(pair[:-1])
@@ -324,8 +193,8 @@ def _in_r(value_m: float, r_m: float) -> str:
 
 
 def _check_rig(cfg: dict) -> None:
-    from .design import Design, DesignError
-    from .rig import Limits
+    from ..design import Design, DesignError
+    from ..rig import Limits, length_keys, limits_in_metres, rig_lengths, steps_per_m
 
     rig = cfg["rig"]
     _fill_lengths(cfg)
@@ -387,6 +256,8 @@ def _check_rig(cfg: dict) -> None:
 
 
 def _check_profiles(cfg: dict) -> None:
+    from ..motion import check_boat
+
     tick = cfg["rig"]["tick_hz"]
     folded = {}
     for name, spec in cfg["profiles"].items():
@@ -405,90 +276,10 @@ def _check_profiles(cfg: dict) -> None:
             pass  # speed_deg_s's range is the schema's; the path's length is known only with the workspace
 
 
-def check_boat(spec: dict, tick_hz: float, where: str = "profile") -> None:
-    """The cross-parameter checks of a boat profile (raises :class:`Invalid`; see :func:`boat_problem`)."""
-    from .motion import BOAT_DEFAULTS, BOAT_DURATION_S
-    from .profile import floor_or_inf
-    from .waves import (BREAKING_STEEPNESS, SEA_STATES, WaveError, choose_grid, grid_problem, peak_wavelength_m,
-                        sea_state)
-
-    duration = spec.get("duration_s", BOAT_DURATION_S)
-    samples = floor_or_inf(duration * tick_hz) + 1
-    if samples > MAX_PROFILE_SAMPLES:
-        raise Invalid(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz is {samples:,} samples; at most "
-                                          f"{MAX_PROFILE_SAMPLES:,} ({MAX_PROFILE_SAMPLES / tick_hz:g} s)")
-    domain = spec.get("domain_m")  # None: chosen for the sea below, holding the hull where any grid can
-    for key in ("length_m", "beam_m"):
-        length = spec.get(key, BOAT_DEFAULTS[key])
-        if domain is not None and length > domain:
-            raise Invalid(f"{where}.{key}", f"the hull's {length:g} m is larger than the simulated "
-                                         f"sea's domain_m {domain:g} m")
-    code = spec.get("sea_state", BOAT_DEFAULTS["sea_state"])
-    preset = sea_state(code) if code in SEA_STATES else {}
-    spectrum = spec.get("spectrum", BOAT_DEFAULTS["spectrum"])
-    need = ("significant_height_m", "wind_speed_mps") if spectrum == "phillips" else (
-        "significant_height_m", "peak_period_s")
-    for key in need:
-        if spec.get(key, preset.get(key)) is None:
-            raise Invalid(f"{where}.{key}", f"the {spectrum} spectrum needs {key} (or a sea_state)")
-    if spectrum == "phillips" and not spec.get("wind_speed_mps", preset.get("wind_speed_mps")) > 0:
-        raise Invalid(f"{where}.wind_speed_mps", "the Phillips spectrum needs a wind above 0 m/s (sea state 0 has none)")
-    if "spread" in spec and spec["spread"] is None and spec.get("direction_deg", BOAT_DEFAULTS["direction_deg"]) % 90 != 0:
-        raise Invalid(f"{where}.direction_deg", f"long-crested waves (spread: null) need a direction along a grid axis "
-                                             f"(0, 90, 180 or 270 degrees), got {spec['direction_deg']:g}")
-    # What the spectrum does not use would be recorded in the header as if it had shaped the sea
-    unused = "peak_period_s" if spectrum == "phillips" else "wind_speed_mps"
-    if spec.get(unused) is not None:
-        uses = "its peak is the wind's (wind_speed_mps)" if spectrum == "phillips" else \
-            "its peak is the peak period's (peak_period_s)"
-        raise Invalid(f"{where}.{unused}", f"no effect on the {spectrum} spectrum: {uses}")
-    hs, tp = (spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s"))
-    wind = spec.get("wind_speed_mps", preset.get("wind_speed_mps"))
-    peak = wind if spectrum == "phillips" else tp
-    if hs and peak:
-        # Waves break steeper than H/L = 1/7 (Michell): a sea higher than that for its peak
-        # wavelength does not exist, and the linear sea psr sums would be nonsense.
-        wavelength = peak_wavelength_m(spectrum, peak_period_s=tp, wind_speed_mps=wind)
-        if hs / wavelength > BREAKING_STEEPNESS:
-            # the least Tp (or wind) whose wavelength holds hs: both grow as its square
-            least = peak * math.sqrt(hs / wavelength / BREAKING_STEEPNESS)
-            key, sea, fix = (("wind_speed_mps", f"on a {wind:g} m/s wind", f"a wind of at least {least:.3g} m/s")
-                             if spectrum == "phillips" else
-                             ("peak_period_s", f"at Tp {tp:g} s", f"a Tp of at least {least:.3g} s"))
-            raise Invalid(f"{where}.{key}", f"Hs {hs:g} m {sea} is {hs / wavelength:.2g} of its {wavelength:.3g} m "
-                                         f"peak wavelength: waves break beyond 1/7 ({fix})")
-    # The grid must hold the spectrum (a domain longer than its long waves, modes finer
-    # than its short ones): else the sea's significant height is not the one asked for.
-    # One not given is chosen to hold it (as the profile will choose it); one given is kept.
-    sea = {key: spec.get(key, preset.get(key)) for key in ("significant_height_m", "peak_period_s", "wind_speed_mps")}
-    shape = {key: spec.get(key, BOAT_DEFAULTS[key]) for key in ("direction_deg", "spread")}
-    hull_m = max(spec.get(key, BOAT_DEFAULTS[key]) for key in ("length_m", "beam_m"))
-    try:
-        domain, n = choose_grid(spectrum, **sea, **shape, domain_m=spec.get("domain_m"), n=spec.get("n"),
-                                min_domain_m=hull_m)
-        bad = grid_problem(spectrum, **sea, **shape, domain_m=domain, n=n, min_domain_m=hull_m)
-    except WaveError as err:
-        raise Invalid(where, str(err)) from None
-    if hull_m > domain:  # the domain chosen (the default, where none holds the sea and the hull)
-        key = max(("length_m", "beam_m"), key=lambda k: spec.get(k, BOAT_DEFAULTS[k]))
-        raise Invalid(f"{where}.{key}", f"the hull's {hull_m:g} m is larger than the simulated sea's domain_m "
-                                     f"{domain:g} m: give a domain_m that holds it")
-    if bad:
-        raise Invalid(f"{where}.{bad[0]}", bad[1])
-    from .profile import PLAN_S_PER_SAMPLE, boat_s_per_sample, run_problem
-
-    # fit: scale plans the profile 10 more times (export.fit_to_rig): counted here, before the sea is made
-    plans, what = (11, "generate and fit to the rig (1 + 10 plans to scale it)") if spec.get("fit") == "scale" \
-        else (1, "generate and fit to the rig")
-    long_run = run_problem(samples, boat_s_per_sample(n) + plans * PLAN_S_PER_SAMPLE, tick_hz, what)
-    if long_run:  # refused before a sea is made: it would run for minutes (its cost grows as n^2)
-        raise Invalid(f"{where}.duration_s", f"{duration:g} s at {tick_hz:g} Hz on {n} x {n} wave modes is {long_run}")
-
-
 def check_import_sources(cfg: dict, source=None) -> None:
     """Every import profile's source: readable, well formed, at the rig's tick rate
     unless it opts in to ``resample``. Raises :class:`ConfigError` naming the profile."""
-    from .profile import ProfileError, import_profile
+    from ..profile import ProfileError, import_profile
 
     for name, spec in cfg["profiles"].items():
         if spec["generator"] != "import":
@@ -502,6 +293,8 @@ def check_import_sources(cfg: dict, source=None) -> None:
 
 def check_sizing(cfg: dict) -> None:
     """Each sizing requirement: a sea or profiles to replicate, a sea the boat generator can make."""
+    from ..motion import check_boat
+
     tick = cfg["rig"]["tick_hz"]
     for name, spec in cfg.get("sizing", {}).items():
         where = f"sizing.{name}"
@@ -602,7 +395,7 @@ def _merge(into: dict, new: dict, source: str, origin: dict, prefix=(), own: set
             for k in [k for k in origin if k[:len(path)] == path]:
                 del origin[k]
             origin[path] = (source, len(origin) + 1)
-            partner = _PARTNERS.get(path)
+            partner = _partners().get(path)
             if partner is not None and partner in into and (*prefix, partner) not in own:
                 del into[partner]  # a length in the other unit, from an earlier source: replaced
                 origin.pop((*prefix, partner), None)
@@ -644,47 +437,12 @@ def load_merged(files=(), overrides: dict | None = None, check_sources: bool = T
     return cfg
 
 
-def snakemake_config(workflow, config: dict, default: str = "config.yaml") -> dict:
-    """For the Snakefile: ``default`` (the workflow's config file, unless Snakemake was
-    told to replace it) and every ``--configfile`` read by psr's loader, merged with the
-    ``--config`` overrides and validated; ``config`` is replaced by the result in place.
-    A bad config exits the Snakemake process with one line naming file and key."""
-    import sys
-
-    settings = getattr(workflow, "config_settings", None)
-    extra = [Path(p) for p in getattr(settings, "configfiles", None) or ()]
-    overrides = dict(getattr(settings, "config", None) or {})
-    replace = bool(getattr(settings, "replace_workflow_config", False))
-    files = ([] if replace or (extra and not Path(default).exists()) else [Path(default)]) + extra
-    try:
-        cfg = load_merged(files, overrides)
-    except ConfigError as err:
-        sys.exit(f"psr: {err}")
-    config.clear()
-    config.update(cfg)
-    return config
-
-
 # -- the study ------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class Study:
-    """The parameter study of paper Section V, as configured."""
-
-    grid: SliderGrid
-    arm_lengths: tuple[float, ...]
-    platform_edges: tuple[float, ...]
-    constraints: Constraints
-    ball_joint_limit_deg: float
-    mounting_angles_deg: tuple[float, ...]
-    polygon: tuple[tuple[float, float], ...]
-    top: int
-    payload_force_stride: int = 0  # 0: no force column (study_forces.payload_force_stride)
-    area_rule: str = "boundary"  # config key area: "cells" (the paper's) or "boundary" (psr.workspace.AREA_RULES)
-
-
 def study_from_dict(config: dict, source: str = "config") -> Study:
-    """The :class:`Study` of a config mapping (as Snakemake's ``config``), validated."""
+    """The :class:`psr.study.Study` of a config mapping (as Snakemake's ``config``), validated."""
+    from ..study import Study
+
     cfg = validate(config, source)
     g = cfg["slider_grid"]
     polygon = scoring_polygon(cfg["scoring_polygon"])
@@ -703,38 +461,89 @@ def study_from_dict(config: dict, source: str = "config") -> Study:
 
 
 def load_study(path) -> Study:
-    """Read a config.yaml and return its :class:`Study`; errors name the file and key or line."""
+    """Read a config.yaml and return its :class:`psr.study.Study`; errors name the file and key or line."""
     return study_from_dict(load(path, check_sources=False), str(path))
-
-
-def format_value(value: float) -> str:
-    """A design value as it appears in file names and tables: ``0.825``, ``1``."""
-    if not math.isfinite(value):
-        raise ValueError(f"not a finite value: {value}")
-    return f"{value:.6g}"
 
 
 # -- the study beyond its grid (psr/refine.py) ----------------------------------------
 
-@dataclass(frozen=True)
-class Refine:
-    """The ``refine:`` section: the optimiser, the convergence study and the polygon ensemble."""
-
-    starts: int = 5
-    tolerance_steps: float = 0.02
-    tolerance_deg2: float = 0.01
-    max_evaluations: int = 200
-    map_points: int = 21
-    map_half_width_steps: float = 2.0
-    convergence_heights: tuple[int, ...] = (100, 200, 400, 800)
-    convergence_top: int = 10
-    polygon_members: int = 8
-    polygon_shift_deg: float = 2.0
-    polygon_candidates: int = 40
-    seed: int = 1
-
-
 def refine_from_dict(config: dict, source: str = "config") -> Refine:
-    """The :class:`Refine` settings of a config mapping, validated (errors name the key)."""
+    """The :class:`psr.refine.Refine` settings of a config mapping, validated (errors name the key)."""
+    from ..refine import Refine
+
     r = validate(config, source)["refine"]
     return Refine(**{**r, "convergence_heights": tuple(int(n) for n in r["convergence_heights"])})
+
+
+# -- the rig --------------------------------------------------------------------------
+
+def rig_from_config(config: dict, source: str = "config", top6: str | Path = "reports/top6.csv") -> Rig:
+    """The :class:`psr.rig.Rig` of a config mapping, validated by :func:`validate` (every
+    error names the key). With ``rig.design: table_iii`` the design is rank 1 of Table
+    III in ``top6`` (made by the study)."""
+    from ..design import Design
+    from ..dynamics import Masses
+    from ..rig import (CONFIG_KEYS, Limits, Rig, RigError, limits_in_metres, motor_of, rig_constraints, rig_lengths,
+                      steps_per_m)
+
+    cfg = validate(config, source)
+    rig = cfg["rig"]
+    l, d, gamma = rig["arm_length_r"], rig["platform_edge_r"], rig["mounting_angle_deg"]
+    if rig["design"] == "table_iii":
+        l, d, gamma = _table_iii(top6, source)
+    try:
+        design = Design(l=l, d=d, gamma_deg=gamma, ball_joint_limit_deg=rig["ball_joint_limit_deg"])
+    except ValueError as err:
+        raise ConfigError(f"{source}: rig.design: {err}", key="rig.design") from None
+    if not design.has_home_pose:
+        raise ConfigError(f"{source}: rig.design: the design l={l:g}, d={d:g} has no home pose", key="rig.design")
+    c = cfg["constraints"]
+    lengths = rig_lengths(rig)  # in metres, whether given in metres or in units of r
+    try:
+        return Rig(design=design, r_m=float(rig["rail_radius_m"]), travel_m=lengths["rail_travel_m"],
+                   constraints=rig_constraints(c),
+                   lookup_increments=int(rig["lookup_table"]["increments"]), tick_hz=float(rig["tick_hz"]),
+                   home_height_m=lengths["home_height_m"], steps_per_m=steps_per_m(rig["motors"]),
+                   direction=tuple(rig["motors"]["direction"]), limits=Limits(**limits_in_metres(rig)),
+                   masses=Masses(**rig["masses"]), motor=motor_of(rig))
+    except RigError as err:
+        key = CONFIG_KEYS[err.field]
+        raise ConfigError(f"{source}: {key}: {err.problem}", key=key) from None
+
+
+def _table_iii(top6, source) -> tuple[float, float, float]:
+    """Rank 1 of Table III in the study's ``top6`` table: (l, d, gamma)."""
+    import pandas as pd
+
+    if top6 is None:
+        raise ConfigError(f"{source}: rig.design is table_iii, but no top6 table was given", key="rig.design")
+    from ..files import FileError, read_csv_table
+
+    try:
+        top = read_csv_table(top6, "top6 table")
+    except FileError as err:
+        if os.path.lexists(top6):  # there, but a directory, a FIFO, unreadable: say which
+            raise ConfigError(f"{err}; config key rig.design is table_iii", key="rig.design") from None
+        raise ConfigError(f"{source}: rig.design is table_iii, but {top6} is missing: "
+                          "run `snakemake -j2 reports/top6.csv` first", key="rig.design") from None
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
+        raise ConfigError(f"{top6}: not the study's top6 table (not a CSV); config key rig.design is table_iii",
+                          key="rig.design") from None
+    missing = {"table", "rank", "l", "d", "gamma_deg"} - set(top.columns)
+    if missing:
+        raise ConfigError(f"{top6}: not the study's top6 table (no column {', '.join(sorted(missing))}); "
+                          "config key rig.design is table_iii", key="rig.design")
+    first = top[(top["table"] == "III") & (top["rank"] == 1)]
+    if first.empty:
+        raise ConfigError(f"{top6}: no Table III rank 1 (config key rig.design is table_iii)", key="rig.design")
+    if len(first) > 1:  # which one the rig is built to would be a guess
+        raise ConfigError(f"{top6}: {len(first)} rows are Table III rank 1 (lines "
+                          f"{', '.join(str(int(i) + 2) for i in first.index)}): not the study's top6 table; "
+                          "config key rig.design is table_iii", key="rig.design")
+    try:
+        values = tuple(float(first.iloc[0][k]) for k in ("l", "d", "gamma_deg"))
+    except (TypeError, ValueError):
+        values = (math.nan,) * 3
+    if not all(math.isfinite(v) for v in values):
+        raise ConfigError(f"{top6}: Table III rank 1 has no finite l, d, gamma_deg", key="rig.design")
+    return values
