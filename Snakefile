@@ -23,16 +23,12 @@ min_version("8.0")
 # settings are read here, so the library never sees Snakemake: config.yaml unless
 # Snakemake was told to replace it (or only --configfile files exist), then each
 # --configfile, then the --config overrides.
-def psr_config_files(settings, default="config.yaml"):
-    extra = [Path(p) for p in getattr(settings, "configfiles", None) or ()]
-    replace = bool(getattr(settings, "replace_workflow_config", False))
-    keep = not replace and not (extra and not Path(default).exists())
-    return ([Path(default)] if keep else []) + extra
-
-
 _settings = getattr(workflow, "config_settings", None)
+_extra = [Path(p) for p in getattr(_settings, "configfiles", None) or ()]
+_replace = bool(getattr(_settings, "replace_workflow_config", False))
+_files = ([] if _replace or (_extra and not Path("config.yaml").exists()) else [Path("config.yaml")]) + _extra
 try:
-    _psr_config = psr.config.load_merged(psr_config_files(_settings), dict(getattr(_settings, "config", None) or {}))
+    _psr_config = psr.config.load_merged(_files, dict(getattr(_settings, "config", None) or {}))
 except psr.config.ConfigError as err:
     sys.exit(f"psr: {err}")
 config.clear()
