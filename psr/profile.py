@@ -223,7 +223,7 @@ def _header(path: Path, lines: list[str]) -> tuple[dict, int]:
     for key, value in meta.items():
         where = f"{path}, line {lines_of[key]}: header key {key!r}"
         if key == "tick_hz":
-            # a finite float first: math.isfinite of a 400-digit integer overflows
+            # validation.finite: math.isfinite of a 400-digit integer overflows
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not finite(value) \
                     or not 0 < value <= MAX_TICK_HZ:
                 shown = repr(value) if len(repr(value)) < 40 else repr(value)[:37] + "..."

@@ -16,6 +16,7 @@ import numpy as np
 from .constraints import EQ16_THRESHOLD, Constraints
 from .design import Design
 from .dynamics import Masses, Motor
+from .validation import finite
 
 
 class RigError(ValueError):
@@ -125,7 +126,7 @@ class Rig:
             object.__setattr__(self, "motor", replace(self.motor, safety_factor=self.limits.torque_safety_factor))
         for name in ("r_m", "tick_hz", "steps_per_m"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value) or value <= 0:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) or not finite(value) or value <= 0:
                 raise RigError(name, f"must be a finite number > 0, got {value!r}")
         if not isinstance(self.lookup_increments, numbers.Integral) or isinstance(self.lookup_increments, bool) \
                 or self.lookup_increments < 10:
@@ -133,12 +134,12 @@ class Rig:
         if len(self.direction) != 3 or any(d not in (1, -1) for d in self.direction):
             raise RigError("direction", f"must be three signs (1 or -1), got {self.direction!r}")
         lo, hi = self.travel_m
-        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+        if not (finite(lo) and finite(hi) and hi > lo):
             raise RigError("travel_m", f"need two finite heights, low < high, got {self.travel_m}")
         if self.design.r != 1.0:
             raise ValueError("Rig.design is in units of r (r = 1); the scale is r_m")
         margin = self.limits.rail_margin_m
-        if not (math.isfinite(self.home_height_m) and lo + margin <= self.home_height_m <= hi - margin):
+        if not (finite(self.home_height_m) and lo + margin <= self.home_height_m <= hi - margin):
             raise RigError("home_height_m", f"{self.home_height_m:g} m is outside the rail travel {lo:g}..{hi:g} m "
                                             f"less its margin {margin:g} m")
 

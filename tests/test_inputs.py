@@ -503,7 +503,9 @@ def test_dry_run_of_a_bad_config_fails_in_one_line(case, workflow_copy):
 @pytest.mark.parametrize("field, value, key", [
     ("r_m", float("nan"), "rig.rail_radius_m"),
     ("tick_hz", 0.0, "rig.tick_hz"),
+    pytest.param("tick_hz", 10**400, "rig.tick_hz", id="tick_hz-no-float-holds"),  # a RigError, not OverflowError
     ("steps_per_m", float("inf"), "rig.motors"),
+    pytest.param("travel_m", (0.0, 10**400), "rig.rail_travel_m", id="travel_m-no-float-holds"),
     ("travel_m", (3.0, 0.0), "rig.rail_travel_m"),
     ("home_height_m", 5.0, "rig.home_height_m"),
     ("direction", (1, 0, 1), "rig.motors.direction"),
