@@ -321,29 +321,27 @@ def _height_problem(spectrum, variance, significant_height_m, peak_period_s, win
         # Its modes are scaled to the height asked for (sea()), but only those on the grid:
         # a grid holding a fraction f of the spectrum makes another sea, sqrt(f) of its Hs
         # in the wrong waves, rescaled. Held to the same rule as JONSWAP's.
-        L = _phillips_small(wind_speed_mps)[0]
+        wavelength = 2 * np.pi * _phillips_small(wind_speed_mps)[0]
         problem = (f"{holds} holds {(got / significant_height_m) ** 2:.3g} of the variance of the Phillips spectrum "
-                   f"of a {wind_speed_mps:g} m/s wind (peak wavelength {_metres(2 * np.pi * L)} m): "
+                   f"of a {wind_speed_mps:g} m/s wind (peak wavelength {_metres(wavelength)} m): "
                    f"{1 - got / significant_height_m:.0%} of its Hs off the grid (at most {HS_TOLERANCE:.0%})")
         fit = sea_grid(spectrum, None, n=n, spread=spread, direction_deg=direction_deg, min_domain_m=min_domain_m,
                        wind_speed_mps=wind_speed_mps)
-        if fit is not None:
-            return "domain_m", problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
-        return "wind_speed_mps", problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most "
-                                            f"{MAX_MODES} modes per side holds waves this "
-                                            f"{'short' if 2 * np.pi * L < min_domain_m else 'long'}: "
-                                            f"{'raise' if 2 * np.pi * L < min_domain_m else 'lower'} the wind speed")
-    wavelength = G * peak_period_s**2 / (2 * np.pi)
-    problem = (f"the {spectrum} sea of Hs {significant_height_m:g} m, Tp {peak_period_s:g} s (peak wavelength "
-               f"{_metres(wavelength)} m) on {holds} has Hs {got:.3g} m, {abs(got / significant_height_m - 1):.0%} "
-               f"off (at most {HS_TOLERANCE:.0%})")
-    fit = sea_grid(spectrum, peak_period_s, n=n, spread=spread, direction_deg=direction_deg, gamma=gamma,
-                   min_domain_m=min_domain_m)
+    else:
+        wavelength = G * peak_period_s**2 / (2 * np.pi)
+        problem = (f"the {spectrum} sea of Hs {significant_height_m:g} m, Tp {peak_period_s:g} s (peak wavelength "
+                   f"{_metres(wavelength)} m) on {holds} has Hs {got:.3g} m, {abs(got / significant_height_m - 1):.0%} "
+                   f"off (at most {HS_TOLERANCE:.0%})")
+        fit = sea_grid(spectrum, peak_period_s, n=n, spread=spread, direction_deg=direction_deg, gamma=gamma,
+                       min_domain_m=min_domain_m)
     if fit is not None:
         return "domain_m", problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
-    return "peak_period_s", problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most "
-                                       f"{MAX_MODES} modes per side holds waves "
-                                       f"{'this short' if wavelength < min_domain_m else 'this long'}")
+    short = wavelength < min_domain_m
+    problem += (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most {MAX_MODES} modes per side "
+                f"holds waves this {'short' if short else 'long'}")
+    if spectrum == "phillips":
+        return "wind_speed_mps", problem + f": {'raise' if short else 'lower'} the wind speed"
+    return "peak_period_s", problem
 
 
 def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, direction_deg: float = 0.0,

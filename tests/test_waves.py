@@ -438,3 +438,15 @@ def test_an_integer_no_float_holds_is_a_wave_error(call):
     (psr.validation.finite) for both."""
     with pytest.raises(waves.WaveError, match=r"must be a finite number .*, got 1000000"):
         call()
+
+
+def test_a_sea_no_grid_holds_names_the_parameter_and_which_way():
+    """Waves longer than any grid of at most MAX_DOMAIN_M holds: the Phillips sea says to
+    lower its wind, the others name their peak period; one rule of words for both."""
+    key, why = waves.grid_problem("phillips", significant_height_m=1.0, peak_period_s=None, wind_speed_mps=300.0,
+                                  domain_m=400.0, n=128)
+    assert key == "wind_speed_mps"
+    assert why.endswith("no domain of 1 to 100000 m with at most 512 modes per side holds waves this long: "
+                        "lower the wind speed")
+    key, why = waves.grid_problem("jonswap", significant_height_m=1.0, peak_period_s=200.0, domain_m=400.0, n=128)
+    assert key == "peak_period_s" and why.endswith("at most 512 modes per side holds waves this long")
