@@ -1,6 +1,8 @@
 """Motion profiles for the rig (paper Section VII): the workspace-validation path,
 boat motion on a simulated sea, and profiles described by the config. The profile and
 its file format are :mod:`psr.profile` (re-exported here, where psr has always had them).
+The boat's rules beyond the schema (:func:`check_boat`) live beside :class:`BoatSpec`:
+the config layer, the command line and :func:`profile_from_spec` all run them.
 """
 
 from __future__ import annotations

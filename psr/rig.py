@@ -2,7 +2,10 @@
 
 Heave is the height of the platform centre above its height in the home pose with
 every slider at mid-travel (docs/inverse.md). The kinematics work in units of the rail
-radius r; this module converts to metres.
+radius r; this module converts to metres, and reads a validated ``rig:`` section's
+lengths (each given in metres or in units of r) and motors in the rig's units
+(:func:`rig_lengths`, :func:`limits_in_metres`, :func:`steps_per_m`): the config layer
+(:func:`psr.config.rig_from_config`) builds a :class:`Rig` with them.
 """
 
 from __future__ import annotations
@@ -184,7 +187,7 @@ def motor_of(rig: dict):
                  safety_factor=rig["limits"]["torque_safety_factor"])
 
 
-# -- rig lengths in metres or in units of r: the config's rig: section, in the rig's units --
+# -- the rig's lengths in metres or in units of r (a validated rig: section, as plain dicts) --
 
 #: Rig lengths that may be given in metres (``<stem>_m``) or in units of r (``<stem>_r``),
 #: exactly one of each pair: the section's key path and the stem, with the default in
@@ -195,6 +198,7 @@ LENGTH_PAIRS = {
     ("rig", "home_height"): (0.10, 0.25),
     ("rig", "limits", "rail_margin"): (0.05, 0.125),
 }
+
 
 def to_metres(value_r, r_m: float):
     """A length (or a list of them) in units of r as metres, to 12 significant digits (so
@@ -234,7 +238,7 @@ def rig_lengths(rig: dict) -> dict:
 
 
 def limits_in_metres(rig: dict) -> dict:
-    """The ``limits:`` of a filled ``rig:`` section as :class:`psr.rig.Limits` takes them
+    """The ``limits:`` of a filled ``rig:`` section as :class:`Limits` takes them
     (the rail margin in metres)."""
     limits = {k: v for k, v in rig["limits"].items() if k != "rail_margin_r"}
     limits["rail_margin_m"] = rig_lengths(rig)["rail_margin_m"]
