@@ -5,6 +5,9 @@
 #   snakemake -j2 reports/convergence.csv  the study beyond its grid (also optimum.csv, polygon_sensitivity.csv)
 #   snakemake -j2 size                  the rigs of the config's sizing: section (docs/sizing.md)
 #   snakemake --report reports/report.html
+import sys
+from pathlib import Path
+
 from snakemake.utils import min_version
 
 import psr.config
@@ -16,8 +19,20 @@ min_version("8.0")
 # psr's one config loader reads config.yaml and every --configfile (duplicate keys
 # refused), merges them and --config as Snakemake does, and validates the result against
 # workflow/schemas/config.schema.yaml and psr's own rules. A bad config ends this
-# process here, before any job, with one line naming the file and key.
-psr.config.snakemake_config(workflow, config, "config.yaml")
+# process here, before any job, with one line naming the file and key. Snakemake's
+# settings are read here, so the library never sees Snakemake: config.yaml unless
+# Snakemake was told to replace it (or only --configfile files exist), then each
+# --configfile, then the --config overrides.
+_settings = getattr(workflow, "config_settings", None)
+_extra = [Path(p) for p in getattr(_settings, "configfiles", None) or ()]
+_replace = bool(getattr(_settings, "replace_workflow_config", False))
+_files = ([] if _replace or (_extra and not Path("config.yaml").exists()) else [Path("config.yaml")]) + _extra
+try:
+    _psr_config = psr.config.load_merged(_files, dict(getattr(_settings, "config", None) or {}))
+except psr.config.ConfigError as err:
+    sys.exit(f"psr: {err}")
+config.clear()
+config.update(_psr_config)
 
 
 include: "workflow/rules/common.smk"

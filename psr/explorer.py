@@ -33,7 +33,7 @@ import numpy as np
 import shapely
 
 from . import workspace as ws
-from .config import Study
+from .study import Study
 from .design import Design
 
 if TYPE_CHECKING:

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .validation import finite
+
 G = 9.81  # m/s^2
 
 #: Douglas / WMO sea-state code (WMO code table 3700): significant wave height range, m.
@@ -33,11 +35,12 @@ class WaveError(ValueError):
 
 
 def _finite(name: str, value, lo: float | None = None, lo_open: bool = False, optional: bool = False):
-    """``value`` as a float if a finite number (above ``lo``); None passes where ``optional``."""
+    """``value`` as a float if a finite number (:func:`psr.validation.finite`, above
+    ``lo``); None passes where ``optional``; else a :class:`WaveError` naming it."""
     if value is None and optional:
         return None
     ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool) \
-        and math.isfinite(value)
+        and finite(value)
     if ok and lo is not None:
         ok = value > lo if lo_open else value >= lo
     if not ok:
@@ -175,7 +178,7 @@ def peak_wavelength_m(spectrum: str, peak_period_s: float | None = None,
 
 
 def phillips_variance(wind_speed_mps: float) -> float:
-    """The whole (unscaled) variance of :func:`_mode_variance`'s Phillips spectrum, m^2: its
+    """The whole (unscaled) variance of :func:`mode_variance`'s Phillips spectrum, m^2: its
     integral over the wavenumber plane, (pi / 2) int exp(-1/(kL)^2 - (k l)^2) k^-3 dk
     = (pi / 2) l L K_1(2 l / L), in closed form (s = k^-2 makes it a Bessel integral)."""
     from scipy.special import k1
@@ -220,7 +223,7 @@ def sea_grid(spectrum: str, peak_period_s: float | None, *, n: int = 128,
             if domain in tried:
                 continue
             tried.add(domain)
-            _, _, variance = _mode_variance(spectrum, domain, modes, direction_deg, 1.0, peak_period_s,
+            _, _, variance = mode_variance(spectrum, domain, modes, direction_deg, 1.0, peak_period_s,
                                             wind_speed_mps, spread, gamma)
             if abs(_held_height(spectrum, variance, 1.0, wind_speed_mps) - 1.0) <= HS_TOLERANCE / 2:
                 return domain, modes
@@ -293,7 +296,7 @@ def grid_problem(spectrum: str, *, significant_height_m: float | None, peak_peri
     """Why :func:`sea` would refuse to make this sea on this grid, as (the parameter to
     change, the reason), or None: the check a config makes before any sea is built.
     Raises :class:`WaveError` for a parameter :func:`sea` refuses on its own."""
-    _, _, variance = _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
+    _, _, variance = mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
                                     wind_speed_mps, spread, gamma)
     return _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
                            direction_deg, spread, gamma, min_domain_m)
@@ -318,29 +321,27 @@ def _height_problem(spectrum, variance, significant_height_m, peak_period_s, win
         # Its modes are scaled to the height asked for (sea()), but only those on the grid:
         # a grid holding a fraction f of the spectrum makes another sea, sqrt(f) of its Hs
         # in the wrong waves, rescaled. Held to the same rule as JONSWAP's.
-        L = _phillips_small(wind_speed_mps)[0]
+        wavelength = 2 * np.pi * _phillips_small(wind_speed_mps)[0]
         problem = (f"{holds} holds {(got / significant_height_m) ** 2:.3g} of the variance of the Phillips spectrum "
-                   f"of a {wind_speed_mps:g} m/s wind (peak wavelength {_metres(2 * np.pi * L)} m): "
+                   f"of a {wind_speed_mps:g} m/s wind (peak wavelength {_metres(wavelength)} m): "
                    f"{1 - got / significant_height_m:.0%} of its Hs off the grid (at most {HS_TOLERANCE:.0%})")
         fit = sea_grid(spectrum, None, n=n, spread=spread, direction_deg=direction_deg, min_domain_m=min_domain_m,
                        wind_speed_mps=wind_speed_mps)
-        if fit is not None:
-            return "domain_m", problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
-        return "wind_speed_mps", problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most "
-                                            f"{MAX_MODES} modes per side holds waves this "
-                                            f"{'short' if 2 * np.pi * L < min_domain_m else 'long'}: "
-                                            f"{'raise' if 2 * np.pi * L < min_domain_m else 'lower'} the wind speed")
-    wavelength = G * peak_period_s**2 / (2 * np.pi)
-    problem = (f"the {spectrum} sea of Hs {significant_height_m:g} m, Tp {peak_period_s:g} s (peak wavelength "
-               f"{_metres(wavelength)} m) on {holds} has Hs {got:.3g} m, {abs(got / significant_height_m - 1):.0%} "
-               f"off (at most {HS_TOLERANCE:.0%})")
-    fit = sea_grid(spectrum, peak_period_s, n=n, spread=spread, direction_deg=direction_deg, gamma=gamma,
-                   min_domain_m=min_domain_m)
+    else:
+        wavelength = G * peak_period_s**2 / (2 * np.pi)
+        problem = (f"the {spectrum} sea of Hs {significant_height_m:g} m, Tp {peak_period_s:g} s (peak wavelength "
+                   f"{_metres(wavelength)} m) on {holds} has Hs {got:.3g} m, {abs(got / significant_height_m - 1):.0%} "
+                   f"off (at most {HS_TOLERANCE:.0%})")
+        fit = sea_grid(spectrum, peak_period_s, n=n, spread=spread, direction_deg=direction_deg, gamma=gamma,
+                       min_domain_m=min_domain_m)
     if fit is not None:
         return "domain_m", problem + f": simulate a {fit[0]:g} m domain with {fit[1]} modes per side"
-    return "peak_period_s", problem + (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most "
-                                       f"{MAX_MODES} modes per side holds waves "
-                                       f"{'this short' if wavelength < min_domain_m else 'this long'}")
+    short = wavelength < min_domain_m
+    problem += (f": no domain of {min_domain_m:g} to {MAX_DOMAIN_M:g} m with at most {MAX_MODES} modes per side "
+                f"holds waves this {'short' if short else 'long'}")
+    if spectrum == "phillips":
+        return "wind_speed_mps", problem + f": {'raise' if short else 'lower'} the wind speed"
+    return "peak_period_s", problem
 
 
 def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, direction_deg: float = 0.0,
@@ -378,7 +379,7 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise WaveError(f"seed must be an integer >= 0, got {seed!r}")
     rng = np.random.default_rng(seed)
-    kx, ky, variance = _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
+    kx, ky, variance = mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s,
                                       wind_speed_mps, spread, gamma)
     problem = _height_problem(spectrum, variance, significant_height_m, peak_period_s, wind_speed_mps, domain_m, n,
                               direction_deg, spread, gamma, min_domain_m)
@@ -393,10 +394,13 @@ def sea(spectrum: str, *, domain_m: float = 200.0, n: int = 64, seed: int = 0, d
     return Sea(kx[keep], ky[keep], amplitude[keep], float(domain_m), int(n))
 
 
-def _mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s, wind_speed_mps,
+def mode_variance(spectrum, domain_m, n, direction_deg, significant_height_m, peak_period_s, wind_speed_mps,
                    spread, gamma):
-    """The grid's wavenumbers and each mode's variance (m^2, the spectrum's density at the
-    mode times the cell dk^2; the Phillips spectrum's unscaled): (n, n) arrays."""
+    """The grid's wavenumbers and each mode's variance on a ``domain_m`` square of ``n``
+    modes per side (m^2, the spectrum's density at the mode times the cell dk^2; the
+    Phillips spectrum's unscaled): ``(kx, ky, variance)``, (n, n) arrays. The sea
+    (:func:`sea`) and the grid checks (:func:`sea_grid`, :func:`grid_problem`) sum these;
+    a test may integrate the spectrum independently and compare."""
     kx, ky, dk2 = _grid(domain_m, n)
     k = np.hypot(kx, ky)
     theta = np.arctan2(ky, kx)

@@ -116,11 +116,11 @@ def check_sea(spec: dict, tick_hz: float, where: str, flags) -> None:
     """The sea's cross checks (the config's: samples, hull in the domain, what the
     spectrum needs), as usage errors naming the option of ``flags`` that sets the key at
     fault (the key itself where no option sets it)."""
-    from .. import config
+    from .. import motion
     from ..validation import Invalid
 
     try:
-        config.check_boat(spec, tick_hz, where)
+        motion.check_boat(spec, tick_hz, where)
     except Invalid as bad:
         name = bad.key.split(".")[-1]
         option_of = {SEA[f].key: f for f in flags}

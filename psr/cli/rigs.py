@@ -17,7 +17,7 @@ def load_rig(args):
     """The rig of ``args.config`` (with the study's tables ``args.top6``), through psr's
     one config loader (every error names the file and key)."""
     from .. import config
-    from ..rig import rig_from_config
+    from ..config import rig_from_config
 
     cfg = config.load(args.config, check_sources=False)
     return rig_from_config(cfg, args.config, top6=args.top6)

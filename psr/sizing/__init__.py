@@ -23,7 +23,7 @@ optionally a ceiling on the rail travel, a motor catalogue and pulleys. The sizi
    margin at once. The cheapest motor (the catalogue's ranking key) with a pulley that
    passes is chosen, and its pulley with the largest margin.
 6. **Verification.** The config is written out, loaded with :func:`psr.config.validate`
-   and :func:`psr.rig.rig_from_config`, and every requirement profile is planned on that
+   and :func:`psr.config.rig_from_config`, and every requirement profile is planned on that
    rig (:func:`psr.export.plan`: every safety check, torque included). The rig is
    accepted exactly when every plan is ok; a rail travel the leads need more of is
    lengthened, a motor whose margin the quantised steps take away is replaced.

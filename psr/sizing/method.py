@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import config as psr_config
+from .. import rig as psr_rig
 from ..safety import commanded_forces, follow
 from .drive import DEFAULT_PULLEYS_M, TORQUE_TARGET, config_motor, drive_margins, pick, rig_section, sized_config
 from .requirement import Catalogue, CatalogueMotor, Requirement, SizingError
@@ -120,7 +121,7 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
 
 def _limits(rig0: dict, req: Requirement) -> dict:
     """The base rig's limits in metres, with the requirement's speed and acceleration."""
-    limits = psr_config.limits_in_metres(rig0)
+    limits = psr_rig.limits_in_metres(rig0)
     if req.speed_mps is not None:
         limits["speed_mps"] = float(req.speed_mps)
     if req.acceleration_mps2 is not None:
@@ -132,8 +133,8 @@ def _margins(rig0: dict) -> tuple[tuple[str, float], tuple[str, float]]:
     """The base rig's rail margin and its home's height above the low margin, each
     ``("r", value)`` where the base config gives it in units of r (it scales with the
     rig), else ``("m", value)``."""
-    keys = psr_config.length_keys(rig0)
-    lengths = psr_config.rig_lengths(rig0)
+    keys = psr_rig.length_keys(rig0)
+    lengths = psr_rig.rig_lengths(rig0)
     r0 = rig0["rail_radius_m"]
     margin = (("r", rig0["limits"]["rail_margin_r"]) if keys["rail_margin"].endswith("_r")
               else ("m", lengths["rail_margin_m"]))
@@ -297,7 +298,7 @@ def _screen_drives(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict
     from the same forces); None with ``out.failures`` saying why where none passes."""
     from .. import export
     from ..inverse import InverseSolver
-    from ..rig import rig_from_config
+    from ..config import rig_from_config
 
     req = out.requirement
     m0 = catalogue.motors[0]
@@ -348,7 +349,7 @@ def _plan_until_verified(out: Sizing, base: dict, s: Screen, rail: _Rail, limits
     take away is replaced. None with ``out.failures`` saying why where no rig passes."""
     from .. import export
     from ..inverse import InverseSolver
-    from ..rig import rig_from_config
+    from ..config import rig_from_config
 
     req = out.requirement
     travel, travel_grown, excluded = rail.travel, 0, set()

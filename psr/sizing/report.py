@@ -132,7 +132,7 @@ def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> di
             check_target(p, inputs)
     text = config_text(result)
     # the written config must load and give the rig that was sized
-    from ..rig import rig_from_config
+    from ..config import rig_from_config
 
     again = rig_from_config(psr_config.validate(psr_config.parse_yaml(text, str(paths["config"])),
                                                 str(paths["config"])))
