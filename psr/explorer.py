@@ -34,7 +34,7 @@ import shapely
 
 from . import workspace as ws
 from .study import Study
-from .design import Design
+from .design import MAX_LENGTH_R, Design
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -146,10 +146,10 @@ def check_table(table: pd.DataFrame, source: str = "study table") -> pd.DataFram
             row = int(np.flatnonzero(~(np.isfinite(values) & (values >= 0) & (values == np.round(values))))[0])
             raise ExplorerError(f"{source}, row {row + 2}: column pieces must be a count (0, 1, 2, ...), "
                                 f"got {table[column].iloc[row]!r}")
-        if column in ("l", "d") and not (np.isfinite(values) & (values > 0) & (values <= 1000)).all():
-            row = int(np.flatnonzero(~(np.isfinite(values) & (values > 0) & (values <= 1000)))[0])
+        if column in ("l", "d") and not (np.isfinite(values) & (values > 0) & (values <= MAX_LENGTH_R)).all():
+            row = int(np.flatnonzero(~(np.isfinite(values) & (values > 0) & (values <= MAX_LENGTH_R)))[0])
             raise ExplorerError(f"{source}, row {row + 2}: column {column} must be a positive length (r) of at most "
-                                f"1000, got {table[column].iloc[row]!r}")
+                                f"{MAX_LENGTH_R:g}, got {table[column].iloc[row]!r}")
         # a number where given (empty: NaN, as the study writes a missing value), never infinite;
         # the Table II score is always given
         wrong = np.isinf(values) | (values.isna() if column == "polygon_area_deg2" else False)

@@ -22,7 +22,7 @@ import numpy as np
 
 from . import compiled, model
 from .constraints import holds_one
-from .design import Design, NoHomePose
+from .design import Design
 
 #: Newton converges when every residual is below this, in units of r (squared lengths / r^2).
 TOLERANCE = 1e-10

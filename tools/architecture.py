@@ -173,7 +173,6 @@ def _cycles(edges: dict[str, set[str]]) -> list[list[str]]:
             if len(comp) > 1:
                 out.append(sorted(comp))
 
-    sys.setrecursionlimit(10_000)
     for v in sorted(edges):
         if v not in index:
             visit(v)

@@ -15,6 +15,7 @@ import re
 from dataclasses import dataclass
 
 from .. import validation
+from ..design import MAX_LENGTH_R
 
 #: Numbers on the command line: plain decimals (``1_0``, ``0x10`` are refused).
 NUMBER = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?\Z")
@@ -115,8 +116,8 @@ def rule(kind: str = "number", **bounds) -> dict:
     return {"type": kind, **bounds}
 
 
-LENGTH_R = rule(exclusiveMinimum=0, maximum=1000)
-HEIGHT_R = rule(minimum=-1000, maximum=1000)
+LENGTH_R = rule(exclusiveMinimum=0, maximum=MAX_LENGTH_R)
+HEIGHT_R = rule(minimum=-MAX_LENGTH_R, maximum=MAX_LENGTH_R)
 ANGLE_DEG = rule(minimum=-90, maximum=90)
 GAMMA_DEG = rule(minimum=0, maximum=90)
 LIMIT_DEG = rule(exclusiveMinimum=0, exclusiveMaximum=90)
