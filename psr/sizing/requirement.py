@@ -108,7 +108,9 @@ def read_catalogue(path) -> Catalogue:
         try:
             Motor(pullout_curve=m["torque_curve"], rotor_inertia_kgm2=m["rotor_inertia_kgm2"])
         except DynamicsError as err:
-            raise SizingError(f"{where}: {str(err).replace('motor.pullout_curve', 'torque_curve')}") from None
+            # the catalogue's key for the curve the motor calls pullout_curve
+            key = err.key.replace("motor.pullout_curve", "torque_curve", 1) if err.key else None
+            raise SizingError(f"{where}: {key}: {err.problem}" if key else f"{where}: {err.problem}") from None
         motors.append(CatalogueMotor(m["name"], tuple(map(tuple, m["torque_curve"])), float(m["rotor_inertia_kgm2"]),
                                      float(rank), m.get("steps_per_rev")))
     motors.sort(key=lambda m: (m.rank, m.name))
