@@ -239,9 +239,10 @@ class SeriesPath:
                 raise OutOfReach(f"sample {k}: {err}", sample=k) from None
         return out
 
-    def solve(self, roll, pitch, heave) -> tuple[np.ndarray, dict]:
+    def solve(self, roll, pitch, heave, keep_pose: bool = True) -> tuple[np.ndarray, dict | None]:
         """The exact series: the unknowns (N, 12: corners, heights) and the forward
-        solver's poses of the series (:meth:`InverseSolver.series`)."""
+        solver's poses of the series (:meth:`InverseSolver.series`; None without
+        ``keep_pose``, which checks the series a block at a time in bounded memory)."""
         solver = self.solver
         z = self.rig.heave_to_z_r(heave)
         n = len(roll)
@@ -282,7 +283,7 @@ class SeriesPath:
                         break
                 by_ipopt(k)  # the first sample, one not finite, or one Newton does not reach
                 k += 1
-            bad, pose = self._failing(v, roll, pitch, z, trusted)
+            bad, pose = self._failing(v, roll, pitch, z, trusted, keep_pose)
             if bad is None:
                 return v, pose
             by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
@@ -320,18 +321,42 @@ class SeriesPath:
         return InverseResult(vk[9:], vk[:9].reshape(3, 3), math.nan, math.nan, math.nan, np.zeros(3), "exact",
                              self.rig.r_m)
 
-    def _failing(self, v, roll, pitch, z, trusted):
+    #: Samples the forward check takes at a time where the poses are not kept.
+    CHECK_BLOCK = 100_000
+
+    def _failing(self, v, roll, pitch, z, trusted, keep_pose: bool = True):
         """First untrusted sample whose solution breaks a constraint, leaves the physical
         branch or misses its target by more than the forward check allows (None if none
-        does), and the forward solver's poses of the series."""
+        does), and the forward solver's poses of the series (None without ``keep_pose``:
+        then the series is checked a block at a time, each with the sample before it for
+        the jump between them, and nothing of a block is kept)."""
+        design = self.rig.design
+        sign = home_sign(design, v[0, 9:])
+        if keep_pose:
+            ok, pose = self._forward_check(v, roll, pitch, z, sign, True)
+            bad = np.nonzero(~ok & ~trusted)[0]
+            return (int(bad[0]) if bad.size else None), pose
+        for a in range(0, len(v), self.CHECK_BLOCK):
+            lo, b = max(0, a - 1), min(len(v), a + self.CHECK_BLOCK)
+            ok, _ = self._forward_check(v[lo:b], roll[lo:b], pitch[lo:b], z[lo:b], sign, lo == 0)
+            bad = np.nonzero(~ok[a - lo:] & ~trusted[a:b])[0]
+            if bad.size:
+                return a + int(bad[0]), None
+        return None, None
+
+    def _forward_check(self, v, roll, pitch, z, sign, first: bool):
+        """Per sample of ``v`` (the first sample of the series where ``first``; else its
+        first row only leads into the second): whether the forward solver confirms it, and
+        the poses."""
         design, c = self.rig.design, self.rig.constraints
         heights, corners = v[:, 9:], v[:, :9]
         # forward check: the forward solver's solution at these heights, continued along
         # the series from the home pose's branch
-        home = forward(design, heights[0])
         sol = solve_points(design, heights, corners)
-        ok = sol.converged & (sol.det_sign == home_sign(design, heights[0]))
-        ok[0] &= np.allclose(home.corners.ravel(), sol.corners[0].ravel(), atol=1e-8)
+        ok = sol.converged & (sol.det_sign == sign)
+        if first:
+            home = forward(design, heights[0])
+            ok[0] &= np.allclose(home.corners.ravel(), sol.corners[0].ravel(), atol=1e-8)
         x = np.where(ok[:, None], sol.corners.reshape(-1, 9), corners)
         pose = evaluate_pose(design, x, heights)
         ok &= np.abs(pose["roll_deg"] - roll) <= ANGLE_TOLERANCE_DEG
@@ -344,8 +369,7 @@ class SeriesPath:
         shape = np.diff(x, axis=0)
         shape[:, [2, 5, 8]] -= np.diff(heights.mean(axis=1))[:, None]
         ok[1:] &= np.max(np.abs(shape), axis=1, initial=0.0) <= BRANCH_JUMP_R
-        bad = np.nonzero(~ok & ~trusted)[0]
-        return (int(bad[0]) if bad.size else None), pose
+        return ok, pose
 
     def _results(self, v, pose) -> list[InverseResult]:
         return [InverseResult(v[k, 9:], v[k, :9].reshape(3, 3), float(pose["roll_deg"][k]),
@@ -474,5 +498,5 @@ class InverseSolver:
         """The slider heights (N, 3, metres) of the exact :meth:`series`, without a result
         object a sample (a million samples make a million of them)."""
         roll, pitch, heave = (np.atleast_1d(np.asarray(a, float)) for a in (roll_deg, pitch_deg, heave_m))
-        v, _ = self._series.solve(roll, pitch, heave)
+        v, _ = self._series.solve(roll, pitch, heave, keep_pose=False)
         return v[:, 9:] * self.rig.r_m

@@ -546,3 +546,47 @@ def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path
     if edit in ("as written", "signs and dots"):
         assert len(got[True]) == 301  # the 30 s sea at 10 Hz
         assert profile_mod.plain_body(path.read_text().split("\n")[k + 1:-1], 4, 10**6) is not None  # read all at once
+
+
+@pytest.mark.parametrize("tick_hz", [10.0, 100.0, 1000.0, 64.0, 0.5, 0.001, 3.0, 7.0, 1 / 3, 999.9, 12.3456789])
+def test_the_block_formatted_rows_are_the_per_tick_format(tick_hz):
+    """The steps body, formatted a block at a time (integer microseconds where a tick is
+    a whole number of them), has exactly the digits of one f-string per tick, near tick 0
+    and near the largest file (5,000,000 ticks), for ticks that are and are not whole
+    microseconds."""
+    rng = np.random.default_rng(7)
+    for first in (0, 4_990_000):
+        pos = np.cumsum(rng.integers(-10**6, 10**6, (3000, 3)), axis=0)
+        steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
+        want = "".join(f"{k},{k / tick_hz:.6f},{s[0]},{s[1]},{s[2]},{p[0]},{p[1]},{p[2]}\n"
+                       for k, s, p in zip(range(first, first + len(pos)), steps.tolist(), pos.tolist()))
+        assert motionfile.steps.steps_rows(pos, steps, first, tick_hz) == want
+
+
+def test_a_long_export_runs_in_bounded_memory(solver, exported, tmp_path, monkeypatch):
+    """With small blocks, exporting 5 times the samples takes less than 5 times the
+    memory: the series is checked a block at a time, the file formatted a block at a
+    time, and the plan's forward solution freed before the read-back (psr export of a
+    million samples took 1.1 GB before: over 900 bytes a tick)."""
+    from psr.inverse import SeriesPath
+
+    monkeypatch.setattr(safety, "BLOCK", 2048)
+    monkeypatch.setattr(safety, "POSE_ALL_TICKS", 2048)
+    monkeypatch.setattr(motionfile.steps, "BLOCK", 2048)
+    monkeypatch.setattr(motionfile.steps, "TEXT_BLOCK", 2048)
+    monkeypatch.setattr(SeriesPath, "CHECK_BLOCK", 2048)
+    base = sea_then_tour(exported)
+    # each copy of the tour joined to the next by a lead of 60 samples (as in the linear-time test)
+    cycle = [np.concatenate([v, v[-1] + (v[0] - v[-1]) * np.sin(np.linspace(0, np.pi / 2, 60)) ** 2])
+             for v in (base.roll_deg, base.pitch_deg, base.heave_m)]
+    peaks = {}
+    for n in (10_000, 50_000):
+        cols = [np.tile(c, n // len(c) + 1)[:n] for c in cycle]
+        profile = motion.Profile(np.arange(n) / 10, *cols, {"tick_hz": 10.0})
+        tracemalloc.start()
+        traj, report = export.export(solver, profile, tmp_path / f"e{n}.steps.csv")
+        peaks[n] = tracemalloc.get_traced_memory()[1] / len(traj.t_s)
+        tracemalloc.stop()
+        assert report.ok and traj.poses is None and traj.commanded is None
+    assert peaks[50_000] < 0.9 * peaks[10_000], peaks
+    assert peaks[50_000] < 600, peaks  # 476 measured (the old export: 755, flat)

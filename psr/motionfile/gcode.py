@@ -74,7 +74,7 @@ def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     wait = f"G4 P{dt_ms}"
     lines += [wait if f == 0 else f"G1 X{x:.6f} Y{y:.6f} Z{z:.6f} F{f:.6f}"
               for (x, y, z), f in zip(mm[1:].tolist(), feed)]
-    return with_hash(head + lines, ";", len(head))
+    return with_hash(head, "".join(line + "\n" for line in lines), ";")
 
 
 

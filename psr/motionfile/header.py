@@ -103,13 +103,14 @@ def _plain(value):
     return value
 
 
-def with_hash(lines: list[str], prefix: str, at: int) -> str:
-    """The file's text with ``prefix sha256: ...`` inserted as line ``at``: the hash of
-    every other byte of the file."""
-    text = "".join(line + "\n" for line in lines)
-    digest = hashlib.sha256(text.encode()).hexdigest()
-    lines = lines[:at] + [f"{prefix} sha256: {digest}"] + lines[at:]
-    return "".join(line + "\n" for line in lines)
+def with_hash(head: list[str], body: str, prefix: str) -> str:
+    """The file of header lines ``head`` and ``body`` (text of whole lines) with
+    ``prefix sha256: ...`` as the line after the header: the hash of every other byte of
+    the file."""
+    head_text = "".join(line + "\n" for line in head)
+    digest = hashlib.sha256(head_text.encode())
+    digest.update(body.encode())
+    return f"{head_text}{prefix} sha256: {digest.hexdigest()}\n{body}"
 
 
 

@@ -17,17 +17,40 @@ from .header import (HASH, MAX_TICKS, STEPS_COLUMNS, STEPS_FORMAT, STEPS_FORMAT_
                      MotionFileWarning, consistent, read_header, require_v2, rig_from_header, with_hash)
 
 
+#: Ticks formatted at a time: a million-tick file is written in bounded memory.
+TEXT_BLOCK = 50_000
+
+
 def steps_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     """The steps file (``psr-steps/2``) of positions ``pos`` (N, 3) from home."""
     pos = np.asarray(pos, np.int64)
     steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
     head = header_lines({"format": STEPS_FORMAT, **header})
-    body = [",".join(STEPS_COLUMNS)]
-    # Python ints and floats, not numpy scalars: a million ticks format in seconds, not a minute
-    t_s = (np.arange(len(pos)) / rig.tick_hz).tolist()
-    body += [f"{k},{t:.6f},{s[0]},{s[1]},{s[2]},{p[0]},{p[1]},{p[2]}"
-             for k, (t, s, p) in enumerate(zip(t_s, steps.tolist(), pos.tolist()))]
-    return with_hash(head + body, "#", len(head))
+    body = [",".join(STEPS_COLUMNS) + "\n"]
+    body += [steps_rows(pos[a:a + TEXT_BLOCK], steps[a:a + TEXT_BLOCK], a, rig.tick_hz)
+             for a in range(0, len(pos), TEXT_BLOCK)]
+    return with_hash(head, "".join(body), "#")
+
+
+def steps_rows(pos: np.ndarray, steps: np.ndarray, first: int, tick_hz: float) -> str:
+    """The body lines ``tick,t_s,steps1..3,pos1..3`` of ticks ``first``, ``first + 1``, ...
+    (``t_s`` = tick / tick_hz to 6 decimals, as ``f"{t:.6f}"`` writes it), formatted in one
+    C-level operation per block rather than one Python f-string per tick."""
+    k = np.arange(first, first + len(pos), dtype=np.int64)
+    tick_us = 1e6 / tick_hz
+    # Where a tick is a whole number of microseconds, t_s is that integer written with six
+    # decimals: the same digits as rounding k / tick_hz (its error, below 1e-7 s up to 1e9 s,
+    # is far from the 5e-7 s that would change the sixth decimal), and integers format fast.
+    if tick_us == round(tick_us) and (first + len(pos)) * tick_us < 1e15:
+        us = k * int(round(tick_us))
+        cols = np.column_stack([k, us // 1_000_000, us % 1_000_000, steps, pos])
+        row = "%d,%d.%06d,%d,%d,%d,%d,%d,%d\n"
+    else:
+        cols = np.empty((len(pos), 8), object)
+        cols[:, 0], cols[:, 1] = k.tolist(), (k / tick_hz).tolist()
+        cols[:, 2:5], cols[:, 5:] = steps.tolist(), pos.tolist()
+        row = "%d,%.6f,%d,%d,%d,%d,%d,%d\n"
+    return (row * len(pos)) % tuple(cols.ravel().tolist())
 
 
 
@@ -151,7 +174,10 @@ def _steps_body(path, body: memoryview, n: int, first_line: int):
     import pandas as pd
 
     raw = np.frombuffer(body, np.uint8)
-    ends = np.flatnonzero(raw == _NEWLINE)
+    # the line ends, 8 MB of the body at a time: no comparison of the whole body at once
+    chunk = 1 << 23
+    ends = np.concatenate([np.flatnonzero(raw[i:i + chunk] == _NEWLINE) + i for i in range(0, len(raw), chunk)]
+                          or [np.zeros(0, np.int64)])
     ticks, t_s = np.empty(n, np.int64), np.empty(n)
     steps, pos = np.empty((n, 3), np.int64), np.empty((n, 3), np.int64)
     dtypes = {c: (float if c == 1 else np.int64) for c in range(8)}
