@@ -116,7 +116,7 @@ def child(path, config, script=None, args=()) -> dict:
 def main():
     import yaml
 
-    from psr import export, lookup, motion, motionfile
+    from psr import export, lookup, motion, motionfile, profile
     from psr.inverse import InverseSolver
     from psr.config import rig_from_config
 
@@ -131,8 +131,8 @@ def main():
     plan_s = (time.process_time() - t) / len(sea)
     assert report.ok, report.failure_text()
     print(f"CPU a sample: boat sea surface (128 x 128 modes) {boat_s * 1e3:.2f} ms, plan (inverse along the series "
-          f"and every check) {plan_s * 1e6:.1f} us; psr.profile has {motion.BOAT_S_PER_SAMPLE * 1e3:g} ms and "
-          f"{motion.PLAN_S_PER_SAMPLE * 1e6:g} us")
+          f"and every check) {plan_s * 1e6:.1f} us; psr.profile has {profile.BOAT_S_PER_SAMPLE * 1e3:g} ms and "
+          f"{profile.PLAN_S_PER_SAMPLE * 1e6:g} us")
     header = motionfile.header_of(rig, traj.lead_in, traj.lead_out, len(traj.t_s), report, "bench_endurance")
     with tempfile.TemporaryDirectory() as tmp:
         config = Path(tmp) / "config.yaml"

@@ -283,7 +283,7 @@ class SeriesPath:
                         break
                 by_ipopt(k)  # the first sample, one not finite, or one Newton does not reach
                 k += 1
-            bad, pose = self._failing(v, roll, pitch, z, trusted, keep_pose)
+            bad, pose = self.first_failure(v, roll, pitch, z, trusted, keep_pose)
             if bad is None:
                 return v, pose
             by_ipopt(bad)  # reaches it within the constraints, or raises naming what stops it
@@ -324,7 +324,7 @@ class SeriesPath:
     #: Samples the forward check takes at a time where the poses are not kept.
     CHECK_BLOCK = 100_000
 
-    def _failing(self, v, roll, pitch, z, trusted, keep_pose: bool = True):
+    def first_failure(self, v, roll, pitch, z, trusted, keep_pose: bool = True):
         """First untrusted sample whose solution breaks a constraint, leaves the physical
         branch or misses its target by more than the forward check allows (None if none
         does), and the forward solver's poses of the series (None without ``keep_pose``:

@@ -257,6 +257,9 @@ def read_table(path: Path, arrays: bool = False, plain: bool = True):
         raise ProfileError(str(err)) from None
     except UnicodeDecodeError:
         raise ProfileError(f"{path}: not a text file (UTF-8)") from None
+    fast = _plain_file(path, text, arrays) if plain else None
+    if fast is not None:
+        return fast
     # lines end at a newline only (CRLF too): splitlines() would also break at form feeds
     # and U+2028, and every line number after one would be wrong
     lines = [line[:-1] if line.endswith("\r") else line for line in text.split("\n")]
@@ -269,22 +272,8 @@ def read_table(path: Path, arrays: bool = False, plain: bool = True):
     meta, k = _header(path, lines)
     if k == len(lines):
         raise ProfileError(f"{path}: no header row of column names")
-    header = [c.strip() for c in _cells(path, k + 1, lines[k])]
-    seen = {}
-    for col, name in enumerate(header, start=1):
-        if not name:
-            raise ProfileError(f"{path}, line {k + 1}, column {col}: the column has no name")
-        if name.lower() in seen:
-            raise ProfileError(f"{path}, line {k + 1}, column {col}: column name {name!r} is given twice "
-                               f"(first as column {seen[name.lower()]})")
-        seen[name.lower()] = col
+    header = _column_names(path, k + 1, lines[k])
     rows, most = [], MAX_PROFILE_SAMPLES
-    body = plain_body(lines[k + 1:], len(header), most) if plain else None
-    if body is not None:
-        numbers = np.arange(k + 2, k + 2 + len(body))
-        if arrays:
-            return meta, header, numbers, body
-        return meta, header, list(zip(numbers.tolist(), body.tolist()))
     # A line of plain numbers, as psr writes them, is read by one match and a split: the
     # cells, values and checks of the reader below (which reads every other line, and
     # names what is wrong), a tenth of its time
@@ -318,25 +307,73 @@ def read_table(path: Path, arrays: bool = False, plain: bool = True):
 _NOT_PLAIN = re.compile(r"[^0-9.,+\-eE\n]")
 
 
-def plain_body(lines: list[str], columns: int, most: int):
-    """The values (N, columns) of body ``lines`` read all at once where every line is
-    ``columns`` plain, finite numbers and there are at most ``most``: what the line-by-line
-    reader of read_table reads of them; else None (and that reader reads them, naming the
-    line at fault)."""
-    if not lines or len(lines) > most:
+def _column_names(path, number: int, line: str) -> list[str]:
+    """The column row (line ``number``): named columns, no name twice (in any case)."""
+    header = [c.strip() for c in _cells(path, number, line)]
+    seen = {}
+    for col, name in enumerate(header, start=1):
+        if not name:
+            raise ProfileError(f"{path}, line {number}, column {col}: the column has no name")
+        if name.lower() in seen:
+            raise ProfileError(f"{path}, line {number}, column {col}: column name {name!r} is given twice "
+                               f"(first as column {seen[name.lower()]})")
+        seen[name.lower()] = col
+    return header
+
+
+def _plain_file(path, text: str, arrays: bool):
+    """:func:`read_table` of a file whose body is plain numbers, as psr writes them,
+    without a Python string a line or a float a cell (a million samples in about 100 MB,
+    not 700); None for any other file (CR in it, a body that is not plain), which the
+    line-by-line reader then reads, naming the line at fault."""
+    if "\r" in text:
         return None
-    text = "\n".join(lines)
-    if _NOT_PLAIN.search(text):
+    head, at = [], 0  # the header lines and the column row, the body left as one text
+    while at < len(text):
+        end = text.find("\n", at)
+        end = len(text) if end < 0 else end
+        head.append(text[at:end])
+        at = end + 1
+        if not (head[-1].startswith("#") or not head[-1].strip()):
+            break
+    meta, k = _header(path, head)
+    if k != len(head) - 1 or at >= len(text):
+        return None
+    header = _column_names(path, k + 1, head[k])
+    body = plain_body(text[at:-1] if text.endswith("\n") else text[at:], len(header), MAX_PROFILE_SAMPLES)
+    if body is None:
+        return None
+    numbers = np.arange(k + 2, k + 2 + len(body))
+    if arrays:
+        return meta, header, numbers, body
+    return meta, header, list(zip(numbers.tolist(), body.tolist()))
+
+
+def plain_body(text: str, columns: int, most: int):
+    """The values (N, columns) of a body ``text`` (its lines without the last newline)
+    read all at once where every line is ``columns`` plain, finite numbers and there are
+    at most ``most``: what the line-by-line reader of read_table reads of them (each cell
+    as Python's float() reads it); else None (and that reader reads them, naming the line
+    at fault)."""
+    if not text or text.count("\n") + 1 > most or _NOT_PLAIN.search(text):
         return None
     raw = np.frombuffer(text.encode("ascii"), np.uint8)
     ends = np.append(np.flatnonzero(raw == ord("\n")), len(raw))  # where each line ends
     before = np.searchsorted(np.flatnonzero(raw == ord(",")), ends)  # the commas before each end
     if np.any(np.diff(before, prepend=0) != columns - 1):
         return None  # a line with other than ``columns`` cells
-    try:
-        values = np.array(list(map(float, text.replace("\n", ",").split(","))), float).reshape(len(lines), columns)
-    except ValueError:  # an empty cell, or one such as '1e' or '+-1'
-        return None
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    if np.any(starts == ends):
+        return None  # an empty line: the line-by-line reader skips it
+    values = np.empty((len(ends), columns))
+    step = 1 << 16  # lines at a time: the cells' strings of a block, never of the whole body
+    for a in range(0, len(ends), step):
+        b = min(len(ends), a + step)
+        cells = text[int(starts[a]):int(ends[b - 1])].replace("\n", ",").split(",")
+        try:  # each cell as Python's float() reads it (numpy converts a str by it)
+            values[a:b] = np.array(cells, dtype=float).reshape(b - a, columns)
+        except ValueError:  # an empty cell, or one such as '1e' or '+-1'
+            return None
     return values if np.all(np.isfinite(values)) else None
 
 

@@ -545,7 +545,8 @@ def test_the_profile_reader_reads_plain_lines_as_cell_by_cell(exported, tmp_path
         assert arrays[True][0] == [n for n, _ in got[True]] and arrays[True][1].tolist() == [v for _, v in got[True]]
     if edit in ("as written", "signs and dots"):
         assert len(got[True]) == 301  # the 30 s sea at 10 Hz
-        assert profile_mod.plain_body(path.read_text().split("\n")[k + 1:-1], 4, 10**6) is not None  # read all at once
+        body = "\n".join(path.read_text().split("\n")[k + 1:-1])
+        assert profile_mod.plain_body(body, 4, 10**6) is not None  # read all at once
 
 
 @pytest.mark.parametrize("tick_hz", [10.0, 100.0, 1000.0, 64.0, 0.5, 0.001, 3.0, 7.0, 1 / 3, 999.9, 12.3456789])
@@ -590,3 +591,28 @@ def test_a_long_export_runs_in_bounded_memory(solver, exported, tmp_path, monkey
         assert report.ok and traj.poses is None and traj.commanded is None
     assert peaks[50_000] < 0.9 * peaks[10_000], peaks
     assert peaks[50_000] < 600, peaks  # 476 measured (the old export: 755, flat)
+
+
+@pytest.mark.parametrize("where", ["block start", "block end", "after a block start", "none", "first sample"])
+def test_the_series_check_in_blocks_finds_what_the_whole_check_finds(solver, exported, monkeypatch, where):
+    """The forward check of a series a block at a time (the export's, poses not kept)
+    names the same first failing sample as the check of the whole series, for a sample
+    off its heave target at a block's first sample, its last, or inside (each block is
+    checked with the sample before it, for the jump between them)."""
+    series = inv.SeriesPath(solver)
+    profile = sea_then_tour(exported)
+    roll, pitch, heave = profile.roll_deg, profile.pitch_deg, profile.heave_m
+    v, _ = series.solve(roll, pitch, heave)
+    z = solver.rig.heave_to_z_r(heave)
+    trusted = np.zeros(len(v), bool)
+    block = 97
+    at = {"block start": 3 * block, "block end": 3 * block - 1, "after a block start": 5 * block + 1,
+          "first sample": 0, "none": None}[where]
+    bad = v.copy()
+    if at is not None:
+        bad[at, 9:] += 0.05  # every slider 0.05 r high: the platform misses its heave target
+    whole, pose = series.first_failure(bad, roll, pitch, z, trusted, keep_pose=True)
+    monkeypatch.setattr(inv.SeriesPath, "CHECK_BLOCK", block)
+    blocks, none = series.first_failure(bad, roll, pitch, z, trusted, keep_pose=False)
+    assert (blocks, none) == (whole, None)
+    assert whole == at and pose is not None
