@@ -242,9 +242,9 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
     one call). ``inputs`` are the command's input files: none of them may be a target.
     Every target is vetted before any work, and every file is verified by the
     independent checker (:func:`psr.motionfile.verify`) before it replaces its target.
-    The trajectory returned keeps its times, steps, positions, heights, smoothed rates and
-    leads; its forward solution, commanded rates and targets (``poses``, ``branch_ok``,
-    ``commanded``, ``target_m``) are None (:func:`plan` keeps them).
+    The trajectory returned keeps what the file holds: its times, positions, steps and
+    leads; the rest (``target_m``, ``heights_m``, ``velocity_mps``, ``accel_mps2``,
+    ``commanded``, ``poses``, ``branch_ok``) is None (:func:`plan` keeps it all).
 
     Raises
     ------
@@ -267,10 +267,12 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
             if not report.ok:
                 raise UnsafeProfile(report)
             written = texts(solver, traj, report, tuple(targets), source)
-            # the forward solution, the rates and the unrounded targets were for the checks,
-            # all done: freed before the read-back checks the file again (memory stays
-            # within 500 MB a million ticks; benchmarks/bench_endurance.py)
+            # what the checks needed beyond the file's own ticks (the forward solution, the
+            # heights and rates, the unrounded targets), all done: freed before the read-back
+            # checks the file again, so that a million ticks stay near 500 MB
+            # (benchmarks/bench_endurance.py)
             traj.poses = traj.branch_ok = traj.commanded = traj.target_m = None
+            traj.heights_m = traj.velocity_mps = traj.accel_mps2 = None
             bar.phase("verify")
             for f, text in written.items():
                 read_back(text, solver.rig, targets[f])

@@ -588,7 +588,7 @@ def test_a_long_export_runs_in_bounded_memory(solver, exported, tmp_path, monkey
         traj, report = export.export(solver, profile, tmp_path / f"e{n}.steps.csv")
         peaks[n] = tracemalloc.get_traced_memory()[1] / len(traj.t_s)
         tracemalloc.stop()
-        assert report.ok and traj.poses is None and traj.commanded is None
+        assert report.ok and traj.poses is None and traj.commanded is None and traj.heights_m is None
     assert peaks[50_000] < 0.9 * peaks[10_000], peaks
     assert peaks[50_000] < 600, peaks  # 476 measured (the old export: 755, flat)
 
