@@ -5,6 +5,7 @@ and read back block by block of ticks in bounded memory.
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 import warnings
 from pathlib import Path
@@ -41,7 +42,8 @@ def steps_rows(pos: np.ndarray, steps: np.ndarray, first: int, tick_hz: float) -
     # Where a tick is a whole number of microseconds, t_s is that integer written with six
     # decimals: the same digits as rounding k / tick_hz (its error, below 1e-7 s up to 1e9 s,
     # is far from the 5e-7 s that would change the sixth decimal), and integers format fast.
-    if tick_us == round(tick_us) and (first + len(pos)) * tick_us < 1e15:
+    # (a rate below about 1e-302 Hz makes tick_us infinite: no integer, the float path)
+    if math.isfinite(tick_us) and tick_us == round(tick_us) and (first + len(pos)) * tick_us < 1e15:
         us = k * int(round(tick_us))
         cols = np.column_stack([k, us // 1_000_000, us % 1_000_000, steps, pos])
         row = "%d,%d.%06d,%d,%d,%d,%d,%d,%d\n"
