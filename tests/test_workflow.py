@@ -1,6 +1,7 @@
 """The Snakemake workflow: lint, a dry run of the default study, and one small real run."""
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -280,3 +281,17 @@ def test_a_failing_script_writes_its_error_to_its_log(tmp_path, error, traceback
     else:
         assert "psr: make_profile: profile.csv: line 3: roll_deg is not a number" in text
         assert "Traceback" not in text + run.stderr
+
+
+def test_every_rule_that_runs_a_job_writes_its_benchmark():
+    """Each job's wall and CPU time lands in logs/benchmarks/<rule>/ (benchmarks/bench_main.py
+    sums them by rule): every rule with a script has a benchmark: file under its own name."""
+    root = Path(__file__).resolve().parents[1]
+    text = "\n".join(p.read_text() for p in [root / "Snakefile", *sorted((root / "workflow/rules").glob("*.smk"))])
+    rules = re.findall(r"^rule (\w+):\n(.*?)(?=^rule |\Z)", text, re.S | re.M)
+    assert len(rules) >= 18
+    for name, body in rules:
+        if "script:" in body or "shell:" in body:
+            m = re.search(r'benchmark:\n\s+"([^"]+)"', body)
+            assert m, f"rule {name} has no benchmark: file"
+            assert m.group(1).startswith((f"logs/benchmarks/{name}/", f"logs/benchmarks/{name}.tsv")), (name, m.group(1))

@@ -11,6 +11,8 @@ rule plot_workspaces:
         study=workspace_figure_settings(),
     log:
         "logs/plot_workspaces.log",
+    benchmark:
+        "logs/benchmarks/plot_workspaces.tsv"
     conda:
         "../envs/psr.yaml"
     script:
@@ -25,6 +27,8 @@ rule plot_study_force:
         figure=report("reports/figures/study_force.png", caption="../report/study_force.rst", category="Study"),
     log:
         "logs/plot_study_force.log",
+    benchmark:
+        "logs/benchmarks/plot_study_force.tsv"
     conda:
         "../envs/psr.yaml"
     script:

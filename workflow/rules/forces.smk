@@ -16,6 +16,8 @@ rule compute_forces:
         name=profile_names_pattern(),
     log:
         "logs/compute_forces/{name}.log",
+    benchmark:
+        "logs/benchmarks/compute_forces/{name}.tsv"
     conda:
         "../envs/psr.yaml"
     script:
@@ -31,6 +33,8 @@ rule plot_force_maps:
         rig=force_map_settings(),
     log:
         "logs/plot_force_maps.log",
+    benchmark:
+        "logs/benchmarks/plot_force_maps.tsv"
     conda:
         "../envs/psr.yaml"
     script:

@@ -15,6 +15,8 @@ rule make_profile:
         name=profile_names_pattern(),
     log:
         "logs/make_profile/{name}.log",
+    benchmark:
+        "logs/benchmarks/make_profile/{name}.tsv"
     conda:
         "../envs/psr.yaml"
     script:
@@ -37,6 +39,8 @@ rule export_motion:
         name=profile_names_pattern(),
     log:
         "logs/export_motion/{name}.log",
+    benchmark:
+        "logs/benchmarks/export_motion/{name}.tsv"
     conda:
         "../envs/psr.yaml"
     script:
@@ -57,6 +61,8 @@ rule animate_motion:
         name=profile_names_pattern(),
     log:
         "logs/animate_motion/{name}.log",
+    benchmark:
+        "logs/benchmarks/animate_motion/{name}.tsv"
     conda:
         "../envs/psr.yaml"
     script:

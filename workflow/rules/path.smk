@@ -11,6 +11,8 @@ rule build_lookup_table:
         rig=lookup_table_settings(),
     log:
         "logs/build_lookup_table.log",
+    benchmark:
+        "logs/benchmarks/build_lookup_table.tsv"
     resources:
         mem_mb=4000,
     conda:
@@ -32,6 +34,8 @@ rule plot_interpolation_error:
         rig=rig_settings(),
     log:
         "logs/plot_interpolation_error.log",
+    benchmark:
+        "logs/benchmarks/plot_interpolation_error.tsv"
     conda:
         "../envs/psr.yaml"
     script:

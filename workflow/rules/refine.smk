@@ -14,6 +14,8 @@ rule refine_designs:
         study=refine_settings(),
     log:
         "logs/refine_designs.log",
+    benchmark:
+        "logs/benchmarks/refine_designs.tsv"
     threads: 1
     resources:
         runtime=30,
@@ -32,6 +34,8 @@ rule extrapolate_areas:
         study=convergence_settings(),
     log:
         "logs/extrapolate_areas.log",
+    benchmark:
+        "logs/benchmarks/extrapolate_areas.tsv"
     threads: 1
     resources:
         runtime=30,
@@ -53,6 +57,8 @@ rule perturb_polygon:
         study=sensitivity_settings(),
     log:
         "logs/perturb_polygon.log",
+    benchmark:
+        "logs/benchmarks/perturb_polygon.tsv"
     threads: 1
     resources:
         runtime=30,
@@ -86,6 +92,8 @@ rule plot_refinement:
         study=refinement_figure_settings(),
     log:
         "logs/plot_refinement.log",
+    benchmark:
+        "logs/benchmarks/plot_refinement.tsv"
     conda:
         "../envs/psr.yaml"
     script:

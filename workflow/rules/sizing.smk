@@ -19,6 +19,8 @@ rule size_rig:
         name=sizing_names_pattern(),
     log:
         "logs/size_rig/{name}.log",
+    benchmark:
+        "logs/benchmarks/size_rig/{name}.tsv"
     conda:
         "../envs/psr.yaml"
     script:

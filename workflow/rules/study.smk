@@ -8,6 +8,8 @@ rule sweep_designs:
         study=sweep_settings(),
     log:
         "logs/sweep_designs/l_{l}.log",
+    benchmark:
+        "logs/benchmarks/sweep_designs/l_{l}.tsv"
     threads: 1
     resources:
         mem_mb=sweep_mem_mb,
@@ -28,6 +30,8 @@ rule rank_designs:
         study=ranking_settings(),
     log:
         "logs/rank_designs.log",
+    benchmark:
+        "logs/benchmarks/rank_designs.tsv"
     conda:
         "../envs/psr.yaml"
     script:
@@ -48,6 +52,8 @@ rule plot_study:
         study=figure_settings(),
     log:
         "logs/plot_study.log",
+    benchmark:
+        "logs/benchmarks/plot_study.tsv"
     conda:
         "../envs/psr.yaml"
     script:
@@ -63,6 +69,8 @@ rule design_explorer:
         study=figure_settings(),
     log:
         "logs/design_explorer.log",
+    benchmark:
+        "logs/benchmarks/design_explorer.tsv"
     threads: 2  # the outlines, by arm length (psr.explorer)
     conda:
         "../envs/psr.yaml"
