@@ -4,7 +4,9 @@ project, with the compiled code cached (``$PSR_CACHE_DIR``, as after a first run
 
 Prints the machine, the wall time of each step, then the CPU and wall seconds of each
 rule summed over its jobs (from the ``benchmark:`` file every rule writes under
-``logs/benchmarks/``), slowest first. The last line is ``main_s=<s> study_s=<s>``: the
+``logs/benchmarks/``), slowest first. Snakemake samples a job's CPU time every second for
+its first 30 s, then every 30 s: the CPU column misses a long job's last seconds (a
+lower bound); the wall column is exact. The last line is ``main_s=<s> study_s=<s>``: the
 whole job's wall time, and the wall time until ``reports/top6.csv`` existed (the study's
 share of the job).
 
