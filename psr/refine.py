@@ -480,24 +480,39 @@ def survivors(sensitivity, top: int = 6):
 
 # -- the workflow's steps (thin scripts call these; so does the benchmark) ------------
 
-def run_optimum(study: Study, settings, sweep_table):
+def run_optimum(study: Study, settings, sweep_table, processes: int = 1):
     """Both refinements from the sweep tables: ``(optimum, path, maps)``, the
     ``reports/optimum.csv`` table, every evaluation (:data:`PATH_COLUMNS`) and the
     objective maps around each optimum (:func:`objective_map`), concatenated.
-    ``settings`` a :class:`Refine`."""
+    ``settings`` a :class:`Refine`. With ``processes`` > 1 the two tables run side by
+    side in worker processes, each exactly as alone (the same evaluations in the same order)."""
+    import multiprocessing
+
     import pandas as pd
 
     top = ranked(sweep_table, study, settings.starts)
-    results, maps = [], []
-    for table in ("II", "III"):
-        lower, upper, scale = design_bounds(study, table)
-        r = refine(study, table, starts_of(top, table, settings.starts), settings.tolerance_steps,
-                   settings.tolerance_deg2, settings.max_evaluations)
-        results.append(r)
-        half = settings.map_half_width_steps * float(max(scale[0], scale[1]))
-        maps.append(objective_map(study, table, r.best, half, settings.map_points, include=[r.start]))
+    jobs = [(study, settings, top, table) for table in ("II", "III")]
+    if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        # fork, as psr.explorer's workers: a Snakemake script has no __main__ guard to rerun
+        with ProcessPoolExecutor(max_workers=min(processes, len(jobs)),
+                                 mp_context=multiprocessing.get_context("fork")) as pool:
+            done = list(pool.map(_optimum_of, *zip(*jobs)))
+    else:
+        done = [_optimum_of(*job) for job in jobs]
+    results, maps = [r for r, _ in done], [m for _, m in done]
     paths = pd.concat([r.path for r in results], ignore_index=True)
     return optimum_table(results), paths, pd.concat(maps, ignore_index=True)
+
+
+def _optimum_of(study: Study, settings, top, table: str):
+    """One table's refinement and the objective map around its optimum."""
+    _, _, scale = design_bounds(study, table)
+    r = refine(study, table, starts_of(top, table, settings.starts), settings.tolerance_steps,
+               settings.tolerance_deg2, settings.max_evaluations)
+    half = settings.map_half_width_steps * float(max(scale[0], scale[1]))
+    return r, objective_map(study, table, r.best, half, settings.map_points, include=[r.start])
 
 
 def run_convergence(study: Study, settings, sweep_table):

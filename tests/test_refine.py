@@ -329,3 +329,15 @@ def test_richardson_survives_steps_of_any_scale_and_refuses_nonsense_orders():
             extrapolation.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], assumed_order=bad)
     with pytest.raises(ValueError, match="order range"):
         extrapolation.richardson([1.0, 2.0, 1.5, 1.7], [4, 3, 2, 1], order_range=(3.0, 0.5))
+
+
+def test_both_tables_side_by_side_are_the_tables_one_after_the_other(tiny_study):
+    """run_optimum over two worker processes (the workflow's threads: 2) gives the same
+    optimum, path and maps, bit for bit, as one process."""
+    study, table = tiny_study
+    settings = config.refine_from_dict({"refine": {"starts": 2, "max_evaluations": 30, "map_points": 5}})
+    one = rf.run_optimum(study, settings, table, processes=1)
+    two = rf.run_optimum(study, settings, table, processes=2)
+    for a, b in zip(one, two):
+        pd.testing.assert_frame_equal(a, b, check_exact=True)
+    assert set(one[0]["table"]) == {"II", "III"} and len(one[1]) > 0 and len(one[2]) == 2 * 5 * 5

@@ -10,7 +10,7 @@ psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 settings = psr.config.refine_from_dict(snakemake.params.study, "the workflow's config")
 table = psr.study.read_sweep_tables(list(snakemake.input.tables))
-optimum, path, maps = psr.refine.run_optimum(study, settings, table)
+optimum, path, maps = psr.refine.run_optimum(study, settings, table, processes=snakemake.threads)
 psr.study.write_csv(optimum, snakemake.output.optimum)
 psr.study.write_csv(path, snakemake.output.path)
 psr.study.write_csv(maps, snakemake.output.maps)
