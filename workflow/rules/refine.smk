@@ -16,7 +16,7 @@ rule refine_designs:
         "logs/refine_designs.log",
     benchmark:
         "logs/benchmarks/refine_designs.tsv"
-    threads: 2  # Tables II and III side by side (psr.refine.run_optimum)
+    threads: 1  # two (Tables II and III side by side) saved no time: Table III is most of it
     resources:
         runtime=30,
     conda:
