@@ -10,15 +10,20 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tools"))
 
 import architecture  # noqa: E402
+import pytest  # noqa: E402
 
 
-def test_the_package_keeps_its_layers():
-    report = architecture.check(ROOT)
+@pytest.fixture(scope="module")
+def report():
+    """The count of the repository as it is (about 2 s: every file parsed once)."""
+    return architecture.check(ROOT)
+
+
+def test_the_package_keeps_its_layers(report):
     assert not report.violations, "\n".join(f"{kind}: {text}" for kind, text in report.violations)
 
 
-def test_every_module_is_in_a_layer_and_the_model_never_reads_the_config():
-    report = architecture.check(ROOT)
+def test_every_module_is_in_a_layer_and_the_model_never_reads_the_config(report):
     config = architecture.layer_of("config")
     for name, deps in report.edges.items():
         assert architecture.layer_of(name) is not None, name

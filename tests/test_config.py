@@ -111,20 +111,6 @@ def test_a_later_file_replaces_the_partner_unit(tmp_path):
     assert cfg["rig"]["rail_travel_r"] == [0.0, 7.0] and "rail_travel_m" not in cfg["rig"]
 
 
-def test_the_model_never_imports_the_config_layer():
-    """Issue 24: the config layer builds the model's settings (Study, Refine, the Rig, the
-    boat's checks); no model module imports it back, not even inside a function."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    root = Path(__file__).parents[1]
-    run = subprocess.run([sys.executable, str(root / "tools" / "architecture.py")], capture_output=True, text=True,
-                         cwd=root)
-    upward = [line for line in run.stdout.splitlines() if line.startswith("upward:") and "imports config" in line]
-    assert "violations:" in run.stdout and upward == []
-
-
 def test_each_bound_is_the_schemas():
     """The ±1000 r length bound, the tick range (0, 1000] Hz and the paper's Eq. 16
     threshold are defined once in the model; the schema states the same numbers."""
