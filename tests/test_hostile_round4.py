@@ -127,17 +127,23 @@ def test_export_refuses_to_replace_a_profile(world, capsys, tmp_path):
     assert target.read_bytes() == world["prof"].read_bytes()
 
 
-def test_profile_refuses_to_replace_a_file_psr_did_not_write(world, capsys, tmp_path):
-    target = _notes(tmp_path, "notes2.txt")
-    src = tmp_path / "log.csv"
-    src.write_text("t_s,roll_deg,pitch_deg,heave_m\n" + "".join(f"{k / 10},{k % 3},0,0\n" for k in range(20)))
-    argv = ["profile", "import", src, "--out", target, *world["rig"]]
+def _refused_then_forced(argv, target, capsys):
+    """``argv`` refuses to replace the lab notes at ``target`` (exit 1, naming it and
+    --force, the notes untouched), then replaces them with --force."""
     code, _, err = run(argv, capsys)
     line = one_line(err)
     assert code == 1 and str(target) in line and "--force" in line, line
     assert target.read_text() == "my lab notes\n"
     code, _, err = run(argv + ["--force"], capsys)
     assert code == 0, err
+
+
+def test_profile_refuses_to_replace_a_file_psr_did_not_write(world, capsys, tmp_path):
+    target = _notes(tmp_path, "notes2.txt")
+    src = tmp_path / "log.csv"
+    src.write_text("t_s,roll_deg,pitch_deg,heave_m\n" + "".join(f"{k / 10},{k % 3},0,0\n" for k in range(20)))
+    argv = ["profile", "import", src, "--out", target, *world["rig"]]
+    _refused_then_forced(argv, target, capsys)
     # a profile psr wrote is replaced without --force
     code, _, err = run(argv, capsys)
     assert code == 0, err
@@ -146,12 +152,7 @@ def test_profile_refuses_to_replace_a_file_psr_did_not_write(world, capsys, tmp_
 def test_plot_refuses_to_replace_what_is_no_figure(world, capsys, tmp_path):
     target = _notes(tmp_path, "replay.png")
     argv = ["replay", world["steps"], "--profile", world["prof"], "--plot", target, *world["rig"]]
-    code, _, err = run(argv, capsys)
-    line = one_line(err)
-    assert code == 1 and str(target) in line and "--force" in line, line
-    assert target.read_text() == "my lab notes\n"
-    code, _, err = run(argv + ["--force"], capsys)
-    assert code == 0, err
+    _refused_then_forced(argv, target, capsys)
     assert target.read_bytes().startswith(b"\x89PNG")
     code, _, err = run(argv, capsys)  # a PNG is replaced unasked
     assert code == 0, err

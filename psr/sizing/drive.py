@@ -9,7 +9,7 @@ import copy
 import numpy as np
 
 from .. import config as psr_config
-from ..safety import commanded_forces, follow, worse
+from ..safety import commanded_forces, follow
 from .requirement import Catalogue, CatalogueMotor, Requirement
 from .screening import BUILT_DESIGN, Screen
 
@@ -87,8 +87,8 @@ def drive_margins(rig, req_profiles_traj, catalogue: Catalogue, pulleys, base_ri
         corners, _ = follow(rig.design, traj.heights_m / rig.r_m)
         f = commanded_forces(rig, traj.commanded, corners)
         forces.append(f.force_n)
-        vel.append(worse(traj.commanded.tick_speed_mps, traj.commanded.smooth_speed_mps))
-        acc.append(worse(traj.commanded.tick_accel_mps2, traj.commanded.smooth_accel_mps2))
+        vel.append(traj.commanded.speed_mps)  # the speed and acceleration the checks measure
+        acc.append(traj.commanded.accel_mps2)
     F, v, a = (np.concatenate(x) for x in (forces, vel, acc))
     tick = base_rig["tick_hz"]
     out = []
