@@ -616,3 +616,47 @@ def test_the_series_check_in_blocks_finds_what_the_whole_check_finds(solver, exp
     blocks, none = series.first_failure(bad, roll, pitch, z, trusted, keep_pose=False)
     assert (blocks, none) == (whole, None)
     assert whole == at and pose is not None
+
+
+FILE_EDITS = {
+    "CRLF": lambda text: text.replace("\n", "\r\n"),
+    "no final newline": lambda text: text[:-1],
+    "two final newlines": lambda text: text + "\n",
+    "a comment after the body": lambda text: text + "# more: 1\n",
+    "a header line after the column row": lambda text: text.replace("\n0.1", "\n# tick_hz: 10\n0.1", 1),
+    "a BOM": lambda text: "\ufeff" + text,
+    "only the header": lambda text: text[:text.index("t_s,")] + text[text.index("t_s,"):].split("\n")[0] + "\n",
+    "a bad cell past the first block of lines": lambda text: _long_body(text, 70_000, "0.1,1e,2,0.01"),
+    "an empty line past the first block": lambda text: _long_body(text, 70_000, ""),
+    "70,000 plain lines": lambda text: _long_body(text, 70_000, None),
+}
+
+
+def _long_body(text: str, n: int, edit_at_66000):
+    """The file's header and column row, then ``n`` plain lines; line 66,000 of the body
+    replaced by ``edit_at_66000`` unless None."""
+    head, body = text[:text.index("t_s,")], text[text.index("t_s,"):].split("\n")
+    rows = [f"{k / 10:.1f},{k % 7 - 3},{(k % 5) / 4},{(k % 11) / 100}" for k in range(n)]
+    if edit_at_66000 is not None:
+        rows[66_000] = edit_at_66000
+    return head + "\n".join([body[0], *rows]) + "\n"
+
+
+@pytest.mark.parametrize("edit", list(FILE_EDITS))
+def test_the_whole_file_fast_reader_is_the_line_by_line_reader(exported, tmp_path, edit):
+    """A plain profile is read with its header found at the top and its body parsed a
+    block of lines at a time; whatever the file's shape (line ends, its last line, lines
+    after the body, a fault past the first block), the values, line numbers and refusals
+    are the line-by-line reader's."""
+    from psr import profile as profile_mod
+
+    path = tmp_path / "p.csv"
+    path.write_bytes(FILE_EDITS[edit](exported["prof"].read_text()).encode("utf-8"))
+    got = {}
+    for fast in (True, False):
+        try:
+            meta, header, numbers, values = profile_mod.read_table(path, arrays=True, plain=fast)
+            got[fast] = (meta, header, numbers.tolist(), values.tolist())
+        except ProfileError as err:
+            got[fast] = str(err)
+    assert got[True] == got[False]
