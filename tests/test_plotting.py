@@ -410,3 +410,63 @@ def test_every_figure_of_the_plotting_modules_is_the_packages():
             assert name in plotting.__all__ and getattr(plotting, name) is value, f"{info.name}.{name}"
             checked += 1
     assert set(plotting.__all__) <= set(dir(plotting)) and checked >= 25
+
+
+def _full_draw(rig, corners_r, heights_r, title):
+    """One frame drawn the plain way: a new figure, the whole scene drawn, as RGB."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=plotting.ANIMATION_INCHES, dpi=plotting.ANIMATION_DPI)
+    ax = fig.add_subplot(projection="3d")
+    plotting.draw_rig(ax, rig, corners_r, heights_r)
+    ax.set_title(title, fontsize=9)
+    fig.canvas.draw()
+    rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(float)
+    plt.close(fig)
+    return rgb
+
+
+def _blurred(rgb, width: int = 5):
+    """A box blur along both axes: glyphs rasterised by another library, a pixel apart,
+    blur to nearly the same picture; other digits do not."""
+    kernel = np.ones(width) / width
+    for axis in (0, 1):
+        rgb = np.apply_along_axis(lambda v: np.convolve(v, kernel, mode="same"), axis, rgb)
+    return rgb
+
+
+def test_each_animation_frame_shows_its_pose_as_a_full_draw_does(tmp_path, solver):
+    """The animation draws only what moves and writes a shared palette: each frame must
+    still be the picture of its own pose (and its time), as a whole new figure draws it."""
+    from PIL import Image
+
+    poses = solver.series(np.array([0.0, 10.0, -8.0, 4.0]), np.array([0.0, -6.0, 9.0, 3.0]),
+                          np.array([0.0, 0.3, -0.4, 0.1]))
+    corners = np.array([p.corners_r.ravel() for p in poses])
+    heights = np.array([p.heights_r for p in poses])
+    t = np.array([0.0, 1.0, 12.3, 107.5])
+    plotting.animate_rig(solver.rig, corners, heights, t, tmp_path / "rig.gif", fps=1)
+    with Image.open(tmp_path / "rig.gif") as im:
+        shown = []
+        for k in range(im.n_frames):
+            im.seek(k)
+            shown.append(np.asarray(im.convert("RGB"), float))
+    assert len(shown) == 3  # frames at 0, 1 and 12.3 s (the last sample ends the GIF)
+    def moved(a, b):
+        """The share of pixels that differ by more than a GIF palette's rounding (a few
+        grey levels per channel): where the rig or the time is drawn elsewhere."""
+        return float((np.abs(a - b).sum(axis=-1) > 48).mean())
+
+    for k, frame in enumerate(shown):
+        wanted = [_full_draw(solver.rig, corners[j], heights[j], f"t = {t[j]:.1f} s") for j in range(4)]
+        diffs = [moved(frame, w) for w in wanted]
+        assert diffs[k] < 2e-3, diffs  # its own pose: a few hundred edge and glyph pixels at most
+        assert min(d for j, d in enumerate(diffs) if j != k) > 4e-3, diffs  # another pose: twice that
+        # the time in the title: the frame's title strip against its own time and another
+        strip = slice(95, 125)  # the title's rows
+        other_time = _full_draw(solver.rig, corners[k], heights[k], f"t = {t[k] + 55.5:.1f} s")
+        own, other = (np.abs(_blurred(frame[strip]) - _blurred(w[strip])).mean() for w in (wanted[k], other_time))
+        assert own < 0.8 * other, (own, other)  # the same glyphs from another rasteriser: closer than other digits

@@ -21,16 +21,16 @@ Every public name is here too: ``from psr import plotting; plotting.plot_rig(...
 from .common import GIF_MARK, JPEG_MARK
 from .explorer import EXPLORER_DIV, explorer_figure, explorer_html, write_explorer
 from .forces import plot_force_maps, plot_forces, plot_sizing
-from .motion import (MAX_GIF_FRAMES, animate_rig, frame_plan, plot_boat_profile, plot_imu_comparison, plot_profile,
-                     plot_replay, plot_rig)
+from .motion import (ANIMATION_DPI, ANIMATION_INCHES, MAX_GIF_FRAMES, animate_rig, draw_rig, frame_plan,
+                     plot_boat_profile, plot_imu_comparison, plot_profile, plot_replay, plot_rig)
 from .study import (plot_convergence, plot_optimal_workspaces, plot_optimum, plot_polygon_sensitivity,
                     plot_study_area, plot_study_force)
 from .workspace import (plot_coupling, plot_interpolation_error, plot_validation_path,
                         plot_workspace_with_slider_curves, slider_curves)
 
-__all__ = ["EXPLORER_DIV", "GIF_MARK", "JPEG_MARK", "MAX_GIF_FRAMES", "animate_rig", "explorer_figure", "explorer_html",
-           "frame_plan", "plot_boat_profile", "plot_convergence", "plot_coupling", "plot_force_maps", "plot_forces",
-           "plot_imu_comparison", "plot_interpolation_error", "plot_optimal_workspaces", "plot_optimum",
-           "plot_polygon_sensitivity", "plot_profile", "plot_replay", "plot_rig", "plot_sizing", "plot_study_area",
-           "plot_study_force", "plot_validation_path", "plot_workspace_with_slider_curves", "slider_curves",
-           "write_explorer"]
+__all__ = ["ANIMATION_DPI", "ANIMATION_INCHES", "EXPLORER_DIV", "GIF_MARK", "JPEG_MARK", "MAX_GIF_FRAMES",
+           "animate_rig", "draw_rig", "explorer_figure", "explorer_html", "frame_plan", "plot_boat_profile",
+           "plot_convergence", "plot_coupling", "plot_force_maps", "plot_forces", "plot_imu_comparison",
+           "plot_interpolation_error", "plot_optimal_workspaces", "plot_optimum", "plot_polygon_sensitivity",
+           "plot_profile", "plot_replay", "plot_rig", "plot_sizing", "plot_study_area", "plot_study_force",
+           "plot_validation_path", "plot_workspace_with_slider_curves", "slider_curves", "write_explorer"]

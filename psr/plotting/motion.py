@@ -123,7 +123,7 @@ def plot_imu_comparison(result: dict, path) -> None:
     common.save_figure(plt, fig, path)
 
 
-def _draw_rig(ax, rig, corners_r, heights_r):
+def draw_rig(ax, rig, corners_r, heights_r):
     """Rails, carriages, arms and platform of the rig at one pose, in metres. Returns a
     function ``move(corners_r, heights_r)`` that puts the same artists at another pose
     (an animation's frames then cost a draw, not a new picture)."""
@@ -185,10 +185,13 @@ def plot_rig(rig, corners_r, heights_r, path, title: str = "") -> None:
 
     fig = plt.figure(figsize=(5, 7))
     ax = fig.add_subplot(projection="3d")
-    _draw_rig(ax, rig, corners_r, heights_r)
+    draw_rig(ax, rig, corners_r, heights_r)
     ax.set_title(title, fontsize=9)
     common.save_figure(plt, fig, path)
 
+
+#: The animation's frame: 400 x 550 pixels.
+ANIMATION_INCHES, ANIMATION_DPI = (4, 5.5), 100
 
 #: The longest GIF, in frames, before its frame rate drops (Pillow holds every frame,
 #: about 0.2 MB each at the animation's 400 x 550 pixels, until it writes the file).
@@ -228,6 +231,71 @@ def frame_plan(t_s, fps: float = 10.0, max_frames: int | None = MAX_GIF_FRAMES, 
     return bounds[:-1], np.diff(cs) * 10
 
 
+class _Palette:
+    """A GIF palette of the 255 commonest colours of sample frames, and the exact or nearest
+    entry of any colour (a lookup table over 24-bit colour, filled as colours appear)."""
+
+    def __init__(self, samples):
+        colours = np.concatenate([self._keys(im) for im in samples])
+        keys, counts = np.unique(colours, return_counts=True)
+        # 255: Pillow marks a delta frame's unchanged pixels with a free entry (smaller files)
+        self.keys = keys[np.argsort(-counts, kind="stable")][:255]
+        self.rgb = self._rgb(self.keys)
+        self.table = np.full(1 << 24, -1, np.int16)
+        self.table[self.keys] = np.arange(len(self.keys))
+        flat = np.zeros(768, np.uint8)
+        flat[:self.rgb.size] = self.rgb.ravel()
+        self.flat = flat.tobytes()
+
+    @staticmethod
+    def _keys(image) -> np.ndarray:
+        """An RGBA image's colours as integers R + 256 G + 65536 B (its bytes read as
+        little-endian words, alpha masked off)."""
+        return np.frombuffer(image.tobytes(), "<u4") & 0xFFFFFF
+
+    @staticmethod
+    def _rgb(keys) -> np.ndarray:
+        return np.stack([keys & 255, (keys >> 8) & 255, (keys >> 16) & 255], axis=1).astype(np.int32)
+
+    def image(self, image):
+        """``image`` (RGBA, opaque) in this palette, as a Pillow "P" image."""
+        from PIL import Image
+
+        keys = self._keys(image)
+        index = self.table[keys]
+        missing = index < 0
+        if missing.any():
+            new = np.unique(keys[missing])
+            rgb = self._rgb(new)
+            self.table[new] = np.argmin(((rgb[:, None, :] - self.rgb[None]) ** 2).sum(axis=2), axis=1)
+            index = self.table[keys]
+        out = Image.frombytes("P", image.size, index.astype(np.uint8).tobytes())
+        out.putpalette(self.flat)
+        return out
+
+
+def _title_stamp(title, renderer, height_px: int):
+    """A function ``stamp(image, text)`` that writes ``text`` where matplotlib placed
+    ``title``, in its font and size (Pillow's text is about 0.1 ms a frame; matplotlib's
+    layout of a new string took 5 ms)."""
+    from matplotlib import font_manager
+    from matplotlib.colors import to_rgb
+    from PIL import ImageDraw, ImageFont
+
+    box = title.get_window_extent(renderer)
+    size_px = title.get_fontsize() * renderer.dpi / 72
+    font = ImageFont.truetype(font_manager.findfont(title.get_fontproperties()), size_px)
+    # matplotlib's box is the text's full line (ascent to descent); Pillow's anchor "md"
+    # is the middle of the descender line
+    anchor_xy = ((box.x0 + box.x1) / 2, height_px - box.y0)
+    colour = tuple(int(round(255 * c)) for c in to_rgb(title.get_color()))
+
+    def stamp(image, text: str) -> None:
+        ImageDraw.Draw(image).text(anchor_xy, text, fill=colour, font=font, anchor="md")
+
+    return stamp
+
+
 def animate_rig(rig, corners_r, heights_r, t_s, path, fps: float = 10, max_frames: int | None = MAX_GIF_FRAMES) -> None:
     """A GIF of the rig following a series of poses (corners (N, 9), heights (N, 3), unit
     of r) at times ``t_s`` (N, seconds).
@@ -250,37 +318,49 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: float = 10, max_frame
 
     check_target(path)
     frames, durations_ms = frame_plan(t_s, fps, max_frames)
-    fig = plt.figure(figsize=(4, 5.5), dpi=100)
+    fig = plt.figure(figsize=ANIMATION_INCHES, dpi=ANIMATION_DPI)
     ax = fig.add_subplot(projection="3d")
     k0 = frames[0]
-    move = _draw_rig(ax, rig, corners_r[k0], heights_r[k0])
-    title = ax.set_title(f"t = {t_s[k0]:.1f} s", fontsize=9)  # placed by the full draw below
+    move = draw_rig(ax, rig, corners_r[k0], heights_r[k0])
     # the axes, panes, ticks and rails are drawn once; each frame restores them and draws
     # only what moves (a full 3-D draw per frame took 4-5 times as long)
-    moving = [*move(corners_r[k0], heights_r[k0]), title]
+    moving = move(corners_r[k0], heights_r[k0])
     for a in moving:
         a.set_animated(True)
+    title = ax.set_title("t = 0.0 s", fontsize=9)  # placed by the full draw, then drawn by Pillow
     canvas = fig.canvas
     canvas.draw()
-    background = canvas.copy_from_bbox(fig.bbox)
     renderer = canvas.get_renderer()
+    stamp = _title_stamp(title, renderer, canvas.get_width_height()[1])
+    title.set_visible(False)
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
 
-    def render(k):
+    def rgb(k):
         *lines, carriages, face = move(corners_r[k], heights_r[k])
-        title.set_text(f"t = {t_s[k]:.1f} s")
         canvas.restore_region(background)
         for a in lines:
             a.draw(renderer)
         # the collections farthest first, as Axes3D.draw sorts them
         for a in sorted((carriages, face), key=lambda a: a.do_3d_projection(), reverse=True):
             a.draw(renderer)
-        title.draw(renderer)
-        return Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).copy()
+        im = Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()).copy()
+        stamp(im, f"t = {t_s[k]:.1f} s")
+        return im
+
+    # One palette for every frame: the 255 commonest colours of three of its frames, each
+    # exact (white stays 255), and every other colour to its nearest entry, looked up once.
+    # A frame is then a table lookup (about 2 ms) where Pillow's adaptive palette per frame
+    # took 19 ms and shifted the greys by a few levels.
+    palette = _Palette([rgb(k) for k in (frames[0], frames[len(frames) // 2], frames[-1])])
+
+    def render(k):
+        return palette.image(rgb(k))
 
     try:
         with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:
             frames_file = Path(tmp) / "animation.gif"  # Pillow writes a path; the result lands atomically
-            # the frames are drawn as Pillow takes them: never all of them in RGBA at once
+            # the frames are drawn as Pillow takes them: never all of them in RGB at once
             render(k0).save(frames_file, save_all=True, append_images=map(render, itertools.islice(frames, 1, None)),
                             duration=[int(d) for d in durations_ms], loop=0, **GIF_MARK)
             atomic_write(path, frames_file.read_bytes())
