@@ -118,6 +118,21 @@ def _read(dfd: int, name: str, limit: int = -1) -> tuple[int, bytes]:
         raise
 
 
+def read_small(dfd: int, name: str, limit: int) -> str | None:
+    """The text of small file ``name`` in the checked directory ``dfd`` (at most
+    ``limit`` bytes, no symlink followed, trusted like a library), or None when it is
+    missing, unreadable or not text."""
+    try:
+        fd, data = _read(dfd, name, limit)
+    except OSError:
+        return None
+    os.close(fd)
+    try:
+        return data.decode("ascii")
+    except UnicodeDecodeError:
+        return None
+
+
 def publish(dfd: int, name: str, data: bytes) -> int:
     """Write ``name`` in the directory open on ``dfd`` atomically (mode 0644); returns an
     fd on the written file.

@@ -333,9 +333,37 @@ def evaluate(name: str, corners: np.ndarray, heights: np.ndarray, params: np.nda
     return np.split(out, np.cumsum(widths)[:-1], axis=1)
 
 
+#: What :func:`source` is generated from (with CasADi's version): a library's index
+#: entry is keyed by these files' bytes, so an edit to any of them finds no entry.
+SOURCE_INPUTS = (Path(model.__file__), Path(model.__file__).with_name("design.py"), Path(__file__), _C_LOOP,
+                 _C_GEOMETRY)
+
+
+def source_fingerprint(cc: str, inputs=SOURCE_INPUTS) -> str:
+    """A cheap key of the source :func:`source` would generate with ``cc``: a hash of
+    the files it is generated from, CasADi's version, the compiler and the platform.
+    Generating the source itself to hash it takes 0.3-0.6 s, paid by every process
+    (each sweep job, each psr command) that only needs to find its library."""
+    h = hashlib.sha256()
+    for path in inputs:
+        data = Path(path).read_bytes()
+        h.update(f"{Path(path).name}:{len(data)}:".encode() + data)
+    h.update(f"casadi {ca.__version__}|{cc}|{sys.platform}".encode())
+    return h.hexdigest()[:16]
+
+
+_LIBRARY_NAME = re.compile(r"psr_forward_[0-9a-f]{16}\.so")
+
+
 @lru_cache(maxsize=None)
 def library() -> ctypes.CDLL | None:
-    """The compiled solver, or None (with a warning) where it cannot be built."""
+    """The compiled solver, or None (with a warning) where it cannot be built.
+
+    The cache's index entry ``psr_forward_index_<fingerprint>`` names the library for
+    the current source (:func:`source_fingerprint`), so a process whose library is built
+    loads it without generating the source; a missing, wrong or stale entry costs only
+    that, and is rewritten. The library itself is loaded only when whole and as recorded,
+    whichever way its name was found."""
     if os.environ.get("PSR_NO_COMPILE"):
         return None
     cc = compiler()
@@ -343,11 +371,24 @@ def library() -> ctypes.CDLL | None:
         warnings.warn("psr: no C compiler found; using the slower numpy forward solver", RuntimeWarning,
                       stacklevel=2)
         return None
-    src = source()
     notes: list[str] = []
     cache, dfd = library_cache.open_cache(notes)
     try:
-        return _library(cc, src, cache, dfd, f"psr_forward_{cache_key(src, cc)}.so", notes)
+        index = f"psr_forward_index_{source_fingerprint(cc)}"
+        named = library_cache.read_small(dfd, index, 256)
+        if named is not None and _LIBRARY_NAME.fullmatch(named.strip()):
+            lib, _, _ = library_cache.load_cached(dfd, named.strip(), cache / named.strip(), _bind)
+            if lib is not None:
+                return lib
+        src = source()
+        name = f"psr_forward_{cache_key(src, cc)}.so"
+        lib = _library(cc, src, cache, dfd, name, notes)
+        if lib is not None and named != name + "\n":
+            try:
+                os.close(library_cache.publish(dfd, index, (name + "\n").encode()))
+            except OSError:
+                pass  # an unwritable cache: the next process generates the source again
+        return lib
     finally:
         os.close(dfd)
         for note in notes:

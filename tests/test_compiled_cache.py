@@ -258,3 +258,76 @@ def test_concurrent_builds_all_get_a_good_library(tmp_path):
     assert stat.S_IMODE(cache.stat().st_mode) == 0o700
     _assert_verified(cache, _name())
     assert not [p for p in cache.iterdir() if p.name.endswith(".tmp")]
+
+
+# --- the index: a process that finds its library does not generate the C source ------
+
+def _index(cache: Path) -> list[Path]:
+    return sorted(cache.glob("psr_forward_index_*"))
+
+
+def test_a_cached_library_is_found_without_generating_its_source(good, tmp_path, monkeypatch):
+    """Generating the source to hash it took 0.3-0.6 s in every process (each sweep job,
+    each psr command); the index maps a cheap fingerprint of what the source is made from
+    to the library's name."""
+    name, data = good
+    cache = _cache(tmp_path / "cache", monkeypatch)
+    _seed(cache, name, data, _record(data, name))
+    assert compiled.library() is not None
+    (index,) = _index(cache)
+    assert index.read_text().strip() == name and stat.S_IMODE(index.stat().st_mode) == 0o644
+    compiled.library.cache_clear()
+    monkeypatch.setattr(compiled, "source", lambda: pytest.fail("generated the source with the library indexed"))
+    lib, caught = _library_with_warnings()
+    assert lib is not None and caught == []
+
+
+@pytest.mark.parametrize("content", [b"garbage\n", b"psr_forward_0000000000000000.so\n", b"../../etc/passwd\n",
+                                     b"psr_forward_%s.so\n" % (b"f" * 16)],
+                         ids=["garbage", "missing library", "a path", "another name"])
+def test_a_wrong_index_only_costs_the_source(good, tmp_path, monkeypatch, content):
+    name, data = good
+    cache = _cache(tmp_path / "cache", monkeypatch)
+    _seed(cache, name, data, _record(data, name))
+    other = cache / ("psr_forward_" + "f" * 16 + ".so")
+    _seed(cache, other.name, data[: len(data) // 2], _record(data, other.name))  # damaged: record of another file
+    compiled.library()
+    (index,) = _index(cache)
+    index.write_bytes(content)
+    compiled.library.cache_clear()
+    run = _child(cache)
+    assert run.returncode == 0, run.stderr
+    assert float(run.stdout) == pytest.approx(ROLL, abs=1e-3)
+    assert index.read_text().strip() == name  # rewritten to the library the source names
+
+
+def test_an_index_writable_by_others_gets_the_cache_refused(good, tmp_path, monkeypatch):
+    """The index names the library to load: planted, it must count as planted."""
+    name, data = good
+    cache = _cache(tmp_path / "cache", monkeypatch)
+    _seed(cache, name, data, _record(data, name))
+    compiled.library()
+    (index,) = _index(cache)
+    index.chmod(0o666)
+    compiled.library.cache_clear()
+    lib, caught = _library_with_warnings()
+    assert lib is not None and any("not using the cache directory" in c for c in caught)
+
+
+def test_the_fingerprint_covers_what_the_source_is_made_from(tmp_path):
+    cc = compiled.compiler() or "/usr/bin/cc"
+    copies = []
+    for f in compiled.SOURCE_INPUTS:
+        copy = tmp_path / Path(f).name
+        copy.write_bytes(Path(f).read_bytes())
+        copies.append(copy)
+    base = compiled.source_fingerprint(cc, copies)
+    assert base == compiled.source_fingerprint(cc, copies)
+    assert base != compiled.source_fingerprint(cc + "x", copies)
+    for copy in copies:
+        before = copy.read_bytes()
+        copy.write_bytes(before + b"\n# edited\n")
+        assert compiled.source_fingerprint(cc, copies) != base, copy.name
+        copy.write_bytes(before)
+    names = {Path(f).name for f in compiled.SOURCE_INPUTS}
+    assert {"model.py", "design.py", "compiled.py", "_continuation.c", "_geometry.c"} <= names
