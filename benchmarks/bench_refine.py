@@ -13,7 +13,8 @@ the convergence study under 3 minutes, on 2 cores.
 
 ``--sweeps DIR`` reuses a run's sweep tables instead of scoring the grid again (then the
 baseline is not timed). The last line is
-``grid_s=<s> refine_s=<s> convergence_s=<s> sensitivity_s=<s>``.
+``grid_s=<s> refine_s=<s> optimum_s=<s> convergence_s=<s> sensitivity_s=<s>`` (``optimum_s``: the
+rule refine_designs' work, ``run_optimum`` on ``--cores`` processes, timed beside one process).
 """
 
 import argparse
@@ -94,6 +95,17 @@ def main():
     map_s = time.perf_counter() - t
     print(f"objective maps (figure): {2 * settings.map_points ** 2} evaluations in {map_s:.1f} s")
 
+    # the workflow's rule: both refinements and their maps, on --cores worker processes,
+    # against the same on one (baseline, same run); the tables must be the same bit for bit
+    timed = {}
+    for processes in (args.cores, 1):
+        t = time.perf_counter()
+        timed[processes] = (rf.run_optimum(study, settings, table, processes=processes), time.perf_counter() - t)
+    same = all(a.equals(b) for a, b in zip(timed[args.cores][0], timed[1][0]))
+    optimum_s = timed[args.cores][1]
+    print(f"run_optimum (rule refine_designs): {optimum_s:.1f} s on {args.cores} processes, {timed[1][1]:.1f} s on "
+          f"one ({timed[1][1] / optimum_s:.2f}x); tables {'identical' if same else 'DIFFERENT'}")
+
     designs = rf.convergence_designs(top, settings.convergence_top)
     t = time.perf_counter()
     conv = rf.convergence(study, designs, settings.convergence_heights)
@@ -121,7 +133,7 @@ def main():
           f"{rf.deepest_entrant(sens)} of {settings.polygon_candidates} re-scored")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores (load average {load:.1f} after the run)")
-    print(f"grid_s={grid_s:.1f} refine_s={refine_s:.1f} convergence_s={convergence_s:.1f} "
+    print(f"grid_s={grid_s:.1f} refine_s={refine_s:.1f} optimum_s={optimum_s:.1f} convergence_s={convergence_s:.1f} "
           f"sensitivity_s={sensitivity_s:.1f}")
 
 

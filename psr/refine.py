@@ -183,27 +183,41 @@ def design_bounds(study: Study, table: str):
     return lower, upper, np.where(scale > 0, scale, 1.0)
 
 
+def start_points(study: Study, table: str, starts) -> list[np.ndarray]:
+    """The start designs of a search, clipped to the study's design ranges."""
+    lower, upper, _ = design_bounds(study, table)
+    return [np.clip(np.asarray(tuple(map(float, s))[:len(lower)], float), lower, upper) for s in starts]
+
+
+def search_from(study: Study, table: str, x0, xatol: float = 0.02, fatol: float = 0.01, maxfev: int = 200):
+    """One start's :func:`maximise` of the study's own score: ``(x_best, value_best,
+    history)``. A function of its arguments alone, so starts can run in any process."""
+    lower, upper, scale = design_bounds(study, table)
+    return maximise(objective(study, table), x0, lower, upper, scale, xatol, fatol, maxfev)
+
+
 def refine(study: Study, table: str, starts, xatol: float = 0.02, fatol: float = 0.01,
-           maxfev: int = 200) -> Refinement:
+           maxfev: int = 200, searches=None) -> Refinement:
     """Refine Table ``table``'s optimum beyond the design grid.
 
     ``starts``: grid designs to start from, best first (rank 1 first): (l, d) for
     Table II, (l, d, gamma_deg) for Table III. Each start runs :func:`maximise` on the
     study's own score (:func:`objective`) within the study's design ranges. The rank-1
     start is scored again here, so the grid optimum and the refined one are the same
-    score at two points: the result is never below it.
+    score at two points: the result is never below it. ``searches``: the starts'
+    :func:`search_from` results when they were run elsewhere (in worker processes), in
+    the order of ``starts``.
     """
     import pandas as pd
 
     starts = [tuple(map(float, s)) for s in starts]
     if not starts:
         raise ValueError(f"Table {table}: no start designs to refine")
-    fn = objective(study, table)
-    lower, upper, scale = design_bounds(study, table)
+    points = start_points(study, table, starts)
+    if searches is None:
+        searches = [search_from(study, table, x0, xatol, fatol, maxfev) for x0 in points]
     rows, best, best_area, start_area = [], None, -math.inf, math.nan
-    for k, x0 in enumerate(starts):
-        x0 = np.clip(np.asarray(x0[:len(lower)], float), lower, upper)
-        x, v, history = maximise(fn, x0, lower, upper, scale, xatol, fatol, maxfev)
+    for k, (x0, (x, v, history)) in enumerate(zip(points, searches)):
         if k == 0:
             start_area = history[0][1]
             if not history[0][2]:
@@ -219,33 +233,45 @@ def refine(study: Study, table: str, starts, xatol: float = 0.02, fatol: float =
             best, best_area = tuple(float(c) for c in x), float(v)
         log.info("Table %s start %d %s: %.4f -> %s %.4f (%d evaluations)", table, k, tuple(x0), history[0][1],
                  tuple(np.round(x, 5)), v, len(history))
+    n = len(points[0])
     if not best_area >= start_area:  # cannot happen: the rank-1 start is among the points seen
-        best, best_area = tuple(starts[0][:len(lower)]), start_area
+        best, best_area = tuple(starts[0][:n]), start_area
     path = pd.DataFrame(rows, columns=PATH_COLUMNS)
-    return Refinement(table, tuple(starts[0][:len(lower)]), float(start_area), best, best_area, path, len(rows))
+    return Refinement(table, tuple(starts[0][:n]), float(start_area), best, best_area, path, len(rows))
 
 
-def objective_map(study: Study, table: str, centre, half_width, points: int = 21, include=()):
-    """The objective on a ``points`` x ``points`` mesh of (l, d) around ``centre``
-    ((l, d) or (l, d, gamma); Table III at that gamma), ``half_width`` (units of r) to
-    each side of the box holding ``centre`` and the (l, d) points of ``include`` (e.g.
-    the grid optimum), clipped to the study's design ranges: a DataFrame l, d,
-    gamma_deg, area_deg2 (NaN where infeasible)."""
-    import pandas as pd
-
-    fn = objective(study, table)
+def map_points(study: Study, table: str, centre, half_width, points: int = 21, include=()) -> list[tuple]:
+    """The designs of :func:`objective_map`'s mesh, l-major."""
     lower, upper, _ = design_bounds(study, table)
     pts = np.array([centre[:2], *[p[:2] for p in include]], float)
     lo, hi = pts.min(axis=0) - half_width, pts.max(axis=0) + half_width
     ls = np.linspace(max(lower[0], lo[0]), min(upper[0], hi[0]), points)
     ds = np.linspace(max(lower[1], lo[1]), min(upper[1], hi[1]), points)
     g = float(centre[2]) if table == "III" else math.nan
-    rows = []
-    for l in ls:
-        for d in ds:
-            x = (l, d, g) if table == "III" else (l, d)
-            rows.append({"table": table, "l": float(l), "d": float(d), "gamma_deg": g, "area_deg2": fn(x)[0]})
-    return pd.DataFrame(rows)
+    return [(float(l), float(d), g) if table == "III" else (float(l), float(d)) for l in ls for d in ds]
+
+
+def scores_of(study: Study, table: str, designs) -> list[float]:
+    """The study's score of each design (NaN where infeasible). A function of its
+    arguments alone, so a mesh can be scored in pieces in any process."""
+    fn = objective(study, table)
+    return [fn(x)[0] for x in designs]
+
+
+def objective_map(study: Study, table: str, centre, half_width, points: int = 21, include=(), scores=None):
+    """The objective on a ``points`` x ``points`` mesh of (l, d) around ``centre``
+    ((l, d) or (l, d, gamma); Table III at that gamma), ``half_width`` (units of r) to
+    each side of the box holding ``centre`` and the (l, d) points of ``include`` (e.g.
+    the grid optimum), clipped to the study's design ranges: a DataFrame l, d,
+    gamma_deg, area_deg2 (NaN where infeasible). ``scores``: the mesh's
+    :func:`scores_of` when they were computed elsewhere."""
+    import pandas as pd
+
+    designs = map_points(study, table, centre, half_width, points, include)
+    if scores is None:
+        scores = scores_of(study, table, designs)
+    return pd.DataFrame([{"table": table, "l": x[0], "d": x[1], "gamma_deg": x[2] if len(x) > 2 else math.nan,
+                          "area_deg2": a} for x, a in zip(designs, scores)])
 
 
 def optimum_table(results):
@@ -484,35 +510,53 @@ def run_optimum(study: Study, settings, sweep_table, processes: int = 1):
     """Both refinements from the sweep tables: ``(optimum, path, maps)``, the
     ``reports/optimum.csv`` table, every evaluation (:data:`PATH_COLUMNS`) and the
     objective maps around each optimum (:func:`objective_map`), concatenated.
-    ``settings`` a :class:`Refine`. With ``processes`` > 1 the two tables run side by
-    side in worker processes, each exactly as alone (the same evaluations in the same order)."""
+    ``settings`` a :class:`Refine`.
+
+    With ``processes`` > 1 the work is shared by that many worker processes: first every
+    start of both tables (each start's search is the same as alone: its own evaluations
+    in its own order), then the two maps' meshes in pieces. The tables are then the
+    same, bit for bit, as one process makes them."""
     import multiprocessing
 
     import pandas as pd
 
     top = ranked(sweep_table, study, settings.starts)
-    jobs = [(study, settings, top, table) for table in ("II", "III")]
+    tables = ("II", "III")
+    starts = {t: starts_of(top, t, settings.starts) for t in tables}
+    tol = (settings.tolerance_steps, settings.tolerance_deg2, settings.max_evaluations)
     if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
         from concurrent.futures import ProcessPoolExecutor
 
         # fork, as psr.explorer's workers: a Snakemake script has no __main__ guard to rerun
-        with ProcessPoolExecutor(max_workers=min(processes, len(jobs)),
-                                 mp_context=multiprocessing.get_context("fork")) as pool:
-            done = list(pool.map(_optimum_of, *zip(*jobs)))
+        with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork")) as pool:
+            # Table III's searches first: they are the longest
+            pending = {t: [pool.submit(search_from, study, t, x0, *tol) for x0 in start_points(study, t, starts[t])]
+                       for t in reversed(tables)}
+            results = [refine(study, t, starts[t], *tol, searches=[f.result() for f in pending[t]]) for t in tables]
+            meshes = [map_points(study, r.table, r.best, _map_half_width(study, settings, r.table),
+                                 settings.map_points, include=[r.start]) for r in results]
+            pieces = [[pool.submit(scores_of, study, r.table, part) for part in _pieces(mesh, 4 * processes)]
+                      for r, mesh in zip(results, meshes)]
+            scores = [[a for f in fs for a in f.result()] for fs in pieces]
     else:
-        done = [_optimum_of(*job) for job in jobs]
-    results, maps = [r for r, _ in done], [m for _, m in done]
+        results = [refine(study, t, starts[t], *tol) for t in tables]
+        scores = [None] * len(results)
+    maps = [objective_map(study, r.table, r.best, _map_half_width(study, settings, r.table), settings.map_points,
+                          include=[r.start], scores=sc) for r, sc in zip(results, scores)]
     paths = pd.concat([r.path for r in results], ignore_index=True)
     return optimum_table(results), paths, pd.concat(maps, ignore_index=True)
 
 
-def _optimum_of(study: Study, settings, top, table: str):
-    """One table's refinement and the objective map around its optimum."""
+def _map_half_width(study: Study, settings, table: str) -> float:
+    """The objective map's half-width: ``settings.map_half_width_steps`` design-grid steps."""
     _, _, scale = design_bounds(study, table)
-    r = refine(study, table, starts_of(top, table, settings.starts), settings.tolerance_steps,
-               settings.tolerance_deg2, settings.max_evaluations)
-    half = settings.map_half_width_steps * float(max(scale[0], scale[1]))
-    return r, objective_map(study, table, r.best, half, settings.map_points, include=[r.start])
+    return settings.map_half_width_steps * float(max(scale[0], scale[1]))
+
+
+def _pieces(items: list, count: int) -> list[list]:
+    """``items`` in at most ``count`` consecutive pieces of nearly equal length."""
+    bounds = np.linspace(0, len(items), min(count, len(items)) + 1).round().astype(int)
+    return [items[a:b] for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
 
 
 def run_convergence(study: Study, settings, sweep_table):

@@ -16,7 +16,7 @@ rule refine_designs:
         "logs/refine_designs.log",
     benchmark:
         "logs/benchmarks/refine_designs.tsv"
-    threads: 1  # two (Tables II and III side by side) saved no time: Table III is most of it
+    threads: 2  # every start of both tables, then the maps' meshes, shared by two workers
     resources:
         runtime=30,
     conda:
