@@ -50,7 +50,8 @@ def _same_file(a: Path, b: Path) -> bool:
 
 #: The kinds of file psr writes, told apart by their first bytes (:func:`written_kind`).
 KIND_NAMES = {"profile": "a profile", "steps": "a steps file", "gcode": "a G-code file",
-              "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a safety report"}
+              "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a safety report",
+              "mjcf": "a MuJoCo model (MJCF)"}
 #: The format line, counted only within the leading header block, where psr writes it:
 #: a notes file quoting it on its second line is not psr's.
 _FORMAT_LINE = {"profile": (b"#", re.compile(rb'# *format: *"?psr-profile/')),
@@ -61,7 +62,8 @@ _REPORT = re.compile(rb'\A(PASS|FAIL)  [a-z]')
 #: a comment, plotting.JPEG_MARK / GIF_MARK): any other image is the user's.
 _FIGURE_MARK = (re.compile(rb"\A\x89PNG\r\n\x1a\n.*?tEXtSoftware\x00Matplotlib", re.S),
                 re.compile(rb"\AGIF8[79]a.*?\x21\xfe.Matplotlib", re.S),
-                re.compile(rb"\A\xff\xd8\xff.*?\xff\xfe..Matplotlib", re.S))
+                re.compile(rb"\A\xff\xd8\xff.*?\xff\xfe..Matplotlib", re.S),
+                re.compile(rb"\AGIF8[79]a.*?\x21\xfe.psr twin", re.S))  # the twin's clip (psr.twin.simulate)
 _PDF_MARK = re.compile(rb"/Producer \(Matplotlib")  # in the info dictionary, near the end
 _SVG_MARK = re.compile(rb"<dc:title>Matplotlib v|Created with [Mm]atplotlib")
 _TAIL = 1 << 20  # a PDF's info dictionary precedes its xref table (20 bytes an object)
@@ -97,6 +99,8 @@ def _kind_of_fd(fd: int) -> str | None:
         return "figure"
     if head.lstrip().startswith((b"<?xml", b"<svg")) and b"<svg" in head:
         return "figure" if _SVG_MARK.search(head) else None
+    if head.startswith(b"<!-- format: psr-mjcf/"):  # psr.twin.mjcf's first line
+        return "mjcf"
     if head.startswith(GCODE_TITLE.encode() + b"\n"):
         return "gcode"
     for kind, (prefix, line) in _FORMAT_LINE.items():

@@ -7,7 +7,8 @@ with status 1, a usage error (an unknown or abbreviated option, an option value 
 its range) with 2, an interrupt with 130 (SIGTERM 143); anything unexpected exits 1 with
 a line that names it and ``--debug`` prints the traceback too. Bare ``psr`` prints the
 command list on stderr and exits 2. ``check``, ``replay`` and ``forces`` exit 1 when the
-motion is unsafe or the motors too weak.
+motion is unsafe or the motors too weak; ``simulate`` when the twin loses steps or its
+bodies touch (``mjcf`` and ``simulate`` need MuJoCo: the ``sim`` extra).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import forces, kinematics, motion, size
+from . import forces, kinematics, motion, size, twin
 from .options import Formatter, Parser, UsageError
 from .output import JSON_COMMANDS, PLOT_FORMATS, printed_json, target_kinds
 from .rigs import WORKFLOW_TABLE, cached_table_path, inputs
@@ -62,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="no progress bar (one is drawn only when stderr is a terminal)")
     sub = parser.add_subparsers(dest="command", required=True, title="commands",
                                 help="'psr COMMAND --help' for its options")
-    for module in (kinematics, motion, forces, size):
+    for module in (kinematics, motion, forces, size, twin):
         module.add_parsers(sub)
     # --debug after the command too (python -m psr forward ... --debug)
     for cmd in _commands(parser):
@@ -88,7 +89,7 @@ def _describe(err: BaseException) -> str:
 def _command(argv) -> str:
     """The command named on a command line (for messages before parsing succeeds)."""
     names = ("forward", "workspace", "inverse", "profile", "export", "check", "replay", "forces", "compare-imu",
-             "size")
+             "size", "mjcf", "simulate")
     for word in argv:
         if word in names:
             return word
@@ -115,7 +116,7 @@ def _vet_outputs(args) -> None:
     from .. import files
 
     command = args.command
-    for name in ("out", "plot"):  # before any work: no output may replace an input
+    for name in ("out", "plot", "video"):  # before any work: no output may replace an input
         if getattr(args, name, None) == "":  # '--plot ""' wrote nothing and exited 0
             raise UsageError(f"argument --{name}: an empty file name")
         if name == "out" and command == "size":

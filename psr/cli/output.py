@@ -9,7 +9,7 @@ from ..quoting import json_safe
 
 #: The commands whose --json promises one JSON object on stdout, a refusal included
 #: (docs/export.md): ``{"ok": false, "error": ...}`` when they print none of their own.
-JSON_COMMANDS = ("check", "export", "replay", "forces")
+JSON_COMMANDS = ("check", "export", "replay", "forces", "simulate")
 _printed_json = []  # the objects the commands printed: a refusal after a report prints no second
 
 
@@ -25,7 +25,8 @@ def printed_json() -> int:
 
 
 #: The kinds of file (psr.files.KIND_NAMES) each command's outputs may replace unasked.
-OUTPUT_KINDS = {("profile", "out"): ("profile",), ("export", "out"): ("steps", "gcode"), "plot": ("figure",)}
+OUTPUT_KINDS = {("profile", "out"): ("profile",), ("export", "out"): ("steps", "gcode"), ("mjcf", "out"): ("mjcf",),
+                "plot": ("figure",), "video": ("figure",)}
 PLOT_FORMATS = ("png", "pdf", "svg", "jpg", "jpeg")
 
 

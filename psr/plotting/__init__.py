@@ -11,6 +11,7 @@ computes and imports nothing from the config layer or the front ends. By topic:
 - :mod:`psr.plotting.motion`: profiles, boat motion, replay, the IMU comparison, the rig
   at a pose and its animation;
 - :mod:`psr.plotting.forces`: forces and torques, static force maps, a sized rig;
+- :mod:`psr.plotting.twin`: a motion file's run in the MuJoCo twin (psr.twin);
 - :mod:`psr.plotting.explorer`: the design explorer's page (reports/explorer.html);
 - :mod:`psr.plotting.common`: what they share; every figure is written by
   :func:`psr.plotting.common.save_figure`.
@@ -25,12 +26,13 @@ from .motion import (MAX_GIF_FRAMES, animate_rig, frame_plan, plot_boat_profile,
                      plot_replay, plot_rig)
 from .study import (plot_convergence, plot_optimal_workspaces, plot_optimum, plot_polygon_sensitivity,
                     plot_study_area, plot_study_force)
+from .twin import plot_simulation
 from .workspace import (plot_coupling, plot_interpolation_error, plot_validation_path,
                         plot_workspace_with_slider_curves, slider_curves)
 
 __all__ = ["EXPLORER_DIV", "GIF_MARK", "JPEG_MARK", "MAX_GIF_FRAMES", "animate_rig", "explorer_figure", "explorer_html",
            "frame_plan", "plot_boat_profile", "plot_convergence", "plot_coupling", "plot_force_maps", "plot_forces",
            "plot_imu_comparison", "plot_interpolation_error", "plot_optimal_workspaces", "plot_optimum",
-           "plot_polygon_sensitivity", "plot_profile", "plot_replay", "plot_rig", "plot_sizing", "plot_study_area",
+           "plot_polygon_sensitivity", "plot_profile", "plot_replay", "plot_rig", "plot_simulation", "plot_sizing", "plot_study_area",
            "plot_study_force", "plot_validation_path", "plot_workspace_with_slider_curves", "slider_curves",
            "write_explorer"]

@@ -152,7 +152,7 @@ def mjcf_text(rig: Rig) -> str:
            '    <light pos="0 0 4" dir="0 0 -1" directional="true"/>',
            f'    <geom name="floor" type="plane" pos="0 0 {_f(base - 0.05)}" size="2 2 0.1" material="grid" '
            'contype="0" conaffinity="0"/>',
-           f'    <camera name="side" pos="{_f([2.2 * rig.r_m * 4, -2.2 * rig.r_m * 4, g.center[2] + 1.0])}" '
+           f'    <camera name="side" pos="{_f([3 * d.r, -3 * d.r, g.center[2] + 2 * d.r])}" '
            'mode="targetbody" target="platform"/>']
     behind = d.r + RAIL_OFFSET_M
     for i in range(3):  # the frame: rings of beams joining the rails' ends
