@@ -43,8 +43,9 @@ def add_parsers(sub) -> None:
 
 def run_mjcf(args) -> int:
     """``psr mjcf``: the configured rig's MJCF, written once MuJoCo has compiled it."""
-    from ..twin import mjcf
+    from ..twin import mjcf, mujoco_module
 
+    mujoco_module()  # before any work: without MuJoCo, the install hint
     rig = rigs.load_rig(args)
     mjcf.write_mjcf(rig, args.out, inputs=rigs.inputs(args))
     d = rig.design
@@ -57,8 +58,9 @@ def run_mjcf(args) -> int:
 def run_simulate(args) -> int:
     """``psr simulate``: the file run in the twin; exit 1 at lost steps or bodies touching."""
     from .. import motion
-    from ..twin import simulate
+    from ..twin import mujoco_module, simulate
 
+    mujoco_module()
     if args.video and args.video.lower().rsplit(".", 1)[-1] not in ("gif", "mp4"):
         from .options import UsageError
 
