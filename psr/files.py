@@ -49,14 +49,14 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 #: The kinds of file psr writes, told apart by their first bytes (:func:`written_kind`).
-KIND_NAMES = {"profile": "a profile", "steps": "a steps file", "gcode": "a G-code file",
-              "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a safety report",
-              "mjcf": "a MuJoCo model (MJCF)"}
+KIND_NAMES = {"profile": "a profile", "steps": "a steps file", "gcode": "a G-code file", "mjcf": "a MuJoCo model (MJCF)",
+              "figure": "a figure (PNG, GIF, PDF, SVG, JPEG)", "report": "a safety report"}
 #: The format line, counted only within the leading header block, where psr writes it:
 #: a notes file quoting it on its second line is not psr's.
 _FORMAT_LINE = {"profile": (b"#", re.compile(rb'# *format: *"?psr-profile/')),
                 "steps": (b"#", re.compile(rb'# *format: *"?psr-steps/')),
-                "gcode": (b";", re.compile(rb'; *format: *"?psr-gcode/'))}
+                "gcode": (b";", re.compile(rb'; *format: *"?psr-gcode/')),
+                "mjcf": (b"<!--", re.compile(rb'<!-- format: psr-mjcf/'))}  # psr.twin.mjcf's first line
 _REPORT = re.compile(rb'\A(PASS|FAIL)  [a-z]')
 #: A figure is psr's only with matplotlib's producer mark (psr's JPEG and GIF carry it as
 #: a comment, plotting.JPEG_MARK / GIF_MARK): any other image is the user's.
@@ -99,8 +99,6 @@ def _kind_of_fd(fd: int) -> str | None:
         return "figure"
     if head.lstrip().startswith((b"<?xml", b"<svg")) and b"<svg" in head:
         return "figure" if _SVG_MARK.search(head) else None
-    if head.startswith(b"<!-- format: psr-mjcf/"):  # psr.twin.mjcf's first line
-        return "mjcf"
     if head.startswith(GCODE_TITLE.encode() + b"\n"):
         return "gcode"
     for kind, (prefix, line) in _FORMAT_LINE.items():

@@ -66,8 +66,8 @@ EXAMPLES = help_examples() + readme_examples()
 #: The options whose value is a file the command reads; the positional arguments of
 #: these commands are files it reads too.
 READS = {"--profile", "--imu", "--motors", "--config", "--top6"}
-WRITES = {"--out", "--plot"}
-READS_POSITIONAL = {"export", "check", "replay", "forces", "import"}
+WRITES = {"--out", "--plot", "--video"}
+READS_POSITIONAL = {"export", "check", "replay", "forces", "import", "simulate"}
 
 
 def files_of(example: str) -> tuple[list[str], list[str]]:

@@ -11,7 +11,7 @@ from psr import cli
 
 COMMANDS = [("forward",), ("workspace",), ("inverse",), ("profile",), ("profile", "validation"),
             ("profile", "boat"), ("profile", "import"), ("export",), ("check",), ("replay",), ("forces",),
-            ("size",), ("compare-imu",)]
+            ("size",), ("compare-imu",), ("mjcf",), ("simulate",)]
 
 
 def _subparser(path):

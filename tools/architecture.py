@@ -32,6 +32,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("motion", ("profile", "motion", "lookup", "inverse", "safety", "motionfile", "motionfile.*", "export", "imu")),
     ("study", ("study", "refine", "extrapolation", "explorer")),
     ("config", ("config", "config.*")),
+    ("twin", ("twin", "twin.*")),
     ("presentation", ("plotting", "plotting.*")),
     ("front ends", ("sizing", "sizing.*", "cli", "cli.*", "summary", "joblog", "_entry", "__main__", "__init__")),
 )

@@ -16,8 +16,9 @@ from .output import print_json
 
 def add_parsers(sub) -> None:
     """The subcommands mjcf and simulate, in that order."""
-    p = add_command(sub, "mjcf", "write the MuJoCo model (MJCF) of the configured rig",
-                    "psr mjcf --out rig.xml", "python -m mujoco.viewer --mjcf rig.xml")
+    p = add_command(sub, "mjcf", "write the MuJoCo model (MJCF) of the configured rig (view it: python -m "
+                    "mujoco.viewer --mjcf rig.xml)", "psr mjcf --out rig.xml",
+                    "psr mjcf --config config.yaml --out rig.xml --force")
     p.add_argument("--out", required=True, help="the MJCF file to write (an existing file psr did not write is "
                                                 "refused: see --force)")
     p.add_argument("--force", action="store_true", help=FORCE_HELP)
