@@ -15,7 +15,7 @@ $(VENV)/.installed: pyproject.toml
 	@echo "setting up $(VENV) (about a minute the first time)"
 	@$(PYTHON) -m venv $(VENV)
 	@$(BIN)/python -m pip install --upgrade pip > $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
-	@$(BIN)/python -m pip install -e '.[test]' >> $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
+	@$(BIN)/python -m pip install -e '.[test,sim]' >> $(VENV)/install.log 2>&1 || (cat $(VENV)/install.log; exit 1)
 	@echo "installed psr and its dependencies (log: $(VENV)/install.log)"
 	@touch $@
 

@@ -41,6 +41,7 @@ include: "workflow/rules/figures.smk"
 include: "workflow/rules/path.smk"
 include: "workflow/rules/motion.smk"
 include: "workflow/rules/forces.smk"
+include: "workflow/rules/twin.smk"
 include: "workflow/rules/sizing.smk"
 include: "workflow/rules/refine.smk"
 
@@ -69,6 +70,8 @@ rule all:
         export_targets(),
         animation_targets(),
         forces_targets(),
+        simulation_targets(),
+        twin_clip_targets(),  # none where MuJoCo cannot render offscreen
         study_force_targets(),
         "reports/figures/force_maps.png",
         sizing_targets(),  # none unless config.yaml has a sizing: section

@@ -42,7 +42,8 @@ def test_tiny_study_runs(tiny):
         assert (tiny / "reports" / "figures" / fig).stat().st_size > 1000
     assert all((tiny / "logs" / "sweep_designs" / f"l_{l}.log").exists() for l in ("0.9", "0.95", "1"))
     for name in ("validation", "boat"):
-        for suffix in ("profile.csv", "steps.csv", "gcode", "safety.txt", "replay.png", "gif", "forces.png"):
+        for suffix in ("profile.csv", "steps.csv", "gcode", "safety.txt", "replay.png", "gif", "forces.png",
+                       "sim.json", "sim.png"):
             assert (tiny / "reports" / "motion" / f"{name}.{suffix}").exists()
         assert (tiny / "reports" / "motion" / f"{name}.png").stat().st_size > 1000
         forces = pd.read_csv(tiny / "reports" / "motion" / f"{name}.forces.csv")
@@ -65,6 +66,15 @@ def test_tiny_study_runs(tiny):
     assert best.area_deg2 == pytest.approx(ws.workspace_areas(s, ws.Constraints(), polygon)[1], rel=1e-9)  # %.10g
 
 
+def _twin_renders() -> bool:
+    """common.smk's probe: MuJoCo renders offscreen in a child process."""
+    import os
+
+    probe = "import mujoco; mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'), 8, 8)"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    return subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, timeout=60).returncode == 0
+
+
 def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     assert planned_jobs(tiny, "--configfile", "tiny.yaml") == {}
     changed = dict(TINY, ranking={"top": 3})
@@ -76,8 +86,10 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     # Eq. 16 bounds the rig's workspace too: the lookup table and its accuracy follow.
     # Snakemake merges a --configfile's mappings into config.yaml's: the default
     # boat_state4 profile stays beside TINY's two.
+    # the twin's clips of the two boat files where MuJoCo renders offscreen (common.smk)
+    clips = {"render_twin_clip": 2} if _twin_renders() else {}
     rig_jobs = {"build_lookup_table": 1, "plot_interpolation_error": 1, "make_profile": 3, "export_motion": 3,
-                "animate_motion": 3, "compute_forces": 3}
+                "animate_motion": 3, "compute_forces": 3, "simulate_motion": 3, **clips}
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
                                                                "plot_study": 1, "plot_force_maps": 1,
                                                                "design_explorer": 1, **rig_jobs, **REFINE_JOBS}
@@ -96,7 +108,9 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     changed = dict(TINY, profiles=dict(TINY["profiles"], boat=dict(TINY["profiles"]["boat"], seed=2)))
     (tiny / "seed.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "seed.yaml") == {"make_profile": 1, "export_motion": 1,
-                                                                "animate_motion": 1, "compute_forces": 1}
+                                                                "animate_motion": 1, "compute_forces": 1,
+                                                                "simulate_motion": 1,
+                                                                **({"render_twin_clip": 1} if clips else {})}
 
 
 def test_bad_config_fails_before_any_job(tmp_path):

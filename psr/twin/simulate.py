@@ -94,9 +94,9 @@ def _names(model, mujoco):
 class _Video:
     """Frames of the run, offscreen; a GIF (Pillow) or an MP4 (ffmpeg)."""
 
-    def __init__(self, model, path, mujoco, ticks: int):
+    def __init__(self, model, path, mujoco, ticks: int, every: int = 1):
         self.path, self.frames, self.note = path, [], None
-        self.stride = max(1, math.ceil(ticks / VIDEO_MAX_FRAMES))
+        self.stride = max(1, every, math.ceil(ticks / VIDEO_MAX_FRAMES))
         self.renderer = None
         suffix = str(path).lower().rsplit(".", 1)[-1]
         if suffix == "mp4":
@@ -154,7 +154,7 @@ def _mp4(frames, fps: float) -> bytes:
         return out.read_bytes()
 
 
-def run_positions(rig: Rig, pos_steps, video=None) -> Run:
+def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = None) -> Run:
     """Run positions (N, 3), steps from home at each tick, in the twin of ``rig``.
 
     Parameters
@@ -167,6 +167,8 @@ def run_positions(rig: Rig, pos_steps, video=None) -> Run:
     video : path, optional
         A .gif or .mp4 of the run, rendered offscreen; where that cannot be done,
         ``Run.video_note`` says why and nothing is written.
+    video_fps : float, optional
+        Frames per second of the video (default: one a tick, at most 600 frames).
     """
     mujoco = mujoco_module()
     g = Layout(rig)
@@ -201,7 +203,8 @@ def run_positions(rig: Rig, pos_steps, video=None) -> Run:
     rest = np.zeros(3)
     for _ in range(int(round(SETTLE_S * rig.tick_hz)) * substeps):
         step(commanded[0], rest)
-    vid = _Video(model, video, mujoco, n_ticks) if video else None
+    every = max(1, int(round(rig.tick_hz / video_fps))) if video_fps else 1
+    vid = _Video(model, video, mujoco, n_ticks, every) if video else None
     heights = np.empty((n_ticks, 3))
     accel = np.empty((n_ticks, 3))
     corners = np.empty((n_ticks, 3, 3))

@@ -201,3 +201,31 @@ def run_outputs():
         return [str(f) for job in workflow.dag.jobs for f in job.output]
     except Exception:  # noqa: BLE001 - Snakemake's internals differ between versions
         return None
+
+
+#: Seconds of a boat file the twin's clip shows (render_twin_clip).
+TWIN_CLIP_S = 20
+
+
+def simulation_targets():
+    return expand("reports/motion/{name}.sim.{ext}", name=profile_names(), ext=("json", "png"))
+
+
+def twin_rendering():
+    """Whether MuJoCo renders offscreen here (a child process tries): the clip is made
+    only where it does, so the workflow never fails for lack of OpenGL."""
+    import os
+    import subprocess
+    import sys
+
+    probe = "import mujoco; mujoco.Renderer(mujoco.MjModel.from_xml_string('<mujoco/>'), 8, 8)"
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    try:
+        return subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True, timeout=60).returncode == 0
+    except (OSError, subprocess.SubprocessError):
+        return False
+
+
+def twin_clip_targets():
+    boats = [n for n, spec in config["profiles"].items() if spec["generator"] == "boat"]
+    return expand("reports/motion/{name}.twin.gif", name=boats) if boats and twin_rendering() else []
