@@ -236,3 +236,19 @@ def test_without_mujoco_the_commands_say_what_to_install(boat, tmp_path, monkeyp
     assert err == [f"psr mjcf: MuJoCo is not installed: {INSTALL_HINT}",
                    f"psr simulate: MuJoCo is not installed: {INSTALL_HINT}"]
     assert not (tmp_path / "rig.xml").exists()
+
+
+@needs_mujoco
+def test_a_payload_wider_than_the_platform_touches_the_arms(boat, capsys):
+    """A uniform 0.5 x 0.5 x 0.2 m box of 15 kg (its moments): corners 2 and 3 of the
+    0.46 m platform lie inside its footprint, so arms 2 and 3 run into it."""
+    m, a, b, c = 15.0, 0.5, 0.5, 0.2
+    inertia = [m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12]
+    wide = _config_with(boat, masses={"payload_inertia_kgm2": inertia})
+    capsys.readouterr()
+    assert main(["simulate", str(boat["steps"]), "--config", wide, "--json"]) == 1
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["safe"] is False and out["contacts"]
+    assert {tuple(sorted(c["bodies"])) for c in out["contacts"]} <= {("arm_2", "payload"), ("arm_3", "payload")}
+    assert "touches" in captured.err and "tick 1 " in captured.err

@@ -136,7 +136,12 @@ def mjcf_text(rig: Rig) -> str:
            f"d {d.d:g} m, gamma {d.gamma_deg:g} deg (docs/twin.md) -->",
            '<mujoco model="psr-rig">',
            '  <compiler angle="radian" autolimits="true"/>',
-           f'  <option timestep="{_f(g.timestep_s)}" integrator="implicitfast" gravity="0 0 {_f(-m.gravity_mps2)}"/>',
+           # filterparent off: the payload is welded to the platform, the arms' parent, and
+           # MuJoCo's parent filter would hide every payload-arm contact; the pairs that
+           # touch by construction are excluded one by one instead (<contact> below)
+           f'  <option timestep="{_f(g.timestep_s)}" integrator="implicitfast" gravity="0 0 {_f(-m.gravity_mps2)}">',
+           '    <flag filterparent="disable"/>',
+           '  </option>',
            '  <visual><global offwidth="640" offheight="480"/></visual>',
            "  <asset>",
            '    <texture name="grid" type="2d" builtin="checker" rgb1="0.25 0.3 0.35" rgb2="0.2 0.25 0.3" '
@@ -200,8 +205,9 @@ def mjcf_text(rig: Rig) -> str:
                 f'fromto="{_f([*(ARM_END_GAP_M * u), *(arm - ARM_END_GAP_M * u)])}" rgba="0.7 0.7 0.7 1"/>',
                 "      </body>"]
     out += ["    </body>", "  </worldbody>", "  <contact>"]
-    for i in range(3):  # parts that touch by construction: the ball joint's, the carriage on its rail
+    for i in range(3):  # parts that touch by construction: the ball joint's, the hinge's, the carriage on its rail
         out.append(f'    <exclude body1="arm_{i + 1}" body2="slider_{i + 1}"/>')
+        out.append(f'    <exclude body1="arm_{i + 1}" body2="platform"/>')
         out.append(f'    <exclude body1="rail_{i + 1}" body2="slider_{i + 1}"/>')
     out += ["  </contact>", "  <equality>"]
     for i in range(3):  # the ball joints: the arm's end held at the slider's joint centre
