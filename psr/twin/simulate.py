@@ -163,7 +163,7 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
         With masses and motors (the config's).
     pos_steps : array_like (N, 3)
         The commanded position of each slider at each tick, steps from home (a motion
-        file's ``MotionFile.pos``); tick 0 is where the twin starts and settles.
+        file's ``MotionFile.pos``); tick 0, home (step 0), is where the twin starts and settles.
     video : path, optional
         A .gif or .mp4 of the run, rendered offscreen; where that cannot be done,
         ``Run.video_note`` says why and nothing is written.
@@ -175,6 +175,10 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     model = build_model(rig)
     data = mujoco.MjData(model)
     pos = np.asarray(pos_steps, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 3 or not len(pos) or np.any(pos[0] != 0):
+        # the model is built at home: a run that starts elsewhere would start torn apart
+        raise ValueError("the twin runs positions (N, 3) from home: tick 0 at step 0 on every slider, as in a "
+                         "motion file")
     n_ticks = len(pos)
     commanded = rig.home_height_m + pos * g.step_m
     substeps = max(1, math.ceil(1.0 / (rig.tick_hz * model.opt.timestep)))
