@@ -252,3 +252,15 @@ def test_a_payload_wider_than_the_platform_touches_the_arms(boat, capsys):
     assert out["safe"] is False and out["contacts"]
     assert {tuple(sorted(c["bodies"])) for c in out["contacts"]} <= {("arm_2", "payload"), ("arm_3", "payload")}
     assert "touches" in captured.err and "tick 1 " in captured.err
+
+
+@needs_mujoco
+def test_a_refusal_is_one_json_object_and_one_line(boat, tmp_path, capsys):
+    bad = tmp_path / "bad.steps.csv"
+    bad.write_text(boat["steps"].read_text().replace("\n1,", "\n1,x", 1))
+    capsys.readouterr()
+    assert main(["simulate", str(bad), "--config", str(boat["cfg"]), "--json"]) == 1
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["ok"] is False
+    assert len(captured.err.strip().splitlines()) == 1 and captured.err.startswith(f"psr simulate: {bad}")
+    assert main(["simulate", str(boat["steps"]), "--config", str(boat["cfg"]), "--video", str(tmp_path / "v.avi")]) == 2
