@@ -154,6 +154,16 @@ def _mp4(frames, fps: float) -> bytes:
         return out.read_bytes()
 
 
+def _from_home(pos_steps) -> np.ndarray:
+    """``pos_steps`` as floats (N, 3), refused unless tick 0 is home on every slider."""
+    pos = np.asarray(pos_steps, dtype=float)
+    if pos.ndim != 2 or pos.shape[1] != 3 or not len(pos) or np.any(pos[0] != 0):
+        # the model is built at home: a run that starts elsewhere would start torn apart
+        raise ValueError("the twin runs positions (N, 3) from home: tick 0 at step 0 on every slider, as in a "
+                         "motion file")
+    return pos
+
+
 def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = None) -> Run:
     """Run positions (N, 3), steps from home at each tick, in the twin of ``rig``.
 
@@ -174,11 +184,7 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     g = Layout(rig)
     model = build_model(rig)
     data = mujoco.MjData(model)
-    pos = np.asarray(pos_steps, dtype=float)
-    if pos.ndim != 2 or pos.shape[1] != 3 or not len(pos) or np.any(pos[0] != 0):
-        # the model is built at home: a run that starts elsewhere would start torn apart
-        raise ValueError("the twin runs positions (N, 3) from home: tick 0 at step 0 on every slider, as in a "
-                         "motion file")
+    pos = _from_home(pos_steps)
     n_ticks = len(pos)
     commanded = rig.home_height_m + pos * g.step_m
     substeps = max(1, math.ceil(1.0 / (rig.tick_hz * model.opt.timestep)))
