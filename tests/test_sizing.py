@@ -603,3 +603,107 @@ def test_size_refuses_a_catalogue_that_injects_a_section(tmp_path, capsys, monke
     assert status == 1 and len(err) == 1, err
     assert "evil.yaml: motors[3].name: U+000A (a control character)" in err[0]
     assert not (tmp_path / "out").exists()
+
+
+# -- a sea state, not one sample of it (issue 26.5) ----------------------------------------
+
+#: 20 s of sea state 3 on 32 x 32 modes (the recorded sea): a realisation in hundredths of
+#: a second, and its maxima vary from seed to seed as a 120 s record's do.
+TINY_SEA = {"sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}
+
+
+@pytest.fixture(scope="module")
+def sea_sized(tmp_path_factory):
+    """The tiny sea sized to one realisation (seed 1, as before) and to the default set of
+    realisations, each written out."""
+    base = psr_config.load(ROOT / "config.yaml")
+    out = {}
+    for name, extra in (("one", {"seeds": 1}), ("default", {})):
+        req = sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, **extra}, 10.0, name=name)
+        result = sizing.size(base, req, top6=None, increments=300)
+        assert result.ok, result.failure_line()
+        out[name] = (result, sizing.write_outputs(result, tmp_path_factory.mktemp(name)))
+    return out
+
+
+def _plans_on_written_rig(paths, seeds):
+    """Each seed of the tiny sea planned on the rig of the written config.yaml, as psr
+    check and export plan it: {seed: report}."""
+    cfg = psr_config.load(paths["config"])
+    rig = rig_from_config(cfg, str(paths["config"]))
+    solver = InverseSolver(rig, lookup.build(replace(rig, lookup_increments=300)))
+    return {s: export.plan(solver, motion.boat_profile(tick_hz=rig.tick_hz, **{**TINY_SEA, "seed": s}))[1]
+            for s in seeds}
+
+
+def test_a_rig_sized_to_one_record_misses_the_sea_state(sea_sized):
+    """The attack: sized to seed 1 alone, the rig refuses other realisations of the same
+    sea (as sea state 5 with --seed 7 needed a slider below the sized rail); the held-out
+    check of psr size says so, and names the seeds."""
+    result, paths = sea_sized["one"]
+    seas = result.seas
+    assert [r.seed for r in seas.sized] == [1] and [r.seed for r in seas.held_out] == list(range(2, 12))
+    failing = [r.seed for r in seas.held_out if not r.ok]
+    plans = _plans_on_written_rig(paths, range(2, 12))
+    assert failing == [s for s, rep in plans.items() if not rep.ok] and failing  # the same verdicts, and some fail
+    worst, key, _ = seas.worst_held_out()
+    assert not worst.ok and worst.seed == failing[0]
+    text = paths["report"].read_text()
+    assert f"{len(failing)} of 10 held-out realisations do not fit" in text
+
+
+def test_a_rig_sized_to_the_sea_state_fits_unseen_realisations(sea_sized):
+    """Sized to the default 20 realisations (seeds 1-20), the rig runs every held-out one
+    (seeds 21-30, not sized on), checked again on the written config's rig; each
+    realisation's demand is within the rig and the largest sized demand is what it holds."""
+    result, paths = sea_sized["default"]
+    seas = result.seas
+    assert [r.seed for r in seas.sized] == list(range(1, 21))
+    held = [r.seed for r in seas.held_out]
+    assert held == list(range(21, 31)) and not set(held) & {r.seed for r in seas.sized}
+    plans = _plans_on_written_rig(paths, held)
+    assert all(rep.ok for rep in plans.values()), {s: rep.first_failure() for s, rep in plans.items() if not rep.ok}
+    for r in seas.sized + seas.held_out:
+        assert r.ok and all(0 <= r.in_hand(k) <= 1 for k, _, _ in sizing.QUANTITIES), (r.seed, r.demand)
+    for key, _, _ in sizing.QUANTITIES:
+        stats = seas.statistics(key)
+        assert stats["largest"] == max(r.demand[key][0] for r in seas.sized) <= stats["capacity"]
+        assert stats["mean"] < stats["largest"]
+    assert seas.exceedance == pytest.approx(1 / 21)
+    # one record (seed 1) asks less of the rail than the sea state does
+    one = sea_sized["one"][0]
+    assert one.travel_m < result.travel_m
+    as_json = result.as_json()["sea_state"]
+    assert as_json["holdout"]["fit"] is True and as_json["holdout"]["worst"]["seed"] in held
+    assert "10 held-out realisations (seeds 21-30) all fit" in paths["report"].read_text()
+
+
+def test_one_seed_is_the_sizing_of_one_record(sea_sized, tmp_path):
+    """--seeds 1 sizes to the sea as given, as psr size did before: the same rig as a
+    requirement of that one profile file (no realisations)."""
+    result, _ = sea_sized["one"]
+    base = psr_config.load(ROOT / "config.yaml")
+    p = motion.boat_profile(tick_hz=10.0, **TINY_SEA)
+    path = tmp_path / "seed1.csv"
+    motion.write_profile(p, path)
+    req = sizing.requirement_from_spec({"profiles": [str(path)], "payload_kg": 15}, 10.0, name="file")
+    again = sizing.size(base, req, top6=None, increments=300)
+    assert again.seas is None and again.ok
+    assert (again.r_m, again.travel_m, again.motor, again.pulley_m) == (result.r_m, result.travel_m, result.motor,
+                                                                        result.pulley_m)
+
+
+@pytest.mark.parametrize("extra, expect", [
+    ({"seeds": 0}, "seeds: must be"),
+    ({"seeds": 201}, "seeds: must be"),
+    ({"holdout_seeds": -1}, "holdout_seeds: must be"),
+    ({"seeds": 2.5}, "seeds: must be"),
+])
+def test_bad_seed_counts_are_refused_by_their_key(extra, expect):
+    with pytest.raises(sizing.SizingError, match=expect):
+        sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, **extra}, 10.0)
+
+
+def test_seeds_without_a_sea_are_refused(tmp_path):
+    with pytest.raises(sizing.SizingError, match="seeds: only a sea has realisations"):
+        sizing.requirement_from_spec({"profiles": ["x.csv"], "payload_kg": 15, "seeds": 3}, 10.0)

@@ -305,6 +305,19 @@ def check_sizing(cfg: dict) -> None:
                     raise Invalid(f"{where}.sea.{key}", "a requirement is the sea itself: it is never scaled to fit, "
                                                      "and its generator is the boat's")
             check_boat(sea, tick, f"{where}.sea")
+            from ..motion import BOAT_DEFAULTS
+            from ..validation import node
+
+            rules = node("definitions/sizing_requirement/properties")
+            last = (sea.get("seed", BOAT_DEFAULTS["seed"]) + spec.get("seeds", rules["seeds"]["default"])
+                    + spec.get("holdout_seeds", rules["holdout_seeds"]["default"]) - 1)
+            if last > 4294967295:  # numpy's seeds: the last realisation's must be one too
+                raise Invalid(f"{where}.seeds", f"the realisations run to seed {last}, past 4294967295: give a "
+                                                "smaller sea.seed")
+        else:
+            for key in ("seeds", "holdout_seeds"):
+                if key in spec:
+                    raise Invalid(f"{where}.{key}", "only a sea has realisations: give sea: {sea_state: ...}")
 
 
 def _check_refine(cfg: dict) -> None:

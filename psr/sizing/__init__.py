@@ -44,14 +44,17 @@ from .drive import (DEFAULT_PULLEYS_M, TORQUE_TARGET, config_motor, drive_margin
 from .method import MAX_ATTEMPTS, Decision, Sizing, plan_failure, size
 from .report import (OUTPUT_FILES, config_text, existing_outputs, refuse_existing, report_markdown, summary,
                      write_outputs)
-from .requirement import (DEFAULT_COM_HEIGHT_M, DEFAULT_FOOTPRINT_M, Catalogue, CatalogueMotor, Requirement,
-                          SizingError, check_requirement, read_catalogue, requirement_from_spec)
+from .requirement import (DEFAULT_COM_HEIGHT_M, DEFAULT_FOOTPRINT_M, DEFAULT_HOLDOUT_SEEDS, DEFAULT_SEEDS, Catalogue,
+                          CatalogueMotor, Requirement, SizingError, check_requirement, read_catalogue,
+                          requirement_from_spec)
+from .seas import QUANTITIES, Realisation, SeaState, demands, hold_out
 from .screening import (BUILT_DESIGN, R_MAX_M, R_STEP_M, SCREEN_INCREMENTS, SCREEN_SLACK, TRAVEL_STEP_M, Bounds,
                         Failure, Screen, candidate_designs, margined, platform_edge_for, screen, screen_rates,
                         unit_rig)
 
 __all__ = [
-    "BUILT_DESIGN", "DEFAULT_COM_HEIGHT_M", "DEFAULT_FOOTPRINT_M", "DEFAULT_PULLEYS_M", "MAX_ATTEMPTS", "OUTPUT_FILES",
+    "BUILT_DESIGN", "DEFAULT_COM_HEIGHT_M", "DEFAULT_HOLDOUT_SEEDS", "DEFAULT_SEEDS", "QUANTITIES", "Realisation",
+    "SeaState", "demands", "hold_out", "DEFAULT_FOOTPRINT_M", "DEFAULT_PULLEYS_M", "MAX_ATTEMPTS", "OUTPUT_FILES",
     "R_MAX_M", "R_STEP_M", "SCREEN_INCREMENTS", "SCREEN_SLACK", "TORQUE_TARGET", "TRAVEL_STEP_M",
     "Bounds", "Catalogue", "CatalogueMotor", "Decision", "Failure", "Requirement", "Screen", "Sizing", "SizingError",
     "candidate_designs", "check_requirement", "config_motor", "config_text", "drive_margins", "existing_outputs",

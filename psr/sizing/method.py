@@ -15,6 +15,7 @@ from .. import rig as psr_rig
 from ..safety import commanded_forces, follow
 from .drive import DEFAULT_PULLEYS_M, TORQUE_TARGET, config_motor, drive_margins, pick, rig_section, sized_config
 from .requirement import Catalogue, CatalogueMotor, Requirement, SizingError
+from .seas import Realisation, SeaState, hold_out
 from .screening import (R_STEP_M, SCREEN_INCREMENTS, TRAVEL_STEP_M, Bounds, Failure, Screen, candidate_designs, screen,
                      unit_rig)
 
@@ -57,6 +58,7 @@ class Sizing:
     reports: list = field(default_factory=list)
     forces: list = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    seas: SeaState | None = None  # the sea's realisations, sized to and held out (a sea only)
 
     def failure_line(self) -> str:
         """The one line that says why no rig meets the requirement."""
@@ -76,7 +78,8 @@ class Sizing:
                         "motor": self.motor.name,
                         "min_torque_margin": min(float(np.min(f.margin)) for f in self.forces),
                         "checks": [[{"name": c.name, "ok": c.ok, "summary": c.summary} for c in r.checks]
-                                   for r in self.reports]})
+                                   for r in self.reports],
+                        "sea_state": None if self.seas is None else self.seas.as_json()})
         return out
 
 
@@ -116,7 +119,20 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
     verified = _verify(out, base, best, rail, limits, increments)
     if verified is not None:
         _accept(out, best, rail, verified)
+        if req.sea_seeds:
+            _sea_state(out, verified)
     return out
+
+
+def _sea_state(out: Sizing, v: _Verified) -> None:
+    """Step 7: the sea's realisations the rig was sized to, with what each asks of it, and
+    the held-out ones planned on it (:mod:`psr.sizing.seas`)."""
+    from ..inverse import InverseSolver
+
+    req = out.requirement
+    sized = [Realisation.of(seed, v.rig, traj, rep, forces)
+             for seed, (traj, rep), forces in zip(req.sea_seeds, v.plans, out.forces)]
+    out.seas = SeaState(sized, hold_out(req, InverseSolver(v.rig, v.real), v.rig.tick_hz))
 
 
 def _limits(rig0: dict, req: Requirement) -> dict:
@@ -257,6 +273,7 @@ class _Verified:
     travel: float
     travel_grown: int
     catalogue: Catalogue
+    real: object  # the design's lookup table: the exact inverse's warm start
 
 
 def _verify(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict, increments: int) -> _Verified | None:
@@ -363,7 +380,7 @@ def _plan_until_verified(out: Sizing, base: dict, s: Screen, rail: _Rail, limits
         plans = [export.plan(solver, prof) for prof in req.profiles]
         failing = {c.name for _, rep in plans for c in rep.checks if not c.ok}
         if not failing:
-            return _Verified(cfg, rig, plans, motor, pulley, margin, drives, travel, travel_grown, catalogue)
+            return _Verified(cfg, rig, plans, motor, pulley, margin, drives, travel, travel_grown, catalogue, real)
         if failing == {"rail travel"} and travel_grown < 10:
             travel = round(travel + TRAVEL_STEP_M, 6)
             travel_grown += 1

@@ -24,7 +24,7 @@ def config_text(result: Sizing) -> str:
     req = result.requirement
     d = result.chosen.design
     head = [
-        f"# psr size: a rig for requirement {req.name!r}: " + "; ".join(req.labels),
+        f"# psr size: a rig for requirement {req.name!r}: " + "; ".join(req.sources),
         f"# payload {req.payload_kg:g} kg on a {req.footprint_m[0]:g} x {req.footprint_m[1]:g} m footprint, centre "
         f"of mass {req.com_height_m:g} m up. Sized: r = {result.r_m:.3f} m, l/r = {d.l:g}, d/r = {d.d:g}, "
         f"gamma = {d.gamma_deg:g},",
@@ -50,7 +50,7 @@ def report_markdown(result: Sizing, figure: str | None = "sizing.png") -> str:
 
     req = result.requirement
     lines = [f"# Sizing: {q(req.name)}", "", "## Requirement", ""]
-    lines += [f"- {q(label)}" for label in req.labels]
+    lines += [f"- {q(label)}" for label in req.sources]
     lines += [f"- payload {req.payload_kg:g} kg, footprint {req.footprint_m[0]:g} x {req.footprint_m[1]:g} m, "
               f"centre of mass {req.com_height_m:g} m above the platform",
               f"- rail ceiling: {req.max_rail_m:g} m" if req.max_rail_m else "- rail ceiling: none",
@@ -79,10 +79,18 @@ def report_markdown(result: Sizing, figure: str | None = "sizing.png") -> str:
                   "| motor | pulley (m/turn) | margin | limited by |", "| --- | --- | --- | --- |"]
         for m, p, margin, reason in result.drives:
             lines.append(f"| {q(m.name)} | {p:g} | {'-' if margin is None else f'{margin:.2f}'} | {q(reason)} |")
+    if result.seas is not None:
+        lines += sea_state_markdown(result)
     if result.reports:
         lines += ["", "## Safety checks of the sized rig (psr.export.plan)", ""]
-        for label, rep in zip(req.labels, result.reports):
+        n = len(req.sea_seeds)
+        for k, (label, rep) in enumerate(zip(req.labels, result.reports)):
+            if 0 < k < n:
+                continue  # the sea's further realisations: each passes (above); the first stands for them
             lines += [f"{q(label)}:", "", markdown_code_block(rep.text()), ""]
+        if n > 1:
+            lines += [f"The sea's other {n - 1} realisations (seeds {req.sea_seeds[1]}-{req.sea_seeds[-1]}) pass "
+                      "every check too (the rig is accepted only then).", ""]
     if result.ok and figure:
         lines += ["", f"![the requirement's roll-pitch envelope in the rig's workspace; torque margin]({figure})", ""]
     lines += ["## Notes", ""] + [f"- {q(n)}" for n in result.notes]
@@ -146,16 +154,89 @@ def write_outputs(result: Sizing, out_dir, inputs=(), force: bool = False) -> di
     out.mkdir(parents=True, exist_ok=True)
     for p in paths.values():
         check_target(p, inputs)
-    labels = [plot_text(lab) for lab in result.requirement.labels]
+    envelopes, forces = _figure_series(result)
     # the figure first: it is the one that can still fail (matplotlib), before any text is in place
-    plot_sizing(region, [(lab, p.roll_deg, p.pitch_deg) for lab, p in zip(labels, result.requirement.profiles)],
-                list(zip(labels, result.forces)), paths["figure"],
+    plot_sizing(region, envelopes, forces, paths["figure"],
                 title=plot_text(f"{result.requirement.name}: r = {result.r_m:.3f} m, l/r = {d.l:g}, d/r = {d.d:g}, "
                                 f"gamma = {d.gamma_deg:g}; {result.motor.name} on {result.pulley_m:g} m/turn"))
     atomic_write(paths["config"], text, inputs=inputs)
     atomic_write(paths["report"], report, inputs=inputs)
     atomic_write(paths["json"], as_json, inputs=inputs)
     return paths
+
+
+def _share(x) -> str:
+    return "-" if x is None else f"{100 * x:.1f} %"
+
+
+def sea_state_markdown(result: Sizing) -> list[str]:
+    """The report's sections on the sea's realisations: what the rig was sized to (the
+    rule, the statistics of each quantity) and the margin it keeps on the held-out ones."""
+    from ..quoting import markdown_cell as q
+    from .seas import QUANTITIES
+
+    seas, req = result.seas, result.requirement
+    n = len(seas.sized)
+    seeds = f"seed {req.sea_seeds[0]}" if n == 1 else f"seeds {req.sea_seeds[0]}-{req.sea_seeds[-1]}"
+    lines = ["", f"## The sea state: {n} realisation{'s' if n > 1 else ''} ({seeds})", "",
+             f"The rig runs every one of the {n} realisations of the sea it was sized to ({seeds}, each "
+             f"{req.profiles[0].t_s[-1] - req.profiles[0].t_s[0]:g} s): for each quantity it holds the largest of "
+             f"their {n} maxima. An unseen realisation's maximum exceeds that with probability 1/(N + 1) = "
+             f"{100 * seas.exceedance:.1f} % per quantity (N = {n}, whatever the distribution; at most "
+             f"{100 * min(1.0, 4 * seas.exceedance):.0f} % for any of the four), below "
+             f"{100 * seas.exceedance_90:.1f} % at 90 % confidence; the rig's own margins lower it. "
+             "Measured over the sea's own ticks, the leads from and to home left out.", "",
+             "| quantity | mean of the maxima | sd | standard error of the mean | largest (seed) | the rig's |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for key, _, unit in QUANTITIES:
+        st = seas.statistics(key)
+        lines.append(f"| {key} ({unit}) | {st['mean']:.4g} | {st['sd']:.3g} | {st['standard_error']:.3g} | "
+                     f"{st['largest']:.4g} ({st['largest_seed']}) | {st['capacity']:.4g} |")
+    lines += ["", "Rail travel: a slider's largest distance from the middle of the usable rail (the travel less its "
+              "margin at both ends), against half of it; torque: the largest share of the available torque "
+              "(the curve over the safety factor) required."]
+    held = seas.held_out
+    lines += ["", "## Held-out realisations (not sized to)", ""]
+    if not held:
+        return lines + ["None (holdout_seeds 0)."]
+    hs = f"seeds {held[0].seed}-{held[-1].seed}" if len(held) > 1 else f"seed {held[0].seed}"
+    bad = [r for r in held if not r.ok]
+    worst, key, share = seas.worst_held_out()
+    if bad:
+        lines.append(f"**{len(bad)} of {len(held)} held-out realisations do not fit** ({hs}): the first, seed "
+                     f"{worst.seed}: {q(worst.first_failure)}. Size to more realisations (--seeds) or accept the risk.")
+    else:
+        lines.append(f"{len(held)} held-out realisations ({hs}) all fit: the least in hand is {_share(share)} of the "
+                     f"{key} (seed {worst.seed}).")
+    lines += ["", "Share of the rig's capacity left unused (negative: over it):", "",
+              "| seed | fits | " + " | ".join(k for k, _, _ in QUANTITIES) + " | least |",
+              "| --- | --- | " + " | ".join("---" for _ in QUANTITIES) + " | --- |"]
+    for r in held:
+        k, least = r.least_in_hand()
+        lines.append(f"| {r.seed} | {'yes' if r.ok else 'no'} | "
+                     + " | ".join(_share(r.in_hand(x)) for x, _, _ in QUANTITIES) + f" | {k} {_share(least)} |")
+    return lines
+
+
+def _figure_series(result: Sizing):
+    """The figure's roll-pitch samples and torque margins: each profile's, except that the
+    sea's realisations make one cloud of samples, and their torque margin is shown for the
+    first and for the one of the least margin."""
+    from ..quoting import plot_text
+
+    req = result.requirement
+    n = len(req.sea_seeds)
+    labels = [plot_text(lab) for lab in req.labels]
+    if n <= 1:
+        return ([(lab, p.roll_deg, p.pitch_deg) for lab, p in zip(labels, req.profiles)],
+                list(zip(labels, result.forces)))
+    sea = req.profiles[:n]
+    envelopes = [(plot_text(req.sources[0]), np.concatenate([p.roll_deg for p in sea]),
+                  np.concatenate([p.pitch_deg for p in sea]))]
+    envelopes += [(lab, p.roll_deg, p.pitch_deg) for lab, p in zip(labels[n:], req.profiles[n:])]
+    least = min(range(n), key=lambda k: float(np.min(result.forces[k].margin)))
+    forces = [(labels[k], result.forces[k]) for k in sorted({0, least})]
+    return envelopes, forces + list(zip(labels[n:], result.forces[n:]))
 
 
 def summary(result: Sizing) -> str:
@@ -167,4 +248,15 @@ def summary(result: Sizing) -> str:
     lines = [one_line(f"{d.what:26s} {d.value:22s} [{d.binding}] {d.why}") for d in result.decisions]
     lines.append(f"every safety check passes on {len(result.reports)} profile(s), least torque margin "
                  f"{min(float(np.min(f.margin)) for f in result.forces):.2f}")
+    seas = result.seas
+    if seas is not None and seas.held_out:
+        worst, key, share = seas.worst_held_out()
+        bad = [r.seed for r in seas.held_out if not r.ok]
+        n = len(seas.sized)
+        lines.append(f"sized to {n} realisation(s) of the sea (an unseen one exceeds each quantity with probability "
+                     f"{100 * seas.exceedance:.1f} %); "
+                     + (f"{len(bad)} of {len(seas.held_out)} held-out realisations do NOT fit (seeds "
+                        f"{', '.join(map(str, bad))}): seed {worst.seed}: {worst.first_failure}" if bad else
+                        f"{len(seas.held_out)} held-out realisations all fit, least in hand {_share(share)} of the "
+                        f"{key} (seed {worst.seed})"))
     return "\n".join(lines)

@@ -10,10 +10,15 @@ from pathlib import Path
 
 from .. import config as psr_config
 from ..motion import Profile, ProfileError
-from ..validation import Invalid, finite, schema, schema_error, validator
+from ..validation import Invalid, finite, node, schema, schema_error, validator
 
 DEFAULT_FOOTPRINT_M = (0.2, 0.2)
 DEFAULT_COM_HEIGHT_M = 0.10
+#: Realisations of a sea the rig is sized to (``seeds``), and the further ones it is
+#: checked against (``holdout_seeds``): the schema's defaults, read from it (docs/sizing.md,
+#: "A sea state, not one sample of it").
+DEFAULT_SEEDS = node("definitions/sizing_requirement/properties/seeds")["default"]
+DEFAULT_HOLDOUT_SEEDS = node("definitions/sizing_requirement/properties/holdout_seeds")["default"]
 
 
 class SizingError(ValueError):
@@ -140,6 +145,39 @@ class Requirement:
     balance_counterweights: bool = False
     speed_mps: float | None = None
     acceleration_mps2: float | None = None
+    # the sea's realisations: profiles[:len(sea_seeds)] are the sea at these seeds (the
+    # sizing's), holdout_seeds the further seeds the sized rig is checked against, and
+    # sea_params the boat generator's parameters that make any of them
+    sea_seeds: tuple[int, ...] = ()
+    holdout_seeds: tuple[int, ...] = ()
+    sea_params: dict | None = None
+
+    @property
+    def sources(self) -> list[str]:
+        """What the rig must replicate, one line each: the sea once (with its seeds where
+        there are several), then each profile file."""
+        n = len(self.sea_seeds)
+        if n <= 1:
+            return list(self.labels)
+        first = self.labels[0]
+        sea = first[:first.rindex(", seed ")]
+        return [f"{sea}, seeds {self.sea_seeds[0]}-{self.sea_seeds[-1]} ({n} realisations)", *self.labels[n:]]
+
+    def sea_profile(self, seed: int, tick_hz: float) -> Profile:
+        """The sea of this requirement at another ``seed`` (a held-out realisation)."""
+        from .. import motion
+
+        return motion.boat_profile(tick_hz=tick_hz, **{**self.sea_params, "seed": seed})
+
+
+def sea_seeds(sea: dict, seeds: int, holdout: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """The seeds of the ``seeds`` realisations a rig is sized to (the sea's ``seed``, 1 by
+    default, and the next ones) and of the ``holdout`` realisations after them it is
+    checked against: disjoint, consecutive."""
+    from ..motion import BOAT_DEFAULTS
+
+    first = int(sea.get("seed", BOAT_DEFAULTS["seed"]))
+    return tuple(range(first, first + seeds)), tuple(range(first + seeds, first + seeds + holdout))
 
 
 def check_requirement(spec: dict, tick_hz: float, where: str = "sizing") -> dict:
@@ -171,18 +209,23 @@ def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement",
             raise SizingError(f"{options.get('motors', f'{where}.motors')}: {err}") from None
     profiles, specs, labels = [], [], []
     sea = spec.get("sea")
+    seeds, holdout, params = (), (), None
     if sea is not None:
         params = {k: v for k, v in sea.items() if k not in ("generator", "fit")}
-        try:
-            profiles.append(motion.boat_profile(tick_hz=tick_hz, **params))
-        except (ProfileError, ValueError) as err:
-            raise SizingError(f"{options.get('sea', f'{where}.sea')}: {err}") from None
-        specs.append({"generator": "boat", **params})
-        p = profiles[-1].meta
-        labels.append(f"boat, sea state {p['sea_state']}, Hs {p['significant_height_m']:g} m, "
-                      f"{p['duration_s']:g} s, seed {p['seed']}" if p["sea_state"] is not None else
-                      f"boat, {p['spectrum']} Hs {p['significant_height_m']:g} m, {p['duration_s']:g} s, "
-                      f"seed {p['seed']}")
+        seeds, holdout = sea_seeds(params, spec.get("seeds", DEFAULT_SEEDS),
+                                   spec.get("holdout_seeds", DEFAULT_HOLDOUT_SEEDS))
+        for seed in seeds:  # the first is the sea as given: its seed, or the default's
+            try:
+                profiles.append(motion.boat_profile(tick_hz=tick_hz, **(params if seed == seeds[0] else
+                                                                        {**params, "seed": seed})))
+            except (ProfileError, ValueError) as err:
+                raise SizingError(f"{options.get('sea', f'{where}.sea')}: {err}") from None
+            p = profiles[-1].meta
+            labels.append(f"boat, sea state {p['sea_state']}, Hs {p['significant_height_m']:g} m, "
+                          f"{p['duration_s']:g} s, seed {p['seed']}" if p["sea_state"] is not None else
+                          f"boat, {p['spectrum']} Hs {p['significant_height_m']:g} m, {p['duration_s']:g} s, "
+                          f"seed {p['seed']}")
+        specs.append({"generator": "boat", **params})  # the written config's profile: the sea as given
     for k, source in enumerate(spec.get("profiles", [])):
         path = Path(source) if base_dir is None or Path(source).is_absolute() else Path(base_dir) / source
         try:
@@ -199,5 +242,5 @@ def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement",
         pulleys_m=tuple(map(float, spec["pulleys_m"])) if "pulleys_m" in spec else None,
         counterweight_kg=spec.get("counterweight_kg"),
         balance_counterweights=bool(spec.get("balance_counterweights", False)), speed_mps=spec.get("speed_mps"),
-        acceleration_mps2=spec.get("acceleration_mps2"))
+        acceleration_mps2=spec.get("acceleration_mps2"), sea_seeds=seeds, holdout_seeds=holdout, sea_params=params)
 
