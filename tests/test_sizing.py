@@ -537,7 +537,8 @@ def _size_examples() -> list[tuple[str, str]]:
 
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices["size"]
-    out = [("psr size --help", line.strip()) for line in sub.epilog.splitlines()[1:]]
+    examples = sub.epilog.split("\n\n")[0]  # the examples; a note follows a blank line
+    out = [("psr size --help", line.strip()) for line in examples.splitlines()[1:]]
     for name in ("README.md", "docs/sizing.md"):
         text = (ROOT / name).read_text()
         blocks = re.findall(r"```sh\n(.*?)```", text, re.S)

@@ -16,7 +16,8 @@ SIZE_SEA = ("--sea-state", "--spectrum", "--hs", "--tp", "--wind", "--duration",
 SIZE_OPTIONS = {"payload_kg": "--payload-kg", "payload_footprint_m": "--footprint",
                 "payload_com_height_m": "--com-height", "max_rail_m": "--max-rail-m", "max_rail_r": "--max-rail-r",
                 "motors": "--motors", "pulleys_m": "--pulleys", "counterweight_kg": "--counterweight-kg",
-                "speed_mps": "--speed-mps", "acceleration_mps2": "--acceleration-mps2"}
+                "speed_mps": "--speed-mps", "acceleration_mps2": "--acceleration-mps2", "seeds": "--seeds",
+                "holdout_seeds": "--holdout-seeds"}
 
 
 def add_parsers(sub) -> None:
@@ -27,6 +28,11 @@ def add_parsers(sub) -> None:
                     "psr size --sea-state 5 --payload-kg 40 --footprint 0.4 0.4 --speed-mps 2 --balance-counterweights "
                     "--motors docs/motors.example.yaml --out reports/sizing/ss5_40kg_fast",
                     "psr size --config docs/examples/sizing.yaml --requirement ss5_40kg --out reports/sizing/ss5_40kg")
+    p.epilog += ("\n\nA sea is sized to --seeds N realisations of it (--seed and the next seeds; default 20) and\n"
+                 "checked against --holdout-seeds M more (default 10). The rig runs every one of the N, so an\n"
+                 "unseen realisation exceeds any one of rail travel, speed, acceleration and torque with\n"
+                 "probability 1/(N + 1) (4.8 % at 20); sizing.md gives the margin kept on each held-out one\n"
+                 "(docs/sizing.md, \"A sea state, not one sample of it\").")
     sea_arguments(p, SIZE_SEA, sizing=True)
     p.add_argument("--profile", action="append", help="a profile CSV the rig must run too (repeat for more)")
     p.add_argument("--requirement", help="NAME: the requirement of the config's sizing.NAME (options add to it)")
@@ -48,6 +54,13 @@ def add_parsers(sub) -> None:
     p.add_argument("--speed-mps", type=option(SIZE + "speed_mps"), help="slider speed limit (default: the config's)")
     p.add_argument("--acceleration-mps2", type=option(SIZE + "acceleration_mps2"),
                    help="slider acceleration limit (default: the config's)")
+    p.add_argument("--seeds", type=option(SIZE + "seeds", integer=True), metavar="N",
+                   help="realisations of the sea to size to, at --seed and the next seeds: the rig runs every one, "
+                        "so an unseen realisation exceeds each of rail travel, speed, acceleration and torque with "
+                        "probability 1/(N + 1) (default 20: 4.8 %%; 1: the one record of --seed)")
+    p.add_argument("--holdout-seeds", type=option(SIZE + "holdout_seeds", integer=True), metavar="M",
+                   help="further realisations (the seeds after the sizing's) the sized rig is checked against and "
+                        "sizing.md reports the margin on (default 10; 0: none)")
     p.add_argument("--name", help="the requirement's name, in the written config's profiles (default requirement)")
     p.add_argument("--out", required=True, help="directory for config.yaml, sizing.md, sizing.png, sizing.json "
                                                 "(an existing one is refused: see --force)")
@@ -97,6 +110,10 @@ def size_spec(args, cfg: dict) -> tuple[str, dict]:
     if "sea" not in spec and "profiles" not in spec:
         raise UsageError("argument --sea-state: give the sea to replicate (--sea-state N, or --hs and --tp) "
                          "or --profile FILE")
+    if "sea" not in spec:
+        for key in ("seeds", "holdout_seeds"):
+            if key in spec:
+                raise UsageError(f"argument {SIZE_OPTIONS[key]}: only a sea has realisations: give --sea-state")
     if "sea" in spec:
         check_sea(spec["sea"], cfg["rig"]["tick_hz"], "sea", SIZE_SEA)
     return name, spec

@@ -6,7 +6,7 @@ written config's rig by every safety check; :class:`Sizing` is its result."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -120,11 +120,11 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
     if verified is not None:
         _accept(out, best, rail, verified)
         if req.sea_seeds:
-            _sea_state(out, verified)
+            _sea_state(out, base, verified, increments)
     return out
 
 
-def _sea_state(out: Sizing, v: _Verified) -> None:
+def _sea_state(out: Sizing, base: dict, v: _Verified, increments: int) -> None:
     """Step 7: the sea's realisations the rig was sized to, with what each asks of it, and
     the held-out ones planned on it (:mod:`psr.sizing.seas`)."""
     from ..inverse import InverseSolver
@@ -132,7 +132,12 @@ def _sea_state(out: Sizing, v: _Verified) -> None:
     req = out.requirement
     sized = [Realisation.of(seed, v.rig, traj, rep, forces)
              for seed, (traj, rep), forces in zip(req.sea_seeds, v.plans, out.forces)]
-    out.seas = SeaState(sized, hold_out(req, InverseSolver(v.rig, v.real), v.rig.tick_hz))
+
+    def screened(profile):  # the screen of one held-out realisation, for one out of reach
+        one = replace(req, profiles=[profile], labels=[f"seed {profile.meta.get('seed')}"])
+        return screen(out.chosen.label, out.chosen.design, one, base, increments)
+
+    out.seas = SeaState(sized, hold_out(req, InverseSolver(v.rig, v.real), v.rig.tick_hz, screened))
 
 
 def _limits(rig0: dict, req: Requirement) -> dict:
@@ -320,17 +325,21 @@ def _screen_drives(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict
     req = out.requirement
     m0 = catalogue.motors[0]
     p0 = pulleys[len(pulleys) // 2]
-    cfg = _config(base, s, req, rail, rail.travel, m0, p0, limits)
-    try:
-        rig = rig_from_config(cfg, f"sized rig for {req.name}")
-    except psr_config.ConfigError as err:
-        p0 = next((p for p in pulleys if p != p0), p0)
-        cfg = _config(base, s, req, rail, rail.travel, m0, p0, limits)
+    # the forces hardly depend on the pulley (only through the steps): any the controller
+    # can step serves. The middle one, then the first other one (as before), then the rest
+    # from the coarsest: a high speed limit needs a coarse pulley, which was never tried
+    others = [p for p in pulleys if p != p0]
+    rig, first_err = None, None
+    for p in dict.fromkeys([p0, *others[:1], *sorted(others, reverse=True)]):
+        cfg = _config(base, s, req, rail, rail.travel, m0, p, limits)
         try:
             rig = rig_from_config(cfg, f"sized rig for {req.name}")
-        except psr_config.ConfigError:
-            out.failures.append(Failure("config", str(err)))
-            return None
+            break
+        except psr_config.ConfigError as err:
+            first_err = first_err or err
+    if rig is None:
+        out.failures.append(Failure("config", str(first_err)))
+        return None
     solver = InverseSolver(rig, real)
     trajs = []
     for prof in req.profiles:

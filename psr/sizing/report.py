@@ -214,7 +214,8 @@ def sea_state_markdown(result: Sizing) -> list[str]:
     for r in held:
         k, least = r.least_in_hand()
         lines.append(f"| {r.seed} | {'yes' if r.ok else 'no'} | "
-                     + " | ".join(_share(r.in_hand(x)) for x, _, _ in QUANTITIES) + f" | {k} {_share(least)} |")
+                     + " | ".join(_share(r.in_hand(x)) for x, _, _ in QUANTITIES) + f" | {k} {_share(least)}"
+                     + (" (screen estimate: out of reach)" if r.estimated else "") + " |")
     return lines
 
 

@@ -67,6 +67,7 @@ class Realisation:
     ok: bool
     first_failure: str
     demand: dict | None
+    estimated: bool = False  # out of reach: the screen's estimate (no torque), not the plan's
 
     @classmethod
     def of(cls, seed: int, rig, traj, report, forces=None) -> Realisation:
@@ -77,22 +78,24 @@ class Realisation:
     def in_hand(self, key: str) -> float | None:
         """The share of the rig's capacity this realisation leaves unused, 1 - demand /
         capacity (negative: it asks more than the rig has); None without figures."""
-        if self.demand is None:
+        if self.demand is None or self.demand.get(key) is None:
             return None
         need, have = self.demand[key]
         return 1.0 - need / have
 
     def least_in_hand(self) -> tuple[str, float | None]:
         """The quantity this realisation leaves least of, and that share."""
-        if self.demand is None:
+        known = [k for k, _, _ in QUANTITIES if self.in_hand(k) is not None]
+        if not known:
             return "reachable", None
-        key = min((k for k, _, _ in QUANTITIES), key=self.in_hand)
+        key = min(known, key=self.in_hand)
         return key, self.in_hand(key)
 
     def as_json(self) -> dict:
-        return {"seed": self.seed, "ok": self.ok, "first_failure": self.first_failure,
+        return {"seed": self.seed, "ok": self.ok, "first_failure": self.first_failure, "estimated": self.estimated,
                 "in_hand": {k: self.in_hand(k) for k, _, _ in QUANTITIES},
-                "demand": {k: (self.demand[k][0] if self.demand else None) for k, _, _ in QUANTITIES}}
+                "demand": {k: (self.demand[k][0] if self.demand and self.demand.get(k) else None)
+                           for k, _, _ in QUANTITIES}}
 
 
 @dataclass
@@ -149,13 +152,27 @@ class SeaState:
                             "realisations": [r.as_json() for r in self.held_out]}}
 
 
-def hold_out(req, solver, tick_hz: float) -> list[Realisation]:
+def hold_out(req, solver, tick_hz: float, screen=None) -> list[Realisation]:
     """Each held-out realisation of ``req``'s sea (``req.holdout_seeds``) planned on the
-    sized rig of ``solver`` by :func:`psr.export.plan`, every check, as the sizing's own."""
+    sized rig of ``solver`` by :func:`psr.export.plan`, every check, as the sizing's own.
+    One with a sample out of reach has no trajectory: its rail travel, speed and
+    acceleration are then the sizing's screen's (``screen(profile)``, a
+    :class:`psr.sizing.Screen` of it), marked estimated, its torque unknown."""
     from .. import export
 
+    rig = solver.rig
+    lim = rig.limits
     out = []
     for seed in req.holdout_seeds:
-        traj, report = export.plan(solver, req.sea_profile(seed, tick_hz))
-        out.append(Realisation.of(seed, solver.rig, traj, report))
+        profile = req.sea_profile(seed, tick_hz)
+        traj, report = export.plan(solver, profile)
+        r = Realisation.of(seed, rig, traj, report)
+        if traj is None and screen is not None:
+            s = screen(profile)
+            if s.angles_ok:
+                half = (rig.travel_m[1] - rig.travel_m[0]) / 2 - lim.rail_margin_m
+                r.demand = {"travel": (s.excursion_m(rig.r_m), half), "speed": (s.speed_mps(rig.r_m), lim.speed_mps),
+                            "acceleration": (s.accel_mps2(rig.r_m), lim.acceleration_mps2), "torque": None}
+                r.estimated = True
+        out.append(r)
     return out
