@@ -131,7 +131,7 @@ definitions:
       balance_counterweights: {type: boolean, description: "counterweights that balance the weight at home (a third of payload, platform and arms, plus a carriage), instead of counterweight_kg (default false)"}
       speed_mps: {type: number, exclusiveMinimum: 0, maximum: 100, description: "slider speed limit of the sized rig (default: rig.limits.speed_mps)"}
       acceleration_mps2: {type: number, exclusiveMinimum: 0, maximum: 1000, description: "slider acceleration limit of the sized rig (default: rig.limits.acceleration_mps2)"}
-      seeds: {type: integer, minimum: 1, maximum: 200, default: 20, description: "realisations of the sea the rig is sized to, at seeds seed, seed + 1, ...: the rig runs every one, so an unseen realisation's maximum of each of rail travel, speed, acceleration and torque exceeds them with probability 1/(seeds + 1) (docs/sizing.md; 1: the sea's one record, as before)"}
+      seeds: {type: integer, minimum: 1, maximum: 200, default: 40, description: "realisations of the sea the rig is sized to, at seeds seed, seed + 1, ...: the rig runs every one, so an unseen realisation's maximum of each of rail travel, speed, acceleration and torque exceeds them with probability 1/(seeds + 1) (docs/sizing.md; 1: the sea's one record, as before)"}
       holdout_seeds: {type: integer, minimum: 0, maximum: 200, default: 10, description: "further realisations, at the seeds after the sizing's, the sized rig is checked against (not sized to): sizing.md reports the margin it keeps on each"}
   motor_catalogue:
     description: a motor catalogue for psr size (docs/sizing.md, docs/motors.example.yaml)

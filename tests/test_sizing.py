@@ -306,6 +306,10 @@ def test_the_ranking_gives_the_designs(tmp_path):
     (["--payload-kg", "10", "--sea-state", "4", "--motors", "nope.yaml"], "argument --motors: nope.yaml"),
     (["--payload-kg", "10", "--requirement", "nope"], "argument --requirement: no sizing.nope"),
     (["--payload-kg", "10", "--sea-state", "4", "--name", "../x"], "argument --name"),
+    (["--payload-kg", "10", "--sea-state", "4", "--seeds", "0"], "argument --seeds: must be an integer in [1, 200]"),
+    (["--payload-kg", "10", "--sea-state", "4", "--holdout-seeds", "1.5"], "argument --holdout-seeds: must be"),
+    (["--payload-kg", "10", "--profile", "x.csv", "--seeds", "3"], "argument --seeds: only a sea has realisations"),
+    (["--payload-kg", "10", "--sea-state", "4", "--seed", "4294967290"], "seeds: the realisations run to seed"),
 ])
 def test_size_refuses_bad_options_in_one_line(argv, expect, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -615,11 +619,11 @@ TINY_SEA = {"sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}
 
 @pytest.fixture(scope="module")
 def sea_sized(tmp_path_factory):
-    """The tiny sea sized to one realisation (seed 1, as before) and to the default set of
-    realisations, each written out."""
+    """The tiny sea sized to one realisation (seed 1, as before, 10 held out) and to the
+    default set of realisations (40 held out), each written out."""
     base = psr_config.load(ROOT / "config.yaml")
     out = {}
-    for name, extra in (("one", {"seeds": 1}), ("default", {})):
+    for name, extra in (("one", {"seeds": 1}), ("default", {"holdout_seeds": 40})):
         req = sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, **extra}, 10.0, name=name)
         result = sizing.size(base, req, top6=None, increments=300)
         assert result.ok, result.failure_line()
@@ -654,29 +658,38 @@ def test_a_rig_sized_to_one_record_misses_the_sea_state(sea_sized):
 
 
 def test_a_rig_sized_to_the_sea_state_fits_unseen_realisations(sea_sized):
-    """Sized to the default 20 realisations (seeds 1-20), the rig runs every held-out one
-    (seeds 21-30, not sized on), checked again on the written config's rig; each
-    realisation's demand is within the rig and the largest sized demand is what it holds."""
+    """Sized to the default 40 realisations (seeds 1-40), the rig is checked against 40
+    realisations it was not sized to (seeds 41-80): psr size's verdict on each is the plan's
+    on the written config's rig, every one that fits has its demands within the rig, and
+    no more fail than the rule allows. The rule: an unseen realisation exceeds the largest
+    of N in any of the four quantities with probability at most 4/(N + 1); the count of 40
+    is binomial, above 11 with probability under 0.1 % (sized to seed 1 alone, 5 of 10
+    fail: the test above)."""
+    from scipy.stats import binom
+
     result, paths = sea_sized["default"]
     seas = result.seas
-    assert [r.seed for r in seas.sized] == list(range(1, 21))
+    n = len(seas.sized)
+    assert [r.seed for r in seas.sized] == list(range(1, 41))
     held = [r.seed for r in seas.held_out]
-    assert held == list(range(21, 31)) and not set(held) & {r.seed for r in seas.sized}
+    assert held == list(range(41, 81)) and not set(held) & {r.seed for r in seas.sized}
     plans = _plans_on_written_rig(paths, held)
-    assert all(rep.ok for rep in plans.values()), {s: rep.first_failure() for s, rep in plans.items() if not rep.ok}
-    for r in seas.sized + seas.held_out:
+    assert [r.ok for r in seas.held_out] == [plans[s].ok for s in held]
+    fit = [r for r in seas.held_out if r.ok]
+    assert len(held) - len(fit) <= binom.ppf(0.999, len(held), 4 / (n + 1))
+    for r in seas.sized + fit:
         assert r.ok and all(0 <= r.in_hand(k) <= 1 for k, _, _ in sizing.QUANTITIES), (r.seed, r.demand)
     for key, _, _ in sizing.QUANTITIES:
         stats = seas.statistics(key)
         assert stats["largest"] == max(r.demand[key][0] for r in seas.sized) <= stats["capacity"]
         assert stats["mean"] < stats["largest"]
-    assert seas.exceedance == pytest.approx(1 / 21)
+    assert seas.exceedance == pytest.approx(1 / 41)
     # one record (seed 1) asks less of the rail than the sea state does
     one = sea_sized["one"][0]
     assert one.travel_m < result.travel_m
     as_json = result.as_json()["sea_state"]
-    assert as_json["holdout"]["fit"] is True and as_json["holdout"]["worst"]["seed"] in held
-    assert "10 held-out realisations (seeds 21-30) all fit" in paths["report"].read_text()
+    assert as_json["holdout"]["failing"] == [r.seed for r in seas.held_out if not r.ok]
+    assert as_json["holdout"]["worst"]["seed"] in held
 
 
 def test_one_seed_is_the_sizing_of_one_record(sea_sized, tmp_path):
@@ -708,3 +721,15 @@ def test_bad_seed_counts_are_refused_by_their_key(extra, expect):
 def test_seeds_without_a_sea_are_refused(tmp_path):
     with pytest.raises(sizing.SizingError, match="seeds: only a sea has realisations"):
         sizing.requirement_from_spec({"profiles": ["x.csv"], "payload_kg": 15, "seeds": 3}, 10.0)
+
+
+def test_a_speed_limit_only_a_coarse_pulley_steps_is_sized():
+    """3 m/s is more steps per tick than the controller issues on the middle pulley (0.2 m:
+    2,400) and on the finest; the drive screen took those two only and refused the
+    requirement ("config: ... 2400 steps per tick"), where 0.25 and 0.3 m step it."""
+    base = psr_config.load(ROOT / "config.yaml")
+    req = sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, "speed_mps": 3.0, "seeds": 1,
+                                        "holdout_seeds": 0}, 10.0)
+    result = sizing.size(base, req, top6=None, increments=300)
+    assert result.ok, result.failure_line()
+    assert result.pulley_m >= 0.25 and result.seas.held_out == []

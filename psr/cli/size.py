@@ -28,10 +28,10 @@ def add_parsers(sub) -> None:
                     "psr size --sea-state 5 --payload-kg 40 --footprint 0.4 0.4 --speed-mps 2 --balance-counterweights "
                     "--motors docs/motors.example.yaml --out reports/sizing/ss5_40kg_fast",
                     "psr size --config docs/examples/sizing.yaml --requirement ss5_40kg --out reports/sizing/ss5_40kg")
-    p.epilog += ("\n\nA sea is sized to --seeds N realisations of it (--seed and the next seeds; default 20) and\n"
+    p.epilog += ("\n\nA sea is sized to --seeds N realisations of it (--seed and the next seeds; default 40) and\n"
                  "checked against --holdout-seeds M more (default 10). The rig runs every one of the N, so an\n"
                  "unseen realisation exceeds any one of rail travel, speed, acceleration and torque with\n"
-                 "probability 1/(N + 1) (4.8 % at 20); sizing.md gives the margin kept on each held-out one\n"
+                 "probability 1/(N + 1) (2.4 % at 40); sizing.md gives the margin kept on each held-out one\n"
                  "(docs/sizing.md, \"A sea state, not one sample of it\").")
     sea_arguments(p, SIZE_SEA, sizing=True)
     p.add_argument("--profile", action="append", help="a profile CSV the rig must run too (repeat for more)")
@@ -57,7 +57,7 @@ def add_parsers(sub) -> None:
     p.add_argument("--seeds", type=option(SIZE + "seeds", integer=True), metavar="N",
                    help="realisations of the sea to size to, at --seed and the next seeds: the rig runs every one, "
                         "so an unseen realisation exceeds each of rail travel, speed, acceleration and torque with "
-                        "probability 1/(N + 1) (default 20: 4.8 %%; 1: the one record of --seed)")
+                        "probability 1/(N + 1) (default 40: 2.4 %%; 1: the one record of --seed)")
     p.add_argument("--holdout-seeds", type=option(SIZE + "holdout_seeds", integer=True), metavar="M",
                    help="further realisations (the seeds after the sizing's) the sized rig is checked against and "
                         "sizing.md reports the margin on (default 10; 0: none)")
