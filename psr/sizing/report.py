@@ -178,19 +178,24 @@ def sea_state_markdown(result: Sizing) -> list[str]:
     seas, req = result.seas, result.requirement
     n = len(seas.sized)
     seeds = f"seed {req.sea_seeds[0]}" if n == 1 else f"seeds {req.sea_seeds[0]}-{req.sea_seeds[-1]}"
+    duration = f"{req.profiles[0].t_s[-1] - req.profiles[0].t_s[0]:g} s"
+    sized_to = (f"The rig runs every one of the {n} realisations of the sea it was sized to ({seeds}, each {duration}): "
+                f"for each quantity it holds the largest of their {n} maxima (and of every other check's figure: "
+                "the joint angles too)." if n > 1 else
+                f"The rig runs the one realisation of the sea it was sized to ({seeds}, {duration}; --seeds 1): it "
+                "holds that record's maxima.")
     lines = ["", f"## The sea state: {n} realisation{'s' if n > 1 else ''} ({seeds})", "",
-             f"The rig runs every one of the {n} realisations of the sea it was sized to ({seeds}, each "
-             f"{req.profiles[0].t_s[-1] - req.profiles[0].t_s[0]:g} s): for each quantity it holds the largest of "
-             f"their {n} maxima. An unseen realisation's maximum exceeds that with probability 1/(N + 1) = "
-             f"{100 * seas.exceedance:.1f} % per quantity (N = {n}, whatever the distribution; at most "
-             f"{100 * min(1.0, 4 * seas.exceedance):.0f} % for any of the four), below "
-             f"{100 * seas.exceedance_90:.1f} % at 90 % confidence; the rig's own margins lower it. "
+             f"{sized_to} An unseen realisation's maximum exceeds that with probability 1/(N + 1) = "
+             f"{100 * seas.exceedance:.1f} % per quantity (N = {n}, whatever the distribution: each of N + 1 is the "
+             f"largest with equal chance; at most {100 * min(1.0, 4 * seas.exceedance):.0f} % for any of these four), "
+             f"and below {100 * seas.exceedance_90:.1f} % at 90 % confidence; the rig's own margins lower it. "
              "Measured over the sea's own ticks, the leads from and to home left out.", "",
              "| quantity | mean of the maxima | sd | standard error of the mean | largest (seed) | the rig's |",
              "| --- | --- | --- | --- | --- | --- |"]
     for key, _, unit in QUANTITIES:
         st = seas.statistics(key)
-        lines.append(f"| {key} ({unit}) | {st['mean']:.4g} | {st['sd']:.3g} | {st['standard_error']:.3g} | "
+        spread = f"{st['sd']:.3g} | {st['standard_error']:.3g}" if n > 1 else "- | -"  # none from one record
+        lines.append(f"| {key} ({unit}) | {st['mean']:.4g} | {spread} | "
                      f"{st['largest']:.4g} ({st['largest_seed']}) | {st['capacity']:.4g} |")
     lines += ["", "Rail travel: a slider's largest distance from the middle of the usable rail (the travel less its "
               "margin at both ends), against half of it; torque: the largest share of the available torque "

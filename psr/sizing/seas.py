@@ -10,7 +10,8 @@ maxima that are independent and identically distributed (realisations of one sea
 independent seeds), an unseen realisation's maximum exceeds the largest of ``N`` with
 probability exactly ``1 / (N + 1)`` (an order statistic: each of the ``N + 1`` is the
 largest with equal chance), whatever the distribution; for all four quantities at once the
-chance is at most ``4 / (N + 1)``. The probability itself is uncertain with one set of
+chance is at most ``4 / (N + 1)`` (each other check, the joint angles', is held the same
+way: ``k`` checks, at most ``k / (N + 1)``). The probability itself is uncertain with one set of
 ``N``: it is Beta(1, N) distributed, below ``1 - 0.1 ** (1 / N)`` nine times in ten. The
 rig's margins (rail margin, the screen's 2 % on speed and acceleration, a torque margin of
 1.03, rounding up) only lower it. The held-out realisations (the next seeds) measure it.

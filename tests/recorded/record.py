@@ -18,6 +18,8 @@ The commands (``COMMANDS``, in this order):
 - ``check boat.csv --json``, ``check boat.steps.csv --json``, ``check boat.gcode --json``
 - ``forces boat.csv --json``
 - ``size --sea-state 3 --duration 20 --n 32 --domain 200 --payload-kg 15 --out sizing --json``
+- the same with ``--seeds 1 --out sizing_one``: the sizing of one record, as ``size`` was
+  before its default became 40 realisations (issue 26.5)
 
 Recorded: each command's exit status and stdout (parsed when JSON), and the files
 written: boat.csv, boat.steps.csv and boat.gcode as their header values and columns,
@@ -28,8 +30,9 @@ Left out, as they legitimately vary or only restate the numbers: the temporary
 directory's path (replaced by ``<tmp>``), the motion files' ``sha256`` header line (a
 hash of the bytes: ``check`` of each file verifies it), the PNGs.
 
-Usage: ``PYTHONPATH=$PWD python tests/recorded/record.py [--no-study]`` rewrites
-outputs.json (``--no-study`` keeps its recorded study).
+Usage: ``PYTHONPATH=$PWD python tests/recorded/record.py [--no-study] [--only=NAME,...]``
+rewrites outputs.json (``--no-study`` keeps its recorded study, ``--only`` every command's
+recording but those named).
 """
 
 from __future__ import annotations
@@ -71,6 +74,10 @@ COMMANDS = [
     ("forces", ["forces", "boat.csv", "--json", *TABLE], []),
     ("size", ["size", *SEA, "--payload-kg", "15", "--out", "sizing", "--json"],
      ["sizing/config.yaml", "sizing/sizing.md"]),
+    # the sizing of one record (issue 26.5: the default became 40 realisations): the numbers
+    # of "size" as recorded before it, the held-out realisations and their section added
+    ("size_one_seed", ["size", *SEA, "--payload-kg", "15", "--seeds", "1", "--out", "sizing_one", "--json"],
+     ["sizing_one/config.yaml", "sizing_one/sizing.md"]),
 ]
 
 
@@ -211,8 +218,12 @@ def run_study() -> dict:
 
 def main(argv: list[str]) -> int:
     keep_study = "--no-study" in argv
+    only = next((a.split("=", 1)[1].split(",") for a in argv if a.startswith("--only=")), None)
     with tempfile.TemporaryDirectory(prefix="psr-record-") as tmp:
         outputs = {"cli": produce_cli(Path(tmp))}
+    if only is not None:  # re-record these commands only; every other keeps its recording
+        old = json.loads(OUTPUTS.read_text())["cli"]
+        outputs["cli"] = {name: outputs["cli"][name] if name in only else old[name] for name in outputs["cli"]}
     outputs["study"] = json.loads(OUTPUTS.read_text())["study"] if keep_study else run_study()
     OUTPUTS.write_text(json.dumps(outputs, indent=1) + "\n")
     print(f"wrote {OUTPUTS.relative_to(ROOT)}: {len(outputs['cli'])} commands, "
