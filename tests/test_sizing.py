@@ -173,7 +173,8 @@ def test_a_bad_catalogue_names_the_key(tmp_path, text, expect):
 @pytest.fixture(scope="module")
 def sized(tmp_path_factory):
     base = psr_config.load(ROOT / "config.yaml")
-    spec = {"sea": SEA, "payload_kg": 15, "motors": str(CATALOGUE)}
+    # one record (as these tests were written for): the sea state's realisations have their own tests below
+    spec = {"sea": SEA, "payload_kg": 15, "motors": str(CATALOGUE), "seeds": 1, "holdout_seeds": 0}
     req = sizing.requirement_from_spec(spec, base["rig"]["tick_hz"], name="ss4")
     result = sizing.size(base, req, top6=None, increments=300)
     out = tmp_path_factory.mktemp("sized")
@@ -275,7 +276,7 @@ def test_angles_no_rig_reaches_fail_at_any_scale(tmp_path):
 
 def test_no_motor_strong_enough():
     base = psr_config.load(ROOT / "config.yaml")
-    req = sizing.requirement_from_spec({"sea": SEA, "payload_kg": 150, "counterweight_kg": 0}, 10.0)
+    req = sizing.requirement_from_spec({"sea": SEA, "payload_kg": 150, "counterweight_kg": 0, "seeds": 1}, 10.0)
     out = sizing.size(base, req, top6=None, increments=300)
     assert not out.ok and out.failures[0].constraint == "torque"
     assert "short by" in out.failures[0].text and "least margin of 0." in out.failures[0].text
@@ -323,7 +324,7 @@ def test_size_refuses_bad_options_in_one_line(argv, expect, tmp_path, capsys, mo
 def test_size_on_the_command_line(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(ROOT)
     argv = ["size", "--sea-state", "4", "--duration", "30", "--n", "32", "--domain", "200", "--payload-kg", "15",
-            "--top6", str(tmp_path / "none.csv")]
+            "--seeds", "1", "--holdout-seeds", "2", "--top6", str(tmp_path / "none.csv")]
     assert main([*argv, "--max-rail-m", "1.5", "--out", str(tmp_path / "low")]) == 1
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "no rig meets the requirement: heave (rail ceiling)" in err[0] and "short by" in err[0]
@@ -490,7 +491,8 @@ def test_a_calm_sea_gets_a_rail_that_holds_home():
     (it used to fail on rig.home_height_m, naming no reason), and a ceiling below that
     says so."""
     base = psr_config.load(ROOT / "config.yaml")
-    req = sizing.requirement_from_spec({"sea": CALM, "payload_kg": 10}, 10.0, name="calm")
+    req = sizing.requirement_from_spec({"sea": CALM, "payload_kg": 10, "seeds": 1, "holdout_seeds": 0}, 10.0,
+                                       name="calm")
     out = sizing.size(base, req, top6=None, increments=300)
     assert out.ok, out.failure_line()
     travel = {d.what: d for d in out.decisions}["rail travel"]
@@ -733,3 +735,13 @@ def test_a_speed_limit_only_a_coarse_pulley_steps_is_sized():
     result = sizing.size(base, req, top6=None, increments=300)
     assert result.ok, result.failure_line()
     assert result.pulley_m >= 0.25 and result.seas.held_out == []
+
+
+def test_a_bound_the_sea_state_breaks_names_the_realisation_that_breaks_it():
+    base = psr_config.load(ROOT / "config.yaml")
+    req = sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, "seeds": 10, "max_rail_m": 1.0}, 10.0)
+    result = sizing.size(base, req, top6=None, increments=300)
+    assert not result.ok and result.failures[0].constraint == "heave (rail ceiling)"
+    seed = int(re.search(r"rail travel \(seed (\d+) of 1-10\)", result.failures[0].text).group(1))
+    heave = [float(np.max(np.abs(p.heave_m))) for p in req.profiles]  # the heave sets the rail here
+    assert seed == 1 + int(np.argmax(heave))

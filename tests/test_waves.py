@@ -411,7 +411,8 @@ def test_cli_size_chooses_the_grid(tmp_path, capsys, monkeypatch):
     from psr.cli import main
 
     monkeypatch.chdir(Path(__file__).parents[1])
-    assert main(["size", "--sea-state", "6", "--duration", "10", "--payload-kg", "15", "--top6",
+    # one record (--seeds 1): the grid is the point here; 40 realisations of sea state 6 need 2.94 m/s
+    assert main(["size", "--sea-state", "6", "--duration", "10", "--payload-kg", "15", "--seeds", "1", "--top6",
                  str(tmp_path / "none.csv"), "--out", str(tmp_path / "rig"), "--json"]) == 0, capsys.readouterr().err
     assert json.loads(capsys.readouterr().out)["ok"] is True
     assert json.loads((tmp_path / "rig" / "sizing.json").read_text())["ok"] is True

@@ -132,6 +132,7 @@ def run_size(args) -> int:
         sizing.refuse_existing(out, "--out")
     cfg = config.load(args.config, check_sources=False)
     name, spec = size_spec(args, cfg)
+    sizing.candidate_designs(cfg, args.top6)  # a bad ranking is refused before the sea's realisations are made
     req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name,
                                        where=f"sizing.{args.requirement}" if args.requirement else "psr size",
                                        options={"motors": "argument --motors", "profiles": "argument --profile",

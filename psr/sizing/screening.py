@@ -98,19 +98,29 @@ class Screen:
         """The smallest r whose platform (edge d r) holds the payload's footprint, metres."""
         return self.d_min_m / self.design.d
 
+    def excursions_m(self, r: float) -> list[float]:
+        """Largest distance of a slider from mid-travel, per profile, metres."""
+        return [float(np.max(np.abs(r * T + h))) for T, h in zip(self.T, self.heave)]
+
+    def speeds_mps(self, r: float) -> list[float]:
+        """Largest slider speed at rail radius ``r``, per profile, m/s (per tick or smoothed)."""
+        return [float(np.max(np.abs(r * d[0] + e[0]))) if d[0].size else 0.0 for d, e in zip(self.dT, self.dheave)]
+
+    def accels_mps2(self, r: float) -> list[float]:
+        """Largest slider acceleration at rail radius ``r``, per profile, m/s^2."""
+        return [float(np.max(np.abs(r * d[1] + e[1]))) if d[1].size else 0.0 for d, e in zip(self.dT, self.dheave)]
+
     def excursion_m(self, r: float) -> float:
         """Largest distance of a slider from mid-travel over every profile, metres."""
-        return max(float(np.max(np.abs(r * T + h))) for T, h in zip(self.T, self.heave))
+        return max(self.excursions_m(r))
 
     def speed_mps(self, r: float) -> float:
         """Largest slider speed at rail radius ``r`` over every profile, m/s (per tick or smoothed)."""
-        return max(float(np.max(np.abs(r * d[0] + e[0]))) if d[0].size else 0.0
-                   for d, e in zip(self.dT, self.dheave))
+        return max(self.speeds_mps(r))
 
     def accel_mps2(self, r: float) -> float:
         """Largest slider acceleration at rail radius ``r`` over every profile, m/s^2."""
-        return max(float(np.max(np.abs(r * d[1] + e[1]))) if d[1].size else 0.0
-                   for d, e in zip(self.dT, self.dheave))
+        return max(self.accels_mps2(r))
 
 
 def unit_rig(design: Design, constraints, increments: int):
@@ -240,6 +250,15 @@ class Bounds:
         """:meth:`travel_needed_m` rounded up to :data:`TRAVEL_STEP_M`."""
         return math.ceil(self.travel_needed_m(r) / TRAVEL_STEP_M - 1e-9) * TRAVEL_STEP_M
 
+    def _which(self, values: list[float]) -> str:
+        """Which of the sea's realisations sets a largest value: " (seed K)", where the
+        requirement has several (empty otherwise)."""
+        seeds = self.req.sea_seeds
+        if len(seeds) <= 1:
+            return ""
+        k = int(np.argmax(values))
+        return f" (seed {seeds[k]} of {seeds[0]}-{seeds[-1]})" if k < len(seeds) else f" ({self.req.labels[k]})"
+
     def failing(self, r: float) -> list[Failure]:
         """The bounds r breaks, each with what it needs and has."""
         out = []
@@ -255,19 +274,22 @@ class Bounds:
                                f"m; short by {need - self.req.max_rail_r * r:.3f} m)"))
         if self.req.max_rail_m is not None and need > self.req.max_rail_m + 1e-9:
             out.append(Failure("heave (rail ceiling)",
-                               f"at r = {r:.3f} m the heave and tilt need {need:.2f} m of rail travel "
+                               f"at r = {r:.3f} m the heave and tilt need {need:.2f} m of rail travel"
+                               f"{self._which(self.s.excursions_m(r))} "
                                f"(2 x {self.margin_m(r):.3g} m margin included), the ceiling is "
                                f"{self.req.max_rail_m:g} m: short by {need - self.req.max_rail_m:.3f} m"))
         v = self.s.speed_mps(r)
         if v > SCREEN_SLACK * self.speed:
             heave_v = self.s.speed_mps(0.0)
-            out.append(Failure("speed", f"at r = {r:.3f} m the sliders need {v:.2f} m/s (the heave alone "
+            out.append(Failure("speed", f"at r = {r:.3f} m the sliders need {v:.2f} m/s"
+                                        f"{self._which(self.s.speeds_mps(r))} (the heave alone "
                                         f"{heave_v:.2f} m/s), the limit is {self.speed:g} m/s (the screen keeps "
                                         f"{100 * (1 - SCREEN_SLACK):.0f} % in hand): over by "
                                         f"{v - SCREEN_SLACK * self.speed:.2f} m/s"))
         a = self.s.accel_mps2(r)
         if a > SCREEN_SLACK * self.accel:
-            out.append(Failure("acceleration", f"at r = {r:.3f} m the sliders need {a:.2f} m/s^2, the limit is "
+            out.append(Failure("acceleration", f"at r = {r:.3f} m the sliders need {a:.2f} m/s^2"
+                                               f"{self._which(self.s.accels_mps2(r))}, the limit is "
                                                f"{self.accel:g} m/s^2: over by {a - SCREEN_SLACK * self.accel:.2f}"))
         return out
 
