@@ -23,10 +23,10 @@ SIZE_OPTIONS = {"payload_kg": "--payload-kg", "payload_footprint_m": "--footprin
 def add_parsers(sub) -> None:
     """The subcommand size."""
     p = add_command(sub, "size", "size a rig for a sea and a payload: a config.yaml you can build, and a report",
-                    "psr size --sea-state 4 --payload-kg 15 --motors docs/motors.example.yaml "
+                    "psr size --sea-state 4 --payload-kg 15 --speed-mps 2 --motors docs/motors.example.yaml "
                     "--out reports/sizing/ss4_15kg",
-                    "psr size --sea-state 5 --payload-kg 40 --footprint 0.4 0.4 --speed-mps 2 --balance-counterweights "
-                    "--motors docs/motors.example.yaml --out reports/sizing/ss5_40kg_fast",
+                    "psr size --sea-state 5 --payload-kg 10 --speed-mps 3 --motors docs/motors.example.yaml "
+                    "--out reports/sizing/ss5_10kg_fast",
                     "psr size --config docs/examples/sizing.yaml --requirement ss5_40kg --out reports/sizing/ss5_40kg")
     p.epilog += ("\n\nA sea is sized to --seeds N realisations of it (--seed and the next seeds; default 40) and\n"
                  "checked against --holdout-seeds M more (default 10). The rig runs every one of the N, so an\n"

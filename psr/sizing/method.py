@@ -390,9 +390,15 @@ def _plan_until_verified(out: Sizing, base: dict, s: Screen, rail: _Rail, limits
         failing = {c.name for _, rep in plans for c in rep.checks if not c.ok}
         if not failing:
             return _Verified(cfg, rig, plans, motor, pulley, margin, drives, travel, travel_grown, catalogue, real)
-        if failing == {"rail travel"} and travel_grown < 10:
-            travel = round(travel + TRAVEL_STEP_M, 6)
-            travel_grown += 1
+        # a sample out of reach on a rail the screen's coarse table sized a little short is
+        # the same shortfall as a slider past the margin (more realisations make it likelier)
+        if "rail travel" in failing and failing <= {"rail travel", "reachable"} and travel_grown < 50:
+            # a centimetre at a time, or at once what the worst slider overshoots: the middle of
+            # the rail rises by half of what it grows (a realisation of a large sea can be
+            # centimetres past the screen's estimate, ten attempts did not reach it)
+            steps = max(1, math.ceil(2 * _rail_excess(plans) / TRAVEL_STEP_M - 1e-9))
+            travel = round(travel + steps * TRAVEL_STEP_M, 6)
+            travel_grown += steps
             continue
         if "torque" in failing and failing <= {"torque", "rail travel"}:
             excluded.add((motor.name, pulley))
@@ -412,6 +418,17 @@ def _plan_until_verified(out: Sizing, base: dict, s: Screen, rail: _Rail, limits
         return None
     out.failures.append(Failure("verification", f"no verified rig after {MAX_ATTEMPTS} attempts"))
     return None
+
+
+def _rail_excess(plans) -> float:
+    """How far the worst commanded slider of ``plans`` goes past the rail less its margin, m."""
+    worst = 0.0
+    for _, rep in plans:
+        for c in rep.checks:
+            if c.name == "rail travel" and not c.ok and c.value is not None and c.limit_value:
+                lo, hi = c.limit_value
+                worst = max(worst, lo - c.value, c.value - hi)
+    return worst
 
 
 def _accept(out: Sizing, s: Screen, rail: _Rail, v: _Verified) -> None:
