@@ -1,7 +1,7 @@
 """psr size for one requirement, end to end as a user runs it (docs/sizing.md).
 
-The paper's case (sea state 4, 120 s, seed 1; 15 kg on the default 0.2 x 0.2 m footprint;
-the example motor catalogue) with the study's results present (reports/top6.csv: six
+The paper's case (sea state 4, 120 s, its default 40 realisations and 10 held out, at
+2 m/s; 15 kg on the default 0.2 x 0.2 m footprint; the example motor catalogue) with the study's results present (reports/top6.csv: six
 Table III designs screened) and without them (the built design alone). Each run is a
 fresh ``python -m psr size`` process (imports, the sea, lookup tables, the screen, the
 drive choice, the verified plan, the four files), timed from outside, best and worst of
@@ -24,7 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(top6: str, out: Path) -> tuple[float, dict]:
-    argv = [sys.executable, "-m", "psr", "size", "--sea-state", "4", "--payload-kg", "15",
+    # 2 m/s: over the default 40 realisations of sea state 4 the sliders need 1.89 m/s (docs/sizing.md)
+    argv = [sys.executable, "-m", "psr", "size", "--sea-state", "4", "--payload-kg", "15", "--speed-mps", "2",
             "--motors", str(ROOT / "docs" / "motors.example.yaml"), "--config", str(ROOT / "config.yaml"),
             "--top6", top6, "--name", "paper_ss4", "--out", str(out), "--json"]
     start = time.perf_counter()
