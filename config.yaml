@@ -144,6 +144,9 @@ profiles:
 #     motors: docs/motors.example.yaml   # a motor catalogue (EXAMPLE motors; default this config's motor)
 #     speed_mps: 2.0                 # the sized rig's slider speed limit (default rig.limits.speed_mps)
 #     balance_counterweights: true   # or counterweight_kg: 6.0 (default rig.masses.counterweight_kg)
+#     seeds: 1                       # realisations of the sea sized to (default 40: an unseen one exceeds
+#                                    # each quantity with probability 1/41); 1: this one record
+#     holdout_seeds: 10              # further realisations checked against the sized rig (default 10)
 
 # The study beyond its grid (psr/refine.py, docs/study.md "Beyond the grid"):
 # reports/optimum.csv, reports/convergence.csv, reports/polygon_sensitivity.csv.
