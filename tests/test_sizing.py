@@ -653,7 +653,7 @@ def test_a_rig_sized_to_one_record_misses_the_sea_state(sea_sized):
     failing = [r.seed for r in seas.held_out if not r.ok]
     plans = _plans_on_written_rig(paths, range(2, 12))
     assert failing == [s for s, rep in plans.items() if not rep.ok] and failing  # the same verdicts, and some fail
-    worst, key, _ = seas.worst_held_out()
+    worst, _, _ = seas.worst_held_out()
     assert not worst.ok and worst.seed == failing[0]
     text = paths["report"].read_text()
     assert f"{len(failing)} of 10 held-out realisations do not fit" in text

@@ -28,12 +28,19 @@ optionally a ceiling on the rail travel, a motor catalogue and pulleys. The sizi
    accepted exactly when every plan is ok; a rail travel the leads need more of is
    lengthened, a motor whose margin the quantised steps take away is replaced.
 
+7. **The sea state.** A sea is ``seeds`` realisations of it (default 40, at the sea's seed
+   and the next ones), each one more profile of steps 2-6, so the rig holds the largest of
+   their maxima: an unseen realisation exceeds it with probability 1/(seeds + 1) per
+   quantity (:mod:`~psr.sizing.seas`). The ``holdout_seeds`` realisations after them are
+   planned on the accepted rig and reported with the margin each keeps, never sized to.
+
 Where no rig meets the requirement, :class:`Sizing` has ``ok`` False and a failure per
 constraint, naming what it needs, what it has and by how much it fails.
 
 The package: :mod:`~psr.sizing.requirement` (the requirement and the motor catalogue, read
 and checked), :mod:`~psr.sizing.screening` (steps 1-3: the designs, the angle screen, the
-bounds on r), :mod:`~psr.sizing.drive` (step 5: pulley, motor and the sized rig's
+bounds on r), :mod:`~psr.sizing.seas` (step 7: what each realisation asks, the
+statistics, the held-out check), :mod:`~psr.sizing.drive` (step 5: pulley, motor and the sized rig's
 ``rig:`` section), :mod:`~psr.sizing.method` (:func:`size`: the steps in order, the
 verification, :class:`Sizing`) and :mod:`~psr.sizing.report` (the files psr size writes
 and its summary).
@@ -47,10 +54,10 @@ from .report import (OUTPUT_FILES, config_text, existing_outputs, refuse_existin
 from .requirement import (DEFAULT_COM_HEIGHT_M, DEFAULT_FOOTPRINT_M, DEFAULT_HOLDOUT_SEEDS, DEFAULT_SEEDS, Catalogue,
                           CatalogueMotor, Requirement, SizingError, check_requirement, read_catalogue,
                           requirement_from_spec)
-from .seas import QUANTITIES, Realisation, SeaState, demands, hold_out
 from .screening import (BUILT_DESIGN, R_MAX_M, R_STEP_M, SCREEN_INCREMENTS, SCREEN_SLACK, TRAVEL_STEP_M, Bounds,
                         Failure, Screen, candidate_designs, margined, platform_edge_for, screen, screen_rates,
                         unit_rig)
+from .seas import QUANTITIES, Realisation, SeaState, demands, hold_out
 
 __all__ = [
     "BUILT_DESIGN", "DEFAULT_COM_HEIGHT_M", "DEFAULT_HOLDOUT_SEEDS", "DEFAULT_SEEDS", "QUANTITIES", "Realisation",
