@@ -564,7 +564,8 @@ def test_every_documented_size_example_is_runnable_as_written():
     folder (a second would be refused without --force). With
     PSR_EXAMPLES=1 each requirement is screened too (some rig must meet it: the README's
     sea state 5 example failed on the config's 1.5 m/s): 29 s at load 9.6 on 2 cores, a sea
-    of 120 s at 128 x 128 modes each. The full runs and their times are in docs/sizing.md."""
+    of 120 s at 128 x 128 modes each, when each was one record; 327 s at load 5-9 since
+    most are 40 realisations of it. The full runs and their times are in docs/sizing.md."""
     import os
     import shlex
 
