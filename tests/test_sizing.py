@@ -173,7 +173,8 @@ def test_a_bad_catalogue_names_the_key(tmp_path, text, expect):
 @pytest.fixture(scope="module")
 def sized(tmp_path_factory):
     base = psr_config.load(ROOT / "config.yaml")
-    spec = {"sea": SEA, "payload_kg": 15, "motors": str(CATALOGUE)}
+    # one record (as these tests were written for): the sea state's realisations have their own tests below
+    spec = {"sea": SEA, "payload_kg": 15, "motors": str(CATALOGUE), "seeds": 1, "holdout_seeds": 0}
     req = sizing.requirement_from_spec(spec, base["rig"]["tick_hz"], name="ss4")
     result = sizing.size(base, req, top6=None, increments=300)
     out = tmp_path_factory.mktemp("sized")
@@ -275,7 +276,7 @@ def test_angles_no_rig_reaches_fail_at_any_scale(tmp_path):
 
 def test_no_motor_strong_enough():
     base = psr_config.load(ROOT / "config.yaml")
-    req = sizing.requirement_from_spec({"sea": SEA, "payload_kg": 150, "counterweight_kg": 0}, 10.0)
+    req = sizing.requirement_from_spec({"sea": SEA, "payload_kg": 150, "counterweight_kg": 0, "seeds": 1}, 10.0)
     out = sizing.size(base, req, top6=None, increments=300)
     assert not out.ok and out.failures[0].constraint == "torque"
     assert "short by" in out.failures[0].text and "least margin of 0." in out.failures[0].text
@@ -306,6 +307,10 @@ def test_the_ranking_gives_the_designs(tmp_path):
     (["--payload-kg", "10", "--sea-state", "4", "--motors", "nope.yaml"], "argument --motors: nope.yaml"),
     (["--payload-kg", "10", "--requirement", "nope"], "argument --requirement: no sizing.nope"),
     (["--payload-kg", "10", "--sea-state", "4", "--name", "../x"], "argument --name"),
+    (["--payload-kg", "10", "--sea-state", "4", "--seeds", "0"], "argument --seeds: must be an integer in [1, 200]"),
+    (["--payload-kg", "10", "--sea-state", "4", "--holdout-seeds", "1.5"], "argument --holdout-seeds: must be"),
+    (["--payload-kg", "10", "--profile", "x.csv", "--seeds", "3"], "argument --seeds: only a sea has realisations"),
+    (["--payload-kg", "10", "--sea-state", "4", "--seed", "4294967290"], "seeds: the realisations run to seed"),
 ])
 def test_size_refuses_bad_options_in_one_line(argv, expect, tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -319,7 +324,7 @@ def test_size_refuses_bad_options_in_one_line(argv, expect, tmp_path, capsys, mo
 def test_size_on_the_command_line(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(ROOT)
     argv = ["size", "--sea-state", "4", "--duration", "30", "--n", "32", "--domain", "200", "--payload-kg", "15",
-            "--top6", str(tmp_path / "none.csv")]
+            "--seeds", "1", "--holdout-seeds", "2", "--top6", str(tmp_path / "none.csv")]
     assert main([*argv, "--max-rail-m", "1.5", "--out", str(tmp_path / "low")]) == 1
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "no rig meets the requirement: heave (rail ceiling)" in err[0] and "short by" in err[0]
@@ -486,7 +491,8 @@ def test_a_calm_sea_gets_a_rail_that_holds_home():
     (it used to fail on rig.home_height_m, naming no reason), and a ceiling below that
     says so."""
     base = psr_config.load(ROOT / "config.yaml")
-    req = sizing.requirement_from_spec({"sea": CALM, "payload_kg": 10}, 10.0, name="calm")
+    req = sizing.requirement_from_spec({"sea": CALM, "payload_kg": 10, "seeds": 1, "holdout_seeds": 0}, 10.0,
+                                       name="calm")
     out = sizing.size(base, req, top6=None, increments=300)
     assert out.ok, out.failure_line()
     travel = {d.what: d for d in out.decisions}["rail travel"]
@@ -537,7 +543,8 @@ def _size_examples() -> list[tuple[str, str]]:
 
     parser = cli.build_parser()
     sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices["size"]
-    out = [("psr size --help", line.strip()) for line in sub.epilog.splitlines()[1:]]
+    examples = sub.epilog.split("\n\n")[0]  # the examples; a note follows a blank line
+    out = [("psr size --help", line.strip()) for line in examples.splitlines()[1:]]
     for name in ("README.md", "docs/sizing.md"):
         text = (ROOT / name).read_text()
         blocks = re.findall(r"```sh\n(.*?)```", text, re.S)
@@ -557,7 +564,8 @@ def test_every_documented_size_example_is_runnable_as_written():
     folder (a second would be refused without --force). With
     PSR_EXAMPLES=1 each requirement is screened too (some rig must meet it: the README's
     sea state 5 example failed on the config's 1.5 m/s): 29 s at load 9.6 on 2 cores, a sea
-    of 120 s at 128 x 128 modes each. The full runs and their times are in docs/sizing.md."""
+    of 120 s at 128 x 128 modes each, when each was one record; 327 s at load 5-9 since
+    most are 40 realisations of it. The full runs and their times are in docs/sizing.md."""
     import os
     import shlex
 
@@ -603,3 +611,138 @@ def test_size_refuses_a_catalogue_that_injects_a_section(tmp_path, capsys, monke
     assert status == 1 and len(err) == 1, err
     assert "evil.yaml: motors[3].name: U+000A (a control character)" in err[0]
     assert not (tmp_path / "out").exists()
+
+
+# -- a sea state, not one sample of it (issue 26.5) ----------------------------------------
+
+#: 20 s of sea state 3 on 32 x 32 modes (the recorded sea): a realisation in hundredths of
+#: a second, and its maxima vary from seed to seed as a 120 s record's do.
+TINY_SEA = {"sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}
+
+
+@pytest.fixture(scope="module")
+def sea_sized(tmp_path_factory):
+    """The tiny sea sized to one realisation (seed 1, as before, 10 held out) and to the
+    default set of realisations (40 held out), each written out."""
+    base = psr_config.load(ROOT / "config.yaml")
+    out = {}
+    for name, extra in (("one", {"seeds": 1}), ("default", {"holdout_seeds": 40})):
+        req = sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, **extra}, 10.0, name=name)
+        result = sizing.size(base, req, top6=None, increments=300)
+        assert result.ok, result.failure_line()
+        out[name] = (result, sizing.write_outputs(result, tmp_path_factory.mktemp(name)))
+    return out
+
+
+def _plans_on_written_rig(paths, seeds):
+    """Each seed of the tiny sea planned on the rig of the written config.yaml, as psr
+    check and export plan it: {seed: report}."""
+    cfg = psr_config.load(paths["config"])
+    rig = rig_from_config(cfg, str(paths["config"]))
+    solver = InverseSolver(rig, lookup.build(replace(rig, lookup_increments=300)))
+    return {s: export.plan(solver, motion.boat_profile(tick_hz=rig.tick_hz, **{**TINY_SEA, "seed": s}))[1]
+            for s in seeds}
+
+
+def test_a_rig_sized_to_one_record_misses_the_sea_state(sea_sized):
+    """The attack: sized to seed 1 alone, the rig refuses other realisations of the same
+    sea (as sea state 5 with --seed 7 needed a slider below the sized rail); the held-out
+    check of psr size says so, and names the seeds."""
+    result, paths = sea_sized["one"]
+    seas = result.seas
+    assert [r.seed for r in seas.sized] == [1] and [r.seed for r in seas.held_out] == list(range(2, 12))
+    failing = [r.seed for r in seas.held_out if not r.ok]
+    plans = _plans_on_written_rig(paths, range(2, 12))
+    assert failing == [s for s, rep in plans.items() if not rep.ok] and failing  # the same verdicts, and some fail
+    worst, _, _ = seas.worst_held_out()
+    assert not worst.ok and worst.seed == failing[0]
+    text = paths["report"].read_text()
+    assert f"{len(failing)} of 10 held-out realisations do not fit" in text
+
+
+def test_a_rig_sized_to_the_sea_state_fits_unseen_realisations(sea_sized):
+    """Sized to the default 40 realisations (seeds 1-40), the rig is checked against 40
+    realisations it was not sized to (seeds 41-80): psr size's verdict on each is the plan's
+    on the written config's rig, every one that fits has its demands within the rig, and
+    no more fail than the rule allows. The rule: an unseen realisation exceeds the largest
+    of N in any of the four quantities with probability at most 4/(N + 1); the count of 40
+    is binomial, above 11 with probability under 0.1 % (sized to seed 1 alone, 5 of 10
+    fail: the test above)."""
+    from scipy.stats import binom
+
+    result, paths = sea_sized["default"]
+    seas = result.seas
+    n = len(seas.sized)
+    assert [r.seed for r in seas.sized] == list(range(1, 41))
+    held = [r.seed for r in seas.held_out]
+    assert held == list(range(41, 81)) and not set(held) & {r.seed for r in seas.sized}
+    plans = _plans_on_written_rig(paths, held)
+    assert [r.ok for r in seas.held_out] == [plans[s].ok for s in held]
+    fit = [r for r in seas.held_out if r.ok]
+    assert len(held) - len(fit) <= binom.ppf(0.999, len(held), 4 / (n + 1))
+    for r in seas.sized + fit:
+        assert r.ok and all(0 <= r.in_hand(k) <= 1 for k, _, _ in sizing.QUANTITIES), (r.seed, r.demand)
+    for key, _, _ in sizing.QUANTITIES:
+        stats = seas.statistics(key)
+        assert stats["largest"] == max(r.demand[key][0] for r in seas.sized) <= stats["capacity"]
+        assert stats["mean"] < stats["largest"]
+    assert seas.exceedance == pytest.approx(1 / 41)
+    # one record (seed 1) asks less of the rail than the sea state does
+    one = sea_sized["one"][0]
+    assert one.travel_m < result.travel_m
+    as_json = result.as_json()["sea_state"]
+    assert as_json["holdout"]["failing"] == [r.seed for r in seas.held_out if not r.ok]
+    assert as_json["holdout"]["worst"]["seed"] in held
+
+
+def test_one_seed_is_the_sizing_of_one_record(sea_sized, tmp_path):
+    """--seeds 1 sizes to the sea as given, as psr size did before: the same rig as a
+    requirement of that one profile file (no realisations)."""
+    result, _ = sea_sized["one"]
+    base = psr_config.load(ROOT / "config.yaml")
+    p = motion.boat_profile(tick_hz=10.0, **TINY_SEA)
+    path = tmp_path / "seed1.csv"
+    motion.write_profile(p, path)
+    req = sizing.requirement_from_spec({"profiles": [str(path)], "payload_kg": 15}, 10.0, name="file")
+    again = sizing.size(base, req, top6=None, increments=300)
+    assert again.seas is None and again.ok
+    assert (again.r_m, again.travel_m, again.motor, again.pulley_m) == (result.r_m, result.travel_m, result.motor,
+                                                                        result.pulley_m)
+
+
+@pytest.mark.parametrize("extra, expect", [
+    ({"seeds": 0}, "seeds: must be"),
+    ({"seeds": 201}, "seeds: must be"),
+    ({"holdout_seeds": -1}, "holdout_seeds: must be"),
+    ({"seeds": 2.5}, "seeds: must be"),
+])
+def test_bad_seed_counts_are_refused_by_their_key(extra, expect):
+    with pytest.raises(sizing.SizingError, match=expect):
+        sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, **extra}, 10.0)
+
+
+def test_seeds_without_a_sea_are_refused(tmp_path):
+    with pytest.raises(sizing.SizingError, match="seeds: only a sea has realisations"):
+        sizing.requirement_from_spec({"profiles": ["x.csv"], "payload_kg": 15, "seeds": 3}, 10.0)
+
+
+def test_a_speed_limit_only_a_coarse_pulley_steps_is_sized():
+    """3 m/s is more steps per tick than the controller issues on the middle pulley (0.2 m:
+    2,400) and on the finest; the drive screen took those two only and refused the
+    requirement ("config: ... 2400 steps per tick"), where 0.25 and 0.3 m step it."""
+    base = psr_config.load(ROOT / "config.yaml")
+    req = sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, "speed_mps": 3.0, "seeds": 1,
+                                        "holdout_seeds": 0}, 10.0)
+    result = sizing.size(base, req, top6=None, increments=300)
+    assert result.ok, result.failure_line()
+    assert result.pulley_m >= 0.25 and result.seas.held_out == []
+
+
+def test_a_bound_the_sea_state_breaks_names_the_realisation_that_breaks_it():
+    base = psr_config.load(ROOT / "config.yaml")
+    req = sizing.requirement_from_spec({"sea": TINY_SEA, "payload_kg": 15, "seeds": 10, "max_rail_m": 1.0}, 10.0)
+    result = sizing.size(base, req, top6=None, increments=300)
+    assert not result.ok and result.failures[0].constraint == "heave (rail ceiling)"
+    seed = int(re.search(r"rail travel \(seed (\d+) of 1-10\)", result.failures[0].text).group(1))
+    heave = [float(np.max(np.abs(p.heave_m))) for p in req.profiles]  # the heave sets the rail here
+    assert seed == 1 + int(np.argmax(heave))

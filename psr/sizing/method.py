@@ -6,7 +6,7 @@ written config's rig by every safety check; :class:`Sizing` is its result."""
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -15,6 +15,7 @@ from .. import rig as psr_rig
 from ..safety import commanded_forces, follow
 from .drive import DEFAULT_PULLEYS_M, TORQUE_TARGET, config_motor, drive_margins, pick, rig_section, sized_config
 from .requirement import Catalogue, CatalogueMotor, Requirement, SizingError
+from .seas import Realisation, SeaState, hold_out
 from .screening import (R_STEP_M, SCREEN_INCREMENTS, TRAVEL_STEP_M, Bounds, Failure, Screen, candidate_designs, screen,
                      unit_rig)
 
@@ -57,6 +58,7 @@ class Sizing:
     reports: list = field(default_factory=list)
     forces: list = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    seas: SeaState | None = None  # the sea's realisations, sized to and held out (a sea only)
 
     def failure_line(self) -> str:
         """The one line that says why no rig meets the requirement."""
@@ -76,7 +78,8 @@ class Sizing:
                         "motor": self.motor.name,
                         "min_torque_margin": min(float(np.min(f.margin)) for f in self.forces),
                         "checks": [[{"name": c.name, "ok": c.ok, "summary": c.summary} for c in r.checks]
-                                   for r in self.reports]})
+                                   for r in self.reports],
+                        "sea_state": None if self.seas is None else self.seas.as_json()})
         return out
 
 
@@ -116,7 +119,25 @@ def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int 
     verified = _verify(out, base, best, rail, limits, increments)
     if verified is not None:
         _accept(out, best, rail, verified)
+        if req.sea_seeds:
+            _sea_state(out, base, verified, increments)
     return out
+
+
+def _sea_state(out: Sizing, base: dict, v: _Verified, increments: int) -> None:
+    """Step 7: the sea's realisations the rig was sized to, with what each asks of it, and
+    the held-out ones planned on it (:mod:`psr.sizing.seas`)."""
+    from ..inverse import InverseSolver
+
+    req = out.requirement
+    sized = [Realisation.of(seed, v.rig, traj, rep, forces)
+             for seed, (traj, rep), forces in zip(req.sea_seeds, v.plans, out.forces)]
+
+    def screened(profile):  # the screen of one held-out realisation, for one out of reach
+        one = replace(req, profiles=[profile], labels=[f"seed {profile.meta.get('seed')}"])
+        return screen(out.chosen.label, out.chosen.design, one, base, increments)
+
+    out.seas = SeaState(sized, hold_out(req, InverseSolver(v.rig, v.real), v.rig.tick_hz, screened))
 
 
 def _limits(rig0: dict, req: Requirement) -> dict:
@@ -257,6 +278,7 @@ class _Verified:
     travel: float
     travel_grown: int
     catalogue: Catalogue
+    real: object  # the design's lookup table: the exact inverse's warm start
 
 
 def _verify(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict, increments: int) -> _Verified | None:
@@ -303,17 +325,21 @@ def _screen_drives(out: Sizing, base: dict, s: Screen, rail: _Rail, limits: dict
     req = out.requirement
     m0 = catalogue.motors[0]
     p0 = pulleys[len(pulleys) // 2]
-    cfg = _config(base, s, req, rail, rail.travel, m0, p0, limits)
-    try:
-        rig = rig_from_config(cfg, f"sized rig for {req.name}")
-    except psr_config.ConfigError as err:
-        p0 = next((p for p in pulleys if p != p0), p0)
-        cfg = _config(base, s, req, rail, rail.travel, m0, p0, limits)
+    # the forces hardly depend on the pulley (only through the steps): any the controller
+    # can step serves. The middle one, then the first other one (as before), then the rest
+    # from the coarsest: a high speed limit needs a coarse pulley, which was never tried
+    others = [p for p in pulleys if p != p0]
+    rig, first_err = None, None
+    for p in dict.fromkeys([p0, *others[:1], *sorted(others, reverse=True)]):
+        cfg = _config(base, s, req, rail, rail.travel, m0, p, limits)
         try:
             rig = rig_from_config(cfg, f"sized rig for {req.name}")
-        except psr_config.ConfigError:
-            out.failures.append(Failure("config", str(err)))
-            return None
+            break
+        except psr_config.ConfigError as err:
+            first_err = first_err or err
+    if rig is None:
+        out.failures.append(Failure("config", str(first_err)))
+        return None
     solver = InverseSolver(rig, real)
     trajs = []
     for prof in req.profiles:
@@ -363,10 +389,16 @@ def _plan_until_verified(out: Sizing, base: dict, s: Screen, rail: _Rail, limits
         plans = [export.plan(solver, prof) for prof in req.profiles]
         failing = {c.name for _, rep in plans for c in rep.checks if not c.ok}
         if not failing:
-            return _Verified(cfg, rig, plans, motor, pulley, margin, drives, travel, travel_grown, catalogue)
-        if failing == {"rail travel"} and travel_grown < 10:
-            travel = round(travel + TRAVEL_STEP_M, 6)
-            travel_grown += 1
+            return _Verified(cfg, rig, plans, motor, pulley, margin, drives, travel, travel_grown, catalogue, real)
+        # a sample out of reach on a rail the screen's coarse table sized a little short is
+        # the same shortfall as a slider past the margin (more realisations make it likelier)
+        if "rail travel" in failing and failing <= {"rail travel", "reachable"} and travel_grown < 50:
+            # a centimetre at a time, or at once what the worst slider overshoots: the middle of
+            # the rail rises by half of what it grows (a realisation of a large sea can be
+            # centimetres past the screen's estimate, ten attempts did not reach it)
+            steps = max(1, math.ceil(2 * _rail_excess(plans) / TRAVEL_STEP_M - 1e-9))
+            travel = round(travel + steps * TRAVEL_STEP_M, 6)
+            travel_grown += steps
             continue
         if "torque" in failing and failing <= {"torque", "rail travel"}:
             excluded.add((motor.name, pulley))
@@ -386,6 +418,17 @@ def _plan_until_verified(out: Sizing, base: dict, s: Screen, rail: _Rail, limits
         return None
     out.failures.append(Failure("verification", f"no verified rig after {MAX_ATTEMPTS} attempts"))
     return None
+
+
+def _rail_excess(plans) -> float:
+    """How far the worst commanded slider of ``plans`` goes past the rail less its margin, m."""
+    worst = 0.0
+    for _, rep in plans:
+        for c in rep.checks:
+            if c.name == "rail travel" and not c.ok and c.value is not None and c.limit_value:
+                lo, hi = c.limit_value
+                worst = max(worst, lo - c.value, c.value - hi)
+    return worst
 
 
 def _accept(out: Sizing, s: Screen, rail: _Rail, v: _Verified) -> None:
