@@ -50,28 +50,75 @@ class Trajectory:
     branch_ok: np.ndarray | None = None
 
 
-def _lead(p0, v0, p1, v1, limits: Limits, tick_hz: float) -> np.ndarray:
-    """A quintic move of the sliders from (p0, v0) to (p1, v1) (m, m/s), at rest in
-    acceleration at both ends, over the fewest whole ticks that keep it within 80 % of the
-    speed and acceleration limits. Excludes the start, includes the end."""
+#: The leads' jerk is at most 80 % of the acceleration limit per this many seconds: from
+#: rest to 80 % of the limit in no less than this (2.4 m/s^3 at the default 6 m/s^2).
+LEAD_JERK_S = 2.0
+#: ... if a lead that long keeps it so: a longer one is not lengthened for its jerk (a
+#: small acceleration limit would ask for minutes of lead).
+LEAD_GENTLE_S = 10.0
+#: The quintic's coefficients (tau^0 .. tau^5) from its ends: the inverse of the map from
+#: them to the position and its first two derivatives at tau = 0, then at tau = 1.
+_QUINTIC = np.linalg.inv(np.array([[math.perm(n, k) * (1.0 if tau == 1 or n == k else 0.0) for n in range(6)]
+                                   for tau in (0, 1) for k in range(3)]))
+
+
+def _lead(start, end, limits: Limits, tick_hz: float, travel_m) -> np.ndarray:
+    """A quintic move of the sliders between two states, each the position, speed and
+    acceleration of the three sliders (a (3, 3) array: m, m/s, m/s^2): the written
+    acceleration joins the profile without a step. Over the fewest whole ticks that keep
+    it within 80 % of the speed and acceleration limits (the ends' own, where larger),
+    its jerk within 80 % of the acceleration limit per LEAD_JERK_S, and the sliders
+    within ``travel_m`` (low, high: the rail less its margin). Where no move of at most
+    LEAD_GENTLE_S is that gentle (a profile that starts fast close to the rail's end),
+    the jerk is let go first, then the rail, then the limits (the move least over them:
+    the safety checks then decide). Excludes the start, includes the end."""
     vmax, amax = 0.8 * limits.speed_mps, 0.8 * limits.acceleration_mps2
-    p0, v0, p1, v1 = (np.asarray(a, float) for a in (p0, v0, p1, v1))
-    n = max(int(math.ceil(tick_hz)), 2)
+    start, end = np.asarray(start, float), np.asarray(end, float)
     tau = np.linspace(0, 1, 201)[:, None]
-    while True:
+    powers = np.arange(6)
+    # the k-th derivative of each power of tau, on tau
+    d = [tau ** np.clip(powers - k, 0, None) * np.array([math.perm(p, k) for p in powers], float)
+         for k in (1, 2, 3)]
+    bound = [max(vmax, np.abs(start[1]).max(), np.abs(end[1]).max()),
+             max(amax, np.abs(start[2]).max(), np.abs(end[2]).max()), amax / LEAD_JERK_S]
+    lo, hi = min(travel_m[0], start[0].min(), end[0].min()), max(travel_m[1], start[0].max(), end[0].max())
+    best = None  # (rank, how far over the speed and acceleration bounds, n, coefficients)
+    n = max(int(math.ceil(tick_hz)), 2)
+    while n <= 600 * tick_hz:
         T = n / tick_hz
-        d = p1 - p0 - v0 * T
-        dv = (v1 - v0) * T
-        # quintic in tau with p(0)=p0, p'(0)=v0 T, p''(0)=0, p(1)=p1, p'(1)=v1 T, p''(1)=0
-        c3, c4, c5 = 10 * d - 4 * dv, -15 * d + 7 * dv, 6 * d - 3 * dv
-        vel = (v0 * T + 3 * c3 * tau**2 + 4 * c4 * tau**3 + 5 * c5 * tau**4) / T
-        acc = (6 * c3 * tau + 12 * c4 * tau**2 + 20 * c5 * tau**3) / T**2
-        if (np.abs(vel).max() <= max(vmax, np.abs(v0).max(), np.abs(v1).max()) and np.abs(acc).max() <= amax) \
-                or n > 600 * tick_hz:
+        scale = (T ** np.arange(3))[:, None]  # d/dtau = T d/dt
+        c = _QUINTIC @ np.concatenate([start * scale, end * scale])  # (6, 3)
+        speed, accel, jerk = (np.abs(dk @ c).max() / T ** (k + 1) / b for k, (dk, b) in enumerate(zip(d, bound)))
+        path = (tau ** powers) @ c
+        on_rail = lo <= path.min() and path.max() <= hi
+        fits = speed <= 1 and accel <= 1
+        # the first of: all within; all but the jerk; the speed and acceleration; else the
+        # move least over those (a profile whose ends are at its limits)
+        rank = 0 if fits and on_rail and jerk <= 1 and T <= LEAD_GENTLE_S else 1 if fits and on_rail else \
+            2 if fits else 3
+        over = 0.0 if fits else max(speed, accel)
+        if best is None or rank < best[0] or (rank == best[0] and over < 0.99 * best[1]):  # 1 %: no minutes
+            best = (rank, over, n, c)  # of lead for a hair less
+        if rank == 0 or (best[0] < 3 and T > LEAD_GENTLE_S):
             break
         n = int(math.ceil(n * 1.25))
+    n, c = best[2:]
     t = (np.arange(1, n + 1) / n)[:, None]
-    return p0 + v0 * T * t + c3 * t**3 + c4 * t**4 + c5 * t**5
+    return (t ** powers) @ c
+
+
+def _end_state(heights: np.ndarray, tick_hz: float, at_end: bool) -> np.ndarray:
+    """Position, speed and acceleration (a (3, 3) array) of the profile at its first (or
+    last) sample: those there of the parabola through its first (last) three samples,
+    whose second difference is the profile's own next to the join."""
+    k = min(3, len(heights))
+    h = heights[len(heights) - k:] if at_end else heights[:k]
+    t = (np.arange(k) - (k - 1 if at_end else 0)) / tick_hz  # time from the sample joined
+    state = np.zeros((3, 3))
+    fit = np.polynomial.polynomial.polyfit(t, h, k - 1) if k > 1 else h[:1]
+    for d in range(fit.shape[0]):
+        state[d] = math.factorial(d) * fit[d]
+    return state
 
 
 def quantise(target_m: np.ndarray, home_m: float, steps_per_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -97,13 +144,12 @@ def trajectory(solver, profile: Profile) -> Trajectory:
             raise OutOfReach(f"sample {k} (t = {profile.t_s[k]:.2f} s profile time): {name} is {values[k]}", sample=k)
     heights = solver.series_heights_m(profile.roll_deg, profile.pitch_deg, profile.heave_m)
     home = np.full(3, rig.home_height_m)
-    rest = np.zeros(3)
-    # Join the profile at its own speed at either end (a lead that stops there would
-    # leave an acceleration spike).
-    v_first = (heights[1] - heights[0]) * tick_hz if len(heights) > 1 else rest
-    v_last = (heights[-1] - heights[-2]) * tick_hz if len(heights) > 1 else rest
-    lead_in = _lead(home, rest, heights[0], v_first, rig.limits, tick_hz)[:-1]
-    lead_out = _lead(heights[-1], v_last, home, rest, rig.limits, tick_hz)
+    at_home = np.concatenate([home[None], np.zeros((2, 3))])  # at rest
+    # Join the profile at its own speed and acceleration at either end: a lead at
+    # rest in acceleration there steps the acceleration by about 1 m/s^2 (issue 27).
+    rail = (rig.travel_m[0] + rig.limits.rail_margin_m, rig.travel_m[1] - rig.limits.rail_margin_m)
+    lead_in = _lead(at_home, _end_state(heights, tick_hz, False), rig.limits, tick_hz, rail)[:-1]
+    lead_out = _lead(_end_state(heights, tick_hz, True), at_home, rig.limits, tick_hz, rail)
     target = np.concatenate([home[None], lead_in, heights, lead_out])
     pos, steps = quantise(target, rig.home_height_m, rig.steps_per_m)
     cmd = Commanded.from_positions(rig, pos)

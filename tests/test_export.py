@@ -120,7 +120,7 @@ def test_tampered_steps_file_is_refused(solver, validation, tmp_path):
     path = tmp_path / "v.steps.csv"
     export.export(solver, validation, path)
     text = path.read_text().splitlines()
-    text[-3] = text[-3][:-1] + "9"
+    text[-3] = text[-3][:-1] + ("8" if text[-3].endswith("9") else "9")  # a digit other than the one there
     path.write_text("\n".join(text) + "\n")
     with pytest.raises(ValueError, match="sha256"):
         motionfile.read(path)
