@@ -110,6 +110,9 @@ rig:
     spike_floor_steps: 50 # ... unless the jump is below this many steps
     pose_tolerance_deg: 0.05  # the whole steps, solved forward, within this of the profile ...
     heave_tolerance_m: 0.001  # ... and this in heave (the default profiles: 0.012 deg, 0.06 mm)
+    yaw_deg: 10.0         # the platform's uncommanded motion, either way (the validation profile: 4.5 deg ...
+    surge_m: 0.5          # ... 0.17 m surge (y, toward rail 1) ...
+    sway_m: 0.5           # ... and 0.16 m sway (x); every length scales with r: check yours)
   lookup_table:
     increments: 1000      # height increments per slider over 0..5 r: 0.005 r, about 0.1 deg (at most 4143: memory)
 

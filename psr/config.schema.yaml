@@ -377,6 +377,9 @@ properties:
           torque_safety_factor: {type: number, minimum: 1, default: 1.5, description: "the torque a motor may be asked for is its pull-out curve divided by this (a stepper that runs out of torque loses steps unseen)"}
           pose_tolerance_deg: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05, description: "the export's profile error check: the commanded motion in whole steps, solved forward, within this roll-pitch error of the profile at every sample (the default rig's profiles are within 0.012 deg)"}
           heave_tolerance_m: {type: number, exclusiveMinimum: 0, maximum: 0.05, default: 0.001, description: "the export's profile error check: within this heave error of the profile at every sample, METRES (the default rig's profiles are within 0.06 mm)"}
+          yaw_deg: {type: number, exclusiveMinimum: 0, maximum: 180, default: 10.0, description: "the platform's uncommanded yaw, either way from the home pose's 0, degrees, at every tick (the forward solution at the commanded heights; the default rig's validation profile reaches 4.5 deg, its sea-state-4 boat profile 0.7 deg)"}
+          surge_m: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 0.5, description: "the platform centre's uncommanded surge (y, toward rail 1), either way from the home pose's 0, METRES, at every tick (the default rig's validation profile reaches 0.17 m; scales with the rail radius)"}
+          sway_m: {type: number, exclusiveMinimum: 0, maximum: 1000, default: 0.5, description: "the platform centre's uncommanded sway (x), either way from the home pose's 0, METRES, at every tick (the default rig's validation profile reaches 0.16 m; scales with the rail radius)"}
       lookup_table:
         type: object
         additionalProperties: false

@@ -10,6 +10,7 @@ each takes, per tick and slider, the worse of the two (:func:`worse`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,3 +85,58 @@ def slider_rates(positions: np.ndarray, tick_hz: float, moved: np.ndarray | None
     tick_speed, tick_accel = tick_rates(moved, tick_hz)
     smooth_speed, smooth_accel = central_differences(positions, 1.0 / tick_hz)
     return Rates(tick_speed, tick_accel, smooth_speed, smooth_accel)
+
+
+#: Knots either side whose second differences set the spline's acceleration at a knot
+#: (the exact inverse of the spline's tridiagonal system decays as 0.268 per knot: at 8,
+#: the rest is below 1e-5 of it). A fixed reach keeps the measurement local: a file checked
+#: block by block gets the same figures as all at once.
+SPLINE_REACH = 8
+_R = math.sqrt(3.0) - 2.0  # the decay: the root of z^2 + 4 z + 1 inside the unit circle
+_G = _R ** np.abs(np.arange(-SPLINE_REACH, SPLINE_REACH + 1))
+_G = _G / (6.0 * _G.sum())  # 6 x the weights add up to 1: a constant acceleration is kept
+#: The part of the tick either side whose extremes each tick takes.
+SPLINE_SPAN = 1.0
+
+
+def spline_rates(positions: np.ndarray, tick_hz: float) -> tuple[np.ndarray, np.ndarray]:
+    """The extreme speed and acceleration, per tick, of the cubic spline through positions
+    sampled once a tick (held at rest beyond the ends), along axis 0: at tick k the signed
+    value of largest magnitude within half a tick either side. A smooth path through the
+    same positions moves between the ticks too: the forces are bounded by its extremes,
+    not only by difference estimates at the ticks (issue 27: by up to 0.75 %).
+
+    Returns (speed, acceleration), (N, ...) each, in the unit of the positions per second
+    (and per second squared).
+    """
+    x = np.asarray(positions, dtype=float)
+    h = 1.0 / tick_hz
+    pad = SPLINE_REACH + 2
+    p = np.concatenate([np.repeat(x[:1], pad, axis=0), x, np.repeat(x[-1:], pad, axis=0)])
+    d2 = p[2:] - 2 * p[1:-1] + p[:-2]  # d2[i]: the second difference at knot i + 1 of p
+    n = len(x)
+    # the spline's acceleration at knots pad - 1 .. pad + n of p (ticks -1 .. n)
+    m = sum(_G[j] * d2[j:j + n + 2] for j in range(2 * SPLINE_REACH + 1)) * 6.0 / h**2
+    slope = (p[pad:pad + n + 1] - p[pad - 1:pad + n]) / h  # each interval from tick k - 1 to k, k = 0 .. n
+
+    def speed(left, right, k, tau):  # the speed at tau (0..1) of the interval between knots left, right
+        return slope[k] - h * (2 * left + right) / 6 + left * tau * h + (right - left) * tau**2 * h / 2
+
+    def vertex(left, right, lo, hi):  # where the speed turns, within [lo, hi] of the interval
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tau = np.where(left != right, left / (left - right), lo)
+        return np.clip(np.nan_to_num(tau, nan=lo), lo, hi)
+
+    before, at, after = m[:-2], m[1:-1], m[2:]  # at ticks k - 1, k, k + 1
+    into, out = np.arange(n), np.arange(1, n + 1)  # the intervals ending, and starting, at tick k
+    w = SPLINE_SPAN
+    speeds = [speed(before, at, into, 1 - w), speed(before, at, into, vertex(before, at, 1 - w, 1.0)),
+              speed(at, after, out, 0.0), speed(at, after, out, vertex(at, after, 0.0, w)),
+              speed(at, after, out, w)]
+    accels = [(1 - w) * at + w * before, at, (1 - w) * at + w * after]
+    v, a = speeds[0], accels[0]
+    for s in speeds[1:]:
+        v = worse(v, s)
+    for s in accels[1:]:
+        a = worse(a, s)
+    return v, a

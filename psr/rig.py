@@ -62,6 +62,10 @@ class Limits:
     spike_factor: float = 4.0
     spike_floor_steps: int = 50
     torque_safety_factor: float = 1.5  # the motors' pull-out curve is divided by this
+    # the platform's uncommanded motion, either way from zero (the home pose's)
+    yaw_deg: float = 10.0
+    surge_m: float = 0.5
+    sway_m: float = 0.5
     # the commanded (whole-step) motion against the profile it came from (export only)
     pose_tolerance_deg: float = 0.05
     heave_tolerance_m: float = 0.001

@@ -18,7 +18,7 @@ import numpy as np
 from .dynamics import forces_over_profile
 from .forward import evaluate_pose, follow, home_sign  # noqa: F401 (follow: re-exported, its home is psr.forward)
 from .model import POSE_OUTPUTS
-from .rates import central_differences, slider_rates, worse  # noqa: F401 (re-exported: their home is psr.rates)
+from .rates import central_differences, slider_rates, spline_rates, worse  # noqa: F401 (re-exported: their home is psr.rates)
 from .rig import Limits, Rig
 
 
@@ -120,6 +120,10 @@ class Commanded:
     tick_accel_mps2: np.ndarray  # (N, 3) second differences of the positions
     smooth_speed_mps: np.ndarray  # (N, 3) fourth-order central differences
     smooth_accel_mps2: np.ndarray
+    # (N, 3) the extremes within half a tick of the cubic spline through the positions
+    # (psr.rates.spline_rates): what the forces take beside the two above
+    spline_speed_mps: np.ndarray
+    spline_accel_mps2: np.ndarray
 
     @classmethod
     def from_positions(cls, rig: Rig, pos) -> "Commanded":
@@ -132,7 +136,7 @@ class Commanded:
         # The file starts at home, at rest: each tick moves its whole steps.
         r = slider_rates(heights, tick_hz, moved=steps / per_m)
         return cls(np.arange(len(pos)) / tick_hz, pos, steps, heights, r.tick_speed, r.tick_accel, r.smooth_speed,
-                   r.smooth_accel)
+                   r.smooth_accel, *spline_rates(heights, tick_hz))
 
     @property
     def speed_mps(self) -> np.ndarray:
@@ -145,6 +149,18 @@ class Commanded:
         smoothed, whichever is larger."""
         return worse(self.tick_accel_mps2, self.smooth_accel_mps2)
 
+    @property
+    def force_speed_mps(self) -> np.ndarray:
+        """(N, 3) the speed the forces are taken at: :attr:`speed_mps` or the spline's
+        extreme within half a tick, whichever is larger."""
+        return worse(self.speed_mps, self.spline_speed_mps)
+
+    @property
+    def force_accel_mps2(self) -> np.ndarray:
+        """(N, 3) the acceleration the forces are taken at: :attr:`accel_mps2` or the
+        spline's extreme within half a tick, whichever is larger."""
+        return worse(self.accel_mps2, self.spline_accel_mps2)
+
 
 def _at(t, k) -> str:
     return f"tick {k} (t = {t:.2f} s {TIME_BASE})"
@@ -156,9 +172,10 @@ class _Worst:
     or the closest approach; the same ticks and text as over the whole file at once
     (ties go to the earliest tick, then the lowest slider)."""
 
-    def __init__(self, name, limit_text, unit, fmt="{:.4g}", limit_value=None):
+    def __init__(self, name, limit_text, unit, fmt="{:.4g}", limit_value=None, per_slider=True):
         self.name, self.limit_text, self.unit, self.fmt = name, limit_text, unit, fmt
         self.limit_value = limit_value
+        self.per_slider = per_slider  # False: a figure of the platform's pose, (N, 1), no slider
         self.bad = 0
         self.first = self.worst = self.closest = None  # (excess, (tick, slider index, text, t, value))
 
@@ -185,17 +202,25 @@ class _Worst:
 
     def check(self) -> Check:
         figures = {"unit": self.unit, "limit": self.limit_text, "limit_value": self.limit_value}
+
+        def slider(i):
+            return int(i) + 1 if self.per_slider else None
+
+        def where(i, lead):  # the slider, in the text
+            return (f"{lead}slider {i + 1}" if self.per_slider else "")
+
         if not self.bad:
             k, i, text, _, value = self.closest[1]
-            return Check(self.name, True, f"closest {text} {self.unit} (slider {i + 1}, tick {k}); "
-                                          f"limit {self.limit_text}", value=value, tick=int(k), slider=int(i) + 1,
-                         failing=0, **figures)
+            return Check(self.name, True, f"closest {text} {self.unit} ({where(i, '')}{', ' * self.per_slider}"
+                                          f"tick {k}); limit {self.limit_text}", value=value, tick=int(k),
+                         slider=slider(i), failing=0, **figures)
+        count = "ticks x sliders" if self.per_slider else "ticks"
         k0, i0, text, t, first_value = self.first[1]
-        first = f"{_at(t, k0)}, slider {i0 + 1}: {text} {self.unit}, limit {self.limit_text}"
+        first = f"{_at(t, k0)}{where(i0, ', ')}: {text} {self.unit}, limit {self.limit_text}"
         k, i, text, t, value = self.worst[1]
-        worst = f"{_at(t, k)}, slider {i + 1}: {text} {self.unit} ({self.bad} ticks x sliders fail)"
-        return Check(self.name, False, worst, first, value=value, tick=int(k), slider=int(i) + 1,
-                     first_tick=int(k0), first_slider=int(i0) + 1, first_value=first_value, failing=self.bad,
+        worst = f"{_at(t, k)}{where(i, ', ')}: {text} {self.unit} ({self.bad} {count} fail)"
+        return Check(self.name, False, worst, first, value=value, tick=int(k), slider=slider(i),
+                     first_tick=int(k0), first_slider=slider(i0), first_value=first_value, failing=self.bad,
                      **figures)
 
 
@@ -299,6 +324,13 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
                _Worst("spike", f"{lim.spike_factor:g} x the neighbours' level, "
                                f"at least {lim.spike_floor_steps:g} steps",
                       "steps jump", "{:.0f}")]
+    # The platform's uncommanded motion (the 3-PSR commands roll, pitch and heave; yaw,
+    # surge and sway follow from them), from the forward solution at the commanded heights.
+    checks += [_Worst(name, f"{bound:g} {unit} either way (limits.{key})", unit, limit_value=[-bound, bound],
+                      per_slider=False)
+               for name, key, bound, unit in (("yaw", "yaw_deg", lim.yaw_deg, "deg"),
+                                              ("surge", "surge_m", lim.surge_m, "m"),
+                                              ("sway", "sway_m", lim.sway_m, "m"))]
     torque = _Torque(rig) if rig.masses is not None and rig.motor is not None else None
     branch = np.ones(n, bool)
     keep = model_outputs() if n <= POSE_ALL_TICKS else POSE_LONG
@@ -340,6 +372,10 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
         values += [(np.maximum(h - hi_m, lo_m - h), h), (np.abs(speed) - lim.speed_mps, speed),
                    (np.abs(accel) - lim.acceleration_mps2, accel),
                    (np.abs(cmd.steps) - lim.steps_per_tick, cmd.steps), (jump - allowed, jump)]
+        surge, sway = pose["center"][:, 1:2] * rig.r_m, pose["center"][:, 0:1] * rig.r_m  # y and x, metres
+        yaw = pose["yaw_deg"][:, None]
+        values += [(np.abs(yaw) - lim.yaw_deg, yaw), (np.abs(surge) - lim.surge_m, surge),
+                   (np.abs(sway) - lim.sway_m, sway)]
         for check, (excess, value) in zip(checks, values):
             check.add(excess, value, t, a)
         if torque is not None:
@@ -354,11 +390,13 @@ def model_outputs() -> tuple:
 
 def commanded_forces(rig: Rig, cmd: Commanded, corners):
     """Belt forces, motor torques and margins of commanded motion (:mod:`psr.dynamics`,
-    from the same CasADi model), at the speeds and accelerations the speed and
-    acceleration checks measure: per tick or smoothed, whichever is larger."""
+    from the same CasADi model) at every tick's pose, at the largest of three speeds and
+    accelerations: per tick, smoothed (the speed and acceleration checks measure these
+    two) and the extremes within half a tick of the cubic spline through the positions,
+    so that the peak bounds a smooth path through them (docs/forces.md)."""
     return forces_over_profile(rig.design, rig.r_m, rig.masses, rig.motor, cmd.heights_m, rig.tick_hz,
-                               corners_r=np.asarray(corners).reshape(-1, 3, 3), velocity_mps=cmd.speed_mps,
-                               accel_mps2=cmd.accel_mps2)
+                               corners_r=np.asarray(corners).reshape(-1, 3, 3), velocity_mps=cmd.force_speed_mps,
+                               accel_mps2=cmd.force_accel_mps2)
 
 
 class _Torque:

@@ -135,7 +135,8 @@ def test_cli_export_check_replay(tmp_path, capsys, validation):
     prof = tmp_path / "v.profile.csv"
     motion.write_profile(validation, prof)
     assert main(["check", str(prof), *common]) == 0
-    assert "safe: 12 of 12" in capsys.readouterr().out  # the eleventh: torque; the twelfth: profile error
+    # the eleventh to thirteenth: yaw, surge, sway; then torque; the fifteenth: profile error
+    assert "safe: 15 of 15" in capsys.readouterr().out
     assert main(["export", str(prof), "--out", str(tmp_path / "v.steps.csv"), *common]) == 0
     assert main(["replay", str(tmp_path / "v.steps.csv"), "--profile", str(prof), "--plot", str(tmp_path / "r.png"),
                  *common]) == 0

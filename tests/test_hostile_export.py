@@ -78,7 +78,8 @@ def fast_tick(world):  # one tick of 1,300 steps and back (1.63 m/s at 8,000 ste
 
 
 LOOSE = {"speed_mps": 100.0, "acceleration_mps2": 1000.0, "steps_per_tick": 10**6, "rail_margin_m": 0.0,
-         "ball_joint_margin_deg": 0.0, "eq16_margin_deg": 0.0, "spike_factor": 1000.0, "spike_floor_steps": 10**6}
+         "ball_joint_margin_deg": 0.0, "eq16_margin_deg": 0.0, "spike_factor": 1000.0, "spike_floor_steps": 10**6,
+         "yaw_deg": 180.0, "surge_m": 1000.0, "sway_m": 1000.0}
 
 STEPS_ATTACKS = {
     "shifted 11000 steps, rehashed": (shifted, "rail travel"),

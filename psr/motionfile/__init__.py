@@ -16,11 +16,13 @@ read), :mod:`~psr.motionfile.checker` (reading either, the independent checker, 
 from ..files import GCODE_TITLE
 from .checker import Verification, check_rate, kind_of, read, replay, verify
 from .gcode import FIRMWARE_LINE_CHARS, GCODE_MAX_STEPS, gcode_addressable, gcode_text, gcode_tick_ms
-from .header import (GCODE_FORMAT, MAX_FILE_BYTES, MAX_TICKS, PROFILE_LIMITS, STEPS_COLUMNS, STEPS_FORMAT,
-                     STEPS_FORMAT_V1, MotionFile, MotionFileError, MotionFileWarning, header_of, rig_from_header)
+from .header import (GCODE_FORMAT, GCODE_FORMAT_V2, MAX_FILE_BYTES, MAX_TICKS, PROFILE_LIMITS, STEPS_COLUMNS,
+                     STEPS_FORMAT, STEPS_FORMAT_V1, STEPS_FORMAT_V2, MotionFile, MotionFileError, MotionFileWarning,
+                     header_of, rig_from_header)
 from .steps import steps_text
 
-__all__ = ["FIRMWARE_LINE_CHARS", "GCODE_FORMAT", "GCODE_MAX_STEPS", "GCODE_TITLE", "MAX_FILE_BYTES", "MAX_TICKS",
-           "PROFILE_LIMITS", "STEPS_COLUMNS", "STEPS_FORMAT", "STEPS_FORMAT_V1", "MotionFile", "MotionFileError",
-           "MotionFileWarning", "Verification", "check_rate", "gcode_addressable", "gcode_text", "gcode_tick_ms",
-           "header_of", "kind_of", "read", "replay", "rig_from_header", "steps_text", "verify"]
+__all__ = ["FIRMWARE_LINE_CHARS", "GCODE_FORMAT", "GCODE_FORMAT_V2", "GCODE_MAX_STEPS", "GCODE_TITLE",
+           "MAX_FILE_BYTES", "MAX_TICKS", "PROFILE_LIMITS", "STEPS_COLUMNS", "STEPS_FORMAT", "STEPS_FORMAT_V1",
+           "STEPS_FORMAT_V2", "MotionFile", "MotionFileError", "MotionFileWarning", "Verification", "check_rate",
+           "gcode_addressable", "gcode_text", "gcode_tick_ms", "header_of", "kind_of", "read", "replay",
+           "rig_from_header", "steps_text", "verify"]

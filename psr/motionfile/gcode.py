@@ -1,4 +1,4 @@
-"""The G-code format (``psr-gcode/2``) for Marlin-class boards: written, and read back
+"""The G-code format (``psr-gcode/3``; ``psr-gcode/2`` read) for Marlin-class boards: written, and read back
 as the firmware would read it (32-bit floats, its line length, its caps M201 and M203).
 """
 
@@ -13,8 +13,8 @@ import numpy as np
 from ..files import GCODE_TITLE, header_lines
 from ..rig import Rig
 from ..safety import Check
-from .header import (GCODE_FORMAT, HASH, MAX_TICKS, MotionFile, MotionFileError, consistent, read_header, require_v2,
-                     rig_from_header, with_hash)
+from .header import (GCODE_FORMAT, GCODE_FORMAT_V2, HASH, MAX_TICKS, MotionFile, MotionFileError, consistent,
+                     read_header, require_v2, rig_from_header, with_hash)
 
 
 def gcode_tick_ms(tick_hz: float) -> int:
@@ -50,7 +50,7 @@ def gcode_addressable(rig: Rig) -> None:
 
 
 def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
-    """Marlin G-code (``psr-gcode/2``): one ``G1`` per tick that lasts exactly one tick."""
+    """Marlin G-code (``psr-gcode/3``): one ``G1`` per tick that lasts exactly one tick."""
     gcode_addressable(rig)
     lim = rig.limits
     per_mm = rig.steps_per_m / 1000
@@ -182,17 +182,17 @@ def read_gcode(path: Path, lines: list[str]) -> MotionFile:
     digest, rest = _split_hash(lines, ";", path)
     header, k = read_header(path, rest, ";")
     fmt = header.get("format")
-    if fmt != GCODE_FORMAT:
+    if fmt not in (GCODE_FORMAT, GCODE_FORMAT_V2):
         raise MotionFileError(f"{path}: not a psr G-code file (format {fmt!r}; expected {GCODE_FORMAT!r}; "
                               "G-code without a hash is not read: export it again)")
     if digest is None or not HASH.match(digest):
-        raise MotionFileError(f"{path}: no valid sha256 line: not a complete psr-gcode/2 file")
+        raise MotionFileError(f"{path}: no valid sha256 line: not a complete {fmt} file")
     if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
         raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
     require_v2(path, header)
     if lines[0] != GCODE_TITLE:
         raise MotionFileError(f"{path}, line 1: {lines[0][:60]!r} is not the first line psr writes in G-code "
-                              f"({GCODE_TITLE!r}): a psr-gcode/2 file whose first line was edited")
+                              f"({GCODE_TITLE!r}): a psr-gcode file whose first line was edited")
     rig = rig_from_header(header, path)
     per_mm = rig.steps_per_m / 1000
     try:

@@ -25,9 +25,15 @@ from ..safety import SafetyReport
 from ..workspace import Constraints
 
 
-STEPS_FORMAT = "psr-steps/2"
+# /3 records the limits on the uncommanded motion (limits.yaw_deg, surge_m, sway_m): a /2
+# reader refuses a limits key it does not know. A /2 file is read, its new limits the defaults.
+STEPS_FORMAT = "psr-steps/3"
+STEPS_FORMAT_V2 = "psr-steps/2"
 STEPS_FORMAT_V1 = "psr-steps/1"
-GCODE_FORMAT = "psr-gcode/2"
+GCODE_FORMAT = "psr-gcode/3"
+GCODE_FORMAT_V2 = "psr-gcode/2"
+#: The limits a /3 header must record (a /2 file has none of them: they take their defaults).
+LIMITS_V3 = ("yaw_deg", "surge_m", "sway_m")
 STEPS_COLUMNS = ("tick", "t_s", "steps_1", "steps_2", "steps_3", "pos_1", "pos_2", "pos_3")
 MAX_FILE_BYTES = 256 * 2**20  # a 10-minute file at 100 Hz is about 3 MB
 MAX_TICKS = 5_000_000
@@ -125,7 +131,8 @@ def read_header(path, lines, prefix) -> tuple[dict, int]:
         raise MotionFileError(str(err)) from None
     # psr-*/2 writes every value as JSON: text that is not is no value of ours (a /1
     # file wrote its strings bare)
-    for n in range(k if header.get("format") in (STEPS_FORMAT, GCODE_FORMAT) else 0):
+    for n in range(k if header.get("format") in (STEPS_FORMAT, GCODE_FORMAT, STEPS_FORMAT_V2, GCODE_FORMAT_V2)
+                   else 0):
         item = parse_header_line(lines[n], prefix)
         if item is not None and item[0] in _KEYS_V2:  # another key is refused as not ours
             try:
@@ -141,7 +148,7 @@ def _no_constant(name):
 
 
 
-#: Keys a psr-steps/2 or psr-gcode/2 header must have beyond those of /1.
+#: Keys a psr-steps/2 or psr-gcode/2 header (and /3) must have beyond those of /1.
 _REQUIRED_V2 = ("format", "eq14", "eq16_threshold", "source_profile", "masses", "motor")
 
 _REQUIRED = {"tick_hz": "number", "steps_per_m": "number", "home_height_m": "number", "r_m": "number",
@@ -205,6 +212,11 @@ def rig_from_header(header: dict, path="motion file") -> Rig:
     eq16 = header.get("eq16_threshold")
     if eq16 is not None:
         eq16 = _number(path, "eq16_threshold", eq16)
+    if header.get("format") in (STEPS_FORMAT, GCODE_FORMAT):
+        missing = [key for key in LIMITS_V3 if key not in header["limits"]]
+        if missing:
+            raise MotionFileError(f"{path}: header key 'limits': {missing[0]!r} is missing ({header['format']} "
+                                  "records it)")
     try:
         limits = Limits(**header["limits"])
     except TypeError as err:

@@ -1,4 +1,4 @@
-"""The steps format (``psr-steps/2``, and ``psr-steps/1`` read with a warning): written,
+"""The steps format (``psr-steps/3``; ``psr-steps/2`` read, ``psr-steps/1`` read with a warning): written,
 and read back block by block of ticks in bounded memory.
 """
 
@@ -14,8 +14,9 @@ import numpy as np
 
 from ..files import header_lines
 from ..rig import Rig
-from .header import (HASH, MAX_TICKS, STEPS_COLUMNS, STEPS_FORMAT, STEPS_FORMAT_V1, MotionFile, MotionFileError,
-                     MotionFileWarning, consistent, read_header, require_v2, rig_from_header, with_hash)
+from .header import (HASH, MAX_TICKS, STEPS_COLUMNS, STEPS_FORMAT, STEPS_FORMAT_V1, STEPS_FORMAT_V2, MotionFile,
+                     MotionFileError, MotionFileWarning, consistent, read_header, require_v2, rig_from_header,
+                     with_hash)
 
 
 #: Ticks formatted at a time: a million-tick file is written in bounded memory.
@@ -23,7 +24,7 @@ TEXT_BLOCK = 50_000
 
 
 def steps_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
-    """The steps file (``psr-steps/2``) of positions ``pos`` (N, 3) from home."""
+    """The steps file (``psr-steps/3``) of positions ``pos`` (N, 3) from home."""
     pos = np.asarray(pos, np.int64)
     steps = np.diff(pos, axis=0, prepend=np.zeros((1, 3), np.int64))
     head = header_lines({"format": STEPS_FORMAT, **header})
@@ -97,10 +98,10 @@ def read_steps(path: Path, text: str) -> MotionFile:
     header, k = read_header(path, head, "#")
     fmt = header.get("format")
     notes = []
-    if fmt == STEPS_FORMAT:
+    if fmt in (STEPS_FORMAT, STEPS_FORMAT_V2):
         verified = True
         if digest is None:
-            raise MotionFileError(f"{path}: no sha256 line: not a complete psr-steps/2 file")
+            raise MotionFileError(f"{path}: no sha256 line: not a complete {fmt} file")
         require_v2(path, header)
         covered = [(0, hash_at[0]), (hash_at[1], len(text))]  # every byte but the hash line
     elif fmt == STEPS_FORMAT_V1:
