@@ -457,7 +457,7 @@ class ProfileForces:
 
 
 def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor, heights_m, tick_hz: float,
-                        corners_r=None, velocity_mps=None, accel_mps2=None) -> ProfileForces:
+                        corners_r=None, velocity_mps=None, accel_mps2=None, force_margin: float = 0.0) -> ProfileForces:
     """Forces, torques and margins along slider heights sampled at a tick rate.
 
     Parameters
@@ -473,6 +473,9 @@ def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor
     velocity_mps, accel_mps2 : array_like (N, 3), optional
         Slider rates; by default the export's fourth-order central differences of the
         heights (held at rest beyond the ends), as ``psr.export.Trajectory`` has them.
+    force_margin : float, optional
+        Every force is taken this fraction larger (>= 0) before the torque is: the
+        commanded motion's margin for the pose's change between ticks (docs/forces.md).
 
     Returns
     -------
@@ -489,7 +492,10 @@ def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor
         accel_mps2 = a_fd if accel_mps2 is None else accel_mps2
     v = _rows("velocity_mps", velocity_mps, len(h))
     a = _rows("accel_mps2", accel_mps2, len(h))
-    force = slider_forces(design, r_m, masses, h, v, a, corners_r)
+    force_margin = _finite("force_margin", force_margin)
+    if force_margin < 0:
+        raise DynamicsError(f"force_margin must be >= 0, got {force_margin!r}")
+    force = slider_forces(design, r_m, masses, h, v, a, corners_r) * (1.0 + force_margin)
     torque = motor.torque_nm(force, a)
     speed = motor.speed_rev_s(v)
     available = motor.available_torque_nm(speed)

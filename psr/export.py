@@ -62,16 +62,20 @@ _QUINTIC = np.linalg.inv(np.array([[math.perm(n, k) * (1.0 if tau == 1 or n == k
                                    for tau in (0, 1) for k in range(3)]))
 
 
-def _lead(start, end, limits: Limits, tick_hz: float, travel_m) -> np.ndarray:
+def _lead(start, end, limits: Limits, tick_hz: float, travel_m, spread_m) -> np.ndarray:
     """A quintic move of the sliders between two states, each the position, speed and
     acceleration of the three sliders (a (3, 3) array: m, m/s, m/s^2): the written
     acceleration joins the profile without a step. Over the fewest whole ticks that keep
     it within 80 % of the speed and acceleration limits (the ends' own, where larger),
-    its jerk within 80 % of the acceleration limit per LEAD_JERK_S, and the sliders
-    within ``travel_m`` (low, high: the rail less its margin). Where no move of at most
-    LEAD_GENTLE_S is that gentle (a profile that starts fast close to the rail's end),
-    the jerk is let go first, then the rail, then the limits (the move least over them:
-    the safety checks then decide). Excludes the start, includes the end."""
+    its jerk within 80 % of the acceleration limit per LEAD_JERK_S, and inside: each
+    slider within ``travel_m`` (low, high: the rail less its margin), each difference of
+    two sliders' heights within ``spread_m`` (low, high: the profile's own, home's 0
+    included; the differences set the tilt). Where no move of at most LEAD_GENTLE_S is
+    that gentle (a profile that starts fast close to the rail's end), the jerk is let go
+    first; where none stays inside (a jagged profile's end: its acceleration, matched,
+    would carry the lead away), the lead joins at rest in acceleration (the profile's
+    own step there); then the limits go (the move least over them: the safety checks
+    decide). Excludes the start, includes the end."""
     vmax, amax = 0.8 * limits.speed_mps, 0.8 * limits.acceleration_mps2
     start, end = np.asarray(start, float), np.asarray(end, float)
     tau = np.linspace(0, 1, 201)[:, None]
@@ -82,26 +86,35 @@ def _lead(start, end, limits: Limits, tick_hz: float, travel_m) -> np.ndarray:
     bound = [max(vmax, np.abs(start[1]).max(), np.abs(end[1]).max()),
              max(amax, np.abs(start[2]).max(), np.abs(end[2]).max()), amax / LEAD_JERK_S]
     lo, hi = min(travel_m[0], start[0].min(), end[0].min()), max(travel_m[1], start[0].max(), end[0].max())
+    at_rest = [start.copy(), end.copy()]
+    at_rest[0][2] = at_rest[1][2] = 0.0  # the join at rest in acceleration
     best = None  # (rank, how far over the speed and acceleration bounds, n, coefficients)
-    n = max(int(math.ceil(tick_hz)), 2)
-    while n <= 600 * tick_hz:
-        T = n / tick_hz
-        scale = (T ** np.arange(3))[:, None]  # d/dtau = T d/dt
-        c = _QUINTIC @ np.concatenate([start * scale, end * scale])  # (6, 3)
-        speed, accel, jerk = (np.abs(dk @ c).max() / T ** (k + 1) / b for k, (dk, b) in enumerate(zip(d, bound)))
-        path = (tau ** powers) @ c
-        on_rail = lo <= path.min() and path.max() <= hi
-        fits = speed <= 1 and accel <= 1
-        # the first of: all within; all but the jerk; the speed and acceleration; else the
-        # move least over those (a profile whose ends are at its limits)
-        rank = 0 if fits and on_rail and jerk <= 1 and T <= LEAD_GENTLE_S else 1 if fits and on_rail else \
-            2 if fits else 3
-        over = 0.0 if fits else max(speed, accel)
-        if best is None or rank < best[0] or (rank == best[0] and over < 0.99 * best[1]):  # 1 %: no minutes
-            best = (rank, over, n, c)  # of lead for a hair less
-        if rank == 0 or (best[0] < 3 and T > LEAD_GENTLE_S):
+    for joined, rest in ((start, end), at_rest):
+        n = max(int(math.ceil(tick_hz)), 2)
+        while n <= 600 * tick_hz:
+            T = n / tick_hz
+            scale = (T ** np.arange(3))[:, None]  # d/dtau = T d/dt
+            c = _QUINTIC @ np.concatenate([joined * scale, rest * scale])  # (6, 3)
+            speed, accel, jerk = (np.abs(dk @ c).max() / T ** (k + 1) / b
+                                  for k, (dk, b) in enumerate(zip(d, bound)))
+            path = (tau ** powers) @ c
+            spread = path - np.roll(path, 1, axis=1)
+            outside = max(0.0, lo - path.min(), path.max() - hi, spread_m[0] - spread.min(),
+                          spread.max() - spread_m[1])  # metres
+            fits = speed <= 1 and accel <= 1
+            matched = joined is start
+            # the first of: all within; all but the jerk; all but the acceleration matched;
+            # the speed and acceleration only, least outside; else the move least over them
+            rank = (0 if jerk <= 1 and T <= LEAD_GENTLE_S else 1) if fits and not outside and matched else \
+                2 if fits and not outside else 3 if fits else 4
+            over = outside if rank == 3 else 0.0 if fits else max(speed, accel)
+            if best is None or rank < best[0] or (rank == best[0] and over < 0.99 * best[1]):  # 1 %: no
+                best = (rank, over, n, c)  # minutes of lead for a hair less
+            if rank == 0 or (best[0] < 4 and T > LEAD_GENTLE_S):
+                break
+            n = int(math.ceil(n * 1.25))
+        if best[0] <= 1:
             break
-        n = int(math.ceil(n * 1.25))
     n, c = best[2:]
     t = (np.arange(1, n + 1) / n)[:, None]
     return (t ** powers) @ c
@@ -148,8 +161,10 @@ def trajectory(solver, profile: Profile) -> Trajectory:
     # Join the profile at its own speed and acceleration at either end: a lead at
     # rest in acceleration there steps the acceleration by about 1 m/s^2 (issue 27).
     rail = (rig.travel_m[0] + rig.limits.rail_margin_m, rig.travel_m[1] - rig.limits.rail_margin_m)
-    lead_in = _lead(at_home, _end_state(heights, tick_hz, False), rig.limits, tick_hz, rail)[:-1]
-    lead_out = _lead(_end_state(heights, tick_hz, True), at_home, rig.limits, tick_hz, rail)
+    spread = heights - np.roll(heights, 1, axis=1)
+    spread = (min(0.0, spread.min()), max(0.0, spread.max()))
+    lead_in = _lead(at_home, _end_state(heights, tick_hz, False), rig.limits, tick_hz, rail, spread)[:-1]
+    lead_out = _lead(_end_state(heights, tick_hz, True), at_home, rig.limits, tick_hz, rail, spread)
     target = np.concatenate([home[None], lead_in, heights, lead_out])
     pos, steps = quantise(target, rig.home_height_m, rig.steps_per_m)
     cmd = Commanded.from_positions(rig, pos)

@@ -95,8 +95,10 @@ SPLINE_REACH = 8
 _R = math.sqrt(3.0) - 2.0  # the decay: the root of z^2 + 4 z + 1 inside the unit circle
 _G = _R ** np.abs(np.arange(-SPLINE_REACH, SPLINE_REACH + 1))
 _G = _G / (6.0 * _G.sum())  # 6 x the weights add up to 1: a constant acceleration is kept
-#: The part of the tick either side whose extremes each tick takes.
-SPLINE_SPAN = 1.0
+#: The part of the tick either side whose extremes each tick takes: half, so that every
+#: instant is its nearest tick's (a whole tick would pair the speed of one neighbour with
+#: the acceleration of the other: 15 % above the forces of a fast profile).
+SPLINE_SPAN = 0.5
 
 
 def spline_rates(positions: np.ndarray, tick_hz: float) -> tuple[np.ndarray, np.ndarray]:

@@ -18,7 +18,7 @@ import numpy as np
 from .dynamics import forces_over_profile
 from .forward import evaluate_pose, follow, home_sign  # noqa: F401 (follow: re-exported, its home is psr.forward)
 from .model import POSE_OUTPUTS
-from .rates import central_differences, slider_rates, spline_rates, worse  # noqa: F401 (re-exported: their home is psr.rates)
+from .rates import central_differences, slider_rates, spline_rates, worse  # noqa: F401 (re-exported: home psr.rates)
 from .rig import Limits, Rig
 
 
@@ -393,10 +393,18 @@ def commanded_forces(rig: Rig, cmd: Commanded, corners):
     from the same CasADi model) at every tick's pose, at the largest of three speeds and
     accelerations: per tick, smoothed (the speed and acceleration checks measure these
     two) and the extremes within half a tick of the cubic spline through the positions,
-    so that the peak bounds a smooth path through them (docs/forces.md)."""
+    so that the peak bounds a smooth path through them, with SMOOTH_PATH_MARGIN for the
+    pose's own change within half a tick (docs/forces.md)."""
     return forces_over_profile(rig.design, rig.r_m, rig.masses, rig.motor, cmd.heights_m, rig.tick_hz,
                                corners_r=np.asarray(corners).reshape(-1, 3, 3), velocity_mps=cmd.force_speed_mps,
-                               accel_mps2=cmd.force_accel_mps2)
+                               accel_mps2=cmd.force_accel_mps2, force_margin=SMOOTH_PATH_MARGIN)
+
+
+#: The forces are taken at each tick's pose with the spline's extreme speed and
+#: acceleration within half a tick either side; the pose moves within that half tick too.
+#: This margin covers it: a cubic spline through the sea-state-4 test file's positions
+#: (tests/test_export_checks.py) peaks 0.03 % above the forces without it.
+SMOOTH_PATH_MARGIN = 0.005
 
 
 class _Torque:

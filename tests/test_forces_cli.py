@@ -29,7 +29,9 @@ def test_forces_json_and_plot(solver, tmp_path, capsys):
     assert out["ok"] is True and out["time_base"] == "profile time"
     assert len(out["t_s"]) == len(profile) and np.shape(out["force_N"]) == (len(profile), 3)
     # the same numbers as the library's, and the torque is the force through the pulley
-    f = export.forces(solver, profile)
+    # of the profile as the command reads it: the file's rounding moves the lead-out's
+    # join (its acceleration, matched), and a position there may round to the next step
+    f = export.forces(solver, motion.read_profile(prof))
     np.testing.assert_allclose(out["force_N"], f.force_n)
     np.testing.assert_allclose(np.max(np.abs(out["torque_Nm"]), axis=0), np.abs(out["peak_torque_Nm"]))
     assert min(out["min_torque_margin"]) > 1  # the default motor holds the paper's 15 kg

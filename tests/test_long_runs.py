@@ -116,7 +116,7 @@ def test_block_by_block_checks_are_the_whole_file_checks(solver, exported, which
     rig = solver.rig
     pos = exported["pos"] if which == "safe" else unsafe_positions(exported["pos"])
     whole, pose, branch = safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=len(pos))
-    assert whole.ok == (which == "safe") and len(whole.checks) == 10
+    assert whole.ok == (which == "safe") and len(whole.checks) == 13  # 10, and yaw, surge, sway
     for block in (97, 256):  # block edges inside the smoothed derivatives' and the spike check's reach
         for report, pose_b, branch_b in (
                 safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=block),
