@@ -73,9 +73,10 @@ def test_the_recording_holds_every_output():
     assert profile["column_names"] == ["t_s", "roll_deg", "pitch_deg", "heave_m"]
     assert len(profile["columns"]["roll_deg"]) == 201
     steps = cli["export_steps"]["files"]["boat.steps.csv"]
-    assert len(steps["columns"]["pos_1"]) == steps["header"]["ticks"] == 264
+    # 201 samples, 35 ticks of lead-in (home included) and 44 of lead-out (issue 27's joins)
+    assert len(steps["columns"]["pos_1"]) == steps["header"]["ticks"] == 280
     # a G1 a tick after tick 0, which is home (the G92 line)
-    assert len(cli["export_gcode"]["files"]["boat.gcode"]["moves"]["X"]) == 264 - 1
+    assert len(cli["export_gcode"]["files"]["boat.gcode"]["moves"]["X"]) == 280 - 1
     assert cli["check_steps"]["stdout"]["verdict"] == "safe" and cli["size"]["stdout"]["ok"] is True
     assert RECORDED["study"]["reports/top6.csv"]["columns"]["rank"] == [1, 2, 3, 4, 5, 6] * 2
     assert len(RECORDED["study"]["reports/study.csv"]["columns"]["l"]) == 9
