@@ -139,7 +139,7 @@ def test_an_ordinary_export_checks_and_replays_as_before(exported, capsys):
     assert [c.summary for c in v.report.checks[1:]] == [c.summary for c in whole.checks]
     assert main(["check", str(path), "--config", str(cfg)]) == 0
     out = capsys.readouterr().out
-    assert out.strip().endswith("safe: 11 of 11 checks pass")
+    assert out.strip().endswith("safe: 14 of 14 checks pass")  # yaw, surge and sway among them
     for c in whole.checks:
         assert f"PASS  {c.name:16s} {c.summary}" in out
     assert main(["replay", str(path), "--config", str(cfg), "--profile", str(exported["prof"])]) == 0
