@@ -89,12 +89,12 @@ def _lead(start, end, limits: Limits, tick_hz: float, travel_m, spread_m) -> np.
     at_rest = [start.copy(), end.copy()]
     at_rest[0][2] = at_rest[1][2] = 0.0  # the join at rest in acceleration
     best = None  # (rank, how far over the speed and acceleration bounds, n, coefficients)
-    for joined, rest in ((start, end), at_rest):
+    for first, last in ((start, end), at_rest):
         n = max(int(math.ceil(tick_hz)), 2)
         while n <= 600 * tick_hz:
             T = n / tick_hz
             scale = (T ** np.arange(3))[:, None]  # d/dtau = T d/dt
-            c = _QUINTIC @ np.concatenate([joined * scale, rest * scale])  # (6, 3)
+            c = _QUINTIC @ np.concatenate([first * scale, last * scale])  # (6, 3)
             speed, accel, jerk = (np.abs(dk @ c).max() / T ** (k + 1) / b
                                   for k, (dk, b) in enumerate(zip(d, bound)))
             path = (tau ** powers) @ c
@@ -102,7 +102,7 @@ def _lead(start, end, limits: Limits, tick_hz: float, travel_m, spread_m) -> np.
             outside = max(0.0, lo - path.min(), path.max() - hi, spread_m[0] - spread.min(),
                           spread.max() - spread_m[1])  # metres
             fits = speed <= 1 and accel <= 1
-            matched = joined is start
+            matched = first is start
             # the first of: all within; all but the jerk; all but the acceleration matched;
             # the speed and acceleration only, least outside; else the move least over them
             rank = (0 if jerk <= 1 and T <= LEAD_GENTLE_S else 1) if fits and not outside and matched else \
