@@ -101,6 +101,11 @@ _G = _G / (6.0 * _G.sum())  # 6 x the weights add up to 1: a constant accelerati
 SPLINE_SPAN = 0.5
 
 
+#: Ticks measured at a time: the temporaries stay bounded however long the motion (each
+#: tick's figures read SPLINE_REACH + 2 ticks either side, so the pieces join exactly).
+SPLINE_BLOCK = 8192
+
+
 def spline_rates(positions: np.ndarray, tick_hz: float) -> tuple[np.ndarray, np.ndarray]:
     """The extreme speed and acceleration, per tick, of the cubic spline through positions
     sampled once a tick (held at rest beyond the ends), along axis 0: at tick k the signed
@@ -112,6 +117,19 @@ def spline_rates(positions: np.ndarray, tick_hz: float) -> tuple[np.ndarray, np.
     (and per second squared).
     """
     x = np.asarray(positions, dtype=float)
+    n, reach = len(x), SPLINE_REACH + 2
+    if n <= SPLINE_BLOCK:
+        return _spline_rates(x, tick_hz)
+    v, a = np.empty_like(x), np.empty_like(x)
+    for lo in range(0, n, SPLINE_BLOCK):
+        hi = min(n, lo + SPLINE_BLOCK)
+        start = max(0, lo - reach)  # a piece held at rest beyond its ends only at the motion's own
+        pv, pa = _spline_rates(x[start:min(n, hi + reach)], tick_hz)
+        v[lo:hi], a[lo:hi] = pv[lo - start:hi - start], pa[lo - start:hi - start]
+    return v, a
+
+
+def _spline_rates(x: np.ndarray, tick_hz: float) -> tuple[np.ndarray, np.ndarray]:
     h = 1.0 / tick_hz
     pad = SPLINE_REACH + 2
     p = np.concatenate([np.repeat(x[:1], pad, axis=0), x, np.repeat(x[-1:], pad, axis=0)])

@@ -175,7 +175,9 @@ def _check_report(out, tick_hz=10.0):
         if c["tick"] is not None:
             assert c["t_s"] == pytest.approx(c["tick"] / tick_hz)
             assert c["profile_t_s"] == pytest.approx((c["tick"] - out["lead_in_ticks"]) / tick_hz)
-            assert f"tick {c['tick']}" in c["summary"] and 1 <= c["slider"] <= 3
+            # the platform's pose checks have no slider (docs/export.md)
+            assert f"tick {c['tick']}" in c["summary"]
+            assert c["slider"] is None if c["name"] in ("yaw", "surge", "sway") else 1 <= c["slider"] <= 3
 
 
 def test_check_export_replay_json(solver, tmp_path, capsys):

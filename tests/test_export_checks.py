@@ -186,3 +186,32 @@ def test_the_peak_force_bounds_a_smooth_path_through_the_written_positions(solve
     smooth = np.abs(dynamics.slider_forces(rig.design, rig.r_m, rig.masses, h, spline(t, 1), spline(t, 2),
                                            dense.reshape(-1, 3, 3))).max(axis=0)
     assert np.all(peak >= smooth), (peak, smooth, smooth / peak - 1)
+
+
+def test_the_spline_rates_are_the_cubic_spline_s_extremes_and_local(monkeypatch):
+    """psr.rates.spline_rates against scipy's cubic spline through the same positions (held
+    at rest well beyond the ends), its extremes within half a tick of each tick sampled
+    finely; and a motion measured in pieces gets the very figures of the whole."""
+    from scipy.interpolate import CubicSpline
+
+    from psr import rates
+
+    rng = np.random.default_rng(1)
+    x = np.cumsum(np.cumsum(rng.normal(size=(60, 3)), axis=0), axis=0) * 1e-3
+    v, a = rates.spline_rates(x, 10.0)
+    pad = 40
+    held = np.concatenate([np.repeat(x[:1], pad, axis=0), x, np.repeat(x[-1:], pad, axis=0)])
+    spline = CubicSpline((np.arange(len(held)) - pad) / 10.0, held)
+    for k in range(len(x)):
+        t = np.linspace(k - 0.5, k + 0.5, 401) / 10.0
+        for d, got in ((1, v[k]), (2, a[k])):
+            s = spline(t, d)
+            want = s[np.argmax(np.abs(s), axis=0), np.arange(3)]
+            # the truncated inverse (8 knots either side) and the sampling: 1e-4 of the largest
+            np.testing.assert_allclose(got, want, atol=1e-4 * np.abs(s).max())
+    long = np.cumsum(np.cumsum(rng.normal(size=(3000, 3)), axis=0), axis=0) * 1e-4
+    whole = rates.spline_rates(long, 10.0)
+    monkeypatch.setattr(rates, "SPLINE_BLOCK", 97)
+    pieces = rates.spline_rates(long, 10.0)
+    for w, p in zip(whole, pieces):
+        np.testing.assert_array_equal(w, p)
