@@ -120,7 +120,7 @@ def test_tampered_steps_file_is_refused(solver, validation, tmp_path):
     path = tmp_path / "v.steps.csv"
     export.export(solver, validation, path)
     text = path.read_text().splitlines()
-    text[-3] = text[-3][:-1] + "9"
+    text[-3] = text[-3][:-1] + ("8" if text[-3].endswith("9") else "9")  # a digit other than the one there
     path.write_text("\n".join(text) + "\n")
     with pytest.raises(ValueError, match="sha256"):
         motionfile.read(path)
@@ -135,7 +135,8 @@ def test_cli_export_check_replay(tmp_path, capsys, validation):
     prof = tmp_path / "v.profile.csv"
     motion.write_profile(validation, prof)
     assert main(["check", str(prof), *common]) == 0
-    assert "safe: 12 of 12" in capsys.readouterr().out  # the eleventh: torque; the twelfth: profile error
+    # the eleventh to thirteenth: yaw, surge, sway; then torque; the fifteenth: profile error
+    assert "safe: 15 of 15" in capsys.readouterr().out
     assert main(["export", str(prof), "--out", str(tmp_path / "v.steps.csv"), *common]) == 0
     assert main(["replay", str(tmp_path / "v.steps.csv"), "--profile", str(prof), "--plot", str(tmp_path / "r.png"),
                  *common]) == 0

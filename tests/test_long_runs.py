@@ -116,7 +116,7 @@ def test_block_by_block_checks_are_the_whole_file_checks(solver, exported, which
     rig = solver.rig
     pos = exported["pos"] if which == "safe" else unsafe_positions(exported["pos"])
     whole, pose, branch = safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=len(pos))
-    assert whole.ok == (which == "safe") and len(whole.checks) == 10
+    assert whole.ok == (which == "safe") and len(whole.checks) == 13  # 10, and yaw, surge, sway
     for block in (97, 256):  # block edges inside the smoothed derivatives' and the spike check's reach
         for report, pose_b, branch_b in (
                 safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=block),
@@ -139,7 +139,7 @@ def test_an_ordinary_export_checks_and_replays_as_before(exported, capsys):
     assert [c.summary for c in v.report.checks[1:]] == [c.summary for c in whole.checks]
     assert main(["check", str(path), "--config", str(cfg)]) == 0
     out = capsys.readouterr().out
-    assert out.strip().endswith("safe: 11 of 11 checks pass")
+    assert out.strip().endswith("safe: 14 of 14 checks pass")  # yaw, surge and sway among them
     for c in whole.checks:
         assert f"PASS  {c.name:16s} {c.summary}" in out
     assert main(["replay", str(path), "--config", str(cfg), "--profile", str(exported["prof"])]) == 0
