@@ -56,9 +56,11 @@ def test_top_level_help_has_examples(capsys):
 
 
 def test_examples_parse():
-    """Every example in the epilogs is a command line the parser accepts."""
+    """Every example in the epilogs is a command line the parser accepts (the block of
+    lines under "example:", up to a blank line; a note may follow it)."""
     for path in COMMANDS:
-        for line in _subparser(path).epilog.splitlines()[1:]:
+        block = _subparser(path).epilog.split("\n\n")[0]
+        for line in block.splitlines()[1:]:
             words = line.split()
             assert words[0] == "psr"
             cli.build_parser().parse_args(words[1:])
