@@ -160,3 +160,12 @@ refine:
   polygon_shift_deg: 2      # ... each vertex moved by up to this (uniform in a disc) ...
   polygon_candidates: 40    # ... re-scoring Table II's first 40 designs
   seed: 1                   # the ensemble's random draws
+
+# The design that survives its build tolerance (psr/robust.py, docs/study.md "The
+# design that survives its build tolerance"): reports/robust.csv, reports/figures/robust.png.
+# Half-widths of the tolerance box in mm at rig.rail_radius_m (they scale with the rig).
+tolerance:
+  arm_length_mm: 1.0        # l is built to +-1 mm ...
+  platform_edge_mm: 1.0     # ... d to +-1 mm ...
+  mounting_angle_deg: 0.5   # ... and the ball joints' mounting angle to +-0.5 deg (Table III)
+  eq14_clearance_mm: 0.0    # the arm must clear the platform by this much (Eq. 14's margin; 0: the paper's rule)

@@ -41,6 +41,8 @@ description: >
 #     sea's Hs within 5 % of the one asked for: docs/motion.md; domain_m and n left out are
 #     chosen to hold it, 400 m x 128 where that does); an import's source readable, at the
 #     rig's tick rate unless resample: true.
+#   - tolerance: arm_length_mm and platform_edge_mm, in r at rig.rail_radius_m, below
+#     the smallest design of their kind (designs.arm_length.start, platform_edge.start).
 type: object
 additionalProperties: false
 definitions:
@@ -444,3 +446,19 @@ properties:
       polygon_shift_deg: {type: number, minimum: 0, maximum: 30, default: 2, description: "each vertex moves by up to this many degrees (uniform in a disc, independently)"}
       polygon_candidates: {type: integer, minimum: 1, maximum: 2000, default: 40, description: "Table II designs re-scored under each polygon (its first ranks)"}
       seed: {type: integer, minimum: 0, maximum: 4294967295, default: 1, description: "the ensemble's random draws (numpy default_rng)"}
+  tolerance:
+    description: >
+      The build tolerance of the robust designs (psr/robust.py, reports/robust.csv): the
+      half-widths of the box of (l, d, gamma) a built rig may come out anywhere in, in
+      millimetres at rig.rail_radius_m (so the box scales with the rig: mm / 1000 /
+      rail_radius_m in units of r), and a clearance the arm must keep from the platform
+      (a margin on Eq. 14). The study and its ranks never read it; the robust score is
+      the worst area over the box with the clearance applied.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      arm_length_mm: {type: number, minimum: 0, maximum: 1000, default: 1.0, description: "half-width of the arm length l's tolerance, mm"}
+      platform_edge_mm: {type: number, minimum: 0, maximum: 1000, default: 1.0, description: "half-width of the platform edge d's tolerance, mm"}
+      mounting_angle_deg: {type: number, minimum: 0, maximum: 10, default: 0.5, description: "half-width of the ball-joint mounting angle gamma's tolerance (Table III), degrees"}
+      eq14_clearance_mm: {type: number, minimum: 0, maximum: 1000, default: 0.0, description: "the arm must clear the platform by this much: Eq. 14 becomes <s_i - c_i, t_i> >= this (mm, in r at rig.rail_radius_m); 0 is the paper's rule"}

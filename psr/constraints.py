@@ -7,6 +7,7 @@ solver and :meth:`psr.forward.Pose.holds` share this one test.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -27,13 +28,16 @@ class Constraints:
     The physical branch is always required. ``eq16`` is the threshold of Eq. 16 in
     [-1, 1], or None where Eq. 16 is not in force. ``ball_joint`` applies the ball-joint
     limit at the mounting angle given to :meth:`psr.workspace.Sweep.valid` (default: the
-    design's).
+    design's). ``eq14_margin`` (units of r, >= 0) is the clearance Eq. 14 asks of every
+    arm, <s_i - c_i, t_i> >= eq14_margin (psr.robust's ``tolerance.eq14_clearance_mm``);
+    0, the default, is the paper's rule exactly.
     """
 
     eq14: bool = True
     eq15: bool = False
     eq16: float | None = EQ16_THRESHOLD
     ball_joint: bool = False
+    eq14_margin: float = 0.0
 
     def __post_init__(self) -> None:
         if self.eq16 is not None:
@@ -41,6 +45,10 @@ class Constraints:
             if not (-1.0 <= value <= 1.0):
                 raise WorkspaceError(f"Eq. 16 threshold must lie in [-1, 1] (it bounds a cosine), got {self.eq16!r}")
             object.__setattr__(self, "eq16", value)
+        margin = float(self.eq14_margin)
+        if not (math.isfinite(margin) and margin >= 0.0):
+            raise WorkspaceError(f"Eq. 14 margin must be a finite number >= 0 (units of r), got {self.eq14_margin!r}")
+        object.__setattr__(self, "eq14_margin", margin)
 
     def without_ball_joint(self) -> "Constraints":
         """The same constraints but the ball-joint limit (applied on its own, by mounting angle)."""
@@ -80,7 +88,7 @@ def holds(pose: dict, constraints: Constraints, ball_joint_limit_deg: float) -> 
     arm axis last), the ball joint by its angle at the pose's own mounting angle."""
     ok = np.ones(pose["arm_dot_rail"].shape[:-1], bool)
     if constraints.eq14:
-        ok &= holds_one(pose, "eq14", 0)
+        ok &= holds_one(pose, "eq14", constraints.eq14_margin)
     if constraints.eq15:
         ok &= holds_one(pose, "eq15", 0)
     if constraints.eq16 is not None:

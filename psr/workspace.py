@@ -356,9 +356,9 @@ def check_rule(rule: str) -> str:
 def margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
     """Each constraint in force as a margin at every grid point, (K, n, n): smooth in the
     slider heights, >= 0 exactly where it holds, NaN off the branch. Arm by arm, in this
-    order: Eq. 14 <a_i, t_i>; Eq. 15 <a_i, z'>; Eq. 16 <a_i, z'>/l minus its threshold; the
-    ball joint cos(beta_i) - cos(limit) at mounting angle ``gamma_deg`` (the design's where
-    None). The same tests as :meth:`Sweep.valid` (the ball joint there by its interval of
+    order: Eq. 14 <a_i, t_i> minus its clearance (``eq14_margin``); Eq. 15 <a_i, z'>;
+    Eq. 16 <a_i, z'>/l minus its threshold; the ball joint cos(beta_i) - cos(limit) at
+    mounting angle ``gamma_deg`` (the design's where None). The same tests as :meth:`Sweep.valid` (the ball joint there by its interval of
     angles, the same inequality). A view of a point-major (n, n, K) array, the layout the
     compiled area reads."""
     return np.moveaxis(_point_margins(sweep, constraints, gamma_deg), -1, 0)
@@ -386,6 +386,8 @@ def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | No
                 parts.append(sweep.arm_normal_cos - c.eq16)
             base = np.concatenate(parts, axis=-1) if parts else np.zeros((*sweep.solved.shape, 0))
             np.copyto(base, np.nan, where=~sweep.solved[..., None])
+        if c.eq14 and c.eq14_margin:
+            base[..., :3] -= c.eq14_margin  # Eq. 14's clearance: the margin's zero moves by it (NaN stays NaN)
         base.flags.writeable = False  # shared by every later call
         sweep._cache[key] = base
     base = sweep._cache[key]

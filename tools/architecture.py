@@ -30,7 +30,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("geometry", ("design", "constraints", "model", "compiled", "forward", "area", "workspace")),
     ("physics", ("rates", "dynamics", "waves", "rig")),
     ("motion", ("profile", "motion", "lookup", "inverse", "safety", "motionfile", "motionfile.*", "export", "imu")),
-    ("study", ("study", "refine", "extrapolation", "explorer")),
+    ("study", ("study", "refine", "robust", "extrapolation", "explorer")),
     ("config", ("config", "config.*")),
     ("presentation", ("plotting", "plotting.*")),
     ("front ends", ("sizing", "sizing.*", "cli", "cli.*", "summary", "joblog", "_entry", "__main__", "__init__")),

@@ -35,6 +35,7 @@ from .reading import MAX_CONFIG_BYTES, StrictLoader, parse_yaml, read_yaml  # no
 if TYPE_CHECKING:
     from ..refine import Refine
     from ..rig import Rig
+    from ..robust import Tolerance
     from ..study import Study
 
 
@@ -317,12 +318,25 @@ def _check_refine(cfg: dict) -> None:
         raise Invalid("refine.convergence_heights", problem)
 
 
+def _check_tolerance(cfg: dict) -> None:
+    # the box must stay among real designs: l, d minus their half-widths above 0, the
+    # mounting angle's within [0, 90] deg
+    t, r = cfg["tolerance"], cfg["rig"]["rail_radius_m"]
+    for key, design in (("arm_length_mm", "designs.arm_length"), ("platform_edge_mm", "designs.platform_edge")):
+        half_r = t[key] / 1000.0 / r
+        start = _section(cfg, tuple(design.split(".")))["start"]
+        if half_r >= start:
+            raise Invalid(f"tolerance.{key}", f"{t[key]:g} mm is {half_r:.6g} r at rig.rail_radius_m = {r:g} m, not "
+                                              f"less than {design}.start = {start:g} r (a design minus it is no design)")
+
+
 def _cross_checks(cfg: dict) -> None:
     _check_study(cfg)
     _check_rig(cfg)
     _check_profiles(cfg)
     check_sizing(cfg)
     _check_refine(cfg)
+    _check_tolerance(cfg)
 
 
 # -- validation -----------------------------------------------------------------------
@@ -471,6 +485,18 @@ def refine_from_dict(config: dict, source: str = "config") -> Refine:
 
     r = validate(config, source)["refine"]
     return Refine(**{**r, "convergence_heights": tuple(int(n) for n in r["convergence_heights"])})
+
+
+# -- the build tolerance (psr/robust.py) ---------------------------------------------
+
+def tolerance_from_dict(config: dict, source: str = "config") -> Tolerance:
+    """The :class:`psr.robust.Tolerance` of a config mapping, validated (errors name the
+    key): the ``tolerance:`` section at the config's ``rig.rail_radius_m``."""
+    from ..robust import Tolerance
+
+    cfg = validate(config, source)
+    return Tolerance(**{k: float(v) for k, v in cfg["tolerance"].items()},
+                     rail_radius_m=float(cfg["rig"]["rail_radius_m"]))
 
 
 # -- the rig --------------------------------------------------------------------------

@@ -1,0 +1,360 @@
+"""The design that survives its build tolerance (issue 26): the worst case of a design's
+score over its tolerance box, and the design that maximises it.
+
+A built rig's arms, platform and ball-joint mounts come out within a tolerance of the
+drawing: the design is anywhere in the box centre +- half-widths, (l, d) for Table II
+and (l, d, gamma) for Table III (:meth:`Tolerance.half_widths`; the ``tolerance:``
+section, in mm at ``rig.rail_radius_m``). The study's optima sit where Eq. 14 starts to
+cut holes in the workspace, a cliff in the score, so the best nominal design can lose
+a tenth of its area to a 1 mm error.
+
+- The score is the study's own (:func:`psr.refine.objective`: Table II's area inside the
+  scoring polygon, Table III's ball-joint area at a continuous gamma), with Eq. 14's
+  clearance applied (:func:`with_clearance`: every arm at least ``eq14_clearance_mm``
+  from the platform; 0 is the paper's rule and changes no number).
+- The robust score (:func:`worst_case`, :func:`robust_score`) is the least score over
+  the box. Across a cliff the score is not monotone, so the corners alone can miss the
+  worst point: the box's centre, face centres and corners are sampled (9 points in
+  (l, d), 15 in (l, d, gamma)), then the worst of them is refined by the bounded
+  Nelder-Mead search psr.refine uses (:func:`psr.refine.maximise` on the negated score,
+  within the box, the half-widths as its scale). Every evaluation is counted. A point of
+  the box the study discards (no home pose, a workspace in pieces) makes the design's
+  robust score infeasible: its box holds a design the study would not build.
+- The robust optimum (:func:`robust_maximise`, :func:`robust_optimum`) maximises the
+  robust score with the same search over the study's design ranges, from the grid's
+  top designs by robust score (:func:`grid_scores`: only the first ``ranking.top`` of
+  each table are scored, never the whole grid).
+
+:func:`run_robust` makes ``reports/robust.csv`` (:data:`ROBUST_COLUMNS`) and the maps of
+its figure; :func:`robust_design` is the entry point for one table (psr size).
+Lengths are in units of r unless named ``_mm``, angles in degrees, areas in square degrees.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import refine as rf
+from . import workspace as ws
+from .design import Design
+from .study import Study
+
+log = logging.getLogger(__name__)
+
+ROBUST_COLUMNS = ["table", "kind", "l", "d", "gamma_deg", "area_deg2", "robust_area_deg2", "worst_l", "worst_d",
+                  "worst_gamma_deg", "eq14_margin_mm"]
+MAP_COLUMNS = ["table", "l", "d", "gamma_deg", "area_deg2", "robust_area_deg2"]
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """The ``tolerance:`` section (:func:`psr.config.tolerance_from_dict`): half-widths of
+    the build tolerance box in mm (the mounting angle in degrees) and Eq. 14's clearance in
+    mm, all at ``rail_radius_m`` (the config's ``rig.rail_radius_m``)."""
+
+    arm_length_mm: float = 1.0
+    platform_edge_mm: float = 1.0
+    mounting_angle_deg: float = 0.5
+    eq14_clearance_mm: float = 0.0
+    rail_radius_m: float = 0.40
+
+    def to_r(self, mm: float) -> float:
+        """A length in mm at this rail radius, in units of r."""
+        return float(mm) / 1000.0 / self.rail_radius_m
+
+    def to_mm(self, r: float) -> float:
+        """A length in units of r, in mm at this rail radius."""
+        return float(r) * self.rail_radius_m * 1000.0
+
+    def half_widths(self, table: str) -> np.ndarray:
+        """The box's half-widths: (l, d) in r for Table II, (l, d in r, gamma in deg) for III."""
+        lengths = [self.to_r(self.arm_length_mm), self.to_r(self.platform_edge_mm)]
+        return np.array(lengths + ([float(self.mounting_angle_deg)] if table == "III" else []), float)
+
+    @property
+    def clearance_r(self) -> float:
+        """Eq. 14's clearance in units of r."""
+        return self.to_r(self.eq14_clearance_mm)
+
+
+def with_clearance(study: Study, clearance_r: float) -> Study:
+    """The study with Eq. 14 asking ``clearance_r`` (units of r) of every arm (0: unchanged)."""
+    return dataclasses.replace(study, constraints=dataclasses.replace(study.constraints, eq14_margin=clearance_r))
+
+
+# -- the worst case over the box ------------------------------------------------------
+
+def box_points(centre, half) -> np.ndarray:
+    """The sample points of the box ``centre +- half``, shape (1 + 2n + 2^n, n): the
+    centre, the face centres (axis by axis, - then +) and the corners."""
+    centre, half = np.asarray(centre, float), np.asarray(half, float)
+    n = len(centre)
+    faces = [centre + s * half[i] * np.eye(n)[i] for i in range(n) for s in (-1.0, 1.0)]
+    corners = [centre + np.array(signs) * half for signs in itertools.product((-1.0, 1.0), repeat=n)]
+    return np.array([centre, *faces, *corners])
+
+
+@dataclass
+class WorstCase:
+    """The least score found over a box: ``area`` at ``x`` (NaN, and ``feasible`` False,
+    where the box holds a point the score discards, ``x`` that point), ``evaluations``
+    distinct points scored, ``history`` every one as (x, value, feasible) in order."""
+
+    area: float
+    x: np.ndarray
+    feasible: bool
+    evaluations: int
+    history: list = field(repr=False)
+
+
+class _Infeasible(Exception):
+    """A point of the box the score discards: the search ends there."""
+
+
+def worst_case(fn, centre, half, xatol: float = 0.05, fatol: float = 0.01, maxfev: int = 20) -> WorstCase:
+    """The least value of ``fn(x) -> (value, feasible)`` (values >= 0, areas) over the box
+    ``centre +- half``.
+
+    The box's centre, face centres and corners (:func:`box_points`) are scored first;
+    then the worst of them is refined by :func:`psr.refine.maximise` on the negated score
+    within the box (``half`` as its scale, so ``xatol`` is a fraction of the half-width;
+    ``maxfev`` bounds its evaluations; 0 keeps the samples' worst). Axes of zero
+    half-width stay at the centre. The first infeasible point ends the search: the
+    result is infeasible there.
+    """
+    centre, half = np.asarray(centre, float), np.asarray(half, float)
+    history, seen = [], {}
+
+    def score(x):
+        key = tuple(np.round(x, 12))
+        if key not in seen:
+            value, ok = fn(x)
+            seen[key] = (float(value), bool(ok))
+            history.append((np.array(x, float), float(value), bool(ok)))
+        value, ok = seen[key]
+        if not ok:
+            raise _Infeasible(x)
+        return value
+
+    def result():
+        ok = [(v, k) for k, (_, v, f) in enumerate(history) if f]
+        v, k = min(ok)  # the first of equal values
+        return WorstCase(v, history[k][0], True, len(history), history)
+
+    try:
+        for p in box_points(centre, half):
+            score(p)
+        active = half > 0
+        if maxfev > 0 and active.any():
+            worst = result().x
+
+            def adversary(u):
+                x = worst.copy()
+                x[active] = u
+                return -score(x), True
+
+            rf.maximise(adversary, worst[active], (centre - half)[active], (centre + half)[active], half[active],
+                        xatol, fatol, maxfev)
+    except _Infeasible as bad:
+        return WorstCase(math.nan, np.array(bad.args[0], float), False, len(history), history)
+    return result()
+
+
+@dataclass
+class RobustScore:
+    """One design's robust score: ``area`` its own score (the box's centre), ``robust_area``
+    the least over its box at ``worst_x`` (NaN where the box holds a discarded design,
+    ``feasible`` False), ``evaluations`` the scores it took."""
+
+    x: tuple
+    area: float
+    robust_area: float
+    worst_x: tuple
+    feasible: bool
+    evaluations: int
+
+
+def robust_score(study: Study, table: str, x, tolerance: Tolerance, xatol: float = 0.05, fatol: float = 0.01,
+                 maxfev: int = 20) -> RobustScore:
+    """The robust score of design ``x`` ((l, d) for Table II, (l, d, gamma_deg) for III):
+    :func:`worst_case` of the study's score with Eq. 14's clearance over ``tolerance``'s box."""
+    fn = rf.objective(with_clearance(study, tolerance.clearance_r), table)
+    x = tuple(float(v) for v in x)
+    w = worst_case(fn, x, tolerance.half_widths(table), xatol, fatol, maxfev)
+    _, area, ok = w.history[0]
+    return RobustScore(x, area if ok else math.nan, w.area, tuple(map(float, w.x)), w.feasible, w.evaluations)
+
+
+# -- the robust optimum ---------------------------------------------------------------
+
+@dataclass
+class RobustOptimum:
+    """The design maximising the robust score: ``best`` with its nominal score ``area`` and
+    its :class:`WorstCase` ``worst``; ``start`` where the search began; ``evaluations``
+    robust scores, ``score_evaluations`` the scores inside them."""
+
+    table: str
+    start: tuple
+    best: tuple
+    area: float
+    worst: WorstCase = field(repr=False)
+    evaluations: int = 0
+    score_evaluations: int = 0
+
+
+def robust_maximise(fn, x0, lower, upper, scale, half, xatol: float = 0.02, fatol: float = 0.01, maxfev: int = 60,
+                    inner_xatol: float = 0.05, inner_maxfev: int = 20, table: str = "") -> RobustOptimum:
+    """Maximise the worst case of ``fn`` over the box ``x +- half`` (:func:`worst_case`)
+    from ``x0`` within [lower, upper], by :func:`psr.refine.maximise` (``scale``, ``xatol``,
+    ``fatol``, ``maxfev`` as there). A design whose box holds an infeasible point ranks
+    below every other. The result is never below ``x0``'s worst case."""
+    cases = {}
+
+    def robust(x):
+        w = worst_case(fn, x, half, inner_xatol, fatol, inner_maxfev)
+        cases[tuple(np.round(x, 12))] = w
+        return w.area, w.feasible
+
+    x, _, history = rf.maximise(robust, x0, lower, upper, scale, xatol, fatol, maxfev)
+    w = cases[tuple(np.round(x, 12))]
+    area = w.history[0][1]
+    return RobustOptimum(table, tuple(map(float, x0)), tuple(map(float, x)), area, w, len(history),
+                         sum(c.evaluations for c in cases.values()))
+
+
+def robust_optimum(study: Study, table: str, tolerance: Tolerance, starts, xatol: float = 0.02,
+                   fatol: float = 0.01, maxfev: int = 60, inner_maxfev: int = 20) -> RobustOptimum:
+    """The robust optimum of Table ``table`` from ``starts`` ((l, d[, gamma]) designs, the
+    best by robust score first): :func:`robust_maximise` of the study's score with Eq. 14's
+    clearance over ``tolerance``'s box, within the study's design ranges, the best of the
+    starts (the first of equal worst cases)."""
+    starts = [tuple(map(float, s)) for s in starts]
+    if not starts:
+        raise ValueError(f"Table {table}: no start designs for the robust optimum")
+    fn = rf.objective(with_clearance(study, tolerance.clearance_r), table)
+    lower, upper, scale = rf.design_bounds(study, table)
+    best = None
+    for x0 in starts:
+        x0 = np.clip(np.asarray(x0[:len(lower)], float), lower, upper)
+        r = robust_maximise(fn, x0, lower, upper, scale, tolerance.half_widths(table), xatol, fatol, maxfev,
+                            inner_maxfev=inner_maxfev, table=table)
+        log.info("Table %s robust from %s: %s worst %.4f nominal %.4f (%d robust scores, %d scores)", table,
+                 tuple(np.round(x0, 5)), tuple(np.round(r.best, 5)), r.worst.area, r.area, r.evaluations,
+                 r.score_evaluations)
+        if best is None or (r.worst.feasible and not (best.worst.feasible and best.worst.area >= r.worst.area)):
+            best = r
+    return best
+
+
+def grid_scores(study: Study, table: str, tolerance: Tolerance, top_table, maxfev: int = 20) -> list[RobustScore]:
+    """The robust scores of ``top_table``'s designs of ``table`` (the study's first
+    ``ranking.top``), best robust score first (infeasible last; ties by rank)."""
+    t = top_table[top_table["table"] == table].sort_values("rank")
+    cols = ["l", "d"] + (["gamma_deg"] if table == "III" else [])
+    scores = [robust_score(study, table, x, tolerance, maxfev=maxfev) for x in t[cols].to_numpy(float)]
+    return sorted(scores, key=lambda s: -s.robust_area if s.feasible else math.inf)
+
+
+def eq14_margin_mm(study: Study, table: str, x, tolerance: Tolerance) -> float:
+    """The arm's smallest clearance from the platform, min_i <s_i - c_i, t_i>, over the
+    design's workspace (every constraint in force, the clearance too; Table III the ball
+    joint at its gamma), in mm at ``tolerance.rail_radius_m``: the clearance itself where
+    Eq. 14 bounds the workspace, more where it does not (NaN: no workspace)."""
+    g = float(x[2]) if table == "III" else 30.0
+    design = Design(l=float(x[0]), d=float(x[1]), gamma_deg=g, ball_joint_limit_deg=study.ball_joint_limit_deg)
+    if not design.has_home_pose:
+        return math.nan
+    sweep = ws.sweep(design, study.grid)
+    c = dataclasses.replace(study.constraints, eq14_margin=tolerance.clearance_r, ball_joint=table == "III")
+    valid = sweep.valid(c, g)
+    return tolerance.to_mm(float(np.min(sweep.arm_dot_rail[valid]))) if valid.any() else math.nan
+
+
+def robust_design(study: Study, tolerance: Tolerance, top_table, table: str = "III", starts: int = 2,
+                  maxfev: int = 60, inner_maxfev: int = 20) -> tuple[RobustOptimum, list[RobustScore]]:
+    """The robust optimum of one table from the study's top designs (``top_table``,
+    :func:`psr.refine.ranked`): its first ``starts`` by robust score start the search.
+    Returns ``(optimum, grid)``: ``optimum.best`` the design, ``optimum.worst`` its worst
+    case (``.area``, ``.x``), ``grid`` the top designs' robust scores."""
+    grid = grid_scores(study, table, tolerance, top_table, inner_maxfev)
+    first = [s.x for s in grid if s.feasible][:starts] or [grid[0].x]
+    return robust_optimum(study, table, tolerance, first, maxfev=maxfev, inner_maxfev=inner_maxfev), grid
+
+
+# -- the workflow's step ----------------------------------------------------------------
+
+def robust_map(study: Study, table: str, tolerance: Tolerance, points, half_width: float, n: int = 9,
+               inner_maxfev: int = 20):
+    """The nominal and robust scores on an ``n`` x ``n`` mesh of (l, d) spanning
+    ``points`` ((l, d[, gamma]) designs; Table III at the first one's gamma) and
+    ``half_width`` (r) beyond them: a DataFrame with :data:`MAP_COLUMNS`."""
+    import pandas as pd
+
+    pts = np.array([p[:2] for p in points], float)
+    lo, hi = pts.min(axis=0) - half_width, pts.max(axis=0) + half_width
+    g = float(points[0][2]) if table == "III" else math.nan
+    rows = []
+    for l in np.linspace(lo[0], hi[0], n):
+        for d in np.linspace(lo[1], hi[1], n):
+            x = (l, d, g) if table == "III" else (l, d)
+            s = robust_score(study, table, x, tolerance, maxfev=inner_maxfev)
+            rows.append([table, float(l), float(d), g, s.area, s.robust_area])
+    return pd.DataFrame(rows, columns=MAP_COLUMNS)
+
+
+def _row(study, table, kind, x, area, worst: WorstCase | RobustScore, tolerance):
+    wx = worst.x if isinstance(worst, WorstCase) else worst.worst_x
+    wa = worst.area if isinstance(worst, WorstCase) else worst.robust_area
+    three = table == "III"
+    return [table, kind, float(x[0]), float(x[1]), float(x[2]) if three else math.nan, area, wa, float(wx[0]),
+            float(wx[1]), float(wx[2]) if three else math.nan, eq14_margin_mm(study, table, x, tolerance)]
+
+
+def _robust_table(study, tolerance, top_table, optimum_table, table, starts, xatol, fatol, maxfev, inner_maxfev,
+                  map_points, map_half_width):
+    """One table's rows of reports/robust.csv and its map."""
+    grid = grid_scores(study, table, tolerance, top_table, inner_maxfev)
+    first = [s.x for s in grid if s.feasible][:starts] or [grid[0].x]
+    best = robust_optimum(study, table, tolerance, first, xatol, fatol, maxfev, inner_maxfev)
+    o = optimum_table[optimum_table["table"] == table].iloc[0]
+    nominal_x = (float(o["l"]), float(o["d"])) + ((float(o["gamma_deg"]),) if table == "III" else ())
+    nominal = robust_score(study, table, nominal_x, tolerance, maxfev=inner_maxfev)
+    rows = [_row(study, table, "robust_optimum", best.best, best.area, best.worst, tolerance),
+            _row(study, table, "nominal_optimum", nominal_x, nominal.area, nominal, tolerance)]
+    rows += [_row(study, table, "grid", s.x, s.area, s, tolerance) for s in grid]
+    half = max(map_half_width, 2 * float(np.max(tolerance.half_widths(table)[:2])))
+    maps = robust_map(study, table, tolerance, [best.best, nominal_x], half, map_points, inner_maxfev)
+    return rows, maps
+
+
+def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, starts: int = 2, xatol: float = 0.02,
+               fatol: float = 0.01, maxfev: int = 60, inner_maxfev: int = 20, map_points: int = 9,
+               map_half_width: float = 0.025, processes: int = 1):
+    """``reports/robust.csv`` (:data:`ROBUST_COLUMNS`) and the maps of its figure
+    (:data:`MAP_COLUMNS`) for both tables: per table the robust optimum (from the first
+    ``starts`` of ``top_table``'s designs by robust score), the nominal optimum of
+    ``optimum_table`` (``reports/optimum.csv``) scored the same way, and ``top_table``'s
+    designs (the study's first ``ranking.top``) by robust score. With ``processes`` > 1
+    the two tables run side by side in worker processes (fork), each exactly as alone."""
+    import multiprocessing
+
+    import pandas as pd
+
+    jobs = [(study, tolerance, top_table, optimum_table, t, starts, xatol, fatol, maxfev, inner_maxfev, map_points,
+             map_half_width) for t in ("II", "III")]
+    if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        # fork, as psr.refine.run_optimum's workers: a Snakemake script has no __main__ guard to rerun
+        with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
+            done = list(pool.map(_robust_table, *zip(*jobs)))
+    else:
+        done = [_robust_table(*job) for job in jobs]
+    table = pd.DataFrame([r for rows, _ in done for r in rows], columns=ROBUST_COLUMNS)
+    return table, pd.concat([m for _, m in done], ignore_index=True)
