@@ -269,3 +269,25 @@ def test_robust_table_has_the_columns_and_rows(tiny_study):
     nom = out[(out["table"] == "II") & (out["kind"] == "nominal_optimum")].iloc[0]
     assert (nom["l"], nom["d"]) == (0.97, 1.12)
     assert set(maps["table"]) == {"II", "III"} and {"area_deg2", "robust_area_deg2"} <= set(maps.columns)
+
+
+def test_robust_figure_draws_both_scores_the_optima_and_their_boxes(tiny_study, tmp_path, drawn):
+    from psr import plotting
+
+    study, table = tiny_study
+    top = rf.ranked(table, study, 2)
+    optimum = pd.DataFrame([["II", 0.97, 1.12, math.nan, 0.0, 0.975, 1.125, math.nan, 0.0],
+                            ["III", 0.97, 1.12, 30.2, 0.0, 0.975, 1.125, 30.0, 0.0]], columns=rf.OPTIMUM_COLUMNS)
+    out, maps = rb.run_robust(study, TOL, top, optimum, starts=1, xatol=0.1, maxfev=4, inner_maxfev=2,
+                              map_points=3)
+    path = tmp_path / "robust.png"
+    plotting.plot_robust(maps, out, {t: TOL.half_widths(t) for t in ("II", "III")}, path)
+    assert path.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+    (fig,) = drawn
+    panels = [a for a in fig.axes if a.get_xlabel()]
+    assert len(panels) == 4
+    for ax in panels:
+        gids = {a.get_gid() for a in [*ax.patches, *ax.lines]}
+        assert {"box robust_optimum", "box nominal_optimum", "robust_optimum", "nominal_optimum"} <= gids
+        box = next(p for p in ax.patches if p.get_gid() == "box robust_optimum")
+        assert box.get_width() == pytest.approx(2 * TOL.half_widths("II")[0])

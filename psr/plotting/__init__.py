@@ -8,6 +8,8 @@ computes and imports nothing from the config layer or the front ends. By topic:
   table's interpolation error, the workspace validation path;
 - :mod:`psr.plotting.study`: the parameter study and its refinement (Tables II and III,
   Fig. 4, the continuous optima, grid convergence, the polygon ensemble);
+- :mod:`psr.plotting.robust`: the robust designs (the worst case over the build
+  tolerance, psr/robust.py);
 - :mod:`psr.plotting.motion`: profiles, boat motion, replay, the IMU comparison, the rig
   at a pose and its animation;
 - :mod:`psr.plotting.forces`: forces and torques, static force maps, a sized rig;
@@ -23,6 +25,7 @@ from .explorer import EXPLORER_DIV, explorer_figure, explorer_html, write_explor
 from .forces import plot_force_maps, plot_forces, plot_sizing
 from .motion import (MAX_GIF_FRAMES, animate_rig, frame_plan, plot_boat_profile, plot_imu_comparison, plot_profile,
                      plot_replay, plot_rig)
+from .robust import plot_robust
 from .study import (plot_convergence, plot_optimal_workspaces, plot_optimum, plot_polygon_sensitivity,
                     plot_study_area, plot_study_force)
 from .workspace import (plot_coupling, plot_interpolation_error, plot_validation_path,
@@ -31,6 +34,6 @@ from .workspace import (plot_coupling, plot_interpolation_error, plot_validation
 __all__ = ["EXPLORER_DIV", "GIF_MARK", "JPEG_MARK", "MAX_GIF_FRAMES", "animate_rig", "explorer_figure", "explorer_html",
            "frame_plan", "plot_boat_profile", "plot_convergence", "plot_coupling", "plot_force_maps", "plot_forces",
            "plot_imu_comparison", "plot_interpolation_error", "plot_optimal_workspaces", "plot_optimum",
-           "plot_polygon_sensitivity", "plot_profile", "plot_replay", "plot_rig", "plot_sizing", "plot_study_area",
-           "plot_study_force", "plot_validation_path", "plot_workspace_with_slider_curves", "slider_curves",
-           "write_explorer"]
+           "plot_polygon_sensitivity", "plot_profile", "plot_replay", "plot_rig", "plot_robust", "plot_sizing",
+           "plot_study_area", "plot_study_force", "plot_validation_path", "plot_workspace_with_slider_curves",
+           "slider_curves", "write_explorer"]
