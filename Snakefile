@@ -3,6 +3,7 @@
 #   snakemake -j2 reports/explorer.html the design explorer (one HTML page, docs/study.md)
 #   snakemake -j2                       everything, with the figures
 #   snakemake -j2 reports/convergence.csv  the study beyond its grid (also optimum.csv, polygon_sensitivity.csv)
+#   snakemake -j2 reports/robust.csv    the designs that survive their build tolerance (docs/study.md)
 #   snakemake -j2 size                  the rigs of the config's sizing: section (docs/sizing.md)
 #   snakemake --report reports/report.html
 import sys
@@ -43,6 +44,7 @@ include: "workflow/rules/motion.smk"
 include: "workflow/rules/forces.smk"
 include: "workflow/rules/sizing.smk"
 include: "workflow/rules/refine.smk"
+include: "workflow/rules/robust.smk"
 
 
 report: "workflow/report/workflow.rst"
@@ -76,3 +78,5 @@ rule all:
         "reports/convergence.csv",
         "reports/polygon_sensitivity.csv",
         rules.plot_refinement.output,
+        "reports/robust.csv",
+        rules.plot_robust_designs.output,

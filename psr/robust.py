@@ -56,12 +56,19 @@ MAP_COLUMNS = ["table", "l", "d", "gamma_deg", "area_deg2", "robust_area_deg2"]
 class Tolerance:
     """The ``tolerance:`` section (:func:`psr.config.tolerance_from_dict`): half-widths of
     the build tolerance box in mm (the mounting angle in degrees) and Eq. 14's clearance in
-    mm, all at ``rail_radius_m`` (the config's ``rig.rail_radius_m``)."""
+    mm, all at ``rail_radius_m`` (the config's ``rig.rail_radius_m``), and the bounds of
+    the search for the robust optimum."""
 
     arm_length_mm: float = 1.0
     platform_edge_mm: float = 1.0
     mounting_angle_deg: float = 0.5
     eq14_clearance_mm: float = 0.0
+    #: the search (:func:`run_robust`): starts, robust scores per start, steps refining
+    #: a box's worst sample, the figure's map points per side
+    starts: int = 2
+    max_evaluations: int = 60
+    worst_case_evaluations: int = 20
+    map_points: int = 9
     rail_radius_m: float = 0.40
 
     def to_r(self, mm: float) -> float:
@@ -333,18 +340,29 @@ def _robust_table(study, tolerance, top_table, optimum_table, table, starts, xat
     return rows, maps
 
 
-def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, starts: int = 2, xatol: float = 0.02,
-               fatol: float = 0.01, maxfev: int = 60, inner_maxfev: int = 20, map_points: int = 9,
-               map_half_width: float = 0.025, processes: int = 1):
+def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, starts: int | None = None,
+               xatol: float = 0.02, fatol: float = 0.01, maxfev: int | None = None, inner_maxfev: int | None = None,
+               map_points: int | None = None, map_half_width: float = 0.025, processes: int = 1):
     """``reports/robust.csv`` (:data:`ROBUST_COLUMNS`) and the maps of its figure
     (:data:`MAP_COLUMNS`) for both tables: per table the robust optimum (from the first
     ``starts`` of ``top_table``'s designs by robust score), the nominal optimum of
     ``optimum_table`` (``reports/optimum.csv``) scored the same way, and ``top_table``'s
     designs (the study's first ``ranking.top``) by robust score. With ``processes`` > 1
-    the two tables run side by side in worker processes (fork), each exactly as alone."""
+    the two tables run side by side in worker processes (fork), each exactly as alone.
+    ``starts``, ``maxfev`` (robust scores per start), ``inner_maxfev`` (steps refining a
+    box's worst sample) and ``map_points``: ``tolerance``'s where None; ``xatol``,
+    ``fatol``: :func:`psr.refine.maximise`'s, in design-grid steps and deg^2.
+    ``map_half_width`` (r): the maps reach this (at least two half-widths of the box)
+    beyond the two optima."""
     import multiprocessing
 
     import pandas as pd
+
+    t = tolerance
+    starts = t.starts if starts is None else starts
+    maxfev = t.max_evaluations if maxfev is None else maxfev
+    inner_maxfev = t.worst_case_evaluations if inner_maxfev is None else inner_maxfev
+    map_points = t.map_points if map_points is None else map_points
 
     jobs = [(study, tolerance, top_table, optimum_table, t, starts, xatol, fatol, maxfev, inner_maxfev, map_points,
              map_half_width) for t in ("II", "III")]

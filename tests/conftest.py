@@ -25,6 +25,7 @@ TINY = {
                  "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}},
     "refine": {"starts": 2, "max_evaluations": 30, "map_points": 5, "convergence_heights": [20, 30, 40],
                "convergence_top": 2, "polygon_members": 2, "polygon_candidates": 4},
+    "tolerance": {"starts": 1, "max_evaluations": 8, "worst_case_evaluations": 4, "map_points": 3},
 }
 
 

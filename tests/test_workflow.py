@@ -17,6 +17,9 @@ from psr import workspace as ws
 ROOT = Path(__file__).resolve().parents[1]
 #: The jobs of the study beyond its grid (workflow/rules/refine.smk), which read the sweep tables.
 REFINE_JOBS = {"refine_designs": 1, "extrapolate_areas": 1, "perturb_polygon": 1, "plot_refinement": 1}
+#: The robust designs (workflow/rules/robust.smk): the sweep tables, reports/optimum.csv,
+#: ranking.top, the tolerance and the rail radius.
+ROBUST_JOBS = {"robust_designs": 1, "plot_robust_designs": 1}
 
 
 def test_dry_run_of_the_default_study(tmp_path):
@@ -70,7 +73,7 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
     changed = dict(TINY, ranking={"top": 3})
     (tiny / "top3.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "top3.yaml") == {"rank_designs": 1, "plot_study": 1,
-                                                               "design_explorer": 1}
+                                                               "design_explorer": 1, **ROBUST_JOBS}
     changed = dict(TINY, constraints={"eq16_threshold": 0.5})
     (tiny / "eq16.yaml").write_text(yaml.safe_dump(changed))
     # Eq. 16 bounds the rig's workspace too: the lookup table and its accuracy follow.
@@ -80,12 +83,13 @@ def test_config_change_reruns_exactly_the_affected_jobs(tiny):
                 "animate_motion": 3, "compute_forces": 3}
     assert planned_jobs(tiny, "--configfile", "eq16.yaml") == {"sweep_designs": 3, "rank_designs": 1,
                                                                "plot_study": 1, "plot_force_maps": 1,
-                                                               "design_explorer": 1, **rig_jobs, **REFINE_JOBS}
+                                                               "design_explorer": 1, **rig_jobs, **REFINE_JOBS,
+                                                               **ROBUST_JOBS}
     changed = dict(TINY, area="cells")  # the sweeps hold both rules' areas, but rank by one
     (tiny / "cells.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "cells.yaml") == {"sweep_designs": 3, "rank_designs": 1,
                                                                 "plot_study": 1, "design_explorer": 1,
-                                                                **REFINE_JOBS}
+                                                                **REFINE_JOBS, **ROBUST_JOBS}
     changed = dict(TINY, rig={"lookup_table": {"increments": 150}})
     (tiny / "rig.yaml").write_text(yaml.safe_dump(changed))
     assert planned_jobs(tiny, "--configfile", "rig.yaml") == {**rig_jobs, "plot_study": 1}  # not the force maps
@@ -163,6 +167,38 @@ def test_refinement_reruns_only_when_its_designs_or_grids_change(tiny):
     (tiny / "grid.yaml").write_text(yaml.safe_dump(changed))
     jobs = planned_jobs(tiny, "--configfile", "grid.yaml")
     assert jobs["sweep_designs"] == 3 and refine_rules <= set(jobs)
+
+
+def test_tiny_study_makes_robust_designs(tiny):
+    """The robust designs in the default run: reports/robust.csv with the issue's columns,
+    per table one robust and one nominal optimum (reports/optimum.csv's) and the grid's
+    ranking.top designs, and the figure."""
+    robust = pd.read_csv(tiny / "reports" / "robust.csv")
+    assert list(robust.columns) == ["table", "kind", "l", "d", "gamma_deg", "area_deg2", "robust_area_deg2",
+                                    "worst_l", "worst_d", "worst_gamma_deg", "eq14_margin_mm"]
+    optimum = pd.read_csv(tiny / "reports" / "optimum.csv")
+    for table in ("II", "III"):
+        t = robust[robust["table"] == table]
+        assert list(t["kind"]) == ["robust_optimum", "nominal_optimum"] + ["grid"] * 6  # ranking.top: 6
+        nominal, best = t[t["kind"] == "nominal_optimum"].iloc[0], t[t["kind"] == "robust_optimum"].iloc[0]
+        o = optimum[optimum["table"] == table].iloc[0]
+        assert (nominal["l"], nominal["d"]) == pytest.approx((o["l"], o["d"]), rel=1e-9)
+        assert nominal["area_deg2"] == pytest.approx(o["area_deg2"], rel=1e-9)  # no clearance: the same score
+        assert best["robust_area_deg2"] >= t[t["kind"] == "grid"]["robust_area_deg2"].max()
+    assert (tiny / "reports" / "figures" / "robust.png").stat().st_size > 1000
+    logs = tiny / "logs"
+    assert (logs / "robust_designs.log").exists() and (logs / "benchmarks" / "robust_designs.tsv").exists()
+
+
+def test_tolerance_change_reruns_only_the_robust_designs(tiny):
+    for name, tolerance in (("box", {"arm_length_mm": 2.0}), ("clearance", {"eq14_clearance_mm": 1.0}),
+                            ("search", {"max_evaluations": 5})):
+        (tiny / f"{name}.yaml").write_text(yaml.safe_dump(dict(TINY, tolerance={**TINY["tolerance"], **tolerance})))
+        assert planned_jobs(tiny, "--configfile", f"{name}.yaml") == ROBUST_JOBS
+    # the optimiser's settings reach it through reports/optimum.csv
+    (tiny / "starts.yaml").write_text(yaml.safe_dump(dict(TINY, refine=dict(TINY["refine"], starts=1))))
+    assert planned_jobs(tiny, "--configfile", "starts.yaml") == {"refine_designs": 1, "plot_refinement": 1,
+                                                                  **ROBUST_JOBS}
 
 
 @pytest.mark.parametrize("rig, refused", [

@@ -495,7 +495,9 @@ def tolerance_from_dict(config: dict, source: str = "config") -> Tolerance:
     from ..robust import Tolerance
 
     cfg = validate(config, source)
-    return Tolerance(**{k: float(v) for k, v in cfg["tolerance"].items()},
+    t = cfg["tolerance"]
+    widths = ("arm_length_mm", "platform_edge_mm", "mounting_angle_deg", "eq14_clearance_mm")
+    return Tolerance(**{k: float(v) if k in widths else int(v) for k, v in t.items()},
                      rail_radius_m=float(cfg["rig"]["rail_radius_m"]))
 
 

@@ -201,3 +201,23 @@ def run_outputs():
         return [str(f) for job in workflow.dag.jobs for f in job.output]
     except Exception:  # noqa: BLE001 - Snakemake's internals differ between versions
         return None
+
+
+# -- the design that survives its build tolerance (workflow/rules/robust.smk) ----------
+
+
+def robust_settings():
+    """What the robust designs depend on besides the sweep tables and reports/optimum.csv
+    (their inputs): the study's grid, design ranges, constraints, mounting angles, polygon
+    and area rule, how many designs a table reports (ranking.top: the grid rows), the
+    tolerance and the rail radius its millimetres are taken at. Not the rest of rig: or
+    refine: (the optimum's settings reach it through reports/optimum.csv)."""
+    keys = ("slider_grid", "designs", "constraints", "ball_joint", "scoring_polygon", "ranking", "tolerance")
+    settings = {k: config[k] for k in keys}
+    settings["rig"] = {"rail_radius_m": config["rig"]["rail_radius_m"]}
+    return {**settings, **_area_setting()}
+
+
+def robust_figure_settings():
+    """The figure draws the tolerance boxes: the tolerance and the rail radius."""
+    return {"tolerance": config["tolerance"], "rig": {"rail_radius_m": config["rig"]["rail_radius_m"]}}
