@@ -465,4 +465,4 @@ properties:
       starts: {type: integer, minimum: 1, maximum: 20, default: 2, description: "the robust optimum's search starts from the first this many of each table's ranking.top designs by robust score"}
       max_evaluations: {type: integer, minimum: 1, maximum: 1000, default: 60, description: "robust scores per start (each a worst case over the box: 9 or 15 samples and its refinement)"}
       worst_case_evaluations: {type: integer, minimum: 0, maximum: 1000, default: 20, description: "the bounded search refining the worst sample of a box: at most this many steps (0: the samples' worst)"}
-      map_points: {type: integer, minimum: 2, maximum: 41, default: 9, description: "the figure's maps: map_points x map_points designs, each a robust score"}
+      map_points: {type: integer, minimum: 2, maximum: 41, default: 7, description: "the figure's maps: map_points x map_points designs, each a robust score"}

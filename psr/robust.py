@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import refine as rf
+from . import study as st
 from . import workspace as ws
 from .design import Design
 from .study import Study
@@ -50,6 +51,12 @@ log = logging.getLogger(__name__)
 ROBUST_COLUMNS = ["table", "kind", "l", "d", "gamma_deg", "area_deg2", "robust_area_deg2", "worst_l", "worst_d",
                   "worst_gamma_deg", "eq14_margin_mm"]
 MAP_COLUMNS = ["table", "l", "d", "gamma_deg", "area_deg2", "robust_area_deg2"]
+#: The robust optimum's search stops when its simplex spans this fraction of a design-grid
+#: step (0.05 of 0.025 r: 0.5 mm at r = 0.40 m, half the default tolerance; finer would
+#: place the design more precisely than it can be built) and its worst cases agree to
+#: this many deg^2.
+XATOL_STEPS = 0.05
+FATOL_DEG2 = 0.1
 
 
 @dataclass(frozen=True)
@@ -68,7 +75,7 @@ class Tolerance:
     starts: int = 2
     max_evaluations: int = 60
     worst_case_evaluations: int = 20
-    map_points: int = 9
+    map_points: int = 7
     rail_radius_m: float = 0.40
 
     def to_r(self, mm: float) -> float:
@@ -124,7 +131,8 @@ class _Infeasible(Exception):
     """A point of the box the score discards: the search ends there."""
 
 
-def worst_case(fn, centre, half, xatol: float = 0.05, fatol: float = 0.01, maxfev: int = 20) -> WorstCase:
+def worst_case(fn, centre, half, xatol: float = 0.05, fatol: float = 0.01, maxfev: int = 20,
+               many=None) -> WorstCase:
     """The least value of ``fn(x) -> (value, feasible)`` (values >= 0, areas) over the box
     ``centre +- half``.
 
@@ -133,7 +141,8 @@ def worst_case(fn, centre, half, xatol: float = 0.05, fatol: float = 0.01, maxfe
     within the box (``half`` as its scale, so ``xatol`` is a fraction of the half-width;
     ``maxfev`` bounds its evaluations; 0 keeps the samples' worst). Axes of zero
     half-width stay at the centre. The first infeasible point ends the search: the
-    result is infeasible there.
+    result is infeasible there. ``many(points) -> [(value, feasible), ...]``, where given,
+    scores the samples at once (the same values as ``fn``, fewer solves).
     """
     centre, half = np.asarray(centre, float), np.asarray(half, float)
     history, seen = [], {}
@@ -154,8 +163,13 @@ def worst_case(fn, centre, half, xatol: float = 0.05, fatol: float = 0.01, maxfe
         v, k = min(ok)  # the first of equal values
         return WorstCase(v, history[k][0], True, len(history), history)
 
+    samples = box_points(centre, half)
+    if many is not None:
+        for p, (value, ok) in zip(samples, many(samples)):
+            seen[tuple(np.round(p, 12))] = (float(value), bool(ok))
+            history.append((np.array(p, float), float(value), bool(ok)))
     try:
-        for p in box_points(centre, half):
+        for p in samples:
             score(p)
         active = half > 0
         if maxfev > 0 and active.any():
@@ -191,11 +205,42 @@ def robust_score(study: Study, table: str, x, tolerance: Tolerance, xatol: float
                  maxfev: int = 20) -> RobustScore:
     """The robust score of design ``x`` ((l, d) for Table II, (l, d, gamma_deg) for III):
     :func:`worst_case` of the study's score with Eq. 14's clearance over ``tolerance``'s box."""
-    fn = rf.objective(with_clearance(study, tolerance.clearance_r), table)
+    cleared = with_clearance(study, tolerance.clearance_r)
     x = tuple(float(v) for v in x)
-    w = worst_case(fn, x, tolerance.half_widths(table), xatol, fatol, maxfev)
+    w = worst_case(rf.objective(cleared, table), x, tolerance.half_widths(table), xatol, fatol, maxfev,
+                   many=objective_many(cleared, table))
     _, area, ok = w.history[0]
     return RobustScore(x, area if ok else math.nan, w.area, tuple(map(float, w.x)), w.feasible, w.evaluations)
+
+
+def objective_many(study: Study, table: str):
+    """:func:`psr.refine.objective` for many points at once: ``points`` (m, 2 or 3) ->
+    ``[(area_deg2, feasible), ...]``, the same values. Table III's points that share
+    (l, d) share one grid solve, every mounting angle scored in its one pass (the box's
+    15 samples take 9 solves)."""
+    fn = rf.objective(study, table)
+    if table != "III":
+        return lambda points: [fn(p) for p in points]
+
+    def many(points):
+        groups = {}
+        for k, p in enumerate(points):
+            groups.setdefault((float(p[0]), float(p[1])), []).append(k)
+        out = [None] * len(points)
+        for (l, d), ks in groups.items():
+            gammas = [float(points[k][2]) for k in ks]
+            names = [st.ball_joint_columns(g) for g in gammas]
+            if len(set(names)) < len(names):  # angles closer than the columns' 6 digits: one at a time
+                for k in ks:
+                    out[k] = fn(points[k])
+                continue
+            row = st.score_design(dataclasses.replace(study, mounting_angles_deg=tuple(gammas)), l, d)
+            for k, (a, p) in zip(ks, names):
+                ok = bool(row["has_home_pose"]) and row["pieces"] == 1 and row[p] == 1
+                out[k] = ((float(row[a]) if ok else math.nan), ok)
+        return out
+
+    return many
 
 
 # -- the robust optimum ---------------------------------------------------------------
@@ -216,7 +261,7 @@ class RobustOptimum:
 
 
 def robust_maximise(fn, x0, lower, upper, scale, half, xatol: float = 0.02, fatol: float = 0.01, maxfev: int = 60,
-                    inner_xatol: float = 0.05, inner_maxfev: int = 20, table: str = "") -> RobustOptimum:
+                    inner_xatol: float = 0.05, inner_maxfev: int = 20, table: str = "", many=None) -> RobustOptimum:
     """Maximise the worst case of ``fn`` over the box ``x +- half`` (:func:`worst_case`)
     from ``x0`` within [lower, upper], by :func:`psr.refine.maximise` (``scale``, ``xatol``,
     ``fatol``, ``maxfev`` as there). A design whose box holds an infeasible point ranks
@@ -224,7 +269,7 @@ def robust_maximise(fn, x0, lower, upper, scale, half, xatol: float = 0.02, fato
     cases = {}
 
     def robust(x):
-        w = worst_case(fn, x, half, inner_xatol, fatol, inner_maxfev)
+        w = worst_case(fn, x, half, inner_xatol, fatol, inner_maxfev, many)
         cases[tuple(np.round(x, 12))] = w
         return w.area, w.feasible
 
@@ -235,8 +280,8 @@ def robust_maximise(fn, x0, lower, upper, scale, half, xatol: float = 0.02, fato
                          sum(c.evaluations for c in cases.values()))
 
 
-def robust_optimum(study: Study, table: str, tolerance: Tolerance, starts, xatol: float = 0.02,
-                   fatol: float = 0.01, maxfev: int = 60, inner_maxfev: int = 20) -> RobustOptimum:
+def robust_optimum(study: Study, table: str, tolerance: Tolerance, starts, xatol: float = XATOL_STEPS,
+                   fatol: float = FATOL_DEG2, maxfev: int = 60, inner_maxfev: int = 20) -> RobustOptimum:
     """The robust optimum of Table ``table`` from ``starts`` ((l, d[, gamma]) designs, the
     best by robust score first): :func:`robust_maximise` of the study's score with Eq. 14's
     clearance over ``tolerance``'s box, within the study's design ranges, the best of the
@@ -244,16 +289,17 @@ def robust_optimum(study: Study, table: str, tolerance: Tolerance, starts, xatol
     starts = [tuple(map(float, s)) for s in starts]
     if not starts:
         raise ValueError(f"Table {table}: no start designs for the robust optimum")
-    fn = rf.objective(with_clearance(study, tolerance.clearance_r), table)
+    cleared = with_clearance(study, tolerance.clearance_r)
+    fn, many = rf.objective(cleared, table), objective_many(cleared, table)
     lower, upper, scale = rf.design_bounds(study, table)
     best = None
     for x0 in starts:
         x0 = np.clip(np.asarray(x0[:len(lower)], float), lower, upper)
         r = robust_maximise(fn, x0, lower, upper, scale, tolerance.half_widths(table), xatol, fatol, maxfev,
-                            inner_maxfev=inner_maxfev, table=table)
+                            inner_maxfev=inner_maxfev, table=table, many=many)
         log.info("Table %s robust from %s: %s worst %.4f nominal %.4f (%d robust scores, %d scores)", table,
-                 tuple(np.round(x0, 5)), tuple(np.round(r.best, 5)), r.worst.area, r.area, r.evaluations,
-                 r.score_evaluations)
+                 [round(float(v), 5) for v in x0], [round(v, 5) for v in r.best], r.worst.area, r.area,
+                 r.evaluations, r.score_evaluations)
         if best is None or (r.worst.feasible and not (best.worst.feasible and best.worst.area >= r.worst.area)):
             best = r
     return best
@@ -341,7 +387,8 @@ def _robust_table(study, tolerance, top_table, optimum_table, table, starts, xat
 
 
 def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, starts: int | None = None,
-               xatol: float = 0.02, fatol: float = 0.01, maxfev: int | None = None, inner_maxfev: int | None = None,
+               xatol: float = XATOL_STEPS, fatol: float = FATOL_DEG2, maxfev: int | None = None,
+               inner_maxfev: int | None = None,
                map_points: int | None = None, map_half_width: float = 0.025, processes: int = 1):
     """``reports/robust.csv`` (:data:`ROBUST_COLUMNS`) and the maps of its figure
     (:data:`MAP_COLUMNS`) for both tables: per table the robust optimum (from the first
@@ -351,7 +398,7 @@ def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, sta
     the two tables run side by side in worker processes (fork), each exactly as alone.
     ``starts``, ``maxfev`` (robust scores per start), ``inner_maxfev`` (steps refining a
     box's worst sample) and ``map_points``: ``tolerance``'s where None; ``xatol``,
-    ``fatol``: :func:`psr.refine.maximise`'s, in design-grid steps and deg^2.
+    ``fatol``: :func:`psr.refine.maximise`'s, in design-grid steps and deg^2 (:data:`XATOL_STEPS`).
     ``map_half_width`` (r): the maps reach this (at least two half-widths of the box)
     beyond the two optima."""
     import multiprocessing

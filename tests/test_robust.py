@@ -291,3 +291,15 @@ def test_robust_figure_draws_both_scores_the_optima_and_their_boxes(tiny_study, 
         assert {"box robust_optimum", "box nominal_optimum", "robust_optimum", "nominal_optimum"} <= gids
         box = next(p for p in ax.patches if p.get_gid() == "box robust_optimum")
         assert box.get_width() == pytest.approx(2 * TOL.half_widths("II")[0])
+
+
+def test_many_points_at_once_are_the_objectives_values(tiny_study):
+    # Table III's samples share a grid solve per (l, d): the same values as one at a time
+    study, _ = tiny_study
+    cleared = rb.with_clearance(study, TOL.clearance_r)
+    for table, x in (("II", (0.97, 1.12)), ("III", (0.97, 1.12, 30.2))):
+        points = rb.box_points(np.asarray(x), TOL.half_widths(table))
+        fn = rf.objective(cleared, table)
+        for (v, ok), p in zip(rb.objective_many(cleared, table)(points), points):
+            want = fn(p)
+            assert ok == want[1] and (v == pytest.approx(want[0], rel=1e-12) or (math.isnan(v) and not ok))
