@@ -249,13 +249,18 @@ def test_robust_optimum_beats_the_nominal_optimum_in_the_worst_case(robust_run, 
         assert robust.worst.area > worst_of_nominal.robust_area or robust.best == pytest.approx(nominal.best)
 
 
-def test_robust_table_has_the_columns_and_rows(tiny_study):
+@pytest.fixture(scope="module")
+def robust_tables(tiny_study):
+    """run_robust on the tiny study, two grid designs per table, a short search, 3 x 3 maps."""
     study, table = tiny_study
     top = rf.ranked(table, study, 2)
     optimum = pd.DataFrame([["II", 0.97, 1.12, math.nan, 0.0, 0.975, 1.125, math.nan, 0.0],
                             ["III", 0.97, 1.12, 30.2, 0.0, 0.975, 1.125, 30.0, 0.0]], columns=rf.OPTIMUM_COLUMNS)
-    out, maps = rb.run_robust(study, TOL, top, optimum, starts=1, xatol=0.1, maxfev=6, inner_maxfev=4,
-                              map_points=2)
+    return rb.run_robust(study, TOL, top, optimum, starts=1, xatol=0.1, maxfev=6, inner_maxfev=4, map_points=3)
+
+
+def test_robust_table_has_the_columns_and_rows(robust_tables):
+    out, maps = robust_tables
     assert list(out.columns) == rb.ROBUST_COLUMNS
     for name in ("II", "III"):
         t = out[out["table"] == name]
@@ -271,15 +276,10 @@ def test_robust_table_has_the_columns_and_rows(tiny_study):
     assert set(maps["table"]) == {"II", "III"} and {"area_deg2", "robust_area_deg2"} <= set(maps.columns)
 
 
-def test_robust_figure_draws_both_scores_the_optima_and_their_boxes(tiny_study, tmp_path, drawn):
+def test_robust_figure_draws_both_scores_the_optima_and_their_boxes(robust_tables, tmp_path, drawn):
     from psr import plotting
 
-    study, table = tiny_study
-    top = rf.ranked(table, study, 2)
-    optimum = pd.DataFrame([["II", 0.97, 1.12, math.nan, 0.0, 0.975, 1.125, math.nan, 0.0],
-                            ["III", 0.97, 1.12, 30.2, 0.0, 0.975, 1.125, 30.0, 0.0]], columns=rf.OPTIMUM_COLUMNS)
-    out, maps = rb.run_robust(study, TOL, top, optimum, starts=1, xatol=0.1, maxfev=4, inner_maxfev=2,
-                              map_points=3)
+    out, maps = robust_tables
     path = tmp_path / "robust.png"
     plotting.plot_robust(maps, out, {t: TOL.half_widths(t) for t in ("II", "III")}, path)
     assert path.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
