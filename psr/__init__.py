@@ -5,7 +5,7 @@ primitives, files, the geometry (:mod:`psr.model`, :mod:`psr.forward`,
 :mod:`psr.workspace`), the physics (:mod:`psr.dynamics`, :mod:`psr.waves`,
 :mod:`psr.rig`), motion (:mod:`psr.lookup`, :mod:`psr.inverse`, :mod:`psr.motion`,
 :mod:`psr.export`, :mod:`psr.imu`), the study (:mod:`psr.study`, :mod:`psr.refine`,
-:mod:`psr.explorer`), the config layer (:mod:`psr.config`), presentation
+:mod:`psr.robust`, :mod:`psr.explorer`), the config layer (:mod:`psr.config`), presentation
 (:mod:`psr.plotting`) and the front ends (:mod:`psr.sizing`, :mod:`psr.cli`).
 docs/architecture.md draws the layers and says what each module owns.
 """

@@ -289,17 +289,28 @@ def robust_optimum(study: Study, table: str, tolerance: Tolerance, starts, xatol
     starts = [tuple(map(float, s)) for s in starts]
     if not starts:
         raise ValueError(f"Table {table}: no start designs for the robust optimum")
+    return _best([_from_start(study, table, tolerance, x0, xatol, fatol, maxfev, inner_maxfev) for x0 in starts])
+
+
+def _from_start(study, table, tolerance, x0, xatol, fatol, maxfev, inner_maxfev) -> RobustOptimum:
+    """One start of :func:`robust_optimum`."""
     cleared = with_clearance(study, tolerance.clearance_r)
     fn, many = rf.objective(cleared, table), objective_many(cleared, table)
     lower, upper, scale = rf.design_bounds(study, table)
+    x0 = np.clip(np.asarray(x0[:len(lower)], float), lower, upper)
+    r = robust_maximise(fn, x0, lower, upper, scale, tolerance.half_widths(table), xatol, fatol, maxfev,
+                        inner_maxfev=inner_maxfev, table=table, many=many)
+    log.info("Table %s robust from %s: %s worst %.4f nominal %.4f (%d robust scores, %d scores)", table,
+             [round(float(v), 5) for v in x0], [round(v, 5) for v in r.best], r.worst.area, r.area,
+             r.evaluations, r.score_evaluations)
+    return r
+
+
+def _best(results: list[RobustOptimum]) -> RobustOptimum:
+    """The best worst case of several starts' results, in start order (the first of equals;
+    a feasible one before any infeasible)."""
     best = None
-    for x0 in starts:
-        x0 = np.clip(np.asarray(x0[:len(lower)], float), lower, upper)
-        r = robust_maximise(fn, x0, lower, upper, scale, tolerance.half_widths(table), xatol, fatol, maxfev,
-                            inner_maxfev=inner_maxfev, table=table, many=many)
-        log.info("Table %s robust from %s: %s worst %.4f nominal %.4f (%d robust scores, %d scores)", table,
-                 [round(float(v), 5) for v in x0], [round(v, 5) for v in r.best], r.worst.area, r.area,
-                 r.evaluations, r.score_evaluations)
+    for r in results:
         if best is None or (r.worst.feasible and not (best.worst.feasible and best.worst.area >= r.worst.area)):
             best = r
     return best
@@ -347,18 +358,28 @@ def robust_map(study: Study, table: str, tolerance: Tolerance, points, half_widt
     """The nominal and robust scores on an ``n`` x ``n`` mesh of (l, d) spanning
     ``points`` ((l, d[, gamma]) designs; Table III at the first one's gamma) and
     ``half_width`` (r) beyond them: a DataFrame with :data:`MAP_COLUMNS`."""
-    import pandas as pd
+    designs = map_designs(table, points, half_width, n)
+    return _map_frame(table, designs, _scores(study, table, tolerance, designs, inner_maxfev))
 
+
+def map_designs(table: str, points, half_width: float, n: int) -> list[tuple]:
+    """The designs of :func:`robust_map`'s mesh, l-major."""
     pts = np.array([p[:2] for p in points], float)
     lo, hi = pts.min(axis=0) - half_width, pts.max(axis=0) + half_width
     g = float(points[0][2]) if table == "III" else math.nan
-    rows = []
-    for l in np.linspace(lo[0], hi[0], n):
-        for d in np.linspace(lo[1], hi[1], n):
-            x = (l, d, g) if table == "III" else (l, d)
-            s = robust_score(study, table, x, tolerance, maxfev=inner_maxfev)
-            rows.append([table, float(l), float(d), g, s.area, s.robust_area])
-    return pd.DataFrame(rows, columns=MAP_COLUMNS)
+    return [(float(l), float(d), g) if table == "III" else (float(l), float(d))
+            for l in np.linspace(lo[0], hi[0], n) for d in np.linspace(lo[1], hi[1], n)]
+
+
+def _scores(study, table, tolerance, designs, inner_maxfev) -> list[RobustScore]:
+    return [robust_score(study, table, x, tolerance, maxfev=inner_maxfev) for x in designs]
+
+
+def _map_frame(table, designs, scores):
+    import pandas as pd
+
+    return pd.DataFrame([[table, x[0], x[1], x[2] if table == "III" else math.nan, s.area, s.robust_area]
+                         for x, s in zip(designs, scores)], columns=MAP_COLUMNS)
 
 
 def _row(study, table, kind, x, area, worst: WorstCase | RobustScore, tolerance):
@@ -369,23 +390,6 @@ def _row(study, table, kind, x, area, worst: WorstCase | RobustScore, tolerance)
             float(wx[1]), float(wx[2]) if three else math.nan, eq14_margin_mm(study, table, x, tolerance)]
 
 
-def _robust_table(study, tolerance, top_table, optimum_table, table, starts, xatol, fatol, maxfev, inner_maxfev,
-                  map_points, map_half_width):
-    """One table's rows of reports/robust.csv and its map."""
-    grid = grid_scores(study, table, tolerance, top_table, inner_maxfev)
-    first = [s.x for s in grid if s.feasible][:starts] or [grid[0].x]
-    best = robust_optimum(study, table, tolerance, first, xatol, fatol, maxfev, inner_maxfev)
-    o = optimum_table[optimum_table["table"] == table].iloc[0]
-    nominal_x = (float(o["l"]), float(o["d"])) + ((float(o["gamma_deg"]),) if table == "III" else ())
-    nominal = robust_score(study, table, nominal_x, tolerance, maxfev=inner_maxfev)
-    rows = [_row(study, table, "robust_optimum", best.best, best.area, best.worst, tolerance),
-            _row(study, table, "nominal_optimum", nominal_x, nominal.area, nominal, tolerance)]
-    rows += [_row(study, table, "grid", s.x, s.area, s, tolerance) for s in grid]
-    half = max(map_half_width, 2 * float(np.max(tolerance.half_widths(table)[:2])))
-    maps = robust_map(study, table, tolerance, [best.best, nominal_x], half, map_points, inner_maxfev)
-    return rows, maps
-
-
 def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, starts: int | None = None,
                xatol: float = XATOL_STEPS, fatol: float = FATOL_DEG2, maxfev: int | None = None,
                inner_maxfev: int | None = None,
@@ -394,13 +398,15 @@ def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, sta
     (:data:`MAP_COLUMNS`) for both tables: per table the robust optimum (from the first
     ``starts`` of ``top_table``'s designs by robust score), the nominal optimum of
     ``optimum_table`` (``reports/optimum.csv``) scored the same way, and ``top_table``'s
-    designs (the study's first ``ranking.top``) by robust score. With ``processes`` > 1
-    the two tables run side by side in worker processes (fork), each exactly as alone.
+    designs (the study's first ``ranking.top``) by robust score.
     ``starts``, ``maxfev`` (robust scores per start), ``inner_maxfev`` (steps refining a
     box's worst sample) and ``map_points``: ``tolerance``'s where None; ``xatol``,
     ``fatol``: :func:`psr.refine.maximise`'s, in design-grid steps and deg^2 (:data:`XATOL_STEPS`).
     ``map_half_width`` (r): the maps reach this (at least two half-widths of the box)
-    beyond the two optima."""
+    beyond the two optima. With ``processes`` > 1 the work runs in worker processes
+    (fork) in three rounds, each job exactly as alone: both tables' grid designs, then
+    every start of both tables (Table III's first: they take longest), then the nominal
+    optima and the maps' rows."""
     import multiprocessing
 
     import pandas as pd
@@ -408,18 +414,43 @@ def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, sta
     t = tolerance
     starts = t.starts if starts is None else starts
     maxfev = t.max_evaluations if maxfev is None else maxfev
-    inner_maxfev = t.worst_case_evaluations if inner_maxfev is None else inner_maxfev
+    inner = t.worst_case_evaluations if inner_maxfev is None else inner_maxfev
     map_points = t.map_points if map_points is None else map_points
-
-    jobs = [(study, tolerance, top_table, optimum_table, t, starts, xatol, fatol, maxfev, inner_maxfev, map_points,
-             map_half_width) for t in ("II", "III")]
+    tables = ("II", "III")
     if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
         from concurrent.futures import ProcessPoolExecutor
 
         # fork, as psr.refine.run_optimum's workers: a Snakemake script has no __main__ guard to rerun
-        with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
-            done = list(pool.map(_robust_table, *zip(*jobs)))
+        pool = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork"))
+        mapper = pool.map
     else:
-        done = [_robust_table(*job) for job in jobs]
-    table = pd.DataFrame([r for rows, _ in done for r in rows], columns=ROBUST_COLUMNS)
-    return table, pd.concat([m for _, m in done], ignore_index=True)
+        pool, mapper = None, map
+    try:
+        grids = dict(zip(tables, mapper(grid_scores, *zip(*[(study, n, t, top_table, inner) for n in tables]))))
+        jobs = [(n, s.x) for n in ("III", "II") for s in ([s for s in grids[n] if s.feasible][:starts]
+                                                          or grids[n][:1])]
+        done = list(mapper(_from_start, *zip(*[(study, n, t, x0, xatol, fatol, maxfev, inner) for n, x0 in jobs])))
+        best = {n: _best([r for (m, _), r in zip(jobs, done) if m == n]) for n in tables}
+        nominal, designs = {}, {}
+        for n in tables:
+            o = optimum_table[optimum_table["table"] == n].iloc[0]
+            nominal[n] = (float(o["l"]), float(o["d"])) + ((float(o["gamma_deg"]),) if n == "III" else ())
+            half = max(map_half_width, 2 * float(np.max(t.half_widths(n)[:2])))
+            designs[n] = map_designs(n, [best[n].best, nominal[n]], half, map_points)
+        # one job per nominal optimum and per row of each map
+        chunks = [(n, [nominal[n]]) for n in tables]
+        chunks += [(n, designs[n][k:k + map_points]) for n in tables for k in range(0, len(designs[n]), map_points)]
+        scored = list(mapper(_scores, *zip(*[(study, n, t, xs, inner) for n, xs in chunks])))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    rows, maps = [], []
+    for n in tables:
+        parts = [s for (m, _), s in zip(chunks, scored) if m == n]
+        nom, mesh = parts[0][0], [s for part in parts[1:] for s in part]
+        b = best[n]
+        rows += [_row(study, n, "robust_optimum", b.best, b.area, b.worst, t),
+                 _row(study, n, "nominal_optimum", nominal[n], nom.area, nom, t)]
+        rows += [_row(study, n, "grid", s.x, s.area, s, t) for s in grids[n]]
+        maps.append(_map_frame(n, designs[n], mesh))
+    return pd.DataFrame(rows, columns=ROBUST_COLUMNS), pd.concat(maps, ignore_index=True)

@@ -303,3 +303,15 @@ def test_many_points_at_once_are_the_objectives_values(tiny_study):
         for (v, ok), p in zip(rb.objective_many(cleared, table)(points), points):
             want = fn(p)
             assert ok == want[1] and (v == pytest.approx(want[0], rel=1e-12) or (math.isnan(v) and not ok))
+
+
+def test_worker_processes_give_the_same_tables(tiny_study, robust_tables):
+    # the three rounds in two worker processes: every job exactly as alone
+    study, table = tiny_study
+    top = rf.ranked(table, study, 2)
+    optimum = pd.DataFrame([["II", 0.97, 1.12, math.nan, 0.0, 0.975, 1.125, math.nan, 0.0],
+                            ["III", 0.97, 1.12, 30.2, 0.0, 0.975, 1.125, 30.0, 0.0]], columns=rf.OPTIMUM_COLUMNS)
+    out, maps = rb.run_robust(study, TOL, top, optimum, starts=1, xatol=0.1, maxfev=6, inner_maxfev=4, map_points=3,
+                              processes=2)
+    pd.testing.assert_frame_equal(out, robust_tables[0])
+    pd.testing.assert_frame_equal(maps, robust_tables[1])
