@@ -9,7 +9,7 @@ from . import common
 from .common import new_figure
 
 #: Each optimum's marker: (kind in reports/robust.csv, marker, label).
-MARKERS = (("nominal_optimum", "*", "nominal optimum"), ("robust_optimum", "D", "robust optimum"))
+_MARKERS = (("nominal_optimum", "*", "nominal optimum"), ("robust_optimum", "D", "robust optimum"))
 
 
 def plot_robust(maps, robust, half_widths: dict, path) -> None:
@@ -36,7 +36,7 @@ def plot_robust(maps, robust, half_widths: dict, path) -> None:
             mesh = ax.pcolormesh(ls, ds, np.ma.masked_invalid(z[column]), shading="nearest", cmap="viridis",
                                  vmin=lo, vmax=hi)
             fig.colorbar(mesh, ax=ax, label="area (deg$^2$)", shrink=0.85)
-            for kind, marker, label in MARKERS:
+            for kind, marker, label in _MARKERS:
                 o = r[r["kind"] == kind]
                 if o.empty:
                     continue
