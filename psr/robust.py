@@ -340,15 +340,24 @@ def eq14_margin_mm(study: Study, table: str, x, tolerance: Tolerance) -> float:
     return tolerance.to_mm(float(np.min(sweep.arm_dot_rail[valid]))) if valid.any() else math.nan
 
 
-def robust_design(study: Study, tolerance: Tolerance, top_table, table: str = "III", starts: int = 2,
-                  maxfev: int = 60, inner_maxfev: int = 20) -> tuple[RobustOptimum, list[RobustScore]]:
-    """The robust optimum of one table from the study's top designs (``top_table``,
-    :func:`psr.refine.ranked`): its first ``starts`` by robust score start the search.
-    Returns ``(optimum, grid)``: ``optimum.best`` the design, ``optimum.worst`` its worst
-    case (``.area``, ``.x``), ``grid`` the top designs' robust scores."""
-    grid = grid_scores(study, table, tolerance, top_table, inner_maxfev)
+def robust_design(study: Study, tolerance: Tolerance, top_table, table: str = "III", starts: int | None = None,
+                  maxfev: int | None = None, inner_maxfev: int | None = None) -> tuple[RobustOptimum,
+                                                                                     list[RobustScore]]:
+    """The robust optimum of one table from the study's top designs (``top_table``: rows
+    table, rank, l, d, gamma_deg, as ``reports/top6.csv`` or :func:`psr.refine.ranked`):
+    its first ``starts`` by robust score start the search (``starts``, ``maxfev``,
+    ``inner_maxfev``: ``tolerance``'s where None, as :func:`run_robust`).
+    Returns ``(optimum, grid)``: ``optimum.best`` the design, ``optimum.area`` its own
+    score, ``optimum.worst`` its worst case (``.area``, ``.x``; ``.feasible``), ``grid`` the
+    top designs' robust scores, best first."""
+    starts = tolerance.starts if starts is None else starts
+    maxfev = tolerance.max_evaluations if maxfev is None else maxfev
+    inner = tolerance.worst_case_evaluations if inner_maxfev is None else inner_maxfev
+    grid = grid_scores(study, table, tolerance, top_table, inner)
+    if not grid:
+        raise ValueError(f"Table {table}: no designs in the top table to start the robust optimum from")
     first = [s.x for s in grid if s.feasible][:starts] or [grid[0].x]
-    return robust_optimum(study, table, tolerance, first, maxfev=maxfev, inner_maxfev=inner_maxfev), grid
+    return robust_optimum(study, table, tolerance, first, maxfev=maxfev, inner_maxfev=inner), grid
 
 
 # -- the workflow's step ----------------------------------------------------------------
