@@ -8,6 +8,8 @@ computes and imports nothing from the config layer or the front ends. By topic:
   table's interpolation error, the workspace validation path;
 - :mod:`psr.plotting.study`: the parameter study and its refinement (Tables II and III,
   Fig. 4, the continuous optima, grid convergence, the polygon ensemble);
+- :mod:`psr.plotting.robust`: the robust designs (the worst case over the build
+  tolerance, psr/robust.py);
 - :mod:`psr.plotting.motion`: profiles, boat motion, replay, the IMU comparison, the rig
   at a pose and its animation;
 - :mod:`psr.plotting.forces`: forces and torques, static force maps, a sized rig;
@@ -24,6 +26,7 @@ from .explorer import EXPLORER_DIV, explorer_figure, explorer_html, write_explor
 from .forces import plot_force_maps, plot_forces, plot_sizing
 from .motion import (ANIMATION_DPI, ANIMATION_INCHES, MAX_GIF_FRAMES, animate_rig, draw_rig, frame_plan,
                      plot_boat_profile, plot_imu_comparison, plot_profile, plot_replay, plot_rig)
+from .robust import plot_robust
 from .study import (plot_convergence, plot_optimal_workspaces, plot_optimum, plot_polygon_sensitivity,
                     plot_study_area, plot_study_force)
 from .twin import plot_simulation
@@ -34,6 +37,6 @@ __all__ = ["ANIMATION_DPI", "ANIMATION_INCHES", "EXPLORER_DIV", "GIF_MARK", "JPE
            "animate_rig", "draw_rig", "explorer_figure", "explorer_html", "frame_plan", "plot_boat_profile",
            "plot_convergence", "plot_coupling", "plot_force_maps", "plot_forces", "plot_imu_comparison",
            "plot_interpolation_error", "plot_optimal_workspaces", "plot_optimum", "plot_polygon_sensitivity",
-           "plot_profile", "plot_replay", "plot_rig", "plot_simulation", "plot_sizing", "plot_study_area",
-           "plot_study_force", "plot_validation_path", "plot_workspace_with_slider_curves", "slider_curves",
-           "write_explorer"]
+           "plot_profile", "plot_replay", "plot_rig", "plot_robust", "plot_simulation", "plot_sizing",
+           "plot_study_area", "plot_study_force", "plot_validation_path", "plot_workspace_with_slider_curves",
+           "slider_curves", "write_explorer"]
