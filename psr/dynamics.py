@@ -474,8 +474,8 @@ def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor
         Slider rates; by default the export's fourth-order central differences of the
         heights (held at rest beyond the ends), as ``psr.export.Trajectory`` has them.
     force_margin : float, optional
-        Every force is taken this fraction larger (>= 0) before the torque is: the
-        commanded motion's margin for the pose's change between ticks (docs/forces.md).
+        Every force taken this fraction larger (>= 0) before its torque: the margin for a
+        smooth path between the ticks (docs/forces.md).
 
     Returns
     -------
@@ -490,18 +490,13 @@ def forces_over_profile(design: Design, r_m: float, masses: Masses, motor: Motor
         v_fd, a_fd = central_differences(h, 1.0 / tick_hz)
         velocity_mps = v_fd if velocity_mps is None else velocity_mps
         accel_mps2 = a_fd if accel_mps2 is None else accel_mps2
-    v = _rows("velocity_mps", velocity_mps, len(h))
-    a = _rows("accel_mps2", accel_mps2, len(h))
-    force_margin = _finite("force_margin", force_margin)
-    if force_margin < 0:
-        raise DynamicsError(f"force_margin must be >= 0, got {force_margin!r}")
+    v, a = _rows("velocity_mps", velocity_mps, len(h)), _rows("accel_mps2", accel_mps2, len(h))
+    force_margin = _finite("force_margin", force_margin)  # >= 0
     force = slider_forces(design, r_m, masses, h, v, a, corners_r) * (1.0 + force_margin)
-    torque = motor.torque_nm(force, a)
     speed = motor.speed_rev_s(v)
-    available = motor.available_torque_nm(speed)
-    margin = _margin(torque, available)
+    torque, available = motor.torque_nm(force, a), motor.available_torque_nm(speed)
     return ProfileForces(t_s=np.arange(len(h)) / tick_hz, force_n=force, torque_nm=torque, speed_rev_s=speed,
-                         available_nm=available, margin=margin, power_w=force * v)
+                         available_nm=available, margin=_margin(torque, available), power_w=force * v)
 
 
 # -- workspace force maps ------------------------------------------------------------------
