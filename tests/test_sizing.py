@@ -294,6 +294,56 @@ def test_the_ranking_gives_the_designs(tmp_path):
         sizing.candidate_designs(psr_config.validate({}), top6)
 
 
+ROBUST_CSV = ("table,kind,l,d,gamma_deg,area_deg2,robust_area_deg2,worst_l,worst_d,worst_gamma_deg,eq14_margin_mm\n"
+              "II,robust_optimum,0.837,1.323,,4333.05,4325.86,0.835,1.320,,1.09\n"
+              "III,nominal_optimum,1.085,1.066,29.79,2878.45,2629.2,1.0875,1.0685,29.29,0.01\n"
+              "III,robust_optimum,1.0,1.113,30.47,2854.6,2793.6,1.0025,1.1105,29.97,2.5\n"
+              "III,grid,0.975,1.1,32,2864.7,2790.1,0.9775,1.1025,31.5,1.8\n")
+
+
+def test_the_robust_optimum_gives_the_design(tmp_path):
+    """With the workflow's robust designs (reports/robust.csv) the sized rig takes Table
+    III's robust optimum, and says what it keeps in the worst case of its build box."""
+    robust, top6 = tmp_path / "robust.csv", tmp_path / "top6.csv"
+    robust.write_text(ROBUST_CSV)
+    top6.write_text("table,rank,area_deg2,l,d,gamma_deg,paper_area_deg2,paper_l,paper_d,paper_gamma_deg\n"
+                    "III,1,2786.5,0.975,1.1,32,,,,\n")
+    cfg = psr_config.validate({})
+    designs, source = sizing.candidate_designs(cfg, top6, robust=robust)
+    assert [(d.l, d.d, d.gamma_deg) for _, d in designs] == [(1.0, 1.113, 30.47)]
+    assert "robust optimum" in source and str(robust) in source
+    assert "2793.6" in source and "2854.6" in source and "1 mm" in source and "0.5 deg" in source
+    # absent: the ranking, as before
+    designs, source = sizing.candidate_designs(cfg, top6, robust=tmp_path / "none.csv")
+    assert [(d.l, d.d) for _, d in designs] == [(0.975, 1.1)] and "robust optimum" not in source
+
+
+@pytest.mark.parametrize("text, expect", [
+    ("nonsense\n", "not psr's robust designs"),
+    (ROBUST_CSV.replace("III,robust_optimum", "III,grid"), "no Table III robust optimum"),
+    (ROBUST_CSV.replace("1.0,1.113,30.47", "1.0,nan,30.47"), "not psr's robust designs"),
+])
+def test_a_bad_robust_table_is_refused_in_one_line(tmp_path, text, expect):
+    robust = tmp_path / "robust.csv"
+    robust.write_text(text)
+    with pytest.raises(sizing.SizingError, match=expect):
+        sizing.candidate_designs(psr_config.validate({}), None, robust=robust)
+
+
+def test_psr_size_says_the_worst_case_it_was_sized_with(tmp_path):
+    robust = tmp_path / "robust.csv"
+    robust.write_text(ROBUST_CSV)
+    out = tmp_path / "sized"
+    argv = ["size", "--sea-state", "3", "--payload-kg", "5", "--motors", str(CATALOGUE), "--seeds", "1",
+            "--holdout-seeds", "0", "--duration", "20", "--robust", str(robust), "--top6", str(tmp_path / "no.csv"),
+            "--out", str(out)]
+    assert main(argv) == 0
+    text = (out / "sizing.md").read_text()
+    assert "robust optimum" in text and "2793.6" in text
+    written = yaml.safe_load((out / "config.yaml").read_text())["rig"]
+    assert (written["arm_length_r"], written["platform_edge_r"], written["mounting_angle_deg"]) == (1.0, 1.113, 30.47)
+
+
 # -- the CLI and the workflow ------------------------------------------------------------
 
 @pytest.mark.parametrize("argv, expect", [

@@ -69,6 +69,10 @@ def add_parsers(sub) -> None:
     p.add_argument("--config", default="config.yaml",
                    help="the base config: margins, limits, masses (default config.yaml)")
     p.add_argument("--top6", default="reports/top6.csv", help="the study's ranking (default reports/top6.csv)")
+    p.add_argument("--robust", default="reports/robust.csv",
+                   help="the workflow's robust designs: where this file exists, the design ratios are Table III's "
+                        "robust optimum's, and sizing.md states its worst case over the build tolerance "
+                        "(default reports/robust.csv; see docs/study.md)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(run=run_size)
 
@@ -132,16 +136,16 @@ def run_size(args) -> int:
         sizing.refuse_existing(out, "--out")
     cfg = config.load(args.config, check_sources=False)
     name, spec = size_spec(args, cfg)
-    sizing.candidate_designs(cfg, args.top6)  # a bad ranking is refused before the sea's realisations are made
+    sizing.candidate_designs(cfg, args.top6, args.robust)  # a bad ranking is refused before the sea is made
     req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name,
                                        where=f"sizing.{args.requirement}" if args.requirement else "psr size",
                                        options={"motors": "argument --motors", "profiles": "argument --profile",
                                                 "sea": "the sea of --sea-state"} if not args.requirement else None)
-    result = sizing.size(cfg, req, top6=args.top6, source=args.config)
+    result = sizing.size(cfg, req, top6=args.top6, source=args.config, robust=args.robust)
     if not result.ok:
         print(sizing.report_markdown(result, figure=None))
         raise sizing.SizingError(result.failure_line())
-    inputs = tuple(p for p in (args.config, args.top6, args.motors, *(args.profile or ())) if p)
+    inputs = tuple(p for p in (args.config, args.top6, args.robust, args.motors, *(args.profile or ())) if p)
     paths = sizing.write_outputs(result, out, inputs=inputs, force=args.force)
     if args.json:
         print(json.dumps(json_safe(result.as_json())))

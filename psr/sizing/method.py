@@ -95,16 +95,18 @@ def plan_failure(reports) -> Failure:
 
 
 def size(base: dict, req: Requirement, top6="reports/top6.csv", increments: int = SCREEN_INCREMENTS,
-         source: str = "config") -> Sizing:
+         source: str = "config", robust=None) -> Sizing:
     """Size the smallest rig that replicates ``req`` with the margins of the ``base``
-    config (a mapping, validated here). See the package docstring for the method."""
+    config (a mapping, validated here). See the package docstring for the method.
+    ``robust``: the workflow's robust designs (reports/robust.csv): where the file exists,
+    the design ratios are Table III's robust optimum's (:func:`robust_candidate`)."""
     base = psr_config.validate(base, source)
     if not req.profiles:
         raise SizingError(f"requirement {req.name}: nothing to replicate (no sea, no profiles)")
     limits = _limits(base["rig"], req)
     margin, home_above = _margins(base["rig"])
     out = Sizing(req, False)
-    designs, out.design_source = candidate_designs(base, top6)
+    designs, out.design_source = candidate_designs(base, top6, robust)
     out.notes.append(f"design ratios from {out.design_source}")
     out.notes.append(f"the screen uses coarse lookup tables ({increments} increments over 0..5 r) for the angles and "
                      "the slider motion; the exact inverse (IPOPT, warm-started from the table) decides the verified "

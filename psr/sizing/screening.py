@@ -189,11 +189,56 @@ def screen(label: str, design: Design, req: Requirement, cfg: dict, increments: 
 
 
 
-def candidate_designs(cfg: dict, top6) -> tuple[list[tuple[str, Design]], str]:
-    """The designs to try, best first, and where they come from: every Table III rank of
-    the study's ``top6`` table where it exists, else the config's built design."""
+def robust_candidate(cfg: dict, robust) -> tuple[list[tuple[str, Design]], str] | None:
+    """Table III's robust optimum from the workflow's ``robust`` table
+    (``reports/robust.csv``, :mod:`psr.robust`) as the one design to size, and where it
+    comes from with what it keeps in the worst case of the build box; None where there is
+    no such file. The box is the config's ``tolerance:``, in millimetres at its
+    ``rig.rail_radius_m``: a sized rig with a larger radius has a smaller box (in r)
+    inside it, so the stated worst case is a lower bound there."""
+    import math
+
     import pandas as pd
 
+    path = Path(robust) if robust is not None else None
+    if path is None or not os.path.lexists(path):
+        return None
+    from ..files import FileError, read_csv_table
+
+    try:
+        table = read_csv_table(path, "robust designs")
+        rows = table[(table["table"].astype(str) == "III") & (table["kind"] == "robust_optimum")]
+        if rows.empty:
+            raise SizingError(f"{path}: no Table III robust optimum")
+        r = rows.iloc[0]
+        l, d, g, area, worst = (float(r[k]) for k in ("l", "d", "gamma_deg", "area_deg2", "robust_area_deg2"))
+        if not all(map(math.isfinite, (l, d, g, area, worst))):
+            raise ValueError("a value of its Table III robust optimum is not a number")
+        design = Design(l=l, d=d, gamma_deg=g, ball_joint_limit_deg=cfg["rig"]["ball_joint_limit_deg"])
+    except FileError as err:
+        raise SizingError(str(err)) from None
+    except (KeyError, ValueError, TypeError, pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError,
+            DesignError) as err:
+        raise SizingError(f"{path}: not psr's robust designs ({err})") from None
+    tol = cfg.get("tolerance", {})
+    box = (f"+-{tol.get('arm_length_mm', 1.0):g} mm on l, +-{tol.get('platform_edge_mm', 1.0):g} mm on d, "
+           f"+-{tol.get('mounting_angle_deg', 0.5):g} deg on gamma at r = {cfg['rig']['rail_radius_m']:g} m")
+    return ([("Table III robust optimum", design)],
+            f"Table III's robust optimum ({path}: l/r = {l:g}, d/r = {d:g}, gamma = {g:g}; {area:.1f} deg^2 "
+            f"nominally, {worst:.1f} deg^2 in the worst case of its build box, {box}; at a larger r the box is "
+            "smaller and the worst case no worse)")
+
+
+def candidate_designs(cfg: dict, top6, robust=None) -> tuple[list[tuple[str, Design]], str]:
+    """The designs to try, best first, and where they come from: Table III's robust
+    optimum of the workflow's ``robust`` table where it exists (:func:`robust_candidate`),
+    else every Table III rank of the study's ``top6`` table where it exists, else the
+    config's built design."""
+    import pandas as pd
+
+    chosen = robust_candidate(cfg, robust)
+    if chosen is not None:
+        return chosen
     limit = cfg["rig"]["ball_joint_limit_deg"]
     path = Path(top6) if top6 is not None else None
     if path is not None and os.path.lexists(path):

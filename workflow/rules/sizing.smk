@@ -7,6 +7,7 @@ rule size_rig:
     input:
         sizing_sources,
         top6="reports/top6.csv",
+        robust="reports/robust.csv",
     output:
         config="reports/sizing/{name}/config.yaml",
         report=report("reports/sizing/{name}/sizing.md", category="Sizing"),

@@ -12,7 +12,7 @@ name = snakemake.wildcards.name
 cfg = dict(snakemake.params.config)
 req = sizing.requirement_from_spec(dict(snakemake.params.spec), cfg["rig"]["tick_hz"], name=name,
                                    where=f"sizing.{name}")
-result = sizing.size(cfg, req, top6=snakemake.input.top6, source="config.yaml")
+result = sizing.size(cfg, req, top6=snakemake.input.top6, source="config.yaml", robust=snakemake.input.robust)
 logging.info("\n%s", sizing.summary(result))
 if not result.ok:
     raise sizing.SizingError(f"sizing.{name}: {result.failure_line()}")  # psr.joblog: one line, log and terminal
