@@ -202,13 +202,21 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     forcerange = model.actuator_forcerange
     lead = g.damping / g.stiffness  # velocity feed-forward: the servo's damping acts on the velocity error
 
+    # The pull-out curve as belt force against carriage speed, once: the step below runs a
+    # few hundred times a tick, and motor.available_torque_nm's own conversions were a
+    # quarter of a run (0 beyond the curve's last speed, as there).
+    curve = np.asarray(motor.pullout_curve, dtype=float)
+    curve_speed, curve_force = curve[:, 0] * motor.travel_per_rev_m, curve[:, 1] * g.newtons_per_nm
+    qvel, qfrc, qacc, ctrl = data.qvel, data.qfrc_actuator, data.qacc, data.ctrl
+    dofs = slice(vadr[0], vadr[0] + 3) if np.all(np.diff(vadr) == 1) else vadr  # a view, not a copy, a step
+
     def step(target_m, speed_mps):
-        limit = motor.available_torque_nm(motor.speed_rev_s(data.qvel[vadr])) * g.newtons_per_nm
+        limit = np.interp(np.abs(qvel[dofs]), curve_speed, curve_force, right=0.0)
         forcerange[:, 0] = -limit
         forcerange[:, 1] = limit
-        data.ctrl[:] = g.efficiency * (target_m + lead * speed_mps)
+        ctrl[:] = g.efficiency * (target_m + lead * speed_mps)
         mujoco.mj_step(model, data)
-        return data.qfrc_actuator[vadr] - armature * data.qacc[vadr]  # the belt's force (the rotor's share left out)
+        return qfrc[dofs] - armature * qacc[dofs]  # the belt's force (the rotor's share left out)
 
     rest = np.zeros(3)
     for _ in range(int(round(SETTLE_S * rig.tick_hz)) * substeps):
