@@ -164,6 +164,33 @@ def _from_home(pos_steps) -> np.ndarray:
     return pos
 
 
+def _servo(mujoco, model, data, g: Layout, vadr):
+    """``step(target_m, speed_mps) -> belt forces``: one integrator step with each
+    slider's servo aimed at ``target_m`` (velocity feed-forward ``speed_mps``) and its
+    force limited by the motor's pull-out curve at the slider's current speed."""
+    motor = replace(g.motor, safety_factor=1.0)  # the curve itself: what the motor can do, no margin
+    forcerange = model.actuator_forcerange
+    lead = g.damping / g.stiffness  # velocity feed-forward: the servo's damping acts on the velocity error
+    # The pull-out curve as belt force against carriage speed, once: the step runs a few
+    # hundred times a tick, and motor.available_torque_nm's own conversions were a
+    # quarter of a run (0 beyond the curve's last speed, as there).
+    curve = np.asarray(motor.pullout_curve, dtype=float)
+    curve_speed, curve_force = curve[:, 0] * motor.travel_per_rev_m, curve[:, 1] * g.newtons_per_nm
+    qvel, qfrc, qacc, ctrl = data.qvel, data.qfrc_actuator, data.qacc, data.ctrl
+    dofs = slice(vadr[0], vadr[0] + 3) if np.all(np.diff(vadr) == 1) else vadr  # a view, not a copy, a step
+    armature = model.dof_armature[dofs].copy()
+
+    def step(target_m, speed_mps):
+        limit = np.interp(np.abs(qvel[dofs]), curve_speed, curve_force, right=0.0)
+        forcerange[:, 0] = -limit
+        forcerange[:, 1] = limit
+        ctrl[:] = g.efficiency * (target_m + lead * speed_mps)
+        mujoco.mj_step(model, data)
+        return qfrc[dofs] - armature * qacc[dofs]  # the belt's force (the rotor's share left out)
+
+    return step
+
+
 def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = None) -> Run:
     """Run positions (N, 3), steps from home at each tick, in the twin of ``rig``.
 
@@ -192,31 +219,10 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     qadr = np.array([model.jnt_qposadr[model.joint(f"slider_{i + 1}").id] for i in range(3)])
     vadr = np.array([model.jnt_dofadr[model.joint(f"slider_{i + 1}").id] for i in range(3)])
     corner_sites = [model.site(f"corner_{i + 1}").id for i in range(3)]
-    motor = replace(g.motor, safety_factor=1.0)  # the curve itself: what the motor can do, no margin
     names = _names(model, mujoco)
-    armature = model.dof_armature[vadr].copy()
-
     data.qpos[qadr] = commanded[0]
     mujoco.mj_forward(model, data)
-
-    forcerange = model.actuator_forcerange
-    lead = g.damping / g.stiffness  # velocity feed-forward: the servo's damping acts on the velocity error
-
-    # The pull-out curve as belt force against carriage speed, once: the step below runs a
-    # few hundred times a tick, and motor.available_torque_nm's own conversions were a
-    # quarter of a run (0 beyond the curve's last speed, as there).
-    curve = np.asarray(motor.pullout_curve, dtype=float)
-    curve_speed, curve_force = curve[:, 0] * motor.travel_per_rev_m, curve[:, 1] * g.newtons_per_nm
-    qvel, qfrc, qacc, ctrl = data.qvel, data.qfrc_actuator, data.qacc, data.ctrl
-    dofs = slice(vadr[0], vadr[0] + 3) if np.all(np.diff(vadr) == 1) else vadr  # a view, not a copy, a step
-
-    def step(target_m, speed_mps):
-        limit = np.interp(np.abs(qvel[dofs]), curve_speed, curve_force, right=0.0)
-        forcerange[:, 0] = -limit
-        forcerange[:, 1] = limit
-        ctrl[:] = g.efficiency * (target_m + lead * speed_mps)
-        mujoco.mj_step(model, data)
-        return qfrc[dofs] - armature * qacc[dofs]  # the belt's force (the rotor's share left out)
+    step = _servo(mujoco, model, data, g, vadr)
 
     rest = np.zeros(3)
     for _ in range(int(round(SETTLE_S * rig.tick_hz)) * substeps):
