@@ -21,8 +21,11 @@ TINY = {
     "ball_joint": {"mounting_angle_deg": {"start": 28, "stop": 32, "step": 2}},
     "rig": {"lookup_table": {"increments": 200}},
     "animation": {"fps": 1},  # real time still, ten times fewer frames to draw
-    "profiles": {"validation": {"generator": "validation", "speed_deg_s": 10},
-                 "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200}},
+    "profiles": {"validation": {"generator": "validation", "speed_deg_s": 20},
+                 "boat": {"generator": "boat", "sea_state": 3, "duration_s": 20, "n": 32, "domain_m": 200},
+                 # config.yaml's own boat file, 20 s of it: its export, animation, forces and twin
+                 # run were most of the tiny study at 120 s
+                 "boat_state4": {"duration_s": 20}},
     "refine": {"starts": 2, "max_evaluations": 30, "map_points": 5, "convergence_heights": [20, 30, 40],
                "convergence_top": 2, "polygon_members": 2, "polygon_candidates": 4},
     "tolerance": {"starts": 1, "max_evaluations": 8, "worst_case_evaluations": 4, "map_points": 3},
