@@ -1,0 +1,134 @@
+"""Hostile review of round 8's new surfaces: the MuJoCo twin (psr simulate, psr mjcf),
+the new checks (yaw, surge, sway), sizing to a sea state (psr size --seeds). Each test
+is a case that came out wrong on the integration branch."""
+
+import copy
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from psr.cli import main
+from psr.motionfile.header import with_hash
+from psr.twin.simulate import NO_GL
+
+from conftest import ROOT, SMALL_RIG_CONFIG
+from test_twin import boat, needs_mujoco  # noqa: F401 (boat: the module's fixture, a 121-tick steps file)
+
+
+def _config(tmp_path, **limits) -> str:
+    cfg = copy.deepcopy(SMALL_RIG_CONFIG)
+    cfg["rig"]["limits"] = limits
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return str(path)
+
+
+def _padded(src, dst, extra: int):
+    """``src`` with ``extra`` ticks at rest at home appended to its lead-out, rehashed:
+    a valid, safe file as long as wanted (docs/export.md: the hash is not a signature)."""
+    lines = src.read_text().split("\n")[:-1]
+    k = next(i for i, line in enumerate(lines) if line.startswith("# sha256:"))
+    head, body = lines[:k], lines[k + 1:]
+    hz = json.loads(next(line for line in head if line.startswith("# tick_hz:")).split(":", 1)[1])
+    n = len(body) - 1
+    body += [f"{t},{t / hz:.6f},0,0,0,0,0,0" for t in range(n, n + extra)]
+    for i, line in enumerate(head):
+        key, value = line[2:].split(":", 1)
+        if key == "ticks":
+            head[i] = f"# ticks: {n + extra}"
+        elif key == "lead_out_ticks":
+            head[i] = f"# lead_out_ticks: {json.loads(value) + extra}"
+    dst.write_text(with_hash(head, "\n".join(body) + "\n", "#"))
+    return dst
+
+
+@needs_mujoco
+def test_simulate_refuses_a_file_psr_check_refuses_on_the_configured_rig(boat, tmp_path, capsys):  # noqa: F811
+    """The boat file sways 17 mm; with rig.limits.sway_m 1 mm psr check and psr replay
+    refuse it (exit 1, naming limits.sway_m), but psr simulate, which reads the file
+    "with psr's reader and checker" (docs/twin.md), said "safe in the twin", exit 0:
+    the checker's verdict was computed and dropped."""
+    tight = _config(tmp_path, sway_m=0.001)
+    assert main(["check", str(boat["steps"]), "--config", tight]) == 1
+    capsys.readouterr()
+    assert main(["simulate", str(boat["steps"]), "--config", tight, "--json"]) == 1
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
+    assert out["ok"] is False and "limits.sway_m" in out["failure"]
+    err = captured.err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"psr simulate: {boat['steps']}: ") and "limits.sway_m" in err[0]
+
+
+def _psr(*args, **env):
+    return subprocess.run([sys.executable, "-m", "psr", *args], capture_output=True, text=True, cwd=ROOT,
+                          timeout=120, env={**os.environ, "PYTHONPATH": str(ROOT), **env})
+
+
+@needs_mujoco
+def test_a_bogus_mujoco_gl_is_one_line_naming_it_not_an_internal_error(boat, tmp_path):  # noqa: F811
+    """MUJOCO_GL=bogus: MuJoCo's import raises RuntimeError, which psr printed as an
+    "internal error ... run with --debug" (a psr bug, to the user), not naming the fix."""
+    for args in (["mjcf", "--config", str(boat["cfg"]), "--out", str(tmp_path / "rig.xml")],
+                 ["simulate", str(boat["steps"]), "--config", str(boat["cfg"])]):
+        run = _psr(*args, MUJOCO_GL="bogus")
+        assert run.returncode == 1, run.stderr
+        err = run.stderr.strip().splitlines()
+        assert len(err) == 1 and "internal error" not in err[0], err
+        assert "MUJOCO_GL" in err[0] and "bogus" in err[0] and "egl" in err[0] and "osmesa" in err[0]
+    assert not (tmp_path / "rig.xml").exists()
+
+
+@needs_mujoco
+def test_no_display_for_glfw_is_one_warning_line(boat, tmp_path):  # noqa: F811
+    """MUJOCO_GL=glfw without a display: GLFW's own two errors came out as two more
+    'psr: warning:' lines before the documented one (docs/twin.md: "on one warning line")."""
+    video = tmp_path / "boat.gif"
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    run = subprocess.run([sys.executable, "-m", "psr", "simulate", str(boat["steps"]), "--config", str(boat["cfg"]),
+                          "--video", str(video)], capture_output=True, text=True, cwd=ROOT, timeout=120,
+                         env={**env, "PYTHONPATH": str(ROOT), "MUJOCO_GL": "glfw"})
+    if video.exists():
+        pytest.skip("GLFW renders here")
+    assert run.returncode == 0, run.stderr
+    assert run.stderr.strip().splitlines() == [f"psr simulate: warning: {NO_GL}"]
+
+
+@needs_mujoco
+def test_a_long_file_says_what_the_twin_will_cost_before_it_runs(boat, tmp_path, monkeypatch, capsys):  # noqa: F811
+    """A 20,121-tick file (33 minutes at 10 Hz; psr reads up to 5,000,000 ticks) passes
+    psr check in seconds, then psr simulate ran for about 5 minutes of CPU (16 ms a tick,
+    docs/twin.md) with nothing on the screen: no estimate, no progress. It must say, before
+    the run, how many ticks and about how long."""
+    from psr.twin import simulate
+
+    long = _padded(boat["steps"], tmp_path / "long.steps.csv", 20_000)
+    seen = {}
+
+    def stop(*args, **kwargs):
+        seen["err"] = capsys.readouterr().err
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(simulate, "run_positions", stop)
+    capsys.readouterr()
+    assert main(["simulate", str(long), "--config", str(boat["cfg"])]) != 0
+    note = seen["err"].strip().splitlines()
+    assert len(note) == 1 and "20121 ticks" in note[0] and "min" in note[0], note
+
+
+def test_size_seed_past_the_last_names_the_option_once(tmp_path, monkeypatch, capsys):
+    """--seed 4294967295 --seeds 2: refused, but as 'psr size: psr size: seeds: ... give a
+    smaller sea.seed': the prefix twice, and a config key for a command-line option."""
+    monkeypatch.chdir(tmp_path)
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    capsys.readouterr()
+    assert main(["size", "--sea-state", "4", "--payload-kg", "15", "--speed-mps", "2", "--motors",
+                 str(ROOT / "docs" / "motors.example.yaml"), "--config", str(cfg), "--seed", "4294967295",
+                 "--seeds", "2", "--holdout-seeds", "1", "--out", "sized", "--quiet"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].count("psr size") == 1 and "--seed" in err[0], err
+    assert not (tmp_path / "sized").exists()
