@@ -3,6 +3,7 @@ the new checks (yaw, surge, sway), sizing to a sea state (psr size --seeds). Eac
 is a case that came out wrong on the integration branch."""
 
 import copy
+import importlib.util
 import json
 import os
 import subprocess
@@ -13,10 +14,27 @@ import yaml
 
 from psr.cli import main
 from psr.motionfile.header import with_hash
+from psr.twin import INSTALL_HINT
 from psr.twin.simulate import NO_GL
 
 from conftest import ROOT, SMALL_RIG_CONFIG
-from test_twin import boat, needs_mujoco  # noqa: F401 (boat: the module's fixture, a 121-tick steps file)
+
+needs_mujoco = pytest.mark.skipif(importlib.util.find_spec("mujoco") is None, reason=INSTALL_HINT)
+
+
+@pytest.fixture(scope="module")
+def boat(solver, tmp_path_factory):
+    """tests/test_twin.py's file: a config, its lookup table, and a sea-state-4 boat
+    profile of 5 s exported to steps (121 ticks with the lead-in and lead-out)."""
+    d = tmp_path_factory.mktemp("round8")
+    cfg, table, prof, steps = d / "config.yaml", d / "table.npz", d / "boat.csv", d / "boat.steps.csv"
+    cfg.write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    solver.table.save(table)
+    rig = ["--config", str(cfg), "--table", str(table)]
+    assert main(["profile", "boat", "--sea-state", "4", "--spectrum", "phillips", "--fit", "scale", "--duration", "5",
+                 "--n", "32", "--quiet", "--out", str(prof), *rig]) == 0
+    assert main(["export", str(prof), "--quiet", "--out", str(steps), *rig]) == 0
+    return {"dir": d, "cfg": cfg, "profile": prof, "steps": steps}
 
 
 def _config(tmp_path, **limits) -> str:
@@ -47,7 +65,7 @@ def _padded(src, dst, extra: int):
 
 
 @needs_mujoco
-def test_simulate_refuses_a_file_psr_check_refuses_on_the_configured_rig(boat, tmp_path, capsys):  # noqa: F811
+def test_simulate_refuses_a_file_psr_check_refuses_on_the_configured_rig(boat, tmp_path, capsys):
     """The boat file sways 17 mm; with rig.limits.sway_m 1 mm psr check and psr replay
     refuse it (exit 1, naming limits.sway_m), but psr simulate, which reads the file
     "with psr's reader and checker" (docs/twin.md), said "safe in the twin", exit 0:
@@ -69,7 +87,7 @@ def _psr(*args, **env):
 
 
 @needs_mujoco
-def test_a_bogus_mujoco_gl_is_one_line_naming_it_not_an_internal_error(boat, tmp_path):  # noqa: F811
+def test_a_bogus_mujoco_gl_is_one_line_naming_it_not_an_internal_error(boat, tmp_path):
     """MUJOCO_GL=bogus: MuJoCo's import raises RuntimeError, which psr printed as an
     "internal error ... run with --debug" (a psr bug, to the user), not naming the fix."""
     for args in (["mjcf", "--config", str(boat["cfg"]), "--out", str(tmp_path / "rig.xml")],
@@ -83,7 +101,7 @@ def test_a_bogus_mujoco_gl_is_one_line_naming_it_not_an_internal_error(boat, tmp
 
 
 @needs_mujoco
-def test_no_display_for_glfw_is_one_warning_line(boat, tmp_path):  # noqa: F811
+def test_no_display_for_glfw_is_one_warning_line(boat, tmp_path):
     """MUJOCO_GL=glfw without a display: GLFW's own two errors came out as two more
     'psr: warning:' lines before the documented one (docs/twin.md: "on one warning line")."""
     video = tmp_path / "boat.gif"
@@ -98,7 +116,7 @@ def test_no_display_for_glfw_is_one_warning_line(boat, tmp_path):  # noqa: F811
 
 
 @needs_mujoco
-def test_a_long_file_says_what_the_twin_will_cost_before_it_runs(boat, tmp_path, monkeypatch, capsys):  # noqa: F811
+def test_a_long_file_says_what_the_twin_will_cost_before_it_runs(boat, tmp_path, monkeypatch, capsys):
     """A 20,121-tick file (33 minutes at 10 Hz; psr reads up to 5,000,000 ticks) passes
     psr check in seconds, then psr simulate ran for about 5 minutes of CPU (16 ms a tick,
     docs/twin.md) with nothing on the screen: no estimate, no progress. It must say, before

@@ -68,7 +68,8 @@ def run_simulate(args) -> int:
         raise UsageError(f"argument --video: {args.video!r}: a video is a .gif or an .mp4")
     profile = motion.read_profile(args.profile) if args.profile else None
     rig = rigs.file_rig(args)
-    sim = simulate.simulate(args.file, rig, profile, video=args.video, profile_name=args.profile)
+    sim = simulate.simulate(args.file, rig, profile, video=args.video, profile_name=args.profile,
+                            note=lambda line: print(f"psr simulate: {line}", file=sys.stderr, flush=True))
     run = sim.run
     if run.video_note:
         print(f"psr simulate: warning: {run.video_note}", file=sys.stderr)
@@ -91,7 +92,8 @@ def run_simulate(args) -> int:
                   f"peak belt force {run.peak_force_n[i]:.1f} N")
         print(f"contacts: {len(run.contacts)}" + (f" (first: {', '.join(run.contacts[0]['bodies'])})" if run.contacts
                                                    else ""))
-        print("safe in the twin" if failure is None else "NOT SAFE in the twin")
+        print("safe in the twin" if failure is None else "NOT SAFE in the twin" if not sim.safe else
+              "safe in the twin, but psr's checks refuse the file on this rig")
     if failure:
         print(f"psr simulate: {args.file}: {failure}", file=sys.stderr)
         return 1

@@ -30,6 +30,11 @@ def mujoco_module():
         import mujoco
     except ImportError:
         raise TwinError(f"MuJoCo is not installed: {INSTALL_HINT}") from None
+    except RuntimeError as err:  # MuJoCo's import refuses a MUJOCO_GL it does not know
+        if "MUJOCO_GL" not in str(err):
+            raise
+        raise TwinError(f"MUJOCO_GL={os.environ.get('MUJOCO_GL', '')}: not a renderer MuJoCo knows: set it to egl, "
+                        "osmesa or glfw, or unset it") from None
     return mujoco
 
 

@@ -30,6 +30,11 @@ SETTLE_S = 0.3
 #: The video: its frame size, and at most this many frames (longer runs skip ticks).
 VIDEO_SIZE = (320, 240)
 VIDEO_MAX_FRAMES = 600
+#: CPU per MuJoCo integrator step with the Python loop that drives it (docs/twin.md: 16 ms
+#: a tick of 216 steps), for the estimate a long run prints first.
+CPU_S_PER_STEP = 75e-6
+#: A run estimated longer than this says so, with its estimate, before it starts.
+ANNOUNCE_CPU_S = 60.0
 NO_GL = ("no OpenGL for offscreen rendering: install EGL (apt-get install libegl1) or OSMesa (apt-get install "
          "libosmesa6, then MUJOCO_GL=osmesa); no video written")
 
@@ -105,10 +110,16 @@ class _Video:
             if shutil.which("ffmpeg") is None:
                 self.note = "no ffmpeg for an MP4: install it (apt-get install ffmpeg) or name a .gif; no video written"
                 return
-        try:
-            self.renderer = mujoco.Renderer(model, VIDEO_SIZE[1], VIDEO_SIZE[0])
-        except Exception:  # noqa: BLE001 (no GL: EGL's, OSMesa's or GLFW's error, each its own type)
-            self.note = NO_GL
+        import warnings
+
+        with warnings.catch_warnings(record=True) as said:  # GLFW warns its errors before raising
+            warnings.simplefilter("always")
+            try:
+                self.renderer = mujoco.Renderer(model, VIDEO_SIZE[1], VIDEO_SIZE[0])
+            except Exception:  # noqa: BLE001 (no GL: EGL's, OSMesa's or GLFW's error, each its own type)
+                self.note = NO_GL  # the one line that says what to install, not GLFW's own
+        for w in said if self.renderer is not None else ():
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
     def frame(self, data, tick: int) -> None:
         if self.renderer is None or tick % self.stride:
@@ -164,7 +175,22 @@ def _from_home(pos_steps) -> np.ndarray:
     return pos
 
 
-def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = None) -> Run:
+def estimated_cpu_s(rig: Rig, n_ticks: int) -> float:
+    """About how many seconds of CPU the twin takes for ``n_ticks`` ticks of ``rig``."""
+    substeps = max(1, math.ceil(1.0 / (rig.tick_hz * Layout(rig).timestep_s)))
+    return n_ticks * substeps * CPU_S_PER_STEP
+
+
+def _ticks(n_ticks: int, phase=None):
+    """Ticks 1 .. n_ticks - 1, calling ``phase("tick k of N")`` at each twentieth of them."""
+    chunk = max(1, n_ticks // 20)
+    for k in range(1, n_ticks):
+        if phase is not None and k % chunk == 1 % chunk:
+            phase(f"tick {k} of {n_ticks}")
+        yield k
+
+
+def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = None, phase=None) -> Run:
     """Run positions (N, 3), steps from home at each tick, in the twin of ``rig``.
 
     Parameters
@@ -179,6 +205,8 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
         ``Run.video_note`` says why and nothing is written.
     video_fps : float, optional
         Frames per second of the video (default: one a tick, at most 600 frames).
+    phase : callable, optional
+        Called with a name (``"tick k of N"``) at each twentieth of the run: a progress bar.
     """
     mujoco = mujoco_module()
     g = Layout(rig)
@@ -234,7 +262,7 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     count = np.zeros(n_ticks)
     half = substeps // 2
     record(0)
-    for k in range(1, n_ticks):
+    for k in _ticks(n_ticks, phase):
         speed = (commanded[k] - commanded[k - 1]) * rig.tick_hz
         touching = set()
         for j in range(substeps):  # the tick's steps, linear within the tick
@@ -252,16 +280,15 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     if n_ticks == 1:
         total[0], count[0] = step(commanded[0], rest), 1
     force = total / count[:, None]
-    note = None
     if vid is not None:
         vid.write(rig.tick_hz)
-        note = vid.note
     pose = evaluate_pose(rig.design, corners.reshape(-1, 9) / rig.r_m, heights / rig.r_m)
     center = pose["center"] * rig.r_m
     return Run(t_s=np.arange(n_ticks) / rig.tick_hz, heights_m=heights, commanded_m=commanded, force_n=force,
                torque_nm=g.motor.torque_nm(force, accel), roll_deg=pose["roll_deg"], pitch_deg=pose["pitch_deg"],
                yaw_deg=pose["yaw_deg"], heave_m=rig.z_r_to_heave(center[:, 2] / rig.r_m), surge_m=center[:, 1],
-               sway_m=center[:, 0], corners_m=corners, step_m=g.step_m, contacts=contacts, video_note=note)
+               sway_m=center[:, 0], corners_m=corners, step_m=g.step_m, contacts=contacts,
+               video_note=vid.note if vid is not None else None)
 
 
 @dataclass
@@ -275,6 +302,9 @@ class Simulation:
     against: str  # "profile" or "file"
     pose_error_deg: np.ndarray  # per compared tick
     heave_error_m: np.ndarray
+    #: psr's own checks of the file on this rig (psr check's first failure), or None: the
+    #: twin runs the file either way, but a file psr refuses is never reported as fine
+    checks_failure: str | None = None
 
     @property
     def max_pose_error_deg(self) -> float:
@@ -302,6 +332,8 @@ class Simulation:
         if touch is not None:
             return (f"tick {touch['tick']} (t = {touch['t_s']:.1f} s file time): {touch['bodies'][0]} touches "
                     f"{touch['bodies'][1]}")
+        if self.checks_failure:
+            return f"psr's checks refuse it on this rig (psr check): {self.checks_failure}"
         return None
 
     def as_json(self) -> dict:
@@ -311,24 +343,32 @@ class Simulation:
                 "tracking_error_m": r.tracking_error_m, "force_N": r.force_n, "peak_force_N": r.peak_force_n,
                 "max_pose_error_deg": self.max_pose_error_deg, "max_heave_error_m": self.max_heave_error_m,
                 "lost_steps": r.lost_steps, "contacts": [{"t_s": c["t_s"], "bodies": c["bodies"]} for c in r.contacts],
-                "safe": self.safe}
+                "safe": self.safe, "checks_safe": self.checks_failure is None}
 
 
-def simulate(path, rig: Rig, profile=None, video=None, profile_name=None) -> Simulation:
+def simulate(path, rig: Rig, profile=None, video=None, profile_name=None, note=None) -> Simulation:
     """Run a steps or G-code file in the twin of ``rig``.
 
     The file is read and verified by :func:`psr.motionfile.replay` (made for this rig;
     with ``profile``, sampled on the file's ticks), which also gives the poses it
     commands. The twin's roll and pitch (hypot of the two errors, degrees) and heave
     (metres) are compared with ``profile`` over its ticks, else with the file's own
-    commanded poses at every tick.
+    commanded poses at every tick. ``note``, if given, is called with one line before a
+    run estimated at more than ANNOUNCE_CPU_S of CPU starts: its ticks and that estimate.
     """
-    from .. import motionfile
+    from .. import motionfile, progress
 
     out = motionfile.replay(path, rig, profile, profile_name=profile_name)
     v = out["verification"]
     a, b = int(v.file.header["lead_in_ticks"]), len(v.file.pos) - int(v.file.header["lead_out_ticks"])
-    run = run_positions(rig, v.file.pos, video=video)
+    n = len(v.file.pos)
+    cost_s = estimated_cpu_s(rig, n)
+    if note is not None and cost_s > ANNOUNCE_CPU_S:
+        # the checks take seconds; the twin, 16 ms a tick: a long file would run for hours unannounced
+        note(f"{path}: {n} ticks ({n / rig.tick_hz / 60:.1f} min of file time) in the twin: about "
+             f"{cost_s / 60:.0f} min of CPU (Ctrl-C stops it, nothing written)")
+    with progress.phases(f"twin, {n} ticks", 20) as bar:
+        run = run_positions(rig, v.file.pos, video=video, phase=bar.phase)
     if profile is not None:
         err = np.hypot(run.roll_deg[a:b] - profile.roll_deg, run.pitch_deg[a:b] - profile.pitch_deg)
         heave = np.abs(run.heave_m[a:b] - profile.heave_m)
@@ -337,4 +377,5 @@ def simulate(path, rig: Rig, profile=None, video=None, profile_name=None) -> Sim
         err = np.hypot(run.roll_deg - v.pose["roll_deg"], run.pitch_deg - v.pose["pitch_deg"])
         heave = np.abs(run.heave_m - rig.z_r_to_heave(v.pose["center"][:, 2]))
         against = "file"
-    return Simulation(run, a, len(v.file.pos) - b, against, err, heave)
+    checks = v.report.first_failure() or ("left the physical branch" if not v.branch_ok.all() else "")
+    return Simulation(run, a, len(v.file.pos) - b, against, err, heave, checks or None)
