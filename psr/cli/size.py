@@ -136,7 +136,9 @@ def run_size(args) -> int:
     req = sizing.requirement_from_spec(spec, cfg["rig"]["tick_hz"], name=name,
                                        where=f"sizing.{args.requirement}" if args.requirement else "psr size",
                                        options={"motors": "argument --motors", "profiles": "argument --profile",
-                                                "sea": "the sea of --sea-state"} if not args.requirement else None)
+                                                "sea": "the sea of --sea-state",
+                                                "seeds": "arguments --seed, --seeds, --holdout-seeds"}
+                                       if not args.requirement else None)
     result = sizing.size(cfg, req, top6=args.top6, source=args.config)
     if not result.ok:
         print(sizing.report_markdown(result, figure=None))

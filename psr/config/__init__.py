@@ -312,8 +312,8 @@ def check_sizing(cfg: dict) -> None:
             last = (sea.get("seed", BOAT_DEFAULTS["seed"]) + spec.get("seeds", rules["seeds"]["default"])
                     + spec.get("holdout_seeds", rules["holdout_seeds"]["default"]) - 1)
             if last > 4294967295:  # numpy's seeds: the last realisation's must be one too
-                raise Invalid(f"{where}.seeds", f"the realisations run to seed {last}, past 4294967295: give a "
-                                                "smaller sea.seed")
+                raise Invalid(f"{where}.seeds", f"the realisations run to seed {last} (seed + seeds + holdout_seeds - "
+                                                "1), past 4294967295: start the sea at a smaller seed")
         else:
             for key in ("seeds", "holdout_seeds"):
                 if key in spec:

@@ -180,15 +180,18 @@ def sea_seeds(sea: dict, seeds: int, holdout: int) -> tuple[tuple[int, ...], tup
     return tuple(range(first, first + seeds)), tuple(range(first + seeds, first + seeds + holdout))
 
 
-def check_requirement(spec: dict, tick_hz: float, where: str = "sizing") -> dict:
+def check_requirement(spec: dict, tick_hz: float, where: str = "sizing", options: dict | None = None) -> dict:
     """A requirement mapping (``definitions/sizing_requirement``) checked as the config's
-    ``sizing:`` entries are; returns it. Raises :class:`SizingError` naming the key."""
+    ``sizing:`` entries are; returns it. Raises :class:`SizingError` naming the key, or
+    ``options[key]`` (the CLI's option) where given."""
     _schema_check("definitions/sizing_requirement", spec, where)
     try:
         psr_config.check_sizing({"rig": {"tick_hz": tick_hz}, "sizing": {"x": spec}})
     except Invalid as bad:
-        raise SizingError(f"{where}: {bad.key.split('.', 2)[-1] if bad.key.count('.') >= 2 else ''}: "
-                          f"{bad.problem}".replace(": : ", ": ")) from None
+        key = bad.key.split('.', 2)[-1] if bad.key.count('.') >= 2 else ''
+        if options and key in options:  # the option the user typed, not a config key
+            raise SizingError(f"{options[key]}: {bad.problem}") from None
+        raise SizingError(f"{where}: {key}: {bad.problem}".replace(": : ", ": ")) from None
     return spec
 
 
@@ -200,7 +203,7 @@ def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement",
     options = options or {}
     from .. import motion
 
-    check_requirement(spec, tick_hz, where)
+    check_requirement(spec, tick_hz, where, options)
     catalogue = None  # read first: the sea takes longer to make
     if "motors" in spec:
         try:
