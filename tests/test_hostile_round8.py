@@ -150,3 +150,54 @@ def test_size_seed_past_the_last_names_the_option_once(tmp_path, monkeypatch, ca
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].count("psr size") == 1 and "--seed" in err[0], err
     assert not (tmp_path / "sized").exists()
+
+
+# -- the robust design (psr/robust.py, tolerance:) --------------------------------------
+
+ROBUST_STUDY = {"slider_grid": {"heights": 40},
+                "designs": {"arm_length": {"start": 0.95, "stop": 1.0, "step": 0.025},
+                            "platform_edge": {"start": 1.1, "stop": 1.15, "step": 0.025}},
+                "ball_joint": {"mounting_angle_deg": {"start": 29, "stop": 31, "step": 1}}}
+
+
+def test_a_mounting_angle_box_past_0_deg_is_refused_naming_the_key():
+    """Mounting angles from 0 deg with tolerance.mounting_angle_deg 5: the box reaches
+    gamma = -5 deg, no design (DesignError). _check_tolerance's comment keeps the angle
+    within [0, 90] deg, but only l and d were checked: the config loaded, and the robust
+    optimum of Table III came out NaN, its worst point at gamma -3 deg."""
+    from psr import config
+
+    cfg = {**ROBUST_STUDY, "ball_joint": {"mounting_angle_deg": {"start": 0, "stop": 2, "step": 1}},
+           "tolerance": {"mounting_angle_deg": 5}}
+    with pytest.raises(config.ConfigError) as err:
+        config.tolerance_from_dict(cfg, "c.yaml")
+    assert err.value.key == "tolerance.mounting_angle_deg"
+    cfg["ball_joint"]["mounting_angle_deg"] = {"start": 86, "stop": 88, "step": 1}
+    with pytest.raises(config.ConfigError) as err:
+        config.tolerance_from_dict(cfg, "c.yaml")
+    assert err.value.key == "tolerance.mounting_angle_deg"
+
+
+@pytest.fixture(scope="module")
+def robust_top():
+    import pandas as pd
+
+    from psr import config, refine, study as st
+
+    study = config.study_from_dict(ROBUST_STUDY)
+    table = pd.DataFrame([row for l in study.arm_lengths for row in st.sweep_rows(study, l)])
+    return study, refine.ranked(table, study, 2)
+
+
+@pytest.mark.parametrize("table", ["II", "III"])
+def test_a_clearance_no_design_survives_is_refused_not_a_nan_optimum(robust_top, table):
+    """tolerance.eq14_clearance_mm 40: no top design keeps a home pose with its arms 40 mm
+    clear of the platform; robust_design (and run_robust: reports/robust.csv) returned a
+    "robust optimum" of NaN area searched from an infeasible start, without a word."""
+    from psr import robust
+
+    study, top = robust_top
+    with pytest.raises(ValueError, match="tolerance.eq14_clearance_mm") as err:
+        robust.robust_design(study, robust.Tolerance(eq14_clearance_mm=40.0), top, table, starts=1, maxfev=4,
+                             inner_maxfev=2)
+    assert "\n" not in str(err.value) and f"Table {table}" in str(err.value)
