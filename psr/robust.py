@@ -356,8 +356,23 @@ def robust_design(study: Study, tolerance: Tolerance, top_table, table: str = "I
     grid = grid_scores(study, table, tolerance, top_table, inner)
     if not grid:
         raise ValueError(f"Table {table}: no designs in the top table to start the robust optimum from")
-    first = [s.x for s in grid if s.feasible][:starts] or [grid[0].x]
+    first = _feasible_starts(table, grid, tolerance, starts)
     return robust_optimum(study, table, tolerance, first, maxfev=maxfev, inner_maxfev=inner), grid
+
+
+def _feasible_starts(table: str, grid: list, tolerance: Tolerance, starts: int) -> list:
+    """The first ``starts`` feasible designs of ``grid`` (best robust score first); a
+    ValueError naming the tolerance where none is: a search from a box the study discards
+    would report a NaN "optimum"."""
+    first = [s.x for s in grid if s.feasible][:starts]
+    if not first:
+        t = tolerance
+        raise ValueError(f"Table {table}: none of the top {len(grid)} designs is feasible over its whole tolerance box "
+                         f"(tolerance.arm_length_mm {t.arm_length_mm:g}, tolerance.platform_edge_mm "
+                         f"{t.platform_edge_mm:g}, tolerance.mounting_angle_deg {t.mounting_angle_deg:g}, "
+                         f"tolerance.eq14_clearance_mm {t.eq14_clearance_mm:g}): "
+                         "no robust optimum; give a smaller tolerance or clearance")
+    return first
 
 
 # -- the workflow's step ----------------------------------------------------------------
@@ -436,8 +451,7 @@ def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, sta
         pool, mapper = None, map
     try:
         grids = dict(zip(tables, mapper(grid_scores, *zip(*[(study, n, t, top_table, inner) for n in tables]))))
-        jobs = [(n, s.x) for n in ("III", "II") for s in ([s for s in grids[n] if s.feasible][:starts]
-                                                          or grids[n][:1])]
+        jobs = [(n, x) for n in ("III", "II") for x in _feasible_starts(n, grids[n], t, starts)]
         done = list(mapper(_from_start, *zip(*[(study, n, t, x0, xatol, fatol, maxfev, inner) for n, x0 in jobs])))
         best = {n: _best([r for (m, _), r in zip(jobs, done) if m == n]) for n in tables}
         nominal, designs = {}, {}

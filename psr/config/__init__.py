@@ -341,6 +341,12 @@ def _check_tolerance(cfg: dict) -> None:
         if half_r >= start:
             raise Invalid(f"tolerance.{key}", f"{t[key]:g} mm is {half_r:.6g} r at rig.rail_radius_m = {r:g} m, not "
                                               f"less than {design}.start = {start:g} r (a design minus it is no design)")
+    angles = _range_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0)
+    half = t["mounting_angle_deg"]
+    if half and (min(angles) - half < 0.0 or max(angles) + half > 90.0):
+        raise Invalid("tolerance.mounting_angle_deg", f"{half:g} deg takes the box of the mounting angles "
+                                                      f"{min(angles):g}..{max(angles):g} deg "
+                                                      "(ball_joint.mounting_angle_deg) outside 0..90 deg: no design")
 
 
 def _cross_checks(cfg: dict) -> None:
