@@ -201,3 +201,19 @@ def test_a_clearance_no_design_survives_is_refused_not_a_nan_optimum(robust_top,
         robust.robust_design(study, robust.Tolerance(eq14_clearance_mm=40.0), top, table, starts=1, maxfev=4,
                              inner_maxfev=2)
     assert "\n" not in str(err.value) and f"Table {table}" in str(err.value)
+
+
+@needs_mujoco
+def test_simulate_against_a_profile_the_file_does_not_follow_fails_as_replay_does(boat, tmp_path, capsys):
+    """--profile another sea's 5 s (seed 2): psr replay --profile exits 1 (2.1 deg at the
+    first sample against its 0.05 deg tolerance); psr simulate printed "against its
+    profile: roll-pitch error max 8.47 deg ... safe in the twin", exit 0."""
+    other = tmp_path / "other.csv"
+    assert main(["profile", "boat", "--sea-state", "4", "--spectrum", "phillips", "--fit", "scale", "--duration", "5",
+                 "--n", "32", "--seed", "2", "--quiet", "--out", str(other), "--config", str(boat["cfg"]),
+                 "--table", str(boat["dir"] / "table.npz")]) == 0
+    assert main(["replay", str(boat["steps"]), "--profile", str(other), "--config", str(boat["cfg"])]) == 1
+    capsys.readouterr()
+    assert main(["simulate", str(boat["steps"]), "--profile", str(other), "--config", str(boat["cfg"])]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "roll-pitch error" in err[0] and "tolerance 0.05 deg" in err[0], err
