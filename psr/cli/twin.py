@@ -93,7 +93,7 @@ def run_simulate(args) -> int:
         print(f"contacts: {len(run.contacts)}" + (f" (first: {', '.join(run.contacts[0]['bodies'])})" if run.contacts
                                                    else ""))
         print("safe in the twin" if failure is None else "NOT SAFE in the twin" if not sim.safe else
-              "safe in the twin, but psr's checks refuse the file on this rig")
+              "safe in the twin, but psr refuses the file (below)")
     if failure:
         print(f"psr simulate: {args.file}: {failure}", file=sys.stderr)
         return 1

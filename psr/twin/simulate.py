@@ -302,8 +302,9 @@ class Simulation:
     against: str  # "profile" or "file"
     pose_error_deg: np.ndarray  # per compared tick
     heave_error_m: np.ndarray
-    #: psr's own checks of the file on this rig (psr check's first failure), or None: the
-    #: twin runs the file either way, but a file psr refuses is never reported as fine
+    #: psr's own verdict on the file (psr check's first failure on this rig; with a
+    #: profile, psr replay --profile's first error), or None: the twin runs the file
+    #: either way, but a file psr refuses is never reported as fine
     checks_failure: str | None = None
 
     @property
@@ -332,9 +333,7 @@ class Simulation:
         if touch is not None:
             return (f"tick {touch['tick']} (t = {touch['t_s']:.1f} s file time): {touch['bodies'][0]} touches "
                     f"{touch['bodies'][1]}")
-        if self.checks_failure:
-            return f"psr's checks refuse it on this rig (psr check): {self.checks_failure}"
-        return None
+        return self.checks_failure
 
     def as_json(self) -> dict:
         r = self.run
@@ -378,4 +377,8 @@ def simulate(path, rig: Rig, profile=None, video=None, profile_name=None, note=N
         heave = np.abs(run.heave_m - rig.z_r_to_heave(v.pose["center"][:, 2]))
         against = "file"
     checks = v.report.first_failure() or ("left the physical branch" if not v.branch_ok.all() else "")
+    if checks:
+        checks = f"psr's checks refuse it on this rig (psr check): {checks}"
+    elif out["first_error"]:  # psr replay --profile's verdict: the file does not command this profile
+        checks = f"the file does not follow {profile_name or 'the profile'} (psr replay --profile): {out['first_error']}"
     return Simulation(run, a, len(v.file.pos) - b, against, err, heave, checks or None)
