@@ -217,3 +217,18 @@ def test_simulate_against_a_profile_the_file_does_not_follow_fails_as_replay_doe
     assert main(["simulate", str(boat["steps"]), "--profile", str(other), "--config", str(boat["cfg"])]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "roll-pitch error" in err[0] and "tolerance 0.05 deg" in err[0], err
+
+
+@pytest.mark.parametrize("section, value, shown", [
+    ({"rig": {"limits": {"yaw_deg": 180.0001}}}, 180.0001, "got 180.0001"),  # was "(0, 180], got 180"
+    ({"sizing": {"r1": {"payload_kg": 15, "sea": {"sea_state": 4}, "seeds": 5.0}}}, 5.0, "got 5.0"),  # was "got 5"
+])
+def test_a_refused_value_is_shown_as_it_was_given(section, value, shown):
+    """The new keys' refusals printed the value at 6 digits: 'must be a finite number in
+    (0, 180], got 180' for 180.0001, 'must be an integer in [1, 200], got 5' for 5.0: the
+    line names a value the rule admits."""
+    from psr import config
+
+    with pytest.raises(config.ConfigError) as err:
+        config.validate(section, "c.yaml")
+    assert str(err.value).endswith(shown), str(err.value)
