@@ -119,7 +119,7 @@ def check_value(pointer: str, value) -> str | None:
     if isinstance(value, np.generic):
         value = value.item()
     if any(True for _ in _node_validator(pointer).iter_errors(value)):
-        return f"must be {describe(node(pointer))}, got {got(value)}"
+        return f"must be {describe(node(pointer))}, got {got(value, node(pointer))}"
     return None
 
 
@@ -172,7 +172,13 @@ def describe(rule: dict) -> str:
     return text
 
 
-def got(value) -> str:
+def got(value, rule: dict | None = None) -> str:
+    """``value`` as a refusal shows it: a float that six digits would show as a value the
+    rule admits (180.0001 as 180, 5.0 as the integer 5) is shown in full."""
+    if isinstance(value, float) and finite(value):
+        types = (rule or {}).get("type", [])
+        if float(show(value)) != value or (value.is_integer() and "integer" in types):
+            return repr(value)
     if isinstance(value, dict):
         return "a mapping"
     if isinstance(value, list):
@@ -208,7 +214,7 @@ def schema_error(e) -> tuple[str, str] | tuple[str, str, str]:
                                              f"({SAFE_NAME})"), tuple(map(str, [*path, e.instance]))
     if kind in ("type", "minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum", "enum", "const",
                 "multipleOf", "minItems", "maxItems", "minLength"):
-        return key_path(path) or "(top level)", f"must be {describe(e.schema)}, got {got(e.instance)}"
+        return key_path(path) or "(top level)", f"must be {describe(e.schema)}, got {got(e.instance, e.schema)}"
     return key_path(path) or "(top level)", " ".join(e.message.split())
 
 
