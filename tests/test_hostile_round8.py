@@ -232,3 +232,28 @@ def test_a_refused_value_is_shown_as_it_was_given(section, value, shown):
     with pytest.raises(config.ConfigError) as err:
         config.validate(section, "c.yaml")
     assert str(err.value).endswith(shown), str(err.value)
+
+
+def test_psr_size_says_how_many_realisations_before_minutes_of_work(tmp_path, monkeypatch, capsys):
+    """--seeds 200 --holdout-seeds 200 (both within their rules): 400 realisations of a
+    120 s sea, each made and planned (about 1.5 s of CPU each: the help's first example,
+    40 + 10, took 73 s), about ten minutes with nothing on the screen off a terminal
+    (psr size draws no progress bar). It must say so before the sea is made."""
+    from psr import sizing
+
+    monkeypatch.chdir(tmp_path)
+    cfg = tmp_path / "config.yaml"
+    cfg.write_text(yaml.safe_dump(SMALL_RIG_CONFIG))
+    seen = {}
+
+    def stop(*args, **kwargs):
+        seen["err"] = capsys.readouterr().err
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sizing, "requirement_from_spec", stop)
+    capsys.readouterr()
+    assert main(["size", "--sea-state", "4", "--payload-kg", "15", "--motors", str(ROOT / "docs" / "motors.example.yaml"),
+                 "--config", str(cfg), "--seeds", "200", "--holdout-seeds", "200", "--out", "sized", "--quiet"]) != 0
+    note = seen["err"].strip().splitlines()
+    assert len(note) == 1 and "400 realisations" in note[0] and "min" in note[0], note
+    assert not (tmp_path / "sized").exists()
