@@ -239,7 +239,7 @@ def test_psr_size_says_how_many_realisations_before_minutes_of_work(tmp_path, mo
     120 s sea, each made and planned (about 1.5 s of CPU each: the help's first example,
     40 + 10, took 73 s), about ten minutes with nothing on the screen off a terminal
     (psr size draws no progress bar). It must say so before the sea is made."""
-    from psr import sizing
+    from psr import motion
 
     monkeypatch.chdir(tmp_path)
     cfg = tmp_path / "config.yaml"
@@ -250,10 +250,11 @@ def test_psr_size_says_how_many_realisations_before_minutes_of_work(tmp_path, mo
         seen["err"] = capsys.readouterr().err
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(sizing, "requirement_from_spec", stop)
+    monkeypatch.setattr(motion, "boat_profile", stop)  # the first realisation
     capsys.readouterr()
-    assert main(["size", "--sea-state", "4", "--payload-kg", "15", "--motors", str(ROOT / "docs" / "motors.example.yaml"),
-                 "--config", str(cfg), "--seeds", "200", "--holdout-seeds", "200", "--out", "sized", "--quiet"]) != 0
+    motors = str(ROOT / "docs" / "motors.example.yaml")
+    assert main(["size", "--sea-state", "4", "--payload-kg", "15", "--motors", motors, "--config", str(cfg),
+                 "--seeds", "200", "--holdout-seeds", "200", "--out", "sized", "--quiet"]) != 0
     note = seen["err"].strip().splitlines()
     assert len(note) == 1 and "400 realisations" in note[0] and "min" in note[0], note
     assert not (tmp_path / "sized").exists()

@@ -4,6 +4,7 @@ from a requirement of the config's ``sizing:`` section."""
 from __future__ import annotations
 
 import json
+import sys
 
 from ..quoting import json_safe
 from ..validation import PROFILE_NAME, SAFE_NAME
@@ -119,6 +120,23 @@ def size_spec(args, cfg: dict) -> tuple[str, dict]:
     return name, spec
 
 
+#: CPU per realisation of a 120 s sea, made and planned (the help's first example: 40 + 10
+#: realisations, 73 s of CPU on this project's machine), for the estimate a long sizing
+#: prints first.
+REALISATION_CPU_S_PER_120_S = 1.5
+
+
+def _announce_realisations(n: int, m: int, duration: float) -> None:
+    """One line on stderr before a sizing estimated at more than a minute of CPU (``n``
+    realisations sized to, ``m`` held out, ``duration`` s each): psr size draws no
+    progress bar, and its default is 50 realisations of the sea."""
+    cost_s = (n + m) * duration / 120.0 * REALISATION_CPU_S_PER_120_S
+    if cost_s > 60.0:
+        print(f"psr size: {n + m} realisations of the sea ({n} sized to, {m} held out, {duration:g} s each) to make "
+              f"and plan: about {cost_s / 60:.0f} min of CPU (Ctrl-C stops it, nothing written)", file=sys.stderr,
+              flush=True)
+
+
 def run_size(args) -> int:
     """``psr size``: the sized rig's config.yaml, its report and figure in ``--out``."""
     from pathlib import Path
@@ -138,7 +156,7 @@ def run_size(args) -> int:
                                        options={"motors": "argument --motors", "profiles": "argument --profile",
                                                 "sea": "the sea of --sea-state",
                                                 "seeds": "arguments --seed, --seeds, --holdout-seeds"}
-                                       if not args.requirement else None)
+                                       if not args.requirement else None, announce=_announce_realisations)
     result = sizing.size(cfg, req, top6=args.top6, source=args.config)
     if not result.ok:
         print(sizing.report_markdown(result, figure=None))

@@ -196,10 +196,13 @@ def check_requirement(spec: dict, tick_hz: float, where: str = "sizing", options
 
 
 def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement", where: str = "sizing",
-                          base_dir: str | Path | None = None, options: dict | None = None) -> Requirement:
+                          base_dir: str | Path | None = None, options: dict | None = None,
+                          announce=None) -> Requirement:
     """The :class:`Requirement` of a ``sizing:`` entry (or the CLI's options as one):
     its sea and profile files made into profiles at ``tick_hz``, its catalogue read.
-    Errors name ``where`` and the key, or ``options[key]`` (the CLI's option) where given."""
+    Errors name ``where`` and the key, or ``options[key]`` (the CLI's option) where given.
+    ``announce``, if given, is called with (seeds, holdout seeds, duration_s) of the sea
+    once the spec and catalogue are checked, before its realisations are made."""
     options = options or {}
     from .. import motion
 
@@ -217,6 +220,8 @@ def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement",
         params = {k: v for k, v in sea.items() if k not in ("generator", "fit")}
         seeds, holdout = sea_seeds(params, spec.get("seeds", DEFAULT_SEEDS),
                                    spec.get("holdout_seeds", DEFAULT_HOLDOUT_SEEDS))
+        if announce is not None:
+            announce(len(seeds), len(holdout), float(params.get("duration_s", motion.BOAT_DURATION_S)))
         for seed in seeds:  # the first is the sea as given: its seed, or the default's
             try:
                 profiles.append(motion.boat_profile(tick_hz=tick_hz, **(params if seed == seeds[0] else
