@@ -258,3 +258,19 @@ def test_psr_size_says_how_many_realisations_before_minutes_of_work(tmp_path, mo
     note = seen["err"].strip().splitlines()
     assert len(note) == 1 and "400 realisations" in note[0] and "min" in note[0], note
     assert not (tmp_path / "sized").exists()
+
+
+@needs_mujoco
+@pytest.mark.parametrize("option, name", [("--video", "x.gif"), ("--plot", "x.png")])
+def test_an_output_that_cannot_be_written_is_refused_before_the_run(boat, monkeypatch, capsys, option, name):
+    """--video /proc/x.gif (or --plot): psr simulate ran the whole file, then said
+    '/proc/x.gif: cannot write here' (5 minutes of CPU for a 20,121-tick file, hours for
+    a long one). The destination must be tried before the run."""
+    from psr.twin import simulate
+
+    ran = []
+    monkeypatch.setattr(simulate, "run_positions", lambda *a, **k: ran.append(1) or pytest.fail("ran the twin"))
+    capsys.readouterr()
+    assert main(["simulate", str(boat["steps"]), "--config", str(boat["cfg"]), option, f"/proc/{name}"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert not ran and len(err) == 1 and err[0].startswith(f"psr simulate: /proc/{name}: cannot write here"), err
