@@ -66,6 +66,11 @@ def run_simulate(args) -> int:
         from .options import UsageError
 
         raise UsageError(f"argument --video: {args.video!r}: a video is a .gif or an .mp4")
+    from .. import files
+
+    for out in (args.video, args.plot):  # before the run, which can take minutes
+        if out:
+            files.probe_writable(out)
     profile = motion.read_profile(args.profile) if args.profile else None
     rig = rigs.file_rig(args)
     sim = simulate.simulate(args.file, rig, profile, video=args.video, profile_name=args.profile,
