@@ -139,20 +139,6 @@ def check_target(path, inputs=(), kinds=None, force: bool = False) -> Path:
     return path
 
 
-def probe_writable(path) -> None:
-    """Raise :class:`FileError` (``cannot write here``) unless a file can be created in
-    the nearest existing directory of ``path``: tried with a temporary file, removed at
-    once, so that a command that runs for minutes before it writes (``psr simulate``)
-    fails before its work, not after."""
-    folder = _directory_of(Path(path))[0]
-    probe = folder / f".psr-probe.{os.getpid()}.{secrets.token_hex(6)}.tmp"
-    try:
-        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_NOFOLLOW", 0), 0o600))
-    except OSError as err:
-        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
-    os.unlink(probe)
-
-
 def _identity(path) -> tuple[int, int, int, int] | None:
     try:
         st = os.lstat(path)

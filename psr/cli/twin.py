@@ -56,6 +56,24 @@ def run_mjcf(args) -> int:
     return 0
 
 
+def _probe_writable(path) -> None:
+    """FileError ``cannot write here`` unless a file can be made in the nearest existing
+    directory of ``path`` (a temporary one, gone at once): a run of minutes must not end
+    in a destination it cannot write."""
+    import tempfile
+    from pathlib import Path
+
+    from ..files import FileError
+
+    folder = Path(path).absolute().parent
+    while not folder.exists() and folder.parent != folder:
+        folder = folder.parent
+    try:
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as err:
+        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
+
+
 def run_simulate(args) -> int:
     """``psr simulate``: the file run in the twin; exit 1 at lost steps or bodies touching."""
     from .. import motion
@@ -66,11 +84,9 @@ def run_simulate(args) -> int:
         from .options import UsageError
 
         raise UsageError(f"argument --video: {args.video!r}: a video is a .gif or an .mp4")
-    from .. import files
-
     for out in (args.video, args.plot):  # before the run, which can take minutes
         if out:
-            files.probe_writable(out)
+            _probe_writable(out)
     profile = motion.read_profile(args.profile) if args.profile else None
     rig = rigs.file_rig(args)
     sim = simulate.simulate(args.file, rig, profile, video=args.video, profile_name=args.profile,
