@@ -56,6 +56,24 @@ def run_mjcf(args) -> int:
     return 0
 
 
+def _probe_writable(path) -> None:
+    """FileError ``cannot write here`` unless a file can be made in the nearest existing
+    directory of ``path`` (a temporary one, gone at once): a run of minutes must not end
+    in a destination it cannot write."""
+    import tempfile
+    from pathlib import Path
+
+    from ..files import FileError
+
+    folder = Path(path).absolute().parent
+    while not folder.exists() and folder.parent != folder:
+        folder = folder.parent
+    try:
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError as err:
+        raise FileError(f"{path}: cannot write here: {err.strerror}") from None
+
+
 def run_simulate(args) -> int:
     """``psr simulate``: the file run in the twin; exit 1 at lost steps or bodies touching."""
     from .. import motion
@@ -66,9 +84,13 @@ def run_simulate(args) -> int:
         from .options import UsageError
 
         raise UsageError(f"argument --video: {args.video!r}: a video is a .gif or an .mp4")
+    for out in (args.video, args.plot):  # before the run, which can take minutes
+        if out:
+            _probe_writable(out)
     profile = motion.read_profile(args.profile) if args.profile else None
     rig = rigs.file_rig(args)
-    sim = simulate.simulate(args.file, rig, profile, video=args.video, profile_name=args.profile)
+    sim = simulate.simulate(args.file, rig, profile, video=args.video, profile_name=args.profile,
+                            note=lambda line: print(f"psr simulate: {line}", file=sys.stderr, flush=True))
     run = sim.run
     if run.video_note:
         print(f"psr simulate: warning: {run.video_note}", file=sys.stderr)
@@ -91,7 +113,8 @@ def run_simulate(args) -> int:
                   f"peak belt force {run.peak_force_n[i]:.1f} N")
         print(f"contacts: {len(run.contacts)}" + (f" (first: {', '.join(run.contacts[0]['bodies'])})" if run.contacts
                                                    else ""))
-        print("safe in the twin" if failure is None else "NOT SAFE in the twin")
+        print("safe in the twin" if failure is None else "NOT SAFE in the twin" if not sim.safe else
+              "safe in the twin, but psr refuses the file (below)")
     if failure:
         print(f"psr simulate: {args.file}: {failure}", file=sys.stderr)
         return 1

@@ -313,8 +313,8 @@ def check_sizing(cfg: dict) -> None:
             last = (sea.get("seed", BOAT_DEFAULTS["seed"]) + spec.get("seeds", rules["seeds"]["default"])
                     + spec.get("holdout_seeds", rules["holdout_seeds"]["default"]) - 1)
             if last > 4294967295:  # numpy's seeds: the last realisation's must be one too
-                raise Invalid(f"{where}.seeds", f"the realisations run to seed {last}, past 4294967295: give a "
-                                                "smaller sea.seed")
+                raise Invalid(f"{where}.seeds", f"the realisations run to seed {last} (seed + seeds + holdout_seeds - "
+                                                "1), past 4294967295: start the sea at a smaller seed")
         else:
             for key in ("seeds", "holdout_seeds"):
                 if key in spec:
@@ -341,6 +341,12 @@ def _check_tolerance(cfg: dict) -> None:
         if half_r >= start:
             raise Invalid(f"tolerance.{key}", f"{t[key]:g} mm is {half_r:.6g} r at rig.rail_radius_m = {r:g} m, not "
                                               f"less than {design}.start = {start:g} r (a design minus it is no design)")
+    angles = _range_values(cfg, "ball_joint.mounting_angle_deg", lo=0.0, hi=90.0)
+    half = t["mounting_angle_deg"]
+    if half and (min(angles) - half < 0.0 or max(angles) + half > 90.0):
+        raise Invalid("tolerance.mounting_angle_deg", f"{half:g} deg takes the box of the mounting angles "
+                                                      f"{min(angles):g}..{max(angles):g} deg "
+                                                      "(ball_joint.mounting_angle_deg) outside 0..90 deg: no design")
 
 
 def _cross_checks(cfg: dict) -> None:

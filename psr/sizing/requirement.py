@@ -180,27 +180,33 @@ def sea_seeds(sea: dict, seeds: int, holdout: int) -> tuple[tuple[int, ...], tup
     return tuple(range(first, first + seeds)), tuple(range(first + seeds, first + seeds + holdout))
 
 
-def check_requirement(spec: dict, tick_hz: float, where: str = "sizing") -> dict:
+def check_requirement(spec: dict, tick_hz: float, where: str = "sizing", options: dict | None = None) -> dict:
     """A requirement mapping (``definitions/sizing_requirement``) checked as the config's
-    ``sizing:`` entries are; returns it. Raises :class:`SizingError` naming the key."""
+    ``sizing:`` entries are; returns it. Raises :class:`SizingError` naming the key, or
+    ``options[key]`` (the CLI's option) where given."""
     _schema_check("definitions/sizing_requirement", spec, where)
     try:
         psr_config.check_sizing({"rig": {"tick_hz": tick_hz}, "sizing": {"x": spec}})
     except Invalid as bad:
-        raise SizingError(f"{where}: {bad.key.split('.', 2)[-1] if bad.key.count('.') >= 2 else ''}: "
-                          f"{bad.problem}".replace(": : ", ": ")) from None
+        key = bad.key.split('.', 2)[-1] if bad.key.count('.') >= 2 else ''
+        if options and key in options:  # the option the user typed, not a config key
+            raise SizingError(f"{options[key]}: {bad.problem}") from None
+        raise SizingError(f"{where}: {key}: {bad.problem}".replace(": : ", ": ")) from None
     return spec
 
 
 def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement", where: str = "sizing",
-                          base_dir: str | Path | None = None, options: dict | None = None) -> Requirement:
+                          base_dir: str | Path | None = None, options: dict | None = None,
+                          announce=None) -> Requirement:
     """The :class:`Requirement` of a ``sizing:`` entry (or the CLI's options as one):
     its sea and profile files made into profiles at ``tick_hz``, its catalogue read.
-    Errors name ``where`` and the key, or ``options[key]`` (the CLI's option) where given."""
+    Errors name ``where`` and the key, or ``options[key]`` (the CLI's option) where given.
+    ``announce``, if given, is called with (seeds, holdout seeds, duration_s) of the sea
+    once the spec and catalogue are checked, before its realisations are made."""
     options = options or {}
     from .. import motion
 
-    check_requirement(spec, tick_hz, where)
+    check_requirement(spec, tick_hz, where, options)
     catalogue = None  # read first: the sea takes longer to make
     if "motors" in spec:
         try:
@@ -214,6 +220,8 @@ def requirement_from_spec(spec: dict, tick_hz: float, name: str = "requirement",
         params = {k: v for k, v in sea.items() if k not in ("generator", "fit")}
         seeds, holdout = sea_seeds(params, spec.get("seeds", DEFAULT_SEEDS),
                                    spec.get("holdout_seeds", DEFAULT_HOLDOUT_SEEDS))
+        if announce is not None:
+            announce(len(seeds), len(holdout), float(params.get("duration_s", motion.BOAT_DURATION_S)))
         for seed in seeds:  # the first is the sea as given: its seed, or the default's
             try:
                 profiles.append(motion.boat_profile(tick_hz=tick_hz, **(params if seed == seeds[0] else
