@@ -168,3 +168,23 @@ def world(solver, tmp_path_factory):
     export.export(solver, profile, {"steps": steps, "gcode": gcode}, source=str(prof))
     return {"dir": d, "cfg": cfg, "table": table, "profile": profile, "prof": prof, "steps": steps, "gcode": gcode,
             "rig": ["--config", str(cfg), "--table", str(table)]}
+
+
+@pytest.fixture(scope="session")
+def tiny_study():
+    """The default study on a 40 x 40 slider grid, a 3 x 3 design grid around the paper's
+    Table III optimum and three mounting angles, with its sweep table: a real case that
+    scores in milliseconds (test_refine, test_robust)."""
+    import pandas as pd
+
+    from psr import config
+    from psr import study as st
+
+    study = config.study_from_dict({
+        "slider_grid": {"heights": 40},
+        "designs": {"arm_length": {"start": 0.95, "stop": 1.0, "step": 0.025},
+                    "platform_edge": {"start": 1.1, "stop": 1.15, "step": 0.025}},
+        "ball_joint": {"mounting_angle_deg": {"start": 29, "stop": 31, "step": 1}},
+    })
+    table = pd.DataFrame([row for l in study.arm_lengths for row in st.sweep_rows(study, l)])
+    return study, table

@@ -126,20 +126,6 @@ def test_maximise_respects_bounds_and_feasibility():
     assert x[0] + x[1] == pytest.approx(2.15, abs=1e-3)
 
 
-@pytest.fixture(scope="module")
-def tiny_study():
-    """The default study on a 40 x 40 slider grid, a 3 x 3 design grid around the paper's
-    Table III optimum and three mounting angles: a real case that scores in milliseconds."""
-    study = config.study_from_dict({
-        "slider_grid": {"heights": 40},
-        "designs": {"arm_length": {"start": 0.95, "stop": 1.0, "step": 0.025},
-                    "platform_edge": {"start": 1.1, "stop": 1.15, "step": 0.025}},
-        "ball_joint": {"mounting_angle_deg": {"start": 29, "stop": 31, "step": 1}},
-    })
-    table = pd.DataFrame([row for l in study.arm_lengths for row in st.sweep_rows(study, l)])
-    return study, table
-
-
 def test_refined_is_never_below_the_grid_optimum(tiny_study):
     study, table = tiny_study
     top = rf.ranked(table, study, 3)

@@ -3,7 +3,6 @@ tolerance config, Eq. 14's clearance, the worst case over the tolerance box on a
 synthetic cliff and on a tiny real study, the robust optimum against the nominal one,
 re-measured at the box's corners by an independent area computation."""
 
-import dataclasses
 import math
 
 import numpy as np
@@ -53,20 +52,6 @@ def test_bad_tolerance_names_the_key(section, key):
 
 
 # -- Eq. 14's clearance in the geometry layer -----------------------------------------
-
-@pytest.fixture(scope="module")
-def tiny_study():
-    """The default study on a 40 x 40 slider grid and a 3 x 3 design grid around the
-    paper's Table III optimum (as tests/test_refine.py's)."""
-    study = config.study_from_dict({
-        "slider_grid": {"heights": 40},
-        "designs": {"arm_length": {"start": 0.95, "stop": 1.0, "step": 0.025},
-                    "platform_edge": {"start": 1.1, "stop": 1.15, "step": 0.025}},
-        "ball_joint": {"mounting_angle_deg": {"start": 29, "stop": 31, "step": 1}},
-    })
-    table = pd.DataFrame([row for l in study.arm_lengths for row in st.sweep_rows(study, l)])
-    return study, table
-
 
 def test_zero_clearance_is_the_papers_rule(tiny_study):
     study, _ = tiny_study
