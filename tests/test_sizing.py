@@ -326,6 +326,18 @@ def test_the_robust_optimum_gives_the_design(tmp_path):
 def test_a_bad_robust_table_is_refused_in_one_line(tmp_path, text, expect):
     robust = tmp_path / "robust.csv"
     robust.write_text(text)
+    with pytest.raises(sizing.SizingError, match=expect) as err:
+        sizing.candidate_designs(psr_config.validate({}), None, robust=robust)
+    assert str(err.value).count(str(robust)) == 1 and "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize("kind, expect", [("directory", "it is a directory"), ("fifo", "not a regular file")])
+def test_a_robust_path_that_is_no_file_is_refused_not_read(tmp_path, kind, expect):
+    """A directory or a FIFO named by --robust: one line, and no read that blocks."""
+    import os
+
+    robust = tmp_path / "robust"
+    robust.mkdir() if kind == "directory" else os.mkfifo(robust)
     with pytest.raises(sizing.SizingError, match=expect):
         sizing.candidate_designs(psr_config.validate({}), None, robust=robust)
 

@@ -209,7 +209,7 @@ def robust_candidate(cfg: dict, robust) -> tuple[list[tuple[str, Design]], str] 
         table = read_csv_table(path, "robust designs")
         rows = table[(table["table"].astype(str) == "III") & (table["kind"] == "robust_optimum")]
         if rows.empty:
-            raise SizingError(f"{path}: no Table III robust optimum")
+            raise LookupError("no Table III robust optimum")
         r = rows.iloc[0]
         l, d, g, area, worst = (float(r[k]) for k in ("l", "d", "gamma_deg", "area_deg2", "robust_area_deg2"))
         if not all(map(math.isfinite, (l, d, g, area, worst))):
@@ -217,12 +217,16 @@ def robust_candidate(cfg: dict, robust) -> tuple[list[tuple[str, Design]], str] 
         design = Design(l=l, d=d, gamma_deg=g, ball_joint_limit_deg=cfg["rig"]["ball_joint_limit_deg"])
     except FileError as err:
         raise SizingError(str(err)) from None
-    except (KeyError, ValueError, TypeError, pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError,
+    except KeyError as err:
+        raise SizingError(f"{path}: not psr's robust designs (no column {err})") from None
+    except LookupError as err:  # a table of robust designs without the row psr size needs
+        raise SizingError(f"{path}: {err}") from None
+    except (ValueError, TypeError, pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError,
             DesignError) as err:
         raise SizingError(f"{path}: not psr's robust designs ({err})") from None
-    tol = cfg.get("tolerance", {})
-    box = (f"+-{tol.get('arm_length_mm', 1.0):g} mm on l, +-{tol.get('platform_edge_mm', 1.0):g} mm on d, "
-           f"+-{tol.get('mounting_angle_deg', 0.5):g} deg on gamma at r = {cfg['rig']['rail_radius_m']:g} m")
+    tol = cfg["tolerance"]  # the validated config's: the schema holds the defaults
+    box = (f"+-{tol['arm_length_mm']:g} mm on l, +-{tol['platform_edge_mm']:g} mm on d, "
+           f"+-{tol['mounting_angle_deg']:g} deg on gamma at r = {cfg['rig']['rail_radius_m']:g} m")
     return ([("Table III robust optimum", design)],
             f"Table III's robust optimum ({path}: l/r = {l:g}, d/r = {d:g}, gamma = {g:g}; {area:.1f} deg^2 "
             f"nominally, {worst:.1f} deg^2 in the worst case of its build box, {box}; at a larger r the box is "
