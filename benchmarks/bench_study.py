@@ -7,9 +7,12 @@ seconds of each stage summed over the designs (solver, pose, areas, the rest, fr
 sweep jobs' logs); the wall time over half the solver's CPU time (how far the whole is
 from its kinematics alone on 2 cores); and, with ``--reference DIR`` (a copy of an
 earlier run's reports/top6.csv and results/sweep/), whether every table equals it to
-1e-9 relative. The last line is ``study_s=<s> solver_cpu_s=<s> areas_cpu_s=<s>``.
+1e-9 relative. Then, in the same run, the kinematics alone: every design's grid solved
+(psr's compiled continuation, no pose, no areas, no files) in ``--cores`` processes, one
+arm length at a time, and the study's wall time over that one (issue 25 asks at most
+1.1). The last line is ``study_s=<s> solver_cpu_s=<s> areas_cpu_s=<s> kinematics_s=<s>``.
 
-    .venv/bin/python benchmarks/bench_study.py [--cores 2] [--reference DIR] [--keep DIR]
+    .venv/bin/python benchmarks/bench_study.py [--cores 2] [--reference DIR] [--keep DIR] [--no-kinematics]
 """
 
 import argparse
@@ -92,11 +95,43 @@ def same_tables(pairs, rtol: float = 1e-9) -> bool:
     return ok
 
 
+def _solve_arm_length(args) -> int:
+    """The grids of every design with one arm length, solved and nothing else: the number
+    of designs with a home pose."""
+    from psr.design import Design
+    from psr.forward import solve_grid
+
+    study, l = args
+    h = study.grid.heights
+    solved = 0
+    for d in study.platform_edges:
+        design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
+        if design.has_home_pose:
+            solve_grid(design, h, h, study.grid.h1)
+            solved += 1
+    return solved
+
+
+def kinematics_sweep(config: Path, cores: int) -> tuple[float, int]:
+    """(wall s, designs solved): the study's grids solved alone, arm lengths over ``cores``
+    fresh processes (each imports psr and finds the compiled library once)."""
+    import multiprocessing
+
+    import psr.config
+
+    study = psr.config.load_study(config)
+    t = time.perf_counter()
+    with multiprocessing.get_context("spawn").Pool(cores) as pool:
+        solved = sum(pool.map(_solve_arm_length, [(study, l) for l in study.arm_lengths], chunksize=1))
+    return time.perf_counter() - t, solved
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cores", type=int, default=2)
     parser.add_argument("--reference", type=Path, help="folder with top6.csv and sweep/*.csv of an earlier run")
     parser.add_argument("--keep", type=Path, help="copy the run's reports/ and results/ here")
+    parser.add_argument("--no-kinematics", action="store_true", help="skip the kinematics-only sweep")
     args = parser.parse_args()
     snakemake = Path(sys.executable).with_name("snakemake")
     jflag = f"-j{args.cores}"
@@ -121,6 +156,7 @@ def main():
         if args.keep:
             for sub in ("reports", "results", "logs"):
                 shutil.copytree(work / sub, args.keep / sub, dirs_exist_ok=True)
+        kinematics = None if args.no_kinematics else kinematics_sweep(work / "config.yaml", args.cores)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores (load average {load:.1f} after the run); "
           f"snakemake {jflag} reports/top6.csv, {jobs} jobs")
@@ -134,7 +170,11 @@ def main():
     if same is not None:
         print(f"equal to {args.reference} to 1e-9: top6.csv {'yes' if same[0] else 'NO'}, "
               f"results/sweep/*.csv {'yes' if same[1] else 'NO (DIFF lines above)'}")
-    print(f"study_s={wall:.1f} solver_cpu_s={stages['solver']:.1f} areas_cpu_s={stages['areas']:.1f}")
+    if kinematics is not None:
+        print(f"kinematics alone ({kinematics[1]} designs' grids solved on {args.cores} processes, no pose, areas "
+              f"or files): {kinematics[0]:.1f} s; study wall / kinematics wall: {wall / kinematics[0]:.2f}")
+    print(f"study_s={wall:.1f} solver_cpu_s={stages['solver']:.1f} areas_cpu_s={stages['areas']:.1f}"
+          + (f" kinematics_s={kinematics[0]:.1f}" if kinematics is not None else ""))
 
 
 if __name__ == "__main__":
