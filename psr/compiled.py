@@ -119,16 +119,32 @@ def _newton_system() -> ca.Function:
     f = model.constraints_jacobian()
     x, h, p = ca.SX.sym("x", 9), ca.SX.sym("h", 3), ca.SX.sym("p", 5)
     g, jac = f(x, h, p)
-    return ca.Function("psr_newton_system", [x, h, p], [g, ca.densify(jac.T)])
+    return ca.Function("psr_newton_system", [x, h, p], [g, ca.densify(jac.T)], {"cse": True})
+
+
+def _without_repeats(f: ca.Function) -> ca.Function:
+    """``f`` with each common subexpression computed once (CasADi's ``cse``): the same
+    operations on the same operands, so the same values bit for bit, fewer of them (the
+    sweep pose evaluated cos(limit) three times at every grid point)."""
+    xs = [ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in())]
+    return ca.Function(f.name(), xs, f.call(xs), [f.name_in(k) for k in range(f.n_in())],
+                       [f.name_out(k) for k in range(f.n_out())], {"cse": True})
+
+
+def generated_functions() -> list[ca.Function]:
+    """The Functions whose C :func:`source` holds, in its order: the Newton system, the
+    inverse system, the pointwise pose Functions (``model.POINTWISE``, without repeated
+    subexpressions: the study evaluates them at every grid point of every design) and
+    the mapped ones."""
+    return [_newton_system(), _inverse_system(), *[_without_repeats(getattr(model, name)()) for name in model.POINTWISE],
+            *_mapped()]
 
 
 def source() -> str:
     """The compiled library's whole C source: CasADi's code for the model's Functions and
     the hand-written loops around them (what :func:`cache_key` hashes)."""
-    f = _newton_system()  # the work array sizes below are its
-    inv = _inverse_system()
-    pointwise = [getattr(model, name)() for name in model.POINTWISE]
-    mapped = _mapped()
+    f, inv, *rest = generated_functions()  # the work array sizes below are f's and inv's
+    pointwise, mapped = rest[:len(model.POINTWISE)], rest[len(model.POINTWISE):]
     cg = ca.CodeGenerator("psr_model", {"with_header": False, "with_export": False})
     for fn in [f, inv, *pointwise, *mapped]:
         cg.add(fn)

@@ -211,3 +211,41 @@ def test_grid_continuation_gives_up_early_off_the_branch():
     calls, failed, failed_steps = counts[0], counts[1], counts[5]
     assert calls >= grid.solved.sum() and failed > 0
     assert failed_steps < 10 * failed  # was MAX_ITERATIONS (25) steps each
+
+
+def _with_cse(f):
+    import casadi as ca
+
+    xs = [ca.SX.sym(f.name_in(k), f.sparsity_in(k)) for k in range(f.n_in())]
+    return ca.Function(f.name(), xs, f.call(xs), {"cse": True})
+
+
+def test_compiled_study_functions_compute_each_subexpression_once():
+    """The sweep's compiled Functions (the Newton system, the pose outputs) are generated
+    from their common-subexpression-eliminated form: the sweep pose computed cos(limit)
+    three times at every grid point (229 instructions, 196 without the repeats)."""
+    generated = {f.name(): f for f in compiled.generated_functions()}
+    for name in ("psr_newton_system", *model.POINTWISE):
+        f = generated[name]
+        assert f.n_instructions() == _with_cse(f).n_instructions(), name
+
+
+def test_compiled_pose_and_newton_system_bit_for_bit_casadis():
+    """Eliminating repeated subexpressions reorders nothing: at points about the home
+    pose the compiled sweep pose equals CasADi's evaluation of the model's own Function
+    bit for bit, and the compiled Newton solves what the numpy one on CasADi's residual
+    and Jacobian solves (to 1e-12 r: their eliminations differ)."""
+    rng = np.random.default_rng(25)
+    design = Design(l=0.9, d=1.25)
+    n = 400
+    h = 2.5 + rng.uniform(-1.0, 1.0, (n, 3))
+    x = np.tile(design.home_corners(2.5).ravel(), (n, 1)) + rng.normal(0, 0.05, (n, 9))
+    x[:, 2::3] += (h.mean(axis=1) - 2.5)[:, None]
+    fast = compiled.evaluate("sweep_pose", x, h, design.params)
+    slow = compiled.evaluate("sweep_pose", x, h, design.params, use_compiled=False)
+    for a, b in zip(fast, slow):
+        np.testing.assert_array_equal(a, b)
+    sol = solve_points(design, h, x)
+    ref = solve_points(design, h, x, use_compiled=False)
+    np.testing.assert_array_equal(sol.converged, ref.converged)
+    np.testing.assert_allclose(sol.corners[sol.converged], ref.corners[ref.converged], rtol=0, atol=1e-12)
