@@ -736,8 +736,15 @@ int psr_mask_area(long n, const double *x, const double *y, double orientation, 
         }
     }
     long nfold = polys.n;
+    /* The bins of F serve only the cells outside it; where F holds every cell (as the
+     * study calls it) there are none, and union_area bins the polygons itself: building
+     * them here too cost a twentieth of the areas. */
+    long rest = 0;
+    for (long c = 0; c < nc && !rest; c++) rest = (mask[c] || (cut && cut[c])) && !fold[c];
     psr_bins g = {0, 0, 0, 0, 0, NULL, NULL};
-    if (nfold > 0 && !bins_build(&g, polys.p, nfold)) { bins_free(&g); free(polys.p); free(ts); free(inside); return -2; }
+    if (nfold > 0 && rest && !bins_build(&g, polys.p, nfold)) {
+        bins_free(&g); free(polys.p); free(ts); free(inside); return -2;
+    }
     double sum = 0.0, sum_q = 0.0;
     for (long c = 0; c < nc; c++) {
         int is_cut = cut && cut[c];
