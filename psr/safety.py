@@ -18,7 +18,7 @@ import numpy as np
 from .dynamics import forces_over_profile
 from .forward import evaluate_pose, follow, home_sign  # noqa: F401 (follow: re-exported, its home is psr.forward)
 from .model import POSE_OUTPUTS
-from .rates import central_differences, slider_rates, spline_rates, worse  # noqa: F401 (re-exported: home psr.rates)
+from .rates import SPLINE_REACH, central_differences, slider_rates, spline_rates, worse  # noqa: F401 (re-exported: home psr.rates)
 from .rig import Limits, Rig
 
 
@@ -232,8 +232,8 @@ BLOCK = 1 << 16
 POSE_ALL_TICKS = 1 << 18
 POSE_LONG = ("center", "roll_deg", "pitch_deg", "yaw_deg")
 #: Ticks either side of a block its checks read: the smoothed derivatives two, the spike
-#: check's neighbours' level six.
-_MARGIN = 8
+#: check's neighbours' level six, the cubic spline's extremes SPLINE_REACH + 2 (the widest).
+_MARGIN = max(8, SPLINE_REACH + 2)
 
 
 @dataclass(frozen=True)

@@ -660,3 +660,23 @@ def test_the_whole_file_fast_reader_is_the_line_by_line_reader(exported, tmp_pat
         except ProfileError as err:
             got[fast] = str(err)
     assert got[True] == got[False]
+
+
+@pytest.mark.parametrize("block", [97, 256])
+def test_block_by_block_figures_are_the_whole_files_to_the_last_bit(solver, exported, block):
+    """Every figure of every check (the worst value, its tick, the first failure), not only
+    the report's rounded text: a block's window reaches as far as the widest stencil
+    (the cubic spline's SPLINE_REACH + 2 ticks), so the torque margins at a block's first
+    ticks are the whole file's too."""
+    from dataclasses import asdict
+
+    rig = solver.rig
+    pos = exported["pos"]
+    whole, *_ = safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=len(pos))
+    blocks, *_ = safety.check_positions(rig, pos, block=block)
+    assert [asdict(c) for c in blocks.checks] == [asdict(c) for c in whole.checks]
+    cmd = safety.Commanded.from_positions(rig, pos)
+    m = safety._MARGIN
+    window = safety.Commanded.from_positions(rig, pos[block - m:2 * block])
+    for name in ("spline_speed_mps", "spline_accel_mps2", "smooth_speed_mps", "smooth_accel_mps2"):
+        np.testing.assert_array_equal(getattr(window, name)[m:block], getattr(cmd, name)[block:2 * block - m])
