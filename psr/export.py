@@ -12,7 +12,7 @@ file records the limits it passed).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +23,7 @@ from .inverse import OutOfReach
 from .profile import PLAN_S_PER_SAMPLE, Profile, ProfileError, check_run
 from .rates import central_differences
 from .rig import Limits
-from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, check_commanded,
+from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, check_commanded, check_positions,
                      explain_quantisation, follow)
 
 __all__ = ["Check", "SafetyReport", "Trajectory", "UnsafeProfile", "central_differences", "check", "export",
@@ -48,6 +48,9 @@ class Trajectory:
     commanded: Commanded | None = None
     poses: dict | None = None  # forward solution at the commanded heights
     branch_ok: np.ndarray | None = None
+    # the safety checks of ``pos`` as psr.safety measured them (before the plan's own
+    # reachable and profile-error checks): the read-back's, where the file holds ``pos``
+    checks: list | None = None
 
 
 #: The leads' jerk is at most 80 % of the acceleration limit per this many seconds: from
@@ -144,9 +147,12 @@ def quantise(target_m: np.ndarray, home_m: float, steps_per_m: float) -> tuple[n
     return pos, np.diff(pos, axis=0, prepend=np.zeros((1, pos.shape[1]), np.int64))
 
 
-def trajectory(solver, profile: Profile) -> Trajectory:
+def trajectory(solver, profile: Profile, commanded: bool = True) -> Trajectory:
     """Slider heights for every sample of the profile (exact inverse along the series),
-    with a lead-in from home and a lead-out back to it, and the motor steps."""
+    with a lead-in from home and a lead-out back to it, and the motor steps. Without
+    ``commanded`` the commanded motion (its heights, rates and the Commanded they come
+    from) is left out: the checks then build it a block at a time (the export of a
+    million samples in bounded memory)."""
     rig = solver.rig
     tick_hz = rig.tick_hz
     motionfile.check_rate(profile, tick_hz)
@@ -167,6 +173,9 @@ def trajectory(solver, profile: Profile) -> Trajectory:
     lead_out = _lead(_end_state(heights, tick_hz, True), at_home, rig.limits, tick_hz, rail, spread)
     target = np.concatenate([home[None], lead_in, heights, lead_out])
     pos, steps = quantise(target, rig.home_height_m, rig.steps_per_m)
+    if not commanded:
+        return Trajectory(np.arange(len(pos)) / tick_hz, target, pos, steps, None, None, None, 1 + len(lead_in),
+                          len(lead_out))
     cmd = Commanded.from_positions(rig, pos)
     return Trajectory(cmd.t_s, target, pos, steps, cmd.heights_m, cmd.smooth_speed_mps, cmd.smooth_accel_mps2,
                       1 + len(lead_in), len(lead_out), cmd)
@@ -177,22 +186,28 @@ def check(rig, traj: Trajectory) -> SafetyReport:
     Takes the rig (an object with a ``rig`` attribute, such as an inverse solver, is
     accepted too). Nothing is written here."""
     rig = getattr(rig, "rig", rig)
-    report, traj.poses, traj.branch_ok = check_commanded(rig, traj.commanded or Commanded.from_positions(rig, traj.pos))
+    if traj.commanded is None:  # block by block from the positions: the same figures (tests/test_long_runs.py)
+        report, traj.poses, traj.branch_ok = check_positions(rig, traj.pos)
+    else:
+        report, traj.poses, traj.branch_ok = check_commanded(rig, traj.commanded)
+    traj.checks = [replace(c) for c in report.checks]
     return explain_quantisation(rig, report)
 
 
-def plan(solver, profile: Profile, phase=None) -> tuple[Trajectory | None, SafetyReport]:
+def plan(solver, profile: Profile, phase=None, commanded: bool = True) -> tuple[Trajectory | None, SafetyReport]:
     """The trajectory and its safety report; an unreachable sample fails the report's
     first check instead of raising. The one test of whether the rig can run a profile:
     ``psr check``, the export and fitting a profile to the rig all decide by it.
-    ``phase``, if given, is called with "plan" and "check" as each begins (a progress bar)."""
+    ``phase``, if given, is called with "plan" and "check" as each begins (a progress bar).
+    Without ``commanded`` the trajectory keeps no commanded motion (:func:`trajectory`):
+    the same report, in bounded memory."""
     phase = phase or (lambda name: None)
     Limits(**solver.rig.limits.as_dict())  # refuses to start on a limit that is not finite and in range
     check_run(len(profile), PLAN_S_PER_SAMPLE, solver.rig.tick_hz, "plan and check", "the profile is",
               "split it into shorter profiles")  # before minutes of inverse solutions
     phase("plan")
     try:
-        traj = trajectory(solver, profile)
+        traj = trajectory(solver, profile, commanded)
     except OutOfReach as err:
         k = err.sample
         where = f"sample {k} (t = {profile.t_s[k]:.2f} s profile time)" if k is not None else "a sample"
@@ -237,8 +252,6 @@ def forces(solver, profile: Profile):
     would run it (the commanded motion of :func:`trajectory`, without lead-in and lead-out);
     a :class:`psr.dynamics.ProfileForces` with ``t_s`` from the profile's first sample.
     Raises :class:`OutOfReach` for a sample out of reach."""
-    from dataclasses import replace
-
     from .safety import commanded_forces
 
     rig = solver.rig
@@ -324,19 +337,18 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
 
     try:
         with progress.phases(f"export {len(profile)} samples", 4) as bar:
-            traj, report = plan(solver, profile, phase=bar.phase)
+            # the commanded motion a block at a time: a million samples in bounded memory
+            traj, report = plan(solver, profile, phase=bar.phase, commanded=False)
             if not report.ok:
                 raise UnsafeProfile(report)
-            written = texts(solver, traj, report, tuple(targets), source)
-            # what the checks needed beyond the file's own ticks (the forward solution, the
-            # heights and rates, the unrounded targets), all done: freed before the read-back
-            # checks the file again, so that a million ticks stay near 500 MB
+            # what the checks needed beyond the file's own ticks (the forward solution,
+            # the unrounded targets), all done: freed before the texts and the read-back
             # (benchmarks/bench_endurance.py)
-            traj.poses = traj.branch_ok = traj.commanded = traj.target_m = None
-            traj.heights_m = traj.velocity_mps = traj.accel_mps2 = None
+            traj.poses = traj.branch_ok = traj.target_m = None
+            written = texts(solver, traj, report, tuple(targets), source)
             bar.phase("verify")
             for f, text in written.items():
-                read_back(text, solver.rig, targets[f])
+                read_back(text, solver.rig, targets[f], checked=(traj.pos, traj.checks))
             bar.phase("write")
             for f, text in written.items():
                 atomic_write(targets[f], text, inputs=inputs)
@@ -346,17 +358,19 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
     return traj, report
 
 
-def read_back(text: str, rig, target) -> None:
+def read_back(text: str, rig, target, checked=None) -> None:
     """Read a motion file's ``text`` back as the checker would (:func:`psr.motionfile.verify`
     against ``rig``), before it may replace ``target``: raises MotionFileError naming
-    ``target`` where it cannot be read back, UnsafeProfile where it reads back unsafe."""
+    ``target`` where it cannot be read back, UnsafeProfile where it reads back unsafe.
+    ``checked`` (positions, checks): what the plan measured; a file that reads back to
+    exactly those positions keeps those checks, any other is measured again in full."""
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="psr-verify-") as tmp:
         path = Path(tmp) / Path(target).name
         path.write_text(text)
         try:
-            v = motionfile.verify(path, rig)
+            v = motionfile.verify(path, rig, checked)
         except motionfile.MotionFileError as err:  # named as the output it is, not the scratch copy
             raise motionfile.MotionFileError(
                 f"{target}: the file psr was about to write fails its own read-back, nothing written (a bug in "

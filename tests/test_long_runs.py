@@ -680,3 +680,51 @@ def test_block_by_block_figures_are_the_whole_files_to_the_last_bit(solver, expo
     window = safety.Commanded.from_positions(rig, pos[block - m:2 * block])
     for name in ("spline_speed_mps", "spline_accel_mps2", "smooth_speed_mps", "smooth_accel_mps2"):
         np.testing.assert_array_equal(getattr(window, name)[m:block], getattr(cmd, name)[block:2 * block - m])
+
+
+# -- the read-back: the file must hold exactly the ticks the plan checked --------------------
+
+@pytest.mark.parametrize("fmt", ["steps", "gcode"])
+def test_a_writer_that_moves_one_tick_is_caught_by_the_read_back(solver, exported, tmp_path, monkeypatch, fmt):
+    """The read-back takes the plan's checks only for a file that reads back to exactly
+    the ticks they measured: a writer that moves one tick of the lead-out far (a spike,
+    a ball joint past its limit) writes nothing, and the file is checked again in full."""
+    profile = motion.read_profile(exported["prof"])
+    write = export.FORMATS[fmt]
+
+    def moved(rig, pos, header):
+        bad = np.array(pos)
+        bad[len(bad) - 5] += 4000  # a jump of 4,000 steps and back: the spike check's
+        return write(rig, bad, header)
+
+    checked = []
+    real = motionfile.checker.check_positions
+
+    def counted(rig, pos, *args, **kwargs):
+        checked.append(len(pos))
+        return real(rig, pos, *args, **kwargs)
+
+    monkeypatch.setitem(export.FORMATS, fmt, moved)
+    monkeypatch.setattr(motionfile.checker, "check_positions", counted)
+    out = tmp_path / ("x.steps.csv" if fmt == "steps" else "x.gcode")
+    with pytest.raises(export.UnsafeProfile) as err:
+        export.export(solver, profile, out, fmt=fmt)
+    assert "spike" in str(err.value) and not out.exists() and list(tmp_path.iterdir()) == []
+    assert checked, "the moved file was not checked again"
+
+
+def test_the_read_back_of_an_exact_file_takes_the_plans_checks(solver, exported, tmp_path, monkeypatch):
+    """A file that reads back to the checked ticks is not measured twice (a million ticks:
+    2.3 of 12 CPU s), and its read-back report is the one psr check gives of the file."""
+    profile = motion.read_profile(exported["prof"])
+    checked = []
+    real = motionfile.checker.check_positions
+    monkeypatch.setattr(motionfile.checker, "check_positions",
+                        lambda rig, pos, *a, **k: checked.append(1) or real(rig, pos, *a, **k))
+    out = tmp_path / "x.steps.csv"
+    _, report = export.export(solver, profile, out)
+    assert report.ok and out.exists() and checked == []
+    monkeypatch.setattr(motionfile.checker, "check_positions", real)
+    v = motionfile.verify(out, solver.rig)
+    ours = [c for c in report.checks if c.name not in ("reachable", "profile error")]
+    assert [c.summary for c in v.report.checks[1:]] == [c.summary for c in ours]

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -141,7 +141,7 @@ class Verification:
         return self.report.ok
 
 
-def verify(path, rig: Rig | None = None) -> Verification:
+def verify(path, rig: Rig | None = None, checked=None) -> Verification:
     """Re-measure every safety check of a written motion file from the file alone.
 
     With ``rig`` (the configured rig), the file must have been made for it (same design,
@@ -149,6 +149,12 @@ def verify(path, rig: Rig | None = None) -> Verification:
     without, against the limits in the file's header. Raises :class:`MotionFileError`
     for a file that is malformed, altered, inconsistent or made for another rig; an
     unsafe file gives a report that is not ``ok``.
+
+    ``checked`` (the export's read-back, with ``rig``): the positions (N, 3) psr has just
+    checked against ``rig`` by :func:`psr.safety.check_positions`, and that check's
+    checks. A file that reads back to exactly those positions gets those checks (the
+    same function of the same ticks and rig, not measured twice) and no poses (``pose``
+    and ``branch_ok`` None); any other file is measured in full.
     """
     mf = read(path)
     own = rig_from_header(mf.header, mf.path)
@@ -159,7 +165,10 @@ def verify(path, rig: Rig | None = None) -> Verification:
                 raise MotionFileError(f"{mf.path}: made for another rig: header {key} is {theirs[key]!r}, "
                                       f"the config's rig has {ours[key]!r}")
     against = rig if rig is not None else own
-    report, pose, branch = check_positions(against, mf.pos)  # block by block: bounded memory
+    if rig is not None and checked is not None and np.array_equal(mf.pos, checked[0]):
+        report, pose, branch = SafetyReport([replace(c) for c in checked[1]]), None, None
+    else:
+        report, pose, branch = check_positions(against, mf.pos)  # block by block: bounded memory
     if rig is None and own.masses is None:
         report.checks.append(Check("torque", False, "not measured: the file records no masses or motor",
                                    "the whole file (check it against your config: --config)"))
