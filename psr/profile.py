@@ -365,16 +365,35 @@ def plain_body(text: str, columns: int, most: int):
     starts = np.concatenate([[0], ends[:-1] + 1])
     if np.any(starts == ends):
         return None  # an empty line: the line-by-line reader skips it
+    import io
+
+    import pandas as pd
+
     values = np.empty((len(ends), columns))
-    step = 1 << 16  # lines at a time: the cells' strings of a block, never of the whole body
+    step = 1 << 16  # lines at a time: a block's cells in pandas' C reader, never the whole body
+    exact = exact_float_options()
     for a in range(0, len(ends), step):
         b = min(len(ends), a + step)
-        cells = text[int(starts[a]):int(ends[b - 1])].replace("\n", ",").split(",")
-        try:  # each cell as Python's float() reads it (numpy converts a str by it)
-            values[a:b] = np.array(cells, dtype=float).reshape(b - a, columns)
+        try:  # each cell as Python's float() reads it (tests/test_long_runs.py holds the two equal)
+            values[a:b] = pd.read_csv(io.StringIO(text[int(starts[a]):int(ends[b - 1])]), header=None,
+                                      names=range(columns), dtype=float, engine="c", na_filter=False,
+                                      **exact).to_numpy()
         except ValueError:  # an empty cell, or one such as '1e' or '+-1'
             return None
     return values if np.all(np.isfinite(values)) else None
+
+
+def exact_float_options() -> dict:
+    """The options of pandas.read_csv under which its C reader gives every number as
+    Python's float() does (correctly rounded): pandas 3.1 and later always do (their
+    one converter, fast_float); before, only the round-trip converter does."""
+    import pandas as pd
+
+    try:
+        version = tuple(int(part) for part in pd.__version__.split(".")[:2])
+    except ValueError:  # a version string psr cannot read: ask for the exact converter by name
+        version = (0, 0)
+    return {} if version >= (3, 1) else {"float_precision": "round_trip"}
 
 
 def _plain_row(columns: int) -> re.Pattern:

@@ -728,3 +728,58 @@ def test_the_read_back_of_an_exact_file_takes_the_plans_checks(solver, exported,
     v = motionfile.verify(out, solver.rig)
     ours = [c for c in report.checks if c.name not in ("reachable", "profile error")]
     assert [c.summary for c in v.report.checks[1:]] == [c.summary for c in ours]
+
+
+# -- a long profile read at once: every cell as Python's float() reads it -------------------
+
+def _float_reference(text: str, columns: int):
+    """plain_body's answer one cell at a time: the values, or None where a cell is not a
+    number float() reads, not finite, or a line has other than ``columns`` cells."""
+    rows = []
+    for line in text.split("\n"):
+        cells = line.split(",")
+        if len(cells) != columns:
+            return None
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError:
+            return None
+    values = np.array(rows)
+    return values if np.all(np.isfinite(values)) else None
+
+
+def test_a_plain_body_reads_every_number_as_float_does():
+    """Numbers as psr and other programs write them (repr, 1 to 17 significant digits,
+    exponents, signs, leading zeros), each read bit for bit as float() reads it."""
+    from psr.profile import plain_body
+
+    rng = np.random.default_rng(7)
+    x = rng.standard_normal(60_000) * 10.0 ** rng.integers(-12, 12, 60_000)
+    cells = [repr(float(v)) for v in x[:20_000]]
+    cells += [f"{v:.{p}g}" for v, p in zip(x[20_000:40_000], rng.integers(1, 18, 20_000))]
+    cells += [f"{v:+.{p}e}".replace("e", "E" if p % 2 else "e") for v, p in zip(x[40_000:], rng.integers(0, 17, 20_000))]
+    cells += ["007.50", "-0", "+.5", "5.", "1e-320", "2.2250738585072011e-308", "0.1000000000000000055511151231257827"]
+    cells += ["0"] * (-len(cells) % 4)
+    text = "\n".join(",".join(cells[k:k + 4]) for k in range(0, len(cells), 4))
+    got, want = plain_body(text, 4, 10**6), _float_reference(text, 4)
+    assert want is not None and got is not None
+    assert got.tobytes() == want.tobytes()  # bit for bit, -0 included
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_plain_body_refuses_what_float_refuses(seed):
+    """Cells drawn from the characters the plain reader lets through (digits . + - e E):
+    plain_body reads exactly the bodies float() reads, to the bit, and gives None (the
+    line-by-line reader, which names the line) for every other."""
+    from psr.profile import plain_body
+
+    rng = np.random.default_rng(seed)
+    alphabet = np.array(list("0123456789.+-eE"))
+    for _ in range(300):
+        cells = ["".join(rng.choice(alphabet, rng.integers(0, 6))) if rng.random() < 0.3
+                 else repr(float(rng.standard_normal())) for _ in range(8)]
+        text = "\n".join([",".join(cells[:4]), ",".join(cells[4:])])
+        got, want = plain_body(text, 4, 10), _float_reference(text, 4)
+        assert (got is None) == (want is None), text
+        if got is not None:
+            assert got.tobytes() == want.tobytes(), text

@@ -13,8 +13,8 @@ import numpy as np
 from ..files import GCODE_TITLE, header_lines
 from ..rig import Rig
 from ..safety import Check
-from .header import (GCODE_FORMAT, GCODE_FORMAT_V2, HASH, MAX_TICKS, MotionFile, MotionFileError, consistent,
-                     read_header, require_v2, rig_from_header, with_hash)
+from .header import (GCODE_FORMAT, GCODE_FORMAT_V2, HASH, MAX_TICKS, TEXT_BLOCK, MotionFile, MotionFileError,
+                     consistent, read_header, require_v2, rig_from_header, with_hash)
 
 
 def gcode_tick_ms(tick_hz: float) -> int:
@@ -70,11 +70,14 @@ def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     # squares in order, then the root; tested against it), for every tick at once, and
     # Python floats to format: a million ticks in seconds, not a minute
     dist = np.sqrt((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2])
-    feed = (dist / dt * 60).tolist()
+    feed = dist / dt * 60
     wait = f"G4 P{dt_ms}"
-    lines += [wait if f == 0 else f"G1 X{x:.6f} Y{y:.6f} Z{z:.6f} F{f:.6f}"
-              for (x, y, z), f in zip(mm[1:].tolist(), feed)]
-    return with_hash(head, "".join(line + "\n" for line in lines), ";")
+    body = ["".join(line + "\n" for line in lines)]
+    for a in range(0, len(feed), TEXT_BLOCK):  # a block of ticks at a time: no Python float a tick held whole
+        body.append("".join(wait + "\n" if f == 0 else f"G1 X{x:.6f} Y{y:.6f} Z{z:.6f} F{f:.6f}\n"
+                            for (x, y, z), f in zip(mm[1 + a:1 + a + TEXT_BLOCK].tolist(),
+                                                    feed[a:a + TEXT_BLOCK].tolist())))
+    return with_hash(head, "".join(body), ";")
 
 
 
@@ -152,8 +155,10 @@ def moves_at_once(lines: list[str], start: np.ndarray, per_mm: float, dt_ms: int
     moves = [line for line, w in zip(lines, is_wait) if not w]
     if any(len(line) > FIRMWARE_LINE_CHARS or _MOVE.fullmatch(line) is None for line in moves):
         return None
-    words = np.array(list(map(float, " ".join(moves).replace("G1 X", "").replace(" Y", " ").replace(" Z", " ")
-                              .replace(" F", " ").split())), float).reshape(-1, 4)
+    words = np.empty((len(moves), 4))
+    for a in range(0, len(moves), TEXT_BLOCK):  # a block of lines at a time: no Python string a word held whole
+        block = " ".join(moves[a:a + TEXT_BLOCK]).replace("G1 X", "").replace(" Y", " ").replace(" Z", " ")
+        words[a:a + TEXT_BLOCK] = np.array(list(map(float, block.replace(" F", " ").split())), float).reshape(-1, 4)
     target = words[:, :3] * per_mm
     steps = np.rint(target).astype(np.int64)
     firmware = np.rint(words[:, :3].astype(np.float32) * np.float32(per_mm)).astype(np.int64)
@@ -187,7 +192,10 @@ def read_gcode(path: Path, lines: list[str]) -> MotionFile:
                               "G-code without a hash is not read: export it again)")
     if digest is None or not HASH.match(digest):
         raise MotionFileError(f"{path}: no valid sha256 line: not a complete {fmt} file")
-    if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
+    hashed = hashlib.sha256()
+    for a in range(0, len(rest), TEXT_BLOCK):  # a block of lines at a time, not a second copy of the file
+        hashed.update("".join(line + "\n" for line in rest[a:a + TEXT_BLOCK]).encode())
+    if hashed.hexdigest() != digest:
         raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
     require_v2(path, header)
     if lines[0] != GCODE_TITLE:

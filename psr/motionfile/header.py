@@ -37,6 +37,9 @@ LIMITS_V3 = ("yaw_deg", "surge_m", "sway_m")
 STEPS_COLUMNS = ("tick", "t_s", "steps_1", "steps_2", "steps_3", "pos_1", "pos_2", "pos_3")
 MAX_FILE_BYTES = 256 * 2**20  # a 10-minute file at 100 Hz is about 3 MB
 MAX_TICKS = 5_000_000
+#: Ticks formatted (and G-code lines parsed) at a time: a million-tick file is written
+#: and read in bounded memory.
+TEXT_BLOCK = 50_000
 #: What a sha256 line must hold: a SHA-256 in lower-case hex.
 HASH = re.compile(r"[0-9a-f]{64}\Z")
 

@@ -14,13 +14,11 @@ import numpy as np
 
 from ..files import header_lines
 from ..rig import Rig
-from .header import (HASH, MAX_TICKS, STEPS_COLUMNS, STEPS_FORMAT, STEPS_FORMAT_V1, STEPS_FORMAT_V2, MotionFile,
-                     MotionFileError, MotionFileWarning, consistent, read_header, require_v2, rig_from_header,
-                     with_hash)
+from .header import (HASH, MAX_TICKS, STEPS_COLUMNS, STEPS_FORMAT, STEPS_FORMAT_V1, STEPS_FORMAT_V2, TEXT_BLOCK,
+                     MotionFile, MotionFileError, MotionFileWarning, consistent, read_header, require_v2,
+                     rig_from_header, with_hash)
 
 
-#: Ticks formatted at a time: a million-tick file is written in bounded memory.
-TEXT_BLOCK = 50_000
 
 
 def steps_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
