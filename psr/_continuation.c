@@ -400,26 +400,19 @@ static int inverse_newton(double *v, const double *target, const double *p, int 
 }
 
 /* Samples start..n-1 of targets T (n x 3: roll deg, pitch deg, centre height r), each
- * from the two samples before it: their unknowns V (n x 12: corners, heights) carried
- * on linearly (a step from the last solution, where the rigid lift of sample 1 is two:
- * 2.1 Newton steps a sample on a sea instead of 2.9); sample 1 from sample 0 lifted
- * rigidly by the rise of the target height. Stops at the first sample with a target
- * that is not finite or where Newton does not converge (its V row is left as Newton
- * left it) and returns its index, or n when every sample is solved. */
+ * from the previous sample's unknowns V (n x 12: corners, heights) lifted rigidly by the
+ * rise of the target height. Stops at the first sample with a target that is not finite
+ * or where Newton does not converge (its V row is left as Newton left it) and returns
+ * its index, or n when every sample is solved. */
 long psr_inverse_series(const double *p, long start, long n, const double *T, double *V, int maxit) {
     for (long k = start; k < n; k++) {
         const double *t = T + 3 * k;
         if (!(isfinite(t[0]) && isfinite(t[1]) && isfinite(t[2]))) return k;
+        double rise = t[2] - T[3 * (k - 1) + 2];
         const double *w = V + 12 * (k - 1);
         double *v = V + 12 * k;
-        if (k >= 2) {
-            const double *u = V + 12 * (k - 2);
-            for (int i = 0; i < 12; i++) v[i] = 2.0 * w[i] - u[i];
-        } else {
-            double rise = t[2] - T[3 * (k - 1) + 2];
-            for (int i = 0; i < 9; i++) v[i] = w[i] + (i % 3 == 2 ? rise : 0.0);
-            for (int i = 9; i < 12; i++) v[i] = w[i] + rise;
-        }
+        for (int i = 0; i < 9; i++) v[i] = w[i] + (i % 3 == 2 ? rise : 0.0);
+        for (int i = 9; i < 12; i++) v[i] = w[i] + rise;
         if (!inverse_newton(v, t, p, maxit)) return k;
     }
     return n;

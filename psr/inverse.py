@@ -261,15 +261,12 @@ class SeriesPath:
         targets = np.ascontiguousarray(np.stack([roll, pitch, np.where(np.isfinite(heave), z, np.nan)], axis=1))
         newton = self._newton_compiled(targets, v) if self.use_compiled else None
         if newton is None:
-            def newton(k):  # the samples from k on, each by Newton from the ones before: the first not solved
+            def newton(k):  # the samples from k on, each by Newton from the one before: the first not solved
                 for k in range(k, n):
                     if not np.all(np.isfinite([roll[k], pitch[k], heave[k]])):
                         return k
-                    if k >= 2:  # carried on from the two before (psr_inverse_series: fewer steps)
-                        guess = 2.0 * v[k - 1] - v[k - 2]
-                    else:  # heave lifts the platform rigidly: start from there
-                        rise = z[k] - z[k - 1]
-                        guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
+                    rise = z[k] - z[k - 1]  # heave lifts the platform rigidly: start from there
+                    guess = np.concatenate([rigid_lift(v[k - 1, :9], rise), v[k - 1, 9:] + rise])
                     vk, ok = solver._problem.newton(guess, np.array([roll[k], pitch[k], z[k]]), 8)
                     if not ok:
                         return k
