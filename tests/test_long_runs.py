@@ -783,3 +783,55 @@ def test_a_plain_body_refuses_what_float_refuses(seed):
         assert (got is None) == (want is None), text
         if got is not None:
             assert got.tobytes() == want.tobytes(), text
+
+
+@pytest.mark.parametrize("which", ["safe", "unsafe"])
+def test_the_gcode_checks_block_by_block_are_the_whole_files(solver, exported, monkeypatch, which):
+    """The G-code feed and acceleration checks (M203, M201) a block of ticks at a time give
+    the whole file's checks: the same count over the limit, the same first tick and axis,
+    the same closest case, with ticks over the limits at and beside the block joins."""
+    from dataclasses import asdict
+
+    from psr.motionfile import gcode
+
+    mf = motionfile.read(exported["gcode"])
+    if which == "unsafe":
+        pos = np.array(mf.pos)
+        for k in (96, 97, 193, 194, 388):  # at, after and before joins of 97-tick blocks
+            pos[k:] += 3000 * (k % 3 + 1)
+        mf.pos = pos
+    whole = gcode.gcode_checks(mf, solver.rig)
+    assert [asdict(c) for c in whole] == [asdict(c) for c in _gcode_checks_reference(mf, solver.rig)]
+    assert all(c.ok for c in whole) == (which == "safe")
+    for block in (97, 256):
+        monkeypatch.setattr(gcode, "CHECK_BLOCK", block)
+        assert [asdict(c) for c in gcode.gcode_checks(mf, solver.rig)] == [asdict(c) for c in whole]
+
+
+def _gcode_checks_reference(mf, rig):
+    """The G-code feed and acceleration checks over the whole file at once (as
+    psr.motionfile.gcode.gcode_checks measured them before it went block by block)."""
+    settings, pos = mf.gcode_settings, mf.pos
+    dt = 1.0 / rig.tick_hz
+    m203 = np.array([settings["M203"][a] for a in "XYZ"])
+    m201 = np.array([settings["M201"][a] for a in "XYZ"])
+    per_mm = rig.steps_per_m / 1000
+    speed = np.diff(pos, axis=0, prepend=pos[:1]) / per_mm / dt
+    after = np.concatenate([speed[1:], np.zeros((1, 3))])
+    accel = np.abs(after - speed) / dt
+    t = np.arange(len(pos)) * dt
+    out = []
+    for name, values, limit, unit in (("G-code feed", np.abs(speed), m203, "mm/s"),
+                                      ("G-code accel", accel, m201, "mm/s^2")):
+        excess = values - limit
+        bad = np.argwhere(excess > 1e-9 * limit)
+        if bad.size:
+            k, i = bad[0]
+            out.append(safety.Check(name, False, f"{len(bad)} ticks x axes over {name.split()[1]} limit",
+                                    f"tick {k} (t = {t[k]:.2f} s file time), axis {'XYZ'[i]}: {values[k, i]:.6g} "
+                                    f"{unit}, limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
+        else:
+            k, i = np.unravel_index(np.argmax(values - limit), values.shape)
+            out.append(safety.Check(name, True, f"closest {values[k, i]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
+                                                f"limit {limit[i]:g}"))
+    return out

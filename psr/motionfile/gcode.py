@@ -98,6 +98,9 @@ def _split_hash(lines: list[str], prefix: str, path: Path) -> tuple[str | None, 
 
 
 
+#: Ticks the G-code checks measure at a time: a million-tick file in bounded memory.
+CHECK_BLOCK = 1 << 16
+
 #: The characters of a line a Marlin-class firmware reads: MAX_CMD_SIZE 96 less the
 #: terminating NUL. It drops the rest of a longer line, so the checker refuses one
 #: (a move padded past it would run without its later axes and feed).
@@ -147,18 +150,30 @@ def moves_at_once(lines: list[str], start: np.ndarray, per_mm: float, dt_ms: int
     passes that reader's every check, all lines at once; else None, and that reader reads
     them (and names the line at fault). Accepts no line that reader refuses: the same
     words, the same arithmetic, and the timing within half its tolerance (the distances
-    here may differ from its numpy norm in the last place)."""
+    here may differ from its numpy norm in the last place). Reads a block of TEXT_BLOCK
+    lines at a time, each from the position the block before ends at: a million-tick
+    file's temporaries are a block's."""
     if len(lines) > most:
         return None
     wait = f"G4 P{dt_ms}"
+    out = np.empty((len(lines), 3), np.int64)
+    at = np.asarray(start, np.int64)
+    for a in range(0, len(lines), TEXT_BLOCK):
+        block = _moves_block(lines[a:a + TEXT_BLOCK], at, per_mm, dt_ms, wait)
+        if block is None:
+            return None
+        out[a:a + len(block)] = block
+        at = block[-1]
+    return out
+
+
+def _moves_block(lines: list[str], start: np.ndarray, per_mm: float, dt_ms: int, wait: str):
     is_wait = np.fromiter((line == wait for line in lines), bool, len(lines))
     moves = [line for line, w in zip(lines, is_wait) if not w]
     if any(len(line) > FIRMWARE_LINE_CHARS or _MOVE.fullmatch(line) is None for line in moves):
         return None
-    words = np.empty((len(moves), 4))
-    for a in range(0, len(moves), TEXT_BLOCK):  # a block of lines at a time: no Python string a word held whole
-        block = " ".join(moves[a:a + TEXT_BLOCK]).replace("G1 X", "").replace(" Y", " ").replace(" Z", " ")
-        words[a:a + TEXT_BLOCK] = np.array(list(map(float, block.replace(" F", " ").split())), float).reshape(-1, 4)
+    text = " ".join(moves).replace("G1 X", "").replace(" Y", " ").replace(" Z", " ").replace(" F", " ")
+    words = np.array(list(map(float, text.split())), float).reshape(-1, 4)
     target = words[:, :3] * per_mm
     steps = np.rint(target).astype(np.int64)
     firmware = np.rint(words[:, :3].astype(np.float32) * np.float32(per_mm)).astype(np.int64)
@@ -296,22 +311,44 @@ def gcode_checks(mf: MotionFile, rig: Rig) -> list[Check]:
     m203 = np.array([settings["M203"][a] for a in "XYZ"])
     m201 = np.array([settings["M201"][a] for a in "XYZ"])
     per_mm = rig.steps_per_m / 1000
-    speed = np.diff(pos, axis=0, prepend=pos[:1]) / per_mm / dt  # mm/s per axis, per tick
-    after = np.concatenate([speed[1:], np.zeros((1, 3))])
-    accel = np.abs(after - speed) / dt
-    t = np.arange(len(pos)) * dt
+    n = len(pos)
+    # per check: ticks x axes over the limit, the first of them (tick, axis), and the
+    # closest case ((value - limit), tick, axis: the first where several are as close),
+    # a block of ticks at a time (each with the tick before it and the tick after)
+    found = {name: [0, None, (-np.inf, 0, 0)] for name in ("G-code feed", "G-code accel")}
+    values_at = {}
+    for a in range(0, n, CHECK_BLOCK):
+        b = min(n, a + CHECK_BLOCK)
+        p = pos[max(0, a - 1):min(n, b + 1)]
+        lo = a - max(0, a - 1)  # 1 where the block has its tick before
+        speed = np.diff(p, axis=0, prepend=p[:1]) / per_mm / dt  # mm/s per axis, per tick (tick 0 at rest)
+        after = np.concatenate([speed[1:], np.zeros((1, 3))])  # at rest after the last tick
+        accel = np.abs(after - speed) / dt
+        for name, values, limit in (("G-code feed", np.abs(speed)[lo:lo + b - a], m203),
+                                    ("G-code accel", accel[lo:lo + b - a], m201)):
+            f = found[name]
+            excess = values - limit
+            bad = np.argwhere(excess > 1e-9 * limit)
+            if bad.size:
+                if f[1] is None:
+                    f[1] = (a + int(bad[0][0]), int(bad[0][1]))
+                    values_at[name, f[1]] = values[bad[0][0], bad[0][1]]
+                f[0] += len(bad)
+            k, i = np.unravel_index(np.argmax(excess), excess.shape)
+            if excess[k, i] > f[2][0]:
+                f[2] = (excess[k, i], a + int(k), int(i))
+                values_at[name, (a + int(k), int(i))] = values[k, i]
+    t = lambda k: k * dt  # noqa: E731 (the file time of tick k, as np.arange(n) * dt gives it)
     out = []
-    for name, values, limit, unit in (("G-code feed", np.abs(speed), m203, "mm/s"),
-                                      ("G-code accel", accel, m201, "mm/s^2")):
-        excess = values - limit
-        bad = np.argwhere(excess > 1e-9 * limit)
-        if bad.size:
-            k, i = bad[0]
-            out.append(Check(name, False, f"{len(bad)} ticks x axes over {name.split()[1]} limit",
-                             f"tick {k} (t = {t[k]:.2f} s file time), axis {'XYZ'[i]}: {values[k, i]:.6g} {unit}, "
+    for name, limit, unit in (("G-code feed", m203, "mm/s"), ("G-code accel", m201, "mm/s^2")):
+        count, first, (_, k, i) = found[name]
+        if count:
+            k, i = first
+            out.append(Check(name, False, f"{count} ticks x axes over {name.split()[1]} limit",
+                             f"tick {k} (t = {t(k):.2f} s file time), axis {'XYZ'[i]}: "
+                             f"{values_at[name, first]:.6g} {unit}, "
                              f"limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
         else:
-            k, i = np.unravel_index(np.argmax(values - limit), values.shape)
-            out.append(Check(name, True, f"closest {values[k, i]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
+            out.append(Check(name, True, f"closest {values_at[name, (k, i)]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
                                          f"limit {limit[i]:g}"))
     return out
