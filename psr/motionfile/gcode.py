@@ -338,14 +338,13 @@ def gcode_checks(mf: MotionFile, rig: Rig) -> list[Check]:
             if excess[k, i] > f[2][0]:
                 f[2] = (excess[k, i], a + int(k), int(i))
                 values_at[name, (a + int(k), int(i))] = values[k, i]
-    t = lambda k: k * dt  # noqa: E731 (the file time of tick k, as np.arange(n) * dt gives it)
     out = []
     for name, limit, unit in (("G-code feed", m203, "mm/s"), ("G-code accel", m201, "mm/s^2")):
         count, first, (_, k, i) = found[name]
         if count:
             k, i = first
             out.append(Check(name, False, f"{count} ticks x axes over {name.split()[1]} limit",
-                             f"tick {k} (t = {t(k):.2f} s file time), axis {'XYZ'[i]}: "
+                             f"tick {k} (t = {k * dt:.2f} s file time), axis {'XYZ'[i]}: "
                              f"{values_at[name, first]:.6g} {unit}, "
                              f"limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
         else:

@@ -19,8 +19,6 @@ from .header import (HASH, MAX_TICKS, STEPS_COLUMNS, STEPS_FORMAT, STEPS_FORMAT_
                      rig_from_header, with_hash)
 
 
-
-
 def steps_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     """The steps file (``psr-steps/3``) of positions ``pos`` (N, 3) from home."""
     pos = np.asarray(pos, np.int64)
