@@ -660,3 +660,178 @@ def test_the_whole_file_fast_reader_is_the_line_by_line_reader(exported, tmp_pat
         except ProfileError as err:
             got[fast] = str(err)
     assert got[True] == got[False]
+
+
+@pytest.mark.parametrize("block", [97, 256])
+def test_block_by_block_figures_are_the_whole_files_to_the_last_bit(solver, exported, block):
+    """Every figure of every check (the worst value, its tick, the first failure), not only
+    the report's rounded text: a block's window reaches as far as the widest stencil
+    (the cubic spline's SPLINE_REACH + 2 ticks), so the torque margins at a block's first
+    ticks are the whole file's too."""
+    from dataclasses import asdict
+
+    rig = solver.rig
+    pos = exported["pos"]
+    whole, *_ = safety.check_commanded(rig, safety.Commanded.from_positions(rig, pos), block=len(pos))
+    blocks, *_ = safety.check_positions(rig, pos, block=block)
+    assert [asdict(c) for c in blocks.checks] == [asdict(c) for c in whole.checks]
+    cmd = safety.Commanded.from_positions(rig, pos)
+    m = safety._MARGIN
+    window = safety.Commanded.from_positions(rig, pos[block - m:2 * block])
+    for name in ("spline_speed_mps", "spline_accel_mps2", "smooth_speed_mps", "smooth_accel_mps2"):
+        np.testing.assert_array_equal(getattr(window, name)[m:block], getattr(cmd, name)[block:2 * block - m])
+
+
+# -- the read-back: the file must hold exactly the ticks the plan checked --------------------
+
+@pytest.mark.parametrize("fmt", ["steps", "gcode"])
+def test_a_writer_that_moves_one_tick_is_caught_by_the_read_back(solver, exported, tmp_path, monkeypatch, fmt):
+    """The read-back takes the plan's checks only for a file that reads back to exactly
+    the ticks they measured: a writer that moves one tick of the lead-out far (a spike,
+    a ball joint past its limit) writes nothing, and the file is checked again in full."""
+    profile = motion.read_profile(exported["prof"])
+    write = export.FORMATS[fmt]
+
+    def moved(rig, pos, header):
+        bad = np.array(pos)
+        bad[len(bad) - 5] += 4000  # a jump of 4,000 steps and back: the spike check's
+        return write(rig, bad, header)
+
+    checked = []
+    real = motionfile.checker.check_positions
+
+    def counted(rig, pos, *args, **kwargs):
+        checked.append(len(pos))
+        return real(rig, pos, *args, **kwargs)
+
+    monkeypatch.setitem(export.FORMATS, fmt, moved)
+    monkeypatch.setattr(motionfile.checker, "check_positions", counted)
+    out = tmp_path / ("x.steps.csv" if fmt == "steps" else "x.gcode")
+    with pytest.raises(export.UnsafeProfile) as err:
+        export.export(solver, profile, out, fmt=fmt)
+    assert "spike" in str(err.value) and not out.exists() and list(tmp_path.iterdir()) == []
+    assert checked, "the moved file was not checked again"
+
+
+def test_the_read_back_of_an_exact_file_takes_the_plans_checks(solver, exported, tmp_path, monkeypatch):
+    """A file that reads back to the checked ticks is not measured twice (a million ticks:
+    2.3 of 12 CPU s), and its read-back report is the one psr check gives of the file."""
+    profile = motion.read_profile(exported["prof"])
+    checked = []
+    real = motionfile.checker.check_positions
+    monkeypatch.setattr(motionfile.checker, "check_positions",
+                        lambda rig, pos, *a, **k: checked.append(1) or real(rig, pos, *a, **k))
+    out = tmp_path / "x.steps.csv"
+    _, report = export.export(solver, profile, out)
+    assert report.ok and out.exists() and checked == []
+    monkeypatch.setattr(motionfile.checker, "check_positions", real)
+    v = motionfile.verify(out, solver.rig)
+    ours = [c for c in report.checks if c.name not in ("reachable", "profile error")]
+    assert [c.summary for c in v.report.checks[1:]] == [c.summary for c in ours]
+
+
+# -- a long profile read at once: every cell as Python's float() reads it -------------------
+
+def _float_reference(text: str, columns: int):
+    """plain_body's answer one cell at a time: the values, or None where a cell is not a
+    number float() reads, not finite, or a line has other than ``columns`` cells."""
+    rows = []
+    for line in text.split("\n"):
+        cells = line.split(",")
+        if len(cells) != columns:
+            return None
+        try:
+            rows.append([float(c) for c in cells])
+        except ValueError:
+            return None
+    values = np.array(rows)
+    return values if np.all(np.isfinite(values)) else None
+
+
+def test_a_plain_body_reads_every_number_as_float_does():
+    """Numbers as psr and other programs write them (repr, 1 to 17 significant digits,
+    exponents, signs, leading zeros), each read bit for bit as float() reads it."""
+    from psr.profile import plain_body
+
+    rng = np.random.default_rng(7)
+    x = rng.standard_normal(60_000) * 10.0 ** rng.integers(-12, 12, 60_000)
+    cells = [repr(float(v)) for v in x[:20_000]]
+    cells += [f"{v:.{p}g}" for v, p in zip(x[20_000:40_000], rng.integers(1, 18, 20_000))]
+    cells += [f"{v:+.{p}e}".replace("e", "E" if p % 2 else "e") for v, p in zip(x[40_000:], rng.integers(0, 17, 20_000))]
+    cells += ["007.50", "-0", "+.5", "5.", "1e-320", "2.2250738585072011e-308", "0.1000000000000000055511151231257827"]
+    cells += ["0"] * (-len(cells) % 4)
+    text = "\n".join(",".join(cells[k:k + 4]) for k in range(0, len(cells), 4))
+    got, want = plain_body(text, 4, 10**6), _float_reference(text, 4)
+    assert want is not None and got is not None
+    assert got.tobytes() == want.tobytes()  # bit for bit, -0 included
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_plain_body_refuses_what_float_refuses(seed):
+    """Cells drawn from the characters the plain reader lets through (digits . + - e E):
+    plain_body reads exactly the bodies float() reads, to the bit, and gives None (the
+    line-by-line reader, which names the line) for every other."""
+    from psr.profile import plain_body
+
+    rng = np.random.default_rng(seed)
+    alphabet = np.array(list("0123456789.+-eE"))
+    for _ in range(300):
+        cells = ["".join(rng.choice(alphabet, rng.integers(0, 6))) if rng.random() < 0.3
+                 else repr(float(rng.standard_normal())) for _ in range(8)]
+        text = "\n".join([",".join(cells[:4]), ",".join(cells[4:])])
+        got, want = plain_body(text, 4, 10), _float_reference(text, 4)
+        assert (got is None) == (want is None), text
+        if got is not None:
+            assert got.tobytes() == want.tobytes(), text
+
+
+@pytest.mark.parametrize("which", ["safe", "unsafe"])
+def test_the_gcode_checks_block_by_block_are_the_whole_files(solver, exported, monkeypatch, which):
+    """The G-code feed and acceleration checks (M203, M201) a block of ticks at a time give
+    the whole file's checks: the same count over the limit, the same first tick and axis,
+    the same closest case, with ticks over the limits at and beside the block joins."""
+    from dataclasses import asdict
+
+    from psr.motionfile import gcode
+
+    mf = motionfile.read(exported["gcode"])
+    if which == "unsafe":
+        pos = np.array(mf.pos)
+        for k in (96, 97, 193, 194, 388):  # at, after and before joins of 97-tick blocks
+            pos[k:] += 3000 * (k % 3 + 1)
+        mf.pos = pos
+    whole = gcode.gcode_checks(mf, solver.rig)
+    assert [asdict(c) for c in whole] == [asdict(c) for c in _gcode_checks_reference(mf, solver.rig)]
+    assert all(c.ok for c in whole) == (which == "safe")
+    for block in (97, 256):
+        monkeypatch.setattr(gcode, "CHECK_BLOCK", block)
+        assert [asdict(c) for c in gcode.gcode_checks(mf, solver.rig)] == [asdict(c) for c in whole]
+
+
+def _gcode_checks_reference(mf, rig):
+    """The G-code feed and acceleration checks over the whole file at once (as
+    psr.motionfile.gcode.gcode_checks measured them before it went block by block)."""
+    settings, pos = mf.gcode_settings, mf.pos
+    dt = 1.0 / rig.tick_hz
+    m203 = np.array([settings["M203"][a] for a in "XYZ"])
+    m201 = np.array([settings["M201"][a] for a in "XYZ"])
+    per_mm = rig.steps_per_m / 1000
+    speed = np.diff(pos, axis=0, prepend=pos[:1]) / per_mm / dt
+    after = np.concatenate([speed[1:], np.zeros((1, 3))])
+    accel = np.abs(after - speed) / dt
+    t = np.arange(len(pos)) * dt
+    out = []
+    for name, values, limit, unit in (("G-code feed", np.abs(speed), m203, "mm/s"),
+                                      ("G-code accel", accel, m201, "mm/s^2")):
+        excess = values - limit
+        bad = np.argwhere(excess > 1e-9 * limit)
+        if bad.size:
+            k, i = bad[0]
+            out.append(safety.Check(name, False, f"{len(bad)} ticks x axes over {name.split()[1]} limit",
+                                    f"tick {k} (t = {t[k]:.2f} s file time), axis {'XYZ'[i]}: {values[k, i]:.6g} "
+                                    f"{unit}, limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
+        else:
+            k, i = np.unravel_index(np.argmax(values - limit), values.shape)
+            out.append(safety.Check(name, True, f"closest {values[k, i]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
+                                                f"limit {limit[i]:g}"))
+    return out

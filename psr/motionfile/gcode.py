@@ -13,8 +13,8 @@ import numpy as np
 from ..files import GCODE_TITLE, header_lines
 from ..rig import Rig
 from ..safety import Check
-from .header import (GCODE_FORMAT, GCODE_FORMAT_V2, HASH, MAX_TICKS, MotionFile, MotionFileError, consistent,
-                     read_header, require_v2, rig_from_header, with_hash)
+from .header import (GCODE_FORMAT, GCODE_FORMAT_V2, HASH, MAX_TICKS, TEXT_BLOCK, MotionFile, MotionFileError,
+                     consistent, read_header, require_v2, rig_from_header, with_hash)
 
 
 def gcode_tick_ms(tick_hz: float) -> int:
@@ -70,11 +70,14 @@ def gcode_text(rig: Rig, pos: np.ndarray, header: dict) -> str:
     # squares in order, then the root; tested against it), for every tick at once, and
     # Python floats to format: a million ticks in seconds, not a minute
     dist = np.sqrt((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) + d[:, 2] * d[:, 2])
-    feed = (dist / dt * 60).tolist()
+    feed = dist / dt * 60
     wait = f"G4 P{dt_ms}"
-    lines += [wait if f == 0 else f"G1 X{x:.6f} Y{y:.6f} Z{z:.6f} F{f:.6f}"
-              for (x, y, z), f in zip(mm[1:].tolist(), feed)]
-    return with_hash(head, "".join(line + "\n" for line in lines), ";")
+    body = ["".join(line + "\n" for line in lines)]
+    for a in range(0, len(feed), TEXT_BLOCK):  # a block of ticks at a time: no Python float a tick held whole
+        body.append("".join(wait + "\n" if f == 0 else f"G1 X{x:.6f} Y{y:.6f} Z{z:.6f} F{f:.6f}\n"
+                            for (x, y, z), f in zip(mm[1 + a:1 + a + TEXT_BLOCK].tolist(),
+                                                    feed[a:a + TEXT_BLOCK].tolist())))
+    return with_hash(head, "".join(body), ";")
 
 
 
@@ -94,6 +97,9 @@ def _split_hash(lines: list[str], prefix: str, path: Path) -> tuple[str | None, 
 
 
 
+
+#: Ticks the G-code checks measure at a time: a million-tick file in bounded memory.
+CHECK_BLOCK = 1 << 16
 
 #: The characters of a line a Marlin-class firmware reads: MAX_CMD_SIZE 96 less the
 #: terminating NUL. It drops the rest of a longer line, so the checker refuses one
@@ -144,16 +150,30 @@ def moves_at_once(lines: list[str], start: np.ndarray, per_mm: float, dt_ms: int
     passes that reader's every check, all lines at once; else None, and that reader reads
     them (and names the line at fault). Accepts no line that reader refuses: the same
     words, the same arithmetic, and the timing within half its tolerance (the distances
-    here may differ from its numpy norm in the last place)."""
+    here may differ from its numpy norm in the last place). Reads a block of TEXT_BLOCK
+    lines at a time, each from the position the block before ends at: a million-tick
+    file's temporaries are a block's."""
     if len(lines) > most:
         return None
     wait = f"G4 P{dt_ms}"
+    out = np.empty((len(lines), 3), np.int64)
+    at = np.asarray(start, np.int64)
+    for a in range(0, len(lines), TEXT_BLOCK):
+        block = _moves_block(lines[a:a + TEXT_BLOCK], at, per_mm, dt_ms, wait)
+        if block is None:
+            return None
+        out[a:a + len(block)] = block
+        at = block[-1]
+    return out
+
+
+def _moves_block(lines: list[str], start: np.ndarray, per_mm: float, dt_ms: int, wait: str):
     is_wait = np.fromiter((line == wait for line in lines), bool, len(lines))
     moves = [line for line, w in zip(lines, is_wait) if not w]
     if any(len(line) > FIRMWARE_LINE_CHARS or _MOVE.fullmatch(line) is None for line in moves):
         return None
-    words = np.array(list(map(float, " ".join(moves).replace("G1 X", "").replace(" Y", " ").replace(" Z", " ")
-                              .replace(" F", " ").split())), float).reshape(-1, 4)
+    text = " ".join(moves).replace("G1 X", "").replace(" Y", " ").replace(" Z", " ").replace(" F", " ")
+    words = np.array(list(map(float, text.split())), float).reshape(-1, 4)
     target = words[:, :3] * per_mm
     steps = np.rint(target).astype(np.int64)
     firmware = np.rint(words[:, :3].astype(np.float32) * np.float32(per_mm)).astype(np.int64)
@@ -187,7 +207,10 @@ def read_gcode(path: Path, lines: list[str]) -> MotionFile:
                               "G-code without a hash is not read: export it again)")
     if digest is None or not HASH.match(digest):
         raise MotionFileError(f"{path}: no valid sha256 line: not a complete {fmt} file")
-    if hashlib.sha256("".join(line + "\n" for line in rest).encode()).hexdigest() != digest:
+    hashed = hashlib.sha256()
+    for a in range(0, len(rest), TEXT_BLOCK):  # a block of lines at a time, not a second copy of the file
+        hashed.update("".join(line + "\n" for line in rest[a:a + TEXT_BLOCK]).encode())
+    if hashed.hexdigest() != digest:
         raise MotionFileError(f"{path}: sha256 mismatch: the file was altered or cut after it was written")
     require_v2(path, header)
     if lines[0] != GCODE_TITLE:
@@ -288,22 +311,43 @@ def gcode_checks(mf: MotionFile, rig: Rig) -> list[Check]:
     m203 = np.array([settings["M203"][a] for a in "XYZ"])
     m201 = np.array([settings["M201"][a] for a in "XYZ"])
     per_mm = rig.steps_per_m / 1000
-    speed = np.diff(pos, axis=0, prepend=pos[:1]) / per_mm / dt  # mm/s per axis, per tick
-    after = np.concatenate([speed[1:], np.zeros((1, 3))])
-    accel = np.abs(after - speed) / dt
-    t = np.arange(len(pos)) * dt
+    n = len(pos)
+    # per check: ticks x axes over the limit, the first of them (tick, axis), and the
+    # closest case ((value - limit), tick, axis: the first where several are as close),
+    # a block of ticks at a time (each with the tick before it and the tick after)
+    found = {name: [0, None, (-np.inf, 0, 0)] for name in ("G-code feed", "G-code accel")}
+    values_at = {}
+    for a in range(0, n, CHECK_BLOCK):
+        b = min(n, a + CHECK_BLOCK)
+        p = pos[max(0, a - 1):min(n, b + 1)]
+        lo = a - max(0, a - 1)  # 1 where the block has its tick before
+        speed = np.diff(p, axis=0, prepend=p[:1]) / per_mm / dt  # mm/s per axis, per tick (tick 0 at rest)
+        after = np.concatenate([speed[1:], np.zeros((1, 3))])  # at rest after the last tick
+        accel = np.abs(after - speed) / dt
+        for name, values, limit in (("G-code feed", np.abs(speed)[lo:lo + b - a], m203),
+                                    ("G-code accel", accel[lo:lo + b - a], m201)):
+            f = found[name]
+            excess = values - limit
+            bad = np.argwhere(excess > 1e-9 * limit)
+            if bad.size:
+                if f[1] is None:
+                    f[1] = (a + int(bad[0][0]), int(bad[0][1]))
+                    values_at[name, f[1]] = values[bad[0][0], bad[0][1]]
+                f[0] += len(bad)
+            k, i = np.unravel_index(np.argmax(excess), excess.shape)
+            if excess[k, i] > f[2][0]:
+                f[2] = (excess[k, i], a + int(k), int(i))
+                values_at[name, (a + int(k), int(i))] = values[k, i]
     out = []
-    for name, values, limit, unit in (("G-code feed", np.abs(speed), m203, "mm/s"),
-                                      ("G-code accel", accel, m201, "mm/s^2")):
-        excess = values - limit
-        bad = np.argwhere(excess > 1e-9 * limit)
-        if bad.size:
-            k, i = bad[0]
-            out.append(Check(name, False, f"{len(bad)} ticks x axes over {name.split()[1]} limit",
-                             f"tick {k} (t = {t[k]:.2f} s file time), axis {'XYZ'[i]}: {values[k, i]:.6g} {unit}, "
+    for name, limit, unit in (("G-code feed", m203, "mm/s"), ("G-code accel", m201, "mm/s^2")):
+        count, first, (_, k, i) = found[name]
+        if count:
+            k, i = first
+            out.append(Check(name, False, f"{count} ticks x axes over {name.split()[1]} limit",
+                             f"tick {k} (t = {k * dt:.2f} s file time), axis {'XYZ'[i]}: "
+                             f"{values_at[name, first]:.6g} {unit}, "
                              f"limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
         else:
-            k, i = np.unravel_index(np.argmax(values - limit), values.shape)
-            out.append(Check(name, True, f"closest {values[k, i]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
+            out.append(Check(name, True, f"closest {values_at[name, (k, i)]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
                                          f"limit {limit[i]:g}"))
     return out
