@@ -5,8 +5,8 @@ The cache is ``$PSR_CACHE_DIR`` (default ``~/.cache/psr``, created with mode 070
 library ``name`` has beside it ``name.sha256``, its SHA-256 (``sha256sum`` format); it is
 loaded only when its bytes match the record and its ELF headers lie inside the file (a
 truncated library with a rewritten record would die of SIGBUS). A directory that is not
-owned by the current user, or that (or one of its ``psr_forward_*`` files) is writable by
-group or others, is refused: a library planted there would run as psr; a private
+owned by the current user, or that (or one of its ``psr_forward_*`` or ``psr_twin_*``
+files) is writable by group or others, is refused: a library planted there would run as psr; a private
 temporary cache serves instead for the life of the process. Every read, write and load
 after the check goes through the directory's fd, so renaming or replacing the path
 afterwards cannot redirect it.
@@ -50,6 +50,10 @@ def private_cache() -> Path:
     return _private
 
 
+#: The cache's libraries: the forward solver's (psr.compiled) and the twin's loop (psr.twin.servo).
+LIBRARY_PREFIXES = ("psr_forward_", "psr_twin_")
+
+
 def _check_dir(dfd: int) -> str | None:
     """Why the open cache directory ``dfd`` cannot be trusted, or None."""
     why = untrusted(os.fstat(dfd), "it")
@@ -57,7 +61,7 @@ def _check_dir(dfd: int) -> str | None:
         return why
     # Files already there could have been planted before the directory became private.
     for name in sorted(os.listdir(dfd)):
-        if name.startswith("psr_forward_"):
+        if name.startswith(LIBRARY_PREFIXES):
             st = os.stat(name, dir_fd=dfd, follow_symlinks=False)
             if not stat.S_ISREG(st.st_mode):
                 return f"{name} in it is not a regular file"

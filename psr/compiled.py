@@ -243,16 +243,17 @@ def _kill_group(proc: subprocess.Popen) -> None:
     proc.wait()
 
 
-def compile_library(cc: str, src: str, timeout_s: float | None = None) -> bytes:
+def compile_library(cc: str, src: str, timeout_s: float | None = None, flags=()) -> bytes:
     """The built library's bytes. Built in a private temporary directory, not the cache,
     by ``cc`` in a process group of its own, killed whole after ``timeout_s`` (default
-    :func:`_cc_timeout`) or when psr is interrupted: raises subprocess.TimeoutExpired."""
+    :func:`_cc_timeout`) or when psr is interrupted: raises subprocess.TimeoutExpired.
+    ``flags``: more arguments to ``cc`` (the twin's: its include directory)."""
     timeout_s = _cc_timeout() if timeout_s is None else timeout_s
     with tempfile.TemporaryDirectory(prefix="psr-build-") as tmp:
         c_file = Path(tmp) / "psr_forward.c"
         c_file.write_text(src)
         built = Path(tmp) / "psr_forward.so"
-        args = [cc, "-O3", "-fPIC", "-shared", "-o", str(built), str(c_file), "-lm"]
+        args = [cc, "-O3", "-fPIC", "-shared", *flags, "-o", str(built), str(c_file), "-lm"]
         proc = subprocess.Popen(args, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                 text=True, start_new_session=True)
         try:

@@ -331,3 +331,28 @@ def test_the_fingerprint_covers_what_the_source_is_made_from(tmp_path):
         copy.write_bytes(before)
     names = {Path(f).name for f in compiled.SOURCE_INPUTS}
     assert {"model.py", "design.py", "compiled.py", "_continuation.c", "_geometry.c"} <= names
+
+
+def test_a_planted_twin_loop_gets_the_cache_refused(tmp_path, monkeypatch):
+    """The twin's compiled loop (psr.twin.servo) lives in the same cache: a psr_twin_ file
+    others can write counts as planted, as a psr_forward_ one does, and the loop is built
+    privately instead."""
+    pytest.importorskip("mujoco")
+    from psr.twin import servo
+
+    if compiled.compiler() is None:
+        pytest.skip("no C compiler")
+    cache = _cache(tmp_path / "cache", monkeypatch)
+    planted = cache / ("psr_twin_" + "0" * 16 + ".so")
+    planted.write_bytes(b"\x7fELF planted")
+    planted.chmod(0o666)
+    servo.library.cache_clear()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            loop = servo.library()
+    finally:
+        servo.library.cache_clear()
+    said = [str(w.message) for w in caught]
+    assert any("not using the cache directory" in m and "psr_twin_" in m for m in said), said
+    assert loop is not None and not list(cache.glob("psr_twin_*.so.sha256"))  # built, but not into that cache

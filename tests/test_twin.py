@@ -264,3 +264,36 @@ def test_a_refusal_is_one_json_object_and_one_line(boat, tmp_path, capsys):
     assert json.loads(captured.out)["ok"] is False
     assert len(captured.err.strip().splitlines()) == 1 and captured.err.startswith(f"psr simulate: {bad}")
     assert main(["simulate", str(boat["steps"]), "--config", str(boat["cfg"]), "--video", str(tmp_path / "v.avi")]) == 2
+
+
+def _rig_of(path):
+    import psr.config
+
+    return psr.config.rig_from_config(psr.config.load(path), path)
+
+
+@needs_mujoco
+@pytest.mark.parametrize("case", ["boat", "weak motors", "wide payload"])
+def test_the_compiled_loop_runs_the_python_loops_numbers_bit_for_bit(boat, case):
+    """psr.twin.servo's C loop against run_positions' Python loop on the boat file: as
+    it is, on motors that lose steps (the curve's far end, the force limit in play) and
+    with a payload that touches arms 2 and 3 (the contacts, tick by tick). Equal, not
+    close: the C does numpy's operations in numpy's order."""
+    from psr import motionfile
+    from psr.twin import servo, simulate
+
+    if servo.library() is None:
+        pytest.skip("the twin's loop does not build here (no C compiler or no MuJoCo headers)")
+    m, a, b, c = 15.0, 0.5, 0.5, 0.2
+    rig = {"boat": lambda: boat["rig"],
+           "weak motors": lambda: _rig_of(_config_with(
+               boat, motors={"torque_curve": [[0, 1.5], [2, 1.2], [5, 0.6], [10, 0.2], [25, 0.05]]})),
+           "wide payload": lambda: _rig_of(_config_with(boat, masses={"payload_inertia_kgm2": [
+               m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12]}))}[case]()
+    pos = motionfile.read(boat["steps"]).pos[:60]
+    fast, slow = (simulate.run_positions(rig, pos, compiled=flag) for flag in (True, False))
+    for name in ("heights_m", "force_n", "torque_nm", "roll_deg", "pitch_deg", "yaw_deg", "heave_m", "corners_m"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+    assert fast.contacts == slow.contacts
+    assert (case == "wide payload") == bool(slow.contacts)
+    assert (case == "weak motors") == (slow.first_lost is not None)

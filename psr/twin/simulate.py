@@ -21,7 +21,7 @@ import numpy as np
 
 from ..forward import evaluate_pose
 from ..rig import Rig
-from . import TwinError, mujoco_module
+from . import TwinError, mujoco_module, servo
 from .mjcf import Layout, build_model
 
 #: Before tick 0 the twin settles at the file's first position for this long (the rig
@@ -30,6 +30,10 @@ SETTLE_S = 0.3
 #: The video: its frame size, and at most this many frames (longer runs skip ticks).
 VIDEO_SIZE = (320, 240)
 VIDEO_MAX_FRAMES = 600
+#: The light's shadow map, texels a side, for the video's frames. MuJoCo's default, 4096,
+#: cost two thirds of a 320 x 240 frame in software GL (50 ms against 17 ms); at 1024
+#: the shadows fall the same, their edges differ in 0.5% of the pixels.
+VIDEO_SHADOW_SIZE = 1024
 #: CPU per MuJoCo integrator step with the Python loop that drives it (52 us measured on
 #: the tiny study's validation file: 134,784 steps in 7.0 CPU s), for the estimate a long
 #: run prints first.
@@ -116,6 +120,7 @@ class _Video:
         with warnings.catch_warnings(record=True) as said:  # GLFW warns its errors before raising
             warnings.simplefilter("always")
             try:
+                model.vis.quality.shadowsize = VIDEO_SHADOW_SIZE  # drawing only: the physics never reads it
                 self.renderer = mujoco.Renderer(model, VIDEO_SIZE[1], VIDEO_SIZE[0])
             except Exception:  # noqa: BLE001 (no GL: EGL's, OSMesa's or GLFW's error, each its own type)
                 self.note = NO_GL  # the one line that says what to install, not GLFW's own
@@ -176,18 +181,24 @@ def _from_home(pos_steps) -> np.ndarray:
     return pos
 
 
-def _servo(mujoco, model, data, g: Layout, vadr):
-    """``step(target_m, speed_mps) -> belt forces``: one integrator step with each
-    slider's servo aimed at ``target_m`` (velocity feed-forward ``speed_mps``) and its
-    force limited by the motor's pull-out curve at the slider's current speed."""
+def _servo_constants(g: Layout):
+    """(lead, curve_speed, curve_force): the servo's velocity feed-forward and the motor's
+    pull-out curve as belt force (N) against carriage speed (m/s)."""
     motor = replace(g.motor, safety_factor=1.0)  # the curve itself: what the motor can do, no margin
-    forcerange = model.actuator_forcerange
     lead = g.damping / g.stiffness  # velocity feed-forward: the servo's damping acts on the velocity error
     # The pull-out curve as belt force against carriage speed, once: the step runs a few
     # hundred times a tick, and motor.available_torque_nm's own conversions were a
     # quarter of a run (0 beyond the curve's last speed, as there).
     curve = np.asarray(motor.pullout_curve, dtype=float)
-    curve_speed, curve_force = curve[:, 0] * motor.travel_per_rev_m, curve[:, 1] * g.newtons_per_nm
+    return lead, curve[:, 0] * motor.travel_per_rev_m, curve[:, 1] * g.newtons_per_nm
+
+
+def _servo(mujoco, model, data, g: Layout, vadr):
+    """``step(target_m, speed_mps) -> belt forces``: one integrator step with each
+    slider's servo aimed at ``target_m`` (velocity feed-forward ``speed_mps``) and its
+    force limited by the motor's pull-out curve at the slider's current speed."""
+    forcerange = model.actuator_forcerange
+    lead, curve_speed, curve_force = _servo_constants(g)
     qvel, qfrc, qacc, ctrl = data.qvel, data.qfrc_actuator, data.qacc, data.ctrl
     dofs = slice(vadr[0], vadr[0] + 3) if np.all(np.diff(vadr) == 1) else vadr  # a view, not a copy, a step
     armature = model.dof_armature[dofs].copy()
@@ -218,7 +229,39 @@ def _ticks(n_ticks: int, phase=None):
         yield k
 
 
-def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = None, phase=None) -> Run:
+def _compiled_ticks(loop, model, data, g: Layout, commanded, tick_hz: float, substeps: int, qadr, vadr, sites, out):
+    """``ticks(k0, k1) -> (k, pairs)``: ticks k0 .. k1 - 1 in the compiled loop
+    (:mod:`psr.twin.servo`), stopping after a tick k - 1 with contacts (their geom pairs)."""
+    lead, curve_speed, curve_force = _servo_constants(g)
+    total, heights, accel, corners = out
+    armature = np.ascontiguousarray(model.dof_armature[vadr], dtype=float)
+    qadr, vadr, sites = (np.ascontiguousarray(a, dtype=np.int64) for a in (qadr, vadr, sites))
+    curve_speed, curve_force = np.ascontiguousarray(curve_speed), np.ascontiguousarray(curve_force)
+    cap = model.ngeom * model.ngeom
+    pairs, npairs = np.zeros(2 * cap, dtype=np.int32), np.zeros(1, dtype=np.int64)
+    ptrs = [a.ctypes.data if a is not None else None for a in (heights, accel, corners)]
+
+    def ticks(k0, k1):
+        k = loop.ticks(loop.step, loop.kinematics, model._address, data._address, k0, k1, substeps, substeps // 2,
+                       commanded, float(tick_hz), float(lead), float(g.efficiency), qadr, vadr, sites,
+                       armature, curve_speed, curve_force, len(curve_speed), total, *ptrs, pairs, cap, npairs)
+        return int(k), pairs[:2 * int(npairs[0])].reshape(-1, 2).tolist()
+
+    return ticks
+
+
+def _tick_chunks(n_ticks: int, phase=None):
+    """Ticks 1 .. n_ticks - 1 as (k0, k1) runs, calling ``phase`` where :func:`_ticks` does."""
+    chunk = max(1, n_ticks // 20)
+    starts = [k for k in range(1, n_ticks) if k % chunk == 1 % chunk]  # 1 first
+    for k0, k1 in zip(starts, starts[1:] + [n_ticks]):
+        if phase is not None:
+            phase(f"tick {k0} of {n_ticks}")
+        yield k0, k1
+
+
+def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = None, phase=None,
+                  compiled: bool = True) -> Run:
     """Run positions (N, 3), steps from home at each tick, in the twin of ``rig``.
 
     Parameters
@@ -235,6 +278,9 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
         Frames per second of the video (default: one a tick, at most 600 frames).
     phase : callable, optional
         Called with a name (``"tick k of N"``) at each twentieth of the run: a progress bar.
+    compiled : bool
+        Step in the compiled loop (:mod:`psr.twin.servo`) where it builds; False: the
+        Python loop (the same numbers, bit for bit; about twice the CPU).
     """
     mujoco = mujoco_module()
     g = Layout(rig)
@@ -277,7 +323,22 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     count = np.zeros(n_ticks)
     half = substeps // 2
     record(0)
-    for k in _ticks(n_ticks, phase):
+    loop = servo.library() if compiled else None
+    if loop is not None:  # the same steps in C (psr.twin.servo), bit for bit
+        ticks = _compiled_ticks(loop, model, data, g, commanded, rig.tick_hz, substeps, qadr, vadr, corner_sites,
+                                (total, heights, accel, corners))
+    for k0, k1 in (_tick_chunks(n_ticks, phase) if loop is not None else ()):
+        k = k0  # one tick a call where frames are taken
+        while k < k1:
+            k, pairs = ticks(k, k1 if vid is None else k + 1)
+            if vid is not None:
+                vid.frame(data, k - 1)
+            touching = {tuple(sorted((names[a], names[b]))) for a, b in pairs}
+            contacts += [{"t_s": (k - 1) / rig.tick_hz, "tick": k - 1, "bodies": list(pair)} for pair in sorted(touching)]
+    if loop is not None:
+        count[:-1] += half
+        count[1:] += substeps - half
+    for k in (_ticks(n_ticks, phase) if loop is None else ()):
         speed = (commanded[k] - commanded[k - 1]) * rig.tick_hz
         touching = set()
         for j in range(substeps):  # the tick's steps, linear within the tick
