@@ -470,3 +470,29 @@ def test_each_animation_frame_shows_its_pose_as_a_full_draw_does(tmp_path, solve
         other_time = _full_draw(solver.rig, corners[k], heights[k], f"t = {t[k] + 55.5:.1f} s")
         own, other = (np.abs(_blurred(frame[strip]) - _blurred(w[strip])).mean() for w in (wanted[k], other_time))
         assert own < 0.8 * other, (own, other)  # the same glyphs from another rasteriser: closer than other digits
+
+
+def test_a_frame_looked_up_against_its_background_is_the_whole_frame_looked_up():
+    """animate_rig looks up only the pixels a frame changes from its background
+    (_Palette.image's like): the same palette indices as the whole frame's lookup, for
+    changed pixels in the palette, off it (nearest entry) and changed in alpha only."""
+    from PIL import Image
+
+    from psr.plotting.motion import _Palette
+
+    rng = np.random.default_rng(3)
+    base = np.full((40, 30, 4), 255, np.uint8)
+    base[:20, :, :3] = (200, 10, 10)
+    background = Image.fromarray(base, "RGBA")
+    palette = _Palette([background])
+    frame = base.copy()
+    frame[5:9, 3:25, :3] = (200, 10, 10)[::-1]  # a colour off the palette: its nearest entry
+    frame[30:35, 0:5, :3] = (200, 10, 10)  # one in it
+    frame[rng.integers(0, 40, 50), rng.integers(0, 30, 50), :3] = rng.integers(0, 256, (50, 3))
+    frame[0, 0, 3] = 7  # alpha only
+    image = Image.fromarray(frame, "RGBA")
+    whole = np.asarray(palette.image(image))
+    against = np.asarray(palette.image(image, like=palette.like(background)))
+    assert whole.shape == (40, 30) and np.array_equal(against, whole)
+    assert np.array_equal(np.asarray(palette.image(background, like=palette.like(background))),
+                          np.asarray(palette.image(background)))

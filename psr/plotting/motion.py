@@ -257,11 +257,29 @@ class _Palette:
     def _rgb(keys) -> np.ndarray:
         return np.stack([keys & 255, (keys >> 8) & 255, (keys >> 16) & 255], axis=1).astype(np.int32)
 
-    def image(self, image):
-        """``image`` (RGBA, opaque) in this palette, as a Pillow "P" image."""
+    def image(self, image, like=None):
+        """``image`` (RGBA, opaque) in this palette, as a Pillow "P" image. ``like``: the
+        (keys, index) of an image it mostly equals (an animation's background): only the
+        pixels that differ from it are looked up (the 16 M-entry table's gathers over a
+        whole frame were a quarter of a frame's time), to the same result."""
         from PIL import Image
 
-        keys = self._keys(image)
+        if like is not None:
+            words = np.frombuffer(image.tobytes(), "<u4")  # RGBA as is: a pixel equal in these is equal
+            changed = np.flatnonzero(words != like[0])
+            index = like[1].copy()
+            index[changed] = self._index(words[changed] & 0xFFFFFF)
+        else:
+            index = self._index(self._keys(image)).astype(np.uint8)
+        out = Image.frombytes("P", image.size, index.tobytes())
+        out.putpalette(self.flat)
+        return out
+
+    def like(self, image):
+        """The (words, index) of ``image`` for :meth:`image`'s ``like``."""
+        return np.frombuffer(image.tobytes(), "<u4").copy(), self._index(self._keys(image)).astype(np.uint8)
+
+    def _index(self, keys):
         index = self.table[keys]
         missing = index < 0
         if missing.any():
@@ -269,9 +287,7 @@ class _Palette:
             rgb = self._rgb(new)
             self.table[new] = np.argmin(((rgb[:, None, :] - self.rgb[None]) ** 2).sum(axis=2), axis=1)
             index = self.table[keys]
-        out = Image.frombytes("P", image.size, index.astype(np.uint8).tobytes())
-        out.putpalette(self.flat)
-        return out
+        return index
 
 
 def _title_stamp(title, renderer, height_px: int):
@@ -353,9 +369,11 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: float = 10, max_frame
     # A frame is then a table lookup (about 2 ms) where Pillow's adaptive palette per frame
     # took 19 ms and shifted the greys by a few levels.
     palette = _Palette([rgb(k) for k in (frames[0], frames[len(frames) // 2], frames[-1])])
+    canvas.restore_region(background)
+    still = palette.like(Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()))
 
     def render(k):
-        return palette.image(rgb(k))
+        return palette.image(rgb(k), like=still)
 
     try:
         with tempfile.TemporaryDirectory(prefix="psr-gif-") as tmp:

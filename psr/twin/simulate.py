@@ -36,8 +36,11 @@ VIDEO_MAX_FRAMES = 600
 VIDEO_SHADOW_SIZE = 1024
 #: CPU per MuJoCo integrator step with the Python loop that drives it (52 us measured on
 #: the tiny study's validation file: 134,784 steps in 7.0 CPU s), for the estimate a long
-#: run prints first.
+#: run prints first ...
 CPU_S_PER_STEP = 55e-6
+#: ... and with the compiled loop (psr.twin.servo: 11.4 us on the default config's
+#: validation file, 1182 ticks of 216 steps in 2.9 CPU s; about MuJoCo's own step).
+CPU_S_PER_STEP_COMPILED = 12e-6
 #: A run estimated longer than this says so, with its estimate, before it starts.
 ANNOUNCE_CPU_S = 60.0
 NO_GL = ("no OpenGL for offscreen rendering: install EGL (apt-get install libegl1) or OSMesa (apt-get install "
@@ -217,7 +220,8 @@ def _servo(mujoco, model, data, g: Layout, vadr):
 def estimated_cpu_s(rig: Rig, n_ticks: int) -> float:
     """About how many seconds of CPU the twin takes for ``n_ticks`` ticks of ``rig``."""
     substeps = max(1, math.ceil(1.0 / (rig.tick_hz * Layout(rig).timestep_s)))
-    return n_ticks * substeps * CPU_S_PER_STEP
+    per_step = CPU_S_PER_STEP_COMPILED if servo.library() is not None else CPU_S_PER_STEP
+    return n_ticks * substeps * per_step
 
 
 def _ticks(n_ticks: int, phase=None):
