@@ -496,3 +496,22 @@ def test_a_frame_looked_up_against_its_background_is_the_whole_frame_looked_up()
     assert whole.shape == (40, 30) and np.array_equal(against, whole)
     assert np.array_equal(np.asarray(palette.image(background, like=palette.like(background))),
                           np.asarray(palette.image(background)))
+
+
+def test_the_carriages_marker_extents_hold_its_curve():
+    """draw_rig's scatter marker reports its control points' box as its extents (cheap):
+    it must hold the curve's exact extents, so Collection.draw decides as before."""
+    from matplotlib.markers import MarkerStyle
+    from matplotlib.path import Path
+    from matplotlib.transforms import Affine2D
+
+    from psr.plotting.motion import _marker_path
+
+    circle = MarkerStyle("o").get_path()
+    fast = _marker_path(circle)
+    assert np.array_equal(fast.vertices, circle.vertices) and np.array_equal(fast.codes, circle.codes)
+    for transform in (None, Affine2D().scale(5.477 * 100 / 72), Affine2D().rotate_deg(30).scale(3, 7).translate(4, -2)):
+        exact, box = Path.get_extents(circle, transform), fast.get_extents(transform)
+        assert box.x0 <= exact.x0 + 1e-12 and box.y0 <= exact.y0 + 1e-12
+        assert box.x1 >= exact.x1 - 1e-12 and box.y1 >= exact.y1 - 1e-12
+        assert box.width <= 1.5 * exact.width  # a box about the curve, not the figure

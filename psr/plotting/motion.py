@@ -123,6 +123,22 @@ def plot_imu_comparison(result: dict, path) -> None:
     common.save_figure(plt, fig, path)
 
 
+def _marker_path(path):
+    """``path`` (a scatter's marker) whose extents are its control points' box, which holds
+    the curve: Collection.draw asks a single marker's extents only to see that it is
+    smaller than the figure (it then stamps it at each point), and the exact extents of a
+    circle's Bezier segments took a sixth of an animation frame. Drawn the same."""
+    from matplotlib.path import Path
+    from matplotlib.transforms import Bbox
+
+    class MarkerPath(Path):
+        def get_extents(self, transform=None, **kwargs):
+            v = self.vertices if transform is None else transform.transform(self.vertices)
+            return Bbox([v.min(axis=0), v.max(axis=0)])
+
+    return MarkerPath(path.vertices, path.codes)
+
+
 def draw_rig(ax, rig, corners_r, heights_r):
     """Rails, carriages, arms and platform of the rig at one pose, in metres. Returns a
     function ``move(corners_r, heights_r)`` that puts the same artists at another pose
@@ -138,6 +154,7 @@ def draw_rig(ax, rig, corners_r, heights_r):
         ax.plot([t[i, 0]] * 2, [t[i, 1]] * 2, [lo, hi], color="0.5", lw=3)  # rail
     # no depth shading: it took half of an animation frame's drawing
     carriages = ax.scatter(t[:, 0], t[:, 1], np.zeros(3), color="k", s=30, depthshade=False)
+    carriages.set_paths([_marker_path(p) for p in carriages.get_paths()])
     arms = [ax.plot([], [], [], color="tab:blue", lw=2)[0] for _ in range(3)]
     edge = ax.plot([], [], [], color="tab:orange", lw=2)[0]
     face = Poly3DCollection([np.zeros((3, 3))], facecolor="tab:orange", edgecolor="none", alpha=0.5)
