@@ -190,8 +190,7 @@ def load(path, rig: Rig | None = None) -> LookupTable:
     path = Path(path)
     data = read_regular(path, MAX_TABLE_BYTES, "lookup table")
     try:
-        z = np.load(io.BytesIO(data), allow_pickle=False)
-        arrays = {name: z[name] for name in _ARRAYS + ("meta",)}
+        arrays = _stored_arrays(data, _ARRAYS + ("meta",))
         meta = json.loads(str(arrays.pop("meta")))
     except Exception:  # noqa: BLE001 - whatever numpy or json raise, it is no table of ours
         raise ValueError(f"{path}: not a psr lookup table (unreadable as one)") from None
@@ -207,6 +206,45 @@ def load(path, rig: Rig | None = None) -> LookupTable:
     _check_arrays(path, grid, arrays)
     return LookupTable(meta, grid, arrays["index"], arrays["heights"], arrays["roll_deg"], arrays["pitch_deg"],
                        arrays["yaw_deg"], arrays["center_z"], arrays["corners"], arrays["valid"])
+
+
+def _stored_arrays(data: bytes, names) -> dict[str, np.ndarray]:
+    """The arrays ``names`` of the .npz held in ``data``, as np.load gives them. Each
+    member :meth:`LookupTable.save` stores (uncompressed) is read where it lies in
+    ``data``, its CRC checked as zipfile checks it, and copied out once: numpy's reader
+    copied each in chunks through zipfile, half of a table's load (0.16 of 0.54 s for the
+    rig's 78 MB table, with the file's bytes joined from 1 MB reads another 0.11 s).
+    Anything else (a compressed member) goes through np.load."""
+    import struct
+    import zipfile
+    import zlib
+
+    fmt = np.lib.format
+    view = memoryview(data)
+    with zipfile.ZipFile(io.BytesIO(data)) as zf:
+        out = {}
+        for name in names:
+            info = zf.getinfo(name + ".npy")
+            if info.compress_type != zipfile.ZIP_STORED or info.flag_bits & 1:
+                with np.load(io.BytesIO(data), allow_pickle=False) as z:
+                    return {n: z[n] for n in names}
+            signature, *_, name_len, extra_len = struct.unpack("<IHHHHHIIIHH", view[info.header_offset:
+                                                                                     info.header_offset + 30])
+            if signature != 0x04034B50:
+                raise ValueError(f"{name}: no local header")
+            start = info.header_offset + 30 + name_len + extra_len
+            member = view[start:start + info.compress_size]
+            if len(member) != info.file_size or zlib.crc32(member) != info.CRC:
+                raise ValueError(f"{name}: bad CRC")
+            head = io.BytesIO(member[:min(len(member), 1 << 16)])
+            version = fmt.read_magic(head)
+            shape, fortran, dtype = (fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0)(head)
+            if dtype.hasobject:
+                raise ValueError(f"{name}: object arrays are not read")
+            count = int(np.prod(shape, dtype=np.int64))
+            flat = np.frombuffer(member, dtype, count=count, offset=head.tell())
+            out[name] = flat.reshape(shape, order="F" if fortran else "C").copy(order="K")  # owned, writable
+    return out
 
 
 _ARRAYS = ("index", "heights", "roll_deg", "pitch_deg", "yaw_deg", "center_z", "corners", "valid")

@@ -125,6 +125,31 @@ def test_table_round_trip(solver, tmp_path):
         lookup.load(path, other)
 
 
+def test_table_read_in_place_equals_numpys_and_refuses_a_flipped_byte(solver, tmp_path):
+    """lookup.load reads the .npz's stored arrays in place of its bytes: every array as
+    np.load gives it (values, dtype, shape, writable), and a byte changed in a member's
+    data is refused by its CRC, as np.load's zipfile refuses it."""
+    import zipfile
+
+    path = tmp_path / "t.npz"
+    solver.table.save(path)
+    again = lookup.load(path)
+    with np.load(path) as z:
+        for name in ("index", "heights", "roll_deg", "pitch_deg", "yaw_deg", "center_z", "corners", "valid"):
+            mine, numpys = getattr(again, name), z[name]
+            assert mine.dtype == numpys.dtype and mine.shape == numpys.shape and np.array_equal(mine, numpys), name
+            assert mine.flags.writeable and mine.flags.c_contiguous, name
+    data = bytearray(path.read_bytes())
+    info = zipfile.ZipFile(path).getinfo("roll_deg.npy")
+    data[info.header_offset + 30 + len("roll_deg.npy") + 200] ^= 0x40  # inside the array's data
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(ValueError, match="not a psr lookup table"):
+        lookup.load(bad)
+    with pytest.raises(Exception):  # numpy's own reader refuses it too
+        np.load(bad)["roll_deg"]
+
+
 def test_table_iii_rig(tmp_path):
     top = tmp_path / "top6.csv"
     top.write_text("table,rank,area_deg2,l,d,gamma_deg\nIII,1,2786.5,0.975,1.1,32\n")
