@@ -31,8 +31,9 @@ SETTLE_S = 0.3
 VIDEO_SIZE = (320, 240)
 VIDEO_MAX_FRAMES = 600
 #: The light's shadow map, texels a side, for the video's frames. MuJoCo's default, 4096,
-#: cost two thirds of a 320 x 240 frame in software GL (50 ms against 17 ms); at 1024
-#: the shadows fall the same, their edges differ in 0.5% of the pixels.
+#: cost half to two thirds of a 320 x 240 frame in software GL; at 1024 the shadows fall
+#: the same, their edges differ in 0.5 % of the pixels (benchmarks/bench_motion.py
+#: --shadow-maps). Drawing only: the physics never reads it.
 VIDEO_SHADOW_SIZE = 1024
 #: CPU per MuJoCo integrator step with the Python loop that drives it (52 us measured on
 #: the tiny study's validation file: 134,784 steps in 7.0 CPU s), for the estimate a long
@@ -123,7 +124,7 @@ class _Video:
         with warnings.catch_warnings(record=True) as said:  # GLFW warns its errors before raising
             warnings.simplefilter("always")
             try:
-                model.vis.quality.shadowsize = VIDEO_SHADOW_SIZE  # drawing only: the physics never reads it
+                model.vis.quality.shadowsize = VIDEO_SHADOW_SIZE
                 self.renderer = mujoco.Renderer(model, VIDEO_SIZE[1], VIDEO_SIZE[0])
             except Exception:  # noqa: BLE001 (no GL: EGL's, OSMesa's or GLFW's error, each its own type)
                 self.note = NO_GL  # the one line that says what to install, not GLFW's own
