@@ -146,7 +146,7 @@ def test_table_read_in_place_equals_numpys_and_refuses_a_flipped_byte(solver, tm
     bad.write_bytes(bytes(data))
     with pytest.raises(ValueError, match="not a psr lookup table"):
         lookup.load(bad)
-    with pytest.raises(Exception):  # numpy's own reader refuses it too
+    with pytest.raises(zipfile.BadZipFile):  # numpy's own reader refuses it too
         np.load(bad)["roll_deg"]
 
 

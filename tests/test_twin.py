@@ -297,3 +297,26 @@ def test_the_compiled_loop_runs_the_python_loops_numbers_bit_for_bit(boat, case)
     assert fast.contacts == slow.contacts
     assert (case == "wide payload") == bool(slow.contacts)
     assert (case == "weak motors") == (slow.first_lost is not None)
+
+
+@needs_mujoco
+def test_a_twin_loop_that_does_not_build_leaves_the_python_loop(boat, tmp_path, monkeypatch):
+    """A compiler that fails: one warning saying so, and the twin runs in Python."""
+    import subprocess as sp
+
+    from psr import compiled, motionfile
+    from psr.twin import servo, simulate
+
+    def broken(cc, src, timeout_s=None, flags=()):
+        raise sp.CalledProcessError(1, [cc], "", "cc: error: broken on purpose")
+
+    monkeypatch.setenv("PSR_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(compiled, "compile_library", broken)
+    servo.library.cache_clear()
+    try:
+        with pytest.warns(RuntimeWarning, match="could not compile the twin's loop.*broken on purpose"):
+            assert servo.library() is None
+        run = simulate.run_positions(boat["rig"], motionfile.read(boat["steps"]).pos[:3])
+    finally:
+        servo.library.cache_clear()
+    assert run.heights_m.shape == (3, 3) and np.all(np.isfinite(run.force_n))

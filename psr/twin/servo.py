@@ -79,10 +79,10 @@ def library() -> Loop | None:
     cache, dfd = library_cache.open_cache(notes)
     try:
         mujoco_lib = ctypes.CDLL(str(libmujoco))  # already loaded by the bindings: the same library
-        lib, why, _ = library_cache.load_cached(dfd, name, cache / name, _bind)
-        if lib is None:
+        lib, _, _ = library_cache.load_cached(dfd, name, cache / name, _bind)
+        if lib is None:  # not built yet, or damaged: (re)built once, one build at a time
             with library_cache.locked(dfd, name):
-                lib, why, _ = library_cache.load_cached(dfd, name, cache / name, _bind)
+                lib, _, _ = library_cache.load_cached(dfd, name, cache / name, _bind)
                 if lib is None:
                     lib = _build(cc, src, include, cache, dfd, name, notes)
         return Loop(lib, mujoco_lib) if lib is not None else None
