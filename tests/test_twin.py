@@ -320,3 +320,37 @@ def test_a_twin_loop_that_does_not_build_leaves_the_python_loop(boat, tmp_path, 
     finally:
         servo.library.cache_clear()
     assert run.heights_m.shape == (3, 3) and np.all(np.isfinite(run.force_n))
+
+
+@needs_mujoco
+def test_a_mujoco_error_in_the_compiled_loop_is_the_bindings_fatal_error(boat):
+    """mju_error's default handler prints and exits the process: inside the compiled loop
+    it comes back as mujoco.FatalError, as the bindings' own mj_step raises it, and
+    MuJoCo's handler is as it was after."""
+    import ctypes
+
+    import mujoco
+
+    from psr.twin import servo, simulate
+    from psr.twin.mjcf import Layout, build_model
+
+    loop = servo.library()
+    if loop is None:
+        pytest.skip("the twin's loop does not build here (no C compiler or no MuJoCo headers)")
+    rig = boat["rig"]
+    model = build_model(rig)
+    model.opt.integrator = 99  # no such integrator: mj_step stops with mju_error
+    data = mujoco.MjData(model)
+    with pytest.raises(mujoco.FatalError) as bindings:
+        mujoco.mj_step(model, data)
+    ids = [model.joint(f"slider_{i + 1}").id for i in range(3)]
+    qadr, vadr = model.jnt_qposadr[ids], model.jnt_dofadr[ids]
+    sites = [model.site(f"corner_{i + 1}").id for i in range(3)]
+    n = 3
+    commanded = np.full((n, 3), rig.home_height_m)
+    out = (np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3)))
+    ticks = simulate._compiled_ticks(loop, model, data, Layout(rig), commanded, rig.tick_hz, 4, qadr, vadr, sites, out)
+    with pytest.raises(mujoco.FatalError, match="integrator") as ours:
+        ticks(1, n)
+    assert str(ours.value).split(":")[0] in str(bindings.value)
+    assert ctypes.c_void_p.from_address(loop.user_error).value is None

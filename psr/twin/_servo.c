@@ -11,6 +11,8 @@
  * mj_step comes as a pointer, from the libmujoco the mujoco module loaded: one MuJoCo in
  * the process, the model and data its bindings made. */
 #include <math.h>
+#include <setjmp.h>
+#include <string.h>
 #include <mujoco/mjdata.h>
 #include <mujoco/mjmodel.h>
 
@@ -37,6 +39,18 @@ static double psr_interp(double x, const double *xp, const double *fp, long n, d
     return y;
 }
 
+/* MuJoCo's errors (mju_error: its default prints and exits the process) come back here
+ * while the loop runs, as the bindings turn them into mujoco.FatalError. One run at a
+ * time per process: the twin is single-threaded. */
+static jmp_buf psr_twin_jump;
+static char psr_twin_message[512];
+
+static void psr_twin_on_error(const char *message) {
+    strncpy(psr_twin_message, message, sizeof psr_twin_message - 1);
+    psr_twin_message[sizeof psr_twin_message - 1] = 0;
+    longjmp(psr_twin_jump, 1);
+}
+
 /* Ticks k0 .. k1 - 1 of a run, tick k from commanded[k - 1] to commanded[k] (rows of 3,
  * metres) in `substeps` integrator steps; the belt force of steps j < half summed into
  * total[k - 1], the rest into total[k]. After each tick, with heights non-NULL, the
@@ -44,13 +58,24 @@ static double psr_interp(double x, const double *xp, const double *fp, long n, d
  * positions and accelerations and the corner sites' positions into row k of heights,
  * accel, corners). Stops after the first tick in which the model touched anything:
  * returns that tick + 1 with its distinct contact geom pairs in pairs[2 * p],
- * pairs[2 * p + 1] (npairs[0] of them, at most cap), else returns k1. */
+ * pairs[2 * p + 1] (npairs[0] of them, at most cap), else returns k1. On a MuJoCo error
+ * returns -1 with its message in message (message_len bytes); user_error is libmujoco's
+ * mju_user_error, restored on every return. */
 long psr_twin_ticks(void *step_fn, void *kinematics_fn, const mjModel *m, mjData *d, long k0, long k1,
                     long substeps, long half, const double *commanded, double tick_hz, double lead,
                     double efficiency, const long *qadr, const long *dofs, const long *sites, const double *armature,
                     const double *curve_speed, const double *curve_force, long ncurve, double *total,
-                    double *heights, double *accel, double *corners, int *pairs, long cap, long *npairs) {
+                    double *heights, double *accel, double *corners, int *pairs, long cap, long *npairs,
+                    void (**user_error)(const char *), char *message, long message_len) {
     psr_mj_fn step = (psr_mj_fn)step_fn, kinematics = (psr_mj_fn)kinematics_fn;
+    void (*saved)(const char *) = *user_error;
+    *user_error = psr_twin_on_error;
+    if (setjmp(psr_twin_jump)) {
+        *user_error = saved;
+        strncpy(message, psr_twin_message, message_len - 1);
+        message[message_len - 1] = 0;
+        return -1;
+    }
     double *forcerange = m->actuator_forcerange;
     npairs[0] = 0;
     for (long k = k0; k < k1; k++) {
@@ -92,7 +117,11 @@ long psr_twin_ticks(void *step_fn, void *kinematics_fn, const mjModel *m, mjData
                 for (int c = 0; c < 3; c++) corners[9 * k + 3 * i + c] = d->site_xpos[3 * sites[i] + c];
             }
         }
-        if (npairs[0]) return k + 1;
+        if (npairs[0]) {
+            *user_error = saved;
+            return k + 1;
+        }
     }
+    *user_error = saved;
     return k1;
 }

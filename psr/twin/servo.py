@@ -45,7 +45,8 @@ def _bind(lib: ctypes.CDLL) -> ctypes.CDLL:
     vp, c_long, c_double = ctypes.c_void_p, ctypes.c_long, ctypes.c_double
     lib.psr_twin_ticks.restype = c_long
     lib.psr_twin_ticks.argtypes = [vp, vp, vp, vp, c_long, c_long, c_long, c_long, dbl, c_double, c_double,
-                                   c_double, i64, i64, i64, dbl, dbl, dbl, c_long, dbl, vp, vp, vp, i32, c_long, i64]
+                                   c_double, i64, i64, i64, dbl, dbl, dbl, c_long, dbl, vp, vp, vp, i32, c_long, i64,
+                                   vp, ctypes.c_char_p, c_long]
     return lib
 
 
@@ -56,6 +57,7 @@ class Loop:
         self.ticks = lib.psr_twin_ticks
         self.step = ctypes.cast(mujoco_lib.mj_step, ctypes.c_void_p).value
         self.kinematics = ctypes.cast(mujoco_lib.mj_kinematics, ctypes.c_void_p).value
+        self.user_error = ctypes.addressof(ctypes.c_void_p.in_dll(mujoco_lib, "mju_user_error"))
 
 
 @lru_cache(maxsize=None)

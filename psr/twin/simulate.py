@@ -14,6 +14,7 @@ step behind has slipped, and an open-loop controller never learns of it.
 
 from __future__ import annotations
 
+import ctypes
 import math
 from dataclasses import dataclass, field, replace
 
@@ -245,11 +246,15 @@ def _compiled_ticks(loop, model, data, g: Layout, commanded, tick_hz: float, sub
     cap = model.ngeom * model.ngeom
     pairs, npairs = np.zeros(2 * cap, dtype=np.int32), np.zeros(1, dtype=np.int64)
     ptrs = [a.ctypes.data if a is not None else None for a in (heights, accel, corners)]
+    message = ctypes.create_string_buffer(512)
 
     def ticks(k0, k1):
         k = loop.ticks(loop.step, loop.kinematics, model._address, data._address, k0, k1, substeps, substeps // 2,
                        commanded, float(tick_hz), float(lead), float(g.efficiency), qadr, vadr, sites,
-                       armature, curve_speed, curve_force, len(curve_speed), total, *ptrs, pairs, cap, npairs)
+                       armature, curve_speed, curve_force, len(curve_speed), total, *ptrs, pairs, cap, npairs,
+                       loop.user_error, message, len(message))
+        if k < 0:  # as the bindings' mj_step raises it
+            raise mujoco_module().FatalError(message.value.decode(errors="replace"))
         return int(k), pairs[:2 * int(npairs[0])].reshape(-1, 2).tolist()
 
     return ticks
@@ -285,7 +290,7 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
         Called with a name (``"tick k of N"``) at each twentieth of the run: a progress bar.
     compiled : bool
         Step in the compiled loop (:mod:`psr.twin.servo`) where it builds; False: the
-        Python loop (the same numbers, bit for bit; about twice the CPU).
+        Python loop (the same numbers, bit for bit; about four times the CPU a step).
     """
     mujoco = mujoco_module()
     g = Layout(rig)
