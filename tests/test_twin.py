@@ -264,3 +264,93 @@ def test_a_refusal_is_one_json_object_and_one_line(boat, tmp_path, capsys):
     assert json.loads(captured.out)["ok"] is False
     assert len(captured.err.strip().splitlines()) == 1 and captured.err.startswith(f"psr simulate: {bad}")
     assert main(["simulate", str(boat["steps"]), "--config", str(boat["cfg"]), "--video", str(tmp_path / "v.avi")]) == 2
+
+
+def _rig_of(path):
+    import psr.config
+
+    return psr.config.rig_from_config(psr.config.load(path), path)
+
+
+@needs_mujoco
+@pytest.mark.parametrize("case", ["boat", "weak motors", "wide payload"])
+def test_the_compiled_loop_runs_the_python_loops_numbers_bit_for_bit(boat, case):
+    """psr.twin.servo's C loop against run_positions' Python loop on the boat file: as
+    it is, on motors that lose steps (the curve's far end, the force limit in play) and
+    with a payload that touches arms 2 and 3 (the contacts, tick by tick). Equal, not
+    close: the C does numpy's operations in numpy's order."""
+    from psr import motionfile
+    from psr.twin import servo, simulate
+
+    if servo.library() is None:
+        pytest.skip("the twin's loop does not build here (no C compiler or no MuJoCo headers)")
+    m, a, b, c = 15.0, 0.5, 0.5, 0.2
+    rig = {"boat": lambda: boat["rig"],
+           "weak motors": lambda: _rig_of(_config_with(
+               boat, motors={"torque_curve": [[0, 1.5], [2, 1.2], [5, 0.6], [10, 0.2], [25, 0.05]]})),
+           "wide payload": lambda: _rig_of(_config_with(boat, masses={"payload_inertia_kgm2": [
+               m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12]}))}[case]()
+    pos = motionfile.read(boat["steps"]).pos[:60]
+    fast, slow = (simulate.run_positions(rig, pos, compiled=flag) for flag in (True, False))
+    for name in ("heights_m", "force_n", "torque_nm", "roll_deg", "pitch_deg", "yaw_deg", "heave_m", "corners_m"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+    assert fast.contacts == slow.contacts
+    assert (case == "wide payload") == bool(slow.contacts)
+    assert (case == "weak motors") == (slow.first_lost is not None)
+
+
+@needs_mujoco
+def test_a_twin_loop_that_does_not_build_leaves_the_python_loop(boat, tmp_path, monkeypatch):
+    """A compiler that fails: one warning saying so, and the twin runs in Python."""
+    import subprocess as sp
+
+    from psr import compiled, motionfile
+    from psr.twin import servo, simulate
+
+    def broken(cc, src, timeout_s=None, flags=()):
+        raise sp.CalledProcessError(1, [cc], "", "cc: error: broken on purpose")
+
+    monkeypatch.setenv("PSR_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setattr(compiled, "compile_library", broken)
+    servo.library.cache_clear()
+    try:
+        with pytest.warns(RuntimeWarning, match="could not compile the twin's loop.*broken on purpose"):
+            assert servo.library() is None
+        run = simulate.run_positions(boat["rig"], motionfile.read(boat["steps"]).pos[:3])
+    finally:
+        servo.library.cache_clear()
+    assert run.heights_m.shape == (3, 3) and np.all(np.isfinite(run.force_n))
+
+
+@needs_mujoco
+def test_a_mujoco_error_in_the_compiled_loop_is_the_bindings_fatal_error(boat):
+    """mju_error's default handler prints and exits the process: inside the compiled loop
+    it comes back as mujoco.FatalError, as the bindings' own mj_step raises it, and
+    MuJoCo's handler is as it was after."""
+    import ctypes
+
+    import mujoco
+
+    from psr.twin import servo, simulate
+    from psr.twin.mjcf import Layout, build_model
+
+    loop = servo.library()
+    if loop is None:
+        pytest.skip("the twin's loop does not build here (no C compiler or no MuJoCo headers)")
+    rig = boat["rig"]
+    model = build_model(rig)
+    model.opt.integrator = 99  # no such integrator: mj_step stops with mju_error
+    data = mujoco.MjData(model)
+    with pytest.raises(mujoco.FatalError) as bindings:
+        mujoco.mj_step(model, data)
+    ids = [model.joint(f"slider_{i + 1}").id for i in range(3)]
+    qadr, vadr = model.jnt_qposadr[ids], model.jnt_dofadr[ids]
+    sites = [model.site(f"corner_{i + 1}").id for i in range(3)]
+    n = 3
+    commanded = np.full((n, 3), rig.home_height_m)
+    out = (np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3)))
+    ticks = simulate._compiled_ticks(loop, model, data, Layout(rig), commanded, rig.tick_hz, 4, qadr, vadr, sites, out)
+    with pytest.raises(mujoco.FatalError, match="integrator") as ours:
+        ticks(1, n)
+    assert str(ours.value).split(":")[0] in str(bindings.value)
+    assert ctypes.c_void_p.from_address(loop.user_error).value is None
