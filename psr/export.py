@@ -24,7 +24,7 @@ from .profile import PLAN_S_PER_SAMPLE, Profile, ProfileError, check_run
 from .rates import central_differences
 from .rig import Limits
 from .safety import (Check, Commanded, SafetyReport, UnsafeProfile, check_commanded, check_positions,
-                     explain_quantisation, follow)
+                     explain_quantisation, follow, positions_digest)
 
 __all__ = ["Check", "SafetyReport", "Trajectory", "UnsafeProfile", "central_differences", "check", "export",
            "fit_to_rig", "follow", "plan", "quantise", "trajectory"]
@@ -51,6 +51,9 @@ class Trajectory:
     # the safety checks of ``pos`` as psr.safety measured them (before the plan's own
     # reachable and profile-error checks): the read-back's, where the file holds ``pos``
     checks: list | None = None
+    # positions_digest of ``pos`` when it was checked: the read-back compares the file with
+    # this, not with ``pos`` itself (an array a writer could change in place)
+    checked_digest: str | None = None
 
 
 #: The leads' jerk is at most 80 % of the acceleration limit per this many seconds: from
@@ -191,6 +194,7 @@ def check(rig, traj: Trajectory) -> SafetyReport:
     else:
         report, traj.poses, traj.branch_ok = check_commanded(rig, traj.commanded)
     traj.checks = [replace(c) for c in report.checks]
+    traj.checked_digest = positions_digest(traj.pos)
     return explain_quantisation(rig, report)
 
 
@@ -348,7 +352,7 @@ def export(solver, profile: Profile, out, fmt: str = "steps", source=None, input
             written = texts(solver, traj, report, tuple(targets), source)
             bar.phase("verify")
             for f, text in written.items():
-                read_back(text, solver.rig, targets[f], checked=(traj.pos, traj.checks))
+                read_back(text, solver.rig, targets[f], checked=(traj.checked_digest, traj.checks))
             bar.phase("write")
             for f, text in written.items():
                 atomic_write(targets[f], text, inputs=inputs)
@@ -362,8 +366,9 @@ def read_back(text: str, rig, target, checked=None) -> None:
     """Read a motion file's ``text`` back as the checker would (:func:`psr.motionfile.verify`
     against ``rig``), before it may replace ``target``: raises MotionFileError naming
     ``target`` where it cannot be read back, UnsafeProfile where it reads back unsafe.
-    ``checked`` (positions, checks): what the plan measured; a file that reads back to
-    exactly those positions keeps those checks, any other is measured again in full."""
+    ``checked`` (positions or their :func:`psr.safety.positions_digest`, checks): what the
+    plan measured; a file that reads back to exactly those positions keeps those checks,
+    any other is measured again in full."""
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="psr-verify-") as tmp:

@@ -10,6 +10,7 @@ for the export's profile error check, which needs the profile).
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field, fields
 
@@ -264,6 +265,15 @@ def export_margins(ball_joint_limit_deg: float, eq16: float | None, ball_joint_m
 
 def _part(cmd: "Commanded", lo: int, hi: int) -> "Commanded":
     return Commanded(*(getattr(cmd, f.name)[lo:hi] for f in fields(Commanded)))
+
+
+def positions_digest(pos) -> str:
+    """A fingerprint of positions (N, 3) in whole steps: the sha256 of their shape and
+    int64 values. What the export's read-back compares a file with: the positions as they
+    were checked, which a copy kept by reference would not hold if a writer changed the
+    array in place."""
+    pos = np.ascontiguousarray(pos, dtype=np.int64)
+    return hashlib.sha256(repr(pos.shape).encode() + pos.tobytes()).hexdigest()
 
 
 def check_positions(rig: Rig, pos, block: int | None = None) -> tuple[SafetyReport, dict, np.ndarray]:

@@ -15,7 +15,7 @@ import numpy as np
 from ..files import GCODE_TITLE, FileError, read_regular
 from ..profile import Profile, ProfileError, check_timing
 from ..rig import Rig
-from ..safety import Check, SafetyReport, check_positions, explain_quantisation
+from ..safety import Check, SafetyReport, check_positions, explain_quantisation, positions_digest
 from .gcode import gcode_checks, read_gcode
 from .header import GCODE_FORMAT, MAX_FILE_BYTES, STEPS_FORMAT, MotionFile, MotionFileError, rig_from_header
 from .steps import read_steps
@@ -151,7 +151,8 @@ def verify(path, rig: Rig | None = None, checked=None) -> Verification:
     unsafe file gives a report that is not ``ok``.
 
     ``checked`` (the export's read-back, with ``rig``): the positions (N, 3) psr has just
-    checked against ``rig`` by :func:`psr.safety.check_positions`, and that check's
+    checked against ``rig`` by :func:`psr.safety.check_positions` (or their
+    :func:`psr.safety.positions_digest`, taken when they were checked), and that check's
     checks. A file that reads back to exactly those positions gets those checks (the
     same function of the same ticks and rig, not measured twice) and no poses (``pose``
     and ``branch_ok`` None); any other file is measured in full.
@@ -165,7 +166,9 @@ def verify(path, rig: Rig | None = None, checked=None) -> Verification:
                 raise MotionFileError(f"{mf.path}: made for another rig: header {key} is {theirs[key]!r}, "
                                       f"the config's rig has {ours[key]!r}")
     against = rig if rig is not None else own
-    if rig is not None and checked is not None and np.array_equal(mf.pos, checked[0]):
+    if rig is not None and checked is not None and (positions_digest(mf.pos) == checked[0]
+                                                    if isinstance(checked[0], str)
+                                                    else np.array_equal(mf.pos, checked[0])):
         report, pose, branch = SafetyReport([replace(c) for c in checked[1]]), None, None
     else:
         report, pose, branch = check_positions(against, mf.pos)  # block by block: bounded memory
