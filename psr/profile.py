@@ -349,6 +349,11 @@ def _plain_file(path, text: str, arrays: bool):
     return meta, header, list(zip(numbers.tolist(), body.tolist()))
 
 
+#: Lines of a plain body read at a time (a block's cells, never the whole body's); a body
+#: of at most one block is read without pandas.
+PLAIN_BLOCK = 1 << 16
+
+
 def plain_body(text: str, columns: int, most: int):
     """The values (N, columns) of a body ``text`` (its lines without the last newline)
     read all at once where every line is ``columns`` plain, finite numbers and there are
@@ -365,12 +370,19 @@ def plain_body(text: str, columns: int, most: int):
     starts = np.concatenate([[0], ends[:-1] + 1])
     if np.any(starts == ends):
         return None  # an empty line: the line-by-line reader skips it
+    values = np.empty((len(ends), columns))
+    step = PLAIN_BLOCK
+    if len(ends) <= step:  # one block: its cells' strings through float() itself (numpy converts a
+        # str by it), without importing pandas (0.3 s and 32 MB for a profile of ten lines)
+        try:
+            values[:] = np.array(text.replace("\n", ",").split(","), dtype=float).reshape(len(ends), columns)
+        except ValueError:  # an empty cell, or one such as '1e' or '+-1'
+            return None
+        return values if np.all(np.isfinite(values)) else None
     import io
 
     import pandas as pd
 
-    values = np.empty((len(ends), columns))
-    step = 1 << 16  # lines at a time: a block's cells in pandas' C reader, never the whole body
     exact = exact_float_options()
     for a in range(0, len(ends), step):
         b = min(len(ends), a + step)

@@ -1,6 +1,8 @@
 """Hostile review, round 9: the long-file export (issue 22, item 10). Each test is an
 attack that broke the branch it was written against, kept so that it stays fixed."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -31,3 +33,20 @@ def test_read_back_catches_a_writer_that_moves_the_checked_positions(solver, tmp
     with pytest.raises(export.UnsafeProfile):
         export.export(solver, _gentle(tick_hz=solver.rig.tick_hz), out)
     assert not out.exists()
+
+
+def test_a_short_profile_is_read_without_pandas(tmp_path):
+    """pandas' C reader is for long bodies; importing it to read a profile of ten lines
+    made `psr check` of a short profile 0.2-0.3 s slower and 32 MB larger (peak RSS,
+    /usr/bin/time) than before. The values are Python's float()'s either way."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "p.csv"
+    path.write_text("# tick_hz: 10\nt_s,roll_deg,pitch_deg,heave_m\n"
+                    + "".join(f"{k / 10:g},{k * 0.1:.17g},-0,1e-5\n" for k in range(10)))
+    code = ("import sys; from psr import profile; p = profile.read_profile(sys.argv[1]); "
+            "print('pandas' in sys.modules, p.roll_deg[3].hex(), str(p.pitch_deg[0]))")
+    out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True,
+                         env={**__import__("os").environ, "PYTHONPATH": str(Path(__file__).parents[1])})
+    assert out.stdout.split() == ["False", float(f"{3 * 0.1:.17g}").hex(), "-0.0"]

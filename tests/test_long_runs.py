@@ -748,7 +748,17 @@ def _float_reference(text: str, columns: int):
     return values if np.all(np.isfinite(values)) else None
 
 
-def test_a_plain_body_reads_every_number_as_float_does():
+@pytest.fixture
+def plain_reader(request, monkeypatch):
+    """plain_body both ways: a body of one block through float() itself (None), a longer
+    one through pandas' C reader (in blocks of request.param lines, joining each other)."""
+    if request.param is not None:
+        monkeypatch.setattr("psr.profile.PLAIN_BLOCK", request.param)
+    return request.param
+
+
+@pytest.mark.parametrize("plain_reader", [None, 4099], indirect=True)
+def test_a_plain_body_reads_every_number_as_float_does(plain_reader):
     """Numbers as psr and other programs write them (repr, 1 to 17 significant digits,
     exponents, signs, leading zeros), each read bit for bit as float() reads it."""
     from psr.profile import plain_body
@@ -766,8 +776,9 @@ def test_a_plain_body_reads_every_number_as_float_does():
     assert got.tobytes() == want.tobytes()  # bit for bit, -0 included
 
 
+@pytest.mark.parametrize("plain_reader", [None, 1], indirect=True)
 @pytest.mark.parametrize("seed", range(6))
-def test_a_plain_body_refuses_what_float_refuses(seed):
+def test_a_plain_body_refuses_what_float_refuses(seed, plain_reader):
     """Cells drawn from the characters the plain reader lets through (digits . + - e E):
     plain_body reads exactly the bodies float() reads, to the bit, and gives None (the
     line-by-line reader, which names the line) for every other."""
