@@ -273,7 +273,9 @@ def positions_digest(pos) -> str:
     were checked, which a copy kept by reference would not hold if a writer changed the
     array in place."""
     pos = np.ascontiguousarray(pos, dtype=np.int64)
-    return hashlib.sha256(repr(pos.shape).encode() + pos.tobytes()).hexdigest()
+    digest = hashlib.sha256(repr(pos.shape).encode())
+    digest.update(pos)  # the array's own buffer: no copy of a million ticks' bytes
+    return digest.hexdigest()
 
 
 def check_positions(rig: Rig, pos, block: int | None = None) -> tuple[SafetyReport, dict, np.ndarray]:
