@@ -350,7 +350,7 @@ def _plain_file(path, text: str, arrays: bool):
 
 
 #: Lines of a plain body read at a time (a block's cells, never the whole body's); a body
-#: of at most one block is read without pandas.
+#: of at most 4 x PLAIN_BLOCK cells (one block of a four-column profile) is read without pandas.
 PLAIN_BLOCK = 1 << 16
 
 
@@ -372,8 +372,8 @@ def plain_body(text: str, columns: int, most: int):
         return None  # an empty line: the line-by-line reader skips it
     values = np.empty((len(ends), columns))
     step = PLAIN_BLOCK
-    if len(ends) <= step:  # one block: its cells' strings through float() itself (numpy converts a
-        # str by it), without importing pandas (0.3 s and 32 MB for a profile of ten lines)
+    if len(ends) * columns <= 4 * step:  # a short body: its cells' strings through float() itself
+        # (numpy converts a str by it), without importing pandas (0.3 s and 32 MB for ten lines)
         try:
             values[:] = np.array(text.replace("\n", ",").split(","), dtype=float).reshape(len(ends), columns)
         except ValueError:  # an empty cell, or one such as '1e' or '+-1'

@@ -750,7 +750,7 @@ def _float_reference(text: str, columns: int):
 
 @pytest.fixture
 def plain_reader(request, monkeypatch):
-    """plain_body both ways: a body of one block through float() itself (None), a longer
+    """plain_body both ways: a short body through float() itself (None), a longer
     one through pandas' C reader (in blocks of request.param lines, joining each other)."""
     if request.param is not None:
         monkeypatch.setattr("psr.profile.PLAIN_BLOCK", request.param)
