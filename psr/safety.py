@@ -268,12 +268,12 @@ def _part(cmd: "Commanded", lo: int, hi: int) -> "Commanded":
 
 
 def positions_digest(pos) -> str:
-    """A fingerprint of positions (N, 3) in whole steps: the sha256 of their shape and
-    int64 values. What the export's read-back compares a file with: the positions as they
+    """A fingerprint of positions (N, 3) in whole steps: the sha256 of their type, shape
+    and values. What the export's read-back compares a file with: the positions as they
     were checked, which a copy kept by reference would not hold if a writer changed the
     array in place."""
-    pos = np.ascontiguousarray(pos, dtype=np.int64)
-    digest = hashlib.sha256(repr(pos.shape).encode())
+    pos = np.ascontiguousarray(pos)  # not converted: positions of another type never match
+    digest = hashlib.sha256(f"{pos.dtype.str} {pos.shape}".encode())
     digest.update(pos)  # the array's own buffer: no copy of a million ticks' bytes
     return digest.hexdigest()
 

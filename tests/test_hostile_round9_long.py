@@ -50,3 +50,20 @@ def test_a_short_profile_is_read_without_pandas(tmp_path):
     out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True,
                          env={**__import__("os").environ, "PYTHONPATH": str(Path(__file__).parents[1])})
     assert out.stdout.split() == ["False", float(f"{3 * 0.1:.17g}").hex(), "-0.0"]
+
+
+def test_positions_digest_tells_apart_what_array_equal_does():
+    """The read-back's fingerprint of the checked positions: equal only for the same
+    whole steps; positions of another type (a reader that gave floats) never match, as
+    truncating them to whole steps could."""
+    from psr.safety import positions_digest
+
+    pos = np.array([[0, 0, 0], [3, -2, 7], [5, 1, 9]], np.int64)
+    assert positions_digest(pos) == positions_digest(pos.copy())
+    assert positions_digest(pos) != positions_digest(pos + 0.25)
+    assert positions_digest(pos) != positions_digest(pos.astype(np.int32))
+    assert positions_digest(pos) != positions_digest(pos[:, ::-1])
+    assert positions_digest(pos) != positions_digest(pos.reshape(9, 1))
+    moved = pos.copy()
+    moved[1, 2] += 1
+    assert positions_digest(pos) != positions_digest(moved)
