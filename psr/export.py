@@ -51,8 +51,8 @@ class Trajectory:
     # the safety checks of ``pos`` as psr.safety measured them (before the plan's own
     # reachable and profile-error checks): the read-back's, where the file holds ``pos``
     checks: list | None = None
-    # positions_digest of ``pos`` when it was checked: the read-back compares the file with
-    # this, not with ``pos`` itself (an array a writer could change in place)
+    # positions_digest of ``pos`` and the rig when they were checked: what the read-back
+    # compares the file and its rig with, not ``pos`` itself (a writer could change it in place)
     checked_digest: str | None = None
 
 
@@ -194,7 +194,7 @@ def check(rig, traj: Trajectory) -> SafetyReport:
     else:
         report, traj.poses, traj.branch_ok = check_commanded(rig, traj.commanded)
     traj.checks = [replace(c) for c in report.checks]
-    traj.checked_digest = positions_digest(traj.pos)
+    traj.checked_digest = positions_digest(traj.pos, rig)
     return explain_quantisation(rig, report)
 
 
@@ -366,9 +366,9 @@ def read_back(text: str, rig, target, checked=None) -> None:
     """Read a motion file's ``text`` back as the checker would (:func:`psr.motionfile.verify`
     against ``rig``), before it may replace ``target``: raises MotionFileError naming
     ``target`` where it cannot be read back, UnsafeProfile where it reads back unsafe.
-    ``checked`` (positions or their :func:`psr.safety.positions_digest`, checks): what the
-    plan measured; a file that reads back to exactly those positions keeps those checks,
-    any other is measured again in full."""
+    ``checked`` (:func:`psr.safety.positions_digest` of the positions and rig, checks):
+    what the plan measured; a file that reads back to exactly those positions, checked
+    against that rig, keeps those checks; any other is measured again in full."""
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="psr-verify-") as tmp:

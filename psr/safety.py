@@ -267,13 +267,14 @@ def _part(cmd: "Commanded", lo: int, hi: int) -> "Commanded":
     return Commanded(*(getattr(cmd, f.name)[lo:hi] for f in fields(Commanded)))
 
 
-def positions_digest(pos) -> str:
-    """A fingerprint of positions (N, 3) in whole steps: the sha256 of their type, shape
-    and values. What the export's read-back compares a file with: the positions as they
-    were checked, which a copy kept by reference would not hold if a writer changed the
-    array in place."""
+def positions_digest(pos, rig: Rig) -> str:
+    """A fingerprint of positions (N, 3) in whole steps checked against ``rig``: the
+    sha256 of the rig (its repr: design, scale, travel, limits, masses, motor) and of the
+    positions' type, shape and values. What the export's read-back compares a file with:
+    the positions as they were checked, and the rig they were checked against (a copy of
+    the array kept by reference would change with a writer that changed it in place)."""
     pos = np.ascontiguousarray(pos)  # not converted: positions of another type never match
-    digest = hashlib.sha256(f"{pos.dtype.str} {pos.shape}".encode())
+    digest = hashlib.sha256(f"{rig!r}\n{pos.dtype.str} {pos.shape}\n".encode())
     digest.update(pos)  # the array's own buffer: no copy of a million ticks' bytes
     return digest.hexdigest()
 

@@ -1,6 +1,7 @@
 """Hostile review, round 9: the long-file export (issue 22, item 10). Each test is an
 attack that broke the branch it was written against, kept so that it stays fixed."""
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -52,18 +53,34 @@ def test_a_short_profile_is_read_without_pandas(tmp_path):
     assert out.stdout.split() == ["False", float(f"{3 * 0.1:.17g}").hex(), "-0.0"]
 
 
-def test_positions_digest_tells_apart_what_array_equal_does():
-    """The read-back's fingerprint of the checked positions: equal only for the same
-    whole steps; positions of another type (a reader that gave floats) never match, as
-    truncating them to whole steps could."""
+def test_positions_digest_tells_apart_what_array_equal_does(solver):
+    """The read-back's fingerprint of the checked positions and rig: equal only for the
+    same whole steps and rig; positions of another type (a reader that gave floats) never
+    match, as truncating them to whole steps could."""
     from psr.safety import positions_digest
 
+    rig = solver.rig
     pos = np.array([[0, 0, 0], [3, -2, 7], [5, 1, 9]], np.int64)
-    assert positions_digest(pos) == positions_digest(pos.copy())
-    assert positions_digest(pos) != positions_digest(pos + 0.25)
-    assert positions_digest(pos) != positions_digest(pos.astype(np.int32))
-    assert positions_digest(pos) != positions_digest(pos[:, ::-1])
-    assert positions_digest(pos) != positions_digest(pos.reshape(9, 1))
+    digest = positions_digest(pos, rig)
+    assert digest == positions_digest(pos.copy(), rig)
     moved = pos.copy()
     moved[1, 2] += 1
-    assert positions_digest(pos) != positions_digest(moved)
+    for other in (pos + 0.25, pos.astype(np.int32), pos[:, ::-1], pos.reshape(9, 1), moved):
+        assert positions_digest(other, rig) != digest
+    assert positions_digest(pos, replace(rig, tick_hz=20.0)) != digest
+
+
+def test_read_back_against_another_rig_measures_again(solver, tmp_path):
+    """The plan's checks are of the positions against the plan's rig: a read-back asked
+    for another rig (the same geometry, stricter limits) took them all the same, and a
+    file that rig must not run passed its read-back."""
+    rig = solver.rig
+    traj, report = export.plan(solver, _gentle(tick_hz=rig.tick_hz), commanded=False)
+    assert report.ok
+    text = export.texts(solver, traj, report)["steps"]
+    strict = replace(rig, limits=replace(rig.limits, speed_mps=0.001))
+    with pytest.raises(export.UnsafeProfile, match="speed"):
+        export.read_back(text, strict, tmp_path / "m.steps.csv", checked=(traj.checked_digest, traj.checks))
+    with pytest.raises(export.UnsafeProfile, match="speed"):  # the positions themselves, as the API allows
+        export.read_back(text, strict, tmp_path / "m.steps.csv", checked=(traj.pos, traj.checks))
+    export.read_back(text, rig, tmp_path / "m.steps.csv", checked=(traj.checked_digest, traj.checks))

@@ -150,12 +150,13 @@ def verify(path, rig: Rig | None = None, checked=None) -> Verification:
     for a file that is malformed, altered, inconsistent or made for another rig; an
     unsafe file gives a report that is not ``ok``.
 
-    ``checked`` (the export's read-back, with ``rig``): the positions (N, 3) psr has just
-    checked against ``rig`` by :func:`psr.safety.check_positions` (or their
-    :func:`psr.safety.positions_digest`, taken when they were checked), and that check's
-    checks. A file that reads back to exactly those positions gets those checks (the
-    same function of the same ticks and rig, not measured twice) and no poses (``pose``
-    and ``branch_ok`` None); any other file is measured in full.
+    ``checked`` (the export's read-back, with ``rig``): the
+    :func:`psr.safety.positions_digest` of the positions (N, 3) and rig psr has just
+    checked by :func:`psr.safety.check_positions`, taken when it checked them, and that
+    check's checks. A file that reads back to exactly those positions, verified against
+    that same rig, gets those checks (the same function of the same ticks and rig, not
+    measured twice) and no poses (``pose`` and ``branch_ok`` None); any other file, or
+    another rig, is measured in full.
     """
     mf = read(path)
     own = rig_from_header(mf.header, mf.path)
@@ -166,9 +167,8 @@ def verify(path, rig: Rig | None = None, checked=None) -> Verification:
                 raise MotionFileError(f"{mf.path}: made for another rig: header {key} is {theirs[key]!r}, "
                                       f"the config's rig has {ours[key]!r}")
     against = rig if rig is not None else own
-    if rig is not None and checked is not None and (positions_digest(mf.pos) == checked[0]
-                                                    if isinstance(checked[0], str)
-                                                    else np.array_equal(mf.pos, checked[0])):
+    if rig is not None and checked is not None and isinstance(checked[0], str) \
+            and positions_digest(mf.pos, rig) == checked[0]:
         report, pose, branch = SafetyReport([replace(c) for c in checked[1]]), None, None
     else:
         report, pose, branch = check_positions(against, mf.pos)  # block by block: bounded memory
