@@ -10,6 +10,7 @@ for the export's profile error check, which needs the profile).
 
 from __future__ import annotations
 
+import hashlib
 import math
 from dataclasses import dataclass, field, fields
 
@@ -264,6 +265,18 @@ def export_margins(ball_joint_limit_deg: float, eq16: float | None, ball_joint_m
 
 def _part(cmd: "Commanded", lo: int, hi: int) -> "Commanded":
     return Commanded(*(getattr(cmd, f.name)[lo:hi] for f in fields(Commanded)))
+
+
+def positions_digest(pos, rig: Rig) -> str:
+    """A fingerprint of positions (N, 3) in whole steps checked against ``rig``: the
+    sha256 of the rig (its repr: design, scale, travel, limits, masses, motor) and of the
+    positions' type, shape and values. What the export's read-back compares a file with:
+    the positions as they were checked, and the rig they were checked against (a copy of
+    the array kept by reference would change with a writer that changed it in place)."""
+    pos = np.ascontiguousarray(pos)  # not converted: positions of another type never match
+    digest = hashlib.sha256(f"{rig!r}\n{pos.dtype.str} {pos.shape}\n".encode())
+    digest.update(pos)  # the array's own buffer: no copy of a million ticks' bytes
+    return digest.hexdigest()
 
 
 def check_positions(rig: Rig, pos, block: int | None = None) -> tuple[SafetyReport, dict, np.ndarray]:
