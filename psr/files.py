@@ -479,11 +479,8 @@ def read_regular(path, max_bytes: int, what: str = "file", head: int | None = No
         if head is None and st.st_size > max_bytes:
             raise FileError(f"{path}: {st.st_size:,} bytes is too large for a {what} (at most {max_bytes:,})")
         chunks, left = [], head if head is not None else max_bytes + 1
-        # the whole file in one read where its size is known (joining 1 MB reads copied a
-        # 78 MB lookup table once more: 0.11 s), then on in 1 MB reads if it grew
-        first = min(left, st.st_size + 1)
-        while left > 0:
-            chunk = os.read(fd, min(left, first if not chunks else 1 << 20))
+        while left > 0:  # one read of the known size first (1 MB reads copied a 78 MB table once more)
+            chunk = os.read(fd, min(left, 1 << 20 if chunks else st.st_size + 1))
             if not chunk:
                 break
             chunks.append(chunk)

@@ -234,7 +234,7 @@ POSE_ALL_TICKS = 1 << 18
 POSE_LONG = ("center", "roll_deg", "pitch_deg", "yaw_deg")
 #: Ticks either side of a block its checks read: the smoothed derivatives two, the spike
 #: check's neighbours' level six, the cubic spline's extremes SPLINE_REACH + 2 (the widest).
-_MARGIN = max(8, SPLINE_REACH + 2)
+BLOCK_MARGIN = max(8, SPLINE_REACH + 2)
 
 
 @dataclass(frozen=True)
@@ -290,7 +290,7 @@ def check_positions(rig: Rig, pos, block: int | None = None) -> tuple[SafetyRepo
 
     def part(lo, hi):
         lo, hi = max(0, lo), min(n, hi)
-        a, b = max(0, lo - _MARGIN), min(n, hi + _MARGIN)
+        a, b = max(0, lo - BLOCK_MARGIN), min(n, hi + BLOCK_MARGIN)
         c = Commanded.from_positions(rig, pos[a:b])
         if a > 0:  # the first tick's steps are from the tick before, not from home
             c.steps[0] = pos[a] - pos[a - 1]
@@ -351,8 +351,8 @@ def _check(rig: Rig, n: int, part, block: int | None) -> tuple[SafetyReport, dic
     corners = sign = prev_h = None
     for a in range(0, n, block):
         b = min(n, a + block)
-        wide = part(a - _MARGIN, b + _MARGIN)  # the spike check reads the neighbours' steps
-        inner = max(0, a - _MARGIN)  # where wide starts
+        wide = part(a - BLOCK_MARGIN, b + BLOCK_MARGIN)  # the spike check reads the neighbours' steps
+        inner = max(0, a - BLOCK_MARGIN)  # where wide starts
         cmd = _part(wide, a - inner, b - inner)
         t = cmd.t_s
         heights_r = cmd.heights_m / rig.r_m

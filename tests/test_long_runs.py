@@ -676,7 +676,7 @@ def test_block_by_block_figures_are_the_whole_files_to_the_last_bit(solver, expo
     blocks, *_ = safety.check_positions(rig, pos, block=block)
     assert [asdict(c) for c in blocks.checks] == [asdict(c) for c in whole.checks]
     cmd = safety.Commanded.from_positions(rig, pos)
-    m = safety._MARGIN
+    m = safety.BLOCK_MARGIN
     window = safety.Commanded.from_positions(rig, pos[block - m:2 * block])
     for name in ("spline_speed_mps", "spline_accel_mps2", "smooth_speed_mps", "smooth_accel_mps2"):
         np.testing.assert_array_equal(getattr(window, name)[m:block], getattr(cmd, name)[block:2 * block - m])
@@ -753,7 +753,7 @@ def plain_reader(request, monkeypatch):
     """plain_body both ways: a short body through float() itself (None), a longer
     one through pandas' C reader (in blocks of request.param lines, joining each other)."""
     if request.param is not None:
-        monkeypatch.setattr("psr.profile.PLAIN_BLOCK", request.param)
+        monkeypatch.setattr("psr.plain_numbers.PLAIN_BLOCK", request.param)
     return request.param
 
 

@@ -474,17 +474,17 @@ def test_each_animation_frame_shows_its_pose_as_a_full_draw_does(tmp_path, solve
 
 def test_a_frame_looked_up_against_its_background_is_the_whole_frame_looked_up():
     """animate_rig looks up only the pixels a frame changes from its background
-    (_Palette.image's like): the same palette indices as the whole frame's lookup, for
+    (Palette.image's like): the same palette indices as the whole frame's lookup, for
     changed pixels in the palette, off it (nearest entry) and changed in alpha only."""
     from PIL import Image
 
-    from psr.plotting.motion import _Palette
+    from psr.plotting.motion import Palette
 
     rng = np.random.default_rng(3)
     base = np.full((40, 30, 4), 255, np.uint8)
     base[:20, :, :3] = (200, 10, 10)
     background = Image.fromarray(base, "RGBA")
-    palette = _Palette([background])
+    palette = Palette([background])
     frame = base.copy()
     frame[5:9, 3:25, :3] = (200, 10, 10)[::-1]  # a colour off the palette: its nearest entry
     frame[30:35, 0:5, :3] = (200, 10, 10)  # one in it
@@ -505,10 +505,10 @@ def test_the_carriages_marker_extents_hold_its_curve():
     from matplotlib.path import Path
     from matplotlib.transforms import Affine2D
 
-    from psr.plotting.motion import _marker_path
+    from psr.plotting.motion import marker_path
 
     circle = MarkerStyle("o").get_path()
-    fast = _marker_path(circle)
+    fast = marker_path(circle)
     assert np.array_equal(fast.vertices, circle.vertices) and np.array_equal(fast.codes, circle.codes)
     for transform in (None, Affine2D().scale(5.477 * 100 / 72), Affine2D().rotate_deg(30).scale(3, 7).translate(4, -2)):
         exact, box = Path.get_extents(circle, transform), fast.get_extents(transform)

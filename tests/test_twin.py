@@ -349,7 +349,7 @@ def test_a_mujoco_error_in_the_compiled_loop_is_the_bindings_fatal_error(boat):
     n = 3
     commanded = np.full((n, 3), rig.home_height_m)
     out = (np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3, 3)))
-    ticks = simulate._compiled_ticks(loop, model, data, Layout(rig), commanded, rig.tick_hz, 4, qadr, vadr, sites, out)
+    ticks = simulate.compiled_ticks(loop, model, data, Layout(rig), commanded, rig.tick_hz, 4, qadr, vadr, sites, out)
     with pytest.raises(mujoco.FatalError, match="integrator") as ours:
         ticks(1, n)
     assert str(ours.value).split(":")[0] in str(bindings.value)

@@ -26,7 +26,7 @@ ROOT = Path(__file__).resolve().parents[1]
 #: a name ending in ".*" covers a subpackage's modules.
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("validation", ("validation", "quoting", "progress")),
-    ("files", ("signals", "files", "cache")),
+    ("files", ("signals", "files", "cache", "plain_numbers")),
     ("geometry", ("design", "constraints", "model", "compiled", "forward", "area", "workspace")),
     ("physics", ("rates", "dynamics", "waves", "rig")),
     ("motion", ("profile", "motion", "lookup", "inverse", "safety", "motionfile", "motionfile.*", "export", "imu")),

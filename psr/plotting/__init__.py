@@ -24,7 +24,7 @@ Every public name is here too: ``from psr import plotting; plotting.plot_rig(...
 from .common import GIF_MARK, JPEG_MARK
 from .explorer import EXPLORER_DIV, explorer_figure, explorer_html, write_explorer
 from .forces import plot_force_maps, plot_forces, plot_sizing
-from .motion import (ANIMATION_DPI, ANIMATION_INCHES, MAX_GIF_FRAMES, animate_rig, draw_rig, frame_plan,
+from .motion import (ANIMATION_DPI, ANIMATION_INCHES, MAX_GIF_FRAMES, animate_rig, draw_rig, frame_plan, marker_path,
                      plot_boat_profile, plot_imu_comparison, plot_profile, plot_replay, plot_rig)
 from .robust import plot_robust
 from .study import (plot_convergence, plot_optimal_workspaces, plot_optimum, plot_polygon_sensitivity,
@@ -34,7 +34,7 @@ from .workspace import (plot_coupling, plot_interpolation_error, plot_validation
                         plot_workspace_with_slider_curves, slider_curves)
 
 __all__ = ["ANIMATION_DPI", "ANIMATION_INCHES", "EXPLORER_DIV", "GIF_MARK", "JPEG_MARK", "MAX_GIF_FRAMES",
-           "animate_rig", "draw_rig", "explorer_figure", "explorer_html", "frame_plan", "plot_boat_profile",
+           "animate_rig", "draw_rig", "explorer_figure", "explorer_html", "frame_plan", "marker_path", "plot_boat_profile",
            "plot_convergence", "plot_coupling", "plot_force_maps", "plot_forces", "plot_imu_comparison",
            "plot_interpolation_error", "plot_optimal_workspaces", "plot_optimum", "plot_polygon_sensitivity",
            "plot_profile", "plot_replay", "plot_rig", "plot_robust", "plot_simulation", "plot_sizing",

@@ -123,7 +123,7 @@ def plot_imu_comparison(result: dict, path) -> None:
     common.save_figure(plt, fig, path)
 
 
-def _marker_path(path):
+def marker_path(path):
     """``path`` (a scatter's marker) whose extents are its control points' box, which holds
     the curve: Collection.draw asks a single marker's extents only to see that it is
     smaller than the figure (it then stamps it at each point), and the exact extents of a
@@ -154,7 +154,7 @@ def draw_rig(ax, rig, corners_r, heights_r):
         ax.plot([t[i, 0]] * 2, [t[i, 1]] * 2, [lo, hi], color="0.5", lw=3)  # rail
     # no depth shading: it took half of an animation frame's drawing
     carriages = ax.scatter(t[:, 0], t[:, 1], np.zeros(3), color="k", s=30, depthshade=False)
-    carriages.set_paths([_marker_path(p) for p in carriages.get_paths()])
+    carriages.set_paths([marker_path(p) for p in carriages.get_paths()])
     arms = [ax.plot([], [], [], color="tab:blue", lw=2)[0] for _ in range(3)]
     edge = ax.plot([], [], [], color="tab:orange", lw=2)[0]
     face = Poly3DCollection([np.zeros((3, 3))], facecolor="tab:orange", edgecolor="none", alpha=0.5)
@@ -248,7 +248,7 @@ def frame_plan(t_s, fps: float = 10.0, max_frames: int | None = MAX_GIF_FRAMES, 
     return bounds[:-1], np.diff(cs) * 10
 
 
-class _Palette:
+class Palette:
     """A GIF palette of the 255 commonest colours of sample frames, and the exact or nearest
     entry of any colour (a lookup table over 24-bit colour, filled as colours appear)."""
 
@@ -385,7 +385,7 @@ def animate_rig(rig, corners_r, heights_r, t_s, path, fps: float = 10, max_frame
     # exact (white stays 255), and every other colour to its nearest entry, looked up once.
     # A frame is then a table lookup (about 2 ms) where Pillow's adaptive palette per frame
     # took 19 ms and shifted the greys by a few levels.
-    palette = _Palette([rgb(k) for k in (frames[0], frames[len(frames) // 2], frames[-1])])
+    palette = Palette([rgb(k) for k in (frames[0], frames[len(frames) // 2], frames[-1])])
     canvas.restore_region(background)
     still = palette.like(Image.frombuffer("RGBA", canvas.get_width_height(), canvas.buffer_rgba()))
 

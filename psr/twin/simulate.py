@@ -235,7 +235,7 @@ def _ticks(n_ticks: int, phase=None):
         yield k
 
 
-def _compiled_ticks(loop, model, data, g: Layout, commanded, tick_hz: float, substeps: int, qadr, vadr, sites, out):
+def compiled_ticks(loop, model, data, g: Layout, commanded, tick_hz: float, substeps: int, qadr, vadr, sites, out):
     """``ticks(k0, k1) -> (k, pairs)``: ticks k0 .. k1 - 1 in the compiled loop
     (:mod:`psr.twin.servo`), stopping after a tick k - 1 with contacts (their geom pairs)."""
     lead, curve_speed, curve_force = _servo_constants(g)
@@ -335,7 +335,7 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
     record(0)
     loop = servo.library() if compiled else None
     if loop is not None:  # the same steps in C (psr.twin.servo), bit for bit
-        ticks = _compiled_ticks(loop, model, data, g, commanded, rig.tick_hz, substeps, qadr, vadr, corner_sites,
+        ticks = compiled_ticks(loop, model, data, g, commanded, rig.tick_hz, substeps, qadr, vadr, corner_sites,
                                 (total, heights, accel, corners))
     for k0, k1 in (_tick_chunks(n_ticks, phase) if loop is not None else ()):
         k = k0  # one tick a call where frames are taken
@@ -365,12 +365,17 @@ def run_positions(rig: Rig, pos_steps, video=None, video_fps: float | None = Non
         contacts += [{"t_s": k / rig.tick_hz, "tick": k, "bodies": list(pair)} for pair in sorted(touching)]
     if n_ticks == 1:
         total[0], count[0] = step(commanded[0], rest), 1
-    force = total / count[:, None]
     if vid is not None:
         vid.write(rig.tick_hz)
+    return _run(rig, g, commanded, heights, total / count[:, None], accel, corners, contacts, vid)
+
+
+def _run(rig: Rig, g: Layout, commanded, heights, force, accel, corners, contacts, vid) -> Run:
+    """The run's record from what the twin measured at each tick: the platform's pose
+    solved from its corners, as psr.forward solves it."""
     pose = evaluate_pose(rig.design, corners.reshape(-1, 9) / rig.r_m, heights / rig.r_m)
     center = pose["center"] * rig.r_m
-    return Run(t_s=np.arange(n_ticks) / rig.tick_hz, heights_m=heights, commanded_m=commanded, force_n=force,
+    return Run(t_s=np.arange(len(heights)) / rig.tick_hz, heights_m=heights, commanded_m=commanded, force_n=force,
                torque_nm=g.motor.torque_nm(force, accel), roll_deg=pose["roll_deg"], pitch_deg=pose["pitch_deg"],
                yaw_deg=pose["yaw_deg"], heave_m=rig.z_r_to_heave(center[:, 2] / rig.r_m), surge_m=center[:, 1],
                sway_m=center[:, 0], corners_m=corners, step_m=g.step_m, contacts=contacts,
