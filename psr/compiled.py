@@ -109,7 +109,7 @@ def _inverse_system() -> ca.Function:
     f = model.inverse_equations()
     v, t, p = ca.SX.sym("v", 12), ca.SX.sym("t", 3), ca.SX.sym("p", 5)
     g, jac = f(v, t, p)
-    return ca.Function("psr_inverse_system", [v, t, p], [g, ca.densify(jac.T)])
+    return ca.Function("psr_inverse_system", [v, t, p], [g, ca.densify(jac.T)], {"cse": True})
 
 
 def _newton_system() -> ca.Function:
@@ -168,7 +168,7 @@ def _mapped() -> list[ca.Function]:
     """Functions of one output evaluated at every tick of a motion (:func:`evaluate_map`):
     the belt forces of the torque check, which CasADi's virtual machine evaluates at about
     15 us a tick (a minute for a million-tick file)."""
-    return [getattr(model, name)() for name in MAPPED]
+    return [_without_repeats(getattr(model, name)()) for name in MAPPED]  # forces: 3,026 operations, 2,415 once each
 
 
 #: The names :func:`evaluate_map` evaluates compiled.

@@ -574,3 +574,28 @@ def test_bad_input_is_refused():
         dy.static_forces(DESIGN, R_M, {"payload_kg": 1}, h)
     with pytest.raises(NoSolution):  # out of reach: no silent nearest pose
         dy.static_forces(DESIGN, R_M, MASSES, [[1.0, 1.0, 1.0], [1.0, 0.0, 2.0]])
+
+
+def test_the_compiled_forces_and_inverse_system_are_the_models_without_repeats():
+    """The compiled belt forces and the series inverse's system are generated without
+    repeated subexpressions (CasADi's cse): at random points each evaluates to the model's
+    own Function bit for bit (CasADi's virtual machine, both ways); the forces with a fifth
+    fewer operations."""
+    import casadi as ca
+
+    from psr import compiled, model
+
+    generated = compiled.generated_functions()  # the Newton system, the inverse system, ..., the forces
+    forces, inverse = generated[-1], generated[1]
+    assert forces.name() == "inverse_dynamics" and inverse.name() == "psr_inverse_system"
+    assert forces.n_instructions() < 0.85 * model.inverse_dynamics().n_instructions()
+    rng = np.random.default_rng(3)
+    for plain, lean, transposed in ((model.inverse_dynamics(), forces, False),
+                                    (model.inverse_equations(), inverse, True)):
+        for _ in range(20):
+            args = [ca.DM(rng.normal(0.5, 0.3, plain.sparsity_in(k).shape)) for k in range(plain.n_in())]
+            want, got = plain.call(args), lean.call(args)
+            if transposed:  # the system is [g, J^T], as psr_inverse_series's LU reads it
+                got = [got[0], got[1].T]
+            for a, b in zip(want, got):
+                np.testing.assert_array_equal(np.array(ca.densify(a)), np.array(ca.densify(b)))
