@@ -120,10 +120,11 @@ def test_a_long_file_says_what_the_twin_will_cost_before_it_runs(boat, tmp_path,
     """A 20,121-tick file (33 minutes at 10 Hz; psr reads up to 5,000,000 ticks) passes
     psr check in seconds, then psr simulate ran for about 5 minutes of CPU (16 ms a tick,
     docs/twin.md) with nothing on the screen: no estimate, no progress. It must say, before
-    the run, how many ticks and about how long."""
+    the run, how many ticks and about how long. (With the compiled loop, about 2.6 ms a
+    tick, 20,121 ticks are under the minute that is announced: 60,121 ticks are not.)"""
     from psr.twin import simulate
 
-    long = _padded(boat["steps"], tmp_path / "long.steps.csv", 20_000)
+    long = _padded(boat["steps"], tmp_path / "long.steps.csv", 60_000)
     seen = {}
 
     def stop(*args, **kwargs):
@@ -134,7 +135,7 @@ def test_a_long_file_says_what_the_twin_will_cost_before_it_runs(boat, tmp_path,
     capsys.readouterr()
     assert main(["simulate", str(long), "--config", str(boat["cfg"])]) != 0
     note = seen["err"].strip().splitlines()
-    assert len(note) == 1 and "20121 ticks" in note[0] and "min" in note[0], note
+    assert len(note) == 1 and "60121 ticks" in note[0] and "min" in note[0], note
 
 
 def test_size_seed_past_the_last_names_the_option_once(tmp_path, monkeypatch, capsys):
