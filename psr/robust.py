@@ -41,7 +41,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import refine as rf
-from . import study as st
 from . import workspace as ws
 from .design import Design
 from .study import Study
@@ -207,8 +206,8 @@ def robust_score(study: Study, table: str, x, tolerance: Tolerance, xatol: float
     :func:`worst_case` of the study's score with Eq. 14's clearance over ``tolerance``'s box."""
     cleared = with_clearance(study, tolerance.clearance_r)
     x = tuple(float(v) for v in x)
-    w = worst_case(rf.objective(cleared, table), x, tolerance.half_widths(table), xatol, fatol, maxfev,
-                   many=objective_many(cleared, table))
+    fn, many = box_scores(cleared, table)
+    w = worst_case(fn, x, tolerance.half_widths(table), xatol, fatol, maxfev, many=many)
     _, area, ok = w.history[0]
     return RobustScore(x, area if ok else math.nan, w.area, tuple(map(float, w.x)), w.feasible, w.evaluations)
 
@@ -218,29 +217,40 @@ def objective_many(study: Study, table: str):
     ``[(area_deg2, feasible), ...]``, the same values. Table III's points that share
     (l, d) share one grid solve, every mounting angle scored in its one pass (the box's
     15 samples take 9 solves)."""
-    fn = rf.objective(study, table)
-    if table != "III":
-        return lambda points: [fn(p) for p in points]
+    return box_scores(study, table)[1]
+
+
+def box_scores(study: Study, table: str):
+    """``(fn, many)`` for :func:`worst_case`: :func:`psr.refine.objective` and
+    :func:`objective_many`, the same values, sharing the solved grids of the box being
+    searched. ``many`` scores a box's samples first, so it starts a new box (the last
+    box's grids are dropped); Table III's later points at a sample's (l, d), the steps of
+    the search along gamma and along the faces, then take no solve of their own (a fifth
+    of Table III's solves in the default study). Table II's points share no (l, d)."""
+    sweeps = {} if table == "III" else None
+
+    def fn(x):
+        if sweeps is not None and len(sweeps) > 64:  # fn alone, no box: no unbounded cache
+            sweeps.clear()
+        gammas = (float(x[2]),) if table == "III" else ()
+        return rf.design_scores(study, table, float(x[0]), float(x[1]), gammas, sweeps)[0]
 
     def many(points):
+        if sweeps is not None:
+            sweeps.clear()
         groups = {}
         for k, p in enumerate(points):
             groups.setdefault((float(p[0]), float(p[1])), []).append(k)
         out = [None] * len(points)
         for (l, d), ks in groups.items():
-            gammas = [float(points[k][2]) for k in ks]
-            names = [st.ball_joint_columns(g) for g in gammas]
-            if len(set(names)) < len(names):  # angles closer than the columns' 6 digits: one at a time
-                for k in ks:
-                    out[k] = fn(points[k])
-                continue
-            row = st.score_design(dataclasses.replace(study, mounting_angles_deg=tuple(gammas)), l, d)
-            for k, (a, p) in zip(ks, names):
-                ok = bool(row["has_home_pose"]) and row["pieces"] == 1 and row[p] == 1
-                out[k] = ((float(row[a]) if ok else math.nan), ok)
+            gammas = [float(points[k][2]) for k in ks] if table == "III" else ()
+            for k, score in zip(ks, rf.design_scores(study, table, l, d, gammas, sweeps)):
+                out[k] = score
         return out
 
-    return many
+    if table not in ("II", "III"):
+        raise ValueError(f"table must be 'II' or 'III', got {table!r}")
+    return fn, many
 
 
 # -- the robust optimum ---------------------------------------------------------------
@@ -295,7 +305,7 @@ def robust_optimum(study: Study, table: str, tolerance: Tolerance, starts, xatol
 def _from_start(study, table, tolerance, x0, xatol, fatol, maxfev, inner_maxfev) -> RobustOptimum:
     """One start of :func:`robust_optimum`."""
     cleared = with_clearance(study, tolerance.clearance_r)
-    fn, many = rf.objective(cleared, table), objective_many(cleared, table)
+    fn, many = box_scores(cleared, table)
     lower, upper, scale = rf.design_bounds(study, table)
     x0 = np.clip(np.asarray(x0[:len(lower)], float), lower, upper)
     r = robust_maximise(fn, x0, lower, upper, scale, tolerance.half_widths(table), xatol, fatol, maxfev,

@@ -152,6 +152,41 @@ def test_objective_refuses_an_unknown_table(tiny_study):
         rf.objective(tiny_study[0], "IV")
 
 
+#: Designs of every kind at the tiny study's 40 x 40 grid (found by scoring them): no home
+#: pose, a home pose and no workspace, 11 pieces, 2 pieces, one piece with some mounting
+#: angles in pieces, Table III's optimum.
+KINDS = ((0.5, 0.5), (0.6, 0.8), (0.7, 1.5), (1.5, 1.1), (1.0, 0.5), (0.975, 1.125))
+
+
+@pytest.mark.parametrize("rule", ["boundary", "cells"])
+def test_design_scores_are_score_designs_numbers(tiny_study, rule):
+    # the optimiser's lean score skips the areas it does not read: what it returns must be
+    # score_design's row, feasibility and area, for every kind of design and both rules
+    import dataclasses
+
+    gammas = (20.0, 30.0, 30.47066875, 40.0, 45.0)
+    study = dataclasses.replace(tiny_study[0], area_rule=rule, mounting_angles_deg=gammas)
+    seen = set()
+    for l, d in KINDS:
+        row = st.score_design(study, l, d)
+        one = bool(row["has_home_pose"]) and row["pieces"] == 1
+        want = {"II": [(float(row["polygon_area_deg2"]) if one else math.nan, one)], "III": []}
+        for g in gammas:
+            a, p = st.ball_joint_columns(g)
+            ok = one and row[p] == 1
+            want["III"].append((float(row[a]) if ok else math.nan, ok))
+        for table, gs in (("II", ()), ("III", gammas)):
+            got = rf.design_scores(study, table, l, d, gs)
+            assert [ok for _, ok in got] == [ok for _, ok in want[table]]
+            for (v, ok), (w, _) in zip(got, want[table]):
+                assert (v == pytest.approx(w, rel=1e-12)) if ok else math.isnan(v)
+                seen.add(ok)
+        for g, w in zip(gammas, want["III"]):  # one angle at a time, as the optimiser asks
+            v, ok = rf.objective(study, "III")((l, d, g))
+            assert ok == w[1] and ((v == pytest.approx(w[0], rel=1e-12)) if ok else math.isnan(v))
+    assert seen == {True, False}
+
+
 # -- convergence -----------------------------------------------------------------------
 
 def test_convergence_table(tiny_study):
