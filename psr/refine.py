@@ -569,19 +569,26 @@ def run_optimum(study: Study, settings, sweep_table, processes: int = 1):
     starts = {t: starts_of(top, t, settings.starts) for t in tables}
     tol = (settings.tolerance_steps, settings.tolerance_deg2, settings.max_evaluations)
     if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
-        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         # fork, as psr.explorer's workers: a Snakemake script has no __main__ guard to rerun
         with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork")) as pool:
             # Table III's searches first: they are the longest
             pending = {t: [pool.submit(search_from, study, t, x0, *tol) for x0 in start_points(study, t, starts[t])]
                        for t in reversed(tables)}
-            results = [refine(study, t, starts[t], *tol, searches=[f.result() for f in pending[t]]) for t in tables]
-            meshes = [map_points(study, r.table, r.best, _map_half_width(study, settings, r.table),
-                                 settings.map_points, include=[r.start]) for r in results]
-            pieces = [[pool.submit(scores_of, study, r.table, part) for part in _pieces(mesh, 4 * processes)]
-                      for r, mesh in zip(results, meshes)]
-            scores = [[a for f in fs for a in f.result()] for fs in pieces]
+            # a table's map is queued as soon as its own starts are done, behind the other
+            # table's starts: no worker waits for the slowest start of both tables
+            done, pieces = {}, {}
+            while len(done) < len(tables):
+                wait([f for t in tables if t not in done for f in pending[t]], return_when=FIRST_COMPLETED)
+                for t in tables:
+                    if t not in done and all(f.done() for f in pending[t]):
+                        r = done[t] = refine(study, t, starts[t], *tol, searches=[f.result() for f in pending[t]])
+                        mesh = map_points(study, t, r.best, _map_half_width(study, settings, t), settings.map_points,
+                                          include=[r.start])
+                        pieces[t] = [pool.submit(scores_of, study, t, part) for part in _pieces(mesh, 4 * processes)]
+            results = [done[t] for t in tables]
+            scores = [[a for f in pieces[t] for a in f.result()] for t in tables]
     else:
         results = [refine(study, t, starts[t], *tol) for t in tables]
         scores = [None] * len(results)

@@ -416,12 +416,108 @@ def _map_frame(table, designs, scores):
                          for x, s in zip(designs, scores)], columns=MAP_COLUMNS)
 
 
-def _row(study, table, kind, x, area, worst: WorstCase | RobustScore, tolerance):
-    wx = worst.x if isinstance(worst, WorstCase) else worst.worst_x
-    wa = worst.area if isinstance(worst, WorstCase) else worst.robust_area
-    three = table == "III"
-    return [table, kind, float(x[0]), float(x[1]), float(x[2]) if three else math.nan, area, wa, float(wx[0]),
-            float(wx[1]), float(wx[2]) if three else math.nan, eq14_margin_mm(study, table, x, tolerance)]
+def _pool(processes: int):
+    """``(pool, map)``: worker processes (fork, as psr.refine.run_optimum's: a Snakemake
+    script has no __main__ guard to rerun) where ``processes`` > 1, else the builtin map."""
+    import multiprocessing
+
+    if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork"))
+        return pool, pool.map
+    return None, map
+
+
+@dataclass
+class RobustSearch:
+    """What :func:`robust_search` finds without the nominal optimum, per table: ``best`` the
+    robust optimum (its :class:`WorstCase` without its history), ``grid`` the top designs'
+    robust scores (best first) and ``margins`` the Eq. 14 clearance (mm) of the robust
+    optimum and of each grid design, in that order; ``tolerance`` and ``inner_maxfev``
+    (the steps refining a box's worst sample) it was searched with, which the maps and
+    the nominal optimum's score (:func:`finish_robust`) use too."""
+
+    tolerance: Tolerance
+    inner_maxfev: int
+    best: dict
+    grid: dict
+    margins: dict
+
+
+#: The file between the rules search_robust_designs and robust_designs
+#: (results/robust/robust_search.json): :func:`write_search`, :func:`read_search`.
+SEARCH_FORMAT = "psr-robust-search/1"
+
+
+def robust_search(study: Study, tolerance: Tolerance, top_table, starts: int | None = None,
+                  xatol: float = XATOL_STEPS, fatol: float = FATOL_DEG2, maxfev: int | None = None,
+                  inner_maxfev: int | None = None, processes: int = 1) -> RobustSearch:
+    """The robust optimum of both tables and ``top_table``'s designs (the study's first
+    ``ranking.top``) by robust score: all of :func:`run_robust` that does not read
+    ``reports/optimum.csv``, so it can run beside the refinement. ``starts``, ``maxfev``,
+    ``inner_maxfev``, ``xatol``, ``fatol`` as there. With ``processes`` > 1 in two rounds
+    of worker processes, each job exactly as alone: both tables' grid designs, then every
+    start of both tables (Table III's first: they take longest)."""
+    t = tolerance
+    starts = t.starts if starts is None else starts
+    maxfev = t.max_evaluations if maxfev is None else maxfev
+    inner = t.worst_case_evaluations if inner_maxfev is None else inner_maxfev
+    tables = ("II", "III")
+    pool, mapper = _pool(processes)
+    try:
+        grids = dict(zip(tables, mapper(grid_scores, *zip(*[(study, n, t, top_table, inner) for n in tables]))))
+        jobs = [(n, x) for n in ("III", "II") for x in _feasible_starts(n, grids[n], t, starts)]
+        done = list(mapper(_from_start, *zip(*[(study, n, t, x0, xatol, fatol, maxfev, inner) for n, x0 in jobs])))
+        best = {n: _best([r for (m, _), r in zip(jobs, done) if m == n]) for n in tables}
+        designs = [(n, x) for n in tables for x in [best[n].best, *[s.x for s in grids[n]]]]
+        margins = list(mapper(eq14_margin_mm, *zip(*[(study, n, x, t) for n, x in designs])))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    for r in best.values():  # the search's path is logged, not kept
+        r.worst = dataclasses.replace(r.worst, history=[])
+    per = {n: [m for (k, _), m in zip(designs, margins) if k == n] for n in tables}
+    return RobustSearch(t, inner, best, grids, per)
+
+
+def finish_robust(study: Study, search: RobustSearch, optimum_table, map_points: int | None = None,
+                  map_half_width: float = 0.025, processes: int = 1):
+    """``reports/robust.csv`` and the maps of its figure from ``search``
+    (:func:`robust_search`) and ``optimum_table`` (``reports/optimum.csv``): the nominal
+    optimum of each table scored as the search scored its designs, the maps' meshes
+    around both optima, and the rows. ``map_points``, ``map_half_width`` as in
+    :func:`run_robust`. With ``processes`` > 1 one job per nominal optimum and per row
+    of each map, in worker processes, each exactly as alone."""
+    import pandas as pd
+
+    t, inner, tables = search.tolerance, search.inner_maxfev, ("II", "III")
+    map_points = t.map_points if map_points is None else map_points
+    nominal, designs = {}, {}
+    for n in tables:
+        o = optimum_table[optimum_table["table"] == n].iloc[0]
+        nominal[n] = (float(o["l"]), float(o["d"])) + ((float(o["gamma_deg"]),) if n == "III" else ())
+        half = max(map_half_width, 2 * float(np.max(t.half_widths(n)[:2])))
+        designs[n] = map_designs(n, [search.best[n].best, nominal[n]], half, map_points)
+    # one job per nominal optimum and per row of each map
+    chunks = [(n, [nominal[n]]) for n in tables]
+    chunks += [(n, designs[n][k:k + map_points]) for n in tables for k in range(0, len(designs[n]), map_points)]
+    pool, mapper = _pool(processes)
+    try:
+        scored = list(mapper(_scores, *zip(*[(study, n, t, xs, inner) for n, xs in chunks])))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    rows, maps = [], []
+    for n in tables:
+        parts = [s for (m, _), s in zip(chunks, scored) if m == n]
+        nom, mesh = parts[0][0], [s for part in parts[1:] for s in part]
+        b, margin = search.best[n], search.margins[n]
+        rows += [_row(n, "robust_optimum", b.best, b.area, b.worst, margin[0]),
+                 _row(n, "nominal_optimum", nominal[n], nom.area, nom, eq14_margin_mm(study, n, nominal[n], t))]
+        rows += [_row(n, "grid", s.x, s.area, s, m) for s, m in zip(search.grid[n], margin[1:])]
+        maps.append(_map_frame(n, designs[n], mesh))
+    return pd.DataFrame(rows, columns=ROBUST_COLUMNS), pd.concat(maps, ignore_index=True)
 
 
 def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, starts: int | None = None,
@@ -437,53 +533,75 @@ def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, sta
     box's worst sample) and ``map_points``: ``tolerance``'s where None; ``xatol``,
     ``fatol``: :func:`psr.refine.maximise`'s, in design-grid steps and deg^2 (:data:`XATOL_STEPS`).
     ``map_half_width`` (r): the maps reach this (at least two half-widths of the box)
-    beyond the two optima. With ``processes`` > 1 the work runs in worker processes
-    (fork) in three rounds, each job exactly as alone: both tables' grid designs, then
-    every start of both tables (Table III's first: they take longest), then the nominal
-    optima and the maps' rows."""
-    import multiprocessing
+    beyond the two optima. :func:`robust_search` then :func:`finish_robust` (the
+    workflow runs them as two rules, the first beside the refinement); with
+    ``processes`` > 1 the work runs in worker processes (fork) in three rounds, each job
+    exactly as alone: both tables' grid designs, then every start of both tables, then
+    the nominal optima and the maps' rows."""
+    search = robust_search(study, tolerance, top_table, starts, xatol, fatol, maxfev, inner_maxfev, processes)
+    return finish_robust(study, search, optimum_table, map_points, map_half_width, processes)
 
-    import pandas as pd
 
-    t = tolerance
-    starts = t.starts if starts is None else starts
-    maxfev = t.max_evaluations if maxfev is None else maxfev
-    inner = t.worst_case_evaluations if inner_maxfev is None else inner_maxfev
-    map_points = t.map_points if map_points is None else map_points
-    tables = ("II", "III")
-    if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
-        from concurrent.futures import ProcessPoolExecutor
+def _row(table, kind, x, area, worst: WorstCase | RobustScore, margin_mm):
+    wx = worst.x if isinstance(worst, WorstCase) else worst.worst_x
+    wa = worst.area if isinstance(worst, WorstCase) else worst.robust_area
+    three = table == "III"
+    return [table, kind, float(x[0]), float(x[1]), float(x[2]) if three else math.nan, area, wa, float(wx[0]),
+            float(wx[1]), float(wx[2]) if three else math.nan, margin_mm]
 
-        # fork, as psr.refine.run_optimum's workers: a Snakemake script has no __main__ guard to rerun
-        pool = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork"))
-        mapper = pool.map
-    else:
-        pool, mapper = None, map
+
+# -- the search's file ------------------------------------------------------------------
+
+def write_search(search: RobustSearch, path) -> None:
+    """``search`` as JSON (:data:`SEARCH_FORMAT`), atomically: every number as Python
+    writes a float, so it reads back exactly (NaN as NaN)."""
+    import json
+
+    from .files import atomic_write
+
+    def score(s: RobustScore):
+        return {"x": list(s.x), "area": s.area, "robust_area": s.robust_area, "worst_x": list(s.worst_x),
+                "feasible": s.feasible, "evaluations": s.evaluations}
+
+    def optimum(r: RobustOptimum):
+        w = r.worst
+        return {"start": list(r.start), "best": list(r.best), "area": r.area, "evaluations": r.evaluations,
+                "score_evaluations": r.score_evaluations,
+                "worst": {"area": w.area, "x": [float(v) for v in w.x], "feasible": w.feasible,
+                          "evaluations": w.evaluations}}
+
+    doc = {"format": SEARCH_FORMAT, "tolerance": dataclasses.asdict(search.tolerance),
+           "inner_maxfev": search.inner_maxfev,
+           "tables": {n: {"robust_optimum": optimum(search.best[n]), "grid": [score(s) for s in search.grid[n]],
+                          "eq14_margin_mm": search.margins[n]} for n in search.best}}
+    atomic_write(path, json.dumps(doc, indent=1) + "\n")
+
+
+def read_search(path, tolerance: Tolerance | None = None) -> RobustSearch:
+    """The :class:`RobustSearch` :func:`write_search` wrote to ``path``. ValueError, naming
+    the file, for another format or, where ``tolerance`` is given, a search made with
+    another tolerance (the rows would mix two boxes)."""
+    import json
+    from pathlib import Path
+
     try:
-        grids = dict(zip(tables, mapper(grid_scores, *zip(*[(study, n, t, top_table, inner) for n in tables]))))
-        jobs = [(n, x) for n in ("III", "II") for x in _feasible_starts(n, grids[n], t, starts)]
-        done = list(mapper(_from_start, *zip(*[(study, n, t, x0, xatol, fatol, maxfev, inner) for n, x0 in jobs])))
-        best = {n: _best([r for (m, _), r in zip(jobs, done) if m == n]) for n in tables}
-        nominal, designs = {}, {}
-        for n in tables:
-            o = optimum_table[optimum_table["table"] == n].iloc[0]
-            nominal[n] = (float(o["l"]), float(o["d"])) + ((float(o["gamma_deg"]),) if n == "III" else ())
-            half = max(map_half_width, 2 * float(np.max(t.half_widths(n)[:2])))
-            designs[n] = map_designs(n, [best[n].best, nominal[n]], half, map_points)
-        # one job per nominal optimum and per row of each map
-        chunks = [(n, [nominal[n]]) for n in tables]
-        chunks += [(n, designs[n][k:k + map_points]) for n in tables for k in range(0, len(designs[n]), map_points)]
-        scored = list(mapper(_scores, *zip(*[(study, n, t, xs, inner) for n, xs in chunks])))
-    finally:
-        if pool is not None:
-            pool.shutdown()
-    rows, maps = [], []
-    for n in tables:
-        parts = [s for (m, _), s in zip(chunks, scored) if m == n]
-        nom, mesh = parts[0][0], [s for part in parts[1:] for s in part]
-        b = best[n]
-        rows += [_row(study, n, "robust_optimum", b.best, b.area, b.worst, t),
-                 _row(study, n, "nominal_optimum", nominal[n], nom.area, nom, t)]
-        rows += [_row(study, n, "grid", s.x, s.area, s, t) for s in grids[n]]
-        maps.append(_map_frame(n, designs[n], mesh))
-    return pd.DataFrame(rows, columns=ROBUST_COLUMNS), pd.concat(maps, ignore_index=True)
+        doc = json.loads(Path(path).read_text())
+        if doc.get("format") != SEARCH_FORMAT:
+            raise ValueError(f"not a {SEARCH_FORMAT} file (format {doc.get('format')!r})")
+        t = Tolerance(**doc["tolerance"])
+        best, grid = {}, {}
+        for n, d in doc["tables"].items():
+            o, w = d["robust_optimum"], d["robust_optimum"]["worst"]
+            worst = WorstCase(w["area"], np.array(w["x"], float), w["feasible"], w["evaluations"], [])
+            best[n] = RobustOptimum(n, tuple(o["start"]), tuple(o["best"]), o["area"], worst, o["evaluations"],
+                                    o["score_evaluations"])
+            grid[n] = [RobustScore(tuple(s["x"]), s["area"], s["robust_area"], tuple(s["worst_x"]), s["feasible"],
+                                   s["evaluations"]) for s in d["grid"]]
+        search = RobustSearch(t, int(doc["inner_maxfev"]), best, grid,
+                              {n: list(d["eq14_margin_mm"]) for n, d in doc["tables"].items()})
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+        raise ValueError(f"{path}: cannot read the robust search: {e}") from None
+    if tolerance is not None and t != tolerance:
+        raise ValueError(f"{path}: the robust search was made with another tolerance ({t}, not {tolerance}): "
+                         "run it again")
+    return search

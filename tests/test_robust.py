@@ -3,6 +3,7 @@ tolerance config, Eq. 14's clearance, the worst case over the tolerance box on a
 synthetic cliff and on a tiny real study, the robust optimum against the nominal one,
 re-measured at the box's corners by an independent area computation."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -300,3 +301,52 @@ def test_worker_processes_give_the_same_tables(tiny_study, robust_tables):
                               processes=2)
     pd.testing.assert_frame_equal(out, robust_tables[0])
     pd.testing.assert_frame_equal(maps, robust_tables[1])
+
+
+def test_the_search_and_its_finish_through_the_file_give_run_robusts_tables(tiny_study, robust_tables, tmp_path):
+    # the workflow's two rules: the search (no reports/optimum.csv) to JSON, then the
+    # finish from the file read back: the same tables as one run_robust, to the bit
+    study, table = tiny_study
+    top = rf.ranked(table, study, 2)
+    optimum = pd.DataFrame([["II", 0.97, 1.12, math.nan, 0.0, 0.975, 1.125, math.nan, 0.0],
+                            ["III", 0.97, 1.12, 30.2, 0.0, 0.975, 1.125, 30.0, 0.0]], columns=rf.OPTIMUM_COLUMNS)
+    search = rb.robust_search(study, TOL, top, starts=1, xatol=0.1, maxfev=6, inner_maxfev=4)
+    rb.write_search(search, tmp_path / "search.json")
+    again = rb.read_search(tmp_path / "search.json", TOL)
+    assert again.best["III"].best == search.best["III"].best and again.margins == search.margins
+    out, maps = rb.finish_robust(study, again, optimum, map_points=3)
+    pd.testing.assert_frame_equal(out, robust_tables[0], check_exact=True)
+    pd.testing.assert_frame_equal(maps, robust_tables[1], check_exact=True)
+
+
+def test_a_search_of_another_tolerance_or_no_search_is_refused_naming_the_file(tiny_study, tmp_path):
+    study, table = tiny_study
+    search = rb.robust_search(study, TOL, rf.ranked(table, study, 2), starts=1, xatol=0.1, maxfev=3, inner_maxfev=2)
+    path = tmp_path / "search.json"
+    rb.write_search(search, path)
+    with pytest.raises(ValueError, match=r"search\.json: .*another tolerance"):
+        rb.read_search(path, dataclasses.replace(TOL, arm_length_mm=2.0))
+    for text in ("", "{}", '{"format": "psr-robust-search/1"}', "[1, 2]"):
+        path.write_text(text)
+        with pytest.raises(ValueError, match=r"search\.json: cannot read the robust search"):
+            rb.read_search(path, TOL)
+
+
+def test_box_scores_share_a_solve_per_design_and_give_the_objectives_values(tiny_study, monkeypatch):
+    # Table III's later points at a box sample's (l, d) reuse its solve: the values are a
+    # fresh evaluation's, and the solves are the distinct (l, d) of the box's points
+    study, _ = tiny_study
+    cleared = rb.with_clearance(study, TOL.clearance_r)
+    x, half = np.array([0.97, 1.12, 30.2]), TOL.half_widths("III")
+    solves = []
+    real = rf.solve_grid
+    monkeypatch.setattr(rf, "solve_grid", lambda *a, **k: solves.append(a[0]) or real(*a, **k))
+    fn, many = rb.box_scores(cleared, "III")
+    w = rb.worst_case(fn, x, half, maxfev=8, many=many)
+    monkeypatch.setattr(rf, "solve_grid", real)
+    fresh = rf.objective(cleared, "III")
+    for p, value, ok in w.history:
+        want = fresh(p)
+        assert ok == want[1] and (value == pytest.approx(want[0], rel=1e-12) if ok else math.isnan(value))
+    distinct = {(float(p[0]), float(p[1])) for p, _, _ in w.history}
+    assert len(solves) == len(distinct) < len(w.history)

@@ -17,9 +17,9 @@ from psr import workspace as ws
 ROOT = Path(__file__).resolve().parents[1]
 #: The jobs of the study beyond its grid (workflow/rules/refine.smk), which read the sweep tables.
 REFINE_JOBS = {"refine_designs": 1, "extrapolate_areas": 1, "perturb_polygon": 1, "plot_refinement": 1}
-#: The robust designs (workflow/rules/robust.smk): the sweep tables, reports/optimum.csv,
-#: ranking.top, the tolerance and the rail radius.
-ROBUST_JOBS = {"robust_designs": 1, "plot_robust_designs": 1}
+#: The robust designs (workflow/rules/robust.smk): the search from the sweep tables, then
+#: with reports/optimum.csv the rows and maps; ranking.top, the tolerance and the rail radius.
+ROBUST_JOBS = {"search_robust_designs": 1, "robust_designs": 1, "plot_robust_designs": 1}
 
 
 def test_dry_run_of_the_default_study(tmp_path):
@@ -201,7 +201,8 @@ def test_tiny_study_makes_robust_designs(tiny):
         assert best["robust_area_deg2"] >= t[t["kind"] == "grid"]["robust_area_deg2"].max()
     assert (tiny / "reports" / "figures" / "robust.png").stat().st_size > 1000
     logs = tiny / "logs"
-    assert (logs / "robust_designs.log").exists() and (logs / "benchmarks" / "robust_designs.tsv").exists()
+    for rule in ("search_robust_designs", "robust_designs"):
+        assert (logs / f"{rule}.log").exists() and (logs / "benchmarks" / f"{rule}.tsv").exists()
 
 
 def test_tolerance_change_reruns_only_the_robust_designs(tiny):
@@ -211,8 +212,9 @@ def test_tolerance_change_reruns_only_the_robust_designs(tiny):
         assert planned_jobs(tiny, "--configfile", f"{name}.yaml") == ROBUST_JOBS
     # the optimiser's settings reach it through reports/optimum.csv
     (tiny / "starts.yaml").write_text(yaml.safe_dump(dict(TINY, refine=dict(TINY["refine"], starts=1))))
+    # (the search does not read it: it is not rerun)
     assert planned_jobs(tiny, "--configfile", "starts.yaml") == {"refine_designs": 1, "plot_refinement": 1,
-                                                                  **ROBUST_JOBS}
+                                                                  "robust_designs": 1, "plot_robust_designs": 1}
 
 
 @pytest.mark.parametrize("rig, refused", [
