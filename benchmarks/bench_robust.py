@@ -91,7 +91,7 @@ def main():
     search_s = time.perf_counter() - t
     scores = sum(b.score_evaluations for b in search.best.values())
     print(f"robust search (both tables, {study.top} grid designs each; rule search_robust_designs): {search_s:.1f} s, "
-          f"{cpu_s() - c:.1f} CPU s, {scores} scores in the starts")
+          f"{cpu_s() - c:.1f} CPU s; the winning starts took {scores} scores")
     t, c = time.perf_counter(), cpu_s()
     robust, maps = rb.finish_robust(study, search, optimum, processes=args.processes)
     finish_s = time.perf_counter() - t
