@@ -2,7 +2,7 @@
 
 From a run's sweep tables (``--sweeps``, default results/sweep): first one score, the
 sweep's (psr.study.score_design, every area of both rules) against the optimiser's
-(psr.refine.design_scores, the one area it reads), ms each on the box samples of the
+(psr.objective.design_scores, the one area it reads), ms each on the box samples of the
 top design of each table, one process; then the plain refinement of both tables
 (psr.refine.run_optimum, reports/optimum.csv, ``--processes`` worker processes), then the
 robust designs from that optimum as the workflow's two rules run them (psr.robust.
@@ -38,7 +38,7 @@ def cpu_s() -> float:
 def one_score(study, tolerance, top):
     """ms per design of the sweep's score and of the optimiser's, on the box samples of
     each table's rank 1 (the same designs, alternately, so the load is shared)."""
-    from psr import refine as rf
+    from psr import objective as ob
     from psr import robust as rb
     from psr import study as st
 
@@ -54,7 +54,7 @@ def one_score(study, tolerance, top):
             st.score_design(s, float(p[0]), float(p[1]))
             full += time.perf_counter() - t
             t = time.perf_counter()
-            rf.design_scores(study, name, float(p[0]), float(p[1]), gammas)
+            ob.design_scores(study, name, float(p[0]), float(p[1]), gammas)
             lean += time.perf_counter() - t
         n = len(points)
         print(f"one score, Table {name} ({n} designs): score_design {1e3 * full / n:.1f} ms, "

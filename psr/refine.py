@@ -26,15 +26,12 @@ import dataclasses
 import logging
 import math
 from dataclasses import dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
 from . import study as st
-from . import workspace as ws
-from .design import Design
 from .extrapolation import richardson
-from .forward import solve_grid
+from .objective import design_scores
 from .study import Study
 from .workspace import scoring_polygon
 
@@ -88,7 +85,7 @@ def objective(study: Study, table: str):
     Returns ``(area_deg2, feasible)``: infeasible (no home pose, a workspace of more
     than one piece under Eqs. 14 and 16, or, Table III, a ball-joint workspace of more
     than one piece) has area NaN. The number is :func:`psr.study.score_design`'s
-    (:func:`design_scores`: only the one area it needs)."""
+    (:func:`psr.objective.design_scores`: only the one area it needs)."""
     if table not in ("II", "III"):
         raise ValueError(f"table must be 'II' or 'III', got {table!r}")
 
@@ -97,54 +94,6 @@ def objective(study: Study, table: str):
         return design_scores(study, table, float(x[0]), float(x[1]), gammas)[0]
 
     return score
-
-
-def design_scores(study: Study, table: str, l: float, d: float, gammas_deg=(), sweeps: dict | None = None
-                  ) -> list[tuple[float, bool]]:
-    """The scores of design (l, d) the optimiser reads, ``[(area_deg2, feasible), ...]``:
-    Table II one, the area inside the scoring polygon; Table III one per mounting angle of
-    ``gammas_deg``, the ball-joint area. The same numbers as :func:`psr.study.score_design`
-    (its functions on its inputs: ``tests/test_refine.py`` holds them equal), without the
-    areas the score does not read: the other area rule, Table III's polygon area, any area
-    of a workspace in pieces (infeasible whatever its area). A third of a Table III
-    score's time, a fifth of Table II's. ``sweeps``: a dict kept between calls, (l, d) ->
-    the design's solved grid (None: no home pose or a workspace in pieces), so that
-    another mounting angle of a design seen takes no second solve."""
-    key = (float(l), float(d))
-    if sweeps is not None and key in sweeps:
-        sweep = sweeps[key]
-    else:
-        sweep = _one_piece_sweep(study, l, d)
-        if sweeps is not None:
-            sweeps[key] = sweep
-    if sweep is None:
-        return [(math.nan, False)] * (len(gammas_deg) if table == "III" else 1)
-    if table == "II":
-        polygon = _polygon(tuple(map(tuple, study.polygon)))
-        if study.area_rule == "cells":
-            inside = ws.areas(sweep, sweep.valid(study.constraints), polygon)[1]
-        else:
-            inside = ws.workspace_areas(sweep, study.constraints, polygon, rule=study.area_rule)[1]
-        return [(float(inside), True)]
-    cells_bj, boundary_bj, pieces = ws.mounting_angle_scores(sweep, study.constraints, tuple(gammas_deg))
-    areas = cells_bj if study.area_rule == "cells" else boundary_bj
-    return [(float(a), True) if int(p) == 1 else (math.nan, False) for a, p in zip(areas, pieces)]
-
-
-def _one_piece_sweep(study: Study, l: float, d: float):
-    """The design's sweep at the study's grid, as :func:`psr.study.score_design` solves
-    it; None where it has no home pose or its workspace (Eqs. 14 and 16) is not one piece."""
-    design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
-    if not design.has_home_pose:
-        return None
-    h = study.grid.heights
-    sweep = ws.sweep(design, study.grid, solution=solve_grid(design, h, h, study.grid.h1))
-    return sweep if ws.pieces(sweep.valid(study.constraints)) == 1 else None
-
-
-@lru_cache(maxsize=8)
-def _polygon(vertices):
-    return scoring_polygon(vertices)
 
 
 def maximise(fn, x0, lower, upper, scale, xatol: float = 0.02, fatol: float = 0.01, maxfev: int = 200):

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import objective as ob
 from . import refine as rf
 from . import workspace as ws
 from .design import Design
@@ -223,17 +224,15 @@ def objective_many(study: Study, table: str):
 def box_scores(study: Study, table: str):
     """``(fn, many)`` for :func:`worst_case`: :func:`psr.refine.objective` and
     :func:`objective_many`, the same values, sharing the solved grids of the box being
-    searched. ``many`` scores a box's samples first, so it starts a new box (the last
-    box's grids are dropped); Table III's later points at a sample's (l, d), the steps of
-    the search along gamma and along the faces, then take no solve of their own (a fifth
-    of Table III's solves in the default study). Table II's points share no (l, d)."""
+    searched (``many`` scores a box's samples first: it drops the last box's). Table III's
+    later points at a sample's (l, d) then take no solve (a fifth of its solves)."""
     sweeps = {} if table == "III" else None
 
     def fn(x):
         if sweeps is not None and len(sweeps) > 64:  # fn alone, no box: no unbounded cache
             sweeps.clear()
         gammas = (float(x[2]),) if table == "III" else ()
-        return rf.design_scores(study, table, float(x[0]), float(x[1]), gammas, sweeps)[0]
+        return ob.design_scores(study, table, float(x[0]), float(x[1]), gammas, sweeps)[0]
 
     def many(points):
         if sweeps is not None:
@@ -244,7 +243,7 @@ def box_scores(study: Study, table: str):
         out = [None] * len(points)
         for (l, d), ks in groups.items():
             gammas = [float(points[k][2]) for k in ks] if table == "III" else ()
-            for k, score in zip(ks, rf.design_scores(study, table, l, d, gammas, sweeps)):
+            for k, score in zip(ks, ob.design_scores(study, table, l, d, gammas, sweeps)):
                 out[k] = score
         return out
 
@@ -417,8 +416,8 @@ def _map_frame(table, designs, scores):
 
 
 def _pool(processes: int):
-    """``(pool, map)``: worker processes (fork, as psr.refine.run_optimum's: a Snakemake
-    script has no __main__ guard to rerun) where ``processes`` > 1, else the builtin map."""
+    """``(pool, map)``: forked workers where ``processes`` > 1 (a Snakemake script has no
+    __main__ guard to rerun), else the builtin map."""
     import multiprocessing
 
     if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
@@ -431,12 +430,10 @@ def _pool(processes: int):
 
 @dataclass
 class RobustSearch:
-    """What :func:`robust_search` finds without the nominal optimum, per table: ``best`` the
-    robust optimum (its :class:`WorstCase` without its history), ``grid`` the top designs'
-    robust scores (best first) and ``margins`` the Eq. 14 clearance (mm) of the robust
-    optimum and of each grid design, in that order; ``tolerance`` and ``inner_maxfev``
-    (the steps refining a box's worst sample) it was searched with, which the maps and
-    the nominal optimum's score (:func:`finish_robust`) use too."""
+    """What :func:`robust_search` finds, per table: ``best`` the robust optimum (its
+    :class:`WorstCase` without history), ``grid`` the top designs' robust scores (best
+    first), ``margins`` the Eq. 14 clearance (mm) of ``best`` then of each grid design;
+    the ``tolerance`` and ``inner_maxfev`` :func:`finish_robust` scores with too."""
 
     tolerance: Tolerance
     inner_maxfev: int
@@ -453,12 +450,10 @@ SEARCH_FORMAT = "psr-robust-search/1"
 def robust_search(study: Study, tolerance: Tolerance, top_table, starts: int | None = None,
                   xatol: float = XATOL_STEPS, fatol: float = FATOL_DEG2, maxfev: int | None = None,
                   inner_maxfev: int | None = None, processes: int = 1) -> RobustSearch:
-    """The robust optimum of both tables and ``top_table``'s designs (the study's first
-    ``ranking.top``) by robust score: all of :func:`run_robust` that does not read
-    ``reports/optimum.csv``, so it can run beside the refinement. ``starts``, ``maxfev``,
-    ``inner_maxfev``, ``xatol``, ``fatol`` as there. With ``processes`` > 1 in two rounds
-    of worker processes, each job exactly as alone: both tables' grid designs, then every
-    start of both tables (Table III's first: they take longest)."""
+    """All of :func:`run_robust` that does not read ``reports/optimum.csv`` (so it can run
+    beside the refinement): both tables' robust optima and ``top_table``'s designs by
+    robust score, arguments as there; in worker processes, each job exactly as alone:
+    both tables' grid designs, then every start (Table III's first: the longest)."""
     t = tolerance
     starts = t.starts if starts is None else starts
     maxfev = t.max_evaluations if maxfev is None else maxfev
@@ -483,12 +478,10 @@ def robust_search(study: Study, tolerance: Tolerance, top_table, starts: int | N
 
 def finish_robust(study: Study, search: RobustSearch, optimum_table, map_points: int | None = None,
                   map_half_width: float = 0.025, processes: int = 1):
-    """``reports/robust.csv`` and the maps of its figure from ``search``
-    (:func:`robust_search`) and ``optimum_table`` (``reports/optimum.csv``): the nominal
-    optimum of each table scored as the search scored its designs, the maps' meshes
-    around both optima, and the rows. ``map_points``, ``map_half_width`` as in
-    :func:`run_robust`. With ``processes`` > 1 one job per nominal optimum and per row
-    of each map, in worker processes, each exactly as alone."""
+    """``reports/robust.csv`` and its figure's maps from ``search`` (:func:`robust_search`)
+    and ``optimum_table`` (``reports/optimum.csv``): the nominal optima scored as the
+    search scored its designs, the maps around both optima, the rows (arguments as in
+    :func:`run_robust`); one job per nominal optimum and per row of each map."""
     import pandas as pd
 
     t, inner, tables = search.tolerance, search.inner_maxfev, ("II", "III")

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from psr import config, plotting
-from psr import extrapolation
+from psr import extrapolation, objective
 from psr import refine as rf
 from psr import study as st
 
@@ -176,7 +176,7 @@ def test_design_scores_are_score_designs_numbers(tiny_study, rule):
             ok = one and row[p] == 1
             want["III"].append((float(row[a]) if ok else math.nan, ok))
         for table, gs in (("II", ()), ("III", gammas)):
-            got = rf.design_scores(study, table, l, d, gs)
+            got = objective.design_scores(study, table, l, d, gs)
             assert [ok for _, ok in got] == [ok for _, ok in want[table]]
             for (v, ok), (w, _) in zip(got, want[table]):
                 assert (v == pytest.approx(w, rel=1e-12)) if ok else math.isnan(v)

@@ -9,15 +9,14 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+import reference
 import shapely
 
-from psr import area, config
+from psr import area, config, objective
 from psr import refine as rf
 from psr import robust as rb
 from psr import study as st
 from psr import workspace as ws
-
-import reference
 
 # -- the config -----------------------------------------------------------------------
 
@@ -339,11 +338,11 @@ def test_box_scores_share_a_solve_per_design_and_give_the_objectives_values(tiny
     cleared = rb.with_clearance(study, TOL.clearance_r)
     x, half = np.array([0.97, 1.12, 30.2]), TOL.half_widths("III")
     solves = []
-    real = rf.solve_grid
-    monkeypatch.setattr(rf, "solve_grid", lambda *a, **k: solves.append(a[0]) or real(*a, **k))
+    real = objective.solve_grid
+    monkeypatch.setattr(objective, "solve_grid", lambda *a, **k: solves.append(a[0]) or real(*a, **k))
     fn, many = rb.box_scores(cleared, "III")
     w = rb.worst_case(fn, x, half, maxfev=8, many=many)
-    monkeypatch.setattr(rf, "solve_grid", real)
+    monkeypatch.setattr(objective, "solve_grid", real)
     fresh = rf.objective(cleared, "III")
     for p, value, ok in w.history:
         want = fresh(p)
