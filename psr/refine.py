@@ -529,7 +529,7 @@ def run_optimum(study: Study, settings, sweep_table, processes: int = 1):
             # table's starts: no worker waits for the slowest start of both tables
             done, pieces = {}, {}
             while len(done) < len(tables):
-                wait([f for t in tables if t not in done for f in pending[t]], return_when=FIRST_COMPLETED)
+                wait([f for t in tables for f in pending[t] if not f.done()], return_when=FIRST_COMPLETED)
                 for t in tables:
                     if t not in done and all(f.done() for f in pending[t]):
                         r = done[t] = refine(study, t, starts[t], *tol, searches=[f.result() for f in pending[t]])
