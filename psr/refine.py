@@ -31,6 +31,7 @@ import numpy as np
 
 from . import study as st
 from .extrapolation import richardson
+from .objective import design_scores
 from .study import Study
 from .workspace import scoring_polygon
 
@@ -83,22 +84,14 @@ def objective(study: Study, table: str):
     ``x = (l, d, gamma_deg)`` -> the ball-joint area at that (continuous) mounting angle.
     Returns ``(area_deg2, feasible)``: infeasible (no home pose, a workspace of more
     than one piece under Eqs. 14 and 16, or, Table III, a ball-joint workspace of more
-    than one piece) has area NaN."""
+    than one piece) has area NaN. The number is :func:`psr.study.score_design`'s
+    (:func:`psr.objective.design_scores`: only the one area it needs)."""
     if table not in ("II", "III"):
         raise ValueError(f"table must be 'II' or 'III', got {table!r}")
-    plain = dataclasses.replace(study, mounting_angles_deg=())
 
     def score(x) -> tuple[float, bool]:
-        l, d = float(x[0]), float(x[1])
-        if table == "II":
-            row = st.score_design(plain, l, d)
-            ok = bool(row["has_home_pose"]) and row["pieces"] == 1
-            return (float(row["polygon_area_deg2"]) if ok else math.nan), ok
-        g = float(x[2])
-        row = st.score_design(dataclasses.replace(study, mounting_angles_deg=(g,)), l, d)
-        a, p = st.ball_joint_columns(g)
-        ok = bool(row["has_home_pose"]) and row["pieces"] == 1 and row[p] == 1
-        return (float(row[a]) if ok else math.nan), ok
+        gammas = (float(x[2]),) if table == "III" else ()
+        return design_scores(study, table, float(x[0]), float(x[1]), gammas)[0]
 
     return score
 
@@ -525,19 +518,26 @@ def run_optimum(study: Study, settings, sweep_table, processes: int = 1):
     starts = {t: starts_of(top, t, settings.starts) for t in tables}
     tol = (settings.tolerance_steps, settings.tolerance_deg2, settings.max_evaluations)
     if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
-        from concurrent.futures import ProcessPoolExecutor
+        from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
         # fork, as psr.explorer's workers: a Snakemake script has no __main__ guard to rerun
         with ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork")) as pool:
             # Table III's searches first: they are the longest
             pending = {t: [pool.submit(search_from, study, t, x0, *tol) for x0 in start_points(study, t, starts[t])]
                        for t in reversed(tables)}
-            results = [refine(study, t, starts[t], *tol, searches=[f.result() for f in pending[t]]) for t in tables]
-            meshes = [map_points(study, r.table, r.best, _map_half_width(study, settings, r.table),
-                                 settings.map_points, include=[r.start]) for r in results]
-            pieces = [[pool.submit(scores_of, study, r.table, part) for part in _pieces(mesh, 4 * processes)]
-                      for r, mesh in zip(results, meshes)]
-            scores = [[a for f in fs for a in f.result()] for fs in pieces]
+            # a table's map is queued as soon as its own starts are done, behind the other
+            # table's starts: no worker waits for the slowest start of both tables
+            done, pieces = {}, {}
+            while len(done) < len(tables):
+                wait([f for t in tables for f in pending[t] if not f.done()], return_when=FIRST_COMPLETED)
+                for t in tables:
+                    if t not in done and all(f.done() for f in pending[t]):
+                        r = done[t] = refine(study, t, starts[t], *tol, searches=[f.result() for f in pending[t]])
+                        mesh = map_points(study, t, r.best, _map_half_width(study, settings, t), settings.map_points,
+                                          include=[r.start])
+                        pieces[t] = [pool.submit(scores_of, study, t, part) for part in _pieces(mesh, 4 * processes)]
+            results = [done[t] for t in tables]
+            scores = [[a for f in pieces[t] for a in f.result()] for t in tables]
     else:
         results = [refine(study, t, starts[t], *tol) for t in tables]
         scores = [None] * len(results)

@@ -40,8 +40,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import objective as ob
 from . import refine as rf
-from . import study as st
 from . import workspace as ws
 from .design import Design
 from .study import Study
@@ -207,8 +207,8 @@ def robust_score(study: Study, table: str, x, tolerance: Tolerance, xatol: float
     :func:`worst_case` of the study's score with Eq. 14's clearance over ``tolerance``'s box."""
     cleared = with_clearance(study, tolerance.clearance_r)
     x = tuple(float(v) for v in x)
-    w = worst_case(rf.objective(cleared, table), x, tolerance.half_widths(table), xatol, fatol, maxfev,
-                   many=objective_many(cleared, table))
+    fn, many = box_scores(cleared, table)
+    w = worst_case(fn, x, tolerance.half_widths(table), xatol, fatol, maxfev, many=many)
     _, area, ok = w.history[0]
     return RobustScore(x, area if ok else math.nan, w.area, tuple(map(float, w.x)), w.feasible, w.evaluations)
 
@@ -218,29 +218,38 @@ def objective_many(study: Study, table: str):
     ``[(area_deg2, feasible), ...]``, the same values. Table III's points that share
     (l, d) share one grid solve, every mounting angle scored in its one pass (the box's
     15 samples take 9 solves)."""
-    fn = rf.objective(study, table)
-    if table != "III":
-        return lambda points: [fn(p) for p in points]
+    return box_scores(study, table)[1]
+
+
+def box_scores(study: Study, table: str):
+    """``(fn, many)`` for :func:`worst_case`: :func:`psr.refine.objective` and
+    :func:`objective_many`, the same values, sharing the solved grids of the box being
+    searched (``many`` scores a box's samples first: it drops the last box's). Table III's
+    later points at a sample's (l, d) then take no solve (a fifth of its solves)."""
+    sweeps = {} if table == "III" else None
+
+    def fn(x):
+        if sweeps is not None and len(sweeps) > 64:  # fn alone, no box: no unbounded cache
+            sweeps.clear()
+        gammas = (float(x[2]),) if table == "III" else ()
+        return ob.design_scores(study, table, float(x[0]), float(x[1]), gammas, sweeps)[0]
 
     def many(points):
+        if sweeps is not None:
+            sweeps.clear()
         groups = {}
         for k, p in enumerate(points):
             groups.setdefault((float(p[0]), float(p[1])), []).append(k)
         out = [None] * len(points)
         for (l, d), ks in groups.items():
-            gammas = [float(points[k][2]) for k in ks]
-            names = [st.ball_joint_columns(g) for g in gammas]
-            if len(set(names)) < len(names):  # angles closer than the columns' 6 digits: one at a time
-                for k in ks:
-                    out[k] = fn(points[k])
-                continue
-            row = st.score_design(dataclasses.replace(study, mounting_angles_deg=tuple(gammas)), l, d)
-            for k, (a, p) in zip(ks, names):
-                ok = bool(row["has_home_pose"]) and row["pieces"] == 1 and row[p] == 1
-                out[k] = ((float(row[a]) if ok else math.nan), ok)
+            gammas = [float(points[k][2]) for k in ks] if table == "III" else ()
+            for k, score in zip(ks, ob.design_scores(study, table, l, d, gammas, sweeps)):
+                out[k] = score
         return out
 
-    return many
+    if table not in ("II", "III"):
+        raise ValueError(f"table must be 'II' or 'III', got {table!r}")
+    return fn, many
 
 
 # -- the robust optimum ---------------------------------------------------------------
@@ -295,7 +304,7 @@ def robust_optimum(study: Study, table: str, tolerance: Tolerance, starts, xatol
 def _from_start(study, table, tolerance, x0, xatol, fatol, maxfev, inner_maxfev) -> RobustOptimum:
     """One start of :func:`robust_optimum`."""
     cleared = with_clearance(study, tolerance.clearance_r)
-    fn, many = rf.objective(cleared, table), objective_many(cleared, table)
+    fn, many = box_scores(cleared, table)
     lower, upper, scale = rf.design_bounds(study, table)
     x0 = np.clip(np.asarray(x0[:len(lower)], float), lower, upper)
     r = robust_maximise(fn, x0, lower, upper, scale, tolerance.half_widths(table), xatol, fatol, maxfev,
@@ -406,12 +415,102 @@ def _map_frame(table, designs, scores):
                          for x, s in zip(designs, scores)], columns=MAP_COLUMNS)
 
 
-def _row(study, table, kind, x, area, worst: WorstCase | RobustScore, tolerance):
-    wx = worst.x if isinstance(worst, WorstCase) else worst.worst_x
-    wa = worst.area if isinstance(worst, WorstCase) else worst.robust_area
-    three = table == "III"
-    return [table, kind, float(x[0]), float(x[1]), float(x[2]) if three else math.nan, area, wa, float(wx[0]),
-            float(wx[1]), float(wx[2]) if three else math.nan, eq14_margin_mm(study, table, x, tolerance)]
+def _pool(processes: int):
+    """``(pool, map)``: forked workers where ``processes`` > 1 (a Snakemake script has no
+    __main__ guard to rerun), else the builtin map."""
+    import multiprocessing
+
+    if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork"))
+        return pool, pool.map
+    return None, map
+
+
+@dataclass
+class RobustSearch:
+    """What :func:`robust_search` finds, per table: ``best`` the robust optimum (its
+    :class:`WorstCase` without history), ``grid`` the top designs' robust scores (best
+    first), ``margins`` the Eq. 14 clearance (mm) of ``best`` then of each grid design;
+    the ``tolerance`` and ``inner_maxfev`` :func:`finish_robust` scores with too."""
+
+    tolerance: Tolerance
+    inner_maxfev: int
+    best: dict
+    grid: dict
+    margins: dict
+
+
+#: The file between the rules search_robust_designs and robust_designs
+#: (results/robust/robust_search.json): :func:`write_search`, :func:`read_search`.
+SEARCH_FORMAT = "psr-robust-search/1"
+
+
+def robust_search(study: Study, tolerance: Tolerance, top_table, starts: int | None = None,
+                  xatol: float = XATOL_STEPS, fatol: float = FATOL_DEG2, maxfev: int | None = None,
+                  inner_maxfev: int | None = None, processes: int = 1) -> RobustSearch:
+    """All of :func:`run_robust` that does not read ``reports/optimum.csv`` (so it can run
+    beside the refinement): both tables' robust optima and ``top_table``'s designs by
+    robust score, arguments as there; in worker processes, each job exactly as alone:
+    both tables' grid designs, then every start (Table III's first: the longest)."""
+    t = tolerance
+    starts = t.starts if starts is None else starts
+    maxfev = t.max_evaluations if maxfev is None else maxfev
+    inner = t.worst_case_evaluations if inner_maxfev is None else inner_maxfev
+    tables = ("II", "III")
+    pool, mapper = _pool(processes)
+    try:
+        grids = dict(zip(tables, mapper(grid_scores, *zip(*[(study, n, t, top_table, inner) for n in tables]))))
+        jobs = [(n, x) for n in ("III", "II") for x in _feasible_starts(n, grids[n], t, starts)]
+        done = list(mapper(_from_start, *zip(*[(study, n, t, x0, xatol, fatol, maxfev, inner) for n, x0 in jobs])))
+        best = {n: _best([r for (m, _), r in zip(jobs, done) if m == n]) for n in tables}
+        designs = [(n, x) for n in tables for x in [best[n].best, *[s.x for s in grids[n]]]]
+        margins = list(mapper(eq14_margin_mm, *zip(*[(study, n, x, t) for n, x in designs])))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    for r in best.values():  # the search's path is logged, not kept
+        r.worst = dataclasses.replace(r.worst, history=[])
+    per = {n: [m for (k, _), m in zip(designs, margins) if k == n] for n in tables}
+    return RobustSearch(t, inner, best, grids, per)
+
+
+def finish_robust(study: Study, search: RobustSearch, optimum_table, map_points: int | None = None,
+                  map_half_width: float = 0.025, processes: int = 1):
+    """``reports/robust.csv`` and its figure's maps from ``search`` (:func:`robust_search`)
+    and ``optimum_table`` (``reports/optimum.csv``): the nominal optima scored as the
+    search scored its designs, the maps around both optima, the rows (arguments as in
+    :func:`run_robust`); one job per nominal optimum and per row of each map."""
+    import pandas as pd
+
+    t, inner, tables = search.tolerance, search.inner_maxfev, ("II", "III")
+    map_points = t.map_points if map_points is None else map_points
+    nominal, designs = {}, {}
+    for n in tables:
+        o = optimum_table[optimum_table["table"] == n].iloc[0]
+        nominal[n] = (float(o["l"]), float(o["d"])) + ((float(o["gamma_deg"]),) if n == "III" else ())
+        half = max(map_half_width, 2 * float(np.max(t.half_widths(n)[:2])))
+        designs[n] = map_designs(n, [search.best[n].best, nominal[n]], half, map_points)
+    # one job per nominal optimum and per row of each map
+    chunks = [(n, [nominal[n]]) for n in tables]
+    chunks += [(n, designs[n][k:k + map_points]) for n in tables for k in range(0, len(designs[n]), map_points)]
+    pool, mapper = _pool(processes)
+    try:
+        scored = list(mapper(_scores, *zip(*[(study, n, t, xs, inner) for n, xs in chunks])))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    rows, maps = [], []
+    for n in tables:
+        parts = [s for (m, _), s in zip(chunks, scored) if m == n]
+        nom, mesh = parts[0][0], [s for part in parts[1:] for s in part]
+        b, margin = search.best[n], search.margins[n]
+        rows += [_row(n, "robust_optimum", b.best, b.area, b.worst, margin[0]),
+                 _row(n, "nominal_optimum", nominal[n], nom.area, nom, eq14_margin_mm(study, n, nominal[n], t))]
+        rows += [_row(n, "grid", s.x, s.area, s, m) for s, m in zip(search.grid[n], margin[1:])]
+        maps.append(_map_frame(n, designs[n], mesh))
+    return pd.DataFrame(rows, columns=ROBUST_COLUMNS), pd.concat(maps, ignore_index=True)
 
 
 def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, starts: int | None = None,
@@ -427,53 +526,75 @@ def run_robust(study: Study, tolerance: Tolerance, top_table, optimum_table, sta
     box's worst sample) and ``map_points``: ``tolerance``'s where None; ``xatol``,
     ``fatol``: :func:`psr.refine.maximise`'s, in design-grid steps and deg^2 (:data:`XATOL_STEPS`).
     ``map_half_width`` (r): the maps reach this (at least two half-widths of the box)
-    beyond the two optima. With ``processes`` > 1 the work runs in worker processes
-    (fork) in three rounds, each job exactly as alone: both tables' grid designs, then
-    every start of both tables (Table III's first: they take longest), then the nominal
-    optima and the maps' rows."""
-    import multiprocessing
+    beyond the two optima. :func:`robust_search` then :func:`finish_robust` (the
+    workflow runs them as two rules, the first beside the refinement); with
+    ``processes`` > 1 the work runs in worker processes (fork) in three rounds, each job
+    exactly as alone: both tables' grid designs, then every start of both tables, then
+    the nominal optima and the maps' rows."""
+    search = robust_search(study, tolerance, top_table, starts, xatol, fatol, maxfev, inner_maxfev, processes)
+    return finish_robust(study, search, optimum_table, map_points, map_half_width, processes)
 
-    import pandas as pd
 
-    t = tolerance
-    starts = t.starts if starts is None else starts
-    maxfev = t.max_evaluations if maxfev is None else maxfev
-    inner = t.worst_case_evaluations if inner_maxfev is None else inner_maxfev
-    map_points = t.map_points if map_points is None else map_points
-    tables = ("II", "III")
-    if processes > 1 and "fork" in multiprocessing.get_all_start_methods():
-        from concurrent.futures import ProcessPoolExecutor
+def _row(table, kind, x, area, worst: WorstCase | RobustScore, margin_mm):
+    wx = worst.x if isinstance(worst, WorstCase) else worst.worst_x
+    wa = worst.area if isinstance(worst, WorstCase) else worst.robust_area
+    three = table == "III"
+    return [table, kind, float(x[0]), float(x[1]), float(x[2]) if three else math.nan, area, wa, float(wx[0]),
+            float(wx[1]), float(wx[2]) if three else math.nan, margin_mm]
 
-        # fork, as psr.refine.run_optimum's workers: a Snakemake script has no __main__ guard to rerun
-        pool = ProcessPoolExecutor(max_workers=processes, mp_context=multiprocessing.get_context("fork"))
-        mapper = pool.map
-    else:
-        pool, mapper = None, map
+
+# -- the search's file ------------------------------------------------------------------
+
+def write_search(search: RobustSearch, path) -> None:
+    """``search`` as JSON (:data:`SEARCH_FORMAT`), atomically: every number as Python
+    writes a float, so it reads back exactly (NaN as NaN)."""
+    import json
+
+    from .files import atomic_write
+
+    def score(s: RobustScore):
+        return {"x": list(s.x), "area": s.area, "robust_area": s.robust_area, "worst_x": list(s.worst_x),
+                "feasible": s.feasible, "evaluations": s.evaluations}
+
+    def optimum(r: RobustOptimum):
+        w = r.worst
+        return {"start": list(r.start), "best": list(r.best), "area": r.area, "evaluations": r.evaluations,
+                "score_evaluations": r.score_evaluations,
+                "worst": {"area": w.area, "x": [float(v) for v in w.x], "feasible": w.feasible,
+                          "evaluations": w.evaluations}}
+
+    doc = {"format": SEARCH_FORMAT, "tolerance": dataclasses.asdict(search.tolerance),
+           "inner_maxfev": search.inner_maxfev,
+           "tables": {n: {"robust_optimum": optimum(search.best[n]), "grid": [score(s) for s in search.grid[n]],
+                          "eq14_margin_mm": search.margins[n]} for n in search.best}}
+    atomic_write(path, json.dumps(doc, indent=1) + "\n")
+
+
+def read_search(path, tolerance: Tolerance | None = None) -> RobustSearch:
+    """The :class:`RobustSearch` :func:`write_search` wrote to ``path``. ValueError, naming
+    the file, for another format or, where ``tolerance`` is given, a search made with
+    another tolerance (the rows would mix two boxes)."""
+    import json
+    from pathlib import Path
+
     try:
-        grids = dict(zip(tables, mapper(grid_scores, *zip(*[(study, n, t, top_table, inner) for n in tables]))))
-        jobs = [(n, x) for n in ("III", "II") for x in _feasible_starts(n, grids[n], t, starts)]
-        done = list(mapper(_from_start, *zip(*[(study, n, t, x0, xatol, fatol, maxfev, inner) for n, x0 in jobs])))
-        best = {n: _best([r for (m, _), r in zip(jobs, done) if m == n]) for n in tables}
-        nominal, designs = {}, {}
-        for n in tables:
-            o = optimum_table[optimum_table["table"] == n].iloc[0]
-            nominal[n] = (float(o["l"]), float(o["d"])) + ((float(o["gamma_deg"]),) if n == "III" else ())
-            half = max(map_half_width, 2 * float(np.max(t.half_widths(n)[:2])))
-            designs[n] = map_designs(n, [best[n].best, nominal[n]], half, map_points)
-        # one job per nominal optimum and per row of each map
-        chunks = [(n, [nominal[n]]) for n in tables]
-        chunks += [(n, designs[n][k:k + map_points]) for n in tables for k in range(0, len(designs[n]), map_points)]
-        scored = list(mapper(_scores, *zip(*[(study, n, t, xs, inner) for n, xs in chunks])))
-    finally:
-        if pool is not None:
-            pool.shutdown()
-    rows, maps = [], []
-    for n in tables:
-        parts = [s for (m, _), s in zip(chunks, scored) if m == n]
-        nom, mesh = parts[0][0], [s for part in parts[1:] for s in part]
-        b = best[n]
-        rows += [_row(study, n, "robust_optimum", b.best, b.area, b.worst, t),
-                 _row(study, n, "nominal_optimum", nominal[n], nom.area, nom, t)]
-        rows += [_row(study, n, "grid", s.x, s.area, s, t) for s in grids[n]]
-        maps.append(_map_frame(n, designs[n], mesh))
-    return pd.DataFrame(rows, columns=ROBUST_COLUMNS), pd.concat(maps, ignore_index=True)
+        doc = json.loads(Path(path).read_text())
+        if doc.get("format") != SEARCH_FORMAT:
+            raise ValueError(f"not a {SEARCH_FORMAT} file (format {doc.get('format')!r})")
+        t = Tolerance(**doc["tolerance"])
+        best, grid = {}, {}
+        for n, d in doc["tables"].items():
+            o, w = d["robust_optimum"], d["robust_optimum"]["worst"]
+            worst = WorstCase(w["area"], np.array(w["x"], float), w["feasible"], w["evaluations"], [])
+            best[n] = RobustOptimum(n, tuple(o["start"]), tuple(o["best"]), o["area"], worst, o["evaluations"],
+                                    o["score_evaluations"])
+            grid[n] = [RobustScore(tuple(s["x"]), s["area"], s["robust_area"], tuple(s["worst_x"]), s["feasible"],
+                                   s["evaluations"]) for s in d["grid"]]
+        search = RobustSearch(t, int(doc["inner_maxfev"]), best, grid,
+                              {n: list(d["eq14_margin_mm"]) for n, d in doc["tables"].items()})
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
+        raise ValueError(f"{path}: cannot read the robust search: {e}") from None
+    if tolerance is not None and t != tolerance:
+        raise ValueError(f"{path}: the robust search was made with another tolerance ({t}, not {tolerance}): "
+                         "run it again")
+    return search
