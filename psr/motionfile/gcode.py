@@ -312,11 +312,10 @@ def gcode_checks(mf: MotionFile, rig: Rig) -> list[Check]:
     m201 = np.array([settings["M201"][a] for a in "XYZ"])
     per_mm = rig.steps_per_m / 1000
     n = len(pos)
-    # per check: ticks x axes over the limit, the first of them (tick, axis), and the
-    # closest case ((value - limit), tick, axis: the first where several are as close),
-    # a block of ticks at a time (each with the tick before it and the tick after)
-    found = {name: [0, None, (-np.inf, 0, 0)] for name in ("G-code feed", "G-code accel")}
-    values_at = {}
+    # per check: ticks x axes over the limit, the first of them (tick, axis, value), and
+    # the closest case (value - limit, tick, axis, value: the first where several are as
+    # close), a block of ticks at a time (each with the tick before it and the tick after)
+    found = {name: [0, None, (-np.inf, 0, 0, 0.0)] for name in ("G-code feed", "G-code accel")}
     for a in range(0, n, CHECK_BLOCK):
         b = min(n, a + CHECK_BLOCK)
         p = pos[max(0, a - 1):min(n, b + 1)]
@@ -331,23 +330,21 @@ def gcode_checks(mf: MotionFile, rig: Rig) -> list[Check]:
             bad = np.argwhere(excess > 1e-9 * limit)
             if bad.size:
                 if f[1] is None:
-                    f[1] = (a + int(bad[0][0]), int(bad[0][1]))
-                    values_at[name, f[1]] = values[bad[0][0], bad[0][1]]
+                    k, i = bad[0]
+                    f[1] = (a + int(k), int(i), values[k, i])
                 f[0] += len(bad)
             k, i = np.unravel_index(np.argmax(excess), excess.shape)
             if excess[k, i] > f[2][0]:
-                f[2] = (excess[k, i], a + int(k), int(i))
-                values_at[name, (a + int(k), int(i))] = values[k, i]
+                f[2] = (excess[k, i], a + int(k), int(i), values[k, i])
     out = []
     for name, limit, unit in (("G-code feed", m203, "mm/s"), ("G-code accel", m201, "mm/s^2")):
-        count, first, (_, k, i) = found[name]
+        count, first, (_, k, i, value) = found[name]
         if count:
-            k, i = first
+            k, i, value = first
             out.append(Check(name, False, f"{count} ticks x axes over {name.split()[1]} limit",
-                             f"tick {k} (t = {k * dt:.2f} s file time), axis {'XYZ'[i]}: "
-                             f"{values_at[name, first]:.6g} {unit}, "
+                             f"tick {k} (t = {k * dt:.2f} s file time), axis {'XYZ'[i]}: {value:.6g} {unit}, "
                              f"limit {limit[i]:g} (M{'203' if 'feed' in name else '201'})"))
         else:
-            out.append(Check(name, True, f"closest {values_at[name, (k, i)]:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
+            out.append(Check(name, True, f"closest {value:.6g} {unit} (axis {'XYZ'[i]}, tick {k}); "
                                          f"limit {limit[i]:g}"))
     return out

@@ -454,7 +454,7 @@ def simulate(path, rig: Rig, profile=None, video=None, profile_name=None, note=N
     n = len(v.file.pos)
     cost_s = estimated_cpu_s(rig, n)
     if note is not None and cost_s > ANNOUNCE_CPU_S:
-        # the checks take seconds; the twin, 16 ms a tick: a long file would run for hours unannounced
+        # the checks take seconds; the twin, milliseconds a tick: a long file would run for hours unannounced
         note(f"{path}: {n} ticks ({n / rig.tick_hz / 60:.1f} min of file time) in the twin: about "
              f"{cost_s / 60:.0f} min of CPU (Ctrl-C stops it, nothing written)")
     with progress.phases(f"twin, {n} ticks", 20) as bar:
