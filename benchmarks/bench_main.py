@@ -1,16 +1,21 @@
 """The main job as a user runs it: `make report` (the workflow's default target, its HTML
-report and the summary) from an empty results/ and reports/, in a temporary copy of the
-project, with the compiled code cached (``$PSR_CACHE_DIR``, as after a first run).
+report and the summary, the Makefile's own commands: plain ``snakemake`` with the
+workflow profile's ``cores: 2``) from an empty results/ and reports/, in a temporary copy
+of the project, with the compiled code cached (``$PSR_CACHE_DIR``, as after a first run).
 
-Prints the machine, the wall time of each step, then the CPU and wall seconds of each
-rule summed over its jobs (from the ``benchmark:`` file every rule writes under
-``logs/benchmarks/``), slowest first. Snakemake samples a job's CPU time every second for
-its first 30 s, then every 30 s: the CPU column misses a long job's last seconds (a
-lower bound); the wall column is exact. The last line is ``main_s=<s> study_s=<s>``: the
-whole job's wall time, and the wall time until ``reports/top6.csv`` existed (the study's
-share of the job).
+Prints the machine, the wall time of each step, then per rule, summed over its jobs, the
+wall seconds (from the ``benchmark:`` file every rule writes under ``logs/benchmarks/``)
+and the CPU seconds, slowest first. The CPU column is exact: each job logs its own CPU
+and its workers' at its end (``psr.joblog``: ``rule=... cpu_s=...``); Snakemake's own
+``cpu_time`` samples a job every second for 30 s, then every 30 s, and misses a long
+job's end (printed beside it as ``sampled``). Then the CPU of the whole job from the OS
+(every process of it, reaped), and Snakemake's own share (that less the jobs'). The last
+line is ``main_s=<s> study_s=<s>``: the whole job's wall time, and the wall time until
+``reports/top6.csv`` existed (the study's share of the job).
 
     .venv/bin/python benchmarks/bench_main.py [--cores 2] [--keep DIR] [--markdown]
+
+``--cores N`` runs ``snakemake --cores N`` (the profile's 2 by default, as ``make report``).
 """
 
 from __future__ import annotations
@@ -19,6 +24,8 @@ import argparse
 import csv
 import os
 import platform
+import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -29,6 +36,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = Path("logs/benchmarks")
+JOB_CPU = re.compile(r"psr\.joblog: rule=(\w+) cpu_s=([0-9.]+)")
 
 
 def machine() -> str:
@@ -62,8 +70,9 @@ def copy_project(dest: Path) -> Path:
 
 
 def per_rule(project: Path) -> dict[str, dict[str, float]]:
-    """Jobs, wall and CPU seconds of each rule, summed over its benchmark files."""
-    out: dict[str, dict[str, float]] = defaultdict(lambda: {"jobs": 0, "s": 0.0, "cpu_s": 0.0})
+    """Per rule: jobs and wall seconds summed over its benchmark files, Snakemake's sampled
+    CPU seconds, and the exact CPU seconds its jobs logged (``psr.joblog``)."""
+    out: dict[str, dict[str, float]] = defaultdict(lambda: {"jobs": 0, "s": 0.0, "sampled_cpu_s": 0.0, "cpu_s": 0.0})
     for path in sorted((project / BENCHMARKS).rglob("*.tsv")):
         rule = path.relative_to(project / BENCHMARKS).parts[0].removesuffix(".tsv")  # a rule without wildcards: one file
         with open(path, newline="") as f:
@@ -71,8 +80,17 @@ def per_rule(project: Path) -> dict[str, dict[str, float]]:
                 out[rule]["jobs"] += 1
                 out[rule]["s"] += float(row["s"])
                 cpu = row.get("cpu_time", "NA")
-                out[rule]["cpu_s"] += float(cpu) if cpu not in ("", "NA") else 0.0
+                out[rule]["sampled_cpu_s"] += float(cpu) if cpu not in ("", "NA") else 0.0
+    for path in (project / "logs").rglob("*.log"):
+        for match in JOB_CPU.finditer(path.read_text(errors="replace")):
+            out[match[1]]["cpu_s"] += float(match[2])
     return dict(out)
+
+
+def cpu_of_children() -> float:
+    """CPU seconds of every process this one has reaped (Snakemake, its jobs and theirs)."""
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return children.ru_utime + children.ru_stime
 
 
 def run(step: str, cmd: list[str], cwd: Path, env: dict) -> float:
@@ -99,12 +117,13 @@ def main() -> None:
         t0 = time.time()
         walls = {
             "snakemake (default target)": run("snakemake (default target)",
-                                              [str(bindir / "snakemake"), f"-j{args.cores}"], project, env),
+                                              [str(bindir / "snakemake"), "--cores", str(args.cores)], project, env),
             "snakemake --report": run("snakemake --report",
                                       [str(bindir / "snakemake"), "--report", "reports/report.html"], project, env),
             "psr.summary": run("psr.summary", [sys.executable, "-m", "psr.summary"], project, env),
         }
         main_s = sum(walls.values())
+        cpu_all = cpu_of_children()
         study_s = (project / "reports/top6.csv").stat().st_mtime - t0
         rules = per_rule(project)
         if args.keep:
@@ -115,16 +134,21 @@ def main() -> None:
     if not rules:
         print("no benchmark files: the rules write none (logs/benchmarks/)")
     rows = sorted(rules.items(), key=lambda kv: -kv[1]["cpu_s"])
-    print(f"{'rule':<28} {'jobs':>5} {'wall s':>8} {'CPU s':>8}")
+    print(f"{'rule':<28} {'jobs':>5} {'wall s':>8} {'CPU s':>8} {'sampled':>8}")
     for rule, r in rows:
-        print(f"{rule:<28} {r['jobs']:>5} {r['s']:>8.1f} {r['cpu_s']:>8.1f}")
-    total_cpu = sum(r["cpu_s"] for r in rules.values())
+        print(f"{rule:<28} {r['jobs']:>5} {r['s']:>8.1f} {r['cpu_s']:>8.1f} {r['sampled_cpu_s']:>8.1f}")
+    jobs_cpu = sum(r["cpu_s"] for r in rules.values())
     print(f"{'all rules':<28} {sum(r['jobs'] for r in rules.values()):>5} "
-          f"{sum(r['s'] for r in rules.values()):>8.1f} {total_cpu:>8.1f}")
+          f"{sum(r['s'] for r in rules.values()):>8.1f} {jobs_cpu:>8.1f} "
+          f"{sum(r['sampled_cpu_s'] for r in rules.values()):>8.1f}")
+    print(f"CPU of the whole job (every process, from the OS): {cpu_all:.1f} s, "
+          f"{cpu_all / main_s:.2f} of {args.cores} cores on average; Snakemake's own "
+          f"(the report and the summary included): {cpu_all - jobs_cpu:.1f} s")
     if args.markdown:
         print("\n| rule | jobs | wall s | CPU s |\n|---|---:|---:|---:|")
         for rule, r in rows:
             print(f"| `{rule}` | {r['jobs']:.0f} | {r['s']:.1f} | {r['cpu_s']:.1f} |")
+        print(f"| Snakemake itself, the report, the summary | | | {cpu_all - jobs_cpu:.1f} |")
     print(f"main_s={main_s:.1f} study_s={study_s:.1f}")
 
 

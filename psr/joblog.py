@@ -8,11 +8,16 @@ from a file) is one line, ``psr: <rule>: <message>``, in both; anything unexpect
 that line and, in the log only, its traceback (the terminal says where it is). A job
 draws no progress bar (:mod:`psr.progress`): its output goes to its log. The arguments
 are plain values (paths and a name): the scripts read them from Snakemake's object.
+At its end a job logs its CPU seconds, its own and its reaped workers', as one line
+``psr.joblog: rule=<rule> cpu_s=<s> workers_cpu_s=<s>`` (``benchmarks/bench_main.py``
+sums them: Snakemake's ``benchmark:`` files sample a job's CPU and miss a long one's end).
 """
 
 from __future__ import annotations
 
+import atexit
 import logging
+import resource
 import sys
 import traceback
 from pathlib import Path
@@ -49,7 +54,20 @@ def start(logs, rule: str, level: int = logging.INFO) -> Path | None:
         path.parent.mkdir(parents=True, exist_ok=True)
         logging.basicConfig(filename=path, level=level, format=FORMAT, force=True)
     sys.excepthook = lambda kind, err, tb: _record(rule, path, kind, err, tb)
+    if path is not None:
+        atexit.register(_log_cpu, rule)
     return path
+
+
+def cpu_seconds() -> tuple[float, float]:
+    """CPU seconds (user + system) of this process and of its children that have ended."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime, children.ru_utime + children.ru_stime
+
+
+def _log_cpu(rule: str) -> None:
+    own, workers = cpu_seconds()
+    logging.getLogger().info("psr.joblog: rule=%s cpu_s=%.3f workers_cpu_s=%.3f", rule, own + workers, workers)
 
 
 def _record(rule: str, path: Path | None, kind, err, tb) -> None:

@@ -12,6 +12,7 @@ rule refine_designs:
         maps="results/refine/objective_maps.csv",
     params:
         study=refine_settings(),
+    priority: 40
     log:
         "logs/refine_designs.log",
     benchmark:
@@ -32,6 +33,7 @@ rule extrapolate_areas:
         convergence=report("reports/convergence.csv", caption="../report/convergence.rst", category="Beyond the grid"),
     params:
         study=convergence_settings(),
+    priority: 30
     log:
         "logs/extrapolate_areas.log",
     benchmark:
@@ -55,6 +57,7 @@ rule perturb_polygon:
         vertices="results/refine/polygon_ensemble.csv",
     params:
         study=sensitivity_settings(),
+    priority: 30
     log:
         "logs/perturb_polygon.log",
     benchmark:

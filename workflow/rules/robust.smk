@@ -13,6 +13,7 @@ rule search_robust_designs:
         search="results/robust/robust_search.json",
     params:
         study=robust_settings(),
+    priority: 40
     log:
         "logs/search_robust_designs.log",
     benchmark:
@@ -35,6 +36,7 @@ rule robust_designs:
         maps="results/robust/robust_maps.csv",
     params:
         study=robust_settings(),
+    priority: 40
     log:
         "logs/robust_designs.log",
     benchmark:

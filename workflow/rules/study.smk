@@ -6,6 +6,7 @@ rule sweep_designs:
         table="results/sweep/l_{l}.csv",
     params:
         study=sweep_settings(),
+    priority: 50
     log:
         "logs/sweep_designs/l_{l}.log",
     benchmark:
@@ -28,6 +29,7 @@ rule rank_designs:
         study=report("reports/study.csv", caption="../report/study.rst", category="Tables"),
     params:
         study=ranking_settings(),
+    priority: 60
     log:
         "logs/rank_designs.log",
     benchmark:
@@ -67,6 +69,7 @@ rule design_explorer:
         page=report("reports/explorer.html", caption="../report/explorer.rst", category="Study"),
     params:
         study=figure_settings(),
+    priority: 30
     log:
         "logs/design_explorer.log",
     benchmark:
