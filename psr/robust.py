@@ -33,6 +33,7 @@ Lengths are in units of r unless named ``_mm``, angles in degrees, areas in squa
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import logging
 import math
@@ -328,9 +329,17 @@ def _best(results: list[RobustOptimum]) -> RobustOptimum:
 def grid_scores(study: Study, table: str, tolerance: Tolerance, top_table, maxfev: int = 20) -> list[RobustScore]:
     """The robust scores of ``top_table``'s designs of ``table`` (the study's first
     ``ranking.top``), best robust score first (infeasible last; ties by rank)."""
+    return by_robust_score([robust_score(study, table, x, tolerance, maxfev=maxfev) for x in top_designs(top_table, table)])
+
+
+def top_designs(top_table, table: str) -> np.ndarray:
+    """``top_table``'s designs of ``table`` by rank: (l, d) or (l, d, gamma_deg) rows."""
     t = top_table[top_table["table"] == table].sort_values("rank")
-    cols = ["l", "d"] + (["gamma_deg"] if table == "III" else [])
-    scores = [robust_score(study, table, x, tolerance, maxfev=maxfev) for x in t[cols].to_numpy(float)]
+    return t[["l", "d"] + (["gamma_deg"] if table == "III" else [])].to_numpy(float)
+
+
+def by_robust_score(scores: list[RobustScore]) -> list[RobustScore]:
+    """``scores`` best robust score first, infeasible last (a stable sort: ties keep their order)."""
     return sorted(scores, key=lambda s: -s.robust_area if s.feasible else math.inf)
 
 
@@ -442,18 +451,13 @@ class RobustSearch:
     margins: dict
 
 
-#: The file between the rules search_robust_designs and robust_designs
-#: (results/robust/robust_search.json): :func:`write_search`, :func:`read_search`.
-SEARCH_FORMAT = "psr-robust-search/1"
-
-
 def robust_search(study: Study, tolerance: Tolerance, top_table, starts: int | None = None,
                   xatol: float = XATOL_STEPS, fatol: float = FATOL_DEG2, maxfev: int | None = None,
                   inner_maxfev: int | None = None, processes: int = 1) -> RobustSearch:
     """All of :func:`run_robust` that does not read ``reports/optimum.csv`` (so it can run
     beside the refinement): both tables' robust optima and ``top_table``'s designs by
     robust score, arguments as there; in worker processes, each job exactly as alone:
-    both tables' grid designs, then every start (Table III's first: the longest)."""
+    every grid design of both tables, then every start (Table III's first: the longest)."""
     t = tolerance
     starts = t.starts if starts is None else starts
     maxfev = t.max_evaluations if maxfev is None else maxfev
@@ -461,7 +465,9 @@ def robust_search(study: Study, tolerance: Tolerance, top_table, starts: int | N
     tables = ("II", "III")
     pool, mapper = _pool(processes)
     try:
-        grids = dict(zip(tables, mapper(grid_scores, *zip(*[(study, n, t, top_table, inner) for n in tables]))))
+        top = [(n, x) for n in tables for x in top_designs(top_table, n)]
+        scored = list(mapper(functools.partial(robust_score, maxfev=inner), *zip(*[(study, n, x, t) for n, x in top])))
+        grids = {n: by_robust_score([s for (m, _), s in zip(top, scored) if m == n]) for n in tables}
         jobs = [(n, x) for n in ("III", "II") for x in _feasible_starts(n, grids[n], t, starts)]
         done = list(mapper(_from_start, *zip(*[(study, n, t, x0, xatol, fatol, maxfev, inner) for n, x0 in jobs])))
         best = {n: _best([r for (m, _), r in zip(jobs, done) if m == n]) for n in tables}
@@ -541,60 +547,3 @@ def _row(table, kind, x, area, worst: WorstCase | RobustScore, margin_mm):
     three = table == "III"
     return [table, kind, float(x[0]), float(x[1]), float(x[2]) if three else math.nan, area, wa, float(wx[0]),
             float(wx[1]), float(wx[2]) if three else math.nan, margin_mm]
-
-
-# -- the search's file ------------------------------------------------------------------
-
-def write_search(search: RobustSearch, path) -> None:
-    """``search`` as JSON (:data:`SEARCH_FORMAT`), atomically: every number as Python
-    writes a float, so it reads back exactly (NaN as NaN)."""
-    import json
-
-    from .files import atomic_write
-
-    def score(s: RobustScore):
-        return {"x": list(s.x), "area": s.area, "robust_area": s.robust_area, "worst_x": list(s.worst_x),
-                "feasible": s.feasible, "evaluations": s.evaluations}
-
-    def optimum(r: RobustOptimum):
-        w = r.worst
-        return {"start": list(r.start), "best": list(r.best), "area": r.area, "evaluations": r.evaluations,
-                "score_evaluations": r.score_evaluations,
-                "worst": {"area": w.area, "x": [float(v) for v in w.x], "feasible": w.feasible,
-                          "evaluations": w.evaluations}}
-
-    doc = {"format": SEARCH_FORMAT, "tolerance": dataclasses.asdict(search.tolerance),
-           "inner_maxfev": search.inner_maxfev,
-           "tables": {n: {"robust_optimum": optimum(search.best[n]), "grid": [score(s) for s in search.grid[n]],
-                          "eq14_margin_mm": search.margins[n]} for n in search.best}}
-    atomic_write(path, json.dumps(doc, indent=1) + "\n")
-
-
-def read_search(path, tolerance: Tolerance | None = None) -> RobustSearch:
-    """The :class:`RobustSearch` :func:`write_search` wrote to ``path``. ValueError, naming
-    the file, for another format or, where ``tolerance`` is given, a search made with
-    another tolerance (the rows would mix two boxes)."""
-    import json
-    from pathlib import Path
-
-    try:
-        doc = json.loads(Path(path).read_text())
-        if doc.get("format") != SEARCH_FORMAT:
-            raise ValueError(f"not a {SEARCH_FORMAT} file (format {doc.get('format')!r})")
-        t = Tolerance(**doc["tolerance"])
-        best, grid = {}, {}
-        for n, d in doc["tables"].items():
-            o, w = d["robust_optimum"], d["robust_optimum"]["worst"]
-            worst = WorstCase(w["area"], np.array(w["x"], float), w["feasible"], w["evaluations"], [])
-            best[n] = RobustOptimum(n, tuple(o["start"]), tuple(o["best"]), o["area"], worst, o["evaluations"],
-                                    o["score_evaluations"])
-            grid[n] = [RobustScore(tuple(s["x"]), s["area"], s["robust_area"], tuple(s["worst_x"]), s["feasible"],
-                                   s["evaluations"]) for s in d["grid"]]
-        search = RobustSearch(t, int(doc["inner_maxfev"]), best, grid,
-                              {n: list(d["eq14_margin_mm"]) for n, d in doc["tables"].items()})
-    except (OSError, ValueError, KeyError, TypeError, AttributeError) as e:
-        raise ValueError(f"{path}: cannot read the robust search: {e}") from None
-    if tolerance is not None and t != tolerance:
-        raise ValueError(f"{path}: the robust search was made with another tolerance ({t}, not {tolerance}): "
-                         "run it again")
-    return search

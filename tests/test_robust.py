@@ -15,6 +15,7 @@ import shapely
 from psr import area, config, objective
 from psr import refine as rf
 from psr import robust as rb
+from psr import robust_file as search_file
 from psr import study as st
 from psr import workspace as ws
 
@@ -310,8 +311,8 @@ def test_the_search_and_its_finish_through_the_file_give_run_robusts_tables(tiny
     optimum = pd.DataFrame([["II", 0.97, 1.12, math.nan, 0.0, 0.975, 1.125, math.nan, 0.0],
                             ["III", 0.97, 1.12, 30.2, 0.0, 0.975, 1.125, 30.0, 0.0]], columns=rf.OPTIMUM_COLUMNS)
     search = rb.robust_search(study, TOL, top, starts=1, xatol=0.1, maxfev=6, inner_maxfev=4)
-    rb.write_search(search, tmp_path / "search.json")
-    again = rb.read_search(tmp_path / "search.json", TOL)
+    search_file.write_search(search, tmp_path / "search.json")
+    again = search_file.read_search(tmp_path / "search.json", TOL)
     assert again.best["III"].best == search.best["III"].best and again.margins == search.margins
     out, maps = rb.finish_robust(study, again, optimum, map_points=3)
     pd.testing.assert_frame_equal(out, robust_tables[0], check_exact=True)
@@ -322,13 +323,13 @@ def test_a_search_of_another_tolerance_or_no_search_is_refused_naming_the_file(t
     study, table = tiny_study
     search = rb.robust_search(study, TOL, rf.ranked(table, study, 2), starts=1, xatol=0.1, maxfev=3, inner_maxfev=2)
     path = tmp_path / "search.json"
-    rb.write_search(search, path)
+    search_file.write_search(search, path)
     with pytest.raises(ValueError, match=r"search\.json: .*another tolerance"):
-        rb.read_search(path, dataclasses.replace(TOL, arm_length_mm=2.0))
+        search_file.read_search(path, dataclasses.replace(TOL, arm_length_mm=2.0))
     for text in ("", "{}", '{"format": "psr-robust-search/1"}', "[1, 2]"):
         path.write_text(text)
         with pytest.raises(ValueError, match=r"search\.json: cannot read the robust search"):
-            rb.read_search(path, TOL)
+            search_file.read_search(path, TOL)
 
 
 def test_box_scores_share_a_solve_per_design_and_give_the_objectives_values(tiny_study, monkeypatch):

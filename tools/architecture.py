@@ -30,7 +30,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("geometry", ("design", "constraints", "model", "compiled", "forward", "area", "workspace")),
     ("physics", ("rates", "dynamics", "waves", "rig")),
     ("motion", ("profile", "motion", "lookup", "inverse", "safety", "motionfile", "motionfile.*", "export", "imu")),
-    ("study", ("study", "objective", "refine", "robust", "extrapolation", "explorer")),
+    ("study", ("study", "objective", "refine", "robust", "robust_file", "extrapolation", "explorer")),
     ("config", ("config", "config.*")),
     ("twin", ("twin", "twin.*")),
     ("presentation", ("plotting", "plotting.*")),

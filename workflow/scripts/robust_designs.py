@@ -7,12 +7,13 @@ import pandas as pd
 import psr.config
 import psr.joblog
 import psr.robust
+import psr.robust_file
 import psr.study
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
 tolerance = psr.config.tolerance_from_dict(snakemake.params.study, "the workflow's config")
-search = psr.robust.read_search(snakemake.input.search, tolerance)
+search = psr.robust_file.read_search(snakemake.input.search, tolerance)
 optimum = pd.read_csv(snakemake.input.optimum)
 robust, maps = psr.robust.finish_robust(study, search, optimum, processes=snakemake.threads)
 psr.study.write_csv(robust, snakemake.output.robust)

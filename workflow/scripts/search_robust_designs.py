@@ -6,6 +6,7 @@ import psr.config
 import psr.joblog
 import psr.refine
 import psr.robust
+import psr.robust_file
 import psr.study
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
@@ -13,6 +14,6 @@ study = psr.config.study_from_dict(snakemake.params.study, "the workflow's confi
 tolerance = psr.config.tolerance_from_dict(snakemake.params.study, "the workflow's config")
 top = psr.refine.ranked(psr.study.read_sweep_tables(list(snakemake.input.tables)), study, study.top)
 search = psr.robust.robust_search(study, tolerance, top, processes=snakemake.threads)
-psr.robust.write_search(search, snakemake.output.search)
+psr.robust_file.write_search(search, snakemake.output.search)
 for name, best in search.best.items():
     logging.info("Table %s robust optimum %s: worst %.4f, nominal %.4f", name, best.best, best.worst.area, best.area)
