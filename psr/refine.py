@@ -466,11 +466,10 @@ def polygon_sensitivity(study: Study, candidates, members: int, shift_deg: float
 
     polygons = [tuple(map(tuple, study.polygon))] + polygon_ensemble(study.polygon, members, shift_deg, seed)
     rows = []
-    plain = dataclasses.replace(study, mounting_angles_deg=())
     cand = [(float(l), float(d)) for l, d in candidates]
-    for m, poly in enumerate(polygons):
-        s = dataclasses.replace(plain, polygon=poly)
-        areas = [float(st.score_design(s, l, d)["polygon_area_deg2"]) for l, d in cand]
+    by_design = [st.polygon_areas(study, l, d, polygons) for l, d in cand]  # one solve per design
+    for m in range(len(polygons)):
+        areas = [a[m] for a in by_design]
         order = sorted(range(len(cand)), key=lambda i: (-areas[i], cand[i]))
         rank = {i: k + 1 for k, i in enumerate(order)}
         for i, (l, d) in enumerate(cand):

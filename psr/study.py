@@ -152,6 +152,27 @@ def score_design(study: Study, l: float, d: float) -> dict:
     return row
 
 
+def polygon_areas(study: Study, l: float, d: float, polygons) -> list[float]:
+    """:func:`score_design`'s ``polygon_area_deg2`` of design (l, d) under each scoring
+    polygon of ``polygons`` (vertex sequences) in turn, from one solve of its grid: the
+    same functions on the same inputs, so each the number one score_design per polygon
+    gives (``tests/test_refine.py``), for a ninth of the polygon ensemble's solves."""
+    design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
+    if not design.has_home_pose:
+        return [0.0] * len(polygons)
+    h = study.grid.heights
+    sweep = ws.sweep(design, study.grid, solution=solve_grid(design, h, h, study.grid.h1))
+    valid = sweep.valid(study.constraints)
+    out = []
+    for vertices in polygons:
+        polygon = _polygon(tuple(map(tuple, vertices)))
+        if study.area_rule == "cells":
+            out.append(float(ws.areas(sweep, valid, polygon)[1]))
+        else:
+            out.append(float(ws.workspace_areas(sweep, study.constraints, polygon, rule="boundary")[1]))
+    return out
+
+
 def payload_force_ratio(sweep, scored: np.ndarray, stride: int = 1) -> float:
     """The largest static belt force per unit payload weight over the scored grid points
     (every ``stride``-th height of each slider), the payload alone at the platform centre

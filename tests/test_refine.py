@@ -248,6 +248,25 @@ def test_polygon_sensitivity(tiny_study):
     assert 2 <= rf.deepest_entrant(sens, top=2) <= 3
 
 
+@pytest.mark.parametrize("rule", ["boundary", "cells"])
+def test_polygon_areas_are_score_designs_under_each_polygon(tiny_study, rule):
+    # the ensemble solves each design once for all its polygons: each area must be the
+    # polygon_area_deg2 of score_design under that polygon, to the last bit, for every
+    # kind of design (no home pose, in pieces, one piece) and both area rules
+    import dataclasses
+
+    study = dataclasses.replace(tiny_study[0], area_rule=rule, mounting_angles_deg=())
+    polygons = [study.polygon, *rf.polygon_ensemble(study.polygon, 3, 4.0, seed=2)]
+    moved = 0  # designs whose area the polygons move: a mix-up of polygons would show there
+    for l, d in KINDS:
+        got = st.polygon_areas(study, l, d, polygons)
+        want = [float(st.score_design(dataclasses.replace(study, polygon=p), l, d)["polygon_area_deg2"])
+                for p in polygons]
+        assert got == want
+        moved += len(set(want)) > 1
+    assert moved >= 2
+
+
 # -- config ----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("refine, key", [
