@@ -325,7 +325,8 @@ def convergence_designs(top_table, count: int = 10):
 
 def score_grids(study: Study, designs, heights) -> dict:
     """``score_design`` of every (l, d) of ``designs`` at each slider grid of ``heights``
-    per side, every study mounting angle and every design's own gamma scored:
+    per side (by the study's area rule alone), every study mounting angle and every
+    design's own gamma scored:
     ``{(heights, l, d): row}``. One grid solve per design and grid serves both tables."""
     gammas = set(float(g) for g in study.mounting_angles_deg)
     gammas |= {float(g) for g in designs["gamma_deg"] if math.isfinite(g)}
@@ -334,7 +335,7 @@ def score_grids(study: Study, designs, heights) -> dict:
     for n in heights:
         s = dataclasses.replace(with_grid(study, n), mounting_angles_deg=tuple(sorted(gammas)))
         for l, d in pairs:
-            out[(int(n), l, d)] = st.score_design(s, l, d)
+            out[(int(n), l, d)] = st.score_design(s, l, d, every_rule=False)  # convergence reads the study's rule
     return out
 
 

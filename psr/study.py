@@ -99,23 +99,26 @@ class _Stages:
         self.t = t
 
 
-def score_design(study: Study, l: float, d: float) -> dict:
+def score_design(study: Study, l: float, d: float, every_rule: bool = True) -> dict:
     """Scores of one design: home pose, pieces, raw area and area inside the scoring
     polygon (the study's constraints: Eqs. 14 and 16), and the ball-joint area and
     pieces at every mounting angle. The areas under the plain names are by the study's
     area rule; each rule's are under :func:`rule_column` names as well (both come from
-    one solve; pieces are counted on whole cells by either rule)."""
+    one solve; pieces are counted on whole cells by either rule). ``every_rule`` False:
+    the study's rule's :func:`rule_column` names only (the same numbers; the other rule's
+    exact unions are not computed)."""
     stage = _Stages()
     design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
     row = {"l": l, "d": d, "has_home_pose": design.has_home_pose}
     angles = study.mounting_angles_deg
     rule = study.area_rule
+    rules = ws.AREA_RULES if every_rule else (ws.check_rule(rule),)
     if not design.has_home_pose:
         row.update(pieces=0, area_deg2=0.0, polygon_area_deg2=0.0)
         for g in angles:
             a, p = ball_joint_columns(g)
             row[a], row[p] = 0.0, 0
-        for r in ws.AREA_RULES:
+        for r in rules:
             row.update({rule_column("area_deg2", r): 0.0, rule_column("polygon_area_deg2", r): 0.0})
             row.update({rule_column(ball_joint_columns(g)[0], r): 0.0 for g in angles})
         if study.payload_force_stride:
@@ -131,8 +134,8 @@ def score_design(study: Study, l: float, d: float) -> dict:
     polygon = _polygon(tuple(map(tuple, study.polygon)))
     n_pieces = ws.pieces(valid)
     stage("rest")
-    by_rule = {"cells": ws.areas(sweep, valid, polygon),
-               "boundary": ws.workspace_areas(sweep, study.constraints, polygon, rule="boundary")}
+    by_rule = {r: ws.areas(sweep, valid, polygon) if r == "cells" else
+               ws.workspace_areas(sweep, study.constraints, polygon, rule="boundary") for r in rules}
     cells_bj, boundary_bj, pieces = ws.mounting_angle_scores(sweep, study.constraints, angles)
     bj = {"cells": cells_bj, "boundary": boundary_bj}
     stage("areas")
@@ -141,7 +144,7 @@ def score_design(study: Study, l: float, d: float) -> dict:
     for k, g in enumerate(angles):
         a, p = ball_joint_columns(g)
         row[a], row[p] = float(bj[rule][k]), int(pieces[k])
-    for r in ws.AREA_RULES:
+    for r in rules:
         row.update({rule_column("area_deg2", r): by_rule[r][0], rule_column("polygon_area_deg2", r): by_rule[r][1]})
         row.update({rule_column(ball_joint_columns(g)[0], r): float(bj[r][k]) for k, g in enumerate(angles)})
     stage("rest")

@@ -267,6 +267,20 @@ def test_polygon_areas_are_score_designs_under_each_polygon(tiny_study, rule):
     assert moved >= 2
 
 
+@pytest.mark.parametrize("rule", ["boundary", "cells"])
+def test_a_score_by_the_studys_rule_alone_is_the_full_rows(tiny_study, rule):
+    # the convergence study reads only the study's own rule: its lean row must hold the
+    # full row's numbers to the last bit under every key it has, and lack the other rule's
+    import dataclasses
+
+    study = dataclasses.replace(tiny_study[0], area_rule=rule, mounting_angles_deg=(20.0, 30.0, 40.0))
+    other = "cells" if rule == "boundary" else "boundary"
+    for l, d in KINDS:
+        full, lean = st.score_design(study, l, d), st.score_design(study, l, d, every_rule=False)
+        assert {k: full[k] for k in lean} == lean
+        assert set(full) - set(lean) == {k for k in full if k.startswith(other + "_")} != set()
+
+
 # -- config ----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("refine, key", [
