@@ -17,7 +17,6 @@ import re
 from functools import lru_cache
 from pathlib import Path
 
-import jsonschema
 import numpy as np
 import yaml
 
@@ -83,6 +82,8 @@ def _is_integer(_checker, x) -> bool:
 def _with_defaults(validator_class):
     """A validator that fills in defaults of absent properties as it validates (as
     Snakemake's does) and whose numbers are finite."""
+    import jsonschema
+
     validate_properties = validator_class.VALIDATORS["properties"]
 
     def set_defaults(validator, properties, instance, schema_):
@@ -98,8 +99,59 @@ def _with_defaults(validator_class):
 
 @lru_cache(maxsize=None)
 def validator():
+    # jsonschema is imported here, not with this module: a workflow job, whose config
+    # the Snakefile validated, fills in defaults without it (schema_defaults), and its
+    # import is a tenth of a second in each of the main job's 66 processes
+    import jsonschema
+
     cls = _with_defaults(jsonschema.validators.validator_for(schema()))
     return cls(schema())
+
+
+def schema_defaults(config: dict) -> dict:
+    """A copy of ``config`` with the schema's default filled in for every absent key,
+    where :func:`validator` fills them, checking nothing: for a mapping made of parts of
+    one the validator has filled already (a workflow job's params), the validator's
+    result without the validator."""
+    filled = copy.deepcopy(config)
+    _fill_defaults(filled, schema())
+    return filled
+
+
+def _fill_defaults(instance, rule: dict) -> None:
+    """The defaults ``rule`` and its subschemas give ``instance``, in place; the keywords
+    through which the schema reaches an object: properties (with their default),
+    additionalProperties, items, allOf with if/then on constants, and local $refs (whose
+    siblings apply too, as in JSON Schema 2020-12)."""
+    if isinstance(instance, dict):
+        properties = rule.get("properties", {})
+        for name, sub in properties.items():
+            if "default" in sub and name not in instance:
+                instance[name] = copy.deepcopy(sub["default"])
+            if name in instance:
+                _fill_defaults(instance[name], sub)
+        extra = rule.get("additionalProperties")
+        if isinstance(extra, dict):
+            for name in [k for k in instance if k not in properties]:
+                _fill_defaults(instance[name], extra)
+    if isinstance(instance, list) and isinstance(rule.get("items"), dict):
+        for item in instance:
+            _fill_defaults(item, rule["items"])
+    for part in rule.get("allOf", ()):
+        if "if" not in part or _holds(instance, part["if"]):
+            _fill_defaults(instance, part.get("then", part))
+    if "$ref" in rule:
+        _fill_defaults(instance, node(rule["$ref"].removeprefix("#")))
+
+
+def _holds(instance, condition: dict) -> bool:
+    """An ``if`` of the schema's kind, {properties: {key: {const: value}}}: true unless a
+    key present has another value (JSON Schema: properties constrain present keys only)."""
+    if set(condition) != {"properties"} or any(set(c) != {"const"} for c in condition["properties"].values()):
+        raise ValueError(f"schema_defaults: an if it cannot read: {condition}")  # the schema grew: extend this
+    if not isinstance(instance, dict):
+        return True
+    return all(instance[k] == c["const"] for k, c in condition["properties"].items() if k in instance)
 
 
 def node(pointer: str) -> dict:

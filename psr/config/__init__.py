@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import copy
 import math
-import os
 from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -27,10 +26,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..validation import (NAME_MAX_CHARS, PROFILE_NAME, SAFE_NAME, SCHEMA_PATH, ConfigError, Invalid, check_value,  # noqa: F401
-                         describe, finite, got, key_path, node, schema, schema_error, show, validator)
+                         describe, finite, got, key_path, node, schema, schema_defaults, schema_error, show,
+                         validator)
 from ..workspace import Constraints, SliderGrid, WorkspaceError, scoring_polygon
 
 from .reading import MAX_CONFIG_BYTES, StrictLoader, parse_yaml, read_yaml  # noqa: F401 (psr.config's reader)
+from .top6 import table_iii
 
 if TYPE_CHECKING:
     from ..refine import Refine
@@ -396,6 +397,19 @@ def validate(config, source="config") -> dict:
     return filled
 
 
+def with_defaults(config: dict) -> dict:
+    """What :func:`validate` returns for ``config``, made of parts of a mapping it has
+    returned (a workflow job's params: the Snakefile validated the config), without
+    checking again: the schema's defaults of absent keys, the rig's absent length pairs."""
+    filled = schema_defaults(config)
+    _fill_lengths(filled)
+    return filled
+
+
+def _filled(config: dict, source, validated: bool) -> dict:
+    return with_defaults(config) if validated else validate(config, source)
+
+
 def load(path, check_sources: bool = True) -> dict:
     """Read and validate the config file at ``path``: the filled mapping. With
     ``check_sources``, import profiles' source files are read and checked too."""
@@ -470,11 +484,12 @@ def load_merged(files=(), overrides: dict | None = None, check_sources: bool = T
 
 # -- the study ------------------------------------------------------------------------
 
-def study_from_dict(config: dict, source: str = "config") -> Study:
-    """The :class:`psr.study.Study` of a config mapping (as Snakemake's ``config``), validated."""
+def study_from_dict(config: dict, source: str = "config", *, validated: bool = False) -> Study:
+    """The :class:`psr.study.Study` of a config mapping (as Snakemake's ``config``), validated
+    (``validated``: made of parts of a validated one, a workflow job's params, see :func:`with_defaults`)."""
     from ..study import Study
 
-    cfg = validate(config, source)
+    cfg = _filled(config, source, validated)
     g = cfg["slider_grid"]
     polygon = scoring_polygon(cfg["scoring_polygon"])
     return Study(
@@ -498,22 +513,24 @@ def load_study(path) -> Study:
 
 # -- the study beyond its grid (psr/refine.py) ----------------------------------------
 
-def refine_from_dict(config: dict, source: str = "config") -> Refine:
-    """The :class:`psr.refine.Refine` settings of a config mapping, validated (errors name the key)."""
+def refine_from_dict(config: dict, source: str = "config", *, validated: bool = False) -> Refine:
+    """The :class:`psr.refine.Refine` settings of a config mapping, validated (errors name the key;
+    ``validated`` as for :func:`study_from_dict`)."""
     from ..refine import Refine
 
-    r = validate(config, source)["refine"]
+    r = _filled(config, source, validated)["refine"]
     return Refine(**{**r, "convergence_heights": tuple(int(n) for n in r["convergence_heights"])})
 
 
 # -- the build tolerance (psr/robust.py) ---------------------------------------------
 
-def tolerance_from_dict(config: dict, source: str = "config") -> Tolerance:
+def tolerance_from_dict(config: dict, source: str = "config", *, validated: bool = False) -> Tolerance:
     """The :class:`psr.robust.Tolerance` of a config mapping, validated (errors name the
-    key): the ``tolerance:`` section at the config's ``rig.rail_radius_m``."""
+    key; ``validated`` as for :func:`study_from_dict`): the ``tolerance:`` section at the
+    config's ``rig.rail_radius_m``."""
     from ..robust import Tolerance
 
-    cfg = validate(config, source)
+    cfg = _filled(config, source, validated)
     t = cfg["tolerance"]
     widths = ("arm_length_mm", "platform_edge_mm", "mounting_angle_deg", "eq14_clearance_mm")
     return Tolerance(**{k: float(v) if k in widths else int(v) for k, v in t.items()},
@@ -522,20 +539,21 @@ def tolerance_from_dict(config: dict, source: str = "config") -> Tolerance:
 
 # -- the rig --------------------------------------------------------------------------
 
-def rig_from_config(config: dict, source: str = "config", top6: str | Path = "reports/top6.csv") -> Rig:
+def rig_from_config(config: dict, source: str = "config", top6: str | Path = "reports/top6.csv", *,
+                    validated: bool = False) -> Rig:
     """The :class:`psr.rig.Rig` of a config mapping, validated by :func:`validate` (every
-    error names the key). With ``rig.design: table_iii`` the design is rank 1 of Table
-    III in ``top6`` (made by the study)."""
+    error names the key; ``validated`` as for :func:`study_from_dict`). With ``rig.design:
+    table_iii`` the design is rank 1 of Table III in ``top6`` (made by the study)."""
     from ..design import Design
     from ..dynamics import Masses
     from ..rig import (CONFIG_KEYS, Limits, Rig, RigError, limits_in_metres, motor_of, rig_constraints, rig_lengths,
                       steps_per_m)
 
-    cfg = validate(config, source)
+    cfg = _filled(config, source, validated)
     rig = cfg["rig"]
     l, d, gamma = rig["arm_length_r"], rig["platform_edge_r"], rig["mounting_angle_deg"]
     if rig["design"] == "table_iii":
-        l, d, gamma = _table_iii(top6, source)
+        l, d, gamma = table_iii(top6, source)
     try:
         design = Design(l=l, d=d, gamma_deg=gamma, ball_joint_limit_deg=rig["ball_joint_limit_deg"])
     except ValueError as err:
@@ -554,41 +572,3 @@ def rig_from_config(config: dict, source: str = "config", top6: str | Path = "re
     except RigError as err:
         key = CONFIG_KEYS[err.field]
         raise ConfigError(f"{source}: {key}: {err.problem}", key=key) from None
-
-
-def _table_iii(top6, source) -> tuple[float, float, float]:
-    """Rank 1 of Table III in the study's ``top6`` table: (l, d, gamma)."""
-    import pandas as pd
-
-    if top6 is None:
-        raise ConfigError(f"{source}: rig.design is table_iii, but no top6 table was given", key="rig.design")
-    from ..files import FileError, read_csv_table
-
-    try:
-        top = read_csv_table(top6, "top6 table")
-    except FileError as err:
-        if os.path.lexists(top6):  # there, but a directory, a FIFO, unreadable: say which
-            raise ConfigError(f"{err}; config key rig.design is table_iii", key="rig.design") from None
-        raise ConfigError(f"{source}: rig.design is table_iii, but {top6} is missing: "
-                          "run `snakemake -j2 reports/top6.csv` first", key="rig.design") from None
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError):
-        raise ConfigError(f"{top6}: not the study's top6 table (not a CSV); config key rig.design is table_iii",
-                          key="rig.design") from None
-    missing = {"table", "rank", "l", "d", "gamma_deg"} - set(top.columns)
-    if missing:
-        raise ConfigError(f"{top6}: not the study's top6 table (no column {', '.join(sorted(missing))}); "
-                          "config key rig.design is table_iii", key="rig.design")
-    first = top[(top["table"] == "III") & (top["rank"] == 1)]
-    if first.empty:
-        raise ConfigError(f"{top6}: no Table III rank 1 (config key rig.design is table_iii)", key="rig.design")
-    if len(first) > 1:  # which one the rig is built to would be a guess
-        raise ConfigError(f"{top6}: {len(first)} rows are Table III rank 1 (lines "
-                          f"{', '.join(str(int(i) + 2) for i in first.index)}): not the study's top6 table; "
-                          "config key rig.design is table_iii", key="rig.design")
-    try:
-        values = tuple(float(first.iloc[0][k]) for k in ("l", "d", "gamma_deg"))
-    except (TypeError, ValueError):
-        values = (math.nan,) * 3
-    if not all(math.isfinite(v) for v in values):
-        raise ConfigError(f"{top6}: Table III rank 1 has no finite l, d, gamma_deg", key="rig.design")
-    return values

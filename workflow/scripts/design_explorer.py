@@ -8,7 +8,7 @@ import psr.joblog
 import psr.plotting
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config", validated=True)
 table = psr.explorer.read_study_table(snakemake.input.study)
 data = psr.explorer.explorer_data(study, table, source=snakemake.input.study, log=logging.info,
                                   processes=snakemake.threads)

@@ -12,7 +12,8 @@ from psr.config import rig_from_config
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
 name, spec = snakemake.wildcards.name, dict(snakemake.params.spec)
-rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None),
+                      validated=True)
 solver = InverseSolver(rig, psr.joblog.lookup_table(snakemake.input.table, rig))
 profile = motion.profile_from_spec(name, spec, rig)
 profile, factor = export.fit_to_rig(solver, profile, scale=spec.get("fit") == "scale")

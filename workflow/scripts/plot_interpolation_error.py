@@ -10,7 +10,8 @@ from psr import lookup
 from psr.config import rig_from_config
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None),
+                      validated=True)
 table = psr.joblog.lookup_table(snakemake.input.table, rig)
 errors = lookup.interpolation_error(table, rig)
 psr.plotting.plot_interpolation_error(errors, snakemake.output.figure)

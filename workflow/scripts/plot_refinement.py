@@ -6,7 +6,7 @@ import psr.joblog
 import psr.plotting
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config", validated=True)
 maps = pd.read_csv(snakemake.input.maps)
 psr.plotting.plot_optimum({t: m for t, m in maps.groupby("table")}, pd.read_csv(snakemake.input.path),
                           pd.read_csv(snakemake.input.optimum), study.arm_lengths, study.platform_edges,

@@ -7,7 +7,7 @@ import psr.plotting
 import psr.study
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config", validated=True)
 table = pd.read_csv(snakemake.input.study)
 top = pd.read_csv(snakemake.input.top)
 psr.plotting.plot_study_area(table, top, snakemake.output.area)

@@ -8,7 +8,7 @@ from psr import Design
 from psr import workspace as ws
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config", validated=True)
 section_iv = ws.Constraints(eq14=True, eq15=True, eq16=None)
 polygon = ws.scoring_polygon(study.polygon)
 

@@ -8,7 +8,8 @@ from psr.config import rig_from_config
 from psr.twin import simulate
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None),
+                      validated=True)
 pos = motionfile.read(snakemake.input.steps).pos  # psr's reader; the whole file is simulate_motion's
 ticks = min(len(pos), int(round(snakemake.params.seconds * rig.tick_hz)) + 1)
 run = simulate.run_positions(rig, pos[:ticks], video=snakemake.output.clip, video_fps=snakemake.params.fps)

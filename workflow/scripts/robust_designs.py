@@ -10,8 +10,8 @@ import psr.robust
 import psr.study
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
-tolerance = psr.config.tolerance_from_dict(snakemake.params.study, "the workflow's config")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config", validated=True)
+tolerance = psr.config.tolerance_from_dict(snakemake.params.study, "the workflow's config", validated=True)
 search = psr.robust.read_search(snakemake.input.search, tolerance)
 optimum = pd.read_csv(snakemake.input.optimum)
 robust, maps = psr.robust.finish_robust(study, search, optimum, processes=snakemake.threads)

@@ -9,8 +9,8 @@ import psr.robust
 import psr.study
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config")
-tolerance = psr.config.tolerance_from_dict(snakemake.params.study, "the workflow's config")
+study = psr.config.study_from_dict(snakemake.params.study, "the workflow's config", validated=True)
+tolerance = psr.config.tolerance_from_dict(snakemake.params.study, "the workflow's config", validated=True)
 top = psr.refine.ranked(psr.study.read_sweep_tables(list(snakemake.input.tables)), study, study.top)
 search = psr.robust.robust_search(study, tolerance, top, processes=snakemake.threads)
 psr.robust.write_search(search, snakemake.output.search)

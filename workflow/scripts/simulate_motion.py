@@ -13,7 +13,8 @@ from psr.quoting import json_safe
 from psr.twin import simulate
 
 psr.joblog.start(snakemake.log, snakemake.rule)  # logging to the log: file, and the error that ends the job
-rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None))
+rig = rig_from_config(snakemake.params.rig, "the workflow's config", top6=next(iter(snakemake.input.top6), None),
+                      validated=True)
 sim = simulate.simulate(snakemake.input.steps, rig)
 failure = sim.failure()
 logging.info("%s: %d ticks; against the file's poses %.4f deg, %.3f mm; lost steps %s; %d contacts",
