@@ -12,7 +12,9 @@ settings are built here from the validated mapping (:func:`study_from_dict`,
 :func:`refine_from_dict`, :func:`rig_from_config`): this layer imports the model, the
 model never imports it. Every error is one :class:`ConfigError` whose message names
 the file and the key path: ``config.yaml: rig.limits.speed_mps: must be a finite number
-> 0, got nan``.
+> 0, got nan``. A workflow job's params are parts of the config the Snakefile validated:
+its script passes ``validated=True``, and only the defaults are filled in
+(:func:`with_defaults`, no jsonschema: a tenth of a second of each job's start).
 """
 
 from __future__ import annotations
