@@ -75,7 +75,7 @@ def rule_params(config: dict) -> dict[str, dict]:
     text = (ROOT / "workflow" / "rules" / "common.smk").read_text()
     text = re.sub(r"^wildcard_constraints:\n(    .*\n)+", "", text, flags=re.MULTILINE)  # Snakemake's, not Python
     scope = {"config": config, "expand": None}
-    exec(compile(text, "common.smk", "exec"), scope)
+    exec(compile(text, "common.smk", "exec"), scope)  # noqa: S102 - the workflow's own helpers
     out = {}
     for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
         for block in re.split(r"^rule ", smk.read_text(), flags=re.MULTILINE)[1:]:

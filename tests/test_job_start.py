@@ -9,9 +9,9 @@ import subprocess
 import sys
 
 import pytest
+from conftest import ROOT, TINY
 
 import psr.config
-from conftest import ROOT, TINY
 
 #: Libraries a sweep job must never load: it reads its params, solves and writes a CSV.
 #: (casadi and shapely are still loaded: psr.compiled and psr.workspace import them at
@@ -23,9 +23,9 @@ def settings_helpers(config: dict) -> dict:
     """The workflow's params helpers (``*_settings`` in workflow/rules/common.smk), bound
     to ``config`` as the Snakefile binds them."""
     text = (ROOT / "workflow" / "rules" / "common.smk").read_text()
-    text = re.sub(r"^wildcard_constraints:\n(    .*\n)+", "", text, flags=re.M)  # Snakemake's syntax, not Python
+    text = re.sub(r"^wildcard_constraints:\n(    .*\n)+", "", text, flags=re.MULTILINE)  # Snakemake's syntax, not Python
     scope = {"config": config, "expand": None}
-    exec(compile(text, "common.smk", "exec"), scope)
+    exec(compile(text, "common.smk", "exec"), scope)  # noqa: S102 - the workflow's own helpers
     return {name: f for name, f in scope.items() if name.endswith("_settings") and callable(f)}
 
 
@@ -94,7 +94,7 @@ snakemake = ns(params=ns(study=json.loads({json.dumps(json.dumps(params))})), wi
 runpy.run_path({str(ROOT / "workflow" / "scripts" / "sweep_designs.py")!r}, init_globals={{"snakemake": snakemake}})
 print(json.dumps(sorted({{m.split(".")[0] for m in sys.modules}})))
 """
-    run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, cwd=tmp_path,
+    run = subprocess.run([sys.executable, "-c", probe], check=False, capture_output=True, text=True, cwd=tmp_path,
                          env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
     assert run.returncode == 0, run.stderr
     loaded = set(json.loads(run.stdout.splitlines()[-1]))
