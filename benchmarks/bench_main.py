@@ -9,7 +9,8 @@ and the CPU seconds, slowest first. The CPU column is exact: each job logs its o
 and its workers' at its end (``psr.joblog``: ``rule=... cpu_s=...``); Snakemake's own
 ``cpu_time`` samples a job every second for 30 s, then every 30 s, and misses a long
 job's end (printed beside it as ``sampled``). Then the CPU of the whole job from the OS
-(every process of it, reaped), and Snakemake's own share (that less the jobs'). The last
+(every process of it, reaped): the jobs', Snakemake's own process's (its scheduling and
+its sampling of the jobs) and the rest (the report, the summary, the shells). The last
 line is ``main_s=<s> study_s=<s>``: the whole job's wall time, and the wall time until
 ``reports/top6.csv`` existed (the study's share of the job).
 
@@ -37,6 +38,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 BENCHMARKS = Path("logs/benchmarks")
 JOB_CPU = re.compile(r"psr\.joblog: rule=(\w+) cpu_s=([0-9.]+)")
+# Snakemake's own process, run as `snakemake` would be, writing its CPU seconds (not its
+# children's) to the file named by $PSR_BENCH_SELF_CPU when it exits.
+SNAKEMAKE_SELF = ("import atexit, os, resource, sys\n"
+                  "def own():\n"
+                  "    r = resource.getrusage(resource.RUSAGE_SELF)\n"
+                  "    open(os.environ['PSR_BENCH_SELF_CPU'], 'w').write(str(r.ru_utime + r.ru_stime))\n"
+                  "atexit.register(own)\n"
+                  "sys.argv[0] = 'snakemake'\n"
+                  "from snakemake.cli import main\n"
+                  "main()\n")
 
 
 def machine() -> str:
@@ -117,13 +128,15 @@ def main() -> None:
         t0 = time.time()
         walls = {
             "snakemake (default target)": run("snakemake (default target)",
-                                              [str(bindir / "snakemake"), "--cores", str(args.cores)], project, env),
+                                              [sys.executable, "-c", SNAKEMAKE_SELF, "--cores", str(args.cores)],
+                                              project, {**env, "PSR_BENCH_SELF_CPU": str(Path(tmp) / "self_cpu")}),
             "snakemake --report": run("snakemake --report",
                                       [str(bindir / "snakemake"), "--report", "reports/report.html"], project, env),
             "psr.summary": run("psr.summary", [sys.executable, "-m", "psr.summary"], project, env),
         }
         main_s = sum(walls.values())
         cpu_all = cpu_of_children()
+        snakemake_cpu = float((Path(tmp) / "self_cpu").read_text())
         study_s = (project / "reports/top6.csv").stat().st_mtime - t0
         rules = per_rule(project)
         if args.keep:
@@ -141,14 +154,17 @@ def main() -> None:
     print(f"{'all rules':<28} {sum(r['jobs'] for r in rules.values()):>5} "
           f"{sum(r['s'] for r in rules.values()):>8.1f} {jobs_cpu:>8.1f} "
           f"{sum(r['sampled_cpu_s'] for r in rules.values()):>8.1f}")
+    others = cpu_all - jobs_cpu - snakemake_cpu
     print(f"CPU of the whole job (every process, from the OS): {cpu_all:.1f} s, "
-          f"{cpu_all / main_s:.2f} of {args.cores} cores on average; Snakemake's own "
-          f"(the report and the summary included): {cpu_all - jobs_cpu:.1f} s")
+          f"{cpu_all / main_s:.2f} of {args.cores} cores on average: the jobs {jobs_cpu:.1f}, Snakemake's "
+          f"own process (the run) {snakemake_cpu:.1f}, the rest {others:.1f} (the report, the summary, "
+          "the shells Snakemake starts its jobs in)")
     if args.markdown:
         print("\n| rule | jobs | wall s | CPU s |\n|---|---:|---:|---:|")
         for rule, r in rows:
             print(f"| `{rule}` | {r['jobs']:.0f} | {r['s']:.1f} | {r['cpu_s']:.1f} |")
-        print(f"| Snakemake itself, the report, the summary | | | {cpu_all - jobs_cpu:.1f} |")
+        print(f"| Snakemake's own process | | | {snakemake_cpu:.1f} |")
+        print(f"| the rest (the report, the summary, the jobs' shells) | | | {others:.1f} |")
     print(f"main_s={main_s:.1f} study_s={study_s:.1f}")
 
 
