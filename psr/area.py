@@ -6,9 +6,10 @@ What :mod:`psr.workspace` builds on (public): :class:`Cells`, the images of a gr
 cells (:func:`cell_images`, each cell's :func:`corner` values, :func:`cell_mask`); the
 cells as polygons (:func:`cell_polygons`) and their exact union by parts
 (:func:`cell_union`, the area inside a polygon :func:`area_inside`); the boundary rule's
-valid parts of cut cells (:func:`valid_parts`, as polygons :func:`part_polygons`) and
-its areas (:func:`boundary_rule_areas`). Functions of the cells and masks they are
-given, nothing else; the rest (the tiled union, GEOS's robustness fallbacks) is private.
+valid parts of cut cells (:func:`valid_parts`, as polygons :func:`part_polygons`), its
+cells (:func:`boundary_cells`) and areas (:func:`boundary_rule_areas`); the scoring
+polygon (:func:`scoring_polygon`). Functions of the cells and masks they are given,
+nothing else; the rest (the tiled union, GEOS's robustness fallbacks) is private.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ import numpy as np
 import shapely
 
 from . import compiled
+from .constraints import WorkspaceError
 
 #: Corner k = 0..3 of cell (i, j) is grid point (i + di, j + dj): counter-clockwise in grid order.
 _CORNERS = ((0, 0), (1, 0), (1, 1), (0, 1))
@@ -264,6 +266,22 @@ def _robust_union(polygons: np.ndarray):
         return shapely.union_all(shapely.make_valid(polygons), grid_size=1e-9)
 
 
+def scoring_polygon(vertices) -> shapely.Polygon:
+    """A valid simple polygon from (roll, pitch) vertices in degrees, e.g. the paper's Fig. 3b."""
+    try:
+        v = np.asarray(vertices, dtype=float)
+    except (TypeError, ValueError):
+        raise WorkspaceError(f"scoring polygon vertices must be (roll, pitch) number pairs, got {vertices!r}") from None
+    if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
+        raise WorkspaceError(f"scoring polygon needs at least 3 (roll, pitch) vertices, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise WorkspaceError("scoring polygon has a non-finite vertex")
+    poly = shapely.Polygon(v)
+    if not poly.is_valid or not poly.exterior.is_simple or poly.area <= 0:
+        raise WorkspaceError(f"scoring polygon is not a valid simple polygon: {shapely.is_valid_reason(poly)}")
+    return poly
+
+
 def area_inside(geom, polygon) -> float:
     """Area (deg^2) of ``geom`` inside ``polygon`` (shapely geometries), settling GEOS's
     robustness failures."""
@@ -271,6 +289,20 @@ def area_inside(geom, polygon) -> float:
         return float(_intersection(geom, polygon).area)
     except shapely.errors.GEOSException:
         return float(shapely.intersection(shapely.make_valid(geom), shapely.make_valid(polygon), grid_size=1e-9).area)
+
+
+def boundary_cells(cells: Cells, margin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(whole, cut) cell masks of the boundary rule: whole where every margin holds at the
+    four corners (the cell rule's cells), cut where one to three corners are valid and
+    every margin is a number at all four (the cut cells' valid parts are interpolated).
+    A grid point whose image is not a number (off the branch) is never valid."""
+    on_branch = np.isfinite(cells.roll) & np.isfinite(cells.pitch)
+    with np.errstate(invalid="ignore"):
+        ok = on_branch & np.all(margin >= 0, axis=0)
+    finite = on_branch & np.all(np.isfinite(margin), axis=0)
+    whole = cell_mask(ok)
+    some = ok[:-1, :-1] | ok[1:, :-1] | ok[1:, 1:] | ok[:-1, 1:]
+    return whole, some & cell_mask(finite) & ~whole
 
 
 def boundary_rule_areas(cells: Cells, margin: np.ndarray, whole: np.ndarray, cut: np.ndarray,

@@ -230,17 +230,44 @@ def sweep_pose() -> ca.Function:
     (<a_i, t_i> sin(gamma) + <a_i, z> cos(gamma)) / l), a margin smooth in the heights
     for the boundary area (:mod:`psr.workspace`).
     """
+    return _sweep_function("sweep_pose", SWEEP_OUTPUTS)
+
+
+def _sweep_function(name: str, outputs_: tuple[str, ...]) -> ca.Function:
     x, h, prm = _symbols()
     outputs = _pose_outputs(x, h, prm)
     outputs["gamma_min"], outputs["gamma_max"] = _ball_joint_range(x, h, prm)
     _, _, a, _ = _parts(x, h, prm)
     outputs["arm_dot_z"] = ca.vertcat(*[a[i][2] for i in range(3)])
-    return ca.Function("sweep_pose", [x, h, prm], [outputs[k] for k in SWEEP_OUTPUTS],
-                       ["corners", "heights", "params"], list(SWEEP_OUTPUTS))
+    return ca.Function(name, [x, h, prm], [outputs[k] for k in outputs_], ["corners", "heights", "params"],
+                       list(outputs_))
+
+
+#: :func:`sweep_pose`'s outputs in two parts: what every workspace score reads, and the
+#: ball joint's, which only the mounting angles' scores read.
+LEAN_OUTPUTS, BALL_JOINT_OUTPUTS = SWEEP_OUTPUTS[:5], SWEEP_OUTPUTS[5:]
+
+
+@lru_cache(maxsize=None)
+def sweep_lean_pose() -> ca.Function:
+    """``sweep_lean_pose(corners, heights, params) -> roll_deg, ..., arm_normal_cos``:
+    :func:`sweep_pose` without the ball joint (``LEAN_OUTPUTS``), the same expressions:
+    what Eqs. 14-16 and the workspace's image read: 102 of sweep_pose's 196 instructions
+    and 4 of its 14 square roots and trigonometric calls, as compiled (each subexpression
+    once). Table II's score reads no more."""
+    return _sweep_function("sweep_lean_pose", LEAN_OUTPUTS)
+
+
+@lru_cache(maxsize=None)
+def sweep_ball_joint() -> ca.Function:
+    """``sweep_ball_joint(corners, heights, params) -> gamma_min, gamma_max, arm_dot_z``:
+    the rest of :func:`sweep_pose` (``BALL_JOINT_OUTPUTS``), the same expressions, so the
+    same values: what the mounting angles' scores read."""
+    return _sweep_function("sweep_ball_joint", BALL_JOINT_OUTPUTS)
 
 
 #: The model Functions evaluated point by point over whole grids (compiled where possible).
-POINTWISE = ("pose", "ball_joint", "ball_joint_range", "sweep_pose")
+POINTWISE = ("pose", "ball_joint", "ball_joint_range", "sweep_pose", "sweep_lean_pose", "sweep_ball_joint")
 
 
 # -- inverse dynamics (psr.dynamics evaluates these; docs/forces.md) ---------------------

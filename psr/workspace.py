@@ -47,7 +47,8 @@ import numpy as np
 import shapely
 
 from . import compiled, model
-from .area import Cells, area_inside, boundary_rule_areas, cell_images, cell_mask, cell_polygons, cell_union, corner
+from .area import (Cells, area_inside, boundary_cells, boundary_rule_areas, cell_images, cell_mask,  # noqa: F401
+                   cell_polygons, cell_union, corner, scoring_polygon)  # (re-exported: the last two lived here)
 from .constraints import Constraints, WorkspaceError, holds  # noqa: F401 (re-exported)
 from .design import Design
 from .forward import GridSolution, solve_grid
@@ -86,22 +87,6 @@ class SliderGrid:
         return (self.hi - self.lo) / (self.n - 1)
 
 
-def scoring_polygon(vertices) -> shapely.Polygon:
-    """A valid simple polygon from (roll, pitch) vertices in degrees, e.g. the paper's Fig. 3b."""
-    try:
-        v = np.asarray(vertices, dtype=float)
-    except (TypeError, ValueError):
-        raise WorkspaceError(f"scoring polygon vertices must be (roll, pitch) number pairs, got {vertices!r}") from None
-    if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3:
-        raise WorkspaceError(f"scoring polygon needs at least 3 (roll, pitch) vertices, got shape {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise WorkspaceError("scoring polygon has a non-finite vertex")
-    poly = shapely.Polygon(v)
-    if not poly.is_valid or not poly.exterior.is_simple or poly.area <= 0:
-        raise WorkspaceError(f"scoring polygon is not a valid simple polygon: {shapely.is_valid_reason(poly)}")
-    return poly
-
-
 @dataclass(frozen=True)
 class Workspace:
     """A workspace region in the roll-pitch plane (degrees)."""
@@ -116,6 +101,27 @@ class Workspace:
     @property
     def disjoint(self) -> bool:
         return self.pieces > 1
+
+
+class _OnFirstUse:
+    """A ball-joint field of :class:`Sweep` (``model.sweep_ball_joint``'s): evaluated over the
+    whole grid when first read where the constructor was not given it (None)."""
+
+    def __set_name__(self, owner, name):
+        self.name = name
+
+    def __get__(self, sweep, owner=None):
+        if sweep is None:
+            return None  # the dataclass field's default
+        if sweep.__dict__.get(self.name) is None:
+            sweep._evaluate_ball_joint()
+        return sweep.__dict__[self.name]
+
+    def __set__(self, sweep, value):  # only the dataclass's __init__: a frozen Sweep refuses the rest
+        sweep.__dict__[self.name] = value
+
+
+_BALL_JOINT_FIELDS = ("gamma_min_deg", "gamma_max_deg", "arm_dot_z")
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,15 +140,20 @@ class Sweep:
     arm_dot_rail: np.ndarray  # (n, n, 3)
     arm_dot_normal: np.ndarray
     arm_normal_cos: np.ndarray
-    gamma_min_deg: np.ndarray  # mounting angles for which every ball joint is within its limit
-    gamma_max_deg: np.ndarray
-    arm_dot_z: np.ndarray | None = None  # (n, n, 3), <s_i - c_i, z>: the ball-joint margins; None: evaluated here
+    # The ball joint's (None: evaluated when first read, :class:`_OnFirstUse`): the mounting
+    # angles for which every ball joint is within its limit, and arm_dot_z (n, n, 3),
+    # <s_i - c_i, z>, for the ball-joint margins.
+    gamma_min_deg: np.ndarray | None = _OnFirstUse()
+    gamma_max_deg: np.ndarray | None = _OnFirstUse()
+    arm_dot_z: np.ndarray | None = _OnFirstUse()
     _cache: dict = field(default_factory=dict, repr=False)
 
-    def __post_init__(self) -> None:
-        if self.arm_dot_z is None:
-            object.__setattr__(self, "arm_dot_z", grid_outputs("sweep_pose", self.solution,
-                                                               self.design.params)["arm_dot_z"])
+    def _evaluate_ball_joint(self) -> None:
+        out = grid_outputs("sweep_ball_joint", self.solution, self.design.params)
+        values = (np.degrees(out["gamma_min"]), np.degrees(out["gamma_max"]), out["arm_dot_z"])
+        for name, value in zip(_BALL_JOINT_FIELDS, values):
+            if self.__dict__.get(name) is None:
+                self.__dict__[name] = value
 
     @property
     def solved(self) -> np.ndarray:
@@ -193,9 +204,11 @@ class Sweep:
         return cell_images(self.roll_deg, self.pitch_deg, (i0, i0))
 
 
-def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[str, np.ndarray]:
+def grid_outputs(name: str, solution: GridSolution, params: np.ndarray, *,
+                 where: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """The model Function ``name`` at every point of a grid solution, by output name:
-    arrays (n2, n3) or (n2, n3, width), NaN where there is no solution.
+    arrays (n2, n3) or (n2, n3, width), NaN where there is no solution (or, given
+    ``where`` (n2, n3) bool, a subset of the solved points, NaN outside it).
 
     Compiled, straight from the solution's corners into one array per output; without
     a compiler, CasADi at the solved points.
@@ -204,21 +217,21 @@ def grid_outputs(name: str, solution: GridSolution, params: np.ndarray) -> dict[
     names = [fn.name_out(k) for k in range(fn.n_out())]
     widths = [fn.nnz_out(k) for k in range(fn.n_out())]
     n2, n3 = solution.solved.shape
+    at = solution.solved if where is None else where
     lib = compiled.library()
     if lib is not None:
         out = np.empty(n2 * n3 * sum(widths))
         corners = np.ascontiguousarray(solution.corners, dtype=float).reshape(-1, 9)
-        solved = np.ascontiguousarray(solution.solved, dtype=np.int8).reshape(-1)
+        solved = np.ascontiguousarray(at, dtype=np.int8).reshape(-1)
         if getattr(lib, f"psr_grid_{name}")(n2, n3, corners, solved, solution.h1, solution.h2, solution.h3,
                                             np.ascontiguousarray(params, dtype=float), out):
             raise RuntimeError(f"psr: evaluating {name} failed")
         blocks = np.split(out, n2 * n3 * np.cumsum(widths)[:-1])
         values = [b.reshape(n2, n3, w) for b, w in zip(blocks, widths)]
     else:
-        ok = solution.solved
-        at = compiled.evaluate(name, solution.corners[ok], solution.heights[ok], params)
+        ok = at
         values = []
-        for v, w in zip(at, widths):
+        for v, w in zip(compiled.evaluate(name, solution.corners[ok], solution.heights[ok], params), widths):
             full = np.full((n2, n3, w), np.nan)
             full[ok] = v
             values.append(full)
@@ -238,14 +251,8 @@ def sweep(design: Design, grid: SliderGrid = SliderGrid(), *, solution: GridSolu
     """
     h = grid.heights
     sol = solve_grid(design, h, h, grid.h1) if solution is None else solution
-    pose = grid_outputs("sweep_pose", sol, design.params)
-    return Sweep(
-        design=design, grid=grid, solution=sol,
-        roll_deg=pose["roll_deg"], pitch_deg=pose["pitch_deg"], arm_dot_rail=pose["arm_dot_rail"],
-        arm_dot_normal=pose["arm_dot_normal"], arm_normal_cos=pose["arm_normal_cos"],
-        gamma_min_deg=np.degrees(pose["gamma_min"]), gamma_max_deg=np.degrees(pose["gamma_max"]),
-        arm_dot_z=pose["arm_dot_z"],
-    )
+    pose = grid_outputs("sweep_lean_pose", sol, design.params)  # the ball joint's fields on first use
+    return Sweep(design=design, grid=grid, solution=sol, **pose)
 
 
 def inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
@@ -364,8 +371,10 @@ def margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | None = No
     return np.moveaxis(_point_margins(sweep, constraints, gamma_deg), -1, 0)
 
 
-def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | None = None) -> np.ndarray:
-    """:func:`margins` as (n, n, K), C-contiguous; the ball-joint-free ones cached on the sweep."""
+def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | None = None,
+                   arm_dot_z: np.ndarray | None = None) -> np.ndarray:
+    """:func:`margins` as (n, n, K), C-contiguous; the ball-joint-free ones cached on the
+    sweep. ``arm_dot_z``: the sweep's where None (:func:`mounting_angle_scores` gives its own)."""
     key = ("margins", constraints.without_ball_joint())
     if key not in sweep._cache:
         c, lib = constraints, compiled.library()
@@ -395,23 +404,10 @@ def _point_margins(sweep: Sweep, constraints: Constraints, gamma_deg: float | No
         return base
     g = math.radians(sweep.design.gamma_deg if gamma_deg is None else float(gamma_deg))
     l, cos_limit = sweep.design.l, math.cos(math.radians(sweep.design.ball_joint_limit_deg))
-    ball = (sweep.arm_dot_rail * math.sin(g) + sweep.arm_dot_z * math.cos(g)) / l - cos_limit
+    w = sweep.arm_dot_z if arm_dot_z is None else arm_dot_z
+    ball = (sweep.arm_dot_rail * math.sin(g) + w * math.cos(g)) / l - cos_limit
     np.copyto(ball, np.nan, where=~sweep.solved[..., None])
     return np.concatenate([base, ball], axis=-1)
-
-
-def boundary_cells(cells: Cells, margin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(whole, cut) cell masks of the boundary rule: whole where every margin holds at the
-    four corners (the cell rule's cells), cut where one to three corners are valid and
-    every margin is a number at all four (the cut cells' valid parts are interpolated).
-    A grid point whose image is not a number (off the branch) is never valid."""
-    on_branch = np.isfinite(cells.roll) & np.isfinite(cells.pitch)
-    with np.errstate(invalid="ignore"):
-        ok = on_branch & np.all(margin >= 0, axis=0)
-    finite = on_branch & np.all(np.isfinite(margin), axis=0)
-    whole = cell_mask(ok)
-    some = ok[:-1, :-1] | ok[1:, :-1] | ok[1:, 1:] | ok[:-1, 1:]
-    return whole, some & cell_mask(finite) & ~whole
 
 
 def workspace_areas(sweep: Sweep, constraints: Constraints, polygon: shapely.Polygon | None = None, *,
@@ -482,19 +478,20 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
     # rules; where a valid cell is not regular the angle takes the exact union.
     base = sweep.valid(base_constraints)
     cells = sweep.cells
-    lo = np.maximum.reduce([corner(sweep.gamma_min_deg, k) for k in range(4)])
-    hi = np.minimum.reduce([corner(sweep.gamma_max_deg, k) for k in range(4)])
+    gamma_min_deg, gamma_max_deg, arm_dot_z = _ball_joint_near(sweep, base, base_constraints)
+    lo = np.maximum.reduce([corner(gamma_min_deg, k) for k in range(4)])
+    hi = np.minimum.reduce([corner(gamma_max_deg, k) for k in range(4)])
     lo[~cell_mask(base)] = np.nan
     base_margin = _point_margins(sweep, base_constraints)
     k0 = base_margin.shape[-1]
     flat = base_margin.reshape(-1) if k0 else np.zeros(1)
-    u, w = np.ascontiguousarray(sweep.arm_dot_rail), np.ascontiguousarray(sweep.arm_dot_z)
+    u, w = np.ascontiguousarray(sweep.arm_dot_rail), np.ascontiguousarray(arm_dot_z)
     n = sweep.roll_deg.shape[0]
     cells_areas, boundary = np.zeros(len(gammas)), np.zeros(len(gammas))
     counts, irregular = np.zeros(len(gammas), np.int64), np.zeros(len(gammas), np.int64)
     with np.errstate(invalid="ignore"):
-        gmin = np.ascontiguousarray(np.where(np.isnan(sweep.gamma_min_deg), np.inf, sweep.gamma_min_deg))
-        gmax = np.ascontiguousarray(np.where(np.isnan(sweep.gamma_max_deg), -np.inf, sweep.gamma_max_deg))
+        gmin = np.ascontiguousarray(np.where(np.isnan(gamma_min_deg), np.inf, gamma_min_deg))
+        gmax = np.ascontiguousarray(np.where(np.isnan(gamma_max_deg), -np.inf, gamma_max_deg))
     status = lib.psr_boundary_interval_scores(
         n, np.ascontiguousarray(cells.roll), np.ascontiguousarray(cells.pitch), lo, np.ascontiguousarray(hi),
         cells.area, cells.kind, np.ascontiguousarray(base).view(np.int8), gmin, gmax, k0, flat, u, w,
@@ -506,9 +503,31 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
         # a fold or a cell of the other orientation among them: the exact union. (Regular
         # cells in several pieces are summed: where two pieces' images overlap, that is
         # more than their union; such an angle is never ranked, Table III needs one piece.)
-        cells_areas[k] = area(sweep, sweep.valid(with_bj, gammas[k]))
-        boundary[k] = workspace_areas(sweep, with_bj, gamma_deg=gammas[k])[0]
+        # (sweep.valid(with_bj, g) and workspace_areas(sweep, with_bj, gamma_deg=g) on the
+        # values near the workspace: the same masks and margins wherever a cell is read)
+        with np.errstate(invalid="ignore"):
+            cells_areas[k] = area(sweep, base & (gamma_min_deg <= gammas[k]) & (gammas[k] <= gamma_max_deg))
+        ball_margins = np.moveaxis(_point_margins(sweep, with_bj, gammas[k], arm_dot_z), -1, 0)
+        boundary[k] = boundary_areas(cells, ball_margins)[0]
     return cells_areas, boundary, counts
+
+
+def _ball_joint_near(sweep: Sweep, base: np.ndarray, base_constraints: Constraints):
+    """(gamma_min_deg, gamma_max_deg, arm_dot_z) where :func:`mounting_angle_scores` reads
+    them: the sweep's own where already evaluated, else sweep_ball_joint only at the solved
+    corners of the cells with a corner in ``base`` (NaN elsewhere; cached per constraints).
+    A cell with no corner in base is neither whole nor cut whatever its corners' values, so
+    every number read is the whole grid's, bit for bit (docs/workspace.md, "The pose")."""
+    if all(sweep.__dict__.get(name) is not None for name in _BALL_JOINT_FIELDS):
+        return sweep.gamma_min_deg, sweep.gamma_max_deg, sweep.arm_dot_z
+    key = ("ball joint near", base_constraints)
+    if key not in sweep._cache:
+        touched, near = base[:-1, :-1] | base[1:, :-1] | base[1:, 1:] | base[:-1, 1:], np.zeros_like(base)
+        for di, dj in ((0, 0), (1, 0), (1, 1), (0, 1)):  # the corners of the touched cells
+            near[di:di + touched.shape[0], dj:dj + touched.shape[1]] |= touched
+        out = grid_outputs("sweep_ball_joint", sweep.solution, sweep.design.params, where=near & sweep.solved)
+        sweep._cache[key] = (np.degrees(out["gamma_min"]), np.degrees(out["gamma_max"]), out["arm_dot_z"])
+    return sweep._cache[key]
 
 
 def pieces(valid: np.ndarray) -> int:
