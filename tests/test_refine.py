@@ -158,17 +158,36 @@ def test_objective_refuses_an_unknown_table(tiny_study):
 KINDS = ((0.5, 0.5), (0.6, 0.8), (0.7, 1.5), (1.5, 1.1), (1.0, 0.5), (0.975, 1.125))
 
 
+def _whole_pose_sweep(design, grid, *, solution=None):
+    """A sweep as before issue 25's split: sweep_pose's eight outputs over the whole grid at once."""
+    from psr import workspace as ws
+
+    h = grid.heights
+    sol = ws.solve_grid(design, h, h, grid.h1) if solution is None else solution
+    pose = ws.grid_outputs("sweep_pose", sol, design.params)
+    gmin, gmax = np.degrees(pose.pop("gamma_min")), np.degrees(pose.pop("gamma_max"))
+    return ws.Sweep(design=design, grid=grid, solution=sol, gamma_min_deg=gmin, gamma_max_deg=gmax, **pose)
+
+
 @pytest.mark.parametrize("rule", ["boundary", "cells"])
-def test_design_scores_are_score_designs_numbers(tiny_study, rule):
-    # the optimiser's lean score skips the areas it does not read: what it returns must be
-    # score_design's row, feasibility and area, for every kind of design and both rules
+@pytest.mark.parametrize("pose", ["lean", "whole"])
+def test_design_scores_are_score_designs_numbers(tiny_study, rule, pose, monkeypatch):
+    # the optimiser's lean score skips the areas it does not read (and Table II the ball
+    # joint's outputs, Table III them away from the workspace): what it returns must be
+    # score_design's row, feasibility and area, bit for bit, for every kind of design and
+    # both rules; "whole": score_design on the whole grid's sweep_pose, as before the split
     import dataclasses
+
+    from psr import workspace as ws
 
     gammas = (20.0, 30.0, 30.47066875, 40.0, 45.0)
     study = dataclasses.replace(tiny_study[0], area_rule=rule, mounting_angles_deg=gammas)
     seen = set()
     for l, d in KINDS:
-        row = st.score_design(study, l, d)
+        with monkeypatch.context() as m:
+            if pose == "whole":
+                m.setattr(ws, "sweep", _whole_pose_sweep)
+            row = st.score_design(study, l, d)
         one = bool(row["has_home_pose"]) and row["pieces"] == 1
         want = {"II": [(float(row["polygon_area_deg2"]) if one else math.nan, one)], "III": []}
         for g in gammas:
@@ -179,11 +198,11 @@ def test_design_scores_are_score_designs_numbers(tiny_study, rule):
             got = objective.design_scores(study, table, l, d, gs)
             assert [ok for _, ok in got] == [ok for _, ok in want[table]]
             for (v, ok), (w, _) in zip(got, want[table]):
-                assert (v == pytest.approx(w, rel=1e-12)) if ok else math.isnan(v)
+                assert (v == w) if ok else math.isnan(v)
                 seen.add(ok)
         for g, w in zip(gammas, want["III"]):  # one angle at a time, as the optimiser asks
             v, ok = rf.objective(study, "III")((l, d, g))
-            assert ok == w[1] and ((v == pytest.approx(w[0], rel=1e-12)) if ok else math.isnan(v))
+            assert ok == w[1] and ((v == w[0]) if ok else math.isnan(v))
     assert seen == {True, False}
 
 
