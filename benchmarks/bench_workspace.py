@@ -20,6 +20,7 @@ if hasattr(os, "sched_setaffinity"):
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from scipy import ndimage  # noqa: E402
 
 from psr import Design, area  # noqa: E402
 from psr import workspace as ws  # noqa: E402
@@ -43,6 +44,15 @@ def main():
     t_sweep, s = timed(lambda: ws.sweep(design), 5)
     print(f"sweep (solve 200 x 200 grid + poses): {t_sweep * 1e3:.1f} ms")
     base = ws.Constraints()
+    # the pose's parts (docs/workspace.md, "The pose"): the lean pose, the ball joint over the
+    # whole grid, and near the workspace only (what mounting_angle_scores evaluates)
+    near = ndimage.binary_dilation(s.valid(base), np.ones((3, 3), bool)) & s.solved
+    times = [timed(lambda k=k: ws.grid_outputs(name, s.solution, design.params, where=k), 20, time.process_time)[0]
+             for name, k in (("sweep_pose", None), ("sweep_lean_pose", None), ("sweep_ball_joint", None),
+                             ("sweep_ball_joint", near))]
+    print("pose, CPU ms: sweep_pose {:.2f}, sweep_lean_pose {:.2f}, sweep_ball_joint {:.2f} (whole grid), "
+          "{:.2f} near the workspace ({} of {} solved points)".format(*(1e3 * t for t in times), near.sum(),
+                                                                      s.solved.sum()))
     t_fast, (areas, _) = timed(lambda: ws.mounting_angle_areas(s, base, GAMMAS), 10)
 
     def plain():

@@ -207,8 +207,8 @@ class Sweep:
 def grid_outputs(name: str, solution: GridSolution, params: np.ndarray, *,
                  where: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """The model Function ``name`` at every point of a grid solution, by output name:
-    arrays (n2, n3) or (n2, n3, width), NaN where there is no solution (or, given
-    ``where`` (n2, n3) bool, a subset of the solved points, NaN outside it).
+    arrays (n2, n3) or (n2, n3, width), NaN where there is no solution (and, given
+    ``where`` (n2, n3) bool, NaN where it is False: only the points asked for are evaluated).
 
     Compiled, straight from the solution's corners into one array per output; without
     a compiler, CasADi at the solved points.
@@ -217,7 +217,7 @@ def grid_outputs(name: str, solution: GridSolution, params: np.ndarray, *,
     names = [fn.name_out(k) for k in range(fn.n_out())]
     widths = [fn.nnz_out(k) for k in range(fn.n_out())]
     n2, n3 = solution.solved.shape
-    at = solution.solved if where is None else where
+    at = solution.solved if where is None else solution.solved & where
     lib = compiled.library()
     if lib is not None:
         out = np.empty(n2 * n3 * sum(widths))
@@ -525,7 +525,7 @@ def _ball_joint_near(sweep: Sweep, base: np.ndarray, base_constraints: Constrain
         touched, near = base[:-1, :-1] | base[1:, :-1] | base[1:, 1:] | base[:-1, 1:], np.zeros_like(base)
         for di, dj in ((0, 0), (1, 0), (1, 1), (0, 1)):  # the corners of the touched cells
             near[di:di + touched.shape[0], dj:dj + touched.shape[1]] |= touched
-        out = grid_outputs("sweep_ball_joint", sweep.solution, sweep.design.params, where=near & sweep.solved)
+        out = grid_outputs("sweep_ball_joint", sweep.solution, sweep.design.params, where=near)
         sweep._cache[key] = (np.degrees(out["gamma_min"]), np.degrees(out["gamma_max"]), out["arm_dot_z"])
     return sweep._cache[key]
 
