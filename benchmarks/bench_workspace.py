@@ -47,7 +47,7 @@ def main():
     # the pose's parts (docs/workspace.md, "The pose"): the lean pose, the ball joint over the
     # whole grid, and near the workspace only (what mounting_angle_scores evaluates)
     near = ndimage.binary_dilation(s.valid(base), np.ones((3, 3), bool)) & s.solved
-    times = [timed(lambda k=k: ws.grid_outputs(name, s.solution, design.params, where=k), 20, time.process_time)[0]
+    times = [timed(lambda f=name, k=k: ws.grid_outputs(f, s.solution, design.params, where=k), 20, time.process_time)[0]
              for name, k in (("sweep_pose", None), ("sweep_lean_pose", None), ("sweep_ball_joint", None),
                              ("sweep_ball_joint", near))]
     print("pose, CPU ms: sweep_pose {:.2f}, sweep_lean_pose {:.2f}, sweep_ball_joint {:.2f} (whole grid), "
