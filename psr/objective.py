@@ -36,7 +36,7 @@ def design_scores(study: Study, table: str, l: float, d: float, gammas_deg=(), s
     if sweeps is not None and key in sweeps:
         sweep = sweeps[key]
     else:
-        sweep = _one_piece_sweep(study, l, d)
+        sweep = _one_piece_sweep(study, l, d, ball_joint=table == "III")
         if sweeps is not None:
             sweeps[key] = sweep
     if sweep is None:
@@ -53,14 +53,15 @@ def design_scores(study: Study, table: str, l: float, d: float, gammas_deg=(), s
     return [(float(a), True) if int(p) == 1 else (math.nan, False) for a, p in zip(areas, pieces)]
 
 
-def _one_piece_sweep(study: Study, l: float, d: float):
+def _one_piece_sweep(study: Study, l: float, d: float, ball_joint: bool):
     """The design's sweep at the study's grid, as :func:`psr.study.score_design` solves
-    it; None where it has no home pose or its workspace (Eqs. 14 and 16) is not one piece."""
+    it (``ball_joint``: its fields evaluated with the rest, for Table III); None where it
+    has no home pose or its workspace (Eqs. 14 and 16) is not one piece."""
     design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
     if not design.has_home_pose:
         return None
     h = study.grid.heights
-    sweep = ws.sweep(design, study.grid, solution=solve_grid(design, h, h, study.grid.h1))
+    sweep = ws.sweep(design, study.grid, solution=solve_grid(design, h, h, study.grid.h1), ball_joint=ball_joint)
     return sweep if ws.pieces(sweep.valid(study.constraints)) == 1 else None
 
 

@@ -125,7 +125,7 @@ def score_design(study: Study, l: float, d: float) -> dict:
     h = study.grid.heights
     solution = solve_grid(design, h, h, study.grid.h1)
     stage("solver")
-    sweep = ws.sweep(design, study.grid, solution=solution)
+    sweep = ws.sweep(design, study.grid, solution=solution, ball_joint=True)  # every mounting angle is scored
     stage("pose")
     valid = sweep.valid(study.constraints)
     polygon = _polygon(tuple(map(tuple, study.polygon)))

@@ -140,9 +140,8 @@ class Sweep:
     arm_dot_rail: np.ndarray  # (n, n, 3)
     arm_dot_normal: np.ndarray
     arm_normal_cos: np.ndarray
-    # The ball joint's (None: evaluated when first read, :class:`_OnFirstUse`): the mounting
-    # angles for which every ball joint is within its limit, and arm_dot_z (n, n, 3),
-    # <s_i - c_i, z>, for the ball-joint margins.
+    # The ball joint's (None: evaluated when first read): the mounting angles for which every
+    # ball joint is within its limit; arm_dot_z (n, n, 3), <s_i - c_i, z>, for its margins.
     gamma_min_deg: np.ndarray | None = _OnFirstUse()
     gamma_max_deg: np.ndarray | None = _OnFirstUse()
     arm_dot_z: np.ndarray | None = _OnFirstUse()
@@ -238,11 +237,13 @@ def grid_outputs(name: str, solution: GridSolution, params: np.ndarray, *,
     return {k: (v[..., 0] if w == 1 else v) for k, v, w in zip(names, values, widths)}
 
 
-def sweep(design: Design, grid: SliderGrid = SliderGrid(), *, solution: GridSolution | None = None) -> Sweep:
+def sweep(design: Design, grid: SliderGrid = SliderGrid(), *, solution: GridSolution | None = None,
+          ball_joint: bool = False) -> Sweep:
     """Solve the grid for ``design`` and evaluate the pose at every solved point.
 
-    ``solution``: the grid already solved (``solve_grid(design, grid.heights,
-    grid.heights, grid.h1)``), to time the two apart.
+    ``solution``: the grid already solved (``solve_grid(design, h, h, grid.h1)``, h =
+    ``grid.heights``). ``ball_joint``: the ball joint's fields now, in one pass with the
+    rest (``sweep_pose``: cheaper for a caller that scores mounting angles), else on first use.
 
     Raises
     ------
@@ -251,8 +252,9 @@ def sweep(design: Design, grid: SliderGrid = SliderGrid(), *, solution: GridSolu
     """
     h = grid.heights
     sol = solve_grid(design, h, h, grid.h1) if solution is None else solution
-    pose = grid_outputs("sweep_lean_pose", sol, design.params)  # the ball joint's fields on first use
-    return Sweep(design=design, grid=grid, solution=sol, **pose)
+    pose = grid_outputs("sweep_pose" if ball_joint else "sweep_lean_pose", sol, design.params)
+    bj = {f"{k}_deg": np.degrees(pose.pop(k)) for k in ("gamma_min", "gamma_max") if k in pose}
+    return Sweep(design=design, grid=grid, solution=sol, **pose, **bj)
 
 
 def inside(sweep: Sweep, polygon: shapely.Polygon) -> np.ndarray:
@@ -503,8 +505,7 @@ def mounting_angle_scores(sweep: Sweep, constraints: Constraints, gammas_deg) ->
         # a fold or a cell of the other orientation among them: the exact union. (Regular
         # cells in several pieces are summed: where two pieces' images overlap, that is
         # more than their union; such an angle is never ranked, Table III needs one piece.)
-        # (sweep.valid(with_bj, g) and workspace_areas(sweep, with_bj, gamma_deg=g) on the
-        # values near the workspace: the same masks and margins wherever a cell is read)
+        # (sweep.valid and workspace_areas at g, on the values near the workspace: the same)
         with np.errstate(invalid="ignore"):
             cells_areas[k] = area(sweep, base & (gamma_min_deg <= gammas[k]) & (gammas[k] <= gamma_max_deg))
         ball_margins = np.moveaxis(_point_margins(sweep, with_bj, gammas[k], arm_dot_z), -1, 0)

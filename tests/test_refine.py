@@ -158,7 +158,7 @@ def test_objective_refuses_an_unknown_table(tiny_study):
 KINDS = ((0.5, 0.5), (0.6, 0.8), (0.7, 1.5), (1.5, 1.1), (1.0, 0.5), (0.975, 1.125))
 
 
-def _whole_pose_sweep(design, grid, *, solution=None):
+def _whole_pose_sweep(design, grid, *, solution=None, ball_joint=True):
     """A sweep as before issue 25's split: sweep_pose's eight outputs over the whole grid at once."""
     from psr import workspace as ws
 

@@ -72,6 +72,14 @@ def test_ball_joint_fields_are_evaluated_on_first_use(monkeypatch, tiny_study):
     assert calls[3:] == []
     with pytest.raises(dataclasses.FrozenInstanceError):
         s.gamma_min_deg = None
+    # evaluated at once, in one pass with the rest (what the sweep and Table III ask): the same bits
+    now = ws.sweep(s.design, COARSE, solution=s.solution, ball_joint=True)
+    assert calls[3:] == ["sweep_pose"]
+    for name in ("roll_deg", "pitch_deg", "arm_dot_rail", "arm_dot_normal", "arm_normal_cos", "gamma_min_deg",
+                 "gamma_max_deg", "arm_dot_z"):
+        assert np.array_equal(getattr(now, name), getattr(s, name), equal_nan=True), name
+    assert objective.design_scores(study, "III", 0.975, 1.125, (30.0,))[0][1]
+    assert calls[4:] == ["sweep_pose"]
 
 
 #: Designs (l, d, ball-joint limit) and constraints whose mounting angles are scored: cut
