@@ -27,9 +27,9 @@ def design_scores(study: Study, table: str, l: float, d: float, gammas_deg=(), s
     (its functions on its inputs: ``tests/test_refine.py`` holds them equal), without the
     areas the score does not read: the other area rule, Table III's polygon area, any area
     of a workspace in pieces (infeasible whatever its area), and for Table II the ball
-    joint's pose outputs (:func:`psr.workspace.sweep` evaluates them on first use): 1.26
-    times faster for Table III, 1.39 for Table II (``benchmarks/bench_robust.py``,
-    2026-12-18, wall at load 2-3). ``sweeps``: a dict kept between calls, (l, d) ->
+    joint's pose outputs (:func:`psr.workspace.sweep` evaluates them on first use): 1.28
+    times faster for either table (``benchmarks/bench_robust.py``, 2026-12-18, wall at
+    load 1-2). ``sweeps``: a dict kept between calls, (l, d) ->
     the design's solved grid (None: no home pose or a workspace in pieces), so that
     another mounting angle of a design seen takes no second solve."""
     key = (float(l), float(d))
