@@ -26,15 +26,17 @@ def design_scores(study: Study, table: str, l: float, d: float, gammas_deg=(), s
     ``gammas_deg``, the ball-joint area. The same numbers as :func:`psr.study.score_design`
     (its functions on its inputs: ``tests/test_refine.py`` holds them equal), without the
     areas the score does not read: the other area rule, Table III's polygon area, any area
-    of a workspace in pieces (infeasible whatever its area): 1.28 times faster for Table
-    III, 1.20 for Table II (``benchmarks/bench_robust.py``). ``sweeps``: a dict kept between calls, (l, d) ->
+    of a workspace in pieces (infeasible whatever its area), and for Table II the ball
+    joint's pose outputs (:func:`psr.workspace.sweep` evaluates them on first use): 1.28
+    times faster for either table (``benchmarks/bench_robust.py``, 2026-12-18, wall at
+    load 1-2). ``sweeps``: a dict kept between calls, (l, d) ->
     the design's solved grid (None: no home pose or a workspace in pieces), so that
     another mounting angle of a design seen takes no second solve."""
     key = (float(l), float(d))
     if sweeps is not None and key in sweeps:
         sweep = sweeps[key]
     else:
-        sweep = _one_piece_sweep(study, l, d)
+        sweep = _one_piece_sweep(study, l, d, ball_joint=table == "III")
         if sweeps is not None:
             sweeps[key] = sweep
     if sweep is None:
@@ -51,14 +53,15 @@ def design_scores(study: Study, table: str, l: float, d: float, gammas_deg=(), s
     return [(float(a), True) if int(p) == 1 else (math.nan, False) for a, p in zip(areas, pieces)]
 
 
-def _one_piece_sweep(study: Study, l: float, d: float):
+def _one_piece_sweep(study: Study, l: float, d: float, ball_joint: bool):
     """The design's sweep at the study's grid, as :func:`psr.study.score_design` solves
-    it; None where it has no home pose or its workspace (Eqs. 14 and 16) is not one piece."""
+    it (``ball_joint``: its fields evaluated with the rest, for Table III); None where it
+    has no home pose or its workspace (Eqs. 14 and 16) is not one piece."""
     design = Design(l=l, d=d, ball_joint_limit_deg=study.ball_joint_limit_deg)
     if not design.has_home_pose:
         return None
     h = study.grid.heights
-    sweep = ws.sweep(design, study.grid, solution=solve_grid(design, h, h, study.grid.h1))
+    sweep = ws.sweep(design, study.grid, solution=solve_grid(design, h, h, study.grid.h1), ball_joint=ball_joint)
     return sweep if ws.pieces(sweep.valid(study.constraints)) == 1 else None
 
 
