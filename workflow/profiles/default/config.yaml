@@ -4,9 +4,10 @@
 # root, the profile lives under workflow/). `--workflow-profile none` runs without it.
 cores: 2              # the reference machine has 2 cores; the 41 sweep jobs run two at a time
 # The greedy scheduler: Snakemake's default (ilp) solves an integer programme through
-# pulp before each batch of jobs: 25 CPU s of the main job's 427 against greedy's 10.5
-# (2026-12-18, docs/speed.md). The rules' priority: (sweep and ranking first, then the
-# longest chains) orders the jobs it starts.
+# pulp before each batch of jobs: in one run of the main job near idle Snakemake's own
+# process took 25.2 CPU s with it, 10.5 with greedy, in the same wall time (2026-12-18,
+# docs/speed.md). The rules' priority: (sweep and ranking first, then the longest
+# chains) orders the jobs it starts.
 scheduler: greedy
 show-failed-logs: true  # a failed job's log on the terminal, not only its path
 # Each job as one "Finished ... / N of M steps" entry: no rule details (inputs, outputs,
