@@ -43,11 +43,7 @@ def design_scores(study: Study, table: str, l: float, d: float, gammas_deg=(), s
         return [(math.nan, False)] * (len(gammas_deg) if table == "III" else 1)
     if table == "II":
         polygon = _polygon(tuple(map(tuple, study.polygon)))
-        if study.area_rule == "cells":
-            inside = ws.areas(sweep, sweep.valid(study.constraints), polygon)[1]
-        else:
-            inside = ws.workspace_areas(sweep, study.constraints, polygon, rule=study.area_rule)[1]
-        return [(float(inside), True)]
+        return [(float(ws.workspace_areas(sweep, study.constraints, polygon, rule=study.area_rule)[1]), True)]
     cells_bj, boundary_bj, pieces = ws.mounting_angle_scores(sweep, study.constraints, tuple(gammas_deg))
     areas = cells_bj if study.area_rule == "cells" else boundary_bj
     return [(float(a), True) if int(p) == 1 else (math.nan, False) for a, p in zip(areas, pieces)]

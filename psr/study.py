@@ -134,8 +134,7 @@ def score_design(study: Study, l: float, d: float, every_rule: bool = True) -> d
     polygon = _polygon(tuple(map(tuple, study.polygon)))
     n_pieces = ws.pieces(valid)
     stage("rest")
-    by_rule = {r: ws.areas(sweep, valid, polygon) if r == "cells" else
-               ws.workspace_areas(sweep, study.constraints, polygon, rule="boundary") for r in rules}
+    by_rule = {r: ws.workspace_areas(sweep, study.constraints, polygon, rule=r) for r in rules}
     cells_bj, boundary_bj, pieces = ws.mounting_angle_scores(sweep, study.constraints, angles)
     bj = {"cells": cells_bj, "boundary": boundary_bj}
     stage("areas")
@@ -165,15 +164,8 @@ def polygon_areas(study: Study, l: float, d: float, polygons) -> list[float]:
         return [0.0] * len(polygons)
     h = study.grid.heights
     sweep = ws.sweep(design, study.grid, solution=solve_grid(design, h, h, study.grid.h1))
-    valid = sweep.valid(study.constraints)
-    out = []
-    for vertices in polygons:
-        polygon = _polygon(tuple(map(tuple, vertices)))
-        if study.area_rule == "cells":
-            out.append(float(ws.areas(sweep, valid, polygon)[1]))
-        else:
-            out.append(float(ws.workspace_areas(sweep, study.constraints, polygon, rule="boundary")[1]))
-    return out
+    return [float(ws.workspace_areas(sweep, study.constraints, _polygon(tuple(map(tuple, vertices))),
+                                     rule=study.area_rule)[1]) for vertices in polygons]
 
 
 def payload_force_ratio(sweep, scored: np.ndarray, stride: int = 1) -> float:
